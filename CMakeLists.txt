@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.22)
+project(fassmc VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  # -march=native is deliberately not used: binaries stay portable between the
+  # developer machines and CI.
+  add_compile_options(-O2)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+option(FASSMC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FASSMC_BUILD_BENCHMARKS "Build the Google Benchmark binary" ON)
+
+# Every dependency is a Debian package found by its CMake config; nothing is
+# downloaded at configure or build time (scripts/install-deps.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED CONFIG COMPONENTS cvodes nvecserial sunmatrixdense sunlinsoldense)
+find_package(nlohmann_json 3.11 REQUIRED CONFIG)
+find_package(CLI11 2 REQUIRED CONFIG)
+find_package(Ceres 2.1 QUIET REQUIRED CONFIG)
+find_package(NLopt 2.7 REQUIRED CONFIG)
+
+# Version and commit, recorded in every run's outputs.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE FASSMC_GIT_COMMIT
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT FASSMC_GIT_COMMIT)
+  set(FASSMC_GIT_COMMIT "unknown")
+endif()
+
+add_subdirectory(src)
+add_subdirectory(tuning)
+add_subdirectory(identification)
+add_subdirectory(experiments)
+
+if(FASSMC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED CONFIG)
+  add_subdirectory(tests)
+endif()

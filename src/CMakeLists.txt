@@ -1,0 +1,42 @@
+# fassmc_core: models, kinematics, dynamics, trajectories, the sampled-data
+# simulator and metrics. It depends on Eigen and SUNDIALS only, and knows
+# nothing of tuning/, identification/ or experiments/.
+
+# Mechanisms are discovered: every header in models/mechanisms/ that declares
+# FASSMC_REGISTER_MECHANISM(Name) is added to the generated list, so a new
+# mechanism is one new file there and nothing else changes.
+file(GLOB FASSMC_MECHANISM_HEADERS CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/models/mechanisms/*.h)
+list(SORT FASSMC_MECHANISM_HEADERS)
+set(FASSMC_MECHANISM_INCLUDES "")
+set(FASSMC_MECHANISM_NAMES "")
+foreach(header ${FASSMC_MECHANISM_HEADERS})
+  file(STRINGS ${header} lines REGEX "^FASSMC_REGISTER_MECHANISM\\([A-Za-z0-9_]+\\)")
+  foreach(line ${lines})
+    string(REGEX REPLACE "^FASSMC_REGISTER_MECHANISM\\(([A-Za-z0-9_]+)\\).*" "\\1" name "${line}")
+    file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${header})
+    string(APPEND FASSMC_MECHANISM_INCLUDES "#include \"${rel}\"\n")
+    string(APPEND FASSMC_MECHANISM_NAMES " X(${name})")
+  endforeach()
+endforeach()
+if(FASSMC_MECHANISM_NAMES STREQUAL "")
+  message(FATAL_ERROR "no mechanism found in src/models/mechanisms/")
+endif()
+set(FASSMC_GENERATED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+configure_file(models/mechanism_list.h.in ${FASSMC_GENERATED_DIR}/models/mechanism_list.h @ONLY)
+configure_file(common/version.h.in ${FASSMC_GENERATED_DIR}/common/version.h @ONLY)
+
+add_library(fassmc_core
+  models/robot_params.cc
+  models/mechanism_instances.cc
+  trajectories/trajectory.cc
+  sim/plant.cc
+  sim/simulator.cc
+  sim/cvode_integrator.cc
+  metrics/metrics.cc
+)
+target_include_directories(fassmc_core PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR} ${FASSMC_GENERATED_DIR})
+target_link_libraries(fassmc_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)

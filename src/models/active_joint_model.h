@@ -1,0 +1,247 @@
+// The dynamics of a parallel manipulator in active-joint space, assembled by
+// the paper's method (eq. 1-5, spec 2): the open-chain model M_O, C_O, G_O of
+// the virtually cut mechanism and the loop-constraint Jacobian
+// Psi = d theta_O / d theta_a give
+//   M_a = Psi^T M_O Psi,  C_a = Psi^T M_O dPsi/dt + Psi^T C_O Psi,
+//   G_a = Psi^T G_O,      F_a = b_v theta' + f_c tanh(theta' / v_s)   (eq. 6),
+//   M_a theta'' + C_a theta' + G_a + F_a = tau.
+// Templated on the mechanism Mech<T> (models/mechanism.h), and through it on
+// the scalar, so double simulation and automatic differentiation (Jet scalars) share it.
+//
+// Workspace: a Pose holds everything at one configuration; the model itself is
+// immutable and safe to share between threads.
+#pragma once
+
+#include <cmath>
+
+#include "common/eigen_types.h"
+#include "models/mechanism.h"
+#include "models/robot_params.h"
+
+namespace fassmc {
+
+// Settings of forward kinematics by Newton.
+struct FkOptions {
+  int max_iterations = 25;
+  double tolerance = 1e-11;        // on the last Newton step [m, rad]
+  double max_change = 0.25;        // farther than this from the warm start is a jump to another branch
+  double min_conditioning = 1e-7;  // below this inverse condition of J_x: singular
+};
+
+enum class FkStatus { kOk, kNoConvergence, kSingular, kWorkingModeFlip, kBranchJump, kNonFinite };
+const char* FkStatusMessage(FkStatus s);
+
+template <class Mech>
+class ActiveJointModel {
+ public:
+  using T = typename Mech::Scalar;
+  static constexpr int kN = Mech::kNumActive;
+  static constexpr int kNX = Mech::kNumTask;
+  static constexpr int kNO = Mech::kNumOpen;
+  static_assert(kN == kNX, "the active-joint model needs as many actuators as task coordinates");
+  using Mechanism = Mech;
+  using Pose = typename Mech::Pose;
+  using VecA = Vec<T, kN>;
+  using VecX = Vec<T, kNX>;
+  using VecO = Vec<T, kNO>;
+  using MatAA = Mat<T, kN, kN>;
+  using MatOA = Mat<T, kNO, kN>;
+  using MatOO = Mat<T, kNO, kNO>;
+  using MatXX = Mat<T, kNX, kNX>;
+
+  // The dynamic terms at one state.
+  struct Terms {
+    MatAA M;     // M_a
+    VecA C_dq;   // C_a theta'
+    VecA G;      // G_a
+    VecA F;      // F_a
+  };
+
+  // The two singularity measures (spec 1, issue "Kinematics"): `inverse` is
+  // min_i |sin(psi_i - theta_i)|, zero when a chain is stretched or folded
+  // (J_theta singular, type I); `direct` is n / (|J_x|_F |J_x^-1|_F), the
+  // inverse Frobenius condition number of J_x scaled into (0, 1], zero at a
+  // direct-kinematic (type II) singularity.
+  struct Singularity {
+    T inverse;
+    T direct;
+  };
+
+  explicit ActiveJointModel(const RobotParams<T>& p) : mech_(p) {}
+
+  const Mech& mechanism() const { return mech_; }
+  const RobotParams<T>& params() const { return mech_.params(); }
+
+  // ---- Kinematics -------------------------------------------------------
+
+  // Closed-form inverse kinematics; false (and the chain) when unreachable.
+  bool InverseKinematics(const VecX& X, VecA* theta, int* chain = nullptr) const {
+    return mech_.CalcInverseKinematics(X, theta, chain);
+  }
+
+  // Inverse kinematics with its first two time derivatives, exact:
+  // X' = Psi_X theta' and X'' = Psi_X theta'' + H_X(theta', theta'), where
+  // Psi_X is the task block of Psi and H the closure's quadratic term.
+  bool InverseKinematics(const VecX& X, const VecX& dX, const VecX& ddX, VecA* theta,
+                         VecA* dtheta, VecA* ddtheta, int* chain = nullptr) const {
+    if (!mech_.CalcInverseKinematics(X, theta, chain)) return false;
+    Pose q;
+    mech_.CalcPose(*theta, X, &q);
+    // Psi_X^-1 = J_theta^-1 J_x, with J_theta diagonal.
+    const MatXX psi_x_inv = q.J_theta.cwiseInverse().asDiagonal() * q.J_x;
+    *dtheta = psi_x_inv * dX;
+    const VecO h = mech_.CalcQuadraticAcceleration(q, *dtheta, *dtheta);
+    *ddtheta = psi_x_inv * (ddX - h.template tail<kNX>());
+    return true;
+  }
+
+  // Forward kinematics by Newton on the loop closure, from the warm start *X.
+  // On kOk, *X is the pose to the tolerance; otherwise *X is left unchanged
+  // and the status says why (never a silently wrong pose). With a Jet scalar
+  // the last Newton step carries the exact implicit derivative dX/dtheta.
+  FkStatus ForwardKinematics(const VecA& theta, VecX* X, const FkOptions& opt = {}) const {
+    using std::abs;
+    VecX x = *X;
+    VecA r;
+    MatXX J;
+    for (int it = 0; it < opt.max_iterations; ++it) {
+      mech_.CalcClosure(theta, x, &r, &J);
+      const MatXX J_inv = J.inverse();
+      const VecX step = J_inv * r;
+      x -= step;
+      T step_norm = T(0);
+      for (int k = 0; k < kNX; ++k) step_norm = std::max(step_norm, T(abs(step[k])));
+      if (!(step_norm == step_norm)) return FkStatus::kNonFinite;
+      if (step_norm < T(opt.tolerance)) {
+        if (InverseConditioning(J, J_inv) < T(opt.min_conditioning)) return FkStatus::kSingular;
+        T change = T(0);
+        for (int k = 0; k < kNX; ++k) change = std::max(change, T(abs(x[k] - (*X)[k])));
+        if (change > T(opt.max_change)) return FkStatus::kBranchJump;
+        Pose q;
+        mech_.CalcPose(theta, x, &q);
+        if (!mech_.InWorkingMode(q)) return FkStatus::kWorkingModeFlip;
+        *X = x;
+        return FkStatus::kOk;
+      }
+    }
+    return FkStatus::kNoConvergence;
+  }
+
+  Singularity CalcSingularity(const Pose& q) const {
+    using std::abs;
+    Singularity s;
+    s.inverse = abs(q.sin_rel[0]);
+    for (int i = 1; i < kN; ++i) {
+      const T v = abs(q.sin_rel[i]);
+      if (v < s.inverse) s.inverse = v;
+    }
+    s.direct = InverseConditioning(q.J_x, q.J_x_inv);
+    return s;
+  }
+
+  // ---- Dynamics ---------------------------------------------------------
+
+  void CalcPose(const VecA& theta, const VecX& X, Pose* q) const { mech_.CalcPose(theta, X, q); }
+
+  // M_a = Psi^T M_O Psi (eq. 5).
+  MatAA CalcMassMatrix(const Pose& q) const {
+    MatOO M_O, C_O;
+    VecO G_O;
+    mech_.CalcOpenChainDynamics(q, VecO::Zero(), &M_O, &C_O, &G_O);
+    return q.Psi.transpose() * M_O * q.Psi;
+  }
+
+  // dPsi/dt at active velocity dtheta: column j is H(dtheta, e_j).
+  MatOA CalcPsiDot(const Pose& q, const VecA& dtheta) const {
+    MatOA out;
+    for (int j = 0; j < kN; ++j) {
+      out.col(j) = mech_.CalcQuadraticAcceleration(q, dtheta, VecA::Unit(j));
+    }
+    return out;
+  }
+
+  // C_a(theta, theta') w = Psi^T M_O dPsi w + Psi^T C_O Psi w, with dPsi w = H(theta', w).
+  VecA CalcCoriolisTimes(const Pose& q, const VecA& dtheta, const VecA& w) const {
+    MatOO M_O, C_O;
+    VecO G_O;
+    mech_.CalcOpenChainDynamics(q, q.Psi * dtheta, &M_O, &C_O, &G_O);
+    const VecO h = mech_.CalcQuadraticAcceleration(q, dtheta, w);
+    return q.Psi.transpose() * (M_O * h + C_O * (q.Psi * w));
+  }
+
+  // C_a = Psi^T M_O dPsi/dt + Psi^T C_O Psi (eq. 5).
+  MatAA CalcCoriolisMatrix(const Pose& q, const VecA& dtheta) const {
+    MatOO M_O, C_O;
+    VecO G_O;
+    mech_.CalcOpenChainDynamics(q, q.Psi * dtheta, &M_O, &C_O, &G_O);
+    return q.Psi.transpose() * (M_O * CalcPsiDot(q, dtheta) + C_O * q.Psi);
+  }
+
+  // G_a = Psi^T G_O.
+  VecA CalcGravity(const Pose& q) const {
+    MatOO M_O, C_O;
+    VecO G_O;
+    mech_.CalcOpenChainDynamics(q, VecO::Zero(), &M_O, &C_O, &G_O);
+    return q.Psi.transpose() * G_O;
+  }
+
+  // Active-joint friction, paper eq. 6: b_v theta' + f_c tanh(theta' / v_s).
+  VecA CalcFriction(const VecA& dtheta) const {
+    using std::tanh;
+    const RobotParams<T>& p = params();
+    VecA f;
+    for (int i = 0; i < kN; ++i) f[i] = p.b_v * dtheta[i] + p.f_c * tanh(dtheta[i] / p.v_s);
+    return f;
+  }
+
+  // All terms at once, sharing one evaluation of the open-chain model.
+  Terms CalcTerms(const Pose& q, const VecA& dtheta) const {
+    MatOO M_O, C_O;
+    VecO G_O;
+    const VecO dq_O = q.Psi * dtheta;
+    mech_.CalcOpenChainDynamics(q, dq_O, &M_O, &C_O, &G_O);
+    const VecO h = mech_.CalcQuadraticAcceleration(q, dtheta, dtheta);
+    const Mat<T, kN, kNO> PtM = q.Psi.transpose() * M_O;
+    Terms t;
+    t.M = PtM * q.Psi;
+    t.C_dq = PtM * h + q.Psi.transpose() * (C_O * dq_O);
+    t.G = q.Psi.transpose() * G_O;
+    t.F = CalcFriction(dtheta);
+    return t;
+  }
+
+  // tau = M_a theta'' + C_a theta' + G_a + F_a (friction of the model's own parameters).
+  VecA CalcInverseDynamics(const Pose& q, const VecA& dtheta, const VecA& ddtheta) const {
+    const Terms t = CalcTerms(q, dtheta);
+    return t.M * ddtheta + t.C_dq + t.G + t.F;
+  }
+
+  // theta'' = M_a^-1 (tau - C_a theta' - G_a - F_a).
+  VecA CalcForwardDynamics(const Pose& q, const VecA& dtheta, const VecA& tau) const {
+    const Terms t = CalcTerms(q, dtheta);
+    return t.M.inverse() * (tau - t.C_dq - t.G - t.F);
+  }
+
+  // T = 1/2 theta'^T M_a theta'.
+  T CalcKineticEnergy(const Pose& q, const VecA& dtheta) const {
+    return T(0.5) * dtheta.dot(CalcMassMatrix(q) * dtheta);
+  }
+
+  // V = -g . sum_b m_b com_b (zero for a horizontal install).
+  T CalcPotentialEnergy(const Pose& q) const {
+    T v = T(0);
+    for (const auto& b : mech_.CalcBodies(q)) v -= b.mass * params().gravity.dot(b.com);
+    return v;
+  }
+
+ private:
+  static T InverseConditioning(const MatXX& J, const MatXX& J_inv) {
+    using std::sqrt;
+    const T prod = sqrt(J.squaredNorm() * J_inv.squaredNorm());
+    return T(double(kNX)) / prod;
+  }
+
+  Mech mech_;
+};
+
+}  // namespace fassmc

@@ -1,0 +1,30 @@
+// The mechanism interface that ActiveJointModel<Mech> consumes. A mechanism
+// is a class template Mech<T> on the scalar type with:
+//
+//   using Scalar = T;
+//   static constexpr int kNumActive, kNumTask, kNumOpen;   // n, task dim, N_O
+//   static constexpr int kPassiveOffset, kTaskOffset;       // blocks of theta_O
+//   static constexpr const char* kName;                     // robot.type in JSON
+//   static RobotParams<double> DefaultParams();
+//   static Vec<double, kNumTask> HomePose();
+//   static const char* const* TaskNames();
+//   struct Pose { VecA theta; VecX X; MatXX J_x, J_x_inv; VecA J_theta; MatOA Psi; ... };
+//   explicit Mech(const RobotParams<T>&);
+//   bool CalcInverseKinematics(const VecX& X, VecA* theta, int* chain) const;
+//   void CalcClosure(theta, X, VecA* residual, MatXX* jac_X) const;   // for FK Newton
+//   void CalcPose(theta, X, Pose*) const;                              // fills Psi
+//   VecO CalcQuadraticAcceleration(const Pose&, v, w) const;          // dPsi[v] w
+//   void CalcOpenChainDynamics(const Pose&, dq_O, MatOO* M_O, MatOO* C_O, VecO* G_O) const;
+//   bool InWorkingMode(const Pose&) const;
+//   std::vector<BodyFrame<T>> CalcBodies(const Pose&) const;
+//
+// RrDyadMechanism (models/rr_dyad_mechanism.h) implements it for every robot
+// built of RR dyads; a mechanism of another topology implements it directly.
+// A header in models/mechanisms/ that ends with FASSMC_REGISTER_MECHANISM(Name)
+// is picked up by the build (src/CMakeLists.txt) and becomes selectable by
+// its kName in robot files: nothing else has to change.
+#pragma once
+
+#ifndef FASSMC_REGISTER_MECHANISM
+#define FASSMC_REGISTER_MECHANISM(Name)
+#endif

@@ -1,0 +1,43 @@
+// The plant integrated by SUNDIALS CVODE(S) between two control samples, the
+// accurate reference path (double only). Restarted at every sample, since the
+// zero-order-hold torque jumps there, and never steps past t1. No SUNDIALS
+// type appears here.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "models/active_joint_model.h"
+#include "sim/plant.h"
+
+namespace fassmc {
+
+template <class Mech>
+class CvodeIntegrator {
+ public:
+  static constexpr int kN = Mech::kNumActive;
+  static constexpr int kNX = Mech::kNumTask;
+  using VecA = Vec<double, kN>;
+  using VecX = Vec<double, kNX>;
+
+  // Adams-Moulton with Newton iterations and a dense linear solver; rtol and
+  // atol are CVODE's relative and absolute tolerances.
+  CvodeIntegrator(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& disturbance,
+                  double rtol, double atol, const FkOptions& fk);
+  ~CvodeIntegrator();
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  // From (t0, theta, dtheta) to t1 under constant tau; X is the forward-
+  // kinematics warm start and ends as the pose at t1. False with a message on failure.
+  bool Advance(double t0, double t1, const VecA& tau, VecA* theta, VecA* dtheta, VecX* X,
+               std::string* message);
+
+  long num_rhs_evaluations() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fassmc

@@ -1,0 +1,68 @@
+// The true plant of a simulation and how it differs from the controller's
+// model (spec 3): other parameter values (masses and inertias scaled, any
+// field overridden, friction), a disturbance d(t) entering beside friction,
+//   M_a theta'' + C_a theta' + G_a + F_a + d(t) = tau,
+// optional measurement noise, and an optional torque limit.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/eigen_types.h"
+#include "models/robot_params.h"
+
+namespace fassmc {
+
+// d_i(t) = offset_i + amplitude_i sin(2 pi f t + phase_i).
+struct DisturbanceOptions {
+  std::vector<double> amplitude;   // per joint [N m]; empty: no sinusoid
+  double frequency_hz = 1.0;
+  std::vector<double> phase_deg;   // per joint; empty: 360 (i - 1) / n
+  std::vector<double> offset;      // per joint, constant [N m]; empty: none
+
+  bool active() const { return !amplitude.empty() || !offset.empty(); }
+  void Validate(int num_joints) const;  // throws naming the field
+
+  template <typename T, int N>
+  Vec<T, N> Eval(const T& t) const {
+    using std::sin;
+    Vec<T, N> d = Vec<T, N>::Zero();
+    for (int i = 0; i < N; ++i) {
+      if (!offset.empty()) d[i] += T(offset[i]);
+      if (!amplitude.empty()) {
+        const double ph = phase_deg.empty() ? 2.0 * M_PI * i / N : phase_deg[i] * M_PI / 180.0;
+        d[i] += T(amplitude[i]) * sin(T(2.0 * M_PI * frequency_hz) * t + T(ph));
+      }
+    }
+    return d;
+  }
+};
+
+// Gaussian noise added to the measurements the controller sees (not to the state).
+struct NoiseOptions {
+  double theta_std = 0.0;    // [rad]
+  double dtheta_std = 0.0;   // [rad/s]
+  std::uint64_t seed = 1;
+  bool active() const { return theta_std > 0 || dtheta_std > 0; }
+};
+
+struct PlantOptions {
+  // Robot fields the plant has other values of, applied first (e.g. {"m_p", 0.8}).
+  std::vector<std::pair<std::string, double>> overrides;
+  double mass_scale = 1.0;      // multiplies m1, m2, m_p
+  double inertia_scale = 1.0;   // multiplies I1, I2, I_p
+  DisturbanceOptions disturbance;
+  NoiseOptions noise;
+  double torque_limit = 0.0;    // |tau_i| <= limit [N m]; 0: no limit
+
+  void Validate(int num_joints) const;  // throws naming the field
+};
+
+// The plant's parameters: the robot's, with the overrides, then the scales.
+// Throws std::invalid_argument naming the field.
+RobotParams<double> MakePlantParams(const RobotParams<double>& robot, const PlantOptions& plant);
+
+}  // namespace fassmc

@@ -1,0 +1,113 @@
+// The sampled-data closed loop: at every control sample t_k = k / rate the
+// controller sees the (optionally noisy) measured state and returns a torque
+// that a zero-order hold applies to the plant until t_{k+1}. Between samples
+// the plant is integrated either by SUNDIALS CVODE (the accurate reference,
+// double only) or by a fixed-step RK4 with substeps, templated on the scalar
+// (the path automatic differentiation flows through).
+//
+// A run is a pure function of its inputs: every piece of mutable state lives
+// in the call, so runs may proceed on several threads at once.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "models/active_joint_model.h"
+#include "sim/controller.h"
+#include "sim/plant.h"
+#include "trajectories/trajectory.h"
+
+namespace fassmc {
+
+enum class IntegratorType { kRk4, kCvode };
+const char* IntegratorName(IntegratorType t);
+
+struct SimOptions {
+  double control_rate_hz = 1000.0;
+  double duration = 7.0;                 // [s]
+  IntegratorType integrator = IntegratorType::kRk4;
+  int rk4_substeps = 2;                  // RK4 steps per control period
+  double cvode_rtol = 1e-10;
+  double cvode_atol = 1e-12;
+  // Task-space offset of the initial pose from X_d(0), at rest (spec 3:
+  // (+0.01 m, -0.01 m)); empty means the spec's, truncated to the task size.
+  std::vector<double> initial_offset;
+  double singularity_threshold = 1e-3;   // stop when a measure falls below
+  double max_speed = 100.0;              // [rad/s]; faster is divergence
+  FkOptions fk;
+
+  void Validate() const;                 // throws naming the field
+  int num_samples() const;               // control periods in `duration`
+};
+
+enum class SimStatus {
+  kOk,
+  kUnreachable,       // the reference or the initial pose is out of reach or singular
+  kSingular,          // the plant came too close to a singularity
+  kDiverged,          // non-finite state or speed above max_speed
+  kKinematicsFailed,  // the plant's forward kinematics failed
+  kControllerFailed,
+  kIntegratorFailed,
+};
+const char* SimStatusName(SimStatus s);
+
+// One control sample: the state at t_k and the torque held from t_k on.
+template <class Mech>
+struct SimSample {
+  using T = typename Mech::Scalar;
+  static constexpr int kN = Mech::kNumActive;
+  static constexpr int kNX = Mech::kNumTask;
+  T t;
+  Vec<T, kN> theta, dtheta, tau;
+  Vec<T, kN> theta_meas, dtheta_meas;     // what the controller saw
+  Vec<T, kN> theta_d, dtheta_d, ddtheta_d;
+  Vec<T, kNX> X, X_d;
+  T sing_inverse, sing_direct;            // singularity measures of the plant
+  std::vector<T> controller_state;
+};
+
+template <class Mech>
+struct SimResult {
+  SimStatus status = SimStatus::kOk;
+  std::string message;                    // why the run stopped early
+  std::vector<SimSample<Mech>> samples;
+  std::vector<std::string> controller_state_names;
+  bool ok() const { return status == SimStatus::kOk; }
+};
+
+// Joint references at every sample, by exact IK on the reference model.
+template <class Mech>
+struct ReferenceSamples {
+  using T = typename Mech::Scalar;
+  std::vector<Vec<T, Mech::kNumActive>> theta, dtheta, ddtheta;
+  std::vector<Vec<T, Mech::kNumTask>> X;
+};
+
+// The references of a run. Returns kUnreachable with a message naming the
+// time and the chain where the trajectory leaves the workspace or comes
+// closer to a singularity than opt.singularity_threshold.
+template <class Mech>
+SimStatus CalcReferences(const ActiveJointModel<Mech>& model, const TrajectoryOptions& traj,
+                         const SimOptions& opt, ReferenceSamples<Mech>* ref, std::string* message);
+
+// Runs the closed loop. `plant` is the true robot, `plant_opt` its
+// disturbance, noise and torque limit; `reference` is the model the joint
+// references come from (the controller's). The controller is Reset() first.
+template <class Mech>
+SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions& plant_opt,
+                         const ActiveJointModel<Mech>& reference, Controller<Mech>* controller,
+                         const TrajectoryOptions& traj, const SimOptions& opt);
+
+// One fixed RK4 step of the plant under constant torque, for benchmarks and
+// the RK4 path; X is the forward-kinematics warm start, updated.
+template <class Mech>
+bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist,
+             const typename Mech::Scalar& t, const typename Mech::Scalar& h,
+             const Vec<typename Mech::Scalar, Mech::kNumActive>& tau,
+             Vec<typename Mech::Scalar, Mech::kNumActive>* theta,
+             Vec<typename Mech::Scalar, Mech::kNumActive>* dtheta,
+             Vec<typename Mech::Scalar, Mech::kNumTask>* X, const FkOptions& fk = {});
+
+}  // namespace fassmc
+
+#include "sim/simulator-inl.h"

@@ -1,0 +1,22 @@
+include(GoogleTest)
+
+# One helper adds a test binary; tests mirror the source folders.
+function(fassmc_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE fassmc_core GTest::gtest_main Ceres::ceres)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)
+endfunction()
+
+fassmc_add_test(active_joint_model_test models/active_joint_model_test.cc)
+#fassmc_add_test(trajectory_test trajectories/trajectory_test.cc)
+#fassmc_add_test(simulator_test sim/simulator_test.cc)
+fassmc_add_test(layering_test layering_test.cc)
+target_compile_definitions(layering_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+#fassmc_add_test(cli_test experiments/cli_test.cc)
+#target_link_libraries(cli_test PRIVATE fassmc_experiments)
+#add_dependencies(cli_test fassmc)
+#target_compile_definitions(cli_test PRIVATE
+#  FASSMC_BINARY="$<TARGET_FILE:fassmc>"
+#  FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
