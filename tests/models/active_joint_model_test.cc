@@ -362,21 +362,26 @@ TEST(SingularityTest, MeasuresVanishAtTheSingularities) {
   using Model = ActiveJointModel<ThreeRrr<double>>;
   Model model(ThreeRrr<double>::DefaultParams());
   // Type I: a chain stretched (|C - A| = l1 + l2) gives sin(psi - theta) = 0.
-  // Reached by moving the platform away from base joint 1 at (0, 0.8).
-  double last = 1.0;
-  bool unreachable_seen = false;
-  for (double y = 0.0; y > -0.6; y -= 0.01) {
+  // Reached by moving the platform away from base joint 1 at (0, 0.8), with
+  // the edge of the workspace found by bisection.
+  auto inverse_measure = [&](double y, double* measure) {
     Vec<double, 3> X(0.0, y, 0.0), theta;
-    if (!model.InverseKinematics(X, &theta)) {
-      unreachable_seen = true;
-      break;
-    }
+    if (!model.InverseKinematics(X, &theta)) return false;
     Model::Pose q;
     model.CalcPose(theta, X, &q);
-    last = model.CalcSingularity(q).inverse;
+    *measure = model.CalcSingularity(q).inverse;
+    return true;
+  };
+  double inside = 0.0, outside = -0.6, m = 0.0;
+  ASSERT_TRUE(inverse_measure(inside, &m));
+  EXPECT_GT(m, 0.3);
+  ASSERT_FALSE(inverse_measure(outside, &m));
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (inside + outside);
+    (inverse_measure(mid, &m) ? inside : outside) = mid;
   }
-  EXPECT_TRUE(unreachable_seen);
-  EXPECT_LT(last, 0.2);
+  ASSERT_TRUE(inverse_measure(inside, &m));
+  EXPECT_LT(m, 1e-5);
   // Type II: rotate the platform until the passive links' lines meet in one
   // point; the direct measure must dip close to zero somewhere on the way.
   double min_direct = 1.0;
