@@ -8,11 +8,8 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(CMAKE_BUILD_TYPE STREQUAL "Release")
-  # -march=native is deliberately not used: binaries stay portable between the
-  # developer machines and CI.
-  add_compile_options(-O2)
-endif()
+# Release is CMake's -O3 -DNDEBUG. -march=native is deliberately not used:
+# binaries stay portable between the developer machines and CI.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 option(FASSMC_BUILD_TESTS "Build the GoogleTest suite" ON)

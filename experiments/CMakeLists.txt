@@ -1,1 +1,22 @@
+# The command line and its file bindings (JSON, CSV, figures), on top of the core.
+add_library(fassmc_experiments
+  io/json_reader.cc
+  io/scenario.cc
+  io/csv.cc
+  io/files.cc
+  io/figures.cc
+  io/run_output.cc
+  simulate.cc
+  dynamics.cc
+)
+target_include_directories(fassmc_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fassmc_experiments PUBLIC fassmc_core nlohmann_json::nlohmann_json)
 
+add_executable(fassmc main.cc)
+target_link_libraries(fassmc PRIVATE fassmc_experiments CLI11::CLI11)
+set_target_properties(fassmc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+if(FASSMC_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED CONFIG)
+  add_subdirectory(bench)
+endif()

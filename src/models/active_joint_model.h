@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cmath>
+#include <type_traits>
 
 #include "common/eigen_types.h"
 #include "models/mechanism.h"
@@ -23,7 +24,9 @@ namespace fassmc {
 // Settings of forward kinematics by Newton.
 struct FkOptions {
   int max_iterations = 25;
-  double tolerance = 1e-11;        // on the last Newton step [m, rad]
+  // Newton stops after a step below this [m, rad]; quadratic convergence
+  // leaves an error of order tolerance^2, far below rounding.
+  double tolerance = 1e-9;
   double max_change = 0.25;        // farther than this from the warm start is a jump to another branch
   double min_conditioning = 1e-7;  // below this inverse condition of J_x: singular
 };
@@ -96,35 +99,52 @@ class ActiveJointModel {
   }
 
   // Forward kinematics by Newton on the loop closure, from the warm start *X.
-  // On kOk, *X is the pose to the tolerance; otherwise *X is left unchanged
-  // and the status says why (never a silently wrong pose). With a Jet scalar
-  // the last Newton step carries the exact implicit derivative dX/dtheta.
-  FkStatus ForwardKinematics(const VecA& theta, VecX* X, const FkOptions& opt = {}) const {
+  // On kOk, *X is the pose to machine precision and, if given, *pose is the
+  // configuration there; otherwise *X is left unchanged and the status says
+  // why (never a silently wrong pose). Newton stops once a step is below
+  // opt.tolerance, the step is applied, and quadratic convergence leaves an
+  // error of order tolerance^2. For a scalar with derivatives (a Jet), one
+  // more step makes them the exact implicit derivative dX/dtheta.
+  FkStatus ForwardKinematics(const VecA& theta, VecX* X, const FkOptions& opt = {},
+                             Pose* pose = nullptr) const {
     using std::abs;
+    Pose local;
+    Pose& q = pose ? *pose : local;
     VecX x = *X;
-    VecA r;
-    MatXX J;
+    int extra = std::is_floating_point<T>::value ? 0 : 1;
+    bool converged = false;
     for (int it = 0; it < opt.max_iterations; ++it) {
-      mech_.CalcClosure(theta, x, &r, &J);
-      const MatXX J_inv = J.inverse();
-      const VecX step = J_inv * r;
+      mech_.CalcPose(theta, x, &q, /*with_psi=*/false);
+      if (converged && extra-- <= 0) break;
+      const VecX step = q.J_closure_inv * q.residual;
       x -= step;
       T step_norm = T(0);
-      for (int k = 0; k < kNX; ++k) step_norm = std::max(step_norm, T(abs(step[k])));
-      if (!(step_norm == step_norm)) return FkStatus::kNonFinite;
-      if (step_norm < T(opt.tolerance)) {
-        if (InverseConditioning(J, J_inv) < T(opt.min_conditioning)) return FkStatus::kSingular;
-        T change = T(0);
-        for (int k = 0; k < kNX; ++k) change = std::max(change, T(abs(x[k] - (*X)[k])));
-        if (change > T(opt.max_change)) return FkStatus::kBranchJump;
-        Pose q;
-        mech_.CalcPose(theta, x, &q);
-        if (!mech_.InWorkingMode(q)) return FkStatus::kWorkingModeFlip;
-        *X = x;
-        return FkStatus::kOk;
+      for (int k = 0; k < kNX; ++k) {
+        if (abs(step[k]) > step_norm) step_norm = abs(step[k]);
       }
+      if (!(step_norm == step_norm)) return FkStatus::kNonFinite;
+      if (step_norm < T(opt.tolerance)) converged = true;
     }
-    return FkStatus::kNoConvergence;
+    if (!converged) return FkStatus::kNoConvergence;
+    if (!(q.X == x)) mech_.CalcPose(theta, x, &q, false);
+    if (InverseConditioning(q.J_x, q.J_x_inv) < T(opt.min_conditioning)) return FkStatus::kSingular;
+    T change = T(0);
+    for (int k = 0; k < kNX; ++k) {
+      if (abs(x[k] - (*X)[k]) > change) change = abs(x[k] - (*X)[k]);
+    }
+    if (change > T(opt.max_change)) return FkStatus::kBranchJump;
+    if (!mech_.InWorkingMode(q)) return FkStatus::kWorkingModeFlip;
+    mech_.CalcPsi(&q);  // for the dynamics
+    *X = x;
+    return FkStatus::kOk;
+  }
+
+  // A second-order prediction of the pose after the joints move by dtheta
+  // from the configuration q, X + Psi_X dtheta + H_X(dtheta, dtheta) / 2: a
+  // warm start that leaves Newton one step.
+  VecX PredictPose(const Pose& q, const VecA& dtheta) const {
+    const VecO h = mech_.CalcQuadraticAcceleration(q, dtheta, dtheta);
+    return q.X + q.Psi.template bottomRows<kNX>() * dtheta + T(0.5) * h.template tail<kNX>();
   }
 
   Singularity CalcSingularity(const Pose& q) const {
@@ -143,13 +163,22 @@ class ActiveJointModel {
 
   void CalcPose(const VecA& theta, const VecX& X, Pose* q) const { mech_.CalcPose(theta, X, q); }
 
-  // M_a = Psi^T M_O Psi (eq. 5).
-  MatAA CalcMassMatrix(const Pose& q) const {
-    MatOO M_O, C_O;
-    VecO G_O;
-    mech_.CalcOpenChainDynamics(q, VecO::Zero(), &M_O, &C_O, &G_O);
-    return q.Psi.transpose() * M_O * q.Psi;
+  // The open-chain matrices of eq. 1 as dense matrices (for checks and
+  // reports; the dynamics below apply them as operators).
+  MatOO CalcMassMatrixOpen(const Pose& q) const {
+    MatOO M;
+    for (int j = 0; j < kNO; ++j) M.col(j) = mech_.MultiplyMassOpen(q, VecO::Unit(j));
+    return M;
   }
+  MatOO CalcCoriolisMatrixOpen(const Pose& q, const VecA& dtheta) const {
+    const VecO dq_O = q.Psi * dtheta;
+    MatOO C;
+    for (int j = 0; j < kNO; ++j) C.col(j) = mech_.MultiplyCoriolisOpen(q, dq_O, VecO::Unit(j));
+    return C;
+  }
+
+  // M_a = Psi^T M_O Psi (eq. 5).
+  MatAA CalcMassMatrix(const Pose& q) const { return q.Psi.transpose() * MassTimesPsi(q); }
 
   // dPsi/dt at active velocity dtheta: column j is H(dtheta, e_j).
   MatOA CalcPsiDot(const Pose& q, const VecA& dtheta) const {
@@ -162,28 +191,20 @@ class ActiveJointModel {
 
   // C_a(theta, theta') w = Psi^T M_O dPsi w + Psi^T C_O Psi w, with dPsi w = H(theta', w).
   VecA CalcCoriolisTimes(const Pose& q, const VecA& dtheta, const VecA& w) const {
-    MatOO M_O, C_O;
-    VecO G_O;
-    mech_.CalcOpenChainDynamics(q, q.Psi * dtheta, &M_O, &C_O, &G_O);
     const VecO h = mech_.CalcQuadraticAcceleration(q, dtheta, w);
-    return q.Psi.transpose() * (M_O * h + C_O * (q.Psi * w));
+    return q.Psi.transpose() * (mech_.MultiplyMassOpen(q, h) +
+                                mech_.MultiplyCoriolisOpen(q, q.Psi * dtheta, q.Psi * w));
   }
 
   // C_a = Psi^T M_O dPsi/dt + Psi^T C_O Psi (eq. 5).
   MatAA CalcCoriolisMatrix(const Pose& q, const VecA& dtheta) const {
-    MatOO M_O, C_O;
-    VecO G_O;
-    mech_.CalcOpenChainDynamics(q, q.Psi * dtheta, &M_O, &C_O, &G_O);
-    return q.Psi.transpose() * (M_O * CalcPsiDot(q, dtheta) + C_O * q.Psi);
+    MatAA C;
+    for (int j = 0; j < kN; ++j) C.col(j) = CalcCoriolisTimes(q, dtheta, VecA::Unit(j));
+    return C;
   }
 
   // G_a = Psi^T G_O.
-  VecA CalcGravity(const Pose& q) const {
-    MatOO M_O, C_O;
-    VecO G_O;
-    mech_.CalcOpenChainDynamics(q, VecO::Zero(), &M_O, &C_O, &G_O);
-    return q.Psi.transpose() * G_O;
-  }
+  VecA CalcGravity(const Pose& q) const { return q.Psi.transpose() * mech_.CalcGravityOpen(q); }
 
   // Active-joint friction, paper eq. 6: b_v theta' + f_c tanh(theta' / v_s).
   VecA CalcFriction(const VecA& dtheta) const {
@@ -194,18 +215,15 @@ class ActiveJointModel {
     return f;
   }
 
-  // All terms at once, sharing one evaluation of the open-chain model.
+  // All terms at once.
   Terms CalcTerms(const Pose& q, const VecA& dtheta) const {
-    MatOO M_O, C_O;
-    VecO G_O;
     const VecO dq_O = q.Psi * dtheta;
-    mech_.CalcOpenChainDynamics(q, dq_O, &M_O, &C_O, &G_O);
     const VecO h = mech_.CalcQuadraticAcceleration(q, dtheta, dtheta);
-    const Mat<T, kN, kNO> PtM = q.Psi.transpose() * M_O;
     Terms t;
-    t.M = PtM * q.Psi;
-    t.C_dq = PtM * h + q.Psi.transpose() * (C_O * dq_O);
-    t.G = q.Psi.transpose() * G_O;
+    t.M = q.Psi.transpose() * MassTimesPsi(q);
+    t.C_dq = q.Psi.transpose() *
+             (mech_.MultiplyMassOpen(q, h) + mech_.MultiplyCoriolisOpen(q, dq_O, dq_O));
+    t.G = q.Psi.transpose() * mech_.CalcGravityOpen(q);
     t.F = CalcFriction(dtheta);
     return t;
   }
@@ -235,6 +253,12 @@ class ActiveJointModel {
   }
 
  private:
+  MatOA MassTimesPsi(const Pose& q) const {
+    MatOA MP;
+    for (int j = 0; j < kN; ++j) MP.col(j) = mech_.MultiplyMassOpen(q, q.Psi.col(j));
+    return MP;
+  }
+
   static T InverseConditioning(const MatXX& J, const MatXX& J_inv) {
     using std::sqrt;
     const T prod = sqrt(J.squaredNorm() * J_inv.squaredNorm());

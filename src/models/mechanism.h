@@ -8,13 +8,17 @@
 //   static RobotParams<double> DefaultParams();
 //   static Vec<double, kNumTask> HomePose();
 //   static const char* const* TaskNames();
-//   struct Pose { VecA theta; VecX X; MatXX J_x, J_x_inv; VecA J_theta; MatOA Psi; ... };
+//   struct Pose { VecA theta; VecX X; VecA residual; MatXX J_closure_inv;
+//                 MatXX J_x, J_x_inv; VecA J_theta, sin_rel; MatOA Psi; ... };
 //   explicit Mech(const RobotParams<T>&);
 //   bool CalcInverseKinematics(const VecX& X, VecA* theta, int* chain) const;
-//   void CalcClosure(theta, X, VecA* residual, MatXX* jac_X) const;   // for FK Newton
-//   void CalcPose(theta, X, Pose*) const;                              // fills Psi
+//   void CalcPose(theta, X, Pose*, bool with_psi = true) const;  // closure, Jacobians[, Psi]
+//   void CalcPsi(Pose*) const;                     // completes a pose made without Psi
 //   VecO CalcQuadraticAcceleration(const Pose&, v, w) const;          // dPsi[v] w
-//   void CalcOpenChainDynamics(const Pose&, dq_O, MatOO* M_O, MatOO* C_O, VecO* G_O) const;
+//   VecO MultiplyMassOpen(const Pose&, x) const;                      // M_O x
+//   VecO MultiplyCoriolisOpen(const Pose&, dq_O, x) const;            // C_O x
+//   VecO CalcGravityOpen(const Pose&) const;                          // G_O
+//   VecA CalcPassiveAngles(const Pose&) const;
 //   bool InWorkingMode(const Pose&) const;
 //   std::vector<BodyFrame<T>> CalcBodies(const Pose&) const;
 //

@@ -5,22 +5,20 @@
 //
 // This class implements the mechanism interface that ActiveJointModel
 // consumes (see models/mechanism.h) for every such robot; a concrete robot
-// supplies only its platform through the Platform policy:
+// supplies only its platform through the Platform policy. The platform is a
+// rigid body with pose X = (x, y) (a point, kNumTask = 2) or X = (x, y, phi)
+// (kNumTask = 3), its centre of mass at P = (x, y), and chain i attached at
+// the body-fixed point c_i: C_i = P + R(phi) c_i.
 //
 //   struct Platform {
-//     static constexpr int kNumChains, kNumTask;
+//     static constexpr int kNumChains, kNumTask;    // kNumTask is 2 or 3
 //     static constexpr const char* kName;          // robot.type in JSON
 //     static RobotParams<double> DefaultParams();
 //     static Vec<double, kNumTask> HomePose();     // a well-conditioned pose
 //     static const char* const* TaskNames();       // "x", "y", ...
-//     // C_i(X) and dC_i/dX (2 x kNumTask).
-//     template <typename T> static void Attachment(const RobotParams<T>&, int i,
-//         const Vec<T, kNumTask>& X, Vec2<T>* C, Mat<T, 2, kNumTask>* dC_dX);
-//     // The second-order term sum_jk d2C_i/dX_j dX_k v_j w_k.
-//     template <typename T> static Vec2<T> AttachmentQuadratic(const RobotParams<T>&,
-//         int i, const Vec2<T>& C, const Vec<T, kNumTask>& X,
-//         const Vec<T, kNumTask>& v, const Vec<T, kNumTask>& w);
-//     // Platform as a free body in the coordinates X: mass matrix and gravity.
+//     // c_i in the platform frame [m].
+//     template <typename T> static Vec2<T> BodyPoint(const RobotParams<T>&, int i);
+//     // Mass matrix and gravity force of the platform in the coordinates X.
 //     template <typename T> static void PlatformBody(const RobotParams<T>&,
 //         Mat<T, kNumTask, kNumTask>* M, Vec<T, kNumTask>* G);
 //   };
@@ -31,6 +29,7 @@
 
 #include <array>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "common/eigen_types.h"
@@ -72,14 +71,17 @@ class RrDyadMechanism {
   struct Pose {
     VecA theta;
     VecX X;
-    VecA psi;
-    std::array<Vec2<T>, kNumActive> B, C, e_theta, u, n;  // u = e(psi), n = normal of u
+    std::array<Vec2<T>, kNumActive> B, C, e_theta, u, n;  // u = (C - B) / |C - B|, n its normal
     std::array<Mat2X, kNumActive> dC;                     // dC_i/dX
     VecA sin_rel, cos_rel;                                // sin, cos of (psi_i - theta_i)
+    VecA residual;    // loop closure Phi_i = (|C_i - B_i|^2 - l2^2) / (2 l2), zero when closed
+    MatXX J_closure_inv;  // (dPhi/dX)^-1, for Newton
     MatXX J_x;        // loop-closure Jacobian in X: J_x X' = J_theta theta'
     VecA J_theta;     // its active-joint part, diagonal: l1 sin(psi_i - theta_i)
     MatXX J_x_inv;
     MatOA Psi;        // d theta_O / d theta_a (paper eq. 2)
+    bool theta_valid = false;  // B, e_theta computed for `theta`
+    bool psi_valid = false;    // Psi computed
   };
 
   static RobotParams<double> DefaultParams() { return Platform::DefaultParams(); }
@@ -87,14 +89,17 @@ class RrDyadMechanism {
   static const char* const* TaskNames() { return Platform::TaskNames(); }
 
   explicit RrDyadMechanism(const RobotParams<T>& p) : p_(p) {
-    using std::cos;
-    using std::sin;
     const T deg = T(M_PI / 180.0);
     for (int i = 0; i < kNumActive; ++i) {
-      const T a = p.alpha_deg[i] * deg;
-      A_[i] = p.R_b * UnitVector(a);
+      A_[i] = p.R_b * UnitVector(T(p.alpha_deg[i] * deg));
+      c_[i] = Platform::BodyPoint(p, i);
       sigma_[i] = T(double(p.sigma[i]));
     }
+    inv_l2_ = T(1) / p.l2;
+    m11_ = p.I1 + p.m1 * p.r1 * p.r1 + p.m2 * p.l1 * p.l1;
+    m22_ = p.I2 + p.m2 * p.r2 * p.r2;
+    h_ = p.m2 * p.l1 * p.r2;
+    Platform::PlatformBody(p, &M_P_, &G_P_);
   }
 
   const RobotParams<T>& params() const { return p_; }
@@ -107,10 +112,11 @@ class RrDyadMechanism {
     using std::acos;
     using std::atan2;
     using std::sqrt;
+    const Rotation rot = MakeRotation(X);
     for (int i = 0; i < kNumActive; ++i) {
       Vec2<T> C;
       Mat2X dC;
-      Platform::Attachment(p_, i, X, &C, &dC);
+      Attachment(rot, X, i, &C, &dC);
       const Vec2<T> d = C - A_[i];
       const T dist = sqrt(d.squaredNorm());
       const T arg = (p_.l1 * p_.l1 + dist * dist - p_.l2 * p_.l2) / (T(2) * p_.l1 * dist);
@@ -123,37 +129,33 @@ class RrDyadMechanism {
     return true;
   }
 
-  // Loop-closure residual Phi_i = (|C_i - B_i|^2 - l2^2) / (2 l2) and its
-  // Jacobian in X, for forward kinematics by Newton.
-  void CalcClosure(const VecA& theta, const VecX& X, VecA* residual, MatXX* jac_X) const {
-    using std::cos;
-    using std::sin;
-    for (int i = 0; i < kNumActive; ++i) {
-      Vec2<T> C;
-      Mat2X dC;
-      Platform::Attachment(p_, i, X, &C, &dC);
-      const Vec2<T> B = A_[i] + p_.l1 * UnitVector(theta[i]);
-      const Vec2<T> r = C - B;
-      (*residual)[i] = (r.squaredNorm() - p_.l2 * p_.l2) / (T(2) * p_.l2);
-      jac_X->row(i) = (r.transpose() * dC) / p_.l2;
-    }
-  }
-
-  // Passive angles, the velocity Jacobians and Psi at a configuration that
-  // satisfies the loop closure.
-  void CalcPose(const VecA& theta, const VecX& X, Pose* q) const {
-    using std::atan2;
+  // The configuration (theta, X): closure residual, velocity Jacobians and,
+  // unless `with_psi` is false (Newton iterations need only the closure), Psi.
+  // Meaningful for the dynamics where the residual is zero.
+  void CalcPose(const VecA& theta, const VecX& X, Pose* q, bool with_psi = true) const {
     using std::sqrt;
-    q->theta = theta;
+    // B_i depend on theta only: Newton iterations at one theta reuse them
+    // (for a scalar with derivatives, always recomputed: == compares values only).
+    if (!std::is_floating_point<T>::value || !q->theta_valid || !(q->theta == theta)) {
+      for (int i = 0; i < kNumActive; ++i) {
+        q->e_theta[i] = UnitVector(theta[i]);
+        q->B[i] = A_[i] + p_.l1 * q->e_theta[i];
+      }
+      q->theta = theta;
+      q->theta_valid = true;
+    }
     q->X = X;
+    VecA closure_scale;
+    const Rotation rot = MakeRotation(X);
     for (int i = 0; i < kNumActive; ++i) {
-      Platform::Attachment(p_, i, X, &q->C[i], &q->dC[i]);
-      q->e_theta[i] = UnitVector(theta[i]);
-      q->B[i] = A_[i] + p_.l1 * q->e_theta[i];
+      Attachment(rot, X, i, &q->C[i], &q->dC[i]);
       const Vec2<T> r = q->C[i] - q->B[i];
-      q->u[i] = r / sqrt(r.squaredNorm());
+      const T r2 = r.squaredNorm();
+      const T inv_norm = T(1) / sqrt(r2);
+      q->residual[i] = (r2 - p_.l2 * p_.l2) * T(0.5) * inv_l2_;
+      closure_scale[i] = p_.l2 * inv_norm;  // dPhi_i/dX = (|r| / l2) u^T dC
+      q->u[i] = r * inv_norm;
       q->n[i] = Vec2<T>(-q->u[i].y(), q->u[i].x());
-      q->psi[i] = atan2(q->u[i].y(), q->u[i].x());
       q->cos_rel[i] = q->u[i].dot(q->e_theta[i]);
       q->sin_rel[i] = q->e_theta[i].x() * q->u[i].y() - q->e_theta[i].y() * q->u[i].x();
       // Velocity closure of chain i: u_i . C_i' = u_i . B_i' = l1 sin(psi_i - theta_i) theta_i'.
@@ -161,16 +163,31 @@ class RrDyadMechanism {
       q->J_theta[i] = p_.l1 * q->sin_rel[i];
     }
     q->J_x_inv = q->J_x.inverse();
+    q->J_closure_inv = q->J_x_inv * closure_scale.asDiagonal();
+    q->psi_valid = false;
+    if (with_psi) CalcPsi(q);
+  }
+
+  // Completes a pose computed without Psi.
+  void CalcPsi(Pose* q) const {
+    q->psi_valid = true;
     // Psi = d theta_O / d theta_a = [I; d psi / d theta; dX / d theta].
     const MatXX K = q->J_x_inv * q->J_theta.asDiagonal();  // dX/dtheta
-    q->Psi.setZero();
     q->Psi.template topRows<kNumActive>().setIdentity();
     q->Psi.template bottomRows<kNumTask>() = K;
     // psi_i' = (n_i . C_i' - l1 cos(psi_i - theta_i) theta_i') / l2.
     for (int i = 0; i < kNumActive; ++i) {
-      q->Psi.row(kPassiveOffset + i) = (q->n[i].transpose() * q->dC[i] * K) / p_.l2;
-      q->Psi(kPassiveOffset + i, i) -= p_.l1 * q->cos_rel[i] / p_.l2;
+      q->Psi.row(kPassiveOffset + i) = (q->n[i].transpose() * q->dC[i] * K) * inv_l2_;
+      q->Psi(kPassiveOffset + i, i) -= p_.l1 * q->cos_rel[i] * inv_l2_;
     }
+  }
+
+  // The passive angles psi_i (absolute angle of B_i C_i).
+  VecA CalcPassiveAngles(const Pose& q) const {
+    using std::atan2;
+    VecA psi;
+    for (int i = 0; i < kNumActive; ++i) psi[i] = atan2(q.u[i].y(), q.u[i].x());
+    return psi;
   }
 
   // The symmetric bilinear form H(v, w) = dPsi[v] w: with active velocities v
@@ -187,11 +204,17 @@ class RrDyadMechanism {
     for (int i = 0; i < kNumActive; ++i) {
       const T psi_vw = qv[kPassiveOffset + i] * qw[kPassiveOffset + i];
       const T th_vw = v[i] * w[i];
-      quad[i] = Platform::AttachmentQuadratic(p_, i, q.C[i], q.X, Xv, Xw);
+      // d2C_i/dphi2 = -R(phi) c_i = -(C_i - P); the other second derivatives vanish.
+      if constexpr (kNumTask == 3) {
+        quad[i] = -(Xv[2] * Xw[2]) * Vec2<T>(q.C[i].x() - q.X[0], q.C[i].y() - q.X[1]);
+      } else {
+        quad[i].setZero();
+      }
       // u . (dC X'' + quad) = u . B'' - l2 psi'^2, B'' = -l1 theta'^2 e(theta).
       rhs[i] = -p_.l1 * q.cos_rel[i] * th_vw - p_.l2 * psi_vw - q.u[i].dot(quad[i]);
     }
-    VecO out = VecO::Zero();
+    VecO out;
+    out.template head<kNumActive>().setZero();
     const VecX Xdd = q.J_x_inv * rhs;
     out.template tail<kNumTask>() = Xdd;
     for (int i = 0; i < kNumActive; ++i) {
@@ -202,38 +225,48 @@ class RrDyadMechanism {
     return out;
   }
 
-  // Open-chain dynamics (paper eq. 1) in theta_O: each dyad in absolute angles
-  // (theta_i, psi_i), and the platform as a free body.
+  // Open-chain dynamics (paper eq. 1) in theta_O, as operators: each dyad in
+  // absolute angles (theta_i, psi_i), and the platform as a free body,
   //   M_dyad = [I1 + m1 r1^2 + m2 l1^2, h cos(psi - theta); ., I2 + m2 r2^2], h = m2 l1 r2,
   //   C_dyad = [0, -h sin(psi - theta) psi'; h sin(psi - theta) theta', 0].
-  void CalcOpenChainDynamics(const Pose& q, const VecO& dq_O, MatOO* M_O, MatOO* C_O,
-                             VecO* G_O) const {
-    const RobotParams<T>& p = p_;
-    const T m11 = p.I1 + p.m1 * p.r1 * p.r1 + p.m2 * p.l1 * p.l1;
-    const T m22 = p.I2 + p.m2 * p.r2 * p.r2;
-    const T h = p.m2 * p.l1 * p.r2;
-    const T g1 = p.m1 * p.r1 + p.m2 * p.l1;
-    const T g2 = p.m2 * p.r2;
-    M_O->setZero();
-    C_O->setZero();
-    G_O->setZero();
+  // M_O x:
+  VecO MultiplyMassOpen(const Pose& q, const VecO& x) const {
+    VecO y;
     for (int i = 0; i < kNumActive; ++i) {
       const int a = i, b = kPassiveOffset + i;
-      (*M_O)(a, a) = m11;
-      (*M_O)(b, b) = m22;
-      (*M_O)(a, b) = (*M_O)(b, a) = h * q.cos_rel[i];
-      (*C_O)(a, b) = -h * q.sin_rel[i] * dq_O[b];
-      (*C_O)(b, a) = h * q.sin_rel[i] * dq_O[a];
-      // G = dV/dq with V = -g . (m1 (A + r1 e(theta)) + m2 (B + r2 u)); de/da = n.
-      const Vec2<T> n_theta(-q.e_theta[i].y(), q.e_theta[i].x());
-      (*G_O)[a] = -g1 * p.gravity.dot(n_theta);
-      (*G_O)[b] = -g2 * p.gravity.dot(q.n[i]);
+      const T hc = h_ * q.cos_rel[i];
+      y[a] = m11_ * x[a] + hc * x[b];
+      y[b] = hc * x[a] + m22_ * x[b];
     }
-    MatXX M_P;
-    VecX G_P;
-    Platform::PlatformBody(p, &M_P, &G_P);
-    M_O->template bottomRightCorner<kNumTask, kNumTask>() = M_P;
-    G_O->template tail<kNumTask>() = G_P;
+    y.template tail<kNumTask>() = M_P_ * x.template tail<kNumTask>();
+    return y;
+  }
+
+  // C_O(theta_O, dq_O) x:
+  VecO MultiplyCoriolisOpen(const Pose& q, const VecO& dq_O, const VecO& x) const {
+    VecO y;
+    for (int i = 0; i < kNumActive; ++i) {
+      const int a = i, b = kPassiveOffset + i;
+      const T hs = h_ * q.sin_rel[i];
+      y[a] = -hs * dq_O[b] * x[b];
+      y[b] = hs * dq_O[a] * x[a];
+    }
+    y.template tail<kNumTask>().setZero();
+    return y;
+  }
+
+  // G_O = dV/dtheta_O with V = -g . sum of m com over the bodies.
+  VecO CalcGravityOpen(const Pose& q) const {
+    const T g1 = p_.m1 * p_.r1 + p_.m2 * p_.l1;
+    const T g2 = p_.m2 * p_.r2;
+    VecO G;
+    for (int i = 0; i < kNumActive; ++i) {
+      const Vec2<T> n_theta(-q.e_theta[i].y(), q.e_theta[i].x());  // de(theta)/dtheta
+      G[i] = -g1 * p_.gravity.dot(n_theta);
+      G[kPassiveOffset + i] = -g2 * p_.gravity.dot(q.n[i]);
+    }
+    G.template tail<kNumTask>() = G_P_;
+    return G;
   }
 
   // Working mode of chain i: sigma_i = +1 puts B_i counter-clockwise of A_i C_i,
@@ -248,9 +281,10 @@ class RrDyadMechanism {
   // The bodies (active links, passive links, platform) at a configuration.
   std::vector<BodyFrame<T>> CalcBodies(const Pose& q) const {
     std::vector<BodyFrame<T>> out;
+    const VecA psi = CalcPassiveAngles(q);
     for (int i = 0; i < kNumActive; ++i) {
       out.push_back({A_[i] + p_.r1 * q.e_theta[i], q.theta[i], p_.m1, p_.I1});
-      out.push_back({q.B[i] + p_.r2 * q.u[i], q.psi[i], p_.m2, p_.I2});
+      out.push_back({q.B[i] + p_.r2 * q.u[i], psi[i], p_.m2, p_.I2});
     }
     const Vec2<T> P(q.X[0], q.X[1]);
     const T phi = kNumTask > 2 ? q.X[kNumTask - 1] : T(0);
@@ -260,9 +294,35 @@ class RrDyadMechanism {
   }
 
  private:
+  static_assert(kNumTask == 2 || kNumTask == 3, "the platform is a point (x, y) or a body (x, y, phi)");
+  struct Rotation {
+    T c, s;
+  };
+  static Rotation MakeRotation(const VecX& X) {
+    using std::cos;
+    using std::sin;
+    if constexpr (kNumTask == 3) {
+      return {cos(X[2]), sin(X[2])};
+    } else {
+      return {T(1), T(0)};
+    }
+  }
+  // C_i = P + R(phi) c_i and dC_i/dX = [I, d(R c_i)/dphi].
+  void Attachment(const Rotation& rot, const VecX& X, int i, Vec2<T>* C, Mat2X* dC) const {
+    const Vec2<T> Rc(rot.c * c_[i].x() - rot.s * c_[i].y(), rot.s * c_[i].x() + rot.c * c_[i].y());
+    *C = Vec2<T>(X[0] + Rc.x(), X[1] + Rc.y());
+    dC->template leftCols<2>().setIdentity();
+    if constexpr (kNumTask == 3) dC->col(2) = Vec2<T>(-Rc.y(), Rc.x());
+  }
+
   RobotParams<T> p_;
-  std::array<Vec2<T>, kNumActive> A_;
+  std::array<Vec2<T>, kNumActive> A_;   // base joints
+  std::array<Vec2<T>, kNumActive> c_;   // attachment points in the platform frame
   std::array<T, kNumActive> sigma_;
+  T inv_l2_;
+  T m11_, m22_, h_;   // dyad inertia constants
+  MatXX M_P_;         // platform mass matrix in X
+  VecX G_P_;          // platform gravity in X
 };
 
 }  // namespace fassmc

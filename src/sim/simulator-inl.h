@@ -10,8 +10,22 @@
 namespace fassmc {
 namespace internal {
 
-// theta'' of the plant: M_a theta'' = tau - C_a theta' - G_a - F_a - d(t).
-// Solves forward kinematics from the warm start *X first; false if it fails.
+// theta'' of the plant at a known configuration q:
+// M_a theta'' = tau - C_a theta' - G_a - F_a - d(t).
+template <class Mech>
+Vec<typename Mech::Scalar, Mech::kNumActive> PlantAccelerationAt(
+    const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist,
+    const typename Mech::Scalar& t, const typename ActiveJointModel<Mech>::Pose& q,
+    const Vec<typename Mech::Scalar, Mech::kNumActive>& dtheta,
+    const Vec<typename Mech::Scalar, Mech::kNumActive>& tau) {
+  using T = typename Mech::Scalar;
+  constexpr int kN = Mech::kNumActive;
+  if (!dist.active()) return plant.CalcForwardDynamics(q, dtheta, tau);
+  return plant.CalcForwardDynamics(q, dtheta, Vec<T, kN>(tau - dist.template Eval<T, kN>(t)));
+}
+
+// The same where only theta is known: forward kinematics from the warm start
+// *X first (updated); false if it fails.
 template <class Mech>
 bool PlantAcceleration(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist,
                        const typename Mech::Scalar& t,
@@ -20,14 +34,9 @@ bool PlantAcceleration(const ActiveJointModel<Mech>& plant, const DisturbanceOpt
                        const Vec<typename Mech::Scalar, Mech::kNumActive>& tau,
                        Vec<typename Mech::Scalar, Mech::kNumTask>* X, const FkOptions& fk,
                        Vec<typename Mech::Scalar, Mech::kNumActive>* ddtheta) {
-  using T = typename Mech::Scalar;
-  constexpr int kN = Mech::kNumActive;
-  if (plant.ForwardKinematics(theta, X, fk) != FkStatus::kOk) return false;
   typename ActiveJointModel<Mech>::Pose q;
-  plant.CalcPose(theta, *X, &q);
-  Vec<T, kN> rhs = tau;
-  if (dist.active()) rhs -= dist.template Eval<T, kN>(t);
-  *ddtheta = plant.CalcForwardDynamics(q, dtheta, rhs);
+  if (plant.ForwardKinematics(theta, X, fk, &q) != FkStatus::kOk) return false;
+  *ddtheta = PlantAccelerationAt(plant, dist, t, q, dtheta, tau);
   return true;
 }
 
@@ -45,24 +54,40 @@ bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
              const Vec<typename Mech::Scalar, Mech::kNumActive>& tau,
              Vec<typename Mech::Scalar, Mech::kNumActive>* theta,
              Vec<typename Mech::Scalar, Mech::kNumActive>* dtheta,
-             Vec<typename Mech::Scalar, Mech::kNumTask>* X, const FkOptions& fk) {
+             typename ActiveJointModel<Mech>::Pose* pose, const FkOptions& fk) {
   using T = typename Mech::Scalar;
   using VecA = Vec<T, Mech::kNumActive>;
-  using internal::PlantAcceleration;
-  // Classic RK4 on y = (theta, theta'), torque held constant.
+  using Pose = typename ActiveJointModel<Mech>::Pose;
+  using internal::PlantAccelerationAt;
+  // Classic RK4 on y = (theta, theta'), torque held constant. Every stage's
+  // forward kinematics starts from a second-order prediction off the pose at
+  // the step's start, so Newton needs a single step.
+  const Pose& q0 = *pose;
+  auto pose_at = [&](const VecA& th, Pose* q) {
+    auto X = plant.PredictPose(q0, VecA(th - q0.theta));
+    return plant.ForwardKinematics(th, &X, fk, q) == FkStatus::kOk;
+  };
   const T half = T(0.5) * h;
-  const VecA q0 = *theta, v0 = *dtheta;
-  VecA a1, a2, a3, a4;
-  if (!PlantAcceleration(plant, dist, t, q0, v0, tau, X, fk, &a1)) return false;
-  const VecA q1 = q0 + half * v0, v1 = v0 + half * a1;
-  if (!PlantAcceleration(plant, dist, T(t + half), q1, v1, tau, X, fk, &a2)) return false;
-  const VecA q2 = q0 + half * v1, v2 = v0 + half * a2;
-  if (!PlantAcceleration(plant, dist, T(t + half), q2, v2, tau, X, fk, &a3)) return false;
-  const VecA q3 = q0 + h * v2, v3 = v0 + h * a3;
-  if (!PlantAcceleration(plant, dist, T(t + h), q3, v3, tau, X, fk, &a4)) return false;
+  const VecA v0 = *dtheta;
+  Pose q1, q2, q3;
+  const VecA a1 = PlantAccelerationAt(plant, dist, t, q0, v0, tau);
+  const VecA th1 = q0.theta + half * v0, v1 = v0 + half * a1;
+  if (!pose_at(th1, &q1)) return false;
+  const VecA a2 = PlantAccelerationAt(plant, dist, T(t + half), q1, v1, tau);
+  const VecA th2 = q0.theta + half * v1, v2 = v0 + half * a2;
+  if (!pose_at(th2, &q2)) return false;
+  const VecA a3 = PlantAccelerationAt(plant, dist, T(t + half), q2, v2, tau);
+  const VecA th3 = q0.theta + h * v2, v3 = v0 + h * a3;
+  if (!pose_at(th3, &q3)) return false;
+  const VecA a4 = PlantAccelerationAt(plant, dist, T(t + h), q3, v3, tau);
   const T sixth = h / T(6);
-  *theta = q0 + sixth * (v0 + T(2) * v1 + T(2) * v2 + v3);
-  *dtheta = v0 + sixth * (a1 + T(2) * a2 + T(2) * a3 + a4);
+  const VecA theta_new = q0.theta + sixth * (v0 + T(2) * v1 + T(2) * v2 + v3);
+  const VecA dtheta_new = v0 + sixth * (a1 + T(2) * a2 + T(2) * a3 + a4);
+  Pose q_new;
+  if (!pose_at(theta_new, &q_new)) return false;
+  *theta = theta_new;
+  *dtheta = dtheta_new;
+  *pose = q_new;
   return true;
 }
 
@@ -127,7 +152,7 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
   if (!result.ok()) return result;
 
   // Initial state: at rest at X_d(0) + offset (spec 3), by the plant's own IK.
-  VecX X = ref.X[0];
+  VecX X = ref.X[0];  // the plant's pose: initial guess, then the CVODE warm start
   for (int j = 0; j < kNX; ++j) {
     const double off = opt.initial_offset.empty() ? (j == 0 ? 0.01 : j == 1 ? -0.01 : 0.0)
                                                   : opt.initial_offset[j];
@@ -141,6 +166,8 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
                      std::to_string(chain + 1);
     return result;
   }
+  typename ActiveJointModel<Mech>::Pose q;  // the plant's configuration, kept current
+  plant.CalcPose(theta, X, &q);
 
   const int num = opt.num_samples();
   const double h = 1.0 / opt.control_rate_hz;
@@ -171,13 +198,11 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
     s.t = t;
     s.theta = theta;
     s.dtheta = dtheta;
-    s.X = X;
+    s.X = q.X;
     s.X_d = ref.X[k];
     s.theta_d = ref.theta[k];
     s.dtheta_d = ref.dtheta[k];
     s.ddtheta_d = ref.ddtheta[k];
-    typename ActiveJointModel<Mech>::Pose q;
-    plant.CalcPose(theta, X, &q);
     const auto sing = plant.CalcSingularity(q);
     s.sing_inverse = sing.inverse;
     s.sing_direct = sing.direct;
@@ -234,16 +259,19 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
     bool step_ok = true;
     std::string why;
     if constexpr (std::is_same_v<T, double>) {
-      if (cvode) step_ok = cvode->Advance(k * h, (k + 1) * h, tau, &theta, &dtheta, &X, &why);
+      if (cvode) {
+        X = q.X;
+        step_ok = cvode->Advance(k * h, (k + 1) * h, tau, &theta, &dtheta, &X, &why);
+        if (step_ok) step_ok = plant.ForwardKinematics(theta, &X, opt.fk, &q) == FkStatus::kOk;
+      }
     }
     if (!cvode) {
       for (int j = 0; j < substeps && step_ok; ++j) {
         step_ok = Rk4Step(plant, plant_opt.disturbance, T(t + T(j) * h_sub), h_sub, tau, &theta,
-                          &dtheta, &X, opt.fk);
+                          &dtheta, &q, opt.fk);
       }
       if (!step_ok) why = "forward kinematics failed inside an RK4 step";
     }
-    if (step_ok) step_ok = plant.ForwardKinematics(theta, &X, opt.fk) == FkStatus::kOk;
     bool finite = true;
     for (int i = 0; i < kN; ++i) {
       finite = finite && internal::IsFiniteScalar(theta[i]) && internal::IsFiniteScalar(dtheta[i]);

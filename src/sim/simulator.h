@@ -26,7 +26,7 @@ struct SimOptions {
   double control_rate_hz = 1000.0;
   double duration = 7.0;                 // [s]
   IntegratorType integrator = IntegratorType::kRk4;
-  int rk4_substeps = 2;                  // RK4 steps per control period
+  int rk4_substeps = 1;                  // RK4 steps per control period
   double cvode_rtol = 1e-10;
   double cvode_atol = 1e-12;
   // Task-space offset of the initial pose from X_d(0), at rest (spec 3:
@@ -98,15 +98,16 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
                          const ActiveJointModel<Mech>& reference, Controller<Mech>* controller,
                          const TrajectoryOptions& traj, const SimOptions& opt);
 
-// One fixed RK4 step of the plant under constant torque, for benchmarks and
-// the RK4 path; X is the forward-kinematics warm start, updated.
+// One fixed RK4 step of length h of the plant under the constant torque tau,
+// from (theta, dtheta) whose configuration is *pose; all three are updated.
+// False (state unchanged) when forward kinematics fails at a stage.
 template <class Mech>
 bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist,
              const typename Mech::Scalar& t, const typename Mech::Scalar& h,
              const Vec<typename Mech::Scalar, Mech::kNumActive>& tau,
              Vec<typename Mech::Scalar, Mech::kNumActive>* theta,
              Vec<typename Mech::Scalar, Mech::kNumActive>* dtheta,
-             Vec<typename Mech::Scalar, Mech::kNumTask>* X, const FkOptions& fk = {});
+             typename ActiveJointModel<Mech>::Pose* pose, const FkOptions& fk = {});
 
 }  // namespace fassmc
 

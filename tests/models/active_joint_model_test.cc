@@ -137,7 +137,7 @@ TYPED_TEST(ModelTest, PsiEqualsFiniteDifferenceOfTheLoopClosure) {
       typename TF::Model::Pose p;
       model.CalcPose(th, X, &p);
       Vec<double, TF::kNO> o;
-      o << th, p.psi, X;
+      o << th, model.mechanism().CalcPassiveAngles(p), X;
       return o;
     };
     for (int j = 0; j < TF::kN; ++j) {
@@ -284,12 +284,9 @@ TYPED_TEST(ModelTest, ForwardKinematicsReportsFailureInsteadOfAWrongPose) {
         EXPECT_EQ(X, start) << "a failed FK must leave the warm start unchanged";
         continue;
       }
-      typename TF::VecA r;
-      Mat<double, TF::kNX, TF::kNX> J;
-      model.mechanism().CalcClosure(s.theta, X, &r, &J);
-      EXPECT_LT(r.cwiseAbs().maxCoeff(), 1e-10);
       typename TF::Model::Pose q;
       model.CalcPose(s.theta, X, &q);
+      EXPECT_LT(q.residual.cwiseAbs().maxCoeff(), 1e-14);
       EXPECT_TRUE(model.mechanism().InWorkingMode(q));
       EXPECT_LE((X - start).cwiseAbs().maxCoeff(), FkOptions().max_change + 1e-9);
     }

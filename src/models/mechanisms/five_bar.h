@@ -37,17 +37,9 @@ struct FiveBarPlatform {
     return names;
   }
 
+  // Both chains meet at P itself.
   template <typename T>
-  static void Attachment(const RobotParams<T>& p, int i, const Vec<T, 2>& X, Vec2<T>* C,
-                         Mat<T, 2, 2>* dC) {
-    *C = X;
-    dC->setIdentity();
-  }
-
-  template <typename T>
-  static Vec2<T> AttachmentQuadratic(const RobotParams<T>& p, int i, const Vec2<T>& C,
-                                     const Vec<T, 2>& X, const Vec<T, 2>& v,
-                                     const Vec<T, 2>& w) {
+  static Vec2<T> BodyPoint(const RobotParams<T>& p, int i) {
     return Vec2<T>::Zero();
   }
 

@@ -25,24 +25,10 @@ struct ThreeRrrPlatform {
     return names;
   }
 
+  // c_i = r_p (cos alpha_i, sin alpha_i): C_i = P + r_p (cos(phi + alpha_i), sin(phi + alpha_i)).
   template <typename T>
-  static void Attachment(const RobotParams<T>& p, int i, const Vec<T, 3>& X, Vec2<T>* C,
-                         Mat<T, 2, 3>* dC) {
-    using std::cos;
-    using std::sin;
-    const T beta = X[2] + p.alpha_deg[i] * T(M_PI / 180.0);
-    const T cb = cos(beta), sb = sin(beta);
-    *C = Vec2<T>(X[0] + p.r_p * cb, X[1] + p.r_p * sb);
-    *dC << T(1), T(0), -p.r_p * sb,
-           T(0), T(1), p.r_p * cb;
-  }
-
-  // d2C/dphi2 = -r_p e(phi + alpha_i) = -(C - P); every other second derivative is zero.
-  template <typename T>
-  static Vec2<T> AttachmentQuadratic(const RobotParams<T>& p, int i, const Vec2<T>& C,
-                                     const Vec<T, 3>& X, const Vec<T, 3>& v,
-                                     const Vec<T, 3>& w) {
-    return -(v[2] * w[2]) * Vec2<T>(C.x() - X[0], C.y() - X[1]);
+  static Vec2<T> BodyPoint(const RobotParams<T>& p, int i) {
+    return p.r_p * UnitVector(T(p.alpha_deg[i] * (M_PI / 180.0)));
   }
 
   template <typename T>

@@ -3,6 +3,7 @@
 // with M_a, C_a, G_a from the controller's model (nominal parameters).
 #pragma once
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -51,14 +52,13 @@ class ComputedTorqueController final : public Controller<Mech> {
 
   bool Compute(const ControlInput<Mech>& in, VecA* tau) override {
     if (!have_pose_) X_ = in.X_d;
-    const FkStatus fk = model_.ForwardKinematics(in.theta, &X_);
+    typename Model::Pose q;
+    const FkStatus fk = model_.ForwardKinematics(in.theta, &X_, FkOptions(), &q);
     if (fk != FkStatus::kOk) {
       this->error_ = std::string("controller model: forward kinematics failed (") + FkStatusMessage(fk) + ")";
       return false;
     }
     have_pose_ = true;
-    typename Model::Pose q;
-    model_.CalcPose(in.theta, X_, &q);
     const typename Model::Terms terms = model_.CalcTerms(q, in.dtheta);
     const VecA e = in.theta - in.theta_d;
     const VecA de = in.dtheta - in.dtheta_d;

@@ -1,0 +1,99 @@
+// Benchmarks of the simulation core (Release build): one forward-dynamics
+// evaluation, one RK4 step, and whole 7 s paper-scenario runs at 1 kHz with
+// RK4 and with CVODE, reported with their real-time factors
+// (simulated seconds per wall-clock second).
+#include <benchmark/benchmark.h>
+
+#include "controllers/controller_factory.h"
+#include "io/scenario.h"
+#include "models/registry.h"
+
+namespace fassmc {
+namespace {
+
+Scenario PaperScenario() {
+  return ReadScenario(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper_sim.json");
+}
+
+template <template <typename> class M>
+void BM_ForwardDynamics(benchmark::State& state) {
+  using Mech = M<double>;
+  RobotParams<double> p = Mech::DefaultParams();
+  p.b_v = p.f_c = 0.05;
+  const ActiveJointModel<Mech> model(p);
+  const auto X0 = Mech::HomePose();
+  Vec<double, Mech::kNumActive> theta, dtheta = Vec<double, Mech::kNumActive>::Constant(0.3);
+  const Vec<double, Mech::kNumActive> tau = Vec<double, Mech::kNumActive>::Constant(0.1);
+  model.InverseKinematics(X0, &theta);
+  for (auto _ : state) {
+    // Forward kinematics from a warm start 1e-8 off (a typical prediction
+    // error inside an RK4 step), the pose with Psi, then theta''.
+    Vec<double, Mech::kNumTask> X = X0;
+    X[0] += 1e-8;
+    typename ActiveJointModel<Mech>::Pose q;
+    if (model.ForwardKinematics(theta, &X, FkOptions(), &q) != FkStatus::kOk) {
+      state.SkipWithError("forward kinematics failed");
+    }
+    benchmark::DoNotOptimize(model.CalcForwardDynamics(q, dtheta, tau));
+  }
+}
+BENCHMARK_TEMPLATE(BM_ForwardDynamics, ThreeRrr);
+BENCHMARK_TEMPLATE(BM_ForwardDynamics, FiveBar);
+
+void BM_ForwardDynamicsAtPose(benchmark::State& state) {
+  using Mech = ThreeRrr<double>;
+  const ActiveJointModel<Mech> model(Mech::DefaultParams());
+  const auto X = Mech::HomePose();
+  Vec<double, 3> theta, dtheta = Vec<double, 3>::Constant(0.3), tau = Vec<double, 3>::Constant(0.1);
+  model.InverseKinematics(X, &theta);
+  typename ActiveJointModel<Mech>::Pose q;
+  model.CalcPose(theta, X, &q);
+  for (auto _ : state) benchmark::DoNotOptimize(model.CalcForwardDynamics(q, dtheta, tau));
+}
+BENCHMARK(BM_ForwardDynamicsAtPose);
+
+void BM_Rk4Step(benchmark::State& state) {
+  using Mech = ThreeRrr<double>;
+  const Scenario sc = PaperScenario();
+  const ActiveJointModel<Mech> plant(MakePlantParams(sc.robot, sc.plant));
+  Vec<double, 3> X = Mech::HomePose(), theta, dtheta = Vec<double, 3>::Constant(0.1);
+  plant.InverseKinematics(X, &theta);
+  const Vec<double, 3> tau = Vec<double, 3>::Zero();
+  const Vec<double, 3> theta0 = theta;
+  ActiveJointModel<Mech>::Pose q0, q;
+  plant.CalcPose(theta, X, &q0);
+  for (auto _ : state) {
+    theta = theta0;
+    dtheta = Vec<double, 3>::Constant(0.1);
+    q = q0;
+    Rk4Step(plant, sc.plant.disturbance, 0.0, 1e-3, tau, &theta, &dtheta, &q);
+    benchmark::DoNotOptimize(theta);
+  }
+}
+BENCHMARK(BM_Rk4Step);
+
+void PaperRun(benchmark::State& state, IntegratorType integrator) {
+  using Mech = ThreeRrr<double>;
+  Scenario sc = PaperScenario();
+  sc.sim.integrator = integrator;
+  const ActiveJointModel<Mech> model(sc.robot);
+  const ActiveJointModel<Mech> plant(MakePlantParams(sc.robot, sc.plant));
+  auto controller = MakeController<Mech>(sc.controller, model);
+  for (auto _ : state) {
+    auto run = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
+    if (!run.ok()) state.SkipWithError(run.message.c_str());
+    benchmark::DoNotOptimize(run.samples.back().theta);
+  }
+  // Real-time factor: simulated seconds per wall second.
+  state.counters["realtime_factor"] =
+      benchmark::Counter(sc.sim.duration * state.iterations(), benchmark::Counter::kIsRate);
+}
+void BM_PaperRunRk4(benchmark::State& state) { PaperRun(state, IntegratorType::kRk4); }
+void BM_PaperRunCvode(benchmark::State& state) { PaperRun(state, IntegratorType::kCvode); }
+BENCHMARK(BM_PaperRunRk4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PaperRunCvode)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace fassmc
+
+BENCHMARK_MAIN();

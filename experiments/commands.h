@@ -1,0 +1,28 @@
+// The subcommands of the fassmc CLI, one file each; main.cc parses the
+// command line (CLI11) and calls these. Each returns the exit status: 0 done,
+// 1 the run failed numerically (the message says why, outputs so far are
+// kept), and throws ConfigError for bad input (main turns it into status 2).
+#pragma once
+
+#include <string>
+
+namespace fassmc {
+
+struct SimulateArgs {
+  std::string config;
+  std::string out;
+  std::string integrator;      // overrides sim.integrator when set
+  double duration = 0.0;       // overrides sim.duration when > 0
+  bool figures = true;
+  bool quiet = false;
+};
+int RunSimulate(const SimulateArgs& args);
+
+struct DynamicsArgs {
+  std::string robot;
+  std::string in;
+  std::string out;             // empty: standard output
+};
+int RunDynamics(const DynamicsArgs& args);
+
+}  // namespace fassmc

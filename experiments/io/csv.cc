@@ -1,0 +1,109 @@
+#include "io/csv.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "io/files.h"
+
+namespace fassmc {
+namespace {
+
+std::vector<std::string> SplitFields(const std::string& line) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) out.push_back(field);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+std::string Trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+}  // namespace
+
+int CsvTable::Column(const std::string& name) const {
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == name) return static_cast<int>(i);
+  }
+  throw ConfigError(file + ": missing column \"" + name + "\"");
+}
+
+bool CsvTable::HasColumn(const std::string& name) const {
+  for (const auto& h : header) {
+    if (h == name) return true;
+  }
+  return false;
+}
+
+CsvTable ReadCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the file");
+  CsvTable t;
+  t.file = path;
+  std::string line;
+  int row = 0;
+  while (std::getline(in, line)) {
+    ++row;
+    if (Trim(line).empty()) continue;
+    if (t.header.empty()) {
+      for (const auto& f : SplitFields(line)) t.header.push_back(Trim(f));
+      for (size_t i = 0; i < t.header.size(); ++i) {
+        if (t.header[i].empty()) {
+          throw ConfigError(path + ": row " + std::to_string(row) + ": column " + std::to_string(i + 1) + " has no name");
+        }
+      }
+      continue;
+    }
+    const auto fields = SplitFields(line);
+    if (fields.size() != t.header.size()) {
+      std::ostringstream os;
+      os << path << ": row " << row << ": expected " << t.header.size() << " fields, got " << fields.size();
+      throw ConfigError(os.str());
+    }
+    std::vector<double> values(fields.size());
+    for (size_t i = 0; i < fields.size(); ++i) {
+      const std::string f = Trim(fields[i]);
+      char* end = nullptr;
+      errno = 0;
+      const double v = std::strtod(f.c_str(), &end);
+      if (f.empty() || end != f.c_str() + f.size() || !std::isfinite(v)) {
+        std::ostringstream os;
+        os << path << ": row " << row << ", column " << t.header[i] << ": expected a finite number, got \"" << f << "\"";
+        throw ConfigError(os.str());
+      }
+      values[i] = v;
+    }
+    t.rows.push_back(std::move(values));
+  }
+  if (t.header.empty()) throw ConfigError(path + ": empty file (expected a header row of column names)");
+  return t;
+}
+
+std::string FormatCsv(const std::vector<std::string>& header,
+                      const std::vector<std::vector<double>>& rows) {
+  std::string out;
+  out.reserve((rows.size() + 1) * header.size() * 24);
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (i) out += ',';
+    out += header[i];
+  }
+  out += '\n';
+  for (const auto& r : rows) {
+    for (size_t i = 0; i < r.size(); ++i) {
+      if (i) out += ',';
+      out += FormatExact(r[i]);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace fassmc

@@ -1,0 +1,271 @@
+#include "io/scenario.h"
+
+#include "models/registry.h"
+
+namespace fassmc {
+namespace {
+
+// Runs a core Validate() and reports its complaint under `obj`'s path.
+template <class F>
+void ValidateIn(const JsonObject& obj, F&& validate) {
+  try {
+    validate();
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    std::string what = e.what();
+    const auto colon = what.find(": ");
+    if (colon == std::string::npos) obj.Fail("", what);
+    obj.Fail(what.substr(0, colon), what.substr(colon + 2));
+  }
+}
+
+int NumJoints(const RobotParams<double>& robot) { return robot.num_chains(); }
+
+std::vector<double> HomePose(const std::string& type) {
+  std::vector<double> home;
+  DispatchMechanism(type, [&](auto tag) {
+    using Mech = typename decltype(tag)::template Of<double>;
+    const auto h = Mech::HomePose();
+    home.assign(h.data(), h.data() + h.size());
+  });
+  return home;
+}
+
+PlantOptions ReadPlant(JsonObject obj, int n) {
+  PlantOptions p;
+  for (const std::string& name : ScalarFieldNames()) {
+    if (obj.Has(name)) p.overrides.emplace_back(name, obj.Number(name, 0.0));
+  }
+  p.mass_scale = obj.Number("mass_scale", p.mass_scale);
+  p.inertia_scale = obj.Number("inertia_scale", p.inertia_scale);
+  p.torque_limit = obj.Number("torque_limit", p.torque_limit);
+  JsonObject d = obj.Object("disturbance");
+  p.disturbance.amplitude = d.Numbers("amplitude", {}, n);
+  p.disturbance.frequency_hz = d.Number("frequency_hz", p.disturbance.frequency_hz);
+  p.disturbance.phase_deg = d.Numbers("phase_deg", {}, n);
+  p.disturbance.offset = d.Numbers("offset", {}, n);
+  d.Finish();
+  JsonObject noise = obj.Object("noise");
+  p.noise.theta_std = noise.Number("theta_std", p.noise.theta_std);
+  p.noise.dtheta_std = noise.Number("dtheta_std", p.noise.dtheta_std);
+  const int seed = noise.Integer("seed", static_cast<int>(p.noise.seed));
+  if (seed < 0) noise.Fail("seed", "expected a non-negative integer");
+  p.noise.seed = static_cast<std::uint64_t>(seed);
+  noise.Finish();
+  obj.Finish();
+  ValidateIn(obj, [&] { p.Validate(n); });
+  return p;
+}
+
+TrajectoryOptions ReadTrajectory(JsonObject obj, const std::vector<double>& home) {
+  TrajectoryOptions t;
+  const int nx = static_cast<int>(home.size());
+  const std::string type = obj.String("type", "circle");
+  if (type == "circle") {
+    t.type = TrajectoryType::kCircle;
+    t.center = obj.Numbers("center", {}, nx);
+    t.radius = obj.Number("radius", t.radius);
+    t.period = obj.Number("period", t.period);
+    t.start_angle_deg = obj.Number("start_angle_deg", t.start_angle_deg);
+  } else if (type == "quintic") {
+    t.type = TrajectoryType::kQuintic;
+    t.start = obj.Numbers("start", home, nx);
+    t.end = obj.Numbers("end", {}, nx);
+    if (t.end.empty()) obj.Fail("end", "expected the final pose of the move (" + std::to_string(nx) + " numbers)");
+    t.start_time = obj.Number("start_time", t.start_time);
+    t.move_time = obj.Number("move_time", t.move_time);
+  } else if (type == "sines") {
+    t.type = TrajectoryType::kSines;
+    t.center = obj.Numbers("center", {}, nx);
+    for (JsonObject c : obj.Objects("components")) {
+      SineComponent s;
+      s.amplitude = c.Numbers("amplitude", {}, nx);
+      if (s.amplitude.empty()) c.Fail("amplitude", "expected " + std::to_string(nx) + " amplitudes");
+      s.frequency_hz = c.Number("frequency_hz", s.frequency_hz);
+      s.phase_deg = c.Numbers("phase_deg", {}, nx);
+      c.Finish();
+      t.components.push_back(s);
+    }
+  } else {
+    obj.Fail("type", "expected \"circle\", \"quintic\" or \"sines\", got \"" + type + "\"");
+  }
+  obj.Finish();
+  ResolveTrajectory(home, &t);
+  ValidateIn(obj, [&] { t.Validate(); });
+  return t;
+}
+
+SimOptions ReadSim(JsonObject obj, int nx) {
+  SimOptions s;
+  const std::string integrator = obj.String("integrator", "rk4");
+  if (integrator == "rk4") {
+    s.integrator = IntegratorType::kRk4;
+  } else if (integrator == "cvode") {
+    s.integrator = IntegratorType::kCvode;
+  } else {
+    obj.Fail("integrator", "expected \"rk4\" or \"cvode\", got \"" + integrator + "\"");
+  }
+  s.control_rate_hz = obj.Number("control_rate_hz", s.control_rate_hz);
+  s.duration = obj.Number("duration", s.duration);
+  s.rk4_substeps = obj.Integer("rk4_substeps", s.rk4_substeps);
+  s.cvode_rtol = obj.Number("cvode_rtol", s.cvode_rtol);
+  s.cvode_atol = obj.Number("cvode_atol", s.cvode_atol);
+  std::vector<double> offset{0.01, -0.01, 0.0};
+  offset.resize(nx, 0.0);
+  s.initial_offset = obj.Numbers("initial_offset", offset, nx);
+  s.singularity_threshold = obj.Number("singularity_threshold", s.singularity_threshold);
+  s.max_speed = obj.Number("max_speed", s.max_speed);
+  obj.Finish();
+  ValidateIn(obj, [&] { s.Validate(); });
+  return s;
+}
+
+ControllerOptions ReadController(JsonObject obj, int n) {
+  ControllerOptions c;
+  c.type = obj.String("type", c.type);
+  if (c.type == "computed_torque") {
+    c.computed_torque.kp = obj.Numbers("kp", std::vector<double>(n, 400.0), n);
+    c.computed_torque.kd = obj.Numbers("kd", std::vector<double>(n, 40.0), n);
+  }
+  obj.Finish();
+  ValidateIn(obj, [&] { c.Validate(n); });
+  return c;
+}
+
+}  // namespace
+
+RobotParams<double> ReadRobot(JsonObject obj) {
+  const std::string type = obj.String("type", "3rrr");
+  RobotParams<double> p;
+  bool known = false;
+  for (const auto& name : MechanismNames()) known = known || name == type;
+  if (!known) {
+    std::string names;
+    for (const auto& name : MechanismNames()) names += (names.empty() ? "\"" : ", \"") + name + "\"";
+    obj.Fail("type", "unknown mechanism \"" + type + "\" (expected one of " + names + ")");
+  }
+  DispatchMechanism(type, [&](auto tag) {
+    using Mech = typename decltype(tag)::template Of<double>;
+    p = Mech::DefaultParams();
+  });
+  const int n = p.num_chains();
+  for (const std::string& name : ScalarFieldNames()) {
+    double* field = FindScalarField(&p, name);
+    *field = obj.Number(name, *field);
+  }
+  p.alpha_deg = obj.Numbers("alpha_deg", p.alpha_deg, n);
+  p.sigma = obj.Integers("sigma", p.sigma, n);
+  const std::vector<double> g = obj.Numbers("gravity", {p.gravity.x(), p.gravity.y()}, 0);
+  if (g.size() != 2) obj.Fail("gravity", "expected 2 numbers [m/s^2], got " + std::to_string(g.size()));
+  p.gravity = Vec2<double>(g[0], g[1]);
+  obj.Finish();
+  ValidateIn(obj, [&] { ValidateRobotParams(p, n); });
+  return p;
+}
+
+Scenario ReadScenario(const std::string& path) {
+  JsonObject top(ReadJsonFile(path), path, "");
+  Scenario s;
+  s.file = path;
+  s.description = top.String("description", "");
+  s.robot = ReadRobot(top.Object("robot"));
+  const int n = NumJoints(s.robot);
+  const std::vector<double> home = HomePose(s.robot.type);
+  s.plant = ReadPlant(top.Object("plant"), n);
+  // The plant's own parameters must make physical sense too.
+  {
+    JsonObject plant_view(top.json().value("plant", nlohmann::json::object()), path, "plant");
+    ValidateIn(plant_view, [&] { ValidateRobotParams(MakePlantParams(s.robot, s.plant), n); });
+  }
+  s.trajectory = ReadTrajectory(top.Object("trajectory"), home);
+  s.sim = ReadSim(top.Object("sim"), static_cast<int>(home.size()));
+  s.controller = ReadController(top.Object("controller"), n);
+  top.Finish();
+  return s;
+}
+
+RobotParams<double> ReadRobotOrScenario(const std::string& path) {
+  const nlohmann::json j = ReadJsonFile(path);
+  if (j.is_object() && j.contains("robot")) return ReadScenario(path).robot;
+  return ReadRobot(JsonObject(j, path, ""));
+}
+
+nlohmann::json RobotToJson(const RobotParams<double>& p) {
+  nlohmann::json j;
+  j["type"] = p.type;
+  RobotParams<double> copy = p;
+  for (const std::string& name : ScalarFieldNames()) j[name] = *FindScalarField(&copy, name);
+  j["alpha_deg"] = p.alpha_deg;
+  j["sigma"] = p.sigma;
+  j["gravity"] = {p.gravity.x(), p.gravity.y()};
+  return j;
+}
+
+nlohmann::json ScenarioToJson(const Scenario& s) {
+  nlohmann::json j;
+  if (!s.description.empty()) j["description"] = s.description;
+  j["robot"] = RobotToJson(s.robot);
+  nlohmann::json plant = nlohmann::json::object();
+  for (const auto& [name, value] : s.plant.overrides) plant[name] = value;
+  plant["mass_scale"] = s.plant.mass_scale;
+  plant["inertia_scale"] = s.plant.inertia_scale;
+  plant["torque_limit"] = s.plant.torque_limit;
+  nlohmann::json d = nlohmann::json::object();
+  if (!s.plant.disturbance.amplitude.empty()) d["amplitude"] = s.plant.disturbance.amplitude;
+  d["frequency_hz"] = s.plant.disturbance.frequency_hz;
+  if (!s.plant.disturbance.phase_deg.empty()) d["phase_deg"] = s.plant.disturbance.phase_deg;
+  if (!s.plant.disturbance.offset.empty()) d["offset"] = s.plant.disturbance.offset;
+  plant["disturbance"] = d;
+  plant["noise"] = {{"theta_std", s.plant.noise.theta_std},
+                    {"dtheta_std", s.plant.noise.dtheta_std},
+                    {"seed", s.plant.noise.seed}};
+  j["plant"] = plant;
+  const TrajectoryOptions& t = s.trajectory;
+  nlohmann::json tr;
+  tr["type"] = TrajectoryTypeName(t.type);
+  switch (t.type) {
+    case TrajectoryType::kCircle:
+      tr["center"] = t.center;
+      tr["radius"] = t.radius;
+      tr["period"] = t.period;
+      tr["start_angle_deg"] = t.start_angle_deg;
+      break;
+    case TrajectoryType::kQuintic:
+      tr["start"] = t.start;
+      tr["end"] = t.end;
+      tr["start_time"] = t.start_time;
+      tr["move_time"] = t.move_time;
+      break;
+    case TrajectoryType::kSines: {
+      tr["center"] = t.center;
+      nlohmann::json comps = nlohmann::json::array();
+      for (const auto& c : t.components) {
+        nlohmann::json cj{{"amplitude", c.amplitude}, {"frequency_hz", c.frequency_hz}};
+        if (!c.phase_deg.empty()) cj["phase_deg"] = c.phase_deg;
+        comps.push_back(cj);
+      }
+      tr["components"] = comps;
+      break;
+    }
+  }
+  j["trajectory"] = tr;
+  j["sim"] = {{"integrator", IntegratorName(s.sim.integrator)},
+              {"control_rate_hz", s.sim.control_rate_hz},
+              {"duration", s.sim.duration},
+              {"rk4_substeps", s.sim.rk4_substeps},
+              {"cvode_rtol", s.sim.cvode_rtol},
+              {"cvode_atol", s.sim.cvode_atol},
+              {"initial_offset", s.sim.initial_offset},
+              {"singularity_threshold", s.sim.singularity_threshold},
+              {"max_speed", s.sim.max_speed}};
+  nlohmann::json c{{"type", s.controller.type}};
+  if (s.controller.type == "computed_torque") {
+    c["kp"] = s.controller.computed_torque.kp;
+    c["kd"] = s.controller.computed_torque.kd;
+  }
+  j["controller"] = c;
+  return j;
+}
+
+}  // namespace fassmc

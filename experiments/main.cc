@@ -1,0 +1,70 @@
+// The fassmc command line. CLI11 lives in this one file (it is slow to
+// compile); every subcommand's work is in its own file (commands.h). This is
+// the only place that catches everything: bad input exits 2 with one line.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <stdexcept>
+
+#include "commands.h"
+#include "common/version.h"
+#include "io/json_reader.h"
+#include "models/registry.h"
+
+int main(int argc, char** argv) {
+  using namespace fassmc;
+  CLI::App app{"fassmc: design, tune and validate controllers of parallel manipulators"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(kVersion) + " (" + kGitCommit + ")");
+
+  SimulateArgs sim;
+  CLI::App* simulate = app.add_subcommand(
+      "simulate",
+      "Run one closed-loop simulation of a scenario; writes DIR/log.csv, DIR/metrics.json, "
+      "DIR/config.json and the figures DIR/xy.{png,svg}, DIR/errors.{png,svg}");
+  simulate->add_option("--config", sim.config, "scenario JSON (robot, plant, trajectory, sim, controller)")
+      ->required();
+  simulate->add_option("--out", sim.out, "output directory (created if missing)")->required();
+  simulate->add_option("--integrator", sim.integrator, "override sim.integrator: rk4 or cvode");
+  simulate->add_option("--duration", sim.duration, "override sim.duration [s]");
+  simulate->add_flag("--no-figures", [&](std::int64_t) { sim.figures = false; }, "skip the gnuplot figures");
+  simulate->add_flag("--quiet", sim.quiet, "print nothing but errors");
+
+  DynamicsArgs dyn;
+  CLI::App* dynamics = app.add_subcommand(
+      "dynamics",
+      "Batch inverse dynamics: tau = M_a theta'' + C_a theta' + G_a + F_a for every row of a CSV "
+      "with columns theta1..n, dtheta1..n, ddtheta1..n; writes tau1..n");
+  dynamics->add_option("--robot", dyn.robot, "robot JSON: a bare robot object or a scenario file")
+      ->required();
+  dynamics->add_option("--in", dyn.in, "input CSV with a header row")->required();
+  dynamics->add_option("--out", dyn.out, "output CSV (default: standard output)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "fassmc: " << e.what() << " (see fassmc --help)\n";
+    return 2;
+  }
+
+  try {
+    if (*simulate) return RunSimulate(sim);
+    if (*dynamics) return RunDynamics(dyn);
+  } catch (const ConfigError& e) {
+    std::cerr << "fassmc: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "fassmc: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "fassmc: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,131 @@
+// fassmc simulate: one closed-loop run of a scenario; writes the log, the
+// metrics, the resolved scenario and two figures.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+#include "common/version.h"
+#include "controllers/controller_factory.h"
+#include "io/figures.h"
+#include "io/files.h"
+#include "io/run_output.h"
+#include "io/scenario.h"
+#include "metrics/metrics.h"
+#include "models/registry.h"
+
+namespace fassmc {
+namespace {
+
+// Gnuplot commands for the path over the desired one, and the errors against time.
+template <class Mech>
+void DrawFigures(const std::string& dir, const std::string& controller, bool quiet) {
+  constexpr int kN = Mech::kNumActive;
+  constexpr int kNX = Mech::kNumTask;
+  const std::string log = GnuplotQuote(dir + "/log.csv");
+  const int col_x = 2 + 3 * kN, col_y = col_x + 1;
+  const int col_xd = col_x + kNX, col_yd = col_xd + 1;
+  const int col_thd = col_xd + kNX;
+  std::string xy = "set datafile separator ','\nset grid\nset size ratio -1\n"
+                   "set title 'Platform path' noenhanced\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n"
+                   "set key outside bottom center horizontal noenhanced\n"
+                   "plot " + log + " skip 1 using " + std::to_string(col_xd) + ":" + std::to_string(col_yd) +
+                   " with lines dt 2 lw 2 lc rgb '#444444' title 'desired', " + log + " skip 1 using " +
+                   std::to_string(col_x) + ":" + std::to_string(col_y) + " with lines lw 1.5 lc rgb '#d62728' title '" +
+                   controller + "'\n";
+  std::string err = "set datafile separator ','\nset grid\nset multiplot layout 2,1\n"
+                    "set key outside right top noenhanced\nset xlabel 't [s]'\n"
+                    "set title 'Joint errors' noenhanced\nset ylabel 'theta - theta_d [mrad]' noenhanced\nplot ";
+  for (int i = 0; i < kN; ++i) {
+    const int c = 2 + i, cd = col_thd + i;
+    err += std::string(i ? ", " : "") + log + " skip 1 using 1:(1000*($" + std::to_string(c) + "-$" +
+           std::to_string(cd) + ")) with lines lw 1.5 title 'joint " + std::to_string(i + 1) + "'";
+  }
+  err += "\nset title 'Task errors' noenhanced\nset ylabel 'error [mm]' noenhanced\nplot ";
+  err += log + " skip 1 using 1:(1000*($" + std::to_string(col_x) + "-$" + std::to_string(col_xd) +
+         ")) with lines lw 1.5 title 'x - x_d', " + log + " skip 1 using 1:(1000*($" + std::to_string(col_y) +
+         "-$" + std::to_string(col_yd) + ")) with lines lw 1.5 title 'y - y_d'\nunset multiplot\n";
+  std::string why;
+  if (!RenderFigure(xy, dir + "/xy", 800, 700, &why) || !RenderFigure(err, dir + "/errors", 900, 700, &why)) {
+    std::cerr << "fassmc simulate: warning: " << why << "\n";
+  } else if (!quiet) {
+    std::cout << "  figures: " << dir << "/xy.{png,svg}, " << dir << "/errors.{png,svg}\n";
+  }
+}
+
+template <class Mech>
+int Run(const Scenario& sc, const SimulateArgs& args) {
+  using Model = ActiveJointModel<Mech>;
+  const Model model(sc.robot);                                   // the controller's model
+  const Model plant(MakePlantParams(sc.robot, sc.plant));        // the true robot
+  auto controller = MakeController<Mech>(sc.controller, model);
+
+  // Unreachable or singular references are bad input, found before running.
+  {
+    ReferenceSamples<Mech> ref;
+    std::string why;
+    if (CalcReferences(model, sc.trajectory, sc.sim, &ref, &why) != SimStatus::kOk) {
+      throw ConfigError(sc.file + ": " + why);
+    }
+  }
+
+  MakeDirectories(args.out);
+  const auto start = std::chrono::steady_clock::now();
+  const SimResult<Mech> run = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (run.status == SimStatus::kUnreachable) throw ConfigError(sc.file + ": " + run.message);
+
+  // Outputs, each written atomically; the log is kept even when the run stopped early.
+  WriteFileAtomic(args.out + "/log.csv", FormatLog(run, sc.plant.noise.active()));
+  const TrackingMetrics m = CalcTrackingMetrics(run);
+  nlohmann::json metrics = MetricsToJson(m);
+  metrics["status"] = SimStatusName(run.status);
+  if (!run.ok()) metrics["message"] = run.message;
+  metrics["robot"] = sc.robot.type;
+  metrics["controller"] = sc.controller.type;
+  metrics["integrator"] = IntegratorName(sc.sim.integrator);
+  metrics["wall_time_s"] = wall;
+  metrics["fassmc_version"] = kVersion;
+  metrics["git_commit"] = kGitCommit;
+  WriteFileAtomic(args.out + "/metrics.json", metrics.dump(2) + "\n");
+  WriteFileAtomic(args.out + "/config.json", ScenarioToJson(sc).dump(2) + "\n");
+
+  if (!args.quiet) {
+    std::printf("fassmc simulate: %s, %s, %s: %.3f s simulated (%d samples) in %.1f ms\n",
+                sc.robot.type.c_str(), sc.controller.type.c_str(), IntegratorName(sc.sim.integrator),
+                m.duration, m.num_samples, 1e3 * wall);
+    std::printf("  planar error: RMS %.4g mm, max %.4g mm\n", 1e3 * m.planar.rms, 1e3 * m.planar.max);
+    for (size_t i = 0; i < m.joint.size(); ++i) {
+      std::printf("  %s error: RMS %.4g mrad, max %.4g mrad\n", m.joint_names[i].c_str(),
+                  1e3 * m.joint[i].rms, 1e3 * m.joint[i].max);
+    }
+    std::printf("  wrote %s/log.csv, %s/metrics.json, %s/config.json\n", args.out.c_str(),
+                args.out.c_str(), args.out.c_str());
+  }
+  if (args.figures && !run.samples.empty()) DrawFigures<Mech>(args.out, sc.controller.type, args.quiet);
+  if (!run.ok()) {
+    std::cerr << "fassmc simulate: the run stopped (" << SimStatusName(run.status) << "): " << run.message
+              << "; the log up to that point is in " << args.out << "/log.csv\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int RunSimulate(const SimulateArgs& args) {
+  Scenario sc = ReadScenario(args.config);
+  if (!args.integrator.empty()) {
+    if (args.integrator == "rk4") sc.sim.integrator = IntegratorType::kRk4;
+    else if (args.integrator == "cvode") sc.sim.integrator = IntegratorType::kCvode;
+    else throw ConfigError("--integrator: expected rk4 or cvode, got \"" + args.integrator + "\"");
+  }
+  if (args.duration > 0) sc.sim.duration = args.duration;
+  int status = 0;
+  DispatchMechanism(sc.robot.type, [&](auto tag) {
+    status = Run<typename decltype(tag)::template Of<double>>(sc, args);
+  });
+  return status;
+}
+
+}  // namespace fassmc
