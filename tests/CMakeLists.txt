@@ -9,14 +9,14 @@ function(fassmc_add_test name)
 endfunction()
 
 fassmc_add_test(active_joint_model_test models/active_joint_model_test.cc)
-#fassmc_add_test(trajectory_test trajectories/trajectory_test.cc)
-#fassmc_add_test(simulator_test sim/simulator_test.cc)
+fassmc_add_test(trajectory_test trajectories/trajectory_test.cc)
+fassmc_add_test(simulator_test sim/simulator_test.cc)
 fassmc_add_test(layering_test layering_test.cc)
 target_compile_definitions(layering_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-#fassmc_add_test(cli_test experiments/cli_test.cc)
-#target_link_libraries(cli_test PRIVATE fassmc_experiments)
-#add_dependencies(cli_test fassmc)
-#target_compile_definitions(cli_test PRIVATE
-#  FASSMC_BINARY="$<TARGET_FILE:fassmc>"
-#  FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+fassmc_add_test(cli_test experiments/cli_test.cc)
+target_link_libraries(cli_test PRIVATE fassmc_experiments)
+add_dependencies(cli_test fassmc)
+target_compile_definitions(cli_test PRIVATE
+  FASSMC_BINARY="$<TARGET_FILE:fassmc>"
+  FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -124,6 +124,13 @@ SimOptions ReadSim(JsonObject obj, int nx) {
 ControllerOptions ReadController(JsonObject obj, int n) {
   ControllerOptions c;
   c.type = obj.String("type", c.type);
+  bool known = false;
+  std::string names;
+  for (const auto& name : ControllerNames()) {
+    known = known || name == c.type;
+    names += (names.empty() ? "\"" : ", \"") + name + "\"";
+  }
+  if (!known) obj.Fail("type", "unknown controller \"" + c.type + "\" (expected one of " + names + ")");
   if (c.type == "computed_torque") {
     c.computed_torque.kp = obj.Numbers("kp", std::vector<double>(n, 400.0), n);
     c.computed_torque.kd = obj.Numbers("kd", std::vector<double>(n, 40.0), n);

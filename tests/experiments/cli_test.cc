@@ -1,0 +1,267 @@
+// The fassmc command line as a user meets it: the paper scenario runs and
+// writes its files, `dynamics` agrees with the library, and every kind of bad
+// input exits with status 2 and one line naming the file and the field,
+// leaving nothing half-written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <functional>
+#include <sstream>
+
+#include "io/csv.h"
+#include "io/files.h"
+#include "io/scenario.h"
+#include "models/registry.h"
+
+namespace fassmc {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int status;
+  std::string err;   // standard error
+  std::string out;   // standard output
+};
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("fassmc_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Outcome Run(const std::string& args) {
+    const std::string err = (dir_ / "stderr.txt").string();
+    const std::string cmd = std::string("'") + FASSMC_BINARY + "' " + args + " 2>'" + err + "'";
+    FILE* pipe = ::popen(cmd.c_str(), "r");
+    std::string out;
+    char buf[4096];
+    while (pipe && std::fgets(buf, sizeof buf, pipe)) out += buf;
+    const int st = pipe ? ::pclose(pipe) : -1;
+    std::ifstream in(err);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, ss.str(), out};
+  }
+
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  // The paper scenario with one change applied to its JSON.
+  std::string PaperWith(const std::function<void(nlohmann::json&)>& change, const std::string& name = "s.json") {
+    std::ifstream in(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper_sim.json");
+    nlohmann::json j = nlohmann::json::parse(in);
+    change(j);
+    return Write(name, j.dump(2));
+  }
+
+  // Exit status 2, a single line, naming the file and each of `needles`.
+  void ExpectBadInput(const std::string& args, const std::string& file,
+                      const std::vector<std::string>& needles) {
+    const Outcome o = Run(args);
+    EXPECT_EQ(o.status, 2) << args << "\n" << o.err;
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << "one line: " << o.err;
+    EXPECT_NE(o.err.find(file), std::string::npos) << "names the file: " << o.err;
+    for (const auto& n : needles) EXPECT_NE(o.err.find(n), std::string::npos) << "'" << n << "' in: " << o.err;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(CliTest, EverySubcommandHasHelp) {
+  for (const std::string sub : {"", "simulate ", "dynamics "}) {
+    const Outcome o = Run(sub + "--help");
+    EXPECT_EQ(o.status, 0) << sub;
+    EXPECT_NE(o.out.find("--"), std::string::npos) << sub;
+  }
+  EXPECT_EQ(Run("simulate").status, 2) << "missing required options";
+  EXPECT_EQ(Run("frobnicate").status, 2);
+}
+
+TEST_F(CliTest, SimulateWritesTheLogMetricsAndResolvedConfig) {
+  const std::string out = (dir_ / "run").string();
+  const Outcome o = Run("simulate --config '" + std::string(FASSMC_SOURCE_DIR) +
+                        "/experiments/paper/paper_sim.json' --out '" + out + "' --no-figures");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const CsvTable log = ReadCsv(out + "/log.csv");
+  EXPECT_EQ(log.rows.size(), 7001u);
+  for (const std::string c : {"t", "theta1", "theta2", "theta3", "dtheta1", "dtheta3", "tau1", "tau3",
+                               "x", "y", "phi", "x_d", "y_d", "phi_d"}) {
+    EXPECT_TRUE(log.HasColumn(c)) << c;
+  }
+  // Rows are control samples 1 ms apart; numbers carry 17 significant digits.
+  EXPECT_DOUBLE_EQ(log.rows[1][log.Column("t")], 0.001);
+  std::ifstream raw(out + "/log.csv");
+  std::string header, row;
+  std::getline(raw, header);
+  std::getline(raw, row);
+  std::getline(raw, row);
+  EXPECT_GT(row.size(), 200u) << row;
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(out + "/metrics.json"));
+  EXPECT_EQ(m["status"], "ok");
+  for (const std::string j : {"theta1", "theta2", "theta3"}) {
+    EXPECT_GT(m["joint_error_rad"][j]["rms"].get<double>(), 0.0);
+    EXPECT_GE(m["joint_error_rad"][j]["max"].get<double>(), m["joint_error_rad"][j]["rms"].get<double>());
+  }
+  EXPECT_GT(m["task_error"]["x"]["max"].get<double>(), 0.005);  // the 1 cm initial offset
+  EXPECT_TRUE(m["task_error"].contains("y"));
+  // The resolved scenario reads back and runs the same.
+  const std::string again = (dir_ / "again").string();
+  ASSERT_EQ(Run("simulate --config '" + out + "/config.json' --out '" + again + "' --no-figures --quiet").status, 0);
+  const CsvTable log2 = ReadCsv(again + "/log.csv");
+  EXPECT_EQ(log2.rows.back(), log.rows.back());
+  for (const auto& e : fs::directory_iterator(out)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "temporary file left";
+  }
+}
+
+TEST_F(CliTest, DynamicsAgreesWithTheLibrary) {
+  using Mech = ThreeRrr<double>;
+  const ActiveJointModel<Mech> model(Mech::DefaultParams());
+  std::ostringstream csv;
+  csv << "theta1,theta2,theta3,dtheta1,dtheta2,dtheta3,ddtheta1,ddtheta2,ddtheta3\n";
+  std::vector<Vec<double, 3>> expected;
+  for (int k = 0; k < 5; ++k) {
+    const Vec<double, 3> X(0.02 * k, -0.01 * k, 0.03 * k);
+    Vec<double, 3> th, dth(0.1 * k, -0.2, 0.3), ddth(1.0, -0.5 * k, 0.25);
+    ASSERT_TRUE(model.InverseKinematics(X, &th));
+    ActiveJointModel<Mech>::Pose q;
+    model.CalcPose(th, X, &q);
+    expected.push_back(model.CalcInverseDynamics(q, dth, ddth));
+    csv << FormatExact(th[0]) << "," << FormatExact(th[1]) << "," << FormatExact(th[2]) << ","
+        << dth[0] << "," << dth[1] << "," << dth[2] << "," << ddth[0] << "," << ddth[1] << "," << ddth[2] << "\n";
+  }
+  const std::string in = Write("states.csv", csv.str());
+  const std::string robot = Write("robot.json", "{\"type\": \"3rrr\"}");
+  const std::string out = (dir_ / "tau.csv").string();
+  ASSERT_EQ(Run("dynamics --robot '" + robot + "' --in '" + in + "' --out '" + out + "'").status, 0);
+  const CsvTable tau = ReadCsv(out);
+  ASSERT_EQ(tau.rows.size(), 5u);
+  for (int k = 0; k < 5; ++k)
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(tau.rows[k][i], expected[k][i], 1e-12);
+  // A scenario file serves as the robot too, and without --out the torques go to stdout.
+  const Outcome o = Run("dynamics --robot '" + std::string(FASSMC_SOURCE_DIR) +
+                        "/experiments/paper/paper_sim.json' --in '" + in + "'");
+  EXPECT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(o.out.rfind("tau1,tau2,tau3\n", 0), 0u);
+}
+
+TEST_F(CliTest, BadScenariosExitTwoNamingTheField) {
+  using J = nlohmann::json;
+  struct Case {
+    std::function<void(J&)> change;
+    std::vector<std::string> needles;
+  };
+  const std::vector<Case> cases = {
+      {[](J& j) { j["robot"]["colour"] = "red"; }, {"robot.colour", "unknown key"}},
+      {[](J& j) { j["robot"]["m1"] = "heavy"; }, {"robot.m1", "expected a number"}},
+      {[](J& j) { j["robot"]["m1"] = -1.0; }, {"robot.m1", "positive mass"}},
+      {[](J& j) { j["robot"]["l2"] = 0.0; }, {"robot.l2", "positive length"}},
+      {[](J& j) { j["robot"]["type"] = "stewart"; }, {"robot.type", "unknown mechanism"}},
+      {[](J& j) { j["robot"]["alpha_deg"] = {90, 210}; }, {"robot.alpha_deg", "expected 3"}},
+      {[](J& j) { j["plant"]["mass_scale"] = -2; }, {"plant.mass_scale", "positive"}},
+      {[](J& j) { j["plant"]["m_p"] = 0; }, {"plant.m_p", "positive mass"}},
+      {[](J& j) { j["plant"]["disturbance"]["amplitude"] = {0.1, 0.1}; }, {"plant.disturbance.amplitude", "expected 3"}},
+      {[](J& j) { j["trajectory"]["type"] = "spiral"; }, {"trajectory.type", "circle"}},
+      {[](J& j) { j["trajectory"]["radius"] = 0.6; }, {"trajectory", "out of reach"}},
+      {[](J& j) { j["trajectory"]["radius"] = -0.1; }, {"trajectory.radius", "positive"}},
+      {[](J& j) { j["trajectory"]["move_time"] = 1; }, {"trajectory.move_time", "unknown key"}},
+      {[](J& j) { j["sim"]["integrator"] = "euler"; }, {"sim.integrator", "rk4"}},
+      {[](J& j) { j["sim"]["control_rate_hz"] = 0; }, {"sim.control_rate_hz", "positive"}},
+      {[](J& j) { j["sim"]["rk4_substeps"] = 1.5; }, {"sim.rk4_substeps", "integer"}},
+      {[](J& j) { j["controller"]["type"] = "pid"; }, {"controller.type", "unknown controller"}},
+      {[](J& j) { j["controller"]["kp"] = {1, 2}; }, {"controller.kp", "expected 3"}},
+      {[](J& j) { j["controller"]["kd"] = {1, -2, 3}; }, {"controller.kd", "positive"}},
+      {[](J& j) { j["extra"] = 1; }, {"extra", "unknown key"}},
+  };
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const std::string file = PaperWith(cases[k].change, "bad" + std::to_string(k) + ".json");
+    const std::string out = (dir_ / ("out" + std::to_string(k))).string();
+    ExpectBadInput("simulate --config '" + file + "' --out '" + out + "'", file, cases[k].needles);
+    EXPECT_FALSE(fs::exists(out + "/log.csv")) << "nothing written for bad input";
+  }
+  const std::string broken = Write("broken.json", "{\"robot\": {\"m1\": 1.0,}}");
+  ExpectBadInput("simulate --config '" + broken + "' --out '" + (dir_ / "o").string() + "'", broken, {"not valid JSON"});
+  ExpectBadInput("simulate --config '" + (dir_ / "missing.json").string() + "' --out x", "missing.json", {"cannot open"});
+}
+
+TEST_F(CliTest, BadStateFilesExitTwoNamingTheRow) {
+  const std::string robot = Write("robot.json", "{}");
+  const std::string header = "theta1,theta2,theta3,dtheta1,dtheta2,dtheta3,ddtheta1,ddtheta2,ddtheta3\n";
+  Vec<double, 3> th;
+  const ActiveJointModel<ThreeRrr<double>> model(ThreeRrr<double>::DefaultParams());
+  ASSERT_TRUE(model.InverseKinematics(ThreeRrr<double>::HomePose(), &th));
+  const std::string good = FormatExact(th[0]) + "," + FormatExact(th[1]) + "," + FormatExact(th[2]) + ",0,0,0,0,0,0\n";
+  struct Case {
+    std::string text;
+    std::vector<std::string> needles;
+  };
+  const std::vector<Case> cases = {
+      {"theta1,theta2,theta3,dtheta1,dtheta2,dtheta3,ddtheta1,ddtheta3\n0,0,0,0,0,0,0,0\n", {"missing column", "ddtheta2"}},
+      {header + good + "nan,0,0,0,0,0,0,0,0\n", {"row 3", "theta1", "finite number"}},
+      {header + good + good + "1,2,3\n", {"row 4", "expected 9 fields"}},
+      {header + good + "0.1,0.2,abc,0,0,0,0,0,0\n", {"row 3", "theta3"}},
+      {header + "3,3,3,0,0,0,0,0,0\n", {"row 2", "no pose"}},
+      {header, {"no data rows"}},
+  };
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const std::string in = Write("states" + std::to_string(k) + ".csv", cases[k].text);
+    const std::string out = (dir_ / ("tau" + std::to_string(k) + ".csv")).string();
+    ExpectBadInput("dynamics --robot '" + robot + "' --in '" + in + "' --out '" + out + "'", in, cases[k].needles);
+    EXPECT_FALSE(fs::exists(out));
+  }
+  const std::string bad_robot = Write("bad_robot.json", "{\"m2\": -3}");
+  const std::string in = Write("ok.csv", header + good);
+  ExpectBadInput("dynamics --robot '" + bad_robot + "' --in '" + in + "'", bad_robot, {"m2", "positive mass"});
+}
+
+// A plant driven off by a disturbance far beyond what the gains can hold
+// stops at a singularity: exit 1, a clear message, and the log so far.
+TEST_F(CliTest, ARunThatMeetsASingularityStopsAndKeepsItsLog) {
+  const std::string file = PaperWith([](nlohmann::json& j) {
+    j["controller"]["kp"] = {1, 1, 1};
+    j["controller"]["kd"] = {1, 1, 1};
+    j["plant"]["disturbance"] = {{"offset", {3.0, -3.0, 3.0}}};
+  });
+  const std::string out = (dir_ / "run").string();
+  const Outcome o = Run("simulate --config '" + file + "' --out '" + out + "' --no-figures --quiet");
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_NE(o.err.find("the run stopped"), std::string::npos) << o.err;
+  const CsvTable log = ReadCsv(out + "/log.csv");
+  EXPECT_GT(log.rows.size(), 10u);
+  EXPECT_LT(log.rows.size(), 7001u);
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(out + "/metrics.json"));
+  EXPECT_NE(m["status"], "ok");
+  EXPECT_TRUE(m.contains("message"));
+}
+
+TEST_F(CliTest, AFiveBarScenarioRuns) {
+  const std::string file = Write("five.json", R"({
+    "robot": {"type": "five_bar"},
+    "trajectory": {"type": "quintic", "end": [0.05, 0.4], "move_time": 1.0},
+    "sim": {"duration": 1.5, "integrator": "cvode"},
+    "controller": {"type": "computed_torque", "kp": 400, "kd": 40}
+  })");
+  const std::string out = (dir_ / "five").string();
+  const Outcome o = Run("simulate --config '" + file + "' --out '" + out + "' --no-figures");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const CsvTable log = ReadCsv(out + "/log.csv");
+  EXPECT_TRUE(log.HasColumn("tau2"));
+  EXPECT_FALSE(log.HasColumn("tau3"));
+  EXPECT_FALSE(log.HasColumn("phi"));
+  EXPECT_NEAR(log.rows.back()[log.Column("x")], 0.05, 2e-3);
+}
+
+}  // namespace
+}  // namespace fassmc
