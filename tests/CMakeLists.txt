@@ -20,3 +20,9 @@ add_dependencies(cli_test fassmc)
 target_compile_definitions(cli_test PRIVATE
   FASSMC_BINARY="$<TARGET_FILE:fassmc>"
   FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The benchmark binary must keep running (a smoke run; no timing is checked).
+if(FASSMC_BUILD_BENCHMARKS)
+  add_test(NAME bench_smoke
+    COMMAND fassmc_bench --benchmark_filter=ForwardDynamics --benchmark_min_time=0.01)
+endif()

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Configures and builds the project (Release, Ninja) into build/ or $FASSMC_BUILD_DIR.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${FASSMC_BUILD_DIR:-$root/build}
+jobs=${FASSMC_JOBS:-$(nproc)}
+mkdir -p "$build"
+echo "build: configuring $build (Release)"
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >"$build/configure.log" 2>&1 || {
+  cat "$build/configure.log" >&2
+  exit 1
+}
+cmake --build "$build" -j "$jobs"

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs, from Debian 12's archive, whatever the project needs and the machine
+# lacks. Nothing else is downloaded: every dependency is a Debian package.
+set -euo pipefail
+
+packages=(
+  cmake ninja-build g++ git
+  libeigen3-dev libsundials-dev libceres-dev libnlopt-cxx-dev
+  nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
+  gnuplot-nox
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]} == 0)); then
+  echo "install-deps: all ${#packages[@]} packages are present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+if [[ $(id -u) -eq 0 ]]; then
+  sudo=()
+elif command -v sudo >/dev/null 2>&1; then
+  sudo=(sudo)
+else
+  echo "install-deps: need root to run: apt-get install -y --no-install-recommends ${missing[*]}" >&2
+  exit 1
+fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo[@]}" apt-get update -qq
+"${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
