@@ -28,11 +28,11 @@ void DrawFigures(const std::string& dir, const std::string& controller, bool qui
   const int col_thd = col_xd + kNX;
   std::string xy = "set datafile separator ','\nset grid\nset size ratio -1\n"
                    "set title 'Platform path' noenhanced\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n"
-                   "set key outside bottom center horizontal noenhanced\n"
-                   "plot " + log + " skip 1 using " + std::to_string(col_xd) + ":" + std::to_string(col_yd) +
-                   " with lines dt 2 lw 2 lc rgb '#444444' title 'desired', " + log + " skip 1 using " +
-                   std::to_string(col_x) + ":" + std::to_string(col_y) + " with lines lw 1.5 lc rgb '#d62728' title '" +
-                   controller + "'\n";
+                   "set key top right box opaque noenhanced\n"
+                   "plot " + log + " skip 1 using " + std::to_string(col_x) + ":" + std::to_string(col_y) +
+                   " with lines lw 2 lc rgb '#d62728' title '" + controller + "', " + log + " skip 1 using " +
+                   std::to_string(col_xd) + ":" + std::to_string(col_yd) +
+                   " with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'\n";
   std::string err = "set datafile separator ','\nset grid\nset multiplot layout 2,1\n"
                     "set key outside right top noenhanced\nset xlabel 't [s]'\n"
                     "set title 'Joint errors' noenhanced\nset ylabel 'theta - theta_d [mrad]' noenhanced\nplot ";

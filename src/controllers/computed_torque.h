@@ -51,9 +51,11 @@ class ComputedTorqueController final : public Controller<Mech> {
   const char* name() const override { return "computed_torque"; }
 
   bool Compute(const ControlInput<Mech>& in, VecA* tau) override {
-    if (!have_pose_) X_ = in.X_d;
-    typename Model::Pose q;
-    const FkStatus fk = model_.ForwardKinematics(in.theta, &X_, FkOptions(), &q);
+    // The model's own forward kinematics, warm-started from the reference at
+    // the first sample and then predicted from the previous sample's pose.
+    typename Model::VecX X = have_pose_ ? model_.PredictPose(q_, VecA(in.theta - q_.theta)) : in.X_d;
+    typename Model::Pose& q = q_;
+    const FkStatus fk = model_.ForwardKinematics(in.theta, &X, FkOptions(), &q);
     if (fk != FkStatus::kOk) {
       this->error_ = std::string("controller model: forward kinematics failed (") + FkStatusMessage(fk) + ")";
       return false;
@@ -71,7 +73,7 @@ class ComputedTorqueController final : public Controller<Mech> {
  private:
   const Model& model_;
   VecA kp_, kd_;
-  typename Model::VecX X_;
+  typename Model::Pose q_;  // the model's configuration at the last sample
   bool have_pose_ = false;
 };
 
