@@ -7,6 +7,7 @@ add_library(fassmc_experiments
   io/figures.cc
   io/run_output.cc
   simulate.cc
+  compare.cc
   dynamics.cc
 )
 target_include_directories(fassmc_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -11,12 +11,24 @@ namespace fassmc {
 struct SimulateArgs {
   std::string config;
   std::string out;
+  std::string controller;      // a name from the scenario's `controllers`
   std::string integrator;      // overrides sim.integrator when set
   double duration = 0.0;       // overrides sim.duration when > 0
   bool figures = true;
   bool quiet = false;
 };
 int RunSimulate(const SimulateArgs& args);
+
+struct CompareArgs {
+  std::string config;
+  std::string out;
+  std::string controllers;     // comma-separated filter; empty: all in the scenario
+  std::string integrator;
+  double duration = 0.0;
+  bool figures = true;
+  bool quiet = false;
+};
+int RunCompare(const CompareArgs& args);
 
 struct DynamicsArgs {
   std::string robot;

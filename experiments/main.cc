@@ -25,10 +25,25 @@ int main(int argc, char** argv) {
   simulate->add_option("--config", sim.config, "scenario JSON (robot, plant, trajectory, sim, controller)")
       ->required();
   simulate->add_option("--out", sim.out, "output directory (created if missing)")->required();
+  simulate->add_option("--controller", sim.controller,
+                       "the controller to run, by name, when the scenario lists several (`controllers`)");
   simulate->add_option("--integrator", sim.integrator, "override sim.integrator: rk4 or cvode");
   simulate->add_option("--duration", sim.duration, "override sim.duration [s]");
   simulate->add_flag("--no-figures", [&](std::int64_t) { sim.figures = false; }, "skip the gnuplot figures");
   simulate->add_flag("--quiet", sim.quiet, "print nothing but errors");
+
+  CompareArgs cmp;
+  CLI::App* compare = app.add_subcommand(
+      "compare",
+      "Run every controller of a scenario on the same plant and trajectory; writes DIR/<controller>/log.csv, "
+      "DIR/metrics.json, DIR/summary.md and the figures (path, joint errors, X and Y errors, torque)");
+  compare->add_option("--config", cmp.config, "scenario JSON with a `controllers` object")->required();
+  compare->add_option("--out", cmp.out, "output directory (created if missing)")->required();
+  compare->add_option("--controllers", cmp.controllers, "comma-separated subset, e.g. smc,fassmc");
+  compare->add_option("--integrator", cmp.integrator, "override sim.integrator: rk4 or cvode");
+  compare->add_option("--duration", cmp.duration, "override sim.duration [s]");
+  compare->add_flag("--no-figures", [&](std::int64_t) { cmp.figures = false; }, "skip the gnuplot figures");
+  compare->add_flag("--quiet", cmp.quiet, "print nothing but errors");
 
   DynamicsArgs dyn;
   CLI::App* dynamics = app.add_subcommand(
@@ -55,6 +70,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*simulate) return RunSimulate(sim);
+    if (*compare) return RunCompare(cmp);
     if (*dynamics) return RunDynamics(dyn);
   } catch (const ConfigError& e) {
     std::cerr << "fassmc: " << e.what() << "\n";

@@ -115,12 +115,15 @@ int Run(const Scenario& sc, const SimulateArgs& args) {
 
 int RunSimulate(const SimulateArgs& args) {
   Scenario sc = ReadScenario(args.config);
-  if (!args.integrator.empty()) {
-    if (args.integrator == "rk4") sc.sim.integrator = IntegratorType::kRk4;
-    else if (args.integrator == "cvode") sc.sim.integrator = IntegratorType::kCvode;
-    else throw ConfigError("--integrator: expected rk4 or cvode, got \"" + args.integrator + "\"");
+  ApplyRunOverrides(args.integrator, args.duration, &sc);
+  if (!args.controller.empty()) {
+    sc.controller = sc.Find(args.controller);
+    sc.has_controller = true;
+  } else if (!sc.has_controller) {
+    std::string names;
+    for (const auto& c : sc.controllers) names += (names.empty() ? "" : ", ") + c.type;
+    throw ConfigError(args.config + ": the scenario has several controllers; choose one with --controller (" + names + ")");
   }
-  if (args.duration > 0) sc.sim.duration = args.duration;
   int status = 0;
   DispatchMechanism(sc.robot.type, [&](auto tag) {
     status = Run<typename decltype(tag)::template Of<double>>(sc, args);

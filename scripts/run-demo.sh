@@ -9,7 +9,7 @@ out=${1:-$root/runs/paper}
 "$root/scripts/build.sh"
 build=${FASSMC_BUILD_DIR:-$root/build}
 echo
-"$build/fassmc" simulate --config "$root/experiments/paper/paper_sim.json" --out "$out"
+"$build/fassmc" simulate --config "$root/experiments/paper/paper.json" --out "$out"
 echo
 echo "metrics ($out/metrics.json):"
 cat "$out/metrics.json"

@@ -28,6 +28,8 @@ configure_file(common/version.h.in ${FASSMC_GENERATED_DIR}/common/version.h @ONL
 
 add_library(fassmc_core
   models/robot_params.cc
+  fuzzy/fuzzy_system.cc
+  controllers/sliding_mode.cc
   models/mechanism_instances.cc
   trajectories/trajectory.cc
   sim/plant.cc

@@ -12,7 +12,7 @@ namespace fassmc {
 namespace {
 
 Scenario PaperScenario() {
-  return ReadScenario(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper_sim.json");
+  return ReadScenario(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper.json");
 }
 
 template <template <typename> class M>

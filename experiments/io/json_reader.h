@@ -30,6 +30,8 @@ class JsonObject {
   JsonObject(const nlohmann::json& j, std::string file, std::string path);
 
   bool Has(const std::string& key) const;
+  // Marks `key` as known without reading it.
+  void Accept(const std::string& key) { used_.insert(key); }
   double Number(const std::string& key, double fallback);
   int Integer(const std::string& key, int fallback);
   std::string String(const std::string& key, const std::string& fallback);

@@ -12,7 +12,19 @@ nlohmann::json MetricsToJson(const TrackingMetrics& m) {
   j["joint_error_rad"] = joints;
   j["task_error"] = task;
   j["planar_error_m"] = stats(m.planar);
-  j["units"] = {{"joint_error_rad", "rad"}, {"task_error", "x, y in m; phi in rad"}, {"planar_error_m", "m"}};
+  j["sync_error_rms_rad"] = m.sync_rms;
+  j["settling_time_s"] = m.settling_time >= 0 ? nlohmann::json(m.settling_time) : nlohmann::json(nullptr);
+  j["settling_band_m"] = m.settling_band;
+  j["control_energy"] = m.control_energy;
+  j["chattering_index"] = m.chattering_index;
+  j["peak_torque_nm"] = m.peak_torque;
+  if (m.final_W_norm >= 0) j["final_W_norm"] = m.final_W_norm;
+  j["units"] = {{"joint_error_rad", "rad"}, {"task_error", "x, y in m; phi in rad"}, {"planar_error_m", "m"},
+                {"sync_error_rms_rad", "rad, eps_i = e_i - e_(i+1) with c_i = 1"},
+                {"settling_time_s", "s until the planar error stays below settling_band_m (null: never)"},
+                {"control_energy", "N^2 m^2 s, integral of |tau|^2"},
+                {"chattering_index", "N m / s, total variation of tau per second, summed over joints"},
+                {"peak_torque_nm", "N m"}};
   j["samples"] = m.num_samples;
   j["duration_s"] = m.duration;
   return j;

@@ -121,9 +121,49 @@ SimOptions ReadSim(JsonObject obj, int nx) {
   return s;
 }
 
+FuzzyOptions ReadFuzzy(JsonObject obj, int n) {
+  FuzzyOptions f;
+  const std::string membership = obj.String("membership", MembershipName(f.membership));
+  if (membership == "gaussian") f.membership = MembershipType::kGaussian;
+  else if (membership == "triangular") f.membership = MembershipType::kTriangular;
+  else obj.Fail("membership", "expected \"gaussian\" or \"triangular\", got \"" + membership + "\"");
+  const std::string structure = obj.String("structure", FuzzyStructureName(f.structure));
+  if (structure == "grid") f.structure = FuzzyStructure::kGrid;
+  else if (structure == "per_joint") f.structure = FuzzyStructure::kPerJoint;
+  else obj.Fail("structure", "expected \"grid\" or \"per_joint\", got \"" + structure + "\"");
+  const std::string inputs = obj.String("inputs", "s_star");
+  if (inputs != "s_star") obj.Fail("inputs", "expected \"s_star\" (the sliding variables), got \"" + inputs + "\"");
+  f.count = obj.Integer("count", f.count);
+  f.range = obj.Number("range", f.range);
+  // Lists of numbers, one per input.
+  auto lists = [&](const std::string& key) {
+    std::vector<std::vector<double>> out;
+    obj.Accept(key);
+    if (!obj.Has(key)) return out;
+    const nlohmann::json& v = obj.json().at(key);
+    if (!v.is_array()) obj.Fail(key, "expected one array of numbers per input, got " + JsonTypeName(v));
+    for (size_t i = 0; i < v.size(); ++i) {
+      const std::string at = key + "[" + std::to_string(i) + "]";
+      if (!v[i].is_array()) obj.Fail(at, "expected an array of numbers, got " + JsonTypeName(v[i]));
+      std::vector<double> row;
+      for (size_t j = 0; j < v[i].size(); ++j) {
+        if (!v[i][j].is_number()) obj.Fail(at + "[" + std::to_string(j) + "]", "expected a number, got " + JsonTypeName(v[i][j]));
+        row.push_back(v[i][j].get<double>());
+      }
+      out.push_back(row);
+    }
+    return out;
+  };
+  f.centers = lists("centers");
+  f.widths = lists("widths");
+  obj.Finish();
+  return f;
+}
+
 ControllerOptions ReadController(JsonObject obj, int n) {
   ControllerOptions c;
   c.type = obj.String("type", c.type);
+  c.note = obj.String("note", "");
   bool known = false;
   std::string names;
   for (const auto& name : ControllerNames()) {
@@ -134,9 +174,27 @@ ControllerOptions ReadController(JsonObject obj, int n) {
   if (c.type == "computed_torque") {
     c.computed_torque.kp = obj.Numbers("kp", std::vector<double>(n, 400.0), n);
     c.computed_torque.kd = obj.Numbers("kd", std::vector<double>(n, 40.0), n);
+  } else {
+    SlidingModeOptions& g = c.sliding_mode;
+    SlidingModeKindOf(c.type, &g.kind);
+    g.Lambda = obj.Numbers("Lambda", {}, n);
+    g.Gamma = obj.Numbers("Gamma", {}, n);
+    if (g.kind != SlidingModeKind::kFassmc) g.K = obj.Numbers("K", {}, n);
+    if (g.kind == SlidingModeKind::kSmcBoundaryLayer) g.boundary_layer = obj.Numbers("boundary_layer", {}, n);
+    if (g.kind == SlidingModeKind::kSyncSmc || g.kind == SlidingModeKind::kFassmc) {
+      g.mu = obj.Number("mu", g.mu);
+      g.c = obj.Numbers("c", {}, n);
+    }
+    if (g.kind == SlidingModeKind::kFassmc) {
+      g.eta = obj.Number("eta", g.eta);
+      g.leakage = obj.Number("leakage", g.leakage);
+      g.w_max = obj.Number("w_max", g.w_max);
+      JsonObject fuzzy = obj.Object("fuzzy");
+      g.fuzzy = ReadFuzzy(fuzzy, n);
+    }
   }
   obj.Finish();
-  ValidateIn(obj, [&] { c.Validate(n); });
+  ValidateIn(obj, [&] { c.Resolve(n); });
   return c;
 }
 
@@ -187,9 +245,46 @@ Scenario ReadScenario(const std::string& path) {
   }
   s.trajectory = ReadTrajectory(top.Object("trajectory"), home);
   s.sim = ReadSim(top.Object("sim"), static_cast<int>(home.size()));
-  s.controller = ReadController(top.Object("controller"), n);
+  if (top.Has("controllers")) {
+    JsonObject all = top.Object("controllers");
+    for (const std::string& name : ControllerNames()) {
+      if (!all.Has(name)) continue;
+      JsonObject one = all.Object(name);
+      if (one.Has("type") && one.json().at("type") != name) one.Fail("type", "must be \"" + name + "\" here, or left out");
+      nlohmann::json j = one.json();
+      j["type"] = name;
+      s.controllers.push_back(ReadController(JsonObject(j, path, one.path()), n));
+    }
+    all.Finish();
+    if (s.controllers.empty()) all.Fail("", "expected at least one controller");
+  }
+  if (top.Has("controller") || s.controllers.empty()) {
+    s.controller = ReadController(top.Object("controller"), n);
+    s.has_controller = true;
+  }
   top.Finish();
   return s;
+}
+
+void ApplyRunOverrides(const std::string& integrator, double duration, Scenario* sc) {
+  if (!integrator.empty()) {
+    if (integrator == "rk4") sc->sim.integrator = IntegratorType::kRk4;
+    else if (integrator == "cvode") sc->sim.integrator = IntegratorType::kCvode;
+    else throw ConfigError("--integrator: expected rk4 or cvode, got \"" + integrator + "\"");
+  }
+  if (duration < 0) throw ConfigError("--duration: expected a positive time [s]");
+  if (duration > 0) sc->sim.duration = duration;
+}
+
+const ControllerOptions& Scenario::Find(const std::string& name) const {
+  for (const auto& c : controllers) {
+    if (c.type == name) return c;
+  }
+  if (has_controller && controller.type == name) return controller;
+  std::string names;
+  for (const auto& c : controllers) names += (names.empty() ? "" : ", ") + c.type;
+  if (has_controller) names += (names.empty() ? "" : ", ") + controller.type;
+  throw ConfigError(file + ": no controller \"" + name + "\" in the scenario (it has: " + names + ")");
 }
 
 RobotParams<double> ReadRobotOrScenario(const std::string& path) {
@@ -206,6 +301,38 @@ nlohmann::json RobotToJson(const RobotParams<double>& p) {
   j["alpha_deg"] = p.alpha_deg;
   j["sigma"] = p.sigma;
   j["gravity"] = {p.gravity.x(), p.gravity.y()};
+  return j;
+}
+
+nlohmann::json ControllerToJson(const ControllerOptions& c) {
+  nlohmann::json j{{"type", c.type}};
+  if (!c.note.empty()) j["note"] = c.note;
+  if (c.type == "computed_torque") {
+    j["kp"] = c.computed_torque.kp;
+    j["kd"] = c.computed_torque.kd;
+    return j;
+  }
+  const SlidingModeOptions& g = c.sliding_mode;
+  j["Lambda"] = g.Lambda;
+  j["Gamma"] = g.Gamma;
+  if (!g.K.empty()) j["K"] = g.K;
+  if (!g.boundary_layer.empty()) j["boundary_layer"] = g.boundary_layer;
+  if (g.kind == SlidingModeKind::kSyncSmc || g.kind == SlidingModeKind::kFassmc) {
+    j["mu"] = g.mu;
+    j["c"] = g.c;
+  }
+  if (g.kind == SlidingModeKind::kFassmc) {
+    j["eta"] = g.eta;
+    j["leakage"] = g.leakage;
+    j["w_max"] = g.w_max;
+    j["fuzzy"] = {{"membership", MembershipName(g.fuzzy.membership)},
+                  {"structure", FuzzyStructureName(g.fuzzy.structure)},
+                  {"inputs", "s_star"},
+                  {"count", g.fuzzy.count},
+                  {"range", g.fuzzy.range},
+                  {"centers", g.fuzzy.centers},
+                  {"widths", g.fuzzy.widths}};
+  }
   return j;
 }
 
@@ -266,12 +393,16 @@ nlohmann::json ScenarioToJson(const Scenario& s) {
               {"initial_offset", s.sim.initial_offset},
               {"singularity_threshold", s.sim.singularity_threshold},
               {"max_speed", s.sim.max_speed}};
-  nlohmann::json c{{"type", s.controller.type}};
-  if (s.controller.type == "computed_torque") {
-    c["kp"] = s.controller.computed_torque.kp;
-    c["kd"] = s.controller.computed_torque.kd;
+  if (s.has_controller) j["controller"] = ControllerToJson(s.controller);
+  if (!s.controllers.empty()) {
+    nlohmann::json all = nlohmann::json::object();
+    for (const auto& c : s.controllers) {
+      nlohmann::json cj = ControllerToJson(c);
+      cj.erase("type");
+      all[c.type] = cj;
+    }
+    j["controllers"] = all;
   }
-  j["controller"] = c;
   return j;
 }
 

@@ -23,7 +23,13 @@ struct Scenario {
   PlantOptions plant;
   TrajectoryOptions trajectory;
   SimOptions sim;
-  ControllerOptions controller;
+  ControllerOptions controller;                 // `controller`: the one `simulate` runs
+  bool has_controller = false;
+  std::vector<ControllerOptions> controllers;   // `controllers`: what `compare` runs, by name
+
+  // The controller called `name` from `controllers` (or `controller`);
+  // ConfigError listing the names otherwise.
+  const ControllerOptions& Find(const std::string& name) const;
 };
 
 // A robot object: `type` selects the mechanism and its defaults, the other
@@ -36,7 +42,12 @@ Scenario ReadScenario(const std::string& path);
 // `path` holds either a bare robot object or a scenario (with a `robot` key).
 RobotParams<double> ReadRobotOrScenario(const std::string& path);
 
+// The command-line overrides of a run: --integrator (rk4 or cvode) when not
+// empty, --duration when positive; ConfigError naming the flag otherwise.
+void ApplyRunOverrides(const std::string& integrator, double duration, Scenario* sc);
+
 nlohmann::json RobotToJson(const RobotParams<double>& p);
+nlohmann::json ControllerToJson(const ControllerOptions& c);
 nlohmann::json ScenarioToJson(const Scenario& s);
 
 }  // namespace fassmc

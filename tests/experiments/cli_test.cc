@@ -60,7 +60,7 @@ class CliTest : public ::testing::Test {
 
   // The paper scenario with one change applied to its JSON.
   std::string PaperWith(const std::function<void(nlohmann::json&)>& change, const std::string& name = "s.json") {
-    std::ifstream in(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper_sim.json");
+    std::ifstream in(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper.json");
     nlohmann::json j = nlohmann::json::parse(in);
     change(j);
     return Write(name, j.dump(2));
@@ -92,7 +92,7 @@ TEST_F(CliTest, EverySubcommandHasHelp) {
 TEST_F(CliTest, SimulateWritesTheLogMetricsAndResolvedConfig) {
   const std::string out = (dir_ / "run").string();
   const Outcome o = Run("simulate --config '" + std::string(FASSMC_SOURCE_DIR) +
-                        "/experiments/paper/paper_sim.json' --out '" + out + "' --no-figures");
+                        "/experiments/paper/paper.json' --out '" + out + "' --no-figures");
   ASSERT_EQ(o.status, 0) << o.err;
   const CsvTable log = ReadCsv(out + "/log.csv");
   EXPECT_EQ(log.rows.size(), 7001u);
@@ -152,7 +152,7 @@ TEST_F(CliTest, DynamicsAgreesWithTheLibrary) {
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(tau.rows[k][i], expected[k][i], 1e-12);
   // A scenario file serves as the robot too, and without --out the torques go to stdout.
   const Outcome o = Run("dynamics --robot '" + std::string(FASSMC_SOURCE_DIR) +
-                        "/experiments/paper/paper_sim.json' --in '" + in + "'");
+                        "/experiments/paper/paper.json' --in '" + in + "'");
   EXPECT_EQ(o.status, 0) << o.err;
   EXPECT_EQ(o.out.rfind("tau1,tau2,tau3\n", 0), 0u);
 }

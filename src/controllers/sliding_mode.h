@@ -1,0 +1,228 @@
+// The paper's controllers (section 3, with the corrections of spec 4), for n
+// active joints, each on the controller's own model M_a, C_a, G_a:
+//
+//   e_i = theta_i - theta_d_i                                          (eq. 12)
+//   eps_i = c_i e_i - c_{i+1} e_{i+1},  c_{n+1} = c_1                  (eq. 16)
+//   xi_i = c_i e_i + mu int_0^t (eps_i - eps_{i-1}) dt,  eps_0 = eps_n
+//          (corrected: the paper's eq. 17 prints c_1 e_1 for every i)
+//   s*_i = s_i / c_i = theta_i' - theta_r_i',  s_i = xi_i' + lambda_i xi_i
+//          (corrected: the paper's "xi + Gamma xi'" is not this velocity-level quantity)
+//   theta_r_i' = theta_d_i' - (mu (eps_i - eps_{i-1}) + lambda_i xi_i) / c_i,
+//   theta_r''  its time derivative, from the measured velocities.
+//
+//   smc       tau = M theta_r'' + C theta_r' + G + F - Lambda s* - K sign(s*)   (mu = 0, c_i = 1)
+//   smc_bl    the same with K sat(s* / phi) for K sign(s*)                      (boundary layer)
+//   sync_smc  smc with the coupled s* above
+//   fassmc    tau = M theta_r'' + C theta_r' + G + F - Lambda s* + W^T Phi(s*)   (eq. 21)
+//             W' = -eta (Phi(s*) s*^T + sigma W), W(0) = 0                      (eq. 28)
+//
+// F is the model's friction, zero for the nominal robot (so the formulas are
+// the spec's); it is there so that an identified friction model is used.
+// The integral of the synchronization errors and W are integrated at the
+// control rate (explicit Euler over one sample), after the torque of the
+// sample has been computed from their current values. sign() has no
+// derivative; sat() has a kink at |s*| = phi (one-sided derivatives there).
+#pragma once
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fuzzy/fuzzy_system.h"
+#include "models/active_joint_model.h"
+#include "sim/controller.h"
+
+namespace fassmc {
+
+enum class SlidingModeKind { kSmc, kSmcBoundaryLayer, kSyncSmc, kFassmc };
+const char* SlidingModeKindName(SlidingModeKind k);
+
+// Gains in the spec's names; vectors have one entry per active joint.
+struct SlidingModeOptions {
+  SlidingModeKind kind = SlidingModeKind::kFassmc;
+  std::vector<double> Lambda;          // a_i > 0 [N m s/rad]
+  std::vector<double> Gamma;           // lambda_i > 0 [1/s]
+  std::vector<double> K;               // k_i > 0 [N m] (smc, smc_bl, sync_smc)
+  std::vector<double> boundary_layer;  // phi_i > 0 [rad/s] (smc_bl)
+  double mu = 0.0;                     // coupling, >= 0 [1/s] (sync_smc, fassmc)
+  std::vector<double> c;               // coupling coefficients c_i > 0 (sync_smc, fassmc)
+  double eta = 0.0;                    // adaptation rate, >= 0 (fassmc)
+  double leakage = 0.0;                // sigma-modification sigma >= 0 [1/s] (fassmc)
+  double w_max = 0.0;                  // projection bound on |W|_F, 0: none (fassmc)
+  FuzzyOptions fuzzy;                  // (fassmc)
+
+  // Fills what the kind fixes (smc: mu = 0, c = 1) and the fuzzy defaults,
+  // and checks every gain; throws std::invalid_argument naming the key.
+  void Resolve(int num_joints);
+};
+
+// The gains as the scalar T (what tuning differentiates).
+template <typename T, int N>
+struct SlidingModeGains {
+  Vec<T, N> Lambda, Gamma, K, boundary_layer, c;
+  T mu, eta, leakage;
+};
+
+template <class Mech>
+class SlidingModeController final : public Controller<Mech> {
+ public:
+  using T = typename Mech::Scalar;
+  using Model = ActiveJointModel<Mech>;
+  static constexpr int kN = Mech::kNumActive;
+  using VecA = Vec<T, kN>;
+  using Gains = SlidingModeGains<T, kN>;
+
+  // `opt` must have been resolved for kN joints.
+  SlidingModeController(const Model& model, const SlidingModeOptions& opt)
+      : model_(model), opt_(opt) {
+    for (int i = 0; i < kN; ++i) {
+      gains_.Lambda[i] = T(opt.Lambda[i]);
+      gains_.Gamma[i] = T(opt.Gamma[i]);
+      gains_.K[i] = T(opt.K.empty() ? 0.0 : opt.K[i]);
+      gains_.boundary_layer[i] = T(opt.boundary_layer.empty() ? 1.0 : opt.boundary_layer[i]);
+      gains_.c[i] = T(opt.c[i]);
+    }
+    gains_.mu = T(opt.mu);
+    gains_.eta = T(opt.eta);
+    gains_.leakage = T(opt.leakage);
+    if (opt.kind == SlidingModeKind::kFassmc) {
+      fuzzy_ = FuzzySystem<T>(opt.fuzzy, kN);
+      phi_.resize(fuzzy_.num_rules());
+      W_.resize(fuzzy_.num_rules(), kN);
+    }
+    Reset();
+  }
+
+  // Gains and fuzzy parameters, to be set by tuning before Reset().
+  Gains& gains() { return gains_; }
+  FuzzySystem<T>& fuzzy() { return fuzzy_; }
+  const Eigen::Matrix<T, Eigen::Dynamic, kN>& W() const { return W_; }
+
+  void Reset() override {
+    sync_integral_.setZero();
+    W_.setZero();
+    have_pose_ = false;
+  }
+
+  const char* name() const override { return SlidingModeKindName(opt_.kind); }
+
+  std::vector<std::string> LogNames() const override {
+    std::vector<std::string> names;
+    for (int i = 0; i < kN; ++i) names.push_back("s_star" + std::to_string(i + 1));
+    if (opt_.kind == SlidingModeKind::kSyncSmc || opt_.kind == SlidingModeKind::kFassmc) {
+      for (int i = 0; i < kN; ++i) names.push_back("sync_int" + std::to_string(i + 1));
+    }
+    if (opt_.kind == SlidingModeKind::kFassmc) names.push_back("W_norm");
+    return names;
+  }
+
+  void LogValues(std::vector<T>* v) const override {
+    using std::sqrt;
+    v->clear();
+    for (int i = 0; i < kN; ++i) v->push_back(s_star_[i]);
+    if (opt_.kind == SlidingModeKind::kSyncSmc || opt_.kind == SlidingModeKind::kFassmc) {
+      for (int i = 0; i < kN; ++i) v->push_back(sync_integral_[i]);
+    }
+    if (opt_.kind == SlidingModeKind::kFassmc) v->push_back(sqrt(W_.squaredNorm()));
+  }
+
+  bool Compute(const ControlInput<Mech>& in, VecA* tau) override {
+    using std::sqrt;
+    const Gains& g = gains_;
+    // Errors, synchronization errors (eq. 12, 16) and their rates.
+    const VecA e = in.theta - in.theta_d;
+    const VecA de = in.dtheta - in.dtheta_d;
+    VecA eps, deps;
+    for (int i = 0; i < kN; ++i) {
+      const int next = (i + 1) % kN;
+      eps[i] = g.c[i] * e[i] - g.c[next] * e[next];
+      deps[i] = g.c[i] * de[i] - g.c[next] * de[next];
+    }
+    VecA coupling, dcoupling;  // eps_i - eps_{i-1} and its rate
+    for (int i = 0; i < kN; ++i) {
+      const int prev = (i + kN - 1) % kN;
+      coupling[i] = eps[i] - eps[prev];
+      dcoupling[i] = deps[i] - deps[prev];
+    }
+    // Cross-coupling error (spec 4, corrected eq. 17) and the reference velocity.
+    VecA dtheta_r, ddtheta_r;
+    for (int i = 0; i < kN; ++i) {
+      const T xi = g.c[i] * e[i] + g.mu * sync_integral_[i];
+      const T dxi = g.c[i] * de[i] + g.mu * coupling[i];
+      dtheta_r[i] = in.dtheta_d[i] - (g.mu * coupling[i] + g.Gamma[i] * xi) / g.c[i];
+      ddtheta_r[i] = in.ddtheta_d[i] - (g.mu * dcoupling[i] + g.Gamma[i] * dxi) / g.c[i];
+    }
+    s_star_ = in.dtheta - dtheta_r;
+
+    // The model at the measured configuration (its own forward kinematics).
+    typename Model::VecX X = have_pose_ ? model_.PredictPose(q_, VecA(in.theta - q_.theta)) : in.X_d;
+    const FkStatus fk = model_.ForwardKinematics(in.theta, &X, FkOptions(), &q_);
+    if (fk != FkStatus::kOk) {
+      this->error_ = std::string("controller model: forward kinematics failed (") + FkStatusMessage(fk) + ")";
+      return false;
+    }
+    have_pose_ = true;
+    const MatAA M = model_.CalcMassMatrix(q_);
+    const VecA C_dr = model_.CalcCoriolisTimes(q_, in.dtheta, dtheta_r);
+    const VecA G = model_.CalcGravity(q_);
+    const VecA F = model_.CalcFriction(in.dtheta);
+    // Equivalent control and the linear sliding term (eq. 19-21).
+    *tau = M * ddtheta_r + C_dr + G + F - g.Lambda.cwiseProduct(s_star_);
+
+    switch (opt_.kind) {
+      case SlidingModeKind::kSmc:
+      case SlidingModeKind::kSyncSmc:
+        for (int i = 0; i < kN; ++i) (*tau)[i] -= g.K[i] * Sign(s_star_[i]);
+        break;
+      case SlidingModeKind::kSmcBoundaryLayer:
+        for (int i = 0; i < kN; ++i) (*tau)[i] -= g.K[i] * Saturate(s_star_[i] / g.boundary_layer[i]);
+        break;
+      case SlidingModeKind::kFassmc: {
+        // tau_fuzzy = W^T Phi(s*) (eq. 11, 21); then W' = -eta Phi s*^T (eq. 28).
+        const T h = in.dt;
+        if (fuzzy_.structure() == FuzzyStructure::kGrid) {
+          fuzzy_.CalcBasis(s_star_.data(), phi_.data());
+          *tau += W_.transpose() * phi_;
+          W_ -= (g.eta * h) * (phi_ * s_star_.transpose());
+        } else {
+          fuzzy_.CalcNormalizedMemberships(s_star_.data());
+          for (int i = 0; i < kN; ++i) {
+            const T* phi = fuzzy_.PerJointBasis(i);
+            T y = T(0);
+            for (int j = 0; j < fuzzy_.num_rules(); ++j) y += W_(j, i) * phi[j];
+            (*tau)[i] += y;
+            for (int j = 0; j < fuzzy_.num_rules(); ++j) W_(j, i) -= g.eta * h * phi[j] * s_star_[i];
+          }
+        }
+        if (opt_.leakage > 0) W_ *= T(1) - g.leakage * h;
+        if (opt_.w_max > 0) {
+          const T norm = sqrt(W_.squaredNorm());
+          if (norm > T(opt_.w_max)) W_ *= T(opt_.w_max) / norm;
+        }
+        break;
+      }
+    }
+    // Integral of the synchronization errors, at the control rate.
+    sync_integral_ += in.dt * coupling;
+    return true;
+  }
+
+ private:
+  using MatAA = Mat<T, kN, kN>;
+  static T Sign(const T& s) { return s > T(0) ? T(1) : (s < T(0) ? T(-1) : T(0)); }
+  static T Saturate(const T& s) { return s > T(1) ? T(1) : (s < T(-1) ? T(-1) : s); }
+
+  const Model& model_;
+  SlidingModeOptions opt_;
+  Gains gains_;
+  FuzzySystem<T> fuzzy_;
+  Eigen::Matrix<T, Eigen::Dynamic, 1> phi_;
+  Eigen::Matrix<T, Eigen::Dynamic, kN> W_;
+  VecA sync_integral_ = VecA::Zero();
+  VecA s_star_ = VecA::Zero();
+  typename Model::Pose q_;
+  bool have_pose_ = false;
+};
+
+}  // namespace fassmc

@@ -1,0 +1,179 @@
+// The fuzzy logic system of the paper (eq. 7-11, spec 4): singleton
+// fuzzifier, product inference, centre-average defuzzifier, with adaptive
+// output weights W (M rules x m outputs):
+//   y = W^T Phi(x),  Phi_k(x) = prod_i mu_ik(x_i) / sum_l prod_i mu_il(x_i).
+// Rules lie on a grid over the inputs (M = prod_i m_i, e.g. 5 memberships on
+// each of 3 inputs: 125 rules), or, in the per-joint structure, joint j has a
+// small system of its own on input j alone.
+//
+// Evaluation never builds a rule's product from scratch: on a grid the
+// denominator factorizes, sum_l prod_i mu_il = prod_i sum_j mu_ij, so
+// Phi_k = prod_i nu_{i,k_i} with the normalized 1-D memberships
+// nu_ij = mu_ij / sum_j mu_ij, computed once per input; the products are then
+// built input by input (M + M / m_n + ... multiplications).
+//
+// Memberships: Gaussian exp(-((x - c) / sigma)^2 / 2) (default), or
+// triangular max(0, 1 - |x - c| / sigma) with shoulders (the outermost sets
+// stay at 1 beyond their centres, so every x belongs somewhere). Triangles have
+// kinks, where derivatives are one-sided. Gaussians are normalized in a
+// shifted form, exp(a_j - max_j a_j), so that no input underflows them all.
+#pragma once
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/eigen_types.h"
+
+namespace fassmc {
+
+enum class MembershipType { kGaussian, kTriangular };
+enum class FuzzyStructure { kGrid, kPerJoint };
+
+// Settings; centres and widths are the tunable parameters.
+struct FuzzyOptions {
+  MembershipType membership = MembershipType::kGaussian;
+  FuzzyStructure structure = FuzzyStructure::kGrid;
+  int count = 5;                            // memberships per input
+  double range = 0.5;                       // default centres evenly on [-range, range]
+  std::vector<std::vector<double>> centers; // per input, `count` increasing values; empty: from range
+  std::vector<std::vector<double>> widths;  // per input; empty: the centre spacing
+
+  // Fills default centres and widths for `num_inputs` inputs and checks
+  // them; throws std::invalid_argument naming the key ("fuzzy.widths[1][2]: ...").
+  void Resolve(int num_inputs);
+};
+
+const char* MembershipName(MembershipType t);
+const char* FuzzyStructureName(FuzzyStructure s);
+
+template <typename T>
+class FuzzySystem {
+ public:
+  using VecT = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+
+  FuzzySystem() = default;
+  // `opt` must have been resolved for `num_inputs`.
+  FuzzySystem(const FuzzyOptions& opt, int num_inputs) : opt_(opt), n_(num_inputs) {
+    m_ = opt.count;
+    centers_.resize(n_ * m_);
+    widths_.resize(n_ * m_);
+    for (int i = 0; i < n_; ++i) {
+      for (int j = 0; j < m_; ++j) {
+        centers_[i * m_ + j] = T(opt.centers[i][j]);
+        widths_[i * m_ + j] = T(opt.widths[i][j]);
+      }
+    }
+    num_rules_ = 1;
+    if (opt.structure == FuzzyStructure::kGrid) {
+      for (int i = 0; i < n_; ++i) num_rules_ *= m_;
+    } else {
+      num_rules_ = m_;
+    }
+    nu_.resize(n_ * m_);
+  }
+
+  int num_inputs() const { return n_; }
+  int count() const { return m_; }
+  // Rules of one system: M on a grid, `count` per joint.
+  int num_rules() const { return num_rules_; }
+  FuzzyStructure structure() const { return opt_.structure; }
+  const FuzzyOptions& options() const { return opt_; }
+
+  // Tunable parameters, input-major: centre j of input i at [i * count + j].
+  std::vector<T>& centers() { return centers_; }
+  std::vector<T>& widths() { return widths_; }
+  const std::vector<T>& centers() const { return centers_; }
+  const std::vector<T>& widths() const { return widths_; }
+
+  // Membership of x in set j of input i (unnormalized).
+  T Membership(int i, int j, const T& x) const {
+    using std::abs;
+    using std::exp;
+    const T c = centers_[i * m_ + j], w = widths_[i * m_ + j];
+    if (opt_.membership == MembershipType::kGaussian) {
+      const T z = (x - c) / w;
+      return exp(T(-0.5) * z * z);
+    }
+    if (j == 0 && x <= c) return T(1);
+    if (j == m_ - 1 && x >= c) return T(1);
+    const T v = T(1) - abs(x - c) / w;
+    return v > T(0) ? v : T(0);
+  }
+
+  // The normalized 1-D memberships nu_ij of every input (internal buffer).
+  void CalcNormalizedMemberships(const T* x) const {
+    using std::exp;
+    for (int i = 0; i < n_; ++i) {
+      T* nu = &nu_[i * m_];
+      if (opt_.membership == MembershipType::kGaussian) {
+        // exp(a_j) / sum exp(a_l) computed as exp(a_j - max a): no underflow.
+        T amax = T(0);
+        for (int j = 0; j < m_; ++j) {
+          const T z = (x[i] - centers_[i * m_ + j]) / widths_[i * m_ + j];
+          nu[j] = T(-0.5) * z * z;
+          if (j == 0 || nu[j] > amax) amax = nu[j];
+        }
+        T sum = T(0);
+        for (int j = 0; j < m_; ++j) {
+          nu[j] = exp(nu[j] - amax);
+          sum += nu[j];
+        }
+        for (int j = 0; j < m_; ++j) nu[j] /= sum;
+      } else {
+        T sum = T(0);
+        for (int j = 0; j < m_; ++j) {
+          nu[j] = Membership(i, j, x[i]);
+          sum += nu[j];
+        }
+        for (int j = 0; j < m_; ++j) nu[j] /= sum;
+      }
+    }
+  }
+
+  // Grid structure: the basis Phi (M values, positive, summing to one) at x
+  // (n inputs). Rule k has membership index k_i = (k / m^(n-1-i)) mod m.
+  void CalcBasis(const T* x, T* phi) const {
+    CalcNormalizedMemberships(x);
+    // Products built input by input: after input i, phi holds m^(i+1) values.
+    int size = 1;
+    phi[0] = T(1);
+    for (int i = 0; i < n_; ++i) {
+      const T* nu = &nu_[i * m_];
+      for (int k = size - 1; k >= 0; --k) {
+        const T base = phi[k];
+        for (int j = m_ - 1; j >= 0; --j) phi[k * m_ + j] = base * nu[j];
+      }
+      size *= m_;
+    }
+  }
+
+  // Per-joint structure: the basis of joint i's own system (count values),
+  // from the memberships of the last CalcNormalizedMemberships.
+  const T* PerJointBasis(int i) const { return &nu_[i * m_]; }
+
+  // The same grid basis rule by rule, straight from eq. 10, for checks.
+  void CalcBasisNaive(const T* x, T* phi) const {
+    T den = T(0);
+    for (int k = 0; k < num_rules_; ++k) {
+      T prod = T(1);
+      int rest = k;
+      for (int i = n_ - 1; i >= 0; --i) {
+        prod *= Membership(i, rest % m_, x[i]);
+        rest /= m_;
+      }
+      phi[k] = prod;
+      den += prod;
+    }
+    for (int k = 0; k < num_rules_; ++k) phi[k] /= den;
+  }
+
+ private:
+  FuzzyOptions opt_;
+  int n_ = 0, m_ = 0, num_rules_ = 0;
+  std::vector<T> centers_, widths_;
+  mutable std::vector<T> nu_;
+};
+
+}  // namespace fassmc
