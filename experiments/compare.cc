@@ -2,6 +2,7 @@
 // trajectory and integrator; per-controller logs, one metrics file, a summary
 // table that says what the numbers show, and figures like the paper's 3-7.
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <future>
 #include <iostream>
@@ -60,21 +61,41 @@ struct Run {
 
 const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
 
-// One figure: `series(i)` is the gnuplot `using` expression for controller i.
-void Figure(const std::string& dir, const std::string& base, const std::string& title,
-            const std::string& xlabel, const std::string& ylabel, const std::vector<Run>& runs,
-            const std::function<std::string(size_t)>& series, const std::string& extra, bool square,
-            std::string* error) {
-  std::string body = "set datafile separator ','\nset grid\nset key top right box opaque noenhanced\n";
+// One figure over every controller: `series` is the gnuplot `using`
+// expression into the plot data files (see PlotData).
+FigureSpec Figure(const std::string& dir, const std::string& base, const std::string& title,
+                  const std::string& xlabel, const std::string& ylabel, const std::vector<Run>& runs,
+                  const std::string& series, const std::string& extra, bool square) {
+  std::string body = "set grid\nset key outside right top noenhanced\n";
   if (square) body += "set size ratio -1\n";
   body += "set title '" + title + "' noenhanced\nset xlabel '" + xlabel + "' noenhanced\nset ylabel '" + ylabel +
           "' noenhanced\nplot ";
   for (size_t i = 0; i < runs.size(); ++i) {
-    body += std::string(i ? ", " : "") + GnuplotQuote(dir + "/" + runs[i].name + "/log.csv") + " skip 1 using " +
-            series(i) + " with lines lw 1.5 lc rgb '" + kColours[i % 6] + "' title '" + runs[i].name + "'";
+    body += std::string(i ? ", " : "") + GnuplotQuote(dir + "/.plot/" + runs[i].name + ".dat") + " using " + series +
+            " with lines lw 1.5 lc rgb '" + kColours[i % 6] + "' title '" + runs[i].name + "'";
   }
-  body += extra + "\n";
-  if (error->empty() && !RenderFigure(body, dir + "/" + base, 900, 600, error)) return;
+  return {body + extra + "\n", dir + "/" + base, 900, 600};
+}
+
+// The columns the figures need, 7 significant digits, space separated:
+// t, x, y, x_d, y_d, x - x_d [mm], y - y_d [mm], tau1, then e_i [mrad].
+template <class Mech>
+std::string PlotData(const SimResult<Mech>& run) {
+  std::string out;
+  char buf[64];
+  for (const auto& s : run.samples) {
+    const double v[] = {s.t, s.X[0], s.X[1], s.X_d[0], s.X_d[1], 1e3 * (s.X[0] - s.X_d[0]), 1e3 * (s.X[1] - s.X_d[1]), s.tau[0]};
+    for (double x : v) {
+      std::snprintf(buf, sizeof buf, "%.7g ", x);
+      out += buf;
+    }
+    for (int i = 0; i < Mech::kNumActive; ++i) {
+      std::snprintf(buf, sizeof buf, "%.7g ", 1e3 * (s.theta[i] - s.theta_d[i]));
+      out += buf;
+    }
+    out += "\n";
+  }
+  return out;
 }
 
 std::string Mm(double v) {
@@ -152,7 +173,6 @@ std::string Summary(const Scenario& sc, const std::vector<Run>& runs) {
 template <class Mech>
 int RunAll(const Scenario& sc, const std::vector<ControllerOptions>& controllers, const CompareArgs& args) {
   constexpr int kN = Mech::kNumActive;
-  constexpr int kNX = Mech::kNumTask;
   using Model = ActiveJointModel<Mech>;
   const Model model(sc.robot);
   const Model plant(MakePlantParams(sc.robot, sc.plant));
@@ -175,6 +195,7 @@ int RunAll(const Scenario& sc, const std::vector<ControllerOptions>& controllers
     }));
   }
   std::vector<Run> runs;
+  std::vector<SimResult<Mech>> results;
   nlohmann::json metrics;
   int status = 0;
   for (size_t i = 0; i < controllers.size(); ++i) {
@@ -195,6 +216,7 @@ int RunAll(const Scenario& sc, const std::vector<ControllerOptions>& controllers
     }
     if (!result.ok()) status = 1;
     runs.push_back(r);
+    results.push_back(std::move(result));
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   metrics["robot"] = sc.robot.type;
@@ -211,28 +233,26 @@ int RunAll(const Scenario& sc, const std::vector<ControllerOptions>& controllers
   WriteFileAtomic(args.out + "/summary.md", summary);
 
   if (args.figures) {
-    // Columns of the log (1-based for gnuplot).
-    const int col_x = 2 + 3 * kN, col_y = col_x + 1, col_xd = col_x + kNX, col_yd = col_xd + 1;
-    const int col_thd = col_xd + kNX;
     std::string error;
-    const std::string desired = ", " + GnuplotQuote(args.out + "/" + runs[0].name + "/log.csv") + " skip 1 using " +
-                                std::to_string(col_xd) + ":" + std::to_string(col_yd) +
-                                " with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'";
-    Figure(args.out, "xy", "Platform path", "x [m]", "y [m]", runs,
-           [&](size_t) { return std::to_string(col_x) + ":" + std::to_string(col_y); }, desired, true, &error);
+    const std::string plot_dir = args.out + "/.plot";
+    MakeDirectories(plot_dir);
+    for (size_t i = 0; i < runs.size(); ++i) WriteFileAtomic(plot_dir + "/" + runs[i].name + ".dat", PlotData(results[i]));
+    const std::string desired = ", " + GnuplotQuote(plot_dir + "/" + runs[0].name + ".dat") +
+                                " using 4:5 with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'";
+    std::vector<FigureSpec> figs;
+    figs.push_back(Figure(args.out, "xy", "Platform path", "x [m]", "y [m]", runs, "2:3", desired, true));
+    figs.back().width = 800;
+    figs.back().height = 700;
     for (int j = 0; j < kN; ++j) {
-      const int c = 2 + j, cd = col_thd + j;
-      Figure(args.out, "joint" + std::to_string(j + 1) + "_error", "Tracking error of active joint " + std::to_string(j + 1),
-             "t [s]", "theta - theta_d [mrad]", runs,
-             [&](size_t) { return "1:(1000*($" + std::to_string(c) + "-$" + std::to_string(cd) + "))"; }, "", false, &error);
+      figs.push_back(Figure(args.out, "joint" + std::to_string(j + 1) + "_error",
+                            "Tracking error of active joint " + std::to_string(j + 1), "t [s]", "theta - theta_d [mrad]",
+                            runs, "1:" + std::to_string(9 + j), "", false));
     }
-    Figure(args.out, "x_error", "Tracking error in X", "t [s]", "x - x_d [mm]", runs,
-           [&](size_t) { return "1:(1000*($" + std::to_string(col_x) + "-$" + std::to_string(col_xd) + "))"; }, "", false, &error);
-    Figure(args.out, "y_error", "Tracking error in Y", "t [s]", "y - y_d [mm]", runs,
-           [&](size_t) { return "1:(1000*($" + std::to_string(col_y) + "-$" + std::to_string(col_yd) + "))"; }, "", false, &error);
-    Figure(args.out, "torque1", "Torque of active joint 1 (chattering)", "t [s]", "tau1 [N m]", runs,
-           [&](size_t) { return "1:" + std::to_string(2 + 2 * kN); }, "", false, &error);
-    if (!error.empty()) std::cerr << "fassmc compare: warning: " << error << "\n";
+    figs.push_back(Figure(args.out, "x_error", "Tracking error in X", "t [s]", "x - x_d [mm]", runs, "1:6", "", false));
+    figs.push_back(Figure(args.out, "y_error", "Tracking error in Y", "t [s]", "y - y_d [mm]", runs, "1:7", "", false));
+    figs.push_back(Figure(args.out, "torque1", "Torque of active joint 1 (chattering)", "t [s]", "tau1 [N m]", runs, "1:8", "", false));
+    if (!RenderFigures(figs, &error)) std::cerr << "fassmc compare: warning: " << error << "\n";
+    std::filesystem::remove_all(plot_dir);
   }
   if (!args.quiet) {
     std::printf("\n%s\nwrote %s/{metrics.json,summary.md,config.json}, one log per controller%s (%.2f s)\n",

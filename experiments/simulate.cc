@@ -46,7 +46,7 @@ void DrawFigures(const std::string& dir, const std::string& controller, bool qui
          ")) with lines lw 1.5 title 'x - x_d', " + log + " skip 1 using 1:(1000*($" + std::to_string(col_y) +
          "-$" + std::to_string(col_yd) + ")) with lines lw 1.5 title 'y - y_d'\nunset multiplot\n";
   std::string why;
-  if (!RenderFigure(xy, dir + "/xy", 800, 700, &why) || !RenderFigure(err, dir + "/errors", 900, 700, &why)) {
+  if (!RenderFigures({{xy, dir + "/xy", 800, 700}, {err, dir + "/errors", 900, 700}}, &why)) {
     std::cerr << "fassmc simulate: warning: " << why << "\n";
   } else if (!quiet) {
     std::cout << "  figures: " << dir << "/xy.{png,svg}, " << dir << "/errors.{png,svg}\n";

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs the main job: the paper's scenario
-# (spec section 3) simulated in closed loop, writing a log, metrics and figures
-# to runs/paper/ (or the directory given as the first argument).
+# Installs what is missing, builds, and runs the main job: the paper's
+# comparison (spec section 3) of smc, smc_bl, sync_smc, FASSMC and computed
+# torque on the paper scenario, writing logs, metrics, a summary table and
+# figures to runs/paper/ (or the directory given as the first argument), and
+# printing the summary.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 out=${1:-$root/runs/paper}
@@ -9,7 +11,4 @@ out=${1:-$root/runs/paper}
 "$root/scripts/build.sh"
 build=${FASSMC_BUILD_DIR:-$root/build}
 echo
-"$build/fassmc" simulate --config "$root/experiments/paper/paper.json" --out "$out"
-echo
-echo "metrics ($out/metrics.json):"
-cat "$out/metrics.json"
+"$build/fassmc" compare --config "$root/experiments/paper/paper.json" --out "$out"

@@ -26,3 +26,6 @@ if(FASSMC_BUILD_BENCHMARKS)
   add_test(NAME bench_smoke
     COMMAND fassmc_bench --benchmark_filter=ForwardDynamics --benchmark_min_time=0.01)
 endif()
+
+fassmc_add_test(fuzzy_system_test fuzzy/fuzzy_system_test.cc)
+fassmc_add_test(sliding_mode_test controllers/sliding_mode_test.cc)

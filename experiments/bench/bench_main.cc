@@ -78,7 +78,7 @@ void PaperRun(benchmark::State& state, IntegratorType integrator) {
   sc.sim.integrator = integrator;
   const ActiveJointModel<Mech> model(sc.robot);
   const ActiveJointModel<Mech> plant(MakePlantParams(sc.robot, sc.plant));
-  auto controller = MakeController<Mech>(sc.controller, model);
+  auto controller = MakeController<Mech>(sc.Find("computed_torque"), model);
   for (auto _ : state) {
     auto run = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
     if (!run.ok()) state.SkipWithError(run.message.c_str());
@@ -92,6 +92,55 @@ void BM_PaperRunRk4(benchmark::State& state) { PaperRun(state, IntegratorType::k
 void BM_PaperRunCvode(benchmark::State& state) { PaperRun(state, IntegratorType::kCvode); }
 BENCHMARK(BM_PaperRunRk4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperRunCvode)->Unit(benchmark::kMillisecond);
+
+// One FASSMC control step (the model's FK, M_a, C_a, G_a, the fuzzy basis,
+// W^T Phi and the adaptation), with 3, 5 or 7 memberships per input: 27, 125
+// or 343 rules.
+void BM_FassmcStep(benchmark::State& state) {
+  using Mech = ThreeRrr<double>;
+  const ActiveJointModel<Mech> model(Mech::DefaultParams());
+  SlidingModeOptions opt = PaperScenario().Find("fassmc").sliding_mode;
+  opt.fuzzy.count = static_cast<int>(state.range(0));
+  opt.fuzzy.centers.clear();
+  opt.fuzzy.widths.clear();
+  opt.Resolve(3);
+  SlidingModeController<Mech> ctrl(model, opt);
+  ControlInput<Mech> in;
+  in.X_d = Mech::HomePose();
+  model.InverseKinematics(Vec<double, 3>(in.X_d + Vec<double, 3>(0.002, -0.001, 0.0)), &in.theta);
+  model.InverseKinematics(in.X_d, &in.theta_d);
+  in.dtheta = Vec<double, 3>(0.1, -0.05, 0.02);
+  in.dtheta_d = Vec<double, 3>(0.12, -0.04, 0.0);
+  in.ddtheta_d = Vec<double, 3>(0.3, 0.1, -0.2);
+  in.dt = 1e-3;
+  in.t = 0;
+  Vec<double, 3> tau;
+  ctrl.Compute(in, &tau);  // the first call solves FK from X_d
+  for (auto _ : state) {
+    in.theta[0] += 1e-9;  // the next sample, a hair away
+    benchmark::DoNotOptimize(ctrl.Compute(in, &tau));
+    benchmark::DoNotOptimize(tau);
+  }
+  state.counters["rules"] = static_cast<double>(ctrl.fuzzy().num_rules());
+}
+BENCHMARK(BM_FassmcStep)->Arg(3)->Arg(5)->Arg(7);
+
+// The whole paper comparison: five controllers, 7 s each, RK4, one thread.
+void BM_PaperComparison(benchmark::State& state) {
+  using Mech = ThreeRrr<double>;
+  const Scenario sc = PaperScenario();
+  const ActiveJointModel<Mech> model(sc.robot);
+  const ActiveJointModel<Mech> plant(MakePlantParams(sc.robot, sc.plant));
+  for (auto _ : state) {
+    for (const ControllerOptions& c : sc.controllers) {
+      auto controller = MakeController<Mech>(c, model);
+      auto run = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
+      if (!run.ok()) state.SkipWithError(run.message.c_str());
+      benchmark::DoNotOptimize(run.samples.back().theta);
+    }
+  }
+}
+BENCHMARK(BM_PaperComparison)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace fassmc

@@ -33,39 +33,48 @@ std::string GnuplotQuote(const std::string& path) {
   return out + "'";
 }
 
-bool RenderFigure(const std::string& body, const std::string& base, int width, int height,
-                  std::string* error) {
+bool RenderFigures(const std::vector<FigureSpec>& figures, std::string* error) {
   const std::string gnuplot = FindGnuplot();
   if (gnuplot.empty()) {
     *error = "gnuplot is not installed (apt-get install gnuplot-nox); figures skipped";
     return false;
   }
-  struct Target { std::string ext, terminal; };
-  const Target targets[] = {
-      {"png", "pngcairo size " + std::to_string(width) + "," + std::to_string(height) + " font 'Sans,10'"},
-      {"svg", "svg size " + std::to_string(width) + "," + std::to_string(height) + " font 'Sans,10' background rgb 'white'"}};
-  for (const Target& t : targets) {
-    const std::string out = base + "." + t.ext;
-    const std::string tmp_out = TemporaryNameFor(out);
-    const std::string script = TemporaryNameFor(base + "." + t.ext + ".gp");
-    WriteFileAtomic(script, "set terminal " + t.terminal + "\nset output " + GnuplotQuote(tmp_out) +
-                                "\n" + body + "\nunset output\n");
-    const std::string cmd = "'" + gnuplot + "' " + GnuplotQuote(script) + " 2>&1";
-    FILE* pipe = ::popen(cmd.c_str(), "r");
-    std::string said;
-    if (pipe) {
-      char buf[512];
-      while (std::fgets(buf, sizeof buf, pipe)) said += buf;
+  if (figures.empty()) return true;
+  // One script for all figures and both formats; `reset` between figures.
+  std::vector<std::pair<std::string, std::string>> renames;  // temporary -> final
+  std::string script;
+  for (const FigureSpec& f : figures) {
+    const std::string size = " size " + std::to_string(f.width) + "," + std::to_string(f.height);
+    const std::pair<std::string, std::string> terms[] = {
+        {"png", "pngcairo" + size + " font 'Sans,10'"},
+        {"svg", "svg" + size + " font 'Sans,10' background rgb 'white'"}};
+    for (const auto& [ext, terminal] : terms) {
+      const std::string out = f.base + "." + ext;
+      const std::string tmp = TemporaryNameFor(out);
+      renames.emplace_back(tmp, out);
+      script += "reset\nset terminal " + terminal + "\nset output " + GnuplotQuote(tmp) + "\n" + f.body +
+                "\nunset output\n";
     }
-    const int status = pipe ? ::pclose(pipe) : -1;
-    std::remove(script.c_str());
-    if (status != 0 || !std::filesystem::exists(tmp_out)) {
-      std::remove(tmp_out.c_str());
-      *error = "gnuplot failed on " + out + (said.empty() ? "" : ": " + said.substr(0, said.find('\n')));
-      return false;
-    }
-    std::filesystem::rename(tmp_out, out);
   }
+  const std::string script_path = TemporaryNameFor(figures.front().base + ".gp");
+  WriteFileAtomic(script_path, script);
+  const std::string cmd = "'" + gnuplot + "' " + GnuplotQuote(script_path) + " 2>&1";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  std::string said;
+  if (pipe) {
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, pipe)) said += buf;
+  }
+  const int status = pipe ? ::pclose(pipe) : -1;
+  std::remove(script_path.c_str());
+  bool ok = status == 0;
+  for (const auto& [tmp, out] : renames) ok = ok && std::filesystem::exists(tmp);
+  if (!ok) {
+    for (const auto& [tmp, out] : renames) std::remove(tmp.c_str());
+    *error = "gnuplot failed" + (said.empty() ? std::string() : ": " + said.substr(0, said.find('\n')));
+    return false;
+  }
+  for (const auto& [tmp, out] : renames) std::filesystem::rename(tmp, out);
   return true;
 }
 

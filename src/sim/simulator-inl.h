@@ -96,7 +96,6 @@ SimStatus CalcReferences(const ActiveJointModel<Mech>& model, const TrajectoryOp
                          const SimOptions& opt, ReferenceSamples<Mech>* ref,
                          std::string* message) {
   using T = typename Mech::Scalar;
-  constexpr int kN = Mech::kNumActive;
   constexpr int kNX = Mech::kNumTask;
   const int num = opt.num_samples() + 1;
   ref->theta.resize(num);

@@ -22,6 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
+std::string FindGnuplotForTest() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0 ? "gnuplot" : ""; }
+
 struct Outcome {
   int status;
   std::string err;   // standard error
@@ -80,7 +82,7 @@ class CliTest : public ::testing::Test {
 };
 
 TEST_F(CliTest, EverySubcommandHasHelp) {
-  for (const std::string sub : {"", "simulate ", "dynamics "}) {
+  for (const std::string sub : {"", "simulate ", "compare ", "dynamics "}) {
     const Outcome o = Run(sub + "--help");
     EXPECT_EQ(o.status, 0) << sub;
     EXPECT_NE(o.out.find("--"), std::string::npos) << sub;
@@ -92,7 +94,7 @@ TEST_F(CliTest, EverySubcommandHasHelp) {
 TEST_F(CliTest, SimulateWritesTheLogMetricsAndResolvedConfig) {
   const std::string out = (dir_ / "run").string();
   const Outcome o = Run("simulate --config '" + std::string(FASSMC_SOURCE_DIR) +
-                        "/experiments/paper/paper.json' --out '" + out + "' --no-figures");
+                        "/experiments/paper/paper.json' --controller computed_torque --out '" + out + "' --no-figures");
   ASSERT_EQ(o.status, 0) << o.err;
   const CsvTable log = ReadCsv(out + "/log.csv");
   EXPECT_EQ(log.rows.size(), 7001u);
@@ -188,7 +190,7 @@ TEST_F(CliTest, BadScenariosExitTwoNamingTheField) {
   for (size_t k = 0; k < cases.size(); ++k) {
     const std::string file = PaperWith(cases[k].change, "bad" + std::to_string(k) + ".json");
     const std::string out = (dir_ / ("out" + std::to_string(k))).string();
-    ExpectBadInput("simulate --config '" + file + "' --out '" + out + "'", file, cases[k].needles);
+    ExpectBadInput("simulate --config '" + file + "' --controller fassmc --out '" + out + "'", file, cases[k].needles);
     EXPECT_FALSE(fs::exists(out + "/log.csv")) << "nothing written for bad input";
   }
   const std::string broken = Write("broken.json", "{\"robot\": {\"m1\": 1.0,}}");
@@ -261,6 +263,89 @@ TEST_F(CliTest, AFiveBarScenarioRuns) {
   EXPECT_FALSE(log.HasColumn("tau3"));
   EXPECT_FALSE(log.HasColumn("phi"));
   EXPECT_NEAR(log.rows.back()[log.Column("x")], 0.05, 2e-3);
+}
+
+
+// The paper comparison: every controller stays stable on the paper scenario,
+// and compare writes one log per controller, the metrics keyed by name, the
+// summary table and the figures.
+TEST_F(CliTest, CompareRunsEveryControllerOfThePaperScenario) {
+  const std::string out = (dir_ / "cmp").string();
+  const Outcome o = Run("compare --config '" + std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper.json' --out '" + out + "'");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(out + "/metrics.json"));
+  for (const std::string name : {"smc", "smc_bl", "sync_smc", "fassmc", "computed_torque"}) {
+    ASSERT_TRUE(m["controllers"].contains(name)) << name;
+    const auto& c = m["controllers"][name];
+    EXPECT_EQ(c["status"], "ok") << name;
+    EXPECT_LT(c["planar_error_m"]["rms"].get<double>(), 5e-3) << name;
+    EXPECT_FALSE(c["settling_time_s"].is_null()) << name << " never settles to 1 mm";
+    EXPECT_GT(c["chattering_index"].get<double>(), 0.0);
+    const CsvTable log = ReadCsv(out + "/" + name + "/log.csv");
+    EXPECT_EQ(log.rows.size(), 7001u);
+    const auto& last = log.rows.back();
+    EXPECT_LT(std::hypot(last[log.Column("x")] - last[log.Column("x_d")], last[log.Column("y")] - last[log.Column("y_d")]), 1e-3)
+        << name;
+  }
+  EXPECT_TRUE(m["controllers"]["fassmc"].contains("final_W_norm"));
+  // The sign term chatters, the fuzzy term does not.
+  EXPECT_GT(m["controllers"]["smc"]["chattering_index"].get<double>(),
+            10 * m["controllers"]["fassmc"]["chattering_index"].get<double>());
+  std::ifstream summary(out + "/summary.md");
+  std::stringstream ss;
+  ss << summary.rdbuf();
+  EXPECT_NE(ss.str().find("| fassmc |"), std::string::npos);
+  EXPECT_NE(ss.str().find("What the numbers show"), std::string::npos);
+  if (!FindGnuplotForTest().empty()) {
+    for (const std::string f : {"xy", "joint1_error", "joint2_error", "joint3_error", "x_error", "y_error", "torque1"}) {
+      EXPECT_TRUE(fs::exists(out + "/" + f + ".png")) << f;
+      EXPECT_TRUE(fs::exists(out + "/" + f + ".svg")) << f;
+    }
+  }
+}
+
+TEST_F(CliTest, CompareFiltersControllersAndRejectsUnknownNames) {
+  const std::string paper = std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper.json";
+  const std::string out = (dir_ / "two").string();
+  ASSERT_EQ(Run("compare --config '" + paper + "' --out '" + out + "' --controllers smc,fassmc --duration 1 --no-figures --quiet").status, 0);
+  EXPECT_TRUE(fs::exists(out + "/smc/log.csv"));
+  EXPECT_TRUE(fs::exists(out + "/fassmc/log.csv"));
+  EXPECT_FALSE(fs::exists(out + "/sync_smc"));
+  const Outcome bad = Run("compare --config '" + paper + "' --out '" + out + "' --controllers smc,fuzzy_pid");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--controllers: unknown controller \"fuzzy_pid\""), std::string::npos) << bad.err;
+  const std::string one = PaperWith([](nlohmann::json& j) { j["controllers"].erase("smc_bl"); });
+  const Outcome missing = Run("compare --config '" + one + "' --out '" + out + "' --controllers smc_bl");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("no controller \"smc_bl\""), std::string::npos) << missing.err;
+  const Outcome several = Run("simulate --config '" + paper + "' --out '" + out + "'");
+  EXPECT_EQ(several.status, 2);
+  EXPECT_NE(several.err.find("--controller"), std::string::npos) << several.err;
+}
+
+TEST_F(CliTest, BadControllerGainsExitTwoNamingTheKey) {
+  using J = nlohmann::json;
+  struct Case {
+    std::function<void(J&)> change;
+    std::vector<std::string> needles;
+  };
+  const std::vector<Case> cases = {
+      {[](J& j) { j["controllers"]["smc"]["Lambda"] = {5, 5}; }, {"controllers.smc.Lambda", "expected 3"}},
+      {[](J& j) { j["controllers"]["sync_smc"]["Gamma"] = {10, 0, 10}; }, {"controllers.sync_smc.Gamma", "positive"}},
+      {[](J& j) { j["controllers"]["smc_bl"]["boundary_layer"] = -0.1; }, {"controllers.smc_bl.boundary_layer", "positive"}},
+      {[](J& j) { j["controllers"]["sync_smc"]["c"] = {1, 1, 0}; }, {"controllers.sync_smc.c", "positive"}},
+      {[](J& j) { j["controllers"]["fassmc"]["K"] = {1, 1, 1}; }, {"controllers.fassmc.K", "unknown key"}},
+      {[](J& j) { j["controllers"]["fassmc"]["eta"] = -5; }, {"controllers.fassmc.eta", "non-negative"}},
+      {[](J& j) { j["controllers"]["fassmc"]["fuzzy"]["widths"] = {{0.2, 0.2, 0.2, 0.2, 0.2}, {0.2, 0.2, 0, 0.2, 0.2}, {0.2, 0.2, 0.2, 0.2, 0.2}}; },
+       {"controllers.fassmc.fuzzy.widths[1][2]", "positive width"}},
+      {[](J& j) { j["controllers"]["fassmc"]["fuzzy"]["membership"] = "bell"; }, {"controllers.fassmc.fuzzy.membership"}},
+      {[](J& j) { j["controllers"]["fuzzy_pid"] = J::object(); }, {"controllers.fuzzy_pid", "unknown key"}},
+      {[](J& j) { j["controllers"]["smc"]["type"] = "fassmc"; }, {"controllers.smc.type"}},
+  };
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const std::string file = PaperWith(cases[k].change, "gains" + std::to_string(k) + ".json");
+    ExpectBadInput("compare --config '" + file + "' --out '" + (dir_ / "o").string() + "'", file, cases[k].needles);
+  }
 }
 
 }  // namespace
