@@ -116,13 +116,15 @@ std::string Summary(const Scenario& sc, const std::vector<Run>& runs) {
   md << "Plant: masses x" << sc.plant.mass_scale << ", inertias x" << sc.plant.inertia_scale
      << "; integrator " << IntegratorName(sc.sim.integrator) << ", " << sc.sim.control_rate_hz
      << " Hz zero-order hold, " << sc.sim.duration << " s.\n\n";
-  md << "| controller | planar RMS [mm] | planar max [mm] | X RMS [mm] | Y RMS [mm] | sync RMS [mrad] | "
-        "settling to 1 mm [s] | energy [N^2 m^2 s] | chattering [N m/s] | peak tau [N m] | final |W| |\n";
-  md << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  md << "| controller | planar RMS [mm] | planar max [mm] | planar RMS after 1 s [mm] | X RMS [mm] | Y RMS [mm] | "
+        "sync RMS [mrad] | settling to 1 mm [s] | energy [N^2 m^2 s] | chattering [N m/s] | peak tau [N m] | "
+        "final W norm |\n";
+  md << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const Run& r : runs) {
     const TrackingMetrics& m = r.metrics;
     md << "| " << r.name << (r.status == SimStatus::kOk ? "" : " (stopped: " + std::string(SimStatusName(r.status)) + ")")
-       << " | " << Mm(m.planar.rms) << " | " << Mm(m.planar.max) << " | " << Mm(m.task[0].rms) << " | "
+       << " | " << Mm(m.planar.rms) << " | " << Mm(m.planar.max) << " | " << Mm(m.planar_after.rms) << " | "
+       << Mm(m.task[0].rms) << " | "
        << Mm(m.task[1].rms) << " | " << Num(1e3 * m.sync_rms, "%.3f") << " | "
        << (m.settling_time >= 0 ? Num(m.settling_time, "%.3f") : std::string("never")) << " | "
        << Num(m.control_energy) << " | " << Num(m.chattering_index) << " | " << Num(m.peak_torque) << " | "
@@ -142,12 +144,16 @@ std::string Summary(const Scenario& sc, const std::vector<Run>& runs) {
       if (!by.count(other)) continue;
       const Run& o = *by[other];
       const double ratio = f.metrics.planar.rms / o.metrics.planar.rms;
+      const double late = f.metrics.planar_after.rms / o.metrics.planar_after.rms;
+      auto verdict = [](double r) {
+        if (r < 0.5) return Num(1 / r, "%.1f") + " times smaller";
+        if (r > 2) return Num(r, "%.1f") + " times larger";
+        return r < 1 ? "smaller by " + Num(100 * (1 - r), "%.0f") + " %" : "larger by " + Num(100 * (r - 1), "%.0f") + " %";
+      };
       md << "- fassmc against " << other << ": RMS planar error " << Mm(f.metrics.planar.rms) << " mm vs "
-         << Mm(o.metrics.planar.rms) << " mm, fassmc is "
-         << (ratio < 1 ? "better by " + Num(100 * (1 - ratio), "%.0f") + " %"
-                       : "worse by " + Num(100 * (ratio - 1), "%.0f") + " %")
-         << "; sync error " << Num(1e3 * f.metrics.sync_rms, "%.3f") << " vs " << Num(1e3 * o.metrics.sync_rms, "%.3f")
-         << " mrad.\n";
+         << Mm(o.metrics.planar.rms) << " mm (fassmc's is " << verdict(ratio) << "); after 1 s " << Mm(f.metrics.planar_after.rms)
+         << " mm vs " << Mm(o.metrics.planar_after.rms) << " mm (" << verdict(late) << "); sync error "
+         << Num(1e3 * f.metrics.sync_rms, "%.3f") << " vs " << Num(1e3 * o.metrics.sync_rms, "%.3f") << " mrad.\n";
     }
     bool beats_paper = true;
     for (const std::string other : {"smc", "sync_smc"}) {

@@ -12,6 +12,8 @@ nlohmann::json MetricsToJson(const TrackingMetrics& m) {
   j["joint_error_rad"] = joints;
   j["task_error"] = task;
   j["planar_error_m"] = stats(m.planar);
+  j["planar_error_after_m"] = stats(m.planar_after);
+  j["planar_error_after_s"] = m.after_time;
   j["sync_error_rms_rad"] = m.sync_rms;
   j["settling_time_s"] = m.settling_time >= 0 ? nlohmann::json(m.settling_time) : nlohmann::json(nullptr);
   j["settling_band_m"] = m.settling_band;

@@ -1,6 +1,7 @@
 // Metrics of a run, in SI units: RMS and maximum of each joint error
 // e_i = theta_i - theta_d_i [rad], of each task-coordinate error X - X_d
-// [m, rad], and of the planar position error |(x, y) - (x_d, y_d)| [m]; the
+// [m, rad], and of the planar position error |(x, y) - (x_d, y_d)| [m] (also
+// from t = 1 s on, past the transient of the paper's initial offset); the
 // RMS synchronization error (eps_i = e_i - e_{i+1}, cyclic, with every c_i = 1
 // so that controllers compare on one scale) [rad]; the settling time of the
 // planar error to 1 mm (the time after which it stays below; -1 if it never
@@ -34,6 +35,8 @@ struct TrackingMetrics {
   std::vector<std::string> task_names;
   std::vector<ErrorStats> task;        // x, y [m]; phi [rad]
   ErrorStats planar;                   // [m]
+  ErrorStats planar_after;             // the planar error from t = after_time on [m]
+  double after_time = 1.0;             // [s], past the transient of the initial offset
   double sync_rms = 0.0;               // [rad]
   double settling_time = -1.0;         // [s], -1: never within settling_band
   double settling_band = 1e-3;         // [m]
@@ -69,6 +72,11 @@ TrackingMetrics CalcTrackingMetrics(const SimResult<Mech>& run) {
                       run.samples[k].X[1] - run.samples[k].X_d[1]);
   }
   m.planar = CalcErrorStats(e);
+  std::vector<double> late;
+  for (size_t k = 0; k < num; ++k) {
+    if (run.samples[k].t - run.samples.front().t >= m.after_time) late.push_back(e[k]);
+  }
+  m.planar_after = CalcErrorStats(late);
   // Settling: the first sample after the last one outside the band.
   m.settling_time = 0.0;
   for (size_t k = num; k-- > 0;) {
