@@ -225,11 +225,7 @@ int RunAll(const Scenario& sc, const std::vector<ControllerOptions>& controllers
     results.push_back(std::move(result));
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  metrics["robot"] = sc.robot.type;
-  metrics["integrator"] = IntegratorName(sc.sim.integrator);
-  metrics["wall_time_s"] = wall;
-  metrics["fassmc_version"] = kVersion;
-  metrics["git_commit"] = kGitCommit;
+  AddRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall, &metrics);
   WriteFileAtomic(args.out + "/metrics.json", metrics.dump(2) + "\n");
   Scenario resolved = sc;
   resolved.controllers = controllers;

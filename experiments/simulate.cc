@@ -81,12 +81,8 @@ int Run(const Scenario& sc, const SimulateArgs& args) {
   nlohmann::json metrics = MetricsToJson(m);
   metrics["status"] = SimStatusName(run.status);
   if (!run.ok()) metrics["message"] = run.message;
-  metrics["robot"] = sc.robot.type;
   metrics["controller"] = sc.controller.type;
-  metrics["integrator"] = IntegratorName(sc.sim.integrator);
-  metrics["wall_time_s"] = wall;
-  metrics["fassmc_version"] = kVersion;
-  metrics["git_commit"] = kGitCommit;
+  AddRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall, &metrics);
   WriteFileAtomic(args.out + "/metrics.json", metrics.dump(2) + "\n");
   WriteFileAtomic(args.out + "/config.json", ScenarioToJson(sc).dump(2) + "\n");
 

@@ -1,5 +1,7 @@
 #include "io/run_output.h"
 
+#include "common/version.h"
+
 namespace fassmc {
 
 nlohmann::json MetricsToJson(const TrackingMetrics& m) {
@@ -30,6 +32,14 @@ nlohmann::json MetricsToJson(const TrackingMetrics& m) {
   j["samples"] = m.num_samples;
   j["duration_s"] = m.duration;
   return j;
+}
+
+void AddRunInfo(const std::string& robot, const char* integrator, double wall_time, nlohmann::json* j) {
+  (*j)["robot"] = robot;
+  (*j)["integrator"] = integrator;
+  (*j)["wall_time_s"] = wall_time;
+  (*j)["fassmc_version"] = kVersion;
+  (*j)["git_commit"] = kGitCommit;
 }
 
 }  // namespace fassmc

@@ -70,4 +70,7 @@ std::string FormatLog(const SimResult<Mech>& run, bool with_measurements) {
 // {"rms": ..., "max": ...} per joint and task coordinate, and the planar error.
 nlohmann::json MetricsToJson(const TrackingMetrics& m);
 
+// What produced a result: robot, integrator, wall time, version and commit.
+void AddRunInfo(const std::string& robot, const char* integrator, double wall_time, nlohmann::json* j);
+
 }  // namespace fassmc

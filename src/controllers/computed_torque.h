@@ -47,20 +47,12 @@ class ComputedTorqueController final : public Controller<Mech> {
     }
   }
 
-  void Reset() override { have_pose_ = false; }
+  void Reset() override { pose_.Reset(); }
   const char* name() const override { return "computed_torque"; }
 
   bool Compute(const ControlInput<Mech>& in, VecA* tau) override {
-    // The model's own forward kinematics, warm-started from the reference at
-    // the first sample and then predicted from the previous sample's pose.
-    typename Model::VecX X = have_pose_ ? model_.PredictPose(q_, VecA(in.theta - q_.theta)) : in.X_d;
-    typename Model::Pose& q = q_;
-    const FkStatus fk = model_.ForwardKinematics(in.theta, &X, FkOptions(), &q);
-    if (fk != FkStatus::kOk) {
-      this->error_ = std::string("controller model: forward kinematics failed (") + FkStatusMessage(fk) + ")";
-      return false;
-    }
-    have_pose_ = true;
+    if (!pose_.Update(model_, in.theta, in.X_d, &this->error_)) return false;
+    const typename Model::Pose& q = pose_.pose();
     const typename Model::Terms terms = model_.CalcTerms(q, in.dtheta);
     const VecA e = in.theta - in.theta_d;
     const VecA de = in.dtheta - in.dtheta_d;
@@ -73,8 +65,7 @@ class ComputedTorqueController final : public Controller<Mech> {
  private:
   const Model& model_;
   VecA kp_, kd_;
-  typename Model::Pose q_;  // the model's configuration at the last sample
-  bool have_pose_ = false;
+  ModelPoseTracker<Mech> pose_;
 };
 
 }  // namespace fassmc

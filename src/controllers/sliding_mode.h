@@ -102,7 +102,7 @@ class SlidingModeController final : public Controller<Mech> {
   void Reset() override {
     sync_integral_.setZero();
     W_.setZero();
-    have_pose_ = false;
+    pose_.Reset();
   }
 
   const char* name() const override { return SlidingModeKindName(opt_.kind); }
@@ -156,16 +156,11 @@ class SlidingModeController final : public Controller<Mech> {
     s_star_ = in.dtheta - dtheta_r;
 
     // The model at the measured configuration (its own forward kinematics).
-    typename Model::VecX X = have_pose_ ? model_.PredictPose(q_, VecA(in.theta - q_.theta)) : in.X_d;
-    const FkStatus fk = model_.ForwardKinematics(in.theta, &X, FkOptions(), &q_);
-    if (fk != FkStatus::kOk) {
-      this->error_ = std::string("controller model: forward kinematics failed (") + FkStatusMessage(fk) + ")";
-      return false;
-    }
-    have_pose_ = true;
-    const MatAA M = model_.CalcMassMatrix(q_);
-    const VecA C_dr = model_.CalcCoriolisTimes(q_, in.dtheta, dtheta_r);
-    const VecA G = model_.CalcGravity(q_);
+    if (!pose_.Update(model_, in.theta, in.X_d, &this->error_)) return false;
+    const typename Model::Pose& q = pose_.pose();
+    const MatAA M = model_.CalcMassMatrix(q);
+    const VecA C_dr = model_.CalcCoriolisTimes(q, in.dtheta, dtheta_r);
+    const VecA G = model_.CalcGravity(q);
     const VecA F = model_.CalcFriction(in.dtheta);
     // Equivalent control and the linear sliding term (eq. 19-21).
     *tau = M * ddtheta_r + C_dr + G + F - g.Lambda.cwiseProduct(s_star_);
@@ -221,8 +216,7 @@ class SlidingModeController final : public Controller<Mech> {
   Eigen::Matrix<T, Eigen::Dynamic, kN> W_;
   VecA sync_integral_ = VecA::Zero();
   VecA s_star_ = VecA::Zero();
-  typename Model::Pose q_;
-  bool have_pose_ = false;
+  ModelPoseTracker<Mech> pose_;
 };
 
 }  // namespace fassmc

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/eigen_types.h"
+#include "models/active_joint_model.h"
 
 namespace fassmc {
 
@@ -45,6 +46,34 @@ class Controller {
 
  protected:
   std::string error_;
+};
+
+// A controller's view of its own model's configuration: forward kinematics
+// of the measured angles on the controller's model, warm-started from the
+// reference pose at the first sample and then predicted from the previous
+// sample's pose (one Newton step).
+template <class Mech>
+class ModelPoseTracker {
+ public:
+  using Model = ActiveJointModel<Mech>;
+  using T = typename Mech::Scalar;
+
+  void Reset() { valid_ = false; }
+  // False, with the reason in *error, when forward kinematics fails.
+  bool Update(const Model& model, const Vec<T, Mech::kNumActive>& theta,
+              const Vec<T, Mech::kNumTask>& X_d, std::string* error) {
+    Vec<T, Mech::kNumTask> X =
+        valid_ ? model.PredictPose(q_, Vec<T, Mech::kNumActive>(theta - q_.theta)) : X_d;
+    const FkStatus fk = model.ForwardKinematics(theta, &X, FkOptions(), &q_);
+    valid_ = fk == FkStatus::kOk;
+    if (!valid_) *error = std::string("controller model: forward kinematics failed (") + FkStatusMessage(fk) + ")";
+    return valid_;
+  }
+  const typename Model::Pose& pose() const { return q_; }
+
+ private:
+  typename Model::Pose q_;
+  bool valid_ = false;
 };
 
 }  // namespace fassmc

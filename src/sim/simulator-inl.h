@@ -40,6 +40,21 @@ bool PlantAcceleration(const ActiveJointModel<Mech>& plant, const DisturbanceOpt
   return true;
 }
 
+// Whether a configuration is closer to a singularity than `threshold`, and
+// which kind, for messages.
+template <typename T>
+bool NearSingularity(const T& inverse, const T& direct, double threshold, const char** kind) {
+  if (inverse < T(threshold)) {
+    *kind = "type I (chain stretched or folded)";
+    return true;
+  }
+  if (direct < T(threshold)) {
+    *kind = "type II (direct-kinematic)";
+    return true;
+  }
+  return false;
+}
+
 template <typename T>
 bool IsFiniteScalar(const T& x) {
   using std::isfinite;
@@ -119,11 +134,10 @@ SimStatus CalcReferences(const ActiveJointModel<Mech>& model, const TrajectoryOp
     typename ActiveJointModel<Mech>::Pose q;
     model.CalcPose(ref->theta[k], X, &q);
     const auto s = model.CalcSingularity(q);
-    if (s.inverse < T(opt.singularity_threshold) || s.direct < T(opt.singularity_threshold)) {
+    const char* kind = nullptr;
+    if (internal::NearSingularity(s.inverse, s.direct, opt.singularity_threshold, &kind)) {
       std::ostringstream os;
-      os << "trajectory: the pose at t = " << k * h << " s is too close to a "
-         << (s.inverse < T(opt.singularity_threshold) ? "type I (chain stretched or folded)"
-                                                      : "type II (direct-kinematic)")
+      os << "trajectory: the pose at t = " << k * h << " s is too close to a " << kind
          << " singularity (sim.singularity_threshold = " << opt.singularity_threshold << ")";
       *message = os.str();
       return SimStatus::kUnreachable;
@@ -243,11 +257,10 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
     if (k == num) break;
 
     // Stop before crossing a singularity, keeping the log so far.
-    if (sing.inverse < T(opt.singularity_threshold) || sing.direct < T(opt.singularity_threshold)) {
+    const char* kind = nullptr;
+    if (internal::NearSingularity(sing.inverse, sing.direct, opt.singularity_threshold, &kind)) {
       std::ostringstream os;
-      os << "t = " << k * h << " s: the plant is too close to a "
-         << (sing.inverse < T(opt.singularity_threshold) ? "type I (chain stretched or folded)"
-                                                         : "type II (direct-kinematic)")
+      os << "t = " << k * h << " s: the plant is too close to a " << kind
          << " singularity (measure below sim.singularity_threshold = " << opt.singularity_threshold << ")";
       result.status = SimStatus::kSingular;
       result.message = os.str();
