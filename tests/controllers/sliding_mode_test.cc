@@ -183,3 +183,54 @@ TEST(SlidingModeTest, BadGainsNameTheKey) {
 
 }  // namespace
 }  // namespace fassmc
+
+namespace fassmc {
+namespace {
+
+// The controllers are templated on the scalar: with Jet gains, the derivative
+// of a closed-loop result with respect to a gain equals central differences
+// of double runs (boundary-layer SMC and FASSMC; smc's sign() has none).
+TEST(SlidingModeTest, GainDerivativesFlowThroughTheClosedLoop) {
+  using JetMech = ThreeRrr<testing::Jet1>;
+  const RobotParams<double> robot = Mech::DefaultParams();
+  const PlantOptions plant_opt = PaperPlant();
+  SimOptions sim;
+  sim.duration = 1.0;
+  const TrajectoryOptions traj = Circle({0, 0, 0});
+  for (SlidingModeKind kind : {SlidingModeKind::kSmcBoundaryLayer, SlidingModeKind::kFassmc}) {
+    const SlidingModeOptions opt = Gains(kind);
+    // Sum of squared planar errors over the run, as a function of Lambda_1 and eta.
+    auto cost_double = [&](double lambda1, double eta) {
+      const Model model(robot), plant(MakePlantParams(robot, plant_opt));
+      SlidingModeController<Mech> c(model, opt);
+      c.gains().Lambda[0] = lambda1;
+      c.gains().eta = eta;
+      const auto run = Simulate(plant, plant_opt, model, &c, traj, sim);
+      EXPECT_TRUE(run.ok());
+      double sum = 0;
+      for (const auto& s : run.samples) sum += (s.X - s.X_d).head<2>().squaredNorm();
+      return sum;
+    };
+    const ActiveJointModel<JetMech> model(robot.Cast<testing::Jet1>());
+    const ActiveJointModel<JetMech> plant(MakePlantParams(robot, plant_opt).Cast<testing::Jet1>());
+    for (int which = 0; which < (kind == SlidingModeKind::kFassmc ? 2 : 1); ++which) {
+      SlidingModeController<JetMech> c(model, opt);
+      if (which == 0) c.gains().Lambda[0] = testing::MakeJet(opt.Lambda[0], 1.0);
+      if (which == 1) c.gains().eta = testing::MakeJet(opt.eta, 1.0);
+      const auto run = Simulate(plant, plant_opt, model, &c, traj, sim);
+      ASSERT_TRUE(run.ok()) << run.message;
+      testing::Jet1 sum(0.0);
+      for (const auto& s : run.samples) sum += (s.X - s.X_d).head<2>().squaredNorm();
+      const double l = opt.Lambda[0], e = opt.eta;
+      const double h = which == 0 ? 1e-5 : 1e-3;
+      const double fd = which == 0 ? (cost_double(l + h, e) - cost_double(l - h, e)) / (2 * h)
+                                   : (cost_double(l, e + h) - cost_double(l, e - h)) / (2 * h);
+      EXPECT_NEAR(sum.a, cost_double(l, e), 1e-12 * sum.a) << SlidingModeKindName(kind);
+      EXPECT_NEAR(sum.v[0], fd, 1e-5 * std::abs(fd) + 1e-12) << SlidingModeKindName(kind) << (which ? " eta" : " Lambda_1");
+      EXPECT_NE(sum.v[0], 0.0);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace fassmc

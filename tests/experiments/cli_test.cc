@@ -348,5 +348,21 @@ TEST_F(CliTest, BadControllerGainsExitTwoNamingTheKey) {
   }
 }
 
+TEST_F(CliTest, TheFiveBarComparisonRunsThroughTheSameControllers) {
+  const std::string out = (dir_ / "five").string();
+  const Outcome o = Run("compare --config '" + std::string(FASSMC_SOURCE_DIR) +
+                        "/experiments/five_bar/five_bar.json' --out '" + out + "' --duration 3");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(out + "/metrics.json"));
+  for (const std::string name : {"smc", "smc_bl", "sync_smc", "fassmc", "computed_torque"}) {
+    EXPECT_EQ(m["controllers"][name]["status"], "ok") << name;
+    EXPECT_LT(m["controllers"][name]["planar_error_after_m"]["rms"].get<double>(), 1e-3) << name;
+  }
+  if (!FindGnuplotForTest().empty()) {
+    EXPECT_TRUE(fs::exists(out + "/joint2_error.png"));
+    EXPECT_FALSE(fs::exists(out + "/joint3_error.png"));
+  }
+}
+
 }  // namespace
 }  // namespace fassmc
