@@ -8,10 +8,13 @@ add_library(fassmc_experiments
   io/run_output.cc
   simulate.cc
   compare.cc
+  tune.cc
+  io/sha256.cc
+  io/tuning_config.cc
   dynamics.cc
 )
 target_include_directories(fassmc_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fassmc_experiments PUBLIC fassmc_core nlohmann_json::nlohmann_json)
+target_link_libraries(fassmc_experiments PUBLIC fassmc_core fassmc_tuning nlohmann_json::nlohmann_json)
 
 add_executable(fassmc main.cc)
 target_link_libraries(fassmc PRIVATE fassmc_experiments CLI11::CLI11)

@@ -30,6 +30,20 @@ struct CompareArgs {
 };
 int RunCompare(const CompareArgs& args);
 
+struct TuneArgs {
+  std::string config;
+  std::string out;
+  bool quiet = false;
+};
+// Exit 130 when interrupted (the gain file holds the best gains so far).
+int RunTune(const TuneArgs& args);
+
+struct GradcheckArgs {
+  std::string config;
+  std::string out;             // empty: print only
+};
+int RunGradcheck(const GradcheckArgs& args);
+
 struct DynamicsArgs {
   std::string robot;
   std::string in;

@@ -45,6 +45,23 @@ int main(int argc, char** argv) {
   compare->add_flag("--no-figures", [&](std::int64_t) { cmp.figures = false; }, "skip the gnuplot figures");
   compare->add_flag("--quiet", cmp.quiet, "print nothing but errors");
 
+  TuneArgs tune;
+  CLI::App* tune_cmd = app.add_subcommand(
+      "tune",
+      "Tune a controller's gains and fuzzy centres with NLopt on the closed-loop cost (exact gradients by "
+      "automatic differentiation where the algorithm uses them); writes a JSON gain set. Ctrl-C stops the "
+      "search and still writes the best gains so far");
+  tune_cmd->add_option("--config", tune.config, "tuning JSON: a scenario, `controller` and `tuning`")->required();
+  tune_cmd->add_option("--out", tune.out, "the gain set to write (JSON)")->required();
+  tune_cmd->add_flag("--quiet", tune.quiet, "no progress line");
+
+  GradcheckArgs grad;
+  CLI::App* grad_cmd = app.add_subcommand(
+      "gradcheck", "Compare, for every tunable, the automatic-differentiation derivative of the tuning cost with a "
+                   "central finite difference");
+  grad_cmd->add_option("--config", grad.config, "tuning JSON")->required();
+  grad_cmd->add_option("--out", grad.out, "also write the table as JSON");
+
   DynamicsArgs dyn;
   CLI::App* dynamics = app.add_subcommand(
       "dynamics",
@@ -71,6 +88,8 @@ int main(int argc, char** argv) {
   try {
     if (*simulate) return RunSimulate(sim);
     if (*compare) return RunCompare(cmp);
+    if (*tune_cmd) return RunTune(tune);
+    if (*grad_cmd) return RunGradcheck(grad);
     if (*dynamics) return RunDynamics(dyn);
   } catch (const ConfigError& e) {
     std::cerr << "fassmc: " << e.what() << "\n";

@@ -200,6 +200,8 @@ ControllerOptions ReadController(JsonObject obj, int n) {
 
 }  // namespace
 
+ControllerOptions ReadControllerObject(JsonObject obj, int num_joints) { return ReadController(std::move(obj), num_joints); }
+
 RobotParams<double> ReadRobot(JsonObject obj) {
   const std::string type = obj.String("type", "3rrr");
   RobotParams<double> p;
@@ -229,8 +231,10 @@ RobotParams<double> ReadRobot(JsonObject obj) {
   return p;
 }
 
-Scenario ReadScenario(const std::string& path) {
-  JsonObject top(ReadJsonFile(path), path, "");
+Scenario ReadScenario(const std::string& path) { return ReadScenarioJson(ReadJsonFile(path), path); }
+
+Scenario ReadScenarioJson(const nlohmann::json& j, const std::string& path) {
+  JsonObject top(j, path, "");
   Scenario s;
   s.file = path;
   s.description = top.String("description", "");

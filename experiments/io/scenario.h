@@ -36,8 +36,12 @@ struct Scenario {
 // keys override them. Throws ConfigError naming file and field.
 RobotParams<double> ReadRobot(JsonObject obj);
 
-// A whole scenario file.
+// A controller object (`type`, `note` and its gains), checked.
+ControllerOptions ReadControllerObject(JsonObject obj, int num_joints);
+
+// A whole scenario file, or its parsed JSON (`path` names it in messages).
 Scenario ReadScenario(const std::string& path);
+Scenario ReadScenarioJson(const nlohmann::json& j, const std::string& path);
 
 // `path` holds either a bare robot object or a scenario (with a `robot` key).
 RobotParams<double> ReadRobotOrScenario(const std::string& path);

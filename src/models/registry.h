@@ -18,7 +18,7 @@ namespace fassmc {
                                                 const PlantOptions&,                              \
                                                 const ActiveJointModel<M<double>>&,               \
                                                 Controller<M<double>>*, const TrajectoryOptions&, \
-                                                const SimOptions&);
+                                                const SimOptions&, const SampleObserver<M<double>>&);
 FASSMC_FOR_EACH_MECHANISM(FASSMC_EXTERN_MECHANISM)
 #undef FASSMC_EXTERN_MECHANISM
 

@@ -150,7 +150,8 @@ SimStatus CalcReferences(const ActiveJointModel<Mech>& model, const TrajectoryOp
 template <class Mech>
 SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions& plant_opt,
                          const ActiveJointModel<Mech>& reference, Controller<Mech>* controller,
-                         const TrajectoryOptions& traj, const SimOptions& opt) {
+                         const TrajectoryOptions& traj, const SimOptions& opt,
+                         const SampleObserver<Mech>& observer) {
   using T = typename Mech::Scalar;
   constexpr int kN = Mech::kNumActive;
   constexpr int kNX = Mech::kNumTask;
@@ -203,7 +204,7 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
   const bool noisy = plant_opt.noise.active();
   const double limit = plant_opt.torque_limit;
   controller->Reset();
-  result.samples.reserve(num + 1);
+  if (opt.keep_samples) result.samples.reserve(num + 1);
 
   for (int k = 0; k <= num; ++k) {
     const T t = T(k * h);
@@ -248,7 +249,8 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
     }
     s.tau = control_ok ? tau : VecA::Zero();
     controller->LogValues(&s.controller_state);
-    result.samples.push_back(std::move(s));
+    if (observer) observer(s);
+    if (opt.keep_samples) result.samples.push_back(std::move(s));
     if (!control_ok) {
       result.status = SimStatus::kControllerFailed;
       result.message = controller->error();

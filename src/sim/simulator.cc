@@ -57,7 +57,7 @@ int SimOptions::num_samples() const {
                                          const PlantOptions&,                               \
                                          const ActiveJointModel<M<double>>&,                \
                                          Controller<M<double>>*, const TrajectoryOptions&, \
-                                         const SimOptions&);
+                                         const SimOptions&, const SampleObserver<M<double>>&);
 FASSMC_FOR_EACH_MECHANISM(FASSMC_INSTANTIATE_SIM)
 #undef FASSMC_INSTANTIATE_SIM
 

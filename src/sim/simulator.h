@@ -9,6 +9,7 @@
 // in the call, so runs may proceed on several threads at once.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,7 @@ struct SimOptions {
   std::vector<double> initial_offset;
   double singularity_threshold = 1e-3;   // stop when a measure falls below
   double max_speed = 100.0;              // [rad/s]; faster is divergence
+  bool keep_samples = true;              // false: only the observer sees them (cost evaluation)
   FkOptions fk;
 
   void Validate() const;                 // throws naming the field
@@ -93,10 +95,15 @@ SimStatus CalcReferences(const ActiveJointModel<Mech>& model, const TrajectoryOp
 // Runs the closed loop. `plant` is the true robot, `plant_opt` its
 // disturbance, noise and torque limit; `reference` is the model the joint
 // references come from (the controller's). The controller is Reset() first.
+// A function called with every sample as it is made (may be empty).
+template <class Mech>
+using SampleObserver = std::function<void(const SimSample<Mech>&)>;
+
 template <class Mech>
 SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions& plant_opt,
                          const ActiveJointModel<Mech>& reference, Controller<Mech>* controller,
-                         const TrajectoryOptions& traj, const SimOptions& opt);
+                         const TrajectoryOptions& traj, const SimOptions& opt,
+                         const SampleObserver<Mech>& observer = {});
 
 // One fixed RK4 step of length h of the plant under the constant torque tau,
 // from (theta, dtheta) whose configuration is *pose; all three are updated.

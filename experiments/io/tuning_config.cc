@@ -1,0 +1,152 @@
+#include "io/tuning_config.h"
+
+#include <fstream>
+#include <sstream>
+
+namespace fassmc {
+namespace {
+
+// Reruns a core check and reports it under `obj`'s path.
+template <class F>
+void CheckIn(const JsonObject& obj, F&& check) {
+  try {
+    check();
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const auto colon = what.find(": ");
+    if (colon == std::string::npos) obj.Fail("", what);
+    obj.Fail(what.substr(0, colon), what.substr(colon + 2));
+  }
+}
+
+}  // namespace
+
+TuningJob ReadTuningJob(const std::string& path) {
+  TuningJob job;
+  job.file = path;
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw ConfigError(path + ": cannot open the file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    job.config_text = ss.str();
+  }
+  const nlohmann::json all = ReadJsonFile(path);
+  if (!all.is_object()) throw ConfigError(path + ": expected a JSON object");
+  if (!all.contains("tuning")) throw ConfigError(path + ": tuning: expected the tuning settings (tunables, cost, algorithm, ...)");
+  nlohmann::json base_json = all;
+  base_json.erase("tuning");
+  job.base = ReadScenarioJson(base_json, path);
+  if (!job.base.has_controller) throw ConfigError(path + ": controller: expected the controller to tune, with its starting gains");
+  const ControllerOptions& c = job.base.controller;
+
+  JsonObject t(all.at("tuning"), path, "tuning");
+  // Tunables and their bounds.
+  if (t.Has("tunables")) {
+    t.Accept("tunables");
+    const auto& v = t.json().at("tunables");
+    if (!v.is_array()) t.Fail("tunables", "expected an array of names");
+    for (const auto& name : v) {
+      if (!name.is_string()) t.Fail("tunables", "expected an array of names, got " + JsonTypeName(name));
+      job.groups.push_back(name.get<std::string>());
+    }
+  } else {
+    job.groups = tuning::DefaultTunableGroups(c.type);
+  }
+  JsonObject b = t.Object("bounds");
+  for (auto it = b.json().begin(); it != b.json().end(); ++it) {
+    const std::vector<double> lu = b.Numbers(it.key(), {}, 0);
+    if (lu.size() != 2) b.Fail(it.key(), "expected [lower, upper]");
+    job.bounds.push_back({it.key(), lu[0], lu[1]});
+  }
+  CheckIn(t, [&] { tuning::MakeTunables(c, job.groups, job.bounds); });
+
+  // The cost.
+  JsonObject co = t.Object("cost");
+  job.cost.error = co.String("error", job.cost.error);
+  job.cost.weight_error = co.Number("weight_error", job.cost.weight_error);
+  job.cost.time_weight = co.Number("time_weight", job.cost.time_weight);
+  job.cost.weight_energy = co.Number("weight_energy", job.cost.weight_energy);
+  job.cost.weight_chattering = co.Number("weight_chattering", job.cost.weight_chattering);
+  job.cost.chattering_smoothing = co.Number("chattering_smoothing", job.cost.chattering_smoothing);
+  job.cost.aggregate = co.String("aggregate", job.cost.aggregate);
+  job.cost.temperature = co.Number("temperature", job.cost.temperature);
+  job.cost.failure_cost = co.Number("failure_cost", job.cost.failure_cost);
+  co.Finish();
+  CheckIn(t, [&] { job.cost.Validate(); });
+
+  // The search.
+  job.search.algorithm = t.String("algorithm", c.type == "smc" || c.type == "sync_smc" ? "LN_BOBYQA" : job.search.algorithm);
+  job.search.local_algorithm = t.String("local_algorithm", job.search.local_algorithm);
+  job.search.maxeval = t.Integer("maxeval", job.search.maxeval);
+  job.search.maxtime = t.Number("maxtime", job.search.maxtime);
+  job.search.ftol_rel = t.Number("ftol_rel", job.search.ftol_rel);
+  job.search.xtol_rel = t.Number("xtol_rel", job.search.xtol_rel);
+  const int seed = t.Integer("seed", 1);
+  if (seed < 0) t.Fail("seed", "expected a non-negative integer");
+  job.search.seed = static_cast<unsigned>(seed);
+  job.fd_step = t.Number("fd_step", job.fd_step);
+  if (!(job.fd_step > 0 && job.fd_step < 1)) t.Fail("fd_step", "expected a step in (0, 1)");
+  CheckIn(t, [&] { job.search.Validate(); });
+  if (job.search.NeedsGradient() && (c.type == "smc" || c.type == "sync_smc")) {
+    t.Fail("algorithm", job.search.algorithm + " needs gradients, and " + c.type +
+                            "'s sign() has none: choose a derivative-free algorithm (LN_BOBYQA, LN_SBPLX, "
+                            "LN_NELDERMEAD) or a global one");
+  }
+
+  // Scenarios: each replaces the base's plant, trajectory or sim.
+  const std::vector<JsonObject> entries = t.Objects("scenarios");
+  if (entries.empty()) {
+    job.scenarios.push_back({"nominal", MakePlantParams(job.base.robot, job.base.plant), job.base.plant,
+                             job.base.trajectory, job.base.sim});
+  }
+  for (size_t k = 0; k < entries.size(); ++k) {
+    JsonObject e = entries[k];
+    const std::string name = e.String("name", "scenario" + std::to_string(k + 1));
+    nlohmann::json sj = base_json;
+    sj.erase("controllers");
+    for (const char* key : {"plant", "trajectory", "sim"}) {
+      e.Accept(key);
+      if (e.Has(key)) sj[key] = e.json().at(key);
+    }
+    e.Finish();
+    Scenario s;
+    try {
+      s = ReadScenarioJson(sj, path);
+    } catch (const ConfigError& err) {
+      // Point at the scenario entry: "F: plant.m1: ..." -> "F: tuning.scenarios[k].plant.m1: ..."
+      std::string what = err.what();
+      const std::string prefix = path + ": ";
+      if (what.rfind(prefix, 0) == 0) what = prefix + e.path() + "." + what.substr(prefix.size());
+      throw ConfigError(what);
+    }
+    job.scenarios.push_back({name, MakePlantParams(s.robot, s.plant), s.plant, s.trajectory, s.sim});
+  }
+  t.Finish();
+  return job;
+}
+
+GainSet ReadGainSet(const std::string& path, const Scenario& scenario) {
+  GainSet g;
+  g.file = path;
+  g.json = ReadJsonFile(path);
+  JsonObject top(g.json, path, "");
+  if (!top.Has("fassmc_gain_set")) top.Fail("fassmc_gain_set", "missing: not a gain set written by fassmc tune");
+  JsonObject robot = top.Object("robot");
+  g.robot_type = robot.String("type", "");
+  g.num_joints = robot.Integer("num_joints", 0);
+  if (g.robot_type != scenario.robot.type) {
+    robot.Fail("type", "the gains are for a " + g.robot_type + ", the scenario's robot is a " + scenario.robot.type);
+  }
+  if (g.num_joints != scenario.robot.num_chains()) {
+    robot.Fail("num_joints", "the gains are for " + std::to_string(g.num_joints) + " joints, the robot has " +
+                                 std::to_string(scenario.robot.num_chains()));
+  }
+  if (!top.Has("controller")) top.Fail("controller", "missing");
+  g.controller = ReadControllerObject(top.Object("controller"), g.num_joints);
+  return g;
+}
+
+}  // namespace fassmc

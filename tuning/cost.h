@@ -1,0 +1,137 @@
+// The differentiable closed-loop cost of a tuning job, templated on the
+// scalar so that one code path gives the cost (double) and its exact gradient
+// (Jets through the whole sampled-data RK4 loop). Per scenario s, over its
+// control samples t_k with period h and duration D:
+//   J_s = w_e (1/D) sum_k (1 + w_t t_k) |e_k|^2 h          e: planar error [mm] or joint errors [mrad]
+//       + w_u (1/D) sum_k |tau_k|^2 h                         control energy per second [N^2 m^2]
+//       + w_c (1/D) sum_k sum_i (sqrt(dtau^2 + eps^2) - eps)  smooth total variation per second [N m/s]
+// and the scenarios are combined as their mean or a smooth worst case,
+// T log(mean_s exp(J_s / T)). A run that diverges or meets a singularity
+// costs `failure_cost` (finite) and says why.
+#pragma once
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "controllers/controller_factory.h"
+#include "sim/simulator.h"
+#include "trajectories/trajectory.h"
+#include "tuning/tunables.h"
+
+namespace fassmc::tuning {
+
+struct CostOptions {
+  std::string error = "planar";       // "planar" [mm] or "joint" [mrad]
+  double weight_error = 1.0;
+  double time_weight = 0.0;           // ITAE-like weighting (1 + w_t t) [1/s]
+  double weight_energy = 0.0;
+  double weight_chattering = 0.0;
+  double chattering_smoothing = 1e-3; // eps [N m]
+  std::string aggregate = "mean";     // "mean" or "logsumexp"
+  double temperature = 1.0;           // of the log-sum-exp
+  double failure_cost = 1e6;
+  void Validate() const;              // throws naming the key ("cost.aggregate: ...")
+};
+
+// One scenario of the job: the plant, trajectory and simulation it runs.
+struct TuningScenario {
+  std::string name;
+  RobotParams<double> plant_params;
+  PlantOptions plant;
+  TrajectoryOptions trajectory;
+  SimOptions sim;
+};
+
+// Accumulates J_s from the samples of one run.
+template <class Mech>
+class CostAccumulator {
+ public:
+  using T = typename Mech::Scalar;
+  CostAccumulator(const CostOptions& c, double h, double duration) : c_(c), h_(h), duration_(duration) {}
+
+  void Add(const SimSample<Mech>& s) {
+    using std::sqrt;
+    T e2 = T(0);
+    if (c_.error == "joint") {
+      e2 = T(1e6) * (s.theta - s.theta_d).squaredNorm();
+    } else {
+      const T ex = s.X[0] - s.X_d[0], ey = s.X[1] - s.X_d[1];
+      e2 = T(1e6) * (ex * ex + ey * ey);
+    }
+    error_ += (T(1) + T(c_.time_weight) * s.t) * e2 * T(h_);
+    if (have_prev_) {
+      energy_ += prev_tau_.squaredNorm() * T(h_);
+      if (c_.weight_chattering > 0) {
+        const T eps = T(c_.chattering_smoothing);
+        for (int i = 0; i < Mech::kNumActive; ++i) {
+          const T d = s.tau[i] - prev_tau_[i];
+          variation_ += sqrt(d * d + eps * eps) - eps;
+        }
+      }
+    }
+    prev_tau_ = s.tau;
+    have_prev_ = true;
+  }
+
+  T Value() const {
+    const T inv = T(1.0 / duration_);
+    return T(c_.weight_error) * error_ * inv + T(c_.weight_energy) * energy_ * inv +
+           T(c_.weight_chattering) * variation_ * inv;
+  }
+
+ private:
+  const CostOptions& c_;
+  double h_, duration_;
+  T error_ = T(0), energy_ = T(0), variation_ = T(0);
+  Vec<T, Mech::kNumActive> prev_tau_;
+  bool have_prev_ = false;
+};
+
+// J_s of one scenario with the controller `base` whose tunables take
+// `values`; failure_cost, with *reason, when the run does not complete.
+template <class Mech>
+typename Mech::Scalar ScenarioCost(const RobotParams<double>& robot, const ControllerOptions& base,
+                                   const std::vector<Tunable>& tunables,
+                                   const std::vector<typename Mech::Scalar>& values,
+                                   const TuningScenario& sc, const CostOptions& cost, std::string* reason) {
+  using T = typename Mech::Scalar;
+  const ActiveJointModel<Mech> model(robot.Cast<T>());
+  const ActiveJointModel<Mech> plant(sc.plant_params.Cast<T>());
+  SlidingModeController<Mech> controller(model, base.sliding_mode);
+  ApplyTunables(tunables, values, &controller);
+  SimOptions sim = sc.sim;
+  sim.keep_samples = false;
+  CostAccumulator<Mech> acc(cost, 1.0 / sim.control_rate_hz, sim.duration);
+  const SimResult<Mech> run = Simulate(plant, sc.plant, model, &controller, sc.trajectory, sim,
+                                       SampleObserver<Mech>([&](const SimSample<Mech>& s) { acc.Add(s); }));
+  if (!run.ok()) {
+    *reason = sc.name + ": " + SimStatusName(run.status) + " (" + run.message + ")";
+    return T(cost.failure_cost);
+  }
+  const T J = acc.Value();
+  using std::isfinite;
+  if (!isfinite(J)) {
+    *reason = sc.name + ": non-finite cost";
+    return T(cost.failure_cost);
+  }
+  return J;
+}
+
+// The scenarios' costs combined.
+template <typename T>
+T Aggregate(const std::vector<T>& J, const CostOptions& c) {
+  using std::exp;
+  using std::log;
+  T sum = T(0);
+  if (c.aggregate == "logsumexp") {
+    T m = J[0];
+    for (const T& j : J) if (j > m) m = j;
+    for (const T& j : J) sum += exp((j - m) / T(c.temperature));
+    return m + T(c.temperature) * log(sum / T(double(J.size())));
+  }
+  for (const T& j : J) sum += j;
+  return sum / T(double(J.size()));
+}
+
+}  // namespace fassmc::tuning

@@ -1,0 +1,56 @@
+// The search over the tunables with NLopt: gradient-based local (LD_LBFGS,
+// LD_MMA, LD_SLSQP), derivative-free local (LN_BOBYQA, LN_SBPLX,
+// LN_NELDERMEAD), global (GN_ISRES, GN_CRS2_LM, GN_DIRECT_L) and multistart
+// (G_MLSL_LDS with a local algorithm), within bounds, stopping on
+// evaluations, time, ftol or xtol, or an interrupt. No NLopt type appears here.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace fassmc::tuning {
+
+struct SearchOptions {
+  std::string algorithm = "LD_LBFGS";
+  std::string local_algorithm = "LD_LBFGS";  // for G_MLSL_LDS
+  int maxeval = 100;
+  double maxtime = 120.0;   // [s]
+  double ftol_rel = 1e-6;
+  double xtol_rel = 1e-6;
+  unsigned seed = 1;
+
+  // Throws std::invalid_argument naming the key ("algorithm: ...").
+  void Validate() const;
+  bool NeedsGradient() const;
+};
+
+// The names accepted as `algorithm`.
+const std::vector<std::string>& SearchAlgorithms();
+
+struct SearchProgress {
+  int evaluation;
+  double cost, best_cost, elapsed, evaluations_per_second;
+};
+
+struct SearchResult {
+  std::vector<double> x_best;
+  double cost_start = 0.0, cost_best = 0.0;
+  int evaluations = 0;
+  double wall_time = 0.0;
+  std::string stop_reason;   // converged, maxeval, maxtime, interrupted, failed
+  std::string message;       // NLopt's own result, for the record
+};
+
+// f(x, grad) returns the cost and, when grad is not null, fills the gradient.
+using Objective = std::function<double(const std::vector<double>& x, std::vector<double>* grad)>;
+
+// Minimizes f from x0 within [lower, upper]. The best point seen is kept
+// whatever happens (an interrupt sets *interrupt, checked at each evaluation).
+SearchResult Search(const Objective& f, const std::vector<double>& x0, const std::vector<double>& lower,
+                    const std::vector<double>& upper, const SearchOptions& opt,
+                    const std::atomic<bool>* interrupt,
+                    const std::function<void(const SearchProgress&)>& progress);
+
+}  // namespace fassmc::tuning

@@ -1,0 +1,76 @@
+// What a tuning job moves: named scalar parameters of a sliding-mode
+// controller ("Lambda[0]", "mu", "centers[1][3]", ...), each with bounds and
+// whether it is searched in log space (every gain the analysis needs
+// positive). The optimizer's vector x holds log(value) for those, the value
+// otherwise.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "controllers/controller_factory.h"
+
+namespace fassmc::tuning {
+
+struct Tunable {
+  std::string name;    // e.g. "Lambda[0]"
+  std::string group;   // e.g. "Lambda"
+  int i = 0, j = 0;    // indices within the group
+  bool log_space = true;
+  double lower = 0.0, upper = 0.0;  // bounds on the value (not on x)
+  double value = 0.0;               // the starting value
+};
+
+// Bounds of a group by name, as given in the tuning file.
+struct GroupBounds {
+  std::string group;
+  double lower, upper;
+};
+
+// The groups a controller type can tune, and its default selection.
+std::vector<std::string> TunableGroups(const std::string& controller_type);
+std::vector<std::string> DefaultTunableGroups(const std::string& controller_type);
+
+// The tunables of `groups` for the resolved controller `c`, with `bounds`
+// overriding the defaults (for gains [value / 20, value * 20], and centres
+// within 0.45 of their spacing, so they stay ordered). Throws
+// std::invalid_argument naming the key ("tunables: ...", "bounds.Lambda: ...").
+std::vector<Tunable> MakeTunables(const ControllerOptions& c, const std::vector<std::string>& groups,
+                                  const std::vector<GroupBounds>& bounds);
+
+// x for the starting values, and the bounds on x.
+std::vector<double> StartVector(const std::vector<Tunable>& t);
+void VectorBounds(const std::vector<Tunable>& t, std::vector<double>* lower, std::vector<double>* upper);
+
+// The value of tunable k at x (exp for log-space ones), in the scalar T.
+template <typename T>
+T TunableValue(const Tunable& t, const T& x) {
+  using std::exp;
+  return t.log_space ? exp(x) : x;
+}
+
+// Writes values (one per tunable) into a controller's gains and fuzzy system.
+template <class Mech>
+void ApplyTunables(const std::vector<Tunable>& tunables, const std::vector<typename Mech::Scalar>& values,
+                   SlidingModeController<Mech>* c) {
+  auto& g = c->gains();
+  for (size_t k = 0; k < tunables.size(); ++k) {
+    const Tunable& t = tunables[k];
+    const auto& v = values[k];
+    if (t.group == "Lambda") g.Lambda[t.i] = v;
+    else if (t.group == "Gamma") g.Gamma[t.i] = v;
+    else if (t.group == "K") g.K[t.i] = v;
+    else if (t.group == "boundary_layer") g.boundary_layer[t.i] = v;
+    else if (t.group == "c") g.c[t.i] = v;
+    else if (t.group == "mu") g.mu = v;
+    else if (t.group == "eta") g.eta = v;
+    else if (t.group == "centers") c->fuzzy().centers()[t.i * c->fuzzy().count() + t.j] = v;
+    else if (t.group == "widths") c->fuzzy().widths()[t.i * c->fuzzy().count() + t.j] = v;
+  }
+}
+
+// The controller options with the tunables set to `values` (for gain sets).
+ControllerOptions WithValues(const ControllerOptions& c, const std::vector<Tunable>& tunables,
+                             const std::vector<double>& values);
+
+}  // namespace fassmc::tuning
