@@ -9,6 +9,7 @@ add_library(fassmc_experiments
   simulate.cc
   compare.cc
   tune.cc
+  validate.cc
   io/sha256.cc
   io/tuning_config.cc
   dynamics.cc

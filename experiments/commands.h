@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace fassmc {
 
@@ -12,6 +13,7 @@ struct SimulateArgs {
   std::string config;
   std::string out;
   std::string controller;      // a name from the scenario's `controllers`
+  std::string gains;           // a gain set whose controller is run instead
   std::string integrator;      // overrides sim.integrator when set
   double duration = 0.0;       // overrides sim.duration when > 0
   bool figures = true;
@@ -23,6 +25,7 @@ struct CompareArgs {
   std::string config;
   std::string out;
   std::string controllers;     // comma-separated filter; empty: all in the scenario
+  std::vector<std::string> gains;  // gain sets replacing the scenario's controllers of their type
   std::string integrator;
   double duration = 0.0;
   bool figures = true;
@@ -43,6 +46,15 @@ struct GradcheckArgs {
   std::string out;             // empty: print only
 };
 int RunGradcheck(const GradcheckArgs& args);
+
+struct ValidateArgs {
+  std::string config;
+  std::vector<std::string> gains;
+  std::string out;
+  bool figures = true;
+  bool quiet = false;
+};
+int RunValidate(const ValidateArgs& args);
 
 struct DynamicsArgs {
   std::string robot;

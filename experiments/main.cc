@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   simulate->add_option("--out", sim.out, "output directory (created if missing)")->required();
   simulate->add_option("--controller", sim.controller,
                        "the controller to run, by name, when the scenario lists several (`controllers`)");
+  simulate->add_option("--gains", sim.gains, "run the controller of this gain set (written by fassmc tune)");
   simulate->add_option("--integrator", sim.integrator, "override sim.integrator: rk4 or cvode");
   simulate->add_option("--duration", sim.duration, "override sim.duration [s]");
   simulate->add_flag("--no-figures", [&](std::int64_t) { sim.figures = false; }, "skip the gnuplot figures");
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
   compare->add_option("--config", cmp.config, "scenario JSON with a `controllers` object")->required();
   compare->add_option("--out", cmp.out, "output directory (created if missing)")->required();
   compare->add_option("--controllers", cmp.controllers, "comma-separated subset, e.g. smc,fassmc");
+  compare->add_option("--gains", cmp.gains, "gain sets (fassmc tune) replacing the scenario's controllers of their type");
   compare->add_option("--integrator", cmp.integrator, "override sim.integrator: rk4 or cvode");
   compare->add_option("--duration", cmp.duration, "override sim.duration [s]");
   compare->add_flag("--no-figures", [&](std::int64_t) { cmp.figures = false; }, "skip the gnuplot figures");
@@ -61,6 +63,16 @@ int main(int argc, char** argv) {
                    "central finite difference");
   grad_cmd->add_option("--config", grad.config, "tuning JSON")->required();
   grad_cmd->add_option("--out", grad.out, "also write the table as JSON");
+
+  ValidateArgs val;
+  CLI::App* val_cmd = app.add_subcommand(
+      "validate", "Every gain set on every validation scenario with CVODE, plus a seeded Monte Carlo over the plant; "
+                  "writes DIR/metrics.json, DIR/summary.md and per-scenario logs and figures");
+  val_cmd->add_option("--config", val.config, "validation JSON: a scenario and `validation`")->required();
+  val_cmd->add_option("--gains", val.gains, "gain sets written by fassmc tune")->required();
+  val_cmd->add_option("--out", val.out, "output directory")->required();
+  val_cmd->add_flag("--no-figures", [&](std::int64_t) { val.figures = false; }, "skip the figures");
+  val_cmd->add_flag("--quiet", val.quiet, "print nothing but errors");
 
   DynamicsArgs dyn;
   CLI::App* dynamics = app.add_subcommand(
@@ -90,6 +102,7 @@ int main(int argc, char** argv) {
     if (*compare) return RunCompare(cmp);
     if (*tune_cmd) return RunTune(tune);
     if (*grad_cmd) return RunGradcheck(grad);
+    if (*val_cmd) return RunValidate(val);
     if (*dynamics) return RunDynamics(dyn);
   } catch (const ConfigError& e) {
     std::cerr << "fassmc: " << e.what() << "\n";

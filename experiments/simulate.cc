@@ -11,6 +11,7 @@
 #include "io/files.h"
 #include "io/run_output.h"
 #include "io/scenario.h"
+#include "io/tuning_config.h"
 #include "metrics/metrics.h"
 #include "models/registry.h"
 
@@ -112,7 +113,11 @@ int Run(const Scenario& sc, const SimulateArgs& args) {
 int RunSimulate(const SimulateArgs& args) {
   Scenario sc = ReadScenario(args.config);
   ApplyRunOverrides(args.integrator, args.duration, &sc);
-  if (!args.controller.empty()) {
+  if (!args.gains.empty()) {
+    if (!args.controller.empty()) throw ConfigError("--gains: give either --gains or --controller");
+    sc.controller = ReadGainSet(args.gains, sc).controller;
+    sc.has_controller = true;
+  } else if (!args.controller.empty()) {
     sc.controller = sc.Find(args.controller);
     sc.has_controller = true;
   } else if (!sc.has_controller) {

@@ -33,3 +33,10 @@ fassmc_add_test(sliding_mode_test controllers/sliding_mode_test.cc)
 fassmc_add_test(tuning_test tuning/tuning_test.cc)
 target_link_libraries(tuning_test PRIVATE fassmc_experiments)
 target_compile_definitions(tuning_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+fassmc_add_test(tuning_cli_test experiments/tuning_cli_test.cc)
+add_dependencies(tuning_cli_test fassmc)
+target_link_libraries(tuning_cli_test PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(tuning_cli_test PRIVATE
+  FASSMC_BINARY="$<TARGET_FILE:fassmc>"
+  FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

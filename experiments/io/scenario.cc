@@ -291,6 +291,27 @@ const ControllerOptions& Scenario::Find(const std::string& name) const {
   throw ConfigError(file + ": no controller \"" + name + "\" in the scenario (it has: " + names + ")");
 }
 
+Scenario ReadScenarioVariant(const nlohmann::json& base, JsonObject entry, const std::string& path,
+                             const std::string& default_name, std::string* name) {
+  *name = entry.String("name", default_name);
+  nlohmann::json sj = base;
+  for (const char* key : {"controllers", "tuning", "validation"}) sj.erase(key);
+  for (const char* key : {"plant", "trajectory", "sim"}) {
+    entry.Accept(key);
+    if (entry.Has(key)) sj[key] = entry.json().at(key);
+  }
+  entry.Finish();
+  try {
+    return ReadScenarioJson(sj, path);
+  } catch (const ConfigError& err) {
+    // "F: plant.m1: ..." becomes "F: <entry>.plant.m1: ...".
+    std::string what = err.what();
+    const std::string prefix = path + ": ";
+    if (what.rfind(prefix, 0) == 0) what = prefix + entry.path() + "." + what.substr(prefix.size());
+    throw ConfigError(what);
+  }
+}
+
 RobotParams<double> ReadRobotOrScenario(const std::string& path) {
   const nlohmann::json j = ReadJsonFile(path);
   if (j.is_object() && j.contains("robot")) return ReadScenario(path).robot;

@@ -43,6 +43,11 @@ ControllerOptions ReadControllerObject(JsonObject obj, int num_joints);
 Scenario ReadScenario(const std::string& path);
 Scenario ReadScenarioJson(const nlohmann::json& j, const std::string& path);
 
+// A variant of the scenario `base` (parsed JSON): the entry's `plant`,
+// `trajectory` and `sim` replace the base's; `name` defaults to default_name.
+Scenario ReadScenarioVariant(const nlohmann::json& base, JsonObject entry, const std::string& path,
+                             const std::string& default_name, std::string* name);
+
 // `path` holds either a bare robot object or a scenario (with a `robot` key).
 RobotParams<double> ReadRobotOrScenario(const std::string& path);
 

@@ -103,25 +103,8 @@ TuningJob ReadTuningJob(const std::string& path) {
                              job.base.trajectory, job.base.sim});
   }
   for (size_t k = 0; k < entries.size(); ++k) {
-    JsonObject e = entries[k];
-    const std::string name = e.String("name", "scenario" + std::to_string(k + 1));
-    nlohmann::json sj = base_json;
-    sj.erase("controllers");
-    for (const char* key : {"plant", "trajectory", "sim"}) {
-      e.Accept(key);
-      if (e.Has(key)) sj[key] = e.json().at(key);
-    }
-    e.Finish();
-    Scenario s;
-    try {
-      s = ReadScenarioJson(sj, path);
-    } catch (const ConfigError& err) {
-      // Point at the scenario entry: "F: plant.m1: ..." -> "F: tuning.scenarios[k].plant.m1: ..."
-      std::string what = err.what();
-      const std::string prefix = path + ": ";
-      if (what.rfind(prefix, 0) == 0) what = prefix + e.path() + "." + what.substr(prefix.size());
-      throw ConfigError(what);
-    }
+    std::string name;
+    const Scenario s = ReadScenarioVariant(base_json, entries[k], path, "scenario" + std::to_string(k + 1), &name);
     job.scenarios.push_back({name, MakePlantParams(s.robot, s.plant), s.plant, s.trajectory, s.sim});
   }
   t.Finish();

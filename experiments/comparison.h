@@ -1,0 +1,154 @@
+// Running several controllers on one scenario, as compare and validate do:
+// the runs (in parallel), one log per controller, and the figures of the
+// paper's Figures 3-7 over all of them.
+#pragma once
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <future>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "controllers/controller_factory.h"
+#include "io/figures.h"
+#include "io/files.h"
+#include "io/run_output.h"
+#include "io/scenario.h"
+#include "metrics/metrics.h"
+#include "models/registry.h"
+
+namespace fassmc {
+
+struct ControllerRun {
+  std::string name;
+  TrackingMetrics metrics;
+  SimStatus status;
+  std::string message;
+  double wall;
+};
+
+inline const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
+
+// One figure over every controller: `series` is the gnuplot `using`
+// expression into the plot data files (see PlotData).
+inline FigureSpec Figure(const std::string& dir, const std::string& base, const std::string& title,
+                  const std::string& xlabel, const std::string& ylabel, const std::vector<ControllerRun>& runs,
+                  const std::string& series, const std::string& extra, bool square) {
+  std::string body = "set grid\nset key outside right top noenhanced\n";
+  if (square) body += "set size ratio -1\n";
+  body += "set title '" + title + "' noenhanced\nset xlabel '" + xlabel + "' noenhanced\nset ylabel '" + ylabel +
+          "' noenhanced\nplot ";
+  for (size_t i = 0; i < runs.size(); ++i) {
+    body += std::string(i ? ", " : "") + GnuplotQuote(dir + "/.plot/" + runs[i].name + ".dat") + " using " + series +
+            " with lines lw 1.5 lc rgb '" + kColours[i % 6] + "' title '" + runs[i].name + "'";
+  }
+  return {body + extra + "\n", dir + "/" + base, 900, 600};
+}
+
+// The columns the figures need, 7 significant digits, space separated:
+// t, x, y, x_d, y_d, x - x_d [mm], y - y_d [mm], tau1, then e_i [mrad].
+template <class Mech>
+std::string PlotData(const SimResult<Mech>& run) {
+  std::string out;
+  char buf[64];
+  for (const auto& s : run.samples) {
+    const double v[] = {s.t, s.X[0], s.X[1], s.X_d[0], s.X_d[1], 1e3 * (s.X[0] - s.X_d[0]), 1e3 * (s.X[1] - s.X_d[1]), s.tau[0]};
+    for (double x : v) {
+      std::snprintf(buf, sizeof buf, "%.7g ", x);
+      out += buf;
+    }
+    for (int i = 0; i < Mech::kNumActive; ++i) {
+      std::snprintf(buf, sizeof buf, "%.7g ", 1e3 * (s.theta[i] - s.theta_d[i]));
+      out += buf;
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+inline std::string Mm(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f", 1e3 * v);
+  return b;
+}
+inline std::string Num(double v, const char* fmt = "%.3g") {
+  char b[32];
+  std::snprintf(b, sizeof b, fmt, v);
+  return b;
+}
+
+// Runs every controller on `sc` (in parallel; a run is a pure function of its
+// inputs), writes OUT/<controller>/log.csv and, with `figures`, the figures
+// into OUT; metrics of each go to (*metrics)[name]. ConfigError when the
+// scenario's reference is out of reach.
+template <class Mech>
+std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<ControllerOptions>& controllers,
+                                          const std::string& out, bool figures, bool quiet, nlohmann::json* metrics) {
+  constexpr int kN = Mech::kNumActive;
+  using Model = ActiveJointModel<Mech>;
+  const Model model(sc.robot);
+  const Model plant(MakePlantParams(sc.robot, sc.plant));
+  {
+    ReferenceSamples<Mech> ref;
+    std::string why;
+    if (CalcReferences(model, sc.trajectory, sc.sim, &ref, &why) != SimStatus::kOk) throw ConfigError(sc.file + ": " + why);
+  }
+  MakeDirectories(out);
+  std::vector<std::future<std::pair<SimResult<Mech>, double>>> jobs;
+  for (const ControllerOptions& c : controllers) {
+    jobs.push_back(std::async(std::launch::async, [&, c] {
+      auto controller = MakeController<Mech>(c, model);
+      const auto t0 = std::chrono::steady_clock::now();
+      SimResult<Mech> r = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
+      return std::make_pair(std::move(r), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }));
+  }
+  std::vector<ControllerRun> runs;
+  std::vector<SimResult<Mech>> results;
+  for (size_t i = 0; i < controllers.size(); ++i) {
+    auto [result, wall] = jobs[i].get();
+    const std::string& name = controllers[i].type;
+    MakeDirectories(out + "/" + name);
+    WriteFileAtomic(out + "/" + name + "/log.csv", FormatLog(result, sc.plant.noise.active()));
+    ControllerRun r{name, CalcTrackingMetrics(result), result.status, result.message, wall};
+    nlohmann::json m = MetricsToJson(r.metrics);
+    m["status"] = SimStatusName(result.status);
+    if (!result.ok()) m["message"] = result.message;
+    m["wall_time_s"] = wall;
+    (*metrics)[name] = m;
+    if (!quiet) {
+      std::printf("  %-16s planar RMS %7.3f mm  max %7.3f mm  chattering %9.3g N m/s  (%.0f ms)%s\n", name.c_str(),
+                  1e3 * r.metrics.planar.rms, 1e3 * r.metrics.planar.max, r.metrics.chattering_index, 1e3 * wall,
+                  result.ok() ? "" : ("  STOPPED: " + result.message).c_str());
+    }
+    runs.push_back(r);
+    results.push_back(std::move(result));
+  }
+  if (figures) {
+    std::string error;
+    const std::string plot_dir = out + "/.plot";
+    MakeDirectories(plot_dir);
+    for (size_t i = 0; i < runs.size(); ++i) WriteFileAtomic(plot_dir + "/" + runs[i].name + ".dat", PlotData(results[i]));
+    const std::string desired = ", " + GnuplotQuote(plot_dir + "/" + runs[0].name + ".dat") +
+                                " using 4:5 with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'";
+    std::vector<FigureSpec> figs;
+    figs.push_back(Figure(out, "xy", "Platform path", "x [m]", "y [m]", runs, "2:3", desired, true));
+    figs.back().width = 800;
+    figs.back().height = 700;
+    for (int j = 0; j < kN; ++j) {
+      figs.push_back(Figure(out, "joint" + std::to_string(j + 1) + "_error",
+                            "Tracking error of active joint " + std::to_string(j + 1), "t [s]", "theta - theta_d [mrad]",
+                            runs, "1:" + std::to_string(9 + j), "", false));
+    }
+    figs.push_back(Figure(out, "x_error", "Tracking error in X", "t [s]", "x - x_d [mm]", runs, "1:6", "", false));
+    figs.push_back(Figure(out, "y_error", "Tracking error in Y", "t [s]", "y - y_d [mm]", runs, "1:7", "", false));
+    figs.push_back(Figure(out, "torque1", "Torque of active joint 1 (chattering)", "t [s]", "tau1 [N m]", runs, "1:8", "", false));
+    if (!RenderFigures(figs, &error)) std::cerr << "fassmc: warning: " << error << "\n";
+    std::filesystem::remove_all(plot_dir);
+  }
+  return runs;
+}
+
+}  // namespace fassmc

@@ -1,0 +1,215 @@
+// fassmc validate: gain sets on held-out scenarios, simulated with CVODE (not
+// the tuning integrator), and a seeded Monte Carlo over the plant's
+// parameters; metrics, a summary table and the comparison's figures.
+#include <algorithm>
+#include <future>
+#include <random>
+#include <sstream>
+
+#include "commands.h"
+#include "comparison.h"
+#include "io/tuning_config.h"
+
+namespace fassmc {
+namespace {
+
+struct MonteCarloOptions {
+  int samples = 20;
+  unsigned seed = 1;
+  double mass_spread = 0.2;      // masses x U(1 - s, 1 + s)
+  double inertia_spread = 0.2;
+  double friction_spread = 0.5;  // b_v, f_c
+};
+
+struct MonteCarloStats {
+  std::vector<double> planar_rms, chattering;
+  int failures = 0;
+};
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
+}
+
+template <class Mech>
+std::vector<MonteCarloStats> MonteCarlo(const Scenario& base, const std::vector<ControllerOptions>& controllers,
+                                        const MonteCarloOptions& mc) {
+  // The perturbed plants, drawn once and shared by every controller.
+  std::mt19937_64 rng(mc.seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<RobotParams<double>> plants;
+  const RobotParams<double> nominal = MakePlantParams(base.robot, base.plant);
+  for (int i = 0; i < mc.samples; ++i) {
+    RobotParams<double> p = nominal;
+    for (double* m : {&p.m1, &p.m2, &p.m_p}) *m *= 1 + mc.mass_spread * u(rng);
+    for (double* I : {&p.I1, &p.I2, &p.I_p}) *I *= 1 + mc.inertia_spread * u(rng);
+    for (double* f : {&p.b_v, &p.f_c}) *f *= 1 + mc.friction_spread * u(rng);
+    plants.push_back(p);
+  }
+  const ActiveJointModel<Mech> model(base.robot);
+  std::vector<MonteCarloStats> stats(controllers.size());
+  // Two threads, each taking every other plant.
+  auto work = [&](int first) {
+    std::vector<MonteCarloStats> local(controllers.size());
+    for (int i = first; i < mc.samples; i += 2) {
+      const ActiveJointModel<Mech> plant(plants[i]);
+      for (size_t c = 0; c < controllers.size(); ++c) {
+        auto ctrl = MakeController<Mech>(controllers[c], model);
+        const auto run = Simulate(plant, base.plant, model, ctrl.get(), base.trajectory, base.sim);
+        if (!run.ok()) {
+          ++local[c].failures;
+          continue;
+        }
+        const TrackingMetrics m = CalcTrackingMetrics(run);
+        local[c].planar_rms.push_back(m.planar.rms);
+        local[c].chattering.push_back(m.chattering_index);
+      }
+    }
+    return local;
+  };
+  auto a = std::async(std::launch::async, work, 0);
+  auto b = std::async(std::launch::async, work, 1);
+  for (auto* f : {&a, &b}) {
+    const auto local = f->get();
+    for (size_t c = 0; c < controllers.size(); ++c) {
+      stats[c].planar_rms.insert(stats[c].planar_rms.end(), local[c].planar_rms.begin(), local[c].planar_rms.end());
+      stats[c].chattering.insert(stats[c].chattering.end(), local[c].chattering.begin(), local[c].chattering.end());
+      stats[c].failures += local[c].failures;
+    }
+  }
+  return stats;
+}
+
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / v.size();
+}
+
+template <class Mech>
+int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, const std::vector<ControllerOptions>& controllers,
+             const MonteCarloOptions& mc, const ValidateArgs& args) {
+  nlohmann::json metrics;
+  std::ostringstream md;
+  md << "# Validation\n\nEvery gain set on every validation scenario, simulated with CVODE.\n\n";
+  int status = 0;
+  std::map<std::string, std::vector<double>> rms_by_controller;
+  for (const auto& [name, sc] : scenarios) {
+    if (!args.quiet) std::printf("scenario %s\n", name.c_str());
+    const auto runs = RunControllers<Mech>(sc, controllers, args.out + "/" + name, args.figures, args.quiet,
+                                           &metrics["scenarios"][name]);
+    md << "## " << name << "\n\n| controller | planar RMS [mm] | planar max [mm] | planar RMS after 1 s [mm] | "
+          "settling to 1 mm [s] | chattering [N m/s] | peak tau [N m] | energy [N^2 m^2 s] |\n"
+          "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    for (const auto& r : runs) {
+      const TrackingMetrics& m = r.metrics;
+      md << "| " << r.name << (r.status == SimStatus::kOk ? "" : " (stopped)") << " | " << Mm(m.planar.rms) << " | "
+         << Mm(m.planar.max) << " | " << Mm(m.planar_after.rms) << " | "
+         << (m.settling_time >= 0 ? Num(m.settling_time, "%.3f") : std::string("never")) << " | "
+         << Num(m.chattering_index) << " | " << Num(m.peak_torque) << " | " << Num(m.control_energy) << " |\n";
+      if (r.status != SimStatus::kOk) status = 1;
+      rms_by_controller[r.name].push_back(m.planar.rms);
+    }
+    md << "\n";
+  }
+  if (mc.samples > 0) {
+    if (!args.quiet) std::printf("Monte Carlo: %d plants\n", mc.samples);
+    const auto stats = MonteCarlo<Mech>(scenarios.front().second, controllers, mc);
+    md << "## Monte Carlo over the plant (" << mc.samples << " plants of scenario " << scenarios.front().first
+       << ": masses +-" << 100 * mc.mass_spread << " %, inertias +-" << 100 * mc.inertia_spread
+       << " %, friction +-" << 100 * mc.friction_spread << " %, seed " << mc.seed << ")\n\n"
+       << "| controller | planar RMS mean [mm] | 95th percentile [mm] | max [mm] | chattering mean [N m/s] | failed runs |\n"
+       << "| --- | --- | --- | --- | --- | --- |\n";
+    for (size_t c = 0; c < controllers.size(); ++c) {
+      const auto& s = stats[c];
+      const double mx = s.planar_rms.empty() ? 0.0 : *std::max_element(s.planar_rms.begin(), s.planar_rms.end());
+      md << "| " << controllers[c].type << " | " << Mm(Mean(s.planar_rms)) << " | " << Mm(Percentile(s.planar_rms, 0.95))
+         << " | " << Mm(mx) << " | " << Num(Mean(s.chattering)) << " | " << s.failures << " |\n";
+      metrics["monte_carlo"][controllers[c].type] = {{"planar_rms_mean_m", Mean(s.planar_rms)},
+                                                     {"planar_rms_p95_m", Percentile(s.planar_rms, 0.95)},
+                                                     {"planar_rms_max_m", mx},
+                                                     {"chattering_mean", Mean(s.chattering)},
+                                                     {"failures", s.failures},
+                                                     {"samples", mc.samples}};
+      if (s.failures) status = 1;
+    }
+    metrics["monte_carlo_settings"] = {{"samples", mc.samples}, {"seed", mc.seed}, {"mass_spread", mc.mass_spread},
+                                       {"inertia_spread", mc.inertia_spread}, {"friction_spread", mc.friction_spread}};
+    md << "\n";
+  }
+  // What it shows: the mean RMS planar error over the validation scenarios.
+  md << "## What the numbers show\n\n";
+  std::string best;
+  double best_v = 1e300;
+  for (const auto& [name, v] : rms_by_controller) {
+    md << "- " << name << ": mean RMS planar error over the scenarios " << Mm(Mean(v)) << " mm.\n";
+    if (Mean(v) < best_v) {
+      best_v = Mean(v);
+      best = name;
+    }
+  }
+  md << "- Lowest: **" << best << "**.\n";
+  AddRunInfo(scenarios.front().second.robot.type, "cvode", 0.0, &metrics);
+  metrics.erase("wall_time_s");
+  WriteFileAtomic(args.out + "/metrics.json", metrics.dump(2) + "\n");
+  WriteFileAtomic(args.out + "/summary.md", md.str());
+  if (!args.quiet) std::printf("\n%s\nwrote %s/{metrics.json,summary.md} and one folder per scenario\n", md.str().c_str(), args.out.c_str());
+  return status;
+}
+
+}  // namespace
+
+int RunValidate(const ValidateArgs& args) {
+  const nlohmann::json all = ReadJsonFile(args.config);
+  if (!all.is_object()) throw ConfigError(args.config + ": expected a JSON object");
+  nlohmann::json base_json = all;
+  base_json.erase("validation");
+  base_json.erase("controllers");
+  base_json.erase("controller");
+  Scenario base = ReadScenarioJson(base_json, args.config);
+  JsonObject v(all.value("validation", nlohmann::json::object()), args.config, "validation");
+  std::vector<std::pair<std::string, Scenario>> scenarios;
+  const auto entries = v.Objects("scenarios");
+  if (entries.empty()) scenarios.emplace_back("nominal", base);
+  for (size_t k = 0; k < entries.size(); ++k) {
+    std::string name;
+    Scenario s = ReadScenarioVariant(base_json, entries[k], args.config, "scenario" + std::to_string(k + 1), &name);
+    scenarios.emplace_back(name, s);
+  }
+  MonteCarloOptions mc;
+  JsonObject m = v.Object("monte_carlo");
+  mc.samples = m.Integer("samples", mc.samples);
+  if (mc.samples < 0) m.Fail("samples", "expected a non-negative number of plants");
+  const int seed = m.Integer("seed", 1);
+  if (seed < 0) m.Fail("seed", "expected a non-negative integer");
+  mc.seed = static_cast<unsigned>(seed);
+  mc.mass_spread = m.Number("mass_spread", mc.mass_spread);
+  mc.inertia_spread = m.Number("inertia_spread", mc.inertia_spread);
+  mc.friction_spread = m.Number("friction_spread", mc.friction_spread);
+  for (const auto& [key, val] : {std::pair<const char*, double>{"mass_spread", mc.mass_spread},
+                                 {"inertia_spread", mc.inertia_spread}, {"friction_spread", mc.friction_spread}}) {
+    if (!(val >= 0 && val < 1)) m.Fail(key, "expected a relative spread in [0, 1)");
+  }
+  m.Finish();
+  v.Finish();
+  // CVODE for every run: the reference integrator, not the tuning one.
+  for (auto& [name, s] : scenarios) s.sim.integrator = IntegratorType::kCvode;
+  if (args.gains.empty()) throw ConfigError("--gains: expected one or more gain sets");
+  std::vector<ControllerOptions> controllers;
+  for (const std::string& f : args.gains) {
+    const GainSet g = ReadGainSet(f, base);
+    for (const auto& c : controllers) {
+      if (c.type == g.controller.type) throw ConfigError("--gains: two gain sets for " + c.type + " (" + f + ")");
+    }
+    controllers.push_back(g.controller);
+  }
+  MakeDirectories(args.out);
+  int status = 0;
+  DispatchMechanism(base.robot.type, [&](auto tag) {
+    status = Validate<typename decltype(tag)::template Of<double>>(scenarios, controllers, mc, args);
+  });
+  return status;
+}
+
+}  // namespace fassmc

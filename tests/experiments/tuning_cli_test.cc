@@ -1,0 +1,200 @@
+// tune, gradcheck, validate and --gains as a user meets them: the gradcheck
+// table, a short deterministic tuning job against golden metrics (a change
+// that makes tuning worse fails), an interrupted tune that still writes its
+// best gains, and bad input.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Outcome {
+  int status;
+  std::string err, out;
+};
+
+class TuningCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("fassmc_tune_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Outcome Run(const std::string& args) {
+    const std::string err = (dir_ / "stderr.txt").string();
+    const std::string cmd = std::string("'") + FASSMC_BINARY + "' " + args + " 2>'" + err + "'";
+    FILE* pipe = ::popen(cmd.c_str(), "r");
+    std::string out;
+    char buf[4096];
+    while (pipe && std::fgets(buf, sizeof buf, pipe)) out += buf;
+    const int st = pipe ? ::pclose(pipe) : -1;
+    std::ifstream in(err);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, ss.str(), out};
+  }
+  std::string Src(const std::string& rel) { return std::string(FASSMC_SOURCE_DIR) + "/" + rel; }
+  std::string With(const std::string& rel, const std::function<void(json&)>& change, const std::string& name) {
+    json j = json::parse(std::ifstream(Src(rel)));
+    change(j);
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << j.dump(2);
+    return path;
+  }
+  fs::path dir_;
+};
+
+TEST_F(TuningCliTest, GradcheckWritesTheTableAndAgrees) {
+  const std::string cfg = With("experiments/tuning/fassmc.json", [](json& j) {
+    j["sim"]["duration"] = 1.0;
+    j["tuning"]["tunables"] = {"Lambda", "Gamma", "mu", "c", "eta", "centers", "widths"};
+  }, "g.json");
+  const std::string out = (dir_ / "grad.json").string();
+  const Outcome o = Run("gradcheck --config '" + cfg + "' --out '" + out + "'");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json g = json::parse(std::ifstream(out));
+  EXPECT_EQ(g["tunables"].size(), 3u + 3 + 1 + 3 + 1 + 15 + 15);
+  for (const auto& t : g["tunables"]) {
+    for (const char* k : {"name", "ad", "fd", "rel_error"}) EXPECT_TRUE(t.contains(k)) << k;
+  }
+  EXPECT_LT(g["max_rel_error"].get<double>(), 1e-6);
+  EXPECT_NE(o.out.find("widths[2][4]"), std::string::npos);
+}
+
+// The golden metrics of tests/regression/smc_bl_short.json (see its
+// golden file for how they were produced): tuning must reach them.
+TEST_F(TuningCliTest, ARegressionJobReachesItsGoldenMetrics) {
+  const std::string out = (dir_ / "gains.json").string();
+  const Outcome o = Run("tune --config '" + Src("tests/regression/smc_bl_short.json") + "' --out '" + out + "' --quiet");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json g = json::parse(std::ifstream(out));
+  const json golden = json::parse(std::ifstream(Src("tests/regression/smc_bl_short.golden.json")));
+  const auto& tol = golden["tolerance"];
+  EXPECT_EQ(g["stop_reason"], "maxeval");
+  EXPECT_LE(g["cost_end"].get<double>(), golden["cost_end"].get<double>() * (1 + tol["cost"].get<double>()));
+  EXPECT_LT(g["cost_end"].get<double>(), g["cost_start"].get<double>());
+  const auto& after = g["scenarios"][0]["metrics_after"];
+  EXPECT_LE(after["planar_error_m"]["rms"].get<double>(),
+            golden["planar_rms_m"].get<double>() * (1 + tol["planar_rms"].get<double>()));
+  EXPECT_LE(after["chattering_index"].get<double>(),
+            golden["chattering_index"].get<double>() * (1 + tol["chattering"].get<double>()));
+  // The gain set is complete and loads back: simulate runs it.
+  for (const char* k : {"controller", "cost_start", "cost_end", "scenarios", "algorithm", "evaluations", "wall_time_s",
+                        "stop_reason", "provenance", "tunables"}) {
+    EXPECT_TRUE(g.contains(k)) << k;
+  }
+  EXPECT_EQ(g["provenance"]["config_sha256"].get<std::string>().size(), 64u);
+  const Outcome sim = Run("simulate --config '" + Src("experiments/paper/paper.json") + "' --gains '" + out + "' --out '" +
+                          (dir_ / "sim").string() + "' --no-figures --quiet");
+  EXPECT_EQ(sim.status, 0) << sim.err;
+}
+
+TEST_F(TuningCliTest, AnInterruptedTuneStillWritesItsBestGains) {
+  const std::string cfg = With("experiments/tuning/fassmc.json", [](json& j) {
+    j["tuning"]["maxeval"] = 100000;
+    j["tuning"]["maxtime"] = 600;
+  }, "long.json");
+  const std::string out = (dir_ / "gains.json").string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl(FASSMC_BINARY, FASSMC_BINARY, "tune", "--config", cfg.c_str(), "--out", out.c_str(), "--quiet",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  ::kill(pid, SIGINT);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 130);
+  ASSERT_TRUE(fs::exists(out));
+  const json g = json::parse(std::ifstream(out));
+  EXPECT_EQ(g["stop_reason"], "interrupted");
+  EXPECT_GE(g["evaluations"].get<int>(), 1);
+  EXPECT_LE(g["cost_end"].get<double>(), g["cost_start"].get<double>());
+  EXPECT_EQ(g["controller"]["type"], "fassmc");
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "temporary file left";
+  }
+}
+
+TEST_F(TuningCliTest, ValidateRunsGainSetsWithCvodeAndMonteCarlo) {
+  const std::string gains = (dir_ / "smc_bl.json").string();
+  ASSERT_EQ(Run("tune --config '" + Src("tests/regression/smc_bl_short.json") + "' --out '" + gains + "' --quiet").status, 0);
+  const std::string cfg = With("experiments/tuning/validate.json", [](json& j) {
+    j["sim"]["duration"] = 1.0;
+    j["validation"]["scenarios"] = {{{"name", "paper"}}, {{"name", "heavy"}, {"plant", {{"mass_scale", 1.5}}}}};
+    j["validation"]["monte_carlo"]["samples"] = 3;
+  }, "v.json");
+  const std::string out = (dir_ / "val").string();
+  const Outcome o = Run("validate --config '" + cfg + "' --gains '" + gains + "' --out '" + out + "' --quiet");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json m = json::parse(std::ifstream(out + "/metrics.json"));
+  EXPECT_EQ(m["scenarios"]["paper"]["smc_bl"]["status"], "ok");
+  EXPECT_EQ(m["scenarios"]["heavy"]["smc_bl"]["status"], "ok");
+  EXPECT_EQ(m["monte_carlo"]["smc_bl"]["samples"], 3);
+  EXPECT_EQ(m["integrator"], "cvode");
+  EXPECT_TRUE(fs::exists(out + "/summary.md"));
+  EXPECT_TRUE(fs::exists(out + "/paper/smc_bl/log.csv"));
+}
+
+TEST_F(TuningCliTest, BadTuningInputExitsTwoNamingTheKey) {
+  struct Case {
+    std::string base;
+    std::function<void(json&)> change;
+    std::vector<std::string> needles;
+  };
+  const std::vector<Case> cases = {
+      {"fassmc", [](json& j) { j["tuning"]["bounds"] = {{"Lambda", {10, 1}}}; }, {"tuning.bounds.Lambda", "lower < upper"}},
+      {"fassmc", [](json& j) { j["tuning"]["algorithm"] = "LD_NEWTON_MAGIC"; }, {"tuning.algorithm", "unknown algorithm"}},
+      {"fassmc", [](json& j) { j["tuning"]["tunables"] = {"Lambda", "K"}; }, {"tuning.tunables", "unknown tunable \"K\""}},
+      {"smc", [](json& j) { j["tuning"]["algorithm"] = "LD_LBFGS"; }, {"tuning.algorithm", "needs gradients"}},
+      {"fassmc", [](json& j) { j["tuning"]["cost"]["aggregate"] = "max"; }, {"tuning.cost.aggregate"}},
+      {"fassmc", [](json& j) { j["tuning"]["scenarios"] = {{{"name", "x"}, {"plant", {{"m1", -1}}}}}; }, {"tuning.scenarios[0].plant.m1"}},
+      {"fassmc", [](json& j) { j.erase("tuning"); }, {"tuning"}},
+  };
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const std::string cfg = With("experiments/tuning/" + cases[k].base + ".json", cases[k].change, "bad" + std::to_string(k) + ".json");
+    const Outcome o = Run("tune --config '" + cfg + "' --out '" + (dir_ / "g.json").string() + "'");
+    EXPECT_EQ(o.status, 2) << o.err;
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+    for (const auto& n : cases[k].needles) EXPECT_NE(o.err.find(n), std::string::npos) << "'" << n << "' in " << o.err;
+    EXPECT_FALSE(fs::exists(dir_ / "g.json"));
+  }
+  // A gain file for another robot or another controller.
+  const std::string gains = (dir_ / "gains.json").string();
+  ASSERT_EQ(Run("tune --config '" + Src("tests/regression/smc_bl_short.json") + "' --out '" + gains + "' --quiet").status, 0);
+  const Outcome robot = Run("simulate --config '" + Src("experiments/five_bar/five_bar.json") + "' --gains '" + gains +
+                            "' --out '" + (dir_ / "s").string() + "'");
+  EXPECT_EQ(robot.status, 2);
+  EXPECT_NE(robot.err.find("robot.type"), std::string::npos) << robot.err;
+  const std::string other = With("tests/regression/smc_bl_short.json", [](json&) {}, "x.json");
+  json g = json::parse(std::ifstream(gains));
+  g["controller"]["type"] = "fassmc";  // smc_bl's gains under another controller's name
+  std::ofstream(gains) << g.dump();
+  const Outcome ctrl = Run("simulate --config '" + Src("experiments/paper/paper.json") + "' --gains '" + gains +
+                           "' --out '" + (dir_ / "s").string() + "'");
+  EXPECT_EQ(ctrl.status, 2);
+  EXPECT_NE(ctrl.err.find("controller."), std::string::npos) << ctrl.err;
+  const Outcome grad_smc = Run("gradcheck --config '" + Src("experiments/tuning/smc.json") + "'");
+  EXPECT_EQ(grad_smc.status, 2);
+}
+
+}  // namespace
