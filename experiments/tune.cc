@@ -114,6 +114,16 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
   g["evaluations"] = r.evaluations;
   g["wall_time_s"] = r.wall_time;
   g["stop_reason"] = r.stop_reason;
+  // When the search first came within 1 % of the best cost it found.
+  for (const auto& h : r.history) {
+    if (h[2] <= r.cost_best * 1.01) {
+      g["within_1pct_of_best"] = {{"evaluation", h[0]}, {"wall_time_s", h[1]}};
+      break;
+    }
+  }
+  nlohmann::json hist = nlohmann::json::array();
+  for (const auto& h : r.history) hist.push_back({{"evaluation", h[0]}, {"wall_time_s", h[1]}, {"best_cost", h[2]}});
+  g["history"] = hist;
   if (!last_reason.empty()) g["last_failed_run"] = last_reason;
   g["cost"] = {{"error", job.cost.error}, {"weight_error", job.cost.weight_error}, {"time_weight", job.cost.time_weight},
                {"weight_energy", job.cost.weight_energy}, {"weight_chattering", job.cost.weight_chattering},

@@ -1,14 +1,20 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs the main job: the paper's
-# comparison (spec section 3) of smc, smc_bl, sync_smc, FASSMC and computed
-# torque on the paper scenario, writing logs, metrics, a summary table and
-# figures to runs/paper/ (or the directory given as the first argument), and
-# printing the summary.
+# Installs what is missing, builds, and runs the main jobs on the paper's
+# scenario (spec section 3), writing to runs/ (or the directory given as the
+# first argument):
+#   1. the comparison of smc, smc_bl, sync_smc, FASSMC and computed torque with
+#      reasoned default gains (runs/paper/), printing its summary table;
+#   2. the tuning job: the four sliding-mode controllers tuned with the same
+#      cost, scenarios and budget (runs/tuning/gains/), then validated on
+#      held-out scenarios with CVODE and a Monte Carlo (runs/tuning/validation/),
+#      printing the validation table. About two minutes on two cores.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-out=${1:-$root/runs/paper}
+out=${1:-$root/runs}
 "$root/scripts/install-deps.sh"
 "$root/scripts/build.sh"
 build=${FASSMC_BUILD_DIR:-$root/build}
 echo
-"$build/fassmc" compare --config "$root/experiments/paper/paper.json" --out "$out"
+"$build/fassmc" compare --config "$root/experiments/paper/paper.json" --out "$out/paper"
+echo
+"$root/experiments/tuning/run.sh" "$build" "$out/tuning"

@@ -97,11 +97,12 @@ SearchResult Search(const Objective& f, const std::vector<double>& x0, const std
     if (grad) std::copy(g.begin(), g.end(), grad);
     ++c.r->evaluations;
     if (c.r->evaluations == 1) c.r->cost_start = J;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.start).count();
     if (J < c.r->cost_best) {
       c.r->cost_best = J;
       c.r->x_best = xv;
+      c.r->history.push_back({double(c.r->evaluations), elapsed, J});
     }
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.start).count();
     if (*c.progress) (*c.progress)({c.r->evaluations, J, c.r->cost_best, elapsed, c.r->evaluations / std::max(elapsed, 1e-9)});
     return J;
   };

@@ -5,6 +5,7 @@
 // evaluations, time, ftol or xtol, or an interrupt. No NLopt type appears here.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <functional>
 #include <string>
@@ -40,6 +41,8 @@ struct SearchResult {
   int evaluations = 0;
   double wall_time = 0.0;
   std::string stop_reason;   // converged, maxeval, maxtime, interrupted, failed
+  // (evaluation, elapsed [s], best cost so far) at every improvement.
+  std::vector<std::array<double, 3>> history;
   std::string message;       // NLopt's own result, for the record
 };
 

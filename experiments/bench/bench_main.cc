@@ -6,7 +6,9 @@
 
 #include "controllers/controller_factory.h"
 #include "io/scenario.h"
+#include "io/tuning_config.h"
 #include "models/registry.h"
+#include "tuning/problem.h"
 
 namespace fassmc {
 namespace {
@@ -141,6 +143,37 @@ void BM_PaperComparison(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PaperComparison)->Unit(benchmark::kMillisecond);
+
+// The tuning cost of the paper job for FASSMC (experiments/tuning/fassmc.json):
+// one evaluation over its scenarios (2, in parallel on two cores), and the
+// cost with its exact gradient for every default tunable (23).
+tuning::TuningProblem<MechanismTag<ThreeRrr>> PaperJobProblem(int scenarios) {
+  TuningJob job = ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/tuning/fassmc.json");
+  job.scenarios.resize(scenarios);
+  return tuning::TuningProblem<MechanismTag<ThreeRrr>>(
+      job.base.robot, job.base.controller, tuning::MakeTunables(job.base.controller, job.groups, job.bounds),
+      job.scenarios, job.cost);
+}
+
+void BM_TuningCost(benchmark::State& state) {
+  const auto p = PaperJobProblem(static_cast<int>(state.range(0)));
+  const auto x = tuning::StartVector(p.tunables());
+  std::string why;
+  for (auto _ : state) benchmark::DoNotOptimize(p.Cost(x, &why));
+  state.counters["evaluations_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TuningCost)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_TuningCostAndGradient(benchmark::State& state) {
+  const auto p = PaperJobProblem(static_cast<int>(state.range(0)));
+  const auto x = tuning::StartVector(p.tunables());
+  std::string why;
+  std::vector<double> grad;
+  for (auto _ : state) benchmark::DoNotOptimize(p.CostAndGradient(x, &grad, &why));
+  state.counters["tunables"] = p.dimension();
+  state.counters["evaluations_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TuningCostAndGradient)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace fassmc

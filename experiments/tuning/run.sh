@@ -13,4 +13,5 @@ for c in smc smc_bl sync_smc fassmc; do
 done
 "$build/fassmc" validate --config "$here/validate.json" \
   --gains "$out/gains/smc.json" "$out/gains/smc_bl.json" "$out/gains/sync_smc.json" "$out/gains/fassmc.json" \
-  --out "$out/validation"
+  --out "$out/validation" --quiet
+cat "$out/validation/summary.md"
