@@ -61,6 +61,22 @@ class JsonObject {
   std::set<std::string> used_;
 };
 
+// Runs a core check that throws std::invalid_argument("field: what") and
+// reports its complaint as a ConfigError under `obj`'s path.
+template <class F>
+void CheckUnder(const JsonObject& obj, F&& check) {
+  try {
+    check();
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const auto colon = what.find(": ");
+    if (colon == std::string::npos) obj.Fail("", what);
+    obj.Fail(what.substr(0, colon), what.substr(colon + 2));
+  }
+}
+
 // "a string", "an array", ... for error messages.
 std::string JsonTypeName(const nlohmann::json& j);
 

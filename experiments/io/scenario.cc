@@ -5,21 +5,6 @@
 namespace fassmc {
 namespace {
 
-// Runs a core Validate() and reports its complaint under `obj`'s path.
-template <class F>
-void ValidateIn(const JsonObject& obj, F&& validate) {
-  try {
-    validate();
-  } catch (const ConfigError&) {
-    throw;
-  } catch (const std::invalid_argument& e) {
-    std::string what = e.what();
-    const auto colon = what.find(": ");
-    if (colon == std::string::npos) obj.Fail("", what);
-    obj.Fail(what.substr(0, colon), what.substr(colon + 2));
-  }
-}
-
 int NumJoints(const RobotParams<double>& robot) { return robot.num_chains(); }
 
 std::vector<double> HomePose(const std::string& type) {
@@ -54,7 +39,7 @@ PlantOptions ReadPlant(JsonObject obj, int n) {
   p.noise.seed = static_cast<std::uint64_t>(seed);
   noise.Finish();
   obj.Finish();
-  ValidateIn(obj, [&] { p.Validate(n); });
+  CheckUnder(obj, [&] { p.Validate(n); });
   return p;
 }
 
@@ -92,7 +77,7 @@ TrajectoryOptions ReadTrajectory(JsonObject obj, const std::vector<double>& home
   }
   obj.Finish();
   ResolveTrajectory(home, &t);
-  ValidateIn(obj, [&] { t.Validate(); });
+  CheckUnder(obj, [&] { t.Validate(); });
   return t;
 }
 
@@ -117,7 +102,7 @@ SimOptions ReadSim(JsonObject obj, int nx) {
   s.singularity_threshold = obj.Number("singularity_threshold", s.singularity_threshold);
   s.max_speed = obj.Number("max_speed", s.max_speed);
   obj.Finish();
-  ValidateIn(obj, [&] { s.Validate(); });
+  CheckUnder(obj, [&] { s.Validate(); });
   return s;
 }
 
@@ -194,7 +179,7 @@ ControllerOptions ReadController(JsonObject obj, int n) {
     }
   }
   obj.Finish();
-  ValidateIn(obj, [&] { c.Resolve(n); });
+  CheckUnder(obj, [&] { c.Resolve(n); });
   return c;
 }
 
@@ -227,7 +212,7 @@ RobotParams<double> ReadRobot(JsonObject obj) {
   if (g.size() != 2) obj.Fail("gravity", "expected 2 numbers [m/s^2], got " + std::to_string(g.size()));
   p.gravity = Vec2<double>(g[0], g[1]);
   obj.Finish();
-  ValidateIn(obj, [&] { ValidateRobotParams(p, n); });
+  CheckUnder(obj, [&] { ValidateRobotParams(p, n); });
   return p;
 }
 
@@ -245,7 +230,7 @@ Scenario ReadScenarioJson(const nlohmann::json& j, const std::string& path) {
   // The plant's own parameters must make physical sense too.
   {
     JsonObject plant_view(top.json().value("plant", nlohmann::json::object()), path, "plant");
-    ValidateIn(plant_view, [&] { ValidateRobotParams(MakePlantParams(s.robot, s.plant), n); });
+    CheckUnder(plant_view, [&] { ValidateRobotParams(MakePlantParams(s.robot, s.plant), n); });
   }
   s.trajectory = ReadTrajectory(top.Object("trajectory"), home);
   s.sim = ReadSim(top.Object("sim"), static_cast<int>(home.size()));

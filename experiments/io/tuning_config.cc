@@ -4,24 +4,6 @@
 #include <sstream>
 
 namespace fassmc {
-namespace {
-
-// Reruns a core check and reports it under `obj`'s path.
-template <class F>
-void CheckIn(const JsonObject& obj, F&& check) {
-  try {
-    check();
-  } catch (const ConfigError&) {
-    throw;
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    const auto colon = what.find(": ");
-    if (colon == std::string::npos) obj.Fail("", what);
-    obj.Fail(what.substr(0, colon), what.substr(colon + 2));
-  }
-}
-
-}  // namespace
 
 TuningJob ReadTuningJob(const std::string& path) {
   TuningJob job;
@@ -61,7 +43,7 @@ TuningJob ReadTuningJob(const std::string& path) {
     if (lu.size() != 2) b.Fail(it.key(), "expected [lower, upper]");
     job.bounds.push_back({it.key(), lu[0], lu[1]});
   }
-  CheckIn(t, [&] { tuning::MakeTunables(c, job.groups, job.bounds); });
+  CheckUnder(t, [&] { tuning::MakeTunables(c, job.groups, job.bounds); });
 
   // The cost.
   JsonObject co = t.Object("cost");
@@ -75,7 +57,7 @@ TuningJob ReadTuningJob(const std::string& path) {
   job.cost.temperature = co.Number("temperature", job.cost.temperature);
   job.cost.failure_cost = co.Number("failure_cost", job.cost.failure_cost);
   co.Finish();
-  CheckIn(t, [&] { job.cost.Validate(); });
+  CheckUnder(t, [&] { job.cost.Validate(); });
 
   // The search.
   job.search.algorithm = t.String("algorithm", c.type == "smc" || c.type == "sync_smc" ? "LN_BOBYQA" : job.search.algorithm);
@@ -89,7 +71,7 @@ TuningJob ReadTuningJob(const std::string& path) {
   job.search.seed = static_cast<unsigned>(seed);
   job.fd_step = t.Number("fd_step", job.fd_step);
   if (!(job.fd_step > 0 && job.fd_step < 1)) t.Fail("fd_step", "expected a step in (0, 1)");
-  CheckIn(t, [&] { job.search.Validate(); });
+  CheckUnder(t, [&] { job.search.Validate(); });
   if (job.search.NeedsGradient() && (c.type == "smc" || c.type == "sync_smc")) {
     t.Fail("algorithm", job.search.algorithm + " needs gradients, and " + c.type +
                             "'s sign() has none: choose a derivative-free algorithm (LN_BOBYQA, LN_SBPLX, "

@@ -3,6 +3,8 @@
 // input exits with status 2 and one line naming the file and the field,
 // leaving nothing half-written.
 #include <gtest/gtest.h>
+
+#include "experiments/cli_fixture.h"
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -24,35 +26,10 @@ namespace fs = std::filesystem;
 
 std::string FindGnuplotForTest() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0 ? "gnuplot" : ""; }
 
-struct Outcome {
-  int status;
-  std::string err;   // standard error
-  std::string out;   // standard output
-};
+using testing::Outcome;
 
-class CliTest : public ::testing::Test {
+class CliTest : public testing::CliFixture {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("fassmc_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  Outcome Run(const std::string& args) {
-    const std::string err = (dir_ / "stderr.txt").string();
-    const std::string cmd = std::string("'") + FASSMC_BINARY + "' " + args + " 2>'" + err + "'";
-    FILE* pipe = ::popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[4096];
-    while (pipe && std::fgets(buf, sizeof buf, pipe)) out += buf;
-    const int st = pipe ? ::pclose(pipe) : -1;
-    std::ifstream in(err);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, ss.str(), out};
-  }
 
   std::string Write(const std::string& name, const std::string& text) {
     const std::string path = (dir_ / name).string();
@@ -78,7 +55,6 @@ class CliTest : public ::testing::Test {
     for (const auto& n : needles) EXPECT_NE(o.err.find(n), std::string::npos) << "'" << n << "' in: " << o.err;
   }
 
-  fs::path dir_;
 };
 
 TEST_F(CliTest, EverySubcommandHasHelp) {

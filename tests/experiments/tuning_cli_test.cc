@@ -3,6 +3,8 @@
 // that makes tuning worse fails), an interrupted tune that still writes its
 // best gains, and bad input.
 #include <gtest/gtest.h>
+
+#include "experiments/cli_fixture.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,34 +23,10 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Outcome {
-  int status;
-  std::string err, out;
-};
+using fassmc::testing::Outcome;
 
-class TuningCliTest : public ::testing::Test {
+class TuningCliTest : public fassmc::testing::CliFixture {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("fassmc_tune_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  Outcome Run(const std::string& args) {
-    const std::string err = (dir_ / "stderr.txt").string();
-    const std::string cmd = std::string("'") + FASSMC_BINARY + "' " + args + " 2>'" + err + "'";
-    FILE* pipe = ::popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[4096];
-    while (pipe && std::fgets(buf, sizeof buf, pipe)) out += buf;
-    const int st = pipe ? ::pclose(pipe) : -1;
-    std::ifstream in(err);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, ss.str(), out};
-  }
   std::string Src(const std::string& rel) { return std::string(FASSMC_SOURCE_DIR) + "/" + rel; }
   std::string With(const std::string& rel, const std::function<void(json&)>& change, const std::string& name) {
     json j = json::parse(std::ifstream(Src(rel)));
@@ -57,7 +35,6 @@ class TuningCliTest : public ::testing::Test {
     std::ofstream(path) << j.dump(2);
     return path;
   }
-  fs::path dir_;
 };
 
 TEST_F(TuningCliTest, GradcheckWritesTheTableAndAgrees) {

@@ -1,0 +1,51 @@
+// A fixture for tests that run the fassmc binary: a fresh temporary
+// directory per test, and Run() giving the exit status, stderr and stdout.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fassmc::testing {
+
+struct Outcome {
+  int status;
+  std::string err;   // standard error
+  std::string out;   // standard output
+};
+
+class CliFixture : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("fassmc_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  Outcome Run(const std::string& args) {
+    const std::string err = (dir_ / "stderr.txt").string();
+    const std::string cmd = std::string("'") + FASSMC_BINARY + "' " + args + " 2>'" + err + "'";
+    FILE* pipe = ::popen(cmd.c_str(), "r");
+    std::string out;
+    char buf[4096];
+    while (pipe && std::fgets(buf, sizeof buf, pipe)) out += buf;
+    const int st = pipe ? ::pclose(pipe) : -1;
+    std::ifstream in(err);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, ss.str(), out};
+  }
+
+  std::filesystem::path dir_;
+};
+
+}  // namespace fassmc::testing
