@@ -234,3 +234,36 @@ TEST(SlidingModeTest, GainDerivativesFlowThroughTheClosedLoop) {
 
 }  // namespace
 }  // namespace fassmc
+
+namespace fassmc {
+namespace {
+
+// Leakage and projection keep W bounded: with a constant disturbance the
+// projection holds |W|_F at its bound, and leakage ends with a smaller W.
+TEST(SlidingModeTest, LeakageAndProjectionBoundTheWeights) {
+  const Model model(Mech::DefaultParams());
+  PlantOptions p;
+  p.disturbance.offset = {0.3, -0.2, 0.25};
+  auto final_and_max_W = [&](double leakage, double w_max) {
+    SlidingModeOptions opt = Gains(SlidingModeKind::kFassmc);
+    opt.leakage = leakage;
+    opt.w_max = w_max;
+    SlidingModeController<Mech> ctrl(model, opt);
+    const auto run = Simulate(model, p, model, &ctrl, Circle({0, 0, 0}), SimOptions());
+    EXPECT_TRUE(run.ok()) << run.message;
+    const size_t col = run.controller_state_names.size() - 1;
+    EXPECT_EQ(run.controller_state_names[col], "W_norm");
+    double mx = 0.0;
+    for (const auto& s : run.samples) mx = std::max(mx, s.controller_state[col]);
+    return std::make_pair(run.samples.back().controller_state[col], mx);
+  };
+  const auto plain = final_and_max_W(0.0, 0.0);
+  const auto projected = final_and_max_W(0.0, 0.2);
+  const auto leaky = final_and_max_W(2.0, 0.0);
+  EXPECT_GT(plain.second, 0.3);
+  EXPECT_LE(projected.second, 0.2 + 1e-12);
+  EXPECT_LT(leaky.first, 0.9 * plain.first);
+}
+
+}  // namespace
+}  // namespace fassmc
