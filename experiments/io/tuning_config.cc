@@ -15,7 +15,12 @@ TuningJob ReadTuningJob(const std::string& path) {
     ss << in.rdbuf();
     job.config_text = ss.str();
   }
-  const nlohmann::json all = ReadJsonFile(path);
+  nlohmann::json all;
+  try {
+    all = nlohmann::json::parse(job.config_text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ConfigError(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
   if (!all.is_object()) throw ConfigError(path + ": expected a JSON object");
   if (!all.contains("tuning")) throw ConfigError(path + ": tuning: expected the tuning settings (tunables, cost, algorithm, ...)");
   nlohmann::json base_json = all;

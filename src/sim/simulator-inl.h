@@ -206,9 +206,9 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
   controller->Reset();
   if (opt.keep_samples) result.samples.reserve(num + 1);
 
+  SimSample<Mech> s;  // reused from sample to sample (its controller-state buffer too)
   for (int k = 0; k <= num; ++k) {
     const T t = T(k * h);
-    SimSample<Mech> s;
     s.t = t;
     s.theta = theta;
     s.dtheta = dtheta;
@@ -250,7 +250,7 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
     s.tau = control_ok ? tau : VecA::Zero();
     controller->LogValues(&s.controller_state);
     if (observer) observer(s);
-    if (opt.keep_samples) result.samples.push_back(std::move(s));
+    if (opt.keep_samples) result.samples.push_back(s);
     if (!control_ok) {
       result.status = SimStatus::kControllerFailed;
       result.message = controller->error();
