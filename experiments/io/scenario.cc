@@ -220,6 +220,10 @@ Scenario ReadScenario(const std::string& path) { return ReadScenarioJson(ReadJso
 
 Scenario ReadScenarioJson(const nlohmann::json& j, const std::string& path) {
   JsonObject top(j, path, "");
+  // Tuning and validation files are scenarios too: their own sections are
+  // read by tune and validate, and left alone here.
+  top.Accept("tuning");
+  top.Accept("validation");
   Scenario s;
   s.file = path;
   s.description = top.String("description", "");

@@ -172,6 +172,10 @@ TEST_F(TuningCliTest, BadTuningInputExitsTwoNamingTheKey) {
   EXPECT_NE(ctrl.err.find("controller."), std::string::npos) << ctrl.err;
   const Outcome grad_smc = Run("gradcheck --config '" + Src("experiments/tuning/smc.json") + "'");
   EXPECT_EQ(grad_smc.status, 2);
+  // A tuning file is a scenario too: simulate runs its starting controller.
+  const Outcome sim = Run("simulate --config '" + Src("experiments/tuning/smc.json") + "' --out '" +
+                          (dir_ / "tuning_sim").string() + "' --no-figures --quiet");
+  EXPECT_EQ(sim.status, 0) << sim.err;
 }
 
 }  // namespace
