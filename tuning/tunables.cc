@@ -124,16 +124,11 @@ ControllerOptions WithValues(const ControllerOptions& c, const std::vector<Tunab
   SlidingModeOptions& s = out.sliding_mode;
   for (size_t k = 0; k < tunables.size(); ++k) {
     const Tunable& t = tunables[k];
-    const double v = values[k];
-    if (t.group == "Lambda") s.Lambda[t.i] = v;
-    else if (t.group == "Gamma") s.Gamma[t.i] = v;
-    else if (t.group == "K") s.K[t.i] = v;
-    else if (t.group == "boundary_layer") s.boundary_layer[t.i] = v;
-    else if (t.group == "c") s.c[t.i] = v;
-    else if (t.group == "mu") s.mu = v;
-    else if (t.group == "eta") s.eta = v;
-    else if (t.group == "centers") s.fuzzy.centers[t.i][t.j] = v;
-    else if (t.group == "widths") s.fuzzy.widths[t.i][t.j] = v;
+    if (IsFuzzyGroup(t)) {
+      (t.group == "centers" ? s.fuzzy.centers : s.fuzzy.widths)[t.i][t.j] = values[k];
+    } else {
+      GainSlot(s, t) = values[k];
+    }
   }
   return out;
 }

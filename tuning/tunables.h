@@ -5,6 +5,7 @@
 // otherwise.
 #pragma once
 
+#include <cassert>
 #include <string>
 #include <vector>
 
@@ -49,23 +50,35 @@ T TunableValue(const Tunable& t, const T& x) {
   return t.log_space ? exp(x) : x;
 }
 
+// The gain a tunable of group Lambda, Gamma, K, boundary_layer, c, mu or eta
+// names, in any gain storage with those members: SlidingModeGains<T, N> (the
+// controller's, in T) or SlidingModeOptions (the settings, in double).
+template <class Gains>
+auto& GainSlot(Gains& g, const Tunable& t) {
+  if (t.group == "Lambda") return g.Lambda[t.i];
+  if (t.group == "Gamma") return g.Gamma[t.i];
+  if (t.group == "K") return g.K[t.i];
+  if (t.group == "boundary_layer") return g.boundary_layer[t.i];
+  if (t.group == "c") return g.c[t.i];
+  if (t.group == "mu") return g.mu;
+  assert(t.group == "eta");
+  return g.eta;
+}
+
+inline bool IsFuzzyGroup(const Tunable& t) { return t.group == "centers" || t.group == "widths"; }
+
 // Writes values (one per tunable) into a controller's gains and fuzzy system.
 template <class Mech>
 void ApplyTunables(const std::vector<Tunable>& tunables, const std::vector<typename Mech::Scalar>& values,
                    SlidingModeController<Mech>* c) {
-  auto& g = c->gains();
   for (size_t k = 0; k < tunables.size(); ++k) {
     const Tunable& t = tunables[k];
-    const auto& v = values[k];
-    if (t.group == "Lambda") g.Lambda[t.i] = v;
-    else if (t.group == "Gamma") g.Gamma[t.i] = v;
-    else if (t.group == "K") g.K[t.i] = v;
-    else if (t.group == "boundary_layer") g.boundary_layer[t.i] = v;
-    else if (t.group == "c") g.c[t.i] = v;
-    else if (t.group == "mu") g.mu = v;
-    else if (t.group == "eta") g.eta = v;
-    else if (t.group == "centers") c->fuzzy().centers()[t.i * c->fuzzy().count() + t.j] = v;
-    else if (t.group == "widths") c->fuzzy().widths()[t.i * c->fuzzy().count() + t.j] = v;
+    if (IsFuzzyGroup(t)) {
+      auto& params = t.group == "centers" ? c->fuzzy().centers() : c->fuzzy().widths();
+      params[t.i * c->fuzzy().count() + t.j] = values[k];
+    } else {
+      GainSlot(c->gains(), t) = values[k];
+    }
   }
 }
 
