@@ -2,18 +2,14 @@
 // trajectory and integrator; per-controller logs, one metrics file, a summary
 // table that says what the numbers show, and figures like the paper's 3-7.
 #include <chrono>
-#include <filesystem>
 #include <cstdio>
-#include <future>
 #include <iostream>
 #include <map>
 #include <sstream>
 
 #include "commands.h"
 #include "comparison.h"
-#include "common/version.h"
 #include "controllers/controller_factory.h"
-#include "io/figures.h"
 #include "io/files.h"
 #include "io/run_output.h"
 #include "io/scenario.h"
