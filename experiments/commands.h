@@ -14,6 +14,8 @@ struct SimulateArgs {
   std::string out;
   std::string controller;      // a name from the scenario's `controllers`
   std::string gains;           // a gain set whose controller is run instead
+  std::string robot;           // --robot: replaces the scenario's robot
+  std::string trajectory;      // --trajectory: replaces the scenario's trajectory
   std::string integrator;      // overrides sim.integrator when set
   double duration = 0.0;       // overrides sim.duration when > 0
   bool figures = true;
@@ -26,6 +28,8 @@ struct CompareArgs {
   std::string out;
   std::string controllers;     // comma-separated filter; empty: all in the scenario
   std::vector<std::string> gains;  // gain sets replacing the scenario's controllers of their type
+  std::string robot;
+  std::string trajectory;
   std::string integrator;
   double duration = 0.0;
   bool figures = true;
@@ -36,6 +40,7 @@ int RunCompare(const CompareArgs& args);
 struct TuneArgs {
   std::string config;
   std::string out;
+  std::string robot;           // --robot: replaces the tuning file's robot
   bool quiet = false;
 };
 // Exit 130 when interrupted (the gain file holds the best gains so far).
@@ -43,6 +48,7 @@ int RunTune(const TuneArgs& args);
 
 struct GradcheckArgs {
   std::string config;
+  std::string robot;
   std::string out;             // empty: print only
 };
 int RunGradcheck(const GradcheckArgs& args);
@@ -50,6 +56,7 @@ int RunGradcheck(const GradcheckArgs& args);
 struct ValidateArgs {
   std::string config;
   std::vector<std::string> gains;
+  std::string robot;
   std::string out;
   bool figures = true;
   bool quiet = false;

@@ -117,7 +117,7 @@ std::string Summary(const Scenario& sc, const std::vector<ControllerRun>& runs) 
 }
 
 template <class Mech>
-int RunAll(const Scenario& sc, const std::vector<ControllerOptions>& controllers, const CompareArgs& args) {
+int RunAll(const Scenario& sc, const std::vector<ControllerSetup>& controllers, const CompareArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   nlohmann::json metrics;
   const std::vector<ControllerRun> runs =
@@ -126,7 +126,8 @@ int RunAll(const Scenario& sc, const std::vector<ControllerOptions>& controllers
   AddRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall, &metrics);
   WriteFileAtomic(args.out + "/metrics.json", metrics.dump(2) + "\n");
   Scenario resolved = sc;
-  resolved.controllers = controllers;
+  resolved.controllers.clear();
+  for (const ControllerSetup& c : controllers) resolved.controllers.push_back(c.controller);
   resolved.has_controller = false;
   WriteFileAtomic(args.out + "/config.json", ScenarioToJson(resolved).dump(2) + "\n");
   const std::string summary = Summary(sc, runs);
@@ -143,15 +144,18 @@ int RunAll(const Scenario& sc, const std::vector<ControllerOptions>& controllers
 
 }  // namespace
 
-// Gain sets replace the scenario's controllers of their type (or join them).
-void ApplyGainSets(const std::vector<std::string>& files, Scenario* sc) {
-  std::vector<std::string> seen;
+// Gain sets replace the scenario's controllers of their type (or join them);
+// returns them, for the models they carry.
+std::vector<GainSet> ApplyGainSets(const std::vector<std::string>& files, Scenario* sc) {
+  std::vector<GainSet> sets;
   for (const std::string& f : files) {
     const GainSet g = ReadGainSet(f, *sc);
-    if (std::find(seen.begin(), seen.end(), g.controller.type) != seen.end()) {
-      throw ConfigError("--gains: two gain sets for " + g.controller.type + " (" + f + ")");
+    for (const GainSet& other : sets) {
+      if (other.controller.type == g.controller.type) {
+        throw ConfigError("--gains: two gain sets for " + g.controller.type + " (" + f + ")");
+      }
     }
-    seen.push_back(g.controller.type);
+    sets.push_back(g);
     bool replaced = false;
     for (auto& c : sc->controllers) {
       if (c.type == g.controller.type) {
@@ -161,14 +165,22 @@ void ApplyGainSets(const std::vector<std::string>& files, Scenario* sc) {
     }
     if (!replaced) sc->controllers.push_back(g.controller);
   }
+  return sets;
 }
 
 int RunCompare(const CompareArgs& args) {
-  Scenario sc = ReadScenario(args.config);
+  Scenario sc = ReadScenario(args.config, args.robot);
+  if (!args.trajectory.empty()) ApplyTrajectoryFile(args.trajectory, args.duration != 0, &sc);
   ApplyRunOverrides(args.integrator, args.duration, &sc);
   if (sc.controllers.empty() && sc.has_controller) sc.controllers.push_back(sc.controller);
-  ApplyGainSets(args.gains, &sc);
-  const std::vector<ControllerOptions> controllers = Select(sc, args.controllers);
+  const std::vector<GainSet> gain_sets = ApplyGainSets(args.gains, &sc);
+  // Each controller on its model: a gain set's own, or the scenario's robot.
+  std::vector<ControllerSetup> controllers;
+  for (const ControllerOptions& c : Select(sc, args.controllers)) {
+    const GainSet* from = nullptr;
+    for (const GainSet& g : gain_sets) from = g.controller.type == c.type ? &g : from;
+    controllers.push_back(MakeControllerSetup(sc, c, from));
+  }
   if (!args.quiet) {
     std::printf("fassmc compare: %zu controllers on %s (%s, %.3g s)\n", controllers.size(), sc.file.c_str(),
                 IntegratorName(sc.sim.integrator), sc.sim.duration);

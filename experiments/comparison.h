@@ -16,6 +16,7 @@
 #include "io/files.h"
 #include "io/run_output.h"
 #include "io/scenario.h"
+#include "io/tuning_config.h"
 #include "metrics/metrics.h"
 #include "models/registry.h"
 
@@ -80,26 +81,33 @@ inline std::string Num(double v, const char* fmt = "%.3g") {
 }
 
 // Runs every controller on `sc` (in parallel; a run is a pure function of its
-// inputs), writes OUT/<controller>/log.csv and, with `figures`, the figures
-// into OUT; metrics of each go to (*metrics)[name]. ConfigError when the
-// scenario's reference is out of reach.
+// inputs), each on its own model (ControllerSetup) and all on the scenario's
+// plant, writes OUT/<controller>/log.csv and, with `figures`, the figures
+// into OUT; metrics of each go to (*metrics)[name], with the model's source.
+// ConfigError when the scenario's reference is out of reach of a model.
 template <class Mech>
-std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<ControllerOptions>& controllers,
+std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<ControllerSetup>& controllers,
                                           const std::string& out, bool figures, bool quiet, nlohmann::json* metrics) {
   constexpr int kN = Mech::kNumActive;
   using Model = ActiveJointModel<Mech>;
-  const Model model(sc.robot);
   const Model plant(MakePlantParams(sc.robot, sc.plant));
-  {
+  std::vector<Model> models;
+  models.reserve(controllers.size());
+  for (const ControllerSetup& c : controllers) {
+    models.emplace_back(c.model);
     ReferenceSamples<Mech> ref;
     std::string why;
-    if (CalcReferences(model, sc.trajectory, sc.sim, &ref, &why) != SimStatus::kOk) throw ConfigError(sc.file + ": " + why);
+    if (CalcReferences(models.back(), sc.trajectory, sc.sim, &ref, &why) != SimStatus::kOk) {
+      const std::string of = c.model_source == kScenarioRobot ? "" : " (the model of " + c.model_source + ")";
+      throw ConfigError(sc.TrajectorySource() + ": " + why + of);
+    }
   }
   MakeDirectories(out);
   std::vector<std::future<std::pair<SimResult<Mech>, double>>> jobs;
-  for (const ControllerOptions& c : controllers) {
-    jobs.push_back(std::async(std::launch::async, [&, c] {
-      auto controller = MakeController<Mech>(c, model);
+  for (size_t i = 0; i < controllers.size(); ++i) {
+    jobs.push_back(std::async(std::launch::async, [&, i] {
+      const Model& model = models[i];
+      auto controller = MakeController<Mech>(controllers[i].controller, model);
       const auto t0 = std::chrono::steady_clock::now();
       SimResult<Mech> r = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
       return std::make_pair(std::move(r), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -109,7 +117,7 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
   std::vector<SimResult<Mech>> results;
   for (size_t i = 0; i < controllers.size(); ++i) {
     auto [result, wall] = jobs[i].get();
-    const std::string& name = controllers[i].type;
+    const std::string& name = controllers[i].controller.type;
     MakeDirectories(out + "/" + name);
     WriteFileAtomic(out + "/" + name + "/log.csv", FormatLog(result, sc.plant.noise.active()));
     ControllerRun r{name, CalcTrackingMetrics(result), result.status, result.message, wall};
@@ -117,6 +125,7 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
     m["status"] = SimStatusName(result.status);
     if (!result.ok()) m["message"] = result.message;
     m["wall_time_s"] = wall;
+    m["model"] = controllers[i].model_source;
     (*metrics)[name] = m;
     if (!quiet) {
       std::printf("  %-16s planar RMS %7.3f mm  max %7.3f mm  chattering %9.3g N m/s  (%.0f ms)%s\n", name.c_str(),

@@ -16,6 +16,12 @@ int main(int argc, char** argv) {
   CLI::App app{"fassmc: design, tune and validate controllers of parallel manipulators"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(kVersion) + " (" + kGitCommit + ")");
+  const std::string kRobotHelp =
+      "robot JSON (a bare robot object or a scenario file) in place of the config's robot: the controller's "
+      "model and the base of the plant; same mechanism and number of joints";
+  const std::string kTrajectoryHelp =
+      "trajectory JSON (a bare trajectory object, or an object with a `trajectory` key and an optional "
+      "`duration` [s]) in place of the scenario's trajectory";
 
   SimulateArgs sim;
   CLI::App* simulate = app.add_subcommand(
@@ -28,6 +34,8 @@ int main(int argc, char** argv) {
   simulate->add_option("--controller", sim.controller,
                        "the controller to run, by name, when the scenario lists several (`controllers`)");
   simulate->add_option("--gains", sim.gains, "run the controller of this gain set (written by fassmc tune)");
+  simulate->add_option("--robot", sim.robot, kRobotHelp);
+  simulate->add_option("--trajectory", sim.trajectory, kTrajectoryHelp);
   simulate->add_option("--integrator", sim.integrator, "override sim.integrator: rk4 or cvode");
   simulate->add_option("--duration", sim.duration, "override sim.duration [s]");
   simulate->add_flag("--no-figures", [&](std::int64_t) { sim.figures = false; }, "skip the gnuplot figures");
@@ -42,6 +50,8 @@ int main(int argc, char** argv) {
   compare->add_option("--out", cmp.out, "output directory (created if missing)")->required();
   compare->add_option("--controllers", cmp.controllers, "comma-separated subset, e.g. smc,fassmc");
   compare->add_option("--gains", cmp.gains, "gain sets (fassmc tune) replacing the scenario's controllers of their type");
+  compare->add_option("--robot", cmp.robot, kRobotHelp);
+  compare->add_option("--trajectory", cmp.trajectory, kTrajectoryHelp);
   compare->add_option("--integrator", cmp.integrator, "override sim.integrator: rk4 or cvode");
   compare->add_option("--duration", cmp.duration, "override sim.duration [s]");
   compare->add_flag("--no-figures", [&](std::int64_t) { cmp.figures = false; }, "skip the gnuplot figures");
@@ -55,6 +65,7 @@ int main(int argc, char** argv) {
       "search and still writes the best gains so far");
   tune_cmd->add_option("--config", tune.config, "tuning JSON: a scenario, `controller` and `tuning`")->required();
   tune_cmd->add_option("--out", tune.out, "the gain set to write (JSON)")->required();
+  tune_cmd->add_option("--robot", tune.robot, kRobotHelp);
   tune_cmd->add_flag("--quiet", tune.quiet, "no progress line");
 
   GradcheckArgs grad;
@@ -63,6 +74,7 @@ int main(int argc, char** argv) {
                    "central finite difference");
   grad_cmd->add_option("--config", grad.config, "tuning JSON")->required();
   grad_cmd->add_option("--out", grad.out, "also write the table as JSON");
+  grad_cmd->add_option("--robot", grad.robot, kRobotHelp);
 
   ValidateArgs val;
   CLI::App* val_cmd = app.add_subcommand(
@@ -71,6 +83,7 @@ int main(int argc, char** argv) {
   val_cmd->add_option("--config", val.config, "validation JSON: a scenario and `validation`")->required();
   val_cmd->add_option("--gains", val.gains, "gain sets written by fassmc tune")->required();
   val_cmd->add_option("--out", val.out, "output directory")->required();
+  val_cmd->add_option("--robot", val.robot, kRobotHelp);
   val_cmd->add_flag("--no-figures", [&](std::int64_t) { val.figures = false; }, "skip the figures");
   val_cmd->add_flag("--quiet", val.quiet, "print nothing but errors");
 

@@ -1,5 +1,6 @@
 // fassmc simulate: one closed-loop run of a scenario; writes the log, the
-// metrics, the resolved scenario and two figures.
+// recording (what sensors would record), the metrics, the resolved scenario
+// and two figures.
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -55,9 +56,9 @@ void DrawFigures(const std::string& dir, const std::string& controller, bool qui
 }
 
 template <class Mech>
-int Run(const Scenario& sc, const SimulateArgs& args) {
+int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& args) {
   using Model = ActiveJointModel<Mech>;
-  const Model model(sc.robot);                                   // the controller's model
+  const Model model(setup.model);                                // the controller's model
   const Model plant(MakePlantParams(sc.robot, sc.plant));        // the true robot
   auto controller = MakeController<Mech>(sc.controller, model);
 
@@ -66,7 +67,7 @@ int Run(const Scenario& sc, const SimulateArgs& args) {
     ReferenceSamples<Mech> ref;
     std::string why;
     if (CalcReferences(model, sc.trajectory, sc.sim, &ref, &why) != SimStatus::kOk) {
-      throw ConfigError(sc.file + ": " + why);
+      throw ConfigError(sc.TrajectorySource() + ": " + why);
     }
   }
 
@@ -74,15 +75,18 @@ int Run(const Scenario& sc, const SimulateArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   const SimResult<Mech> run = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (run.status == SimStatus::kUnreachable) throw ConfigError(sc.file + ": " + run.message);
+  if (run.status == SimStatus::kUnreachable) throw ConfigError(sc.TrajectorySource() + ": " + run.message);
 
-  // Outputs, each written atomically; the log is kept even when the run stopped early.
+  // Outputs, each written atomically; the log and the recording are kept even
+  // when the run stopped early.
   WriteFileAtomic(args.out + "/log.csv", FormatLog(run, sc.plant.noise.active()));
+  WriteFileAtomic(args.out + "/recording.csv", FormatRecording(run, sc.recording));
   const TrackingMetrics m = CalcTrackingMetrics(run);
   nlohmann::json metrics = MetricsToJson(m);
   metrics["status"] = SimStatusName(run.status);
   if (!run.ok()) metrics["message"] = run.message;
   metrics["controller"] = sc.controller.type;
+  metrics["model"] = setup.model_source;
   AddRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall, &metrics);
   WriteFileAtomic(args.out + "/metrics.json", metrics.dump(2) + "\n");
   WriteFileAtomic(args.out + "/config.json", ScenarioToJson(sc).dump(2) + "\n");
@@ -96,8 +100,8 @@ int Run(const Scenario& sc, const SimulateArgs& args) {
       std::printf("  %s error: RMS %.4g mrad, max %.4g mrad\n", m.joint_names[i].c_str(),
                   1e3 * m.joint[i].rms, 1e3 * m.joint[i].max);
     }
-    std::printf("  wrote %s/log.csv, %s/metrics.json, %s/config.json\n", args.out.c_str(),
-                args.out.c_str(), args.out.c_str());
+    std::printf("  wrote %s/log.csv, %s/recording.csv, %s/metrics.json, %s/config.json\n", args.out.c_str(),
+                args.out.c_str(), args.out.c_str(), args.out.c_str());
   }
   if (args.figures && !run.samples.empty()) DrawFigures<Mech>(args.out, sc.controller.type, args.quiet);
   if (!run.ok()) {
@@ -111,11 +115,14 @@ int Run(const Scenario& sc, const SimulateArgs& args) {
 }  // namespace
 
 int RunSimulate(const SimulateArgs& args) {
-  Scenario sc = ReadScenario(args.config);
+  Scenario sc = ReadScenario(args.config, args.robot);
+  if (!args.trajectory.empty()) ApplyTrajectoryFile(args.trajectory, args.duration != 0, &sc);
   ApplyRunOverrides(args.integrator, args.duration, &sc);
+  GainSet gains;
   if (!args.gains.empty()) {
     if (!args.controller.empty()) throw ConfigError("--gains: give either --gains or --controller");
-    sc.controller = ReadGainSet(args.gains, sc).controller;
+    gains = ReadGainSet(args.gains, sc);
+    sc.controller = gains.controller;
     sc.has_controller = true;
   } else if (!args.controller.empty()) {
     sc.controller = sc.Find(args.controller);
@@ -125,9 +132,10 @@ int RunSimulate(const SimulateArgs& args) {
     for (const auto& c : sc.controllers) names += (names.empty() ? "" : ", ") + c.type;
     throw ConfigError(args.config + ": the scenario has several controllers; choose one with --controller (" + names + ")");
   }
+  const ControllerSetup setup = MakeControllerSetup(sc, sc.controller, args.gains.empty() ? nullptr : &gains);
   int status = 0;
   DispatchMechanism(sc.robot.type, [&](auto tag) {
-    status = Run<typename decltype(tag)::template Of<double>>(sc, args);
+    status = Run<typename decltype(tag)::template Of<double>>(sc, setup, args);
   });
   return status;
 }

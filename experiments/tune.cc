@@ -86,6 +86,8 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
   nlohmann::json g;
   g["fassmc_gain_set"] = 1;
   g["robot"] = {{"type", job.base.robot.type}, {"num_joints", job.base.robot.num_chains()}};
+  // The full robot the controller was tuned on: the model it runs on when loaded.
+  g["model"] = RobotToJson(job.base.robot);
   g["controller"] = ControllerToJson(tuned);
   g["cost_start"] = r.cost_start;
   g["cost_end"] = r.cost_best;
@@ -130,6 +132,7 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
                {"aggregate", job.cost.aggregate}};
   g["provenance"] = {{"config", job.file}, {"config_sha256", Sha256Hex(job.config_text)},
                      {"fassmc_version", kVersion}, {"git_commit", kGitCommit}, {"seed", job.search.seed}};
+  if (!job.robot_file.empty()) g["provenance"]["robot_file"] = job.robot_file;
   WriteFileAtomic(args.out, g.dump(2) + "\n");
   if (!args.quiet) {
     std::printf("fassmc tune: cost %.6g -> %.6g (%s after %d evaluations, %.1f s); wrote %s\n", r.cost_start,
@@ -178,14 +181,14 @@ int Gradcheck(const TuningJob& job, const GradcheckArgs& args) {
 }  // namespace
 
 int RunTune(const TuneArgs& args) {
-  const TuningJob job = ReadTuningJob(args.config);
+  const TuningJob job = ReadTuningJob(args.config, args.robot);
   int status = 0;
   DispatchMechanism(job.base.robot.type, [&](auto tag) { status = Tune<decltype(tag)>(job, args); });
   return status;
 }
 
 int RunGradcheck(const GradcheckArgs& args) {
-  TuningJob job = ReadTuningJob(args.config);
+  TuningJob job = ReadTuningJob(args.config, args.robot);
   if (job.base.controller.type == "smc" || job.base.controller.type == "sync_smc") {
     throw ConfigError(args.config + ": controller.type: " + job.base.controller.type +
                       " uses sign(), which has no derivative; gradcheck needs smc_bl or fassmc");

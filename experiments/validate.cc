@@ -33,7 +33,7 @@ double Percentile(std::vector<double> v, double p) {
 }
 
 template <class Mech>
-std::vector<MonteCarloStats> MonteCarlo(const Scenario& base, const std::vector<ControllerOptions>& controllers,
+std::vector<MonteCarloStats> MonteCarlo(const Scenario& base, const std::vector<ControllerSetup>& controllers,
                                         const MonteCarloOptions& mc) {
   // The perturbed plants, drawn once and shared by every controller.
   std::mt19937_64 rng(mc.seed);
@@ -47,7 +47,10 @@ std::vector<MonteCarloStats> MonteCarlo(const Scenario& base, const std::vector<
     for (double* f : {&p.b_v, &p.f_c}) *f *= 1 + mc.friction_spread * u(rng);
     plants.push_back(p);
   }
-  const ActiveJointModel<Mech> model(base.robot);
+  // Each controller keeps its own model; only the plant is drawn.
+  std::vector<ActiveJointModel<Mech>> models;
+  models.reserve(controllers.size());
+  for (const ControllerSetup& c : controllers) models.emplace_back(c.model);
   std::vector<MonteCarloStats> stats(controllers.size());
   // Two threads, each taking every other plant.
   auto work = [&](int first) {
@@ -55,8 +58,8 @@ std::vector<MonteCarloStats> MonteCarlo(const Scenario& base, const std::vector<
     for (int i = first; i < mc.samples; i += 2) {
       const ActiveJointModel<Mech> plant(plants[i]);
       for (size_t c = 0; c < controllers.size(); ++c) {
-        auto ctrl = MakeController<Mech>(controllers[c], model);
-        const auto run = Simulate(plant, base.plant, model, ctrl.get(), base.trajectory, base.sim);
+        auto ctrl = MakeController<Mech>(controllers[c].controller, models[c]);
+        const auto run = Simulate(plant, base.plant, models[c], ctrl.get(), base.trajectory, base.sim);
         if (!run.ok()) {
           ++local[c].failures;
           continue;
@@ -88,11 +91,17 @@ double Mean(const std::vector<double>& v) {
 }
 
 template <class Mech>
-int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, const std::vector<ControllerOptions>& controllers,
+int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, const std::vector<ControllerSetup>& controllers,
              const MonteCarloOptions& mc, const ValidateArgs& args) {
   nlohmann::json metrics;
   std::ostringstream md;
   md << "# Validation\n\nEvery gain set on every validation scenario, simulated with CVODE.\n\n";
+  // Which model each controller computes with: its gain set's, or the scenario's robot.
+  for (const ControllerSetup& c : controllers) {
+    md << "- " << c.controller.type << ": model " << c.model_source << "\n";
+    metrics["models"][c.controller.type] = c.model_source;
+  }
+  md << "\n";
   int status = 0;
   std::map<std::string, std::vector<double>> rms_by_controller;
   for (const auto& [name, sc] : scenarios) {
@@ -124,9 +133,9 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
     for (size_t c = 0; c < controllers.size(); ++c) {
       const auto& s = stats[c];
       const double mx = s.planar_rms.empty() ? 0.0 : *std::max_element(s.planar_rms.begin(), s.planar_rms.end());
-      md << "| " << controllers[c].type << " | " << Mm(Mean(s.planar_rms)) << " | " << Mm(Percentile(s.planar_rms, 0.95))
+      md << "| " << controllers[c].controller.type << " | " << Mm(Mean(s.planar_rms)) << " | " << Mm(Percentile(s.planar_rms, 0.95))
          << " | " << Mm(mx) << " | " << Num(Mean(s.chattering)) << " | " << s.failures << " |\n";
-      metrics["monte_carlo"][controllers[c].type] = {{"planar_rms_mean_m", Mean(s.planar_rms)},
+      metrics["monte_carlo"][controllers[c].controller.type] = {{"planar_rms_mean_m", Mean(s.planar_rms)},
                                                      {"planar_rms_p95_m", Percentile(s.planar_rms, 0.95)},
                                                      {"planar_rms_max_m", mx},
                                                      {"chattering_mean", Mean(s.chattering)},
@@ -167,6 +176,8 @@ int RunValidate(const ValidateArgs& args) {
   base_json.erase("validation");
   base_json.erase("controllers");
   base_json.erase("controller");
+  // --robot: before the base and the scenarios (their plants) are derived from it.
+  ReplaceRobot(args.robot, args.config, &base_json);
   Scenario base = ReadScenarioJson(base_json, args.config);
   JsonObject v(all.value("validation", nlohmann::json::object()), args.config, "validation");
   std::vector<std::pair<std::string, Scenario>> scenarios;
@@ -196,13 +207,15 @@ int RunValidate(const ValidateArgs& args) {
   // CVODE for every run: the reference integrator, not the tuning one.
   for (auto& [name, s] : scenarios) s.sim.integrator = IntegratorType::kCvode;
   if (args.gains.empty()) throw ConfigError("--gains: expected one or more gain sets");
-  std::vector<ControllerOptions> controllers;
+  std::vector<ControllerSetup> controllers;
   for (const std::string& f : args.gains) {
     const GainSet g = ReadGainSet(f, base);
     for (const auto& c : controllers) {
-      if (c.type == g.controller.type) throw ConfigError("--gains: two gain sets for " + c.type + " (" + f + ")");
+      if (c.controller.type == g.controller.type) {
+        throw ConfigError("--gains: two gain sets for " + c.controller.type + " (" + f + ")");
+      }
     }
-    controllers.push_back(g.controller);
+    controllers.push_back(MakeControllerSetup(base, g.controller, &g));
   }
   MakeDirectories(args.out);
   int status = 0;

@@ -1,9 +1,12 @@
 // A simulation's log and metrics as files: the CSV log (one row per control
-// sample, tau held from that sample on, 17 significant digits) and metrics.json.
+// sample, tau held from that sample on, 17 significant digits), the recording
+// (what sensors would record, for identification) and metrics.json.
 #pragma once
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -65,6 +68,53 @@ std::string FormatLog(const SimResult<Mech>& run, bool with_measurements) {
     rows.push_back(std::move(r));
   }
   return FormatCsv(LogHeader(run, with_measurements), rows);
+}
+
+// The scenario's `recording`: Gaussian sensor noise added to recording.csv
+// only (never to the state, nor to what the controller sees: that is
+// plant.noise). All zero: the recording is the log's columns exactly.
+struct RecordingOptions {
+  double theta_std = 0.0;    // [rad]
+  double dtheta_std = 0.0;   // [rad/s]
+  double tau_std = 0.0;      // [N m]
+  std::uint64_t seed = 1;    // of the std::mt19937_64 the noise is drawn from
+  // Throws std::invalid_argument naming the field ("tau_std: ...") for a
+  // negative or non-finite standard deviation.
+  void Validate() const;
+};
+
+// The recording's columns: t, theta1..n, dtheta1..n, tau1..n (the log's names).
+template <class Mech>
+std::vector<std::string> RecordingHeader() {
+  std::vector<std::string> h{"t"};
+  for (const char* prefix : {"theta", "dtheta", "tau"}) {
+    for (int i = 0; i < Mech::kNumActive; ++i) h.push_back(prefix + std::to_string(i + 1));
+  }
+  return h;
+}
+
+// recording.csv: the log's samples t_k with the true joint angles and
+// velocities and the torque held from t_k to t_(k+1), each plus N(0, std^2)
+// noise when its std is positive. Draws come row by row, theta1..n, dtheta1..n,
+// tau1..n (only the channels with noise), from one generator seeded with `seed`,
+// so a recording is reproducible.
+template <class Mech>
+std::string FormatRecording(const SimResult<Mech>& run, const RecordingOptions& opt) {
+  std::mt19937_64 rng(opt.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<std::vector<double>> rows;
+  rows.reserve(run.samples.size());
+  for (const auto& s : run.samples) {
+    std::vector<double> r{s.t};
+    auto add = [&](const auto& v, double stddev) {
+      for (int i = 0; i < v.size(); ++i) r.push_back(stddev > 0 ? v[i] + stddev * normal(rng) : v[i]);
+    };
+    add(s.theta, opt.theta_std);
+    add(s.dtheta, opt.dtheta_std);
+    add(s.tau, opt.tau_std);
+    rows.push_back(std::move(r));
+  }
+  return FormatCsv(RecordingHeader<Mech>(), rows);
 }
 
 // {"rms": ..., "max": ...} per joint and task coordinate, and the planar error.

@@ -72,6 +72,7 @@ TrajectoryOptions ReadTrajectory(JsonObject obj, const std::vector<double>& home
       c.Finish();
       t.components.push_back(s);
     }
+    t.ramp_time = obj.Number("ramp_time", t.ramp_time);
   } else {
     obj.Fail("type", "expected \"circle\", \"quintic\" or \"sines\", got \"" + type + "\"");
   }
@@ -79,6 +80,19 @@ TrajectoryOptions ReadTrajectory(JsonObject obj, const std::vector<double>& home
   ResolveTrajectory(home, &t);
   CheckUnder(obj, [&] { t.Validate(); });
   return t;
+}
+
+RecordingOptions ReadRecording(JsonObject obj) {
+  RecordingOptions r;
+  r.theta_std = obj.Number("theta_std", r.theta_std);
+  r.dtheta_std = obj.Number("dtheta_std", r.dtheta_std);
+  r.tau_std = obj.Number("tau_std", r.tau_std);
+  const int seed = obj.Integer("seed", static_cast<int>(r.seed));
+  if (seed < 0) obj.Fail("seed", "expected a non-negative integer");
+  r.seed = static_cast<std::uint64_t>(seed);
+  obj.Finish();
+  CheckUnder(obj, [&] { r.Validate(); });
+  return r;
 }
 
 SimOptions ReadSim(JsonObject obj, int nx) {
@@ -216,7 +230,44 @@ RobotParams<double> ReadRobot(JsonObject obj) {
   return p;
 }
 
-Scenario ReadScenario(const std::string& path) { return ReadScenarioJson(ReadJsonFile(path), path); }
+Scenario ReadScenario(const std::string& path, const std::string& robot_file) {
+  nlohmann::json j = ReadJsonFile(path);
+  ReplaceRobot(robot_file, path, &j);
+  return ReadScenarioJson(j, path);
+}
+
+void ReplaceRobot(const std::string& robot_file, const std::string& path, nlohmann::json* j) {
+  if (robot_file.empty()) return;
+  const RobotParams<double> robot = ReadRobotOrScenario(robot_file);
+  if (!j->is_object()) return;  // ReadScenarioJson says what is wrong with the scenario
+  // The scenario's own robot, read as it stands, for its mechanism and joint count.
+  const RobotParams<double> own = ReadRobot(JsonObject(j->value("robot", nlohmann::json::object()), path, "robot"));
+  if (robot.type != own.type || robot.num_chains() != own.num_chains()) {
+    throw ConfigError("--robot: " + robot_file + " is a " + robot.type + " with " + std::to_string(robot.num_chains()) +
+                      " joints, the scenario is for a " + own.type + " with " +
+                      std::to_string(own.num_chains()));
+  }
+  (*j)["robot"] = RobotToJson(robot);
+}
+
+void ApplyTrajectoryFile(const std::string& file, bool duration_given, Scenario* sc) {
+  const nlohmann::json j = ReadJsonFile(file);
+  JsonObject top(j, file, "");
+  // The duration, allowed in either form.
+  const double duration = top.Number("duration", 0.0);
+  if (top.Has("duration") && !(duration > 0)) top.Fail("duration", "expected a positive time [s]");
+  TrajectoryOptions t;
+  if (top.Has("trajectory")) {
+    t = ReadTrajectory(top.Object("trajectory"), HomePose(sc->robot.type));
+  } else {
+    nlohmann::json bare = j;
+    bare.erase("duration");
+    t = ReadTrajectory(JsonObject(bare, file, ""), HomePose(sc->robot.type));
+  }
+  sc->trajectory = t;
+  sc->trajectory_file = file;
+  if (top.Has("duration") && !duration_given) sc->sim.duration = duration;
+}
 
 Scenario ReadScenarioJson(const nlohmann::json& j, const std::string& path) {
   JsonObject top(j, path, "");
@@ -238,6 +289,7 @@ Scenario ReadScenarioJson(const nlohmann::json& j, const std::string& path) {
   }
   s.trajectory = ReadTrajectory(top.Object("trajectory"), home);
   s.sim = ReadSim(top.Object("sim"), static_cast<int>(home.size()));
+  s.recording = ReadRecording(top.Object("recording"));
   if (top.Has("controllers")) {
     JsonObject all = top.Object("controllers");
     for (const std::string& name : ControllerNames()) {
@@ -394,6 +446,7 @@ nlohmann::json ScenarioToJson(const Scenario& s) {
         comps.push_back(cj);
       }
       tr["components"] = comps;
+      tr["ramp_time"] = t.ramp_time;
       break;
     }
   }
@@ -407,6 +460,10 @@ nlohmann::json ScenarioToJson(const Scenario& s) {
               {"initial_offset", s.sim.initial_offset},
               {"singularity_threshold", s.sim.singularity_threshold},
               {"max_speed", s.sim.max_speed}};
+  j["recording"] = {{"theta_std", s.recording.theta_std},
+                    {"dtheta_std", s.recording.dtheta_std},
+                    {"tau_std", s.recording.tau_std},
+                    {"seed", s.recording.seed}};
   if (s.has_controller) j["controller"] = ControllerToJson(s.controller);
   if (!s.controllers.empty()) {
     nlohmann::json all = nlohmann::json::object();

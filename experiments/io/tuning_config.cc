@@ -5,9 +5,10 @@
 
 namespace fassmc {
 
-TuningJob ReadTuningJob(const std::string& path) {
+TuningJob ReadTuningJob(const std::string& path, const std::string& robot_file) {
   TuningJob job;
   job.file = path;
+  job.robot_file = robot_file;
   {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw ConfigError(path + ": cannot open the file");
@@ -23,6 +24,8 @@ TuningJob ReadTuningJob(const std::string& path) {
   }
   if (!all.is_object()) throw ConfigError(path + ": expected a JSON object");
   if (!all.contains("tuning")) throw ConfigError(path + ": tuning: expected the tuning settings (tunables, cost, algorithm, ...)");
+  // --robot: before the base and the scenarios (their plants) are derived from it.
+  ReplaceRobot(robot_file, path, &all);
   nlohmann::json base_json = all;
   base_json.erase("tuning");
   job.base = ReadScenarioJson(base_json, path);
@@ -116,7 +119,25 @@ GainSet ReadGainSet(const std::string& path, const Scenario& scenario) {
   }
   if (!top.Has("controller")) top.Fail("controller", "missing");
   g.controller = ReadControllerObject(top.Object("controller"), g.num_joints);
+  // The robot the controller was tuned on: the same mechanism and joints.
+  if (top.Has("model")) {
+    JsonObject model = top.Object("model");
+    g.model = ReadRobot(model);
+    g.has_model = true;
+    if (g.model.type != scenario.robot.type) {
+      model.Fail("type", "the gains' model is a " + g.model.type + ", the scenario's robot is a " + scenario.robot.type);
+    }
+    if (g.model.num_chains() != scenario.robot.num_chains()) {
+      model.Fail("", "the gains' model has " + std::to_string(g.model.num_chains()) + " joints, the robot has " +
+                         std::to_string(scenario.robot.num_chains()));
+    }
+  }
   return g;
+}
+
+ControllerSetup MakeControllerSetup(const Scenario& sc, const ControllerOptions& controller, const GainSet* gains) {
+  if (gains && gains->has_model) return {controller, gains->model, gains->file};
+  return {controller, sc.robot, kScenarioRobot};
 }
 
 }  // namespace fassmc

@@ -19,6 +19,7 @@ namespace fassmc {
 struct TuningJob {
   std::string file;
   std::string config_text;                 // the file's bytes, for its SHA-256
+  std::string robot_file;                  // --robot, when it replaced the file's robot
   Scenario base;                           // robot, nominal scenario, start controller
   std::vector<tuning::TuningScenario> scenarios;
   std::vector<std::string> groups;         // tunable groups
@@ -33,20 +34,40 @@ struct TuningJob {
 
 // Reads and checks a tuning file; ConfigError naming the key otherwise
 // (an unknown tunable or algorithm, bounds with lower above upper, a gradient
-// algorithm asked of smc, ...).
-TuningJob ReadTuningJob(const std::string& path);
+// algorithm asked of smc, ...). A non-empty `robot_file` (--robot) replaces
+// the file's robot before the base and the scenarios' plants are derived
+// (ReplaceRobot).
+TuningJob ReadTuningJob(const std::string& path, const std::string& robot_file = "");
 
-// A gain set: the controller it holds and the robot it is for.
+// A gain set: the controller it holds, the robot it is for and, when it has
+// `model`, the full robot the controller was tuned on (its model).
 struct GainSet {
   std::string file;
   std::string robot_type;
   int num_joints = 0;
   ControllerOptions controller;
+  bool has_model = false;
+  RobotParams<double> model;
   nlohmann::json json;
 };
 
-// Reads a gain set and checks it belongs to `scenario`'s robot; ConfigError
-// naming the file and key otherwise.
+// Reads a gain set and checks it belongs to `scenario`'s robot (`robot` and
+// `model`: mechanism and joint count); ConfigError naming the file and key
+// otherwise.
 GainSet ReadGainSet(const std::string& path, const Scenario& scenario);
+
+// A controller to run and the robot its model is built from.
+inline constexpr char kScenarioRobot[] = "scenario robot";
+struct ControllerSetup {
+  ControllerOptions controller;
+  RobotParams<double> model;     // the controller's model (never the plant)
+  std::string model_source;      // kScenarioRobot, or the gain set's file
+};
+
+// The one place a controller's model is chosen: the `model` of the gain set
+// `gains` when given and it has one, the scenario's robot otherwise. The
+// plant is always the scenario's (MakePlantParams(sc.robot, sc.plant)).
+ControllerSetup MakeControllerSetup(const Scenario& sc, const ControllerOptions& controller,
+                                    const GainSet* gains = nullptr);
 
 }  // namespace fassmc

@@ -3,6 +3,25 @@
 #include <cmath>
 
 namespace fassmc {
+namespace internal {
+
+// The quintic smoothstep s(u) = 10 u^3 - 15 u^4 + 6 u^5 of u = (t - t0) / duration,
+// clamped to [0, 1], and its first and second time derivatives (zero outside
+// the move; at u = 0 and u = 1 both vanish, so the clamp is C2).
+template <typename T>
+void Smoothstep(const T& t, double t0, double duration, T* s, T* ds, T* dds) {
+  const T Tm = T(duration);
+  T u = (t - T(t0)) / Tm;
+  const bool moving = u > T(0) && u < T(1);
+  if (!(u > T(0))) u = T(0);
+  if (!(u < T(1))) u = T(1);
+  const T u2 = u * u, u3 = u2 * u;
+  *s = u3 * (T(10) - T(15) * u + T(6) * u2);
+  *ds = moving ? T(30) * u2 * (T(1) - u) * (T(1) - u) / Tm : T(0);
+  *dds = moving ? T(60) * u * (T(1) - u) * (T(1) - T(2) * u) / (Tm * Tm) : T(0);
+}
+
+}  // namespace internal
 
 template <typename T>
 TaskReference<T> EvalTrajectory(const TrajectoryOptions& opt, const T& t) {
@@ -31,15 +50,8 @@ TaskReference<T> EvalTrajectory(const TrajectoryOptions& opt, const T& t) {
     }
     case TrajectoryType::kQuintic: {
       // s(u) = 10 u^3 - 15 u^4 + 6 u^5, u = (t - t0) / T_m clamped to [0, 1].
-      const T Tm = T(opt.move_time);
-      T u = (t - T(opt.start_time)) / Tm;
-      const bool moving = u > T(0) && u < T(1);
-      if (!(u > T(0))) u = T(0);
-      if (!(u < T(1))) u = T(1);
-      const T u2 = u * u, u3 = u2 * u;
-      const T s = u3 * (T(10) - T(15) * u + T(6) * u2);
-      const T ds = moving ? T(30) * u2 * (T(1) - u) * (T(1) - u) / Tm : T(0);
-      const T dds = moving ? T(60) * u * (T(1) - u) * (T(1) - T(2) * u) / (Tm * Tm) : T(0);
+      T s, ds, dds;
+      internal::Smoothstep(t, opt.start_time, opt.move_time, &s, &ds, &dds);
       for (int j = 0; j < n; ++j) {
         const T d = T(opt.end[j] - opt.start[j]);
         r.X[j] = T(opt.start[j]) + d * s;
@@ -49,17 +61,30 @@ TaskReference<T> EvalTrajectory(const TrajectoryOptions& opt, const T& t) {
       break;
     }
     case TrajectoryType::kSines: {
-      for (int j = 0; j < n; ++j) r.X[j] = T(opt.center[j]);
+      // The sum of components S(t) and its derivatives, in closed form.
+      TaskReference<T> sum;
+      sum.X.setZero(n);
+      sum.dX.setZero(n);
+      sum.ddX.setZero(n);
       for (const SineComponent& c : opt.components) {
         const T w = T(2.0 * M_PI * c.frequency_hz);
         for (int j = 0; j < n; ++j) {
           const T ph = T(c.phase_deg.empty() ? 0.0 : c.phase_deg[j] * M_PI / 180.0);
           const T a = T(c.amplitude[j]);
           const T arg = w * t + ph;
-          r.X[j] += a * sin(arg);
-          r.dX[j] += a * w * cos(arg);
-          r.ddX[j] -= a * w * w * sin(arg);
+          sum.X[j] += a * sin(arg);
+          sum.dX[j] += a * w * cos(arg);
+          sum.ddX[j] -= a * w * w * sin(arg);
         }
+      }
+      // The fade-in envelope e(t) (1 without a ramp), then X = center + e S with
+      // the product rule: dX = e' S + e S', ddX = e'' S + 2 e' S' + e S''.
+      T e = T(1), de = T(0), dde = T(0);
+      if (opt.ramp_time > 0) internal::Smoothstep(t, 0.0, opt.ramp_time, &e, &de, &dde);
+      for (int j = 0; j < n; ++j) {
+        r.X[j] = T(opt.center[j]) + e * sum.X[j];
+        r.dX[j] = de * sum.X[j] + e * sum.dX[j];
+        r.ddX[j] = dde * sum.X[j] + T(2) * de * sum.dX[j] + e * sum.ddX[j];
       }
       break;
     }

@@ -61,6 +61,9 @@ void TrajectoryOptions::Validate() const {
         if (!components[k].phase_deg.empty()) RequireSize(f + "phase_deg", components[k].phase_deg, num_task);
         RequirePositive(f + "frequency_hz", components[k].frequency_hz);
       }
+      if (!(std::isfinite(ramp_time) && ramp_time >= 0)) {
+        throw std::invalid_argument("ramp_time: expected a non-negative time [s] (0: no fade-in)");
+      }
       break;
   }
 }

@@ -35,8 +35,11 @@ struct TrajectoryOptions {
   std::vector<double> start, end;
   double start_time = 0.0;
   double move_time = 2.0;
-  // sines: X = center + sum of components
+  // sines: X = center + s(t) sum of components, faded in over `ramp_time`
+  // [s] by the quintic smoothstep s = 10u^3 - 15u^4 + 6u^5, u = clamp(t / ramp_time,
+  // 0, 1), so that X(0) = center and dX(0) = ddX(0) = 0; 0 means no fade-in (s = 1).
   std::vector<SineComponent> components;
+  double ramp_time = 0.0;
 
   // Throws std::invalid_argument naming the field (e.g. "radius: expected ...").
   void Validate() const;

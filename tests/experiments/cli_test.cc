@@ -7,6 +7,7 @@
 #include "experiments/cli_fixture.h"
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -338,6 +339,193 @@ TEST_F(CliTest, TheFiveBarComparisonRunsThroughTheSameControllers) {
     EXPECT_TRUE(fs::exists(out + "/joint2_error.png"));
     EXPECT_FALSE(fs::exists(out + "/joint3_error.png"));
   }
+}
+
+// simulate writes recording.csv: the log's sample instants, true joint
+// angles and velocities and the held torques, plus the recording's own
+// sensor noise, which neither the state nor the controller ever sees.
+TEST_F(CliTest, SimulateWritesARecordingWithItsOwnSensorNoise) {
+  const std::string paper = std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper.json";
+  const std::string clean = (dir_ / "clean").string();
+  ASSERT_EQ(Run("simulate --config '" + paper + "' --controller computed_torque --out '" + clean + "' --no-figures --quiet").status, 0);
+  const CsvTable log = ReadCsv(clean + "/log.csv");
+  const CsvTable rec = ReadCsv(clean + "/recording.csv");
+  const std::vector<std::string> columns{"t", "theta1", "theta2", "theta3", "dtheta1", "dtheta2", "dtheta3", "tau1", "tau2", "tau3"};
+  EXPECT_EQ(rec.header, columns);
+  ASSERT_EQ(rec.rows.size(), log.rows.size());
+  ASSERT_EQ(rec.rows.size(), 7001u);
+  for (size_t k = 0; k < rec.rows.size(); ++k) {
+    for (size_t c = 0; c < columns.size(); ++c) ASSERT_EQ(rec.rows[k][c], log.rows[k][log.Column(columns[c])]) << k << " " << columns[c];
+  }
+  // With noise: only the recording changes, by zero-mean noise of the asked std.
+  const double stds[] = {2e-3, 0.05, 0.1};  // theta [rad], dtheta [rad/s], tau [N m]
+  const std::string noisy_cfg = PaperWith([&](nlohmann::json& j) {
+    j["recording"] = {{"theta_std", stds[0]}, {"dtheta_std", stds[1]}, {"tau_std", stds[2]}, {"seed", 7}};
+  });
+  const std::string noisy = (dir_ / "noisy").string();
+  ASSERT_EQ(Run("simulate --config '" + noisy_cfg + "' --controller computed_torque --out '" + noisy + "' --no-figures --quiet").status, 0);
+  const CsvTable log2 = ReadCsv(noisy + "/log.csv");
+  const CsvTable rec2 = ReadCsv(noisy + "/recording.csv");
+  EXPECT_EQ(log2.rows, log.rows) << "the recording's noise must not reach the state or the controller";
+  ASSERT_EQ(rec2.rows.size(), log.rows.size());
+  for (int group = 0; group < 3; ++group) {
+    for (int i = 0; i < 3; ++i) {
+      const int c = 1 + 3 * group + i;
+      double sum = 0, sum2 = 0;
+      for (size_t k = 0; k < rec2.rows.size(); ++k) {
+        const double d = rec2.rows[k][c] - log.rows[k][log.Column(columns[c])];
+        sum += d;
+        sum2 += d * d;
+      }
+      const double n = rec2.rows.size(), mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+      EXPECT_NEAR(sd, stds[group], 0.1 * stds[group]) << columns[c];
+      EXPECT_LT(std::abs(mean), 5 * stds[group] / std::sqrt(n)) << columns[c];
+    }
+  }
+  for (size_t k = 0; k < rec2.rows.size(); ++k) ASSERT_EQ(rec2.rows[k][0], log.rows[k][0]);
+  const nlohmann::json resolved = nlohmann::json::parse(std::ifstream(noisy + "/config.json"));
+  EXPECT_EQ(resolved["recording"]["tau_std"], stds[2]);
+  EXPECT_EQ(resolved["recording"]["seed"], 7);
+  // The same seed gives the same recording (the resolved config reproduces it).
+  const std::string again = (dir_ / "again").string();
+  ASSERT_EQ(Run("simulate --config '" + noisy + "/config.json' --out '" + again + "' --no-figures --quiet").status, 0);
+  EXPECT_EQ(ReadCsv(again + "/recording.csv").rows, rec2.rows);
+  // A negative standard deviation is bad input.
+  const std::string bad = PaperWith([](nlohmann::json& j) { j["recording"] = {{"tau_std", -0.1}}; }, "bad.json");
+  ExpectBadInput("simulate --config '" + bad + "' --controller computed_torque --out '" + (dir_ / "bad").string() + "'", bad,
+                 {"recording.tau_std", "non-negative"});
+  const std::string unknown = PaperWith([](nlohmann::json& j) { j["recording"] = {{"tau_sd", 0.1}}; }, "unknown.json");
+  ExpectBadInput("simulate --config '" + unknown + "' --controller computed_torque --out '" + (dir_ / "bad").string() + "'",
+                 unknown, {"recording.tau_sd", "unknown key"});
+}
+
+// --trajectory FILE: a bare trajectory object or one under `trajectory`
+// (other keys ignored, `duration` used unless --duration is given).
+TEST_F(CliTest, ATrajectoryFileReplacesTheScenarios) {
+  const std::string paper = std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper.json";
+  const std::string wrapped = Write("excitation.json", R"({
+    "description": "written by some other tool", "anything": [1, 2],
+    "duration": 0.4,
+    "trajectory": {"type": "sines", "center": [0.01, 0.0, 0.0], "ramp_time": 0.2,
+                   "components": [{"amplitude": [0.02, 0.02, 0.05], "frequency_hz": 1.5, "phase_deg": [0, 90, 0]}]}
+  })");
+  const std::string out = (dir_ / "w").string();
+  const Outcome o = Run("simulate --config '" + paper + "' --controller computed_torque --trajectory '" + wrapped + "' --out '" +
+                        out + "' --no-figures --quiet");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const CsvTable log = ReadCsv(out + "/log.csv");
+  EXPECT_EQ(log.rows.size(), 401u) << "the file's duration";
+  EXPECT_DOUBLE_EQ(log.rows[0][log.Column("x_d")], 0.01) << "the ramp starts on the centre";
+  const nlohmann::json resolved = nlohmann::json::parse(std::ifstream(out + "/config.json"));
+  EXPECT_EQ(resolved["trajectory"]["type"], "sines");
+  EXPECT_EQ(resolved["trajectory"]["ramp_time"], 0.2);
+  EXPECT_EQ(resolved["sim"]["duration"], 0.4);
+  // --duration wins over the file's; a bare trajectory object works too, in compare as well.
+  const std::string bare = Write("bare.json", R"({"type": "circle", "radius": 0.05, "period": 2})");
+  const std::string out2 = (dir_ / "b").string();
+  ASSERT_EQ(Run("simulate --config '" + paper + "' --controller computed_torque --trajectory '" + wrapped + "' --duration 0.2 --out '" +
+                out2 + "' --no-figures --quiet").status, 0);
+  EXPECT_EQ(ReadCsv(out2 + "/log.csv").rows.size(), 201u);
+  const std::string out3 = (dir_ / "c").string();
+  ASSERT_EQ(Run("compare --config '" + paper + "' --controllers smc_bl,computed_torque --trajectory '" + bare +
+                "' --duration 0.2 --out '" + out3 + "' --no-figures --quiet").status, 0);
+  const CsvTable cmp = ReadCsv(out3 + "/smc_bl/log.csv");
+  EXPECT_NEAR(cmp.rows[0][cmp.Column("x_d")], 0.05, 1e-12) << "the bare circle, radius 0.05 about the home pose";
+  // Errors name the trajectory file and the field.
+  const std::string bad_field = Write("bad_field.json", R"({"trajectory": {"type": "circle", "radius": -1}})");
+  ExpectBadInput("simulate --config '" + paper + "' --controller smc --trajectory '" + bad_field + "' --out '" + out + "'", bad_field,
+                 {"trajectory.radius", "positive"});
+  const std::string bad_key = Write("bad_key.json", R"({"type": "circle", "radius": 0.05, "colour": 1})");
+  ExpectBadInput("simulate --config '" + paper + "' --controller smc --trajectory '" + bad_key + "' --out '" + out + "'", bad_key,
+                 {"colour", "unknown key"});
+  const std::string bad_duration = Write("bad_duration.json", R"({"duration": -2, "trajectory": {"type": "circle"}})");
+  ExpectBadInput("simulate --config '" + paper + "' --controller smc --trajectory '" + bad_duration + "' --out '" + out + "'",
+                 bad_duration, {"duration", "positive"});
+  const std::string far = Write("far.json", R"({"type": "circle", "radius": 0.6})");
+  ExpectBadInput("simulate --config '" + paper + "' --controller smc --trajectory '" + far + "' --out '" + out + "'", far,
+                 {"out of reach"});
+}
+
+// --robot FILE replaces the scenario's robot: the controller's model and the
+// base of the plant both change; another mechanism is refused.
+TEST_F(CliTest, ARobotFileReplacesTheScenariosRobot) {
+  const std::string paper = std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper.json";
+  const std::string heavy = Write("heavy.json", R"({"type": "3rrr", "m_p": 2.0})");
+  const std::string base = (dir_ / "base").string(), with = (dir_ / "with").string();
+  const std::string common = " --controller computed_torque --duration 0.3 --no-figures --quiet";
+  ASSERT_EQ(Run("simulate --config '" + paper + "' --out '" + base + "'" + common).status, 0);
+  const Outcome o = Run("simulate --config '" + paper + "' --robot '" + heavy + "' --out '" + with + "'" + common);
+  ASSERT_EQ(o.status, 0) << o.err;
+  const CsvTable a = ReadCsv(base + "/log.csv"), b = ReadCsv(with + "/log.csv");
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  EXPECT_NE(a.rows.back()[a.Column("tau1")], b.rows.back()[b.Column("tau1")]) << "a heavier platform needs other torques";
+  const nlohmann::json resolved = nlohmann::json::parse(std::ifstream(with + "/config.json"));
+  EXPECT_EQ(resolved["robot"]["m_p"], 2.0);
+  EXPECT_EQ(resolved["plant"]["mass_scale"], 1.2) << "the plant's scales still apply, now to the new robot";
+  // A scenario file serves as the robot; compare takes --robot too.
+  const std::string scen = PaperWith([](nlohmann::json& j) { j["robot"]["m_p"] = 2.0; }, "heavy_scenario.json");
+  const std::string cmp = (dir_ / "cmp").string();
+  ASSERT_EQ(Run("compare --config '" + paper + "' --controllers computed_torque --robot '" + scen + "' --duration 0.3 --out '" + cmp +
+                "' --no-figures --quiet").status, 0);
+  EXPECT_EQ(ReadCsv(cmp + "/computed_torque/log.csv").rows, b.rows);
+  // Another mechanism, or a robot that makes the plant unphysical, is bad input.
+  const std::string five = Write("five.json", R"({"type": "five_bar"})");
+  ExpectBadInput("simulate --config '" + paper + "' --robot '" + five + "' --out '" + with + "'" + common, five,
+                 {"--robot", "five_bar with 2 joints", "3rrr with 3"});
+  ExpectBadInput("compare --config '" + paper + "' --robot '" + five + "' --out '" + cmp + "'", five, {"--robot"});
+  const std::string negative = Write("negative.json", R"({"type": "3rrr", "m1": -1})");
+  ExpectBadInput("simulate --config '" + paper + "' --robot '" + negative + "' --out '" + with + "'" + common, negative,
+                 {"m1", "positive mass"});
+}
+
+// A gain set with `model` runs its controller on that model, on the
+// scenario's plant; without `model` the controller's model is the scenario's robot.
+TEST_F(CliTest, AGainSetsModelIsTheControllersModel) {
+  const std::string paper = std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper.json";
+  std::ifstream in(paper);
+  const nlohmann::json pj = nlohmann::json::parse(in);
+  const Scenario sc = ReadScenario(paper);
+  auto gain_set = [&](const std::string& name, const nlohmann::json* model) {
+    nlohmann::json g{{"fassmc_gain_set", 1},
+                     {"robot", {{"type", "3rrr"}, {"num_joints", 3}}},
+                     {"controller", pj["controllers"]["computed_torque"]}};
+    g["controller"]["type"] = "computed_torque";
+    if (model) g["model"] = *model;
+    return Write(name, g.dump(2));
+  };
+  nlohmann::json same = RobotToJson(sc.robot), other = same, five = RobotToJson(FiveBar<double>::DefaultParams());
+  other["I_p"] = 3 * same["I_p"].get<double>();
+  const std::string plain = gain_set("plain.json", nullptr), own = gain_set("own.json", &same),
+                    changed = gain_set("changed.json", &other), wrong = gain_set("wrong.json", &five);
+  auto run = [&](const std::string& gains, const std::string& name) {
+    const std::string out = (dir_ / name).string();
+    const Outcome o = Run("simulate --config '" + paper + "' --gains '" + gains + "' --duration 0.3 --out '" + out + "' --no-figures --quiet");
+    EXPECT_EQ(o.status, 0) << o.err;
+    return out;
+  };
+  const std::string a = run(plain, "a"), b = run(own, "b"), c = run(changed, "c");
+  const CsvTable la = ReadCsv(a + "/log.csv"), lb = ReadCsv(b + "/log.csv"), lc = ReadCsv(c + "/log.csv");
+  EXPECT_EQ(la.rows, lb.rows) << "a model equal to the scenario's robot changes nothing";
+  EXPECT_NE(la.rows.back()[la.Column("tau1")], lc.rows.back()[lc.Column("tau1")]) << "another I_p, another controller";
+  // The plant is the scenario's: the start is the same, and the resolved scenario keeps its robot.
+  EXPECT_EQ(la.rows[0][la.Column("theta1")], lc.rows[0][lc.Column("theta1")]);
+  const nlohmann::json ma = nlohmann::json::parse(std::ifstream(a + "/metrics.json"));
+  const nlohmann::json mc = nlohmann::json::parse(std::ifstream(c + "/metrics.json"));
+  EXPECT_EQ(ma["model"], "scenario robot");
+  EXPECT_EQ(mc["model"], changed);
+  const nlohmann::json resolved = nlohmann::json::parse(std::ifstream(c + "/config.json"));
+  EXPECT_EQ(resolved["robot"]["I_p"], same["I_p"]);
+  // compare: the same controller model, recorded per controller.
+  const std::string cmp = (dir_ / "cmp").string();
+  ASSERT_EQ(Run("compare --config '" + paper + "' --controllers computed_torque,smc --gains '" + changed + "' --duration 0.3 --out '" +
+                cmp + "' --no-figures --quiet").status, 0);
+  EXPECT_EQ(ReadCsv(cmp + "/computed_torque/log.csv").rows, lc.rows);
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(cmp + "/metrics.json"));
+  EXPECT_EQ(m["controllers"]["computed_torque"]["model"], changed);
+  EXPECT_EQ(m["controllers"]["smc"]["model"], "scenario robot");
+  // A model of another mechanism is refused.
+  ExpectBadInput("simulate --config '" + paper + "' --gains '" + wrong + "' --out '" + (dir_ / "w").string() + "'", wrong,
+                 {"model.type", "five_bar"});
 }
 
 }  // namespace

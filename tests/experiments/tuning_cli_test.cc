@@ -73,9 +73,13 @@ TEST_F(TuningCliTest, ARegressionJobReachesItsGoldenMetrics) {
             golden["chattering_index"].get<double>() * (1 + tol["chattering"].get<double>()));
   // The gain set is complete and loads back: simulate runs it.
   for (const char* k : {"controller", "cost_start", "cost_end", "scenarios", "algorithm", "evaluations", "wall_time_s",
-                        "stop_reason", "provenance", "tunables"}) {
+                        "stop_reason", "provenance", "tunables", "model"}) {
     EXPECT_TRUE(g.contains(k)) << k;
   }
+  // The model is the full robot the controller was tuned on.
+  EXPECT_EQ(g["model"]["type"], "3rrr");
+  EXPECT_TRUE(g["model"].contains("I_p"));
+  EXPECT_TRUE(g["model"].contains("sigma"));
   EXPECT_EQ(g["provenance"]["config_sha256"].get<std::string>().size(), 64u);
   const Outcome sim = Run("simulate --config '" + Src("experiments/paper/paper.json") + "' --gains '" + out + "' --out '" +
                           (dir_ / "sim").string() + "' --no-figures --quiet");
@@ -130,6 +134,53 @@ TEST_F(TuningCliTest, ValidateRunsGainSetsWithCvodeAndMonteCarlo) {
   EXPECT_EQ(m["integrator"], "cvode");
   EXPECT_TRUE(fs::exists(out + "/summary.md"));
   EXPECT_TRUE(fs::exists(out + "/paper/smc_bl/log.csv"));
+  // The gain set carries its model, and validate says so, per gain set and per run.
+  EXPECT_EQ(m["models"]["smc_bl"], gains);
+  EXPECT_EQ(m["scenarios"]["paper"]["smc_bl"]["model"], gains);
+  // --robot of another mechanism is refused before anything runs.
+  const std::string five = (dir_ / "five.json").string();
+  std::ofstream(five) << R"({"type": "five_bar"})";
+  const Outcome bad = Run("validate --config '" + cfg + "' --gains '" + gains + "' --robot '" + five + "' --out '" + out + "2' --quiet");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--robot: " + five + " is a five_bar"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(out + "2"));
+}
+
+// --robot on tune and gradcheck replaces the robot the cost is computed on:
+// the base and every tuning scenario's plant.
+TEST_F(TuningCliTest, ARobotFileReplacesTheTuningJobsRobot) {
+  const std::string cfg = With("tests/regression/smc_bl_short.json", [](json& j) {
+    j["sim"]["duration"] = 0.3;
+    j["tuning"]["tunables"] = {"Lambda"};
+  }, "short.json");
+  const std::string heavy = (dir_ / "heavy.json").string();
+  std::ofstream(heavy) << R"({"type": "3rrr", "m_p": 2.0, "I_p": 0.02})";
+  const std::string a = (dir_ / "a.json").string(), b = (dir_ / "b.json").string();
+  ASSERT_EQ(Run("gradcheck --config '" + cfg + "' --out '" + a + "'").status, 0);
+  const Outcome o = Run("gradcheck --config '" + cfg + "' --robot '" + heavy + "' --out '" + b + "'");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json ga = json::parse(std::ifstream(a)), gb = json::parse(std::ifstream(b));
+  EXPECT_NE(ga["cost"].get<double>(), gb["cost"].get<double>());
+  EXPECT_LT(gb["max_rel_error"].get<double>(), 1e-6);
+  // The gain set of a tune with --robot carries that robot as its model.
+  const std::string cfg2 = With("tests/regression/smc_bl_short.json", [](json& j) {
+    j["sim"]["duration"] = 0.3;
+    j["tuning"]["maxeval"] = 2;
+    j["tuning"]["algorithm"] = "LN_BOBYQA";
+  }, "tiny.json");
+  const std::string gains = (dir_ / "gains.json").string();
+  const Outcome t = Run("tune --config '" + cfg2 + "' --robot '" + heavy + "' --out '" + gains + "' --quiet");
+  ASSERT_EQ(t.status, 0) << t.err;
+  const json g = json::parse(std::ifstream(gains));
+  EXPECT_EQ(g["model"]["m_p"], 2.0);
+  EXPECT_EQ(g["model"]["I_p"], 0.02);
+  EXPECT_EQ(g["provenance"]["robot_file"], heavy);
+  const std::string five = (dir_ / "five.json").string();
+  std::ofstream(five) << R"({"type": "five_bar"})";
+  const Outcome bad = Run("tune --config '" + cfg2 + "' --robot '" + five + "' --out '" + (dir_ / "g2.json").string() + "'");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--robot"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "g2.json"));
 }
 
 TEST_F(TuningCliTest, BadTuningInputExitsTwoNamingTheKey) {

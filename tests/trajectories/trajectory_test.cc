@@ -29,6 +29,11 @@ std::vector<TrajectoryOptions> AllTypes() {
   s.center = {0.0, 0.0, 0.0};
   s.components = {{{0.03, 0.02, 0.1}, 0.4, {0, 90, 45}}, {{0.01, 0.015, 0.05}, 1.3, {}}};
   out.push_back(s);
+  // The same sum faded in over 1.2 s (the derivative checks sample inside the ramp).
+  TrajectoryOptions ramped = s;
+  ramped.center = {0.01, -0.02, 0.05};
+  ramped.ramp_time = 1.2;
+  out.push_back(ramped);
   return out;
 }
 
@@ -64,6 +69,46 @@ TEST(TrajectoryTest, CircleAndQuinticHaveTheirShape) {
   EXPECT_DOUBLE_EQ(before.ddX[2], 0.0);
 }
 
+// The fade-in starts at rest on the centre, is smooth through the ramp (the
+// derivative checks above), and leaves the plain sum of sines after it.
+TEST(TrajectoryTest, SinesFadeInFromRestAtTheCentre) {
+  const TrajectoryOptions ramped = AllTypes()[3];
+  TrajectoryOptions plain = ramped;
+  plain.ramp_time = 0;
+  const auto r0 = EvalTrajectory(ramped, 0.0);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_DOUBLE_EQ(r0.X[j], ramped.center[j]);
+    EXPECT_EQ(r0.dX[j], 0.0);
+    EXPECT_EQ(r0.ddX[j], 0.0);
+  }
+  // Just after the start: velocity O(t^2), so the reference leaves the centre gently.
+  const auto early = EvalTrajectory(ramped, 1e-3);
+  EXPECT_LT(early.dX.norm(), 1e-5);
+  // Inside the ramp the sum is scaled down; after it the two are identical.
+  const auto mid = EvalTrajectory(ramped, 0.6), mid_plain = EvalTrajectory(plain, 0.6);
+  EXPECT_NEAR(mid.X[0] - ramped.center[0], 0.5 * (mid_plain.X[0] - plain.center[0]), 1e-15);  // s(1/2) = 1/2
+  for (double t : {1.2, 1.7, 2.9}) {
+    const auto a = EvalTrajectory(ramped, t), b = EvalTrajectory(plain, t);
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(a.X[j], b.X[j], 1e-15) << t;
+      EXPECT_NEAR(a.dX[j], b.dX[j], 1e-15) << t;
+      EXPECT_NEAR(a.ddX[j], b.ddX[j], 1e-14) << t;
+    }
+  }
+  // Finite differences of the pose and the velocity across the whole ramp, and
+  // the Jet's derivative of the velocity equals ddX.
+  const double h = 1e-6;
+  for (double t = 0.01; t < 1.3; t += 0.037) {
+    const auto r = EvalTrajectory(ramped, t), rp = EvalTrajectory(ramped, t + h), rm = EvalTrajectory(ramped, t - h);
+    const auto rj = EvalTrajectory(ramped, testing::MakeJet(t, 1.0));
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR((rp.X[j] - rm.X[j]) / (2 * h), r.dX[j], 1e-8) << "t=" << t;
+      EXPECT_NEAR((rp.dX[j] - rm.dX[j]) / (2 * h), r.ddX[j], 1e-6) << "t=" << t;
+      EXPECT_NEAR(rj.dX[j].v[0], r.ddX[j], 1e-12) << "t=" << t;
+    }
+  }
+}
+
 TEST(TrajectoryTest, BadOptionsNameTheirField) {
   auto message = [](TrajectoryOptions o) {
     try {
@@ -85,6 +130,9 @@ TEST(TrajectoryTest, BadOptionsNameTheirField) {
   TrajectoryOptions s = AllTypes()[2];
   s.components[1].amplitude = {0.1};
   EXPECT_EQ(message(s).rfind("components[1].amplitude:", 0), 0u) << message(s);
+  s = AllTypes()[3];
+  s.ramp_time = -0.5;
+  EXPECT_EQ(message(s).rfind("ramp_time:", 0), 0u) << message(s);
 }
 
 }  // namespace
