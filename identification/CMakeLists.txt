@@ -1,2 +1,15 @@
-# fassmc_identification (Ceres parameter identification, identifiability, excitation)
-# is built here once it has sources; it will link fassmc_core and nothing above it.
+# fassmc_identification: recordings, the zero-phase filter, the Ceres
+# equation-error and output-error fits, identifiability, excitation design.
+# Uses the core only.
+add_library(fassmc_identification
+  recording.cc
+  filter.cc
+  identify.cc
+  output_error.cc
+  excitation.cc
+)
+target_include_directories(fassmc_identification PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fassmc_identification PUBLIC fassmc_core Ceres::ceres NLopt::nlopt)
+# The Jet arithmetic of the residuals must be inlined to be fast.
+set_source_files_properties(identify.cc output_error.cc PROPERTIES
+  COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")

@@ -40,3 +40,6 @@ target_link_libraries(tuning_cli_test PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(tuning_cli_test PRIVATE
   FASSMC_BINARY="$<TARGET_FILE:fassmc>"
   FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+fassmc_add_test(identify_test identification/identify_test.cc)
+target_link_libraries(identify_test PRIVATE fassmc_identification)

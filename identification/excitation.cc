@@ -1,0 +1,220 @@
+#include "identification/excitation.h"
+
+#include <nlopt.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+
+#include "models/registry.h"
+
+namespace fassmc::identification {
+
+void ExcitationOptions::Validate(int num_task) const {
+  if (harmonics < 1 || harmonics > 20) throw std::invalid_argument("harmonics: expected 1 to 20");
+  if (!(base_frequency_hz > 0)) throw std::invalid_argument("base_frequency_hz: expected a positive frequency [Hz]");
+  if (!(duration > 0)) throw std::invalid_argument("duration: expected a positive time [s]");
+  if (!(ramp_time >= 0 && ramp_time < duration)) throw std::invalid_argument("ramp_time: expected [0, duration)");
+  if (!max_amplitude.empty() && static_cast<int>(max_amplitude.size()) != num_task) {
+    throw std::invalid_argument("max_amplitude: expected " + std::to_string(num_task) + " numbers, one per task coordinate");
+  }
+  for (double a : max_amplitude) {
+    if (!(a > 0)) throw std::invalid_argument("max_amplitude: expected positive amplitudes");
+  }
+  if (!(min_inverse >= 0 && min_inverse < 1)) throw std::invalid_argument("min_inverse: expected [0, 1)");
+  if (!(min_direct >= 0 && min_direct < 1)) throw std::invalid_argument("min_direct: expected [0, 1)");
+  if (!(max_joint_speed > 0)) throw std::invalid_argument("max_joint_speed: expected a positive speed [rad/s]");
+  if (samples_per_second < 1) throw std::invalid_argument("samples_per_second: expected at least 1");
+  if (max_evaluations < 1) throw std::invalid_argument("max_evaluations: expected at least 1");
+  if (!(seconds_limit > 0)) throw std::invalid_argument("seconds_limit: expected a positive time [s]");
+}
+
+namespace {
+
+// Decision vector: (a_jk, b_jk) for coordinate j, harmonic k, as
+// z[2 (k nx + j)] = a, z[2 (k nx + j) + 1] = b.
+TrajectoryOptions MakeTrajectory(const std::vector<double>& z, const std::vector<double>& home,
+                                 const ExcitationOptions& opt) {
+  const int nx = static_cast<int>(home.size());
+  TrajectoryOptions t;
+  t.type = TrajectoryType::kSines;
+  t.num_task = nx;
+  t.center = home;
+  t.ramp_time = opt.ramp_time;
+  for (int k = 0; k < opt.harmonics; ++k) {
+    SineComponent c;
+    c.frequency_hz = (k + 1) * opt.base_frequency_hz;
+    for (int j = 0; j < nx; ++j) {
+      const double a = z[2 * (k * nx + j)], b = z[2 * (k * nx + j) + 1];
+      // a sin(w t) + b cos(w t) = A sin(w t + phase)
+      c.amplitude.push_back(std::hypot(a, b));
+      c.phase_deg.push_back(std::atan2(b, a) * 180.0 / M_PI);
+    }
+    t.components.push_back(c);
+  }
+  return t;
+}
+
+struct Evaluation {
+  bool reachable = true;
+  double violation = 0.0;     // sum of squared relative constraint violations
+  double condition = std::numeric_limits<double>::infinity();
+  double min_inverse = 1.0, min_direct = 1.0, max_speed = 0.0;
+  Identifiability id;
+};
+
+template <class Tag>
+Evaluation Evaluate(const RobotParams<double>& robot, const TrajectoryOptions& traj, const ExcitationOptions& opt,
+                    const std::vector<std::string>& free) {
+  using Mech = typename Tag::template Of<double>;
+  using Model = ActiveJointModel<Mech>;
+  constexpr int kN = Mech::kNumActive, kNX = Mech::kNumTask;
+  const Model model(robot);
+  const int m = std::max(2, static_cast<int>(std::lround(opt.duration * opt.samples_per_second)));
+  StateSamples st;
+  st.theta.resize(m, kN);
+  st.dtheta.resize(m, kN);
+  st.ddtheta.resize(m, kN);
+  st.X.resize(m, kNX);
+  Evaluation ev;
+  for (int s = 0; s < m; ++s) {
+    const double t = opt.duration * s / (m - 1);
+    const TaskReference<double> ref = EvalTrajectory(traj, t);
+    const Vec<double, kNX> X = ref.X.head(kNX), dX = ref.dX.head(kNX), ddX = ref.ddX.head(kNX);
+    Vec<double, kN> th, dth, ddth;
+    if (!model.InverseKinematics(X, dX, ddX, &th, &dth, &ddth)) {
+      ev.reachable = false;
+      ev.violation += 1.0;
+      continue;
+    }
+    typename Model::Pose q;
+    model.CalcPose(th, X, &q);
+    const auto sing = model.CalcSingularity(q);
+    ev.min_inverse = std::min(ev.min_inverse, sing.inverse);
+    ev.min_direct = std::min(ev.min_direct, sing.direct);
+    auto short_of = [](double v, double lim) { return lim > 0 && v < lim ? (lim - v) / lim : 0.0; };
+    const double a = short_of(sing.inverse, opt.min_inverse), b = short_of(sing.direct, opt.min_direct);
+    const double speed = dth.cwiseAbs().maxCoeff();
+    ev.max_speed = std::max(ev.max_speed, speed);
+    const double c = speed > opt.max_joint_speed ? (speed - opt.max_joint_speed) / opt.max_joint_speed : 0.0;
+    ev.violation += a * a + b * b + c * c;
+    st.theta.row(s) = th.transpose();
+    st.dtheta.row(s) = dth.transpose();
+    st.ddtheta.row(s) = ddth.transpose();
+    st.X.row(s) = X.transpose();
+  }
+  if (!ev.reachable) return ev;
+  ev.id = AnalyzeIdentifiability(CalcTorqueJacobian(robot, st), free, {}, 1e-6);
+  ev.condition = ev.id.condition;
+  return ev;
+}
+
+}  // namespace
+
+ExcitationResult DesignExcitation(const RobotParams<double>& robot, const ExcitationOptions& opt,
+                                  const std::function<void(int, double)>& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  ExcitationResult res;
+  DispatchMechanism(robot.type, [&](auto tag) {
+    using Tag = decltype(tag);
+    using Mech = typename Tag::template Of<double>;
+    constexpr int kNX = Mech::kNumTask;
+    opt.Validate(kNX);
+    const Vec<double, kNX> home_v = Mech::HomePose();
+    const std::vector<double> home(home_v.data(), home_v.data() + kNX);
+    std::vector<double> amp = opt.max_amplitude;
+    if (amp.empty()) {
+      amp.assign(kNX, 0.08);
+      if (kNX > 2) amp[2] = 0.25;
+    }
+    std::vector<std::string> free = opt.free;
+    if (free.empty()) free = DynamicParamNames();
+
+    // Bounds: harmonic k may reach max_amplitude / k in each of sin and cos.
+    const int dim = 2 * opt.harmonics * kNX;
+    std::vector<double> lo(dim), hi(dim);
+    for (int k = 0; k < opt.harmonics; ++k) {
+      for (int j = 0; j < kNX; ++j) {
+        for (int c = 0; c < 2; ++c) {
+          hi[2 * (k * kNX + j) + c] = amp[j] / (k + 1) / std::sqrt(2.0);
+          lo[2 * (k * kNX + j) + c] = -hi[2 * (k * kNX + j) + c];
+        }
+      }
+    }
+    // The objective: log condition, plus a penalty that pushes back into the
+    // feasible set (unreachable samples cost most).
+    int evaluations = 0;
+    auto objective = [&](const std::vector<double>& z) {
+      const Evaluation ev = Evaluate<Tag>(robot, MakeTrajectory(z, home, opt), opt, free);
+      ++evaluations;
+      if (!ev.reachable) return 1e3 + 1e2 * ev.violation;
+      return std::log10(ev.condition) + 1e2 * ev.violation;
+    };
+    // A feasible random start: amplitudes shrunk until every constraint holds.
+    std::mt19937_64 rng(opt.seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<double> z(dim);
+    for (int i = 0; i < dim; ++i) z[i] = 0.5 * hi[i] * u(rng);
+    for (int attempt = 0;; ++attempt) {
+      const Evaluation ev = Evaluate<Tag>(robot, MakeTrajectory(z, home, opt), opt, free);
+      if (ev.reachable && ev.violation == 0.0) {
+        res.initial_condition = ev.condition;
+        break;
+      }
+      if (attempt == 30) {
+        throw std::invalid_argument("no excitation within the limits: even small motions about the home pose "
+                                    "violate min_inverse, min_direct or max_joint_speed");
+      }
+      for (double& v : z) v *= 0.7;
+    }
+
+    nlopt::opt search(nlopt::LN_SBPLX, dim);
+    search.set_lower_bounds(lo);
+    search.set_upper_bounds(hi);
+    search.set_maxeval(opt.max_evaluations);
+    search.set_maxtime(opt.seconds_limit);
+    search.set_xtol_rel(1e-4);
+    double best = std::numeric_limits<double>::infinity();
+    struct Context {
+      decltype(objective)* f;
+      const std::function<void(int, double)>* progress;
+      int* evaluations;
+      double* best;
+    } ctx{&objective, &progress, &evaluations, &best};
+    search.set_min_objective(
+        [](const std::vector<double>& x, std::vector<double>&, void* data) {
+          auto* c = static_cast<Context*>(data);
+          const double v = (*c->f)(x);
+          if (v < *c->best) *c->best = v;
+          if (*c->progress && *c->evaluations % 50 == 0) (*c->progress)(*c->evaluations, std::pow(10.0, *c->best));
+          return v;
+        },
+        &ctx);
+    double value = 0.0;
+    try {
+      const nlopt::result r = search.optimize(z, value);
+      res.stop_reason = r == nlopt::MAXEVAL_REACHED   ? "evaluation budget reached"
+                        : r == nlopt::MAXTIME_REACHED ? "time limit reached"
+                                                      : "converged";
+    } catch (const nlopt::roundoff_limited&) {
+      res.stop_reason = "stopped by round-off";
+    }
+    res.trajectory = MakeTrajectory(z, home, opt);
+    const Evaluation ev = Evaluate<Tag>(robot, res.trajectory, opt, free);
+    if (!ev.reachable || ev.violation > 0) {
+      throw std::runtime_error("excitation search ended outside the limits (violation " + std::to_string(ev.violation) + ")");
+    }
+    res.condition = ev.condition;
+    res.identifiability = ev.id;
+    res.min_inverse = ev.min_inverse;
+    res.min_direct = ev.min_direct;
+    res.max_joint_speed = ev.max_speed;
+    res.evaluations = evaluations;
+  });
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return res;
+}
+
+}  // namespace fassmc::identification

@@ -1,0 +1,84 @@
+// Preparing a recording for identification: a zero-phase low-pass filter
+// (Butterworth, run forward and backward), derivatives of the filtered
+// signals by central differences, and the alignment of zero-order-hold
+// torques with the sample instants.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "identification/recording.h"
+
+namespace fassmc::identification {
+
+// One second-order (or, with b2 = a2 = 0, first-order) section,
+// y = (b0 + b1 z^-1 + b2 z^-2) / (1 + a1 z^-1 + a2 z^-2) x.
+struct Biquad {
+  double b0, b1, b2, a1, a2;
+};
+
+// A Butterworth low-pass of `order` (1 to 8) with its -3 dB cut-off at
+// cutoff_hz, by the bilinear transform with pre-warping, as cascaded sections.
+// Throws std::invalid_argument unless 0 < cutoff_hz < rate_hz / 2.
+std::vector<Biquad> DesignButterworth(int order, double cutoff_hz, double rate_hz);
+
+// Zero-phase filtering: the cascade forward, then backward, so the phase
+// cancels and the magnitude is squared (|H|^2 = 1 / (1 + (f / f_c)^(2 order))).
+// The ends are padded with `pad` samples of odd reflection and every section
+// starts in its steady state, so no start-up transient is left.
+Eigen::VectorXd FiltFilt(const std::vector<Biquad>& sections, const Eigen::VectorXd& x, int pad);
+
+// When a torque acts, relative to its sample instant.
+enum class TorqueTiming {
+  kAuto,           // zero-order hold if accelerations are differentiated, instant if the log has them
+  kZeroOrderHold,  // tau_k is held over [t_k, t_k+1): at t_k it acts as (tau_k-1 + tau_k) / 2
+  kInstant,        // tau_k is the torque at t_k itself
+};
+const char* TorqueTimingName(TorqueTiming t);
+
+// The equation error is filtered in parallel (the same linear filter F on
+// the measured and on the model torques, so F(tau_meas) - F(tau_model) =
+// F(tau_meas - tau_model) and filtering adds no bias), then decimated. The
+// states the model sees are filtered too, at a cut-off far enough above F's
+// that F removes whatever that filter changed.
+struct PreprocessOptions {
+  double cutoff_hz = 3.0;         // F, the torque filter; 0: no filtering
+  double state_cutoff_hz = 0.0;   // angles and velocities; 0: 20 x cutoff_hz (no filter if cutoff_hz is 0)
+  int order = 4;                  // Butterworth order of each pass
+  int decimation = 0;             // keep every k-th filtered sample; 0: rate / (10 cutoff_hz), at least 1
+  TorqueTiming torque_timing = TorqueTiming::kAuto;
+  double trim_s = -1.0;           // dropped at each end [s]; negative: 1 / cutoff_hz (or one sample unfiltered)
+
+  void Validate() const;          // throws naming the field
+};
+
+// A zero-phase filter with its padding; the identity when `sections` is empty.
+struct ZeroPhaseFilter {
+  std::vector<Biquad> sections;
+  int pad = 0;
+  Eigen::VectorXd Apply(const Eigen::VectorXd& x) const { return sections.empty() ? x : FiltFilt(sections, x, pad); }
+};
+
+// A recording made ready for the equation error: the states at every
+// sample, the filtered measured torque, and the rows the fit uses.
+struct PreparedData {
+  std::vector<double> t;
+  Eigen::MatrixXd theta, dtheta, ddtheta;  // every sample, states filtered
+  Eigen::MatrixXd tau_filtered;            // F(tau), every sample, aligned with the sample instants
+  ZeroPhaseFilter torque_filter;           // F, to apply to the model's torques
+  std::vector<int> rows;                   // the samples fitted: trimmed ends, decimated
+  std::string description;                 // what was done, for the output file
+
+  int num_samples() const { return static_cast<int>(t.size()); }
+};
+
+// The number of samples the filter needs: its padding, 3 / cutoff_hz seconds.
+int MinimumSamples(const PreprocessOptions& opt, double rate_hz);
+
+// Throws std::invalid_argument when the recording is too short for the
+// filter ("t: the log has 200 samples ...").
+PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt);
+
+}  // namespace fassmc::identification

@@ -1,0 +1,161 @@
+// Identification of a robot's dynamic parameters (m1, r1, I1, m2, r2, I2,
+// m_p, I_p, b_v, f_c; spec 6) from a recorded trajectory, with Ceres:
+//
+// - equation error: least squares on the torque residual
+//   tau_measured - tau_model(theta, theta', theta''; p), the model being the
+//   same scalar-templated inverse dynamics the simulator uses, differentiated
+//   by Jets;
+// - output error by multiple shooting: the plant is simulated (fixed-step
+//   RK4) over short windows from free initial states under the logged
+//   torques and fitted to the measured angles and velocities, with the
+//   windows joined by soft continuity residuals.
+//
+// Before fitting, the identifiability of the free parameters is analysed
+// from the Jacobian of the torques with respect to them (columns scaled to
+// unit norm): its rank, condition and singular values. The free parameters
+// are taken in a priority order and a parameter is identified only if its
+// column is independent of those already taken; the others are held at their
+// prior (the robot file's value) and reported as not identifiable, with the
+// combination through which they reach the torques. Standard errors come from
+// ceres::Covariance, scaled by the residual variance.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "identification/filter.h"
+#include "identification/recording.h"
+#include "models/robot_params.h"
+
+namespace fassmc::identification {
+
+enum class Method { kEquationError, kOutputError };
+const char* MethodName(Method m);
+
+enum class Loss { kNone, kHuber, kCauchy, kSoftL1 };
+const char* LossName(Loss l);
+
+struct IdentifyOptions {
+  Method method = Method::kEquationError;
+  // The parameters to fit (names of DynamicParamNames()); the others keep the
+  // robot file's values. Empty: all of them.
+  std::vector<std::string> free;
+  // Bounds replacing the defaults (masses >= 1e-6 kg, every other parameter >= 0).
+  std::map<std::string, std::pair<double, double>> bounds;
+  // Gaussian priors around the robot file's value: the standard deviation
+  // per parameter. A prior adds the residual (p - p0) / std, in units of the
+  // fit's residual standard deviation.
+  std::map<std::string, double> prior_std;
+  // Which parameter absorbs a combination the data determine only as a whole:
+  // the first in this order whose column is independent. Empty: the default
+  // (inertias first, then masses of the platform, friction, CoM distances, link masses).
+  std::vector<std::string> priority;
+  Loss loss = Loss::kNone;     // robust loss on each sample's residual
+  double loss_scale = 0.05;    // where the robust loss bends [N m] (equation error) or [1] (output error)
+  double rank_tolerance = 1e-6;  // singular values below this times the largest count as zero
+  int max_iterations = 100;
+  int threads = 0;             // 0: all cores
+  PreprocessOptions preprocess;
+  // Output error.
+  double window_s = 0.1;       // length of a shooting window [s]
+  double theta_std = 1e-4;     // residual scale of the angles [rad]
+  double dtheta_std = 1e-3;    // residual scale of the velocities [rad/s]
+  double continuity_weight = 1.0;  // weight of the window-joining residuals
+
+  void Validate() const;       // throws std::invalid_argument naming the field
+};
+
+enum class ParamStatus { kIdentified, kNotIdentifiable, kFixed, kAtBound };
+const char* ParamStatusName(ParamStatus s);
+
+struct ParameterResult {
+  std::string name;
+  double initial = 0.0;        // the robot file's value (the prior)
+  double value = 0.0;
+  double std_error = -1.0;     // standard error; negative where not defined
+  ParamStatus status = ParamStatus::kFixed;
+  std::string note;
+};
+
+// A quantity the data determine: an identified parameter together with what
+// the not-identifiable ones add to it, to first order at the solution:
+// value = sum_j coefficient_j * p_j.
+struct BaseParameter {
+  std::string name;            // the identified parameter that carries it
+  std::vector<std::pair<std::string, double>> terms;  // (parameter, coefficient), its own first (1)
+  double value = 0.0;
+  double std_error = -1.0;
+  std::string Formula() const; // e.g. "I1 + 0.04 m1 + 0.4 r1 + 0.16 m2"
+};
+
+// Identifiability of the free parameters at one point.
+struct Identifiability {
+  std::vector<std::string> free;       // the free parameters, in the order of DynamicParamNames
+  std::vector<double> singular_values; // of the column-scaled Jacobian, descending, largest = 1
+  int rank = 0;
+  double condition = 0.0;              // of the identified (base) columns
+  std::vector<std::string> base;       // identified parameters, in priority order
+  std::vector<std::string> dependent;  // free but not identifiable
+};
+
+// How well a model's torques match a log.
+struct TorqueFit {
+  std::vector<double> rms_error;   // per joint [N m]
+  std::vector<double> rms_torque;  // RMS of the measured torque per joint [N m]
+  std::vector<double> r_squared;   // 1 - SSE / SST per joint
+  int num_samples = 0;
+};
+
+struct IdentifyResult {
+  Method method = Method::kEquationError;
+  RobotParams<double> robot;        // the robot with the identified values
+  std::vector<ParameterResult> params;  // every dynamic parameter
+  std::vector<BaseParameter> base;
+  Identifiability before, after;    // at the initial guess and at the solution
+  TorqueFit fit;                    // on the prepared identification data
+  std::vector<std::string> warnings;
+  std::string preprocessing;        // filter and derivative, as done
+  std::string termination;          // the solver's
+  int iterations = 0;
+  double initial_cost = 0.0, final_cost = 0.0;
+  double seconds = 0.0;
+  int num_samples = 0;              // samples fitted
+  int num_windows = 0;              // output error
+};
+
+// Identifies `robot`'s dynamic parameters from `rec`; `robot` gives the
+// geometry (known) and the initial guess and priors. Throws
+// std::invalid_argument on bad input: a log for another number of joints,
+// angles that the robot's loops cannot close, bad options.
+// `progress`, if given, is called after every solver iteration with (iteration, cost).
+IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt,
+                        const std::function<void(int, double)>& progress = {});
+
+// The torques of `robot` on `rec`, prepared as for identification, against
+// the measured (prepared) torques.
+TorqueFit PredictTorques(const RobotParams<double>& robot, const Recording& rec, const PreprocessOptions& opt);
+
+// Samples of the state along a trajectory, for the torque Jacobian.
+struct StateSamples {
+  Eigen::MatrixXd theta, X, dtheta, ddtheta;  // rows are samples
+};
+
+// d tau / d p for every sample (rows sample-major: sample s, joint i at
+// s * n + i) and every parameter of DynamicParamNames() (columns), by Jets
+// through the inverse dynamics; the poses X must close the loops.
+Eigen::MatrixXd CalcTorqueJacobian(const RobotParams<double>& robot, const StateSamples& states);
+
+// The identifiability analysis of a torque Jacobian (CalcTorqueJacobian)
+// for the parameters `free`, in `priority` order (empty: default).
+Identifiability AnalyzeIdentifiability(const Eigen::MatrixXd& jacobian, const std::vector<std::string>& free,
+                                       const std::vector<std::string>& priority, double rank_tolerance);
+
+// The default priority order.
+const std::vector<std::string>& DefaultPriority();
+
+}  // namespace fassmc::identification

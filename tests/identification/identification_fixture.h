@@ -1,0 +1,108 @@
+// Simulated recordings for the identification tests: a plant whose dynamic
+// parameters differ from the nominal robot, driven by computed torque on the
+// nominal model along a sum of sines, sampled at 1 kHz.
+#pragma once
+
+#include <random>
+
+#include "controllers/controller_factory.h"
+#include "identification/recording.h"
+#include "models/registry.h"
+#include "sim/simulator.h"
+
+namespace fassmc::testing {
+
+// The nominal 3-RRR with every dynamic parameter moved, and friction.
+inline RobotParams<double> TruePlant(const RobotParams<double>& nominal) {
+  RobotParams<double> p = nominal;
+  p.m1 = 1.15; p.r1 = 0.21; p.I1 = 0.0037;
+  p.m2 = 1.32; p.r2 = 0.28; p.I2 = 0.0081;
+  p.m_p = 0.71; p.I_p = 0.0062;
+  p.b_v = 0.05; p.f_c = 0.03;
+  return p;
+}
+
+// Sums of sines about the home pose; `variant` 0 excites, 1 is held out.
+inline TrajectoryOptions TestTrajectory(int variant, int num_task = 3) {
+  TrajectoryOptions t;
+  t.type = TrajectoryType::kSines;
+  t.num_task = num_task;
+  t.ramp_time = 0.5;
+  const double f0 = variant == 0 ? 0.4 : 0.37;
+  const double mult[3] = {1, 2, 4};
+  const double amp[3][3] = {{0.06, 0.05, 0.25}, {0.03, 0.03, 0.12}, {0.012, 0.014, 0.06}};
+  const double ph[3][3] = {{0, 90, 30}, {40, 170, 260}, {300, 20, 120}};
+  for (int k = 0; k < 3; ++k) {
+    SineComponent c;
+    c.frequency_hz = mult[k] * f0;
+    for (int j = 0; j < num_task; ++j) {
+      c.amplitude.push_back(amp[k][j]);
+      c.phase_deg.push_back(ph[k][j] + 55.0 * variant);
+    }
+    t.components.push_back(c);
+  }
+  return t;
+}
+
+struct NoiseLevels {
+  double theta = 0.0, dtheta = 0.0, tau = 0.0;
+};
+
+// Runs `plant` on the trajectory and returns what the sensors record.
+template <class Mech>
+identification::Recording Record(const RobotParams<double>& nominal, const RobotParams<double>& plant_params,
+                                 const TrajectoryOptions& traj_in, double duration, const NoiseLevels& noise = {},
+                                 unsigned seed = 3) {
+  const ActiveJointModel<Mech> model(nominal), plant(plant_params);
+  ControllerOptions c;
+  c.type = "computed_torque";
+  c.computed_torque.kp.assign(Mech::kNumActive, 400.0);
+  c.computed_torque.kd.assign(Mech::kNumActive, 40.0);
+  c.Resolve(Mech::kNumActive);
+  auto controller = MakeController<Mech>(c, model);
+  TrajectoryOptions traj = traj_in;
+  const Vec<double, Mech::kNumTask> home = Mech::HomePose();
+  ResolveTrajectory(std::vector<double>(home.data(), home.data() + Mech::kNumTask), &traj);
+  SimOptions so;
+  so.duration = duration;
+  so.initial_offset.assign(Mech::kNumTask, 0.0);
+  const SimResult<Mech> run = Simulate(plant, PlantOptions{}, model, controller.get(), traj, so);
+  EXPECT_TRUE(run.ok()) << run.message;
+  const int n = static_cast<int>(run.samples.size()), kN = Mech::kNumActive;
+  identification::Recording rec;
+  rec.theta.resize(n, kN);
+  rec.dtheta.resize(n, kN);
+  rec.tau.resize(n, kN);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int k = 0; k < n; ++k) {
+    const auto& s = run.samples[k];
+    rec.t.push_back(s.t);
+    for (int i = 0; i < kN; ++i) {
+      rec.theta(k, i) = s.theta[i] + noise.theta * g(rng);
+      rec.dtheta(k, i) = s.dtheta[i] + noise.dtheta * g(rng);
+      rec.tau(k, i) = s.tau[i] + noise.tau * g(rng);
+    }
+  }
+  return rec;
+}
+
+// The six quantities a horizontal-plane log of the symmetric 3-RRR
+// determines. The passive link moves with its two joints B and C, so its
+// kinetic energy is 1/2 a |v_B|^2 + b v_B.v_C + 1/2 c |v_C|^2 with
+// lambda = r2 / l2, a = m2 (1 - lambda)^2 + I2 / l2^2,
+// b = m2 lambda (1 - lambda) - I2 / l2^2, c = m2 lambda^2 + I2 / l2^2.
+// |v_B|^2 = l1^2 theta'^2 lumps a into the active link; the three |v_C|^2
+// sum to 3 |v_P|^2 + 3 r_p^2 phi'^2 (the platform points are symmetric), so c
+// lumps into the platform's mass and inertia; b stays on its own.
+struct Lumped {
+  double active, coupling, platform_mass, platform_inertia;
+};
+inline Lumped LumpedOf(const RobotParams<double>& p) {
+  const double lambda = p.r2 / p.l2, i2 = p.I2 / (p.l2 * p.l2);
+  const double a = p.m2 * (1 - lambda) * (1 - lambda) + i2, b = p.m2 * lambda * (1 - lambda) - i2,
+               c = p.m2 * lambda * lambda + i2;
+  return {p.I1 + p.m1 * p.r1 * p.r1 + a * p.l1 * p.l1, b, p.m_p + 3 * c, p.I_p + 3 * c * p.r_p * p.r_p};
+}
+
+}  // namespace fassmc::testing

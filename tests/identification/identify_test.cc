@@ -1,0 +1,190 @@
+#include "identification/identify.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "identification_fixture.h"
+#include "models/mechanisms/three_rrr.h"
+
+namespace fassmc::identification {
+namespace {
+
+using fassmc::testing::LumpedOf;
+using fassmc::testing::NoiseLevels;
+using fassmc::testing::Record;
+using fassmc::testing::TestTrajectory;
+using fassmc::testing::TruePlant;
+using Mech = ThreeRrr<double>;
+
+const RobotParams<double> kNominal = Mech::DefaultParams();
+const RobotParams<double> kTrue = TruePlant(kNominal);
+
+double RelErr(double a, double b) { return std::abs(a - b) / std::abs(b); }
+
+const ParameterResult& Param(const IdentifyResult& r, const std::string& name) {
+  for (const auto& p : r.params) {
+    if (p.name == name) return p;
+  }
+  ADD_FAILURE() << "no parameter " << name;
+  return r.params.front();
+}
+
+// The parameters that are individually identifiable in a horizontal plane
+// when m1, r1, m2 and r2 are known (see LumpedOf): I1 carries the active
+// link's lumped inertia, I2 the passive link's coupling, m_p and I_p the
+// platform's lumped mass and inertia.
+const std::vector<std::string> kIdentifiable{"I1", "I2", "m_p", "I_p", "b_v", "f_c"};
+
+// The robot file of a test: the true values where the parameter is not
+// identified, the nominal ones (the initial guess) where it is.
+RobotParams<double> InitialGuess() {
+  RobotParams<double> p = kTrue;
+  RobotParams<double> nominal = kNominal;
+  for (const auto& name : kIdentifiable) *FindScalarField(&p, name) = *FindScalarField(&nominal, name);
+  return p;
+}
+
+TEST(IdentifyTest, NoiseFreeLogRecoversTheIdentifiableParametersTo0p1Percent) {
+  const Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 8.0);
+  IdentifyOptions opt;
+  opt.free = kIdentifiable;
+  const IdentifyResult r = Identify(InitialGuess(), rec, opt);
+  EXPECT_EQ(r.before.rank, 6);
+  RobotParams<double> truth = kTrue;
+  for (const auto& name : kIdentifiable) {
+    const ParameterResult& p = Param(r, name);
+    EXPECT_EQ(p.status, ParamStatus::kIdentified) << name;
+    EXPECT_LT(RelErr(p.value, *FindScalarField(&truth, name)), 1e-3)
+        << name << ": " << p.value << " against " << *FindScalarField(&truth, name);
+    EXPECT_GT(p.std_error, 0.0) << name;
+  }
+  for (double r2 : r.fit.r_squared) EXPECT_GT(r2, 0.9999);
+}
+
+TEST(IdentifyTest, AllParametersFreeFindsRankSixAndReportsTheRest) {
+  const Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 8.0);
+  const IdentifyResult r = Identify(kNominal, rec, IdentifyOptions{});
+  // Ten free parameters, six combinations reach the torques in a horizontal plane.
+  EXPECT_EQ(r.before.rank, 6);
+  EXPECT_EQ(r.before.base, kIdentifiable);
+  for (const char* name : {"m1", "r1", "m2", "r2"}) {
+    const ParameterResult& p = Param(r, name);
+    EXPECT_EQ(p.status, ParamStatus::kNotIdentifiable) << name;
+    EXPECT_EQ(p.value, p.initial) << name << " must stay at its prior";
+    EXPECT_LT(p.std_error, 0.0) << name << " must not get a confident standard error";
+    bool warned = false;
+    for (const auto& w : r.warnings) warned = warned || w.rfind(std::string(name) + " is not identifiable", 0) == 0;
+    EXPECT_TRUE(warned) << name;
+  }
+  // What is determined is recovered: the lumped inertias and the rest.
+  const auto got = LumpedOf(r.robot), want = LumpedOf(kTrue);
+  EXPECT_LT(RelErr(got.active, want.active), 1e-3);
+  EXPECT_LT(RelErr(got.coupling, want.coupling), 1e-3);
+  EXPECT_LT(RelErr(got.platform_mass, want.platform_mass), 1e-3);
+  EXPECT_LT(RelErr(got.platform_inertia, want.platform_inertia), 1e-3);
+  for (const char* name : {"b_v", "f_c"}) {
+    RobotParams<double> truth = kTrue;
+    EXPECT_LT(RelErr(Param(r, name).value, *FindScalarField(&truth, name)), 1e-3) << name;
+  }
+}
+
+TEST(IdentifyTest, GravityMakesTheFirstMomentsIdentifiable) {
+  // In a vertical plane G_a adds the first moment of the active link with
+  // what the passive link hangs at B: rank 7.
+  RobotParams<double> nominal = kNominal, truth = kTrue;
+  nominal.gravity = truth.gravity = Vec2<double>(0.0, -9.81);
+  const Recording rec = Record<Mech>(nominal, truth, TestTrajectory(0), 6.0);
+  const IdentifyResult r = Identify(nominal, rec, IdentifyOptions{});
+  EXPECT_EQ(r.before.rank, 7);
+}
+
+TEST(IdentifyTest, NoisyLogRecoversTo2PercentAndPredictsAHeldOutLogNearTheNoiseFloor) {
+  const NoiseLevels noise{2e-4, 2e-3, 5e-3};
+  const Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 12.0, noise, 11);
+  IdentifyOptions opt;
+  opt.free = kIdentifiable;
+  const IdentifyResult r = Identify(InitialGuess(), rec, opt);
+  RobotParams<double> truth = kTrue;
+  for (const auto& name : kIdentifiable) {
+    EXPECT_LT(RelErr(Param(r, name).value, *FindScalarField(&truth, name)), 0.02)
+        << name << ": " << Param(r, name).value << " against " << *FindScalarField(&truth, name);
+  }
+  // The held-out log: the identified model's torque error is within 20 % of
+  // the floor, the error of the true parameters through the same preprocessing.
+  const Recording held_out = Record<Mech>(kNominal, kTrue, TestTrajectory(1), 8.0, noise, 12);
+  const TorqueFit ident = PredictTorques(r.robot, held_out, opt.preprocess);
+  const TorqueFit floor = PredictTorques(kTrue, held_out, opt.preprocess);
+  const TorqueFit nominal = PredictTorques(kNominal, held_out, opt.preprocess);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(ident.rms_error[i], 1.2 * floor.rms_error[i]) << "joint " << i + 1;
+    EXPECT_GT(nominal.rms_error[i], 2.0 * floor.rms_error[i]) << "the check must be able to fail";
+  }
+}
+
+TEST(IdentifyTest, OutputErrorByMultipleShootingRecoversTheParameters) {
+  const Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 3.0);
+  IdentifyOptions opt;
+  opt.method = Method::kOutputError;
+  opt.free = kIdentifiable;
+  opt.window_s = 0.1;
+  const IdentifyResult r = Identify(InitialGuess(), rec, opt);
+  RobotParams<double> truth = kTrue;
+  for (const auto& name : kIdentifiable) {
+    EXPECT_LT(RelErr(Param(r, name).value, *FindScalarField(&truth, name)), 5e-3)
+        << name << ": " << Param(r, name).value << " against " << *FindScalarField(&truth, name);
+  }
+  EXPECT_GT(r.num_windows, 20);
+}
+
+TEST(IdentifyTest, TorqueJacobianMatchesFiniteDifferences) {
+  const Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 1.5);
+  const ActiveJointModel<Mech> model(kTrue);
+  StateSamples st;
+  const int n = 40;
+  st.theta = rec.theta.topRows(n);
+  st.dtheta = rec.dtheta.topRows(n);
+  st.ddtheta = Eigen::MatrixXd::Constant(n, 3, 0.7);
+  st.X.resize(n, 3);
+  Vec<double, 3> x = Mech::HomePose();
+  for (int k = 0; k < n; ++k) {
+    ASSERT_EQ(model.ForwardKinematics(st.theta.row(k).transpose(), &x), FkStatus::kOk);
+    st.X.row(k) = x.transpose();
+  }
+  const Eigen::MatrixXd J = CalcTorqueJacobian(kTrue, st);
+  auto torques = [&](const RobotParams<double>& p) {
+    const ActiveJointModel<Mech> m(p);
+    Eigen::VectorXd tau(3 * n);
+    for (int k = 0; k < n; ++k) {
+      typename ActiveJointModel<Mech>::Pose q;
+      m.CalcPose(st.theta.row(k).transpose(), st.X.row(k).transpose(), &q);
+      tau.segment<3>(3 * k) = m.CalcInverseDynamics(q, st.dtheta.row(k).transpose(), st.ddtheta.row(k).transpose());
+    }
+    return tau;
+  };
+  const auto& names = DynamicParamNames();
+  for (size_t c = 0; c < names.size(); ++c) {
+    RobotParams<double> hi = kTrue, lo = kTrue;
+    const double h = 1e-6 * std::max(1.0, std::abs(*FindScalarField(&hi, names[c])));
+    *FindScalarField(&hi, names[c]) += h;
+    *FindScalarField(&lo, names[c]) -= h;
+    const Eigen::VectorXd fd = (torques(hi) - torques(lo)) / (2 * h);
+    EXPECT_LT((J.col(c) - fd).norm(), 1e-6 * std::max(1.0, fd.norm())) << names[c];
+  }
+}
+
+TEST(IdentifyTest, AnalysisPutsDependentColumnsAside) {
+  // Columns a, b, a + 2b, 0: rank 2; the third and the zero column are dependent.
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(6, 10);
+  J.col(2) << 1, 0, 1, 0, 2, 0;   // I1
+  J.col(5) << 0, 1, 0, 3, 0, 1;   // I2
+  J.col(0) = J.col(2) + 2 * J.col(5);  // m1
+  const Identifiability id = AnalyzeIdentifiability(J, {"m1", "I1", "I2", "m_p"}, {}, 1e-6);
+  EXPECT_EQ(id.rank, 2);
+  EXPECT_EQ(id.base, (std::vector<std::string>{"I1", "I2"}));
+  EXPECT_EQ(id.dependent, (std::vector<std::string>{"m_p", "m1"}));
+}
+
+}  // namespace
+}  // namespace fassmc::identification
