@@ -13,9 +13,11 @@ add_library(fassmc_experiments
   io/sha256.cc
   io/tuning_config.cc
   dynamics.cc
+  identify.cc
+  io/identification_io.cc
 )
 target_include_directories(fassmc_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fassmc_experiments PUBLIC fassmc_core fassmc_tuning nlohmann_json::nlohmann_json)
+target_link_libraries(fassmc_experiments PUBLIC fassmc_core fassmc_tuning fassmc_identification nlohmann_json::nlohmann_json)
 
 add_executable(fassmc main.cc)
 target_link_libraries(fassmc PRIVATE fassmc_experiments CLI11::CLI11)

@@ -70,4 +70,27 @@ struct DynamicsArgs {
 };
 int RunDynamics(const DynamicsArgs& args);
 
+struct IdentifyArgs {
+  std::string robot;           // known geometry and the initial guess
+  std::string log;
+  std::string config;          // empty: every dynamic parameter free, equation error
+  std::string validate;        // a second log to predict; empty: none
+  std::string out;             // ID.json
+  std::string out_robot;       // the identified robot; empty: not written
+  bool quiet = false;
+};
+int RunIdentify(const IdentifyArgs& args);
+
+struct ExciteArgs {
+  std::string robot;
+  std::string out;             // TRAJ.json
+  int harmonics = 5;
+  double base_frequency_hz = 0.2;
+  double duration = 12.0;
+  int max_evaluations = 2000;
+  unsigned seed = 1;
+  bool quiet = false;
+};
+int RunExcite(const ExciteArgs& args);
+
 }  // namespace fassmc

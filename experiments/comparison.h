@@ -117,7 +117,7 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
   std::vector<SimResult<Mech>> results;
   for (size_t i = 0; i < controllers.size(); ++i) {
     auto [result, wall] = jobs[i].get();
-    const std::string& name = controllers[i].controller.type;
+    const std::string& name = controllers[i].name;
     MakeDirectories(out + "/" + name);
     WriteFileAtomic(out + "/" + name + "/log.csv", FormatLog(result, sc.plant.noise.active()));
     ControllerRun r{name, CalcTrackingMetrics(result), result.status, result.message, wall};

@@ -97,6 +97,39 @@ int main(int argc, char** argv) {
   dynamics->add_option("--in", dyn.in, "input CSV with a header row")->required();
   dynamics->add_option("--out", dyn.out, "output CSV (default: standard output)");
 
+  IdentifyArgs ident;
+  CLI::App* identify = app.add_subcommand(
+      "identify",
+      "Identify the robot's dynamic parameters (m1, r1, I1, m2, r2, I2, m_p, I_p, b_v, f_c) from a recorded log "
+      "with Ceres; reports which the log determines, their standard errors and the fit; writes ID.json and "
+      "optionally the identified robot");
+  identify->add_option("--robot", ident.robot, "robot JSON (bare robot or scenario): the geometry and the initial guess")
+      ->required();
+  identify->add_option("--log", ident.log, "CSV log with t, theta1..n, dtheta1..n, tau1..n [, ddtheta1..n]")->required();
+  identify->add_option("--config", ident.config,
+                       "identification JSON (method, free, bounds, prior_std, loss, filter, output_error); "
+                       "default: every parameter free, equation error");
+  identify->add_option("--validate", ident.validate, "a second log whose torques the identified robot must predict");
+  identify->add_option("--out", ident.out, "the identification result (JSON)")->required();
+  identify->add_option("--out-robot", ident.out_robot,
+                       "write the identified robot (a robot object for --robot of simulate, tune, validate, dynamics)");
+  identify->add_flag("--quiet", ident.quiet, "print nothing but errors");
+
+  ExciteArgs exc;
+  CLI::App* excite = app.add_subcommand(
+      "excite",
+      "Design an excitation trajectory for identification: a task-space sum of sines inside the workspace, away "
+      "from singularities, minimizing the condition number of the identification problem (NLopt)");
+  excite->add_option("--robot", exc.robot, "robot JSON (bare robot or scenario)")->required();
+  excite->add_option("--out", exc.out, "the trajectory (JSON with `trajectory` and `duration`, for simulate --trajectory)")
+      ->required();
+  excite->add_option("--harmonics", exc.harmonics, "number of harmonics (default 5)");
+  excite->add_option("--base-frequency", exc.base_frequency_hz, "fundamental frequency [Hz] (default 0.2)");
+  excite->add_option("--duration", exc.duration, "length of the recording it is for [s] (default 12)");
+  excite->add_option("--max-evaluations", exc.max_evaluations, "search budget (default 2000)");
+  excite->add_option("--seed", exc.seed, "seed of the random start (default 1)");
+  excite->add_flag("--quiet", exc.quiet, "print nothing but errors");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -117,6 +150,8 @@ int main(int argc, char** argv) {
     if (*grad_cmd) return RunGradcheck(grad);
     if (*val_cmd) return RunValidate(val);
     if (*dynamics) return RunDynamics(dyn);
+    if (*identify) return RunIdentify(ident);
+    if (*excite) return RunExcite(exc);
   } catch (const ConfigError& e) {
     std::cerr << "fassmc: " << e.what() << "\n";
     return 2;

@@ -2,6 +2,7 @@
 // the tuning integrator), and a seeded Monte Carlo over the plant's
 // parameters; metrics, a summary table and the comparison's figures.
 #include <algorithm>
+#include <filesystem>
 #include <future>
 #include <random>
 #include <sstream>
@@ -98,8 +99,8 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
   md << "# Validation\n\nEvery gain set on every validation scenario, simulated with CVODE.\n\n";
   // Which model each controller computes with: its gain set's, or the scenario's robot.
   for (const ControllerSetup& c : controllers) {
-    md << "- " << c.controller.type << ": model " << c.model_source << "\n";
-    metrics["models"][c.controller.type] = c.model_source;
+    md << "- " << c.name << ": model " << c.model_source << "\n";
+    metrics["models"][c.name] = c.model_source;
   }
   md << "\n";
   int status = 0;
@@ -133,9 +134,9 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
     for (size_t c = 0; c < controllers.size(); ++c) {
       const auto& s = stats[c];
       const double mx = s.planar_rms.empty() ? 0.0 : *std::max_element(s.planar_rms.begin(), s.planar_rms.end());
-      md << "| " << controllers[c].controller.type << " | " << Mm(Mean(s.planar_rms)) << " | " << Mm(Percentile(s.planar_rms, 0.95))
+      md << "| " << controllers[c].name << " | " << Mm(Mean(s.planar_rms)) << " | " << Mm(Percentile(s.planar_rms, 0.95))
          << " | " << Mm(mx) << " | " << Num(Mean(s.chattering)) << " | " << s.failures << " |\n";
-      metrics["monte_carlo"][controllers[c].controller.type] = {{"planar_rms_mean_m", Mean(s.planar_rms)},
+      metrics["monte_carlo"][controllers[c].name] = {{"planar_rms_mean_m", Mean(s.planar_rms)},
                                                      {"planar_rms_p95_m", Percentile(s.planar_rms, 0.95)},
                                                      {"planar_rms_max_m", mx},
                                                      {"chattering_mean", Mean(s.chattering)},
@@ -207,15 +208,28 @@ int RunValidate(const ValidateArgs& args) {
   // CVODE for every run: the reference integrator, not the tuning one.
   for (auto& [name, s] : scenarios) s.sim.integrator = IntegratorType::kCvode;
   if (args.gains.empty()) throw ConfigError("--gains: expected one or more gain sets");
+  // Gain sets are named by their controller; two of one controller (tuned on
+  // different models, say) by their file names instead.
   std::vector<ControllerSetup> controllers;
+  std::vector<std::string> stems;
   for (const std::string& f : args.gains) {
     const GainSet g = ReadGainSet(f, base);
-    for (const auto& c : controllers) {
-      if (c.controller.type == g.controller.type) {
-        throw ConfigError("--gains: two gain sets for " + c.controller.type + " (" + f + ")");
+    controllers.push_back(MakeControllerSetup(base, g.controller, &g));
+    stems.push_back(std::filesystem::path(f).stem().string());
+  }
+  for (size_t i = 0; i < controllers.size(); ++i) {
+    const auto same = std::count_if(controllers.begin(), controllers.end(), [&](const ControllerSetup& c) {
+      return c.controller.type == controllers[i].controller.type;
+    });
+    if (same > 1) controllers[i].name = stems[i];
+  }
+  for (size_t i = 0; i < controllers.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (controllers[i].name == controllers[j].name) {
+        throw ConfigError("--gains: two gain sets named " + controllers[i].name + " (" + args.gains[j] + ", " +
+                          args.gains[i] + "); give them different file names");
       }
     }
-    controllers.push_back(MakeControllerSetup(base, g.controller, &g));
   }
   MakeDirectories(args.out);
   int status = 0;

@@ -82,7 +82,7 @@ void PreprocessOptions::Validate() const {
     throw std::invalid_argument("cutoff_hz: expected a cut-off frequency >= 0 [Hz] (0: no filter)");
   }
   if (!(state_cutoff_hz >= 0) || !std::isfinite(state_cutoff_hz)) {
-    throw std::invalid_argument("state_cutoff_hz: expected a cut-off frequency >= 0 [Hz] (0: 5 x cutoff_hz)");
+    throw std::invalid_argument("state_cutoff_hz: expected a cut-off frequency >= 0 [Hz] (0: no state filter)");
   }
   if (order < 1 || order > 8) throw std::invalid_argument("order: expected 1 to 8, got " + std::to_string(order));
   if (decimation < 0) throw std::invalid_argument("decimation: expected >= 0 (0: automatic)");
@@ -117,7 +117,7 @@ PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt) {
   const int n = rec.num_samples(), joints = rec.num_joints();
   const double h = rec.period(), rate = 1.0 / h;
   const bool filtered = opt.cutoff_hz > 0;
-  const double state_cutoff = opt.state_cutoff_hz > 0 ? opt.state_cutoff_hz : 20.0 * opt.cutoff_hz;
+  const double state_cutoff = opt.state_cutoff_hz;
   PreparedData d;
   d.torque_filter = MakeFilter(opt, opt.cutoff_hz, rate, "cutoff_hz");
   const ZeroPhaseFilter state_filter = MakeFilter(opt, filtered ? state_cutoff : 0.0, rate, "state_cutoff_hz");

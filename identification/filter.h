@@ -45,7 +45,7 @@ const char* TorqueTimingName(TorqueTiming t);
 // that F removes whatever that filter changed.
 struct PreprocessOptions {
   double cutoff_hz = 3.0;         // F, the torque filter; 0: no filtering
-  double state_cutoff_hz = 0.0;   // angles and velocities; 0: 20 x cutoff_hz (no filter if cutoff_hz is 0)
+  double state_cutoff_hz = 0.0;   // angles and velocities; 0: unfiltered. For noisy velocities, about 20 x cutoff_hz
   int order = 4;                  // Butterworth order of each pass
   int decimation = 0;             // keep every k-th filtered sample; 0: rate / (10 cutoff_hz), at least 1
   TorqueTiming torque_timing = TorqueTiming::kAuto;

@@ -518,6 +518,14 @@ IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& r
     if (std::find(setup.vary.begin(), setup.vary.end(), k) != setup.vary.end()) setup.priors.push_back({k, s});
   }
 
+  auto fit = [&](const internal::SolveSetup& su, ParamVector* q, internal::SolveReport* rep,
+                 const std::function<void(int, double)>& prog) {
+    if (opt.method == Method::kEquationError) {
+      FitEquationError<Tag>(fm, opt, su, q, rep, prog);
+    } else {
+      internal::FitOutputError(robot, rec, opt, su, q, rep, prog);
+    }
+  };
   ParamVector p = setup.initial;
   internal::SolveReport report;
   if (!setup.priors.empty()) {
@@ -526,17 +534,61 @@ IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& r
     plain.priors.clear();
     ParamVector q = p;
     internal::SolveReport first;
-    if (opt.method == Method::kEquationError) {
-      FitEquationError<Tag>(fm, opt, plain, &q, &first, {});
-    } else {
-      internal::FitOutputError(robot, rec, opt, plain, &q, &first, {});
-    }
+    fit(plain, &q, &first, {});
     setup.prior_scale = std::sqrt(2.0 * first.final_cost / std::max(1, first.num_residuals));
   }
-  if (opt.method == Method::kEquationError) {
-    FitEquationError<Tag>(fm, opt, setup, &p, &report, progress);
-  } else {
-    internal::FitOutputError(robot, rec, opt, setup, &p, &report, progress);
+  fit(setup, &p, &report, progress);
+
+  // An identified parameter that ends at a bound cannot carry its whole
+  // combination with the others held at their priors (an inertia that would
+  // have to be negative, say). Then it goes to the end of the priority order
+  // and is held at its prior, and the next independent parameter carries the
+  // combination instead; a few rounds at most.
+  auto at_bound = [&](const ParamVector& q, int k) {
+    const double scale = std::max(std::abs(q[k]), 1e-12);
+    return std::abs(q[k] - setup.lower[k]) <= 1e-9 * scale || std::abs(q[k] - setup.upper[k]) <= 1e-9 * scale;
+  };
+  std::vector<std::string> demoted;
+  for (int round = 0; round < 3 && !res.before.dependent.empty(); ++round) {
+    std::vector<std::string> blocked;
+    for (int k : setup.vary) {
+      if (at_bound(p, k)) blocked.push_back(names[k]);
+    }
+    if (blocked.empty()) break;
+    std::vector<std::string> order;
+    for (const std::string& n : opt.priority.empty() ? DefaultPriority() : opt.priority) {
+      if (std::find(blocked.begin(), blocked.end(), n) == blocked.end() &&
+          std::find(demoted.begin(), demoted.end(), n) == demoted.end()) {
+        order.push_back(n);
+      }
+    }
+    for (const std::string& n : demoted) order.push_back(n);
+    for (const std::string& n : blocked) order.push_back(n);
+    const Identifiability again = AnalyzeIdentifiability(jacobian_at(setup.initial), free, order, opt.rank_tolerance);
+    if (again.base == res.before.base) break;
+    internal::SolveSetup next = setup;
+    next.vary.clear();
+    for (const std::string& n : again.base) next.vary.push_back(internal::ParamIndex(n));
+    next.priors.clear();
+    for (const auto& pr : setup.priors) {
+      if (std::find(next.vary.begin(), next.vary.end(), pr.first) != next.vary.end()) next.priors.push_back(pr);
+    }
+    ParamVector q = setup.initial;
+    internal::SolveReport rep;
+    fit(next, &q, &rep, progress);
+    bool better = false;
+    for (int k : next.vary) better = better || !at_bound(q, k);
+    if (rep.final_cost >= report.final_cost && !better) break;
+    for (const std::string& n : blocked) demoted.push_back(n);
+    res.warnings.push_back("the identified " + std::string(blocked.size() > 1 ? "parameters " : "parameter ") +
+                           [&] { std::string j; for (const auto& n : blocked) j += (j.empty() ? "" : ", ") + n; return j; }() +
+                           " ended at a bound with the others at their priors; held at the prior instead, so that "
+                           "other parameters carry the combination");
+    rep.iterations += report.iterations;
+    setup = next;
+    p = q;
+    report = rep;
+    res.before = again;
   }
   res.iterations = report.iterations;
   res.initial_cost = report.initial_cost;
@@ -573,14 +625,16 @@ IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& r
       r.note = "not free: the robot file's value";
     } else if (!varied) {
       r.status = ParamStatus::kNotIdentifiable;
-      r.note = "the data do not determine it apart from the identified parameters; held at its prior";
+      r.note = std::find(demoted.begin(), demoted.end(), names[k]) == demoted.end()
+                   ? "the data do not determine it apart from the identified parameters; held at its prior"
+                   : "could carry a combination, but only by leaving its bounds; held at its prior while another "
+                     "parameter carries it";
     } else {
       r.status = ParamStatus::kIdentified;
       if (report.covariance.size() > 0 && report.covariance(k, k) >= 0) {
         r.std_error = std::sqrt(sigma2 * report.covariance(k, k));
       }
-      const double scale = std::max(std::abs(p[k]), 1e-12);
-      if (std::abs(p[k] - setup.lower[k]) <= 1e-9 * scale || std::abs(p[k] - setup.upper[k]) <= 1e-9 * scale) {
+      if (at_bound(p, k)) {
         r.status = ParamStatus::kAtBound;
         r.note = "at its bound: the data push it beyond; its standard error does not apply";
         r.std_error = -1.0;

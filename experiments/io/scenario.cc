@@ -402,26 +402,7 @@ nlohmann::json ControllerToJson(const ControllerOptions& c) {
   return j;
 }
 
-nlohmann::json ScenarioToJson(const Scenario& s) {
-  nlohmann::json j;
-  if (!s.description.empty()) j["description"] = s.description;
-  j["robot"] = RobotToJson(s.robot);
-  nlohmann::json plant = nlohmann::json::object();
-  for (const auto& [name, value] : s.plant.overrides) plant[name] = value;
-  plant["mass_scale"] = s.plant.mass_scale;
-  plant["inertia_scale"] = s.plant.inertia_scale;
-  plant["torque_limit"] = s.plant.torque_limit;
-  nlohmann::json d = nlohmann::json::object();
-  if (!s.plant.disturbance.amplitude.empty()) d["amplitude"] = s.plant.disturbance.amplitude;
-  d["frequency_hz"] = s.plant.disturbance.frequency_hz;
-  if (!s.plant.disturbance.phase_deg.empty()) d["phase_deg"] = s.plant.disturbance.phase_deg;
-  if (!s.plant.disturbance.offset.empty()) d["offset"] = s.plant.disturbance.offset;
-  plant["disturbance"] = d;
-  plant["noise"] = {{"theta_std", s.plant.noise.theta_std},
-                    {"dtheta_std", s.plant.noise.dtheta_std},
-                    {"seed", s.plant.noise.seed}};
-  j["plant"] = plant;
-  const TrajectoryOptions& t = s.trajectory;
+nlohmann::json TrajectoryToJson(const TrajectoryOptions& t) {
   nlohmann::json tr;
   tr["type"] = TrajectoryTypeName(t.type);
   switch (t.type) {
@@ -450,7 +431,29 @@ nlohmann::json ScenarioToJson(const Scenario& s) {
       break;
     }
   }
-  j["trajectory"] = tr;
+  return tr;
+}
+
+nlohmann::json ScenarioToJson(const Scenario& s) {
+  nlohmann::json j;
+  if (!s.description.empty()) j["description"] = s.description;
+  j["robot"] = RobotToJson(s.robot);
+  nlohmann::json plant = nlohmann::json::object();
+  for (const auto& [name, value] : s.plant.overrides) plant[name] = value;
+  plant["mass_scale"] = s.plant.mass_scale;
+  plant["inertia_scale"] = s.plant.inertia_scale;
+  plant["torque_limit"] = s.plant.torque_limit;
+  nlohmann::json d = nlohmann::json::object();
+  if (!s.plant.disturbance.amplitude.empty()) d["amplitude"] = s.plant.disturbance.amplitude;
+  d["frequency_hz"] = s.plant.disturbance.frequency_hz;
+  if (!s.plant.disturbance.phase_deg.empty()) d["phase_deg"] = s.plant.disturbance.phase_deg;
+  if (!s.plant.disturbance.offset.empty()) d["offset"] = s.plant.disturbance.offset;
+  plant["disturbance"] = d;
+  plant["noise"] = {{"theta_std", s.plant.noise.theta_std},
+                    {"dtheta_std", s.plant.noise.dtheta_std},
+                    {"seed", s.plant.noise.seed}};
+  j["plant"] = plant;
+  j["trajectory"] = TrajectoryToJson(s.trajectory);
   j["sim"] = {{"integrator", IntegratorName(s.sim.integrator)},
               {"control_rate_hz", s.sim.control_rate_hz},
               {"duration", s.sim.duration},

@@ -79,6 +79,7 @@ void ApplyRunOverrides(const std::string& integrator, double duration, Scenario*
 
 nlohmann::json RobotToJson(const RobotParams<double>& p);
 nlohmann::json ControllerToJson(const ControllerOptions& c);
+nlohmann::json TrajectoryToJson(const TrajectoryOptions& t);
 nlohmann::json ScenarioToJson(const Scenario& s);
 
 }  // namespace fassmc

@@ -136,8 +136,8 @@ GainSet ReadGainSet(const std::string& path, const Scenario& scenario) {
 }
 
 ControllerSetup MakeControllerSetup(const Scenario& sc, const ControllerOptions& controller, const GainSet* gains) {
-  if (gains && gains->has_model) return {controller, gains->model, gains->file};
-  return {controller, sc.robot, kScenarioRobot};
+  if (gains && gains->has_model) return {controller.type, controller, gains->model, gains->file};
+  return {controller.type, controller, sc.robot, kScenarioRobot};
 }
 
 }  // namespace fassmc

@@ -59,6 +59,7 @@ GainSet ReadGainSet(const std::string& path, const Scenario& scenario);
 // A controller to run and the robot its model is built from.
 inline constexpr char kScenarioRobot[] = "scenario robot";
 struct ControllerSetup {
+  std::string name;              // what results call it: the controller's type, unless two share it
   ControllerOptions controller;
   RobotParams<double> model;     // the controller's model (never the plant)
   std::string model_source;      // kScenarioRobot, or the gain set's file

@@ -68,16 +68,24 @@ TEST(IdentifyTest, AllParametersFreeFindsRankSixAndReportsTheRest) {
   const IdentifyResult r = Identify(kNominal, rec, IdentifyOptions{});
   // Ten free parameters, six combinations reach the torques in a horizontal plane.
   EXPECT_EQ(r.before.rank, 6);
-  EXPECT_EQ(r.before.base, kIdentifiable);
-  for (const char* name : {"m1", "r1", "m2", "r2"}) {
-    const ParameterResult& p = Param(r, name);
-    EXPECT_EQ(p.status, ParamStatus::kNotIdentifiable) << name;
-    EXPECT_EQ(p.value, p.initial) << name << " must stay at its prior";
-    EXPECT_LT(p.std_error, 0.0) << name << " must not get a confident standard error";
+  EXPECT_EQ(r.before.base.size(), 6u);
+  // Four are reported as not identifiable, with no standard error and a
+  // warning each. (From the nominal guess, I2 would have to go negative to
+  // carry the passive link's coupling, so m2 carries it and I2 is held.)
+  int not_identifiable = 0;
+  for (const ParameterResult& p : r.params) {
+    if (p.status != ParamStatus::kNotIdentifiable) continue;
+    ++not_identifiable;
+    EXPECT_LT(p.std_error, 0.0) << p.name << " must not get a confident standard error";
+    EXPECT_EQ(p.value, p.initial) << p.name << " must stay at its prior";
     bool warned = false;
-    for (const auto& w : r.warnings) warned = warned || w.rfind(std::string(name) + " is not identifiable", 0) == 0;
-    EXPECT_TRUE(warned) << name;
+    for (const auto& w : r.warnings) warned = warned || w.rfind(p.name + " is not identifiable", 0) == 0;
+    EXPECT_TRUE(warned) << p.name;
   }
+  EXPECT_EQ(not_identifiable, 4);
+  for (const char* name : {"m1", "r1", "r2"}) EXPECT_EQ(Param(r, name).status, ParamStatus::kNotIdentifiable) << name;
+  // The identified robot is physical (positive masses, non-negative inertias).
+  EXPECT_NO_THROW(ValidateRobotParams(r.robot, 3));
   // What is determined is recovered: the lumped inertias and the rest.
   const auto got = LumpedOf(r.robot), want = LumpedOf(kTrue);
   EXPECT_LT(RelErr(got.active, want.active), 1e-3);
@@ -105,6 +113,8 @@ TEST(IdentifyTest, NoisyLogRecoversTo2PercentAndPredictsAHeldOutLogNearTheNoiseF
   const Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 12.0, noise, 11);
   IdentifyOptions opt;
   opt.free = kIdentifiable;
+  // Noisy velocities: the states are filtered too, 20 times above the torque filter.
+  opt.preprocess.state_cutoff_hz = 20 * opt.preprocess.cutoff_hz;
   const IdentifyResult r = Identify(InitialGuess(), rec, opt);
   RobotParams<double> truth = kTrue;
   for (const auto& name : kIdentifiable) {

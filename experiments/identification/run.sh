@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Identify, tune, validate: design an excitation, record logs on a plant whose
+# parameters differ from the nominal robot (with and without sensor noise),
+# identify the robot from each and predict a held-out log, then tune FASSMC
+# on the identified robot and on the nominal one and validate both on the
+# true plant.
+# Usage: experiments/identification/run.sh BUILD_DIR OUT_DIR
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+build=${1:?build directory}
+out=${2:?output directory}
+fassmc="$build/fassmc"
+mkdir -p "$out"
+
+echo "== excitation design"
+"$fassmc" excite --robot "$here/record.json" --out "$out/excite.json" --max-evaluations 800 --quiet
+python3 -c "import json,sys; d=json.load(open(sys.argv[1]))['design']; print('  condition %.3g (random start %.3g), %d evaluations, %.2f s' % (d['condition_number'], d['initial_condition_number'], d['evaluations'], d['seconds']))" "$out/excite.json" 2>/dev/null || true
+
+echo "== recordings (12 s excitation, 8 s held out; clean and noisy)"
+for kind in record record_noisy; do
+  "$fassmc" simulate --config "$here/$kind.json" --trajectory "$out/excite.json" --out "$out/$kind/excite" --no-figures --quiet
+  "$fassmc" simulate --config "$here/$kind.json" --trajectory "$here/heldout_trajectory.json" --out "$out/$kind/heldout" --no-figures --quiet
+done
+
+echo "== identification"
+"$fassmc" identify --robot "$here/record.json" --log "$out/record/excite/recording.csv" \
+  --validate "$out/record/heldout/recording.csv" --out "$out/id_clean.json" --out-robot "$out/robot_clean.json"
+"$fassmc" identify --robot "$here/record.json" --log "$out/record_noisy/excite/recording.csv" \
+  --config "$here/identify_noisy.json" --validate "$out/record_noisy/heldout/recording.csv" \
+  --out "$out/id_noisy.json" --out-robot "$out/robot_noisy.json"
+"$fassmc" identify --robot "$here/record.json" --log "$out/record_noisy/excite/recording.csv" \
+  --config "$here/identify_output_error.json" --validate "$out/record_noisy/heldout/recording.csv" \
+  --out "$out/id_noisy_output_error.json" --quiet
+
+echo "== tuning FASSMC on the identified robot (from the noisy log) and on the nominal one"
+"$fassmc" tune --config "$here/tune_fassmc.json" --robot "$out/robot_noisy.json" --out "$out/gains_identified.json" --quiet
+"$fassmc" tune --config "$here/tune_fassmc.json" --out "$out/gains_nominal.json" --quiet
+
+echo "== validation on the true plant"
+"$fassmc" validate --config "$here/validate.json" --gains "$out/gains_identified.json" "$out/gains_nominal.json" \
+  --out "$out/validation" --quiet
+cat "$out/validation/summary.md"

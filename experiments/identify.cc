@@ -1,0 +1,225 @@
+// fassmc identify: the robot's dynamic parameters from a recorded log, with
+// what the log does and does not determine; and fassmc excite: a trajectory
+// designed to make that log informative.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+#include "common/version.h"
+#include "identification/excitation.h"
+#include "identification/identify.h"
+#include "io/files.h"
+#include "io/identification_io.h"
+#include "io/scenario.h"
+#include "models/registry.h"
+
+namespace fassmc {
+namespace {
+
+namespace id = identification;
+
+int NumJoints(const RobotParams<double>& robot) {
+  int n = 0;
+  DispatchMechanism(robot.type, [&](auto tag) { n = decltype(tag)::template Of<double>::kNumActive; });
+  return n;
+}
+
+nlohmann::json FitToJson(const id::TorqueFit& f) {
+  nlohmann::json share = nlohmann::json::array();
+  for (size_t i = 0; i < f.rms_error.size(); ++i) share.push_back(f.rms_torque[i] > 0 ? f.rms_error[i] / f.rms_torque[i] : 0.0);
+  return {{"rms_error_nm", f.rms_error},
+          {"rms_torque_nm", f.rms_torque},
+          {"share_of_rms_torque", share},
+          {"r_squared", f.r_squared},
+          {"samples", f.num_samples}};
+}
+
+nlohmann::json IdentifiabilityToJson(const id::Identifiability& a) {
+  return {{"free", a.free},
+          {"rank", a.rank},
+          {"condition_number", std::isfinite(a.condition) ? nlohmann::json(a.condition) : nlohmann::json(nullptr)},
+          {"singular_values", a.singular_values},
+          {"identified", a.base},
+          {"not_identifiable", a.dependent}};
+}
+
+nlohmann::json Nullable(double v) { return v >= 0 ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+}  // namespace
+
+int RunIdentify(const IdentifyArgs& args) {
+  const RobotParams<double> robot = ReadRobotOrScenario(args.robot);
+  const int joints = NumJoints(robot);
+  const id::IdentifyOptions opt = args.config.empty() ? id::IdentifyOptions{} : ReadIdentifyConfig(args.config);
+  const id::Recording rec = ReadRecording(args.log, joints);
+  id::Recording held_out;
+  if (!args.validate.empty()) held_out = ReadRecording(args.validate, joints);
+
+  if (!args.quiet) {
+    std::printf("fassmc identify: %s, %d samples at %.4g Hz (%.3g s), %s\n", robot.type.c_str(), rec.num_samples(),
+                1.0 / rec.period(), rec.t.back() - rec.t.front(), id::MethodName(opt.method));
+  }
+  auto progress = [&](int it, double cost) {
+    if (!args.quiet) std::fprintf(stderr, "  iteration %d: cost %.6g\n", it, cost);
+  };
+  id::IdentifyResult res;
+  try {
+    res = id::Identify(robot, rec, opt, progress);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(args.log + ": " + e.what());
+  }
+
+  nlohmann::json out;
+  out["method"] = id::MethodName(res.method);
+  out["settings"] = IdentifyOptionsToJson(opt);
+  out["preprocessing"] = res.preprocessing;
+  out["robot_file"] = args.robot;
+  out["log"] = {{"file", args.log},
+                {"samples", rec.num_samples()},
+                {"rate_hz", 1.0 / rec.period()},
+                {"duration_s", rec.t.back() - rec.t.front()},
+                {"has_acceleration", rec.has_acceleration()},
+                {"samples_fitted", res.num_samples}};
+  nlohmann::json params = nlohmann::json::object();
+  for (const auto& p : res.params) {
+    params[p.name] = {{"value", p.value},
+                      {"initial", p.initial},
+                      {"std_error", Nullable(p.std_error)},
+                      {"relative_std_error",
+                       p.std_error >= 0 && p.value != 0 ? nlohmann::json(p.std_error / std::abs(p.value))
+                                                        : nlohmann::json(nullptr)},
+                      {"status", id::ParamStatusName(p.status)},
+                      {"note", p.note}};
+  }
+  out["parameters"] = params;
+  out["identifiability"] = {{"at_initial_guess", IdentifiabilityToJson(res.before)},
+                            {"at_solution", IdentifiabilityToJson(res.after)}};
+  nlohmann::json base = nlohmann::json::array();
+  for (const auto& b : res.base) {
+    nlohmann::json terms = nlohmann::json::object();
+    for (const auto& [n, c] : b.terms) terms[n] = c;
+    base.push_back({{"name", b.name},
+                    {"formula", b.Formula()},
+                    {"terms", terms},
+                    {"value", b.value},
+                    {"std_error", Nullable(b.std_error)}});
+  }
+  out["base_parameters"] = base;
+  out["fit"] = FitToJson(res.fit);
+  out["fit"]["note"] = "filtered torques of the identification log, as fitted (see preprocessing)";
+  if (!args.validate.empty()) {
+    id::TorqueFit v;
+    try {
+      v = id::PredictTorques(res.robot, held_out, opt.preprocess);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(args.validate + ": " + e.what());
+    }
+    out["validation"] = FitToJson(v);
+    out["validation"]["log"] = args.validate;
+    out["validation"]["note"] =
+        "the identified robot's torques on the second log against its torques, both prepared as for the fit";
+    if (!args.quiet) {
+      std::printf("  validation on %s:", args.validate.c_str());
+      for (size_t i = 0; i < v.rms_error.size(); ++i) {
+        std::printf(" joint %zu %.3g N m (%.2f %%)", i + 1, v.rms_error[i], 100 * v.rms_error[i] / v.rms_torque[i]);
+      }
+      std::printf("\n");
+    }
+  }
+  out["solver"] = {{"iterations", res.iterations},
+                   {"initial_cost", res.initial_cost},
+                   {"final_cost", res.final_cost},
+                   {"termination", res.termination},
+                   {"seconds", res.seconds}};
+  if (res.method == id::Method::kOutputError) out["solver"]["windows"] = res.num_windows;
+  out["warnings"] = res.warnings;
+  out["fassmc_version"] = kVersion;
+  out["git_commit"] = kGitCommit;
+  WriteFileAtomic(args.out, out.dump(2) + "\n");
+  if (!args.out_robot.empty()) WriteFileAtomic(args.out_robot, RobotToJson(res.robot).dump(2) + "\n");
+
+  if (!args.quiet) {
+    std::printf("  rank %d of %zu free parameters, condition %.3g; %d iterations, %.3f s\n", res.before.rank,
+                res.before.free.size(), res.after.condition, res.iterations, res.seconds);
+    std::printf("  %-5s %12s %12s %12s  %s\n", "param", "initial", "value", "std error", "status");
+    for (const auto& p : res.params) {
+      std::printf("  %-5s %12.6g %12.6g %12s  %s\n", p.name.c_str(), p.initial, p.value,
+                  p.std_error >= 0 ? std::to_string(p.std_error).c_str() : "-", id::ParamStatusName(p.status));
+    }
+    std::printf("  fit: RMS torque residual");
+    for (double e : res.fit.rms_error) std::printf(" %.3g", e);
+    std::printf(" N m; R^2");
+    for (double r : res.fit.r_squared) std::printf(" %.6f", r);
+    std::printf("\n");
+    for (const auto& w : res.warnings) std::printf("  warning: %s\n", w.c_str());
+    std::printf("  wrote %s%s%s\n", args.out.c_str(), args.out_robot.empty() ? "" : ", ", args.out_robot.c_str());
+  }
+  return 0;
+}
+
+int RunExcite(const ExciteArgs& args) {
+  const RobotParams<double> robot = ReadRobotOrScenario(args.robot);
+  id::ExcitationOptions opt;
+  opt.harmonics = args.harmonics;
+  opt.base_frequency_hz = args.base_frequency_hz;
+  opt.duration = args.duration;
+  opt.max_evaluations = args.max_evaluations;
+  opt.seed = args.seed;
+  try {
+    int n = 0;
+    DispatchMechanism(robot.type, [&](auto tag) { n = decltype(tag)::template Of<double>::kNumTask; });
+    opt.Validate(n);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(std::string("--") + e.what());
+  }
+  auto progress = [&](int evals, double cond) {
+    if (!args.quiet) std::fprintf(stderr, "\r  %d evaluations, best condition %.4g", evals, cond);
+  };
+  id::ExcitationResult res;
+  try {
+    res = id::DesignExcitation(robot, opt, progress);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(args.robot + ": " + e.what());
+  }
+  if (!args.quiet) std::fprintf(stderr, "\n");
+  nlohmann::json out;
+  out["description"] = "Excitation trajectory for identification, designed by fassmc excite: a sum of sines about "
+                       "the home pose minimizing the condition number of the torque Jacobian";
+  out["trajectory"] = TrajectoryToJson(res.trajectory);
+  out["duration"] = opt.duration;
+  out["design"] = {{"condition_number", res.condition},
+                   {"initial_condition_number", res.initial_condition},
+                   {"identifiable", res.identifiability.base},
+                   {"not_identifiable", res.identifiability.dependent},
+                   {"rank", res.identifiability.rank},
+                   {"min_inverse_singularity", res.min_inverse},
+                   {"min_direct_singularity", res.min_direct},
+                   {"max_joint_speed_rad_s", res.max_joint_speed},
+                   {"evaluations", res.evaluations},
+                   {"seconds", res.seconds},
+                   {"stop", res.stop_reason},
+                   {"harmonics", opt.harmonics},
+                   {"base_frequency_hz", opt.base_frequency_hz},
+                   {"limits", {{"min_inverse", opt.min_inverse},
+                               {"min_direct", opt.min_direct},
+                               {"max_joint_speed", opt.max_joint_speed}}}};
+  out["robot_file"] = args.robot;
+  out["fassmc_version"] = kVersion;
+  WriteFileAtomic(args.out, out.dump(2) + "\n");
+  if (!args.quiet) {
+    std::printf("fassmc excite: %s, %d harmonics of %.3g Hz over %.3g s\n", robot.type.c_str(), opt.harmonics,
+                opt.base_frequency_hz, opt.duration);
+    std::printf("  condition number %.4g (random start %.4g), rank %d, %d evaluations in %.2f s (%s)\n", res.condition,
+                res.initial_condition, res.identifiability.rank, res.evaluations, res.seconds, res.stop_reason.c_str());
+    std::printf("  singularity measures >= %.3g (inverse), %.3g (direct); joint speed <= %.3g rad/s\n",
+                res.min_inverse, res.min_direct, res.max_joint_speed);
+    std::printf("  wrote %s; record a log with: fassmc simulate --config SCENARIO.json --trajectory %s --out DIR\n",
+                args.out.c_str(), args.out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace fassmc
