@@ -537,24 +537,22 @@ IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& r
     fit(plain, &q, &first, {});
     setup.prior_scale = std::sqrt(2.0 * first.final_cost / std::max(1, first.num_residuals));
   }
-  fit(setup, &p, &report, progress);
-
-  // An identified parameter that ends at a bound cannot carry its whole
-  // combination with the others held at their priors (an inertia that would
-  // have to be negative, say). Then it goes to the end of the priority order
-  // and is held at its prior, and the next independent parameter carries the
-  // combination instead; a few rounds at most.
+  // An identified parameter that would have to leave its bounds to carry its
+  // whole combination with the others held at their priors (an inertia that
+  // would have to be negative, say) goes to the end of the priority order
+  // and is held at its prior; the next independent parameter carries the
+  // combination instead. One Gauss-Newton step from the initial guess (the
+  // torques are linear in most parameters) tells which before fitting; a
+  // parameter that still ends at a bound after the fit is handled the same way.
   auto at_bound = [&](const ParamVector& q, int k) {
     const double scale = std::max(std::abs(q[k]), 1e-12);
     return std::abs(q[k] - setup.lower[k]) <= 1e-9 * scale || std::abs(q[k] - setup.upper[k]) <= 1e-9 * scale;
   };
   std::vector<std::string> demoted;
-  for (int round = 0; round < 3 && !res.before.dependent.empty(); ++round) {
-    std::vector<std::string> blocked;
-    for (int k : setup.vary) {
-      if (at_bound(p, k)) blocked.push_back(names[k]);
-    }
-    if (blocked.empty()) break;
+  Eigen::VectorXd r0;
+  Eigen::MatrixXd J0;
+  fm.Evaluate(setup.initial.data(), &r0, &J0);
+  auto reselect = [&](const std::vector<std::string>& blocked) {
     std::vector<std::string> order;
     for (const std::string& n : opt.priority.empty() ? DefaultPriority() : opt.priority) {
       if (std::find(blocked.begin(), blocked.end(), n) == blocked.end() &&
@@ -564,31 +562,47 @@ IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& r
     }
     for (const std::string& n : demoted) order.push_back(n);
     for (const std::string& n : blocked) order.push_back(n);
-    const Identifiability again = AnalyzeIdentifiability(jacobian_at(setup.initial), free, order, opt.rank_tolerance);
-    if (again.base == res.before.base) break;
-    internal::SolveSetup next = setup;
-    next.vary.clear();
-    for (const std::string& n : again.base) next.vary.push_back(internal::ParamIndex(n));
-    next.priors.clear();
-    for (const auto& pr : setup.priors) {
-      if (std::find(next.vary.begin(), next.vary.end(), pr.first) != next.vary.end()) next.priors.push_back(pr);
-    }
-    ParamVector q = setup.initial;
-    internal::SolveReport rep;
-    fit(next, &q, &rep, progress);
-    bool better = false;
-    for (int k : next.vary) better = better || !at_bound(q, k);
-    if (rep.final_cost >= report.final_cost && !better) break;
+    const Identifiability again = AnalyzeIdentifiability(-J0, free, order, opt.rank_tolerance);
+    if (again.base == res.before.base) return false;
     for (const std::string& n : blocked) demoted.push_back(n);
-    res.warnings.push_back("the identified " + std::string(blocked.size() > 1 ? "parameters " : "parameter ") +
-                           [&] { std::string j; for (const auto& n : blocked) j += (j.empty() ? "" : ", ") + n; return j; }() +
-                           " ended at a bound with the others at their priors; held at the prior instead, so that "
-                           "other parameters carry the combination");
-    rep.iterations += report.iterations;
-    setup = next;
-    p = q;
-    report = rep;
+    std::string list;
+    for (const auto& n : blocked) list += (list.empty() ? "" : ", ") + n;
+    res.warnings.push_back(list + " would leave " + (blocked.size() > 1 ? "their bounds" : "its bounds") +
+                           " to carry " + (blocked.size() > 1 ? "their combinations" : "its combination") +
+                           " with the others at their priors; held at the prior, other parameters carry it");
     res.before = again;
+    setup.vary.clear();
+    for (const std::string& n : again.base) setup.vary.push_back(internal::ParamIndex(n));
+    std::vector<std::pair<int, double>> priors;
+    for (const auto& pr : setup.priors) {
+      if (std::find(setup.vary.begin(), setup.vary.end(), pr.first) != setup.vary.end()) priors.push_back(pr);
+    }
+    setup.priors = priors;
+    return true;
+  };
+  for (int round = 0; round < 3 && !res.before.dependent.empty(); ++round) {
+    Eigen::MatrixXd JB(J0.rows(), setup.vary.size());
+    for (size_t c = 0; c < setup.vary.size(); ++c) JB.col(c) = J0.col(setup.vary[c]);
+    const Eigen::VectorXd step = -JB.colPivHouseholderQr().solve(r0);
+    std::vector<std::string> blocked;
+    for (size_t c = 0; c < setup.vary.size(); ++c) {
+      const int k = setup.vary[c];
+      const double v = setup.initial[k] + step[c];
+      if (v < setup.lower[k] || v > setup.upper[k]) blocked.push_back(names[k]);
+    }
+    if (blocked.empty() || !reselect(blocked)) break;
+  }
+  fit(setup, &p, &report, progress);
+  for (int round = 0; round < 2 && !res.before.dependent.empty(); ++round) {
+    std::vector<std::string> blocked;
+    for (int k : setup.vary) {
+      if (at_bound(p, k)) blocked.push_back(names[k]);
+    }
+    if (blocked.empty() || !reselect(blocked)) break;
+    const int before = report.iterations;
+    p = setup.initial;
+    fit(setup, &p, &report, progress);
+    report.iterations += before;
   }
   res.iterations = report.iterations;
   res.initial_cost = report.initial_cost;
