@@ -145,12 +145,21 @@ ExcitationResult DesignExcitation(const RobotParams<double>& robot, const Excita
     }
     // The objective: log condition, plus a penalty that pushes back into the
     // feasible set (unreachable samples cost most).
+    // The best design that keeps every limit is the result, whatever point
+    // the search stops at (the penalty lets it graze a limit).
     int evaluations = 0;
+    std::vector<double> best_feasible;
+    double best_feasible_value = std::numeric_limits<double>::infinity();
     auto objective = [&](const std::vector<double>& z) {
       const Evaluation ev = Evaluate<Tag>(robot, MakeTrajectory(z, home, opt), opt, free);
       ++evaluations;
       if (!ev.reachable) return 1e3 + 1e2 * ev.violation;
-      return std::log10(ev.condition) + 1e2 * ev.violation;
+      const double value = std::log10(ev.condition) + 1e2 * ev.violation;
+      if (ev.violation == 0.0 && value < best_feasible_value) {
+        best_feasible_value = value;
+        best_feasible = z;
+      }
+      return value;
     };
     // A feasible random start: amplitudes shrunk until every constraint holds.
     std::mt19937_64 rng(opt.seed);
@@ -201,6 +210,7 @@ ExcitationResult DesignExcitation(const RobotParams<double>& robot, const Excita
     } catch (const nlopt::roundoff_limited&) {
       res.stop_reason = "stopped by round-off";
     }
+    if (!best_feasible.empty()) z = best_feasible;
     res.trajectory = MakeTrajectory(z, home, opt);
     const Evaluation ev = Evaluate<Tag>(robot, res.trajectory, opt, free);
     if (!ev.reachable || ev.violation > 0) {

@@ -123,6 +123,8 @@ struct TorqueResidual {
   const StateSamples* states;
   const Eigen::MatrixXd* tau;   // measured; null: residual = -tau_model
   int begin, end;
+  // The poses of the samples solved in double, if at hand: cast instead of recomputed.
+  const std::vector<typename ActiveJointModel<Mech>::Pose>* poses = nullptr;
 
   template <typename J>
   bool operator()(const J* p, J* r) const {
@@ -139,8 +141,12 @@ struct TorqueResidual {
         dth[i] = J(states->dtheta(s, i));
         ddth[i] = J(states->ddtheta(s, i));
       }
-      for (int j = 0; j < kNX; ++j) X[j] = J(states->X(s, j));
-      model.CalcPose(th, X, &q);
+      if (poses) {
+        q = (*poses)[s].template Cast<J>();
+      } else {
+        for (int j = 0; j < kNX; ++j) X[j] = J(states->X(s, j));
+        model.CalcPose(th, X, &q);
+      }
       const Vec<J, kN> t = model.CalcInverseDynamics(q, dth, ddth);
       for (int i = 0; i < kN; ++i) r[(s - begin) * kN + i] = (tau ? J((*tau)(s, i)) : J(0)) - t[i];
     }
@@ -201,7 +207,16 @@ class FilteredModel {
   static constexpr int kN = Tag::template Of<double>::kNumActive;
 
   FilteredModel(const RobotParams<double>& robot, const Data& data, int threads)
-      : robot_(robot), data_(data), threads_(std::max(1, threads)) {}
+      : robot_(robot), data_(data), threads_(std::max(1, threads)) {
+    // The kinematics do not depend on what is identified: solve every pose once.
+    using Mech = typename Tag::template Of<double>;
+    const ActiveJointModel<Mech> model(robot);
+    const StateSamples& st = data.states;
+    poses_.resize(st.theta.rows());
+    for (Eigen::Index s = 0; s < st.theta.rows(); ++s) {
+      model.CalcPose(st.theta.row(s).transpose(), st.X.row(s).transpose(), &poses_[s]);
+    }
+  }
 
   int num_residuals() const { return static_cast<int>(data_.prepared.rows.size()) * kN; }
 
@@ -219,7 +234,7 @@ class FilteredModel {
         std::vector<Jet> out(kChunk * kN);
         for (int b = begin; b < end; b += kChunk) {
           const int e = std::min(end, b + kChunk);
-          TorqueResidual<Tag>{&robot_, &data_.states, nullptr, b, e}(pj.data(), out.data());
+          TorqueResidual<Tag>{&robot_, &data_.states, nullptr, b, e, &poses_}(pj.data(), out.data());
           for (int s = b; s < e; ++s) {
             for (int i = 0; i < kN; ++i) {
               const Jet& v = out[(s - b) * kN + i];
@@ -232,7 +247,7 @@ class FilteredModel {
         std::vector<double> out(kChunk * kN);
         for (int b = begin; b < end; b += kChunk) {
           const int e = std::min(end, b + kChunk);
-          TorqueResidual<Tag>{&robot_, &data_.states, nullptr, b, e}(p, out.data());
+          TorqueResidual<Tag>{&robot_, &data_.states, nullptr, b, e, &poses_}(p, out.data());
           for (int s = b; s < e; ++s) {
             for (int i = 0; i < kN; ++i) model(s, i) = -out[(s - b) * kN + i];
           }
@@ -275,6 +290,7 @@ class FilteredModel {
   const RobotParams<double>& robot_;
   const Data& data_;
   int threads_;
+  std::vector<typename ActiveJointModel<typename Tag::template Of<double>>::Pose> poses_;
 };
 
 // One evaluation of FilteredModel shared by the residual blocks of all rows
@@ -408,8 +424,9 @@ void Solve(const IdentifyOptions& opt, ceres::LinearSolverType solver, const std
   so.max_num_iterations = opt.max_iterations;
   so.num_threads = NumThreads(opt);
   so.logging_type = ceres::SILENT;
-  so.function_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-12;
+  // Parameters to 1e-9 relative are far finer than any log determines them.
+  so.function_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-9;
   so.gradient_tolerance = 1e-14;
   ProgressCallback cb(progress);
   so.callbacks.push_back(&cb);
@@ -490,8 +507,12 @@ IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& r
   if (free.empty()) throw std::invalid_argument("free: expected at least one parameter to identify");
 
   // Identifiability at the initial guess decides which parameters are fitted.
-  res.before = AnalyzeIdentifiability(jacobian_at(internal::GetDynamicParams(robot)), free, opt.priority,
-                                      opt.rank_tolerance);
+  // The residual and its Jacobian at the initial guess serve the analysis
+  // and the check of bounds below.
+  Eigen::VectorXd r0;
+  Eigen::MatrixXd J0;
+  fm.Evaluate(internal::GetDynamicParams(robot).data(), &r0, &J0);
+  res.before = AnalyzeIdentifiability(-J0, free, opt.priority, opt.rank_tolerance);
 
   internal::SolveSetup setup;
   setup.initial = internal::GetDynamicParams(robot);
@@ -549,9 +570,6 @@ IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& r
     return std::abs(q[k] - setup.lower[k]) <= 1e-9 * scale || std::abs(q[k] - setup.upper[k]) <= 1e-9 * scale;
   };
   std::vector<std::string> demoted;
-  Eigen::VectorXd r0;
-  Eigen::MatrixXd J0;
-  fm.Evaluate(setup.initial.data(), &r0, &J0);
   auto reselect = [&](const std::vector<std::string>& blocked) {
     std::vector<std::string> order;
     for (const std::string& n : opt.priority.empty() ? DefaultPriority() : opt.priority) {

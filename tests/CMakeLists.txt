@@ -43,3 +43,14 @@ target_compile_definitions(tuning_cli_test PRIVATE
 
 fassmc_add_test(identify_test identification/identify_test.cc)
 target_link_libraries(identify_test PRIVATE fassmc_identification)
+fassmc_add_test(filter_test identification/filter_test.cc)
+target_link_libraries(filter_test PRIVATE fassmc_identification)
+fassmc_add_test(excitation_test identification/excitation_test.cc)
+target_link_libraries(excitation_test PRIVATE fassmc_identification)
+
+fassmc_add_test(identify_cli_test experiments/identify_cli_test.cc)
+add_dependencies(identify_cli_test fassmc)
+target_link_libraries(identify_cli_test PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(identify_cli_test PRIVATE
+  FASSMC_BINARY="$<TARGET_FILE:fassmc>"
+  FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

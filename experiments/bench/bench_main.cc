@@ -9,6 +9,8 @@
 #include "io/tuning_config.h"
 #include "models/registry.h"
 #include "tuning/problem.h"
+#include "identification/excitation.h"
+#include "identification/identify.h"
 
 namespace fassmc {
 namespace {
@@ -174,6 +176,74 @@ void BM_TuningCostAndGradient(benchmark::State& state) {
   state.counters["evaluations_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TuningCostAndGradient)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Identification of a 12 s log at 1 kHz (experiments/identification/record.json
+// on its held-out sum of sines, noise-free): every dynamic parameter free,
+// from the nominal robot, by each method; and the excitation design.
+struct IdentificationCase {
+  RobotParams<double> nominal;
+  identification::Recording rec;
+};
+
+const IdentificationCase& TwelveSecondLog() {
+  static const IdentificationCase c = [] {
+    const std::string dir = std::string(FASSMC_SOURCE_DIR) + "/experiments/identification/";
+    Scenario sc = ReadScenario(dir + "record.json");
+    ApplyTrajectoryFile(dir + "heldout_trajectory.json", /*duration_given=*/true, &sc);
+    sc.sim.duration = 12.0;
+    using Mech = ThreeRrr<double>;
+    const ActiveJointModel<Mech> model(sc.robot), plant(MakePlantParams(sc.robot, sc.plant));
+    auto ctrl = MakeController<Mech>(sc.controller, model);
+    const auto run = Simulate(plant, sc.plant, model, ctrl.get(), sc.trajectory, sc.sim);
+    IdentificationCase out{sc.robot, {}};
+    const int n = static_cast<int>(run.samples.size());
+    out.rec.theta.resize(n, 3);
+    out.rec.dtheta.resize(n, 3);
+    out.rec.tau.resize(n, 3);
+    for (int k = 0; k < n; ++k) {
+      out.rec.t.push_back(run.samples[k].t);
+      out.rec.theta.row(k) = run.samples[k].theta.transpose();
+      out.rec.dtheta.row(k) = run.samples[k].dtheta.transpose();
+      out.rec.tau.row(k) = run.samples[k].tau.transpose();
+    }
+    return out;
+  }();
+  return c;
+}
+
+void Identify(benchmark::State& state, identification::Method method) {
+  const IdentificationCase& c = TwelveSecondLog();
+  identification::IdentifyOptions opt;
+  opt.method = method;
+  int iterations = 0;
+  for (auto _ : state) {
+    const auto r = identification::Identify(c.nominal, c.rec, opt);
+    iterations = r.iterations;
+    benchmark::DoNotOptimize(r.final_cost);
+  }
+  state.counters["samples"] = c.rec.num_samples();
+  state.counters["solver_iterations"] = iterations;
+}
+void BM_IdentifyEquationError(benchmark::State& state) { Identify(state, identification::Method::kEquationError); }
+void BM_IdentifyOutputError(benchmark::State& state) { Identify(state, identification::Method::kOutputError); }
+BENCHMARK(BM_IdentifyEquationError)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_IdentifyOutputError)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+void BM_ExcitationDesign(benchmark::State& state) {
+  const RobotParams<double> robot = ThreeRrr<double>::DefaultParams();
+  identification::ExcitationOptions opt;
+  opt.max_evaluations = static_cast<int>(state.range(0));
+  int evaluations = 0;
+  double condition = 0;
+  for (auto _ : state) {
+    const auto r = identification::DesignExcitation(robot, opt);
+    evaluations = r.evaluations;
+    condition = r.condition;
+  }
+  state.counters["evaluations"] = evaluations;
+  state.counters["condition"] = condition;
+}
+BENCHMARK(BM_ExcitationDesign)->Arg(800)->Arg(2000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 }  // namespace fassmc

@@ -8,7 +8,7 @@
 //   static RobotParams<double> DefaultParams();
 //   static Vec<double, kNumTask> HomePose();
 //   static const char* const* TaskNames();
-//   struct Pose { VecA theta; VecX X; VecA residual; MatXX J_closure_inv;
+//   struct Pose { VecA theta; VecX X; VecA residual; MatXX J_closure_inv;  (and Cast<U>(): the pose in scalar U)
 //                 MatXX J_x, J_x_inv; VecA J_theta, sin_rel; MatOA Psi; ... };
 //   explicit Mech(const RobotParams<T>&);
 //   bool CalcInverseKinematics(const VecX& X, VecA* theta, int* chain) const;

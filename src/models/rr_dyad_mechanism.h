@@ -82,6 +82,35 @@ class RrDyadMechanism {
     MatOA Psi;        // d theta_O / d theta_a (paper eq. 2)
     bool theta_valid = false;  // B, e_theta computed for `theta`
     bool psi_valid = false;    // Psi computed
+
+    // The same configuration in another scalar, every derivative zero: a
+    // pose solved once in double serves dynamics whose inertial parameters
+    // are Jets (identification), since the kinematics do not depend on them.
+    template <typename U>
+    typename RrDyadMechanism<U, Platform>::Pose Cast() const {
+      typename RrDyadMechanism<U, Platform>::Pose q;
+      q.theta = theta.template cast<U>();
+      q.X = X.template cast<U>();
+      for (int i = 0; i < kNumActive; ++i) {
+        q.B[i] = B[i].template cast<U>();
+        q.C[i] = C[i].template cast<U>();
+        q.e_theta[i] = e_theta[i].template cast<U>();
+        q.u[i] = u[i].template cast<U>();
+        q.n[i] = n[i].template cast<U>();
+        q.dC[i] = dC[i].template cast<U>();
+      }
+      q.sin_rel = sin_rel.template cast<U>();
+      q.cos_rel = cos_rel.template cast<U>();
+      q.residual = residual.template cast<U>();
+      q.J_closure_inv = J_closure_inv.template cast<U>();
+      q.J_x = J_x.template cast<U>();
+      q.J_theta = J_theta.template cast<U>();
+      q.J_x_inv = J_x_inv.template cast<U>();
+      q.Psi = Psi.template cast<U>();
+      q.theta_valid = theta_valid;
+      q.psi_valid = psi_valid;
+      return q;
+    }
   };
 
   static RobotParams<double> DefaultParams() { return Platform::DefaultParams(); }
