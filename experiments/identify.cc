@@ -1,6 +1,7 @@
 // fassmc identify: the robot's dynamic parameters from a recorded log, with
 // what the log does and does not determine; and fassmc excite: a trajectory
 // designed to make that log informative.
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -46,6 +47,25 @@ nlohmann::json IdentifiabilityToJson(const id::Identifiability& a) {
 
 nlohmann::json Nullable(double v) { return v >= 0 ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
+// A library error about a log, as one line naming the file; its "row N"
+// (a 1-based data row) becomes the file's row, the header being row 1, as
+// ReadCsv and ReadRecording count them.
+ConfigError LogError(const std::string& path, const std::string& message) {
+  std::string what = message;
+  const std::string key = ": row ";
+  const size_t at = what.find(key);
+  if (at != std::string::npos) {
+    const size_t begin = at + key.size();
+    size_t end = begin;
+    while (end < what.size() && std::isdigit(static_cast<unsigned char>(what[end]))) ++end;
+    if (end > begin) {
+      const int row = std::stoi(what.substr(begin, end - begin));
+      what = what.substr(0, begin) + std::to_string(row + 1) + what.substr(end);
+    }
+  }
+  return ConfigError(path + ": " + what);
+}
+
 }  // namespace
 
 int RunIdentify(const IdentifyArgs& args) {
@@ -69,7 +89,7 @@ int RunIdentify(const IdentifyArgs& args) {
   } catch (const ConfigError&) {
     throw;
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(args.log + ": " + e.what());
+    throw LogError(args.log, e.what());
   }
 
   nlohmann::json out;
@@ -115,7 +135,7 @@ int RunIdentify(const IdentifyArgs& args) {
     try {
       v = id::PredictTorques(res.robot, held_out, opt.preprocess);
     } catch (const std::invalid_argument& e) {
-      throw ConfigError(args.validate + ": " + e.what());
+      throw LogError(args.validate, e.what());
     }
     out["validation"] = FitToJson(v);
     out["validation"]["log"] = args.validate;
@@ -146,8 +166,13 @@ int RunIdentify(const IdentifyArgs& args) {
                 res.before.free.size(), res.after.condition, res.iterations, res.seconds);
     std::printf("  %-5s %12s %12s %12s  %s\n", "param", "initial", "value", "std error", "status");
     for (const auto& p : res.params) {
-      std::printf("  %-5s %12.6g %12.6g %12s  %s\n", p.name.c_str(), p.initial, p.value,
-                  p.std_error >= 0 ? std::to_string(p.std_error).c_str() : "-", id::ParamStatusName(p.status));
+      char se[32] = "-";
+      if (p.std_error >= 0) std::snprintf(se, sizeof se, "%.3g", p.std_error);
+      std::printf("  %-5s %12.6g %12.6g %12s  %s\n", p.name.c_str(), p.initial, p.value, se,
+                  id::ParamStatusName(p.status));
+    }
+    for (const auto& b : res.base) {
+      if (b.terms.size() > 1) std::printf("  base parameter: %s = %.6g\n", b.Formula().c_str(), b.value);
     }
     std::printf("  fit: RMS torque residual");
     for (double e : res.fit.rms_error) std::printf(" %.3g", e);

@@ -7,7 +7,13 @@
 #   2. the tuning job: the four sliding-mode controllers tuned with the same
 #      cost, scenarios and budget (runs/tuning/gains/), then validated on
 #      held-out scenarios with CVODE and a Monte Carlo (runs/tuning/validation/),
-#      printing the validation table. About two minutes on two cores.
+#      printing the validation table;
+#   3. identification (runs/identification/): an excitation design, logs
+#      recorded on a plant that differs from the nominal robot (clean and with
+#      sensor noise), the robot identified from each and checked on a held-out
+#      log, then FASSMC tuned on the identified robot and on the nominal one
+#      and both validated on the true plant.
+# About four minutes on two cores.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 out=${1:-$root/runs}
@@ -18,3 +24,5 @@ echo
 "$build/fassmc" compare --config "$root/experiments/paper/paper.json" --out "$out/paper"
 echo
 "$root/experiments/tuning/run.sh" "$build" "$out/tuning"
+echo
+"$root/experiments/identification/run.sh" "$build" "$out/identification"

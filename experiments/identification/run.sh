@@ -32,6 +32,20 @@ echo "== identification"
   --config "$here/identify_output_error.json" --validate "$out/record_noisy/heldout/recording.csv" \
   --out "$out/id_noisy_output_error.json" --quiet
 
+echo "== the model alone: the same gains with the nominal and with the identified robot as model, on the true plant"
+"$fassmc" compare --config "$here/compare_models.json" --out "$out/model_nominal" --no-figures --quiet
+"$fassmc" compare --config "$here/compare_models.json" --robot "$out/robot_noisy.json" --out "$out/model_identified" --no-figures --quiet
+python3 - "$out" <<'PY' 2>/dev/null || true
+import json, sys
+out = sys.argv[1]
+print("| controller | model | planar RMS [mm] | RMS after 1 s [mm] | peak tau [N m] |")
+print("| --- | --- | --- | --- | --- |")
+for c in ("computed_torque", "fassmc"):
+    for tag in ("nominal", "identified"):
+        m = json.load(open(f"{out}/model_{tag}/metrics.json"))["controllers"][c]
+        print(f"| {c} | {tag} | {1e3 * m['planar_error_m']['rms']:.3f} | {1e3 * m['planar_error_after_m']['rms']:.3f} | {m['peak_torque_nm']:.2f} |")
+PY
+
 echo "== tuning FASSMC on the identified robot (from the noisy log) and on the nominal one"
 "$fassmc" tune --config "$here/tune_fassmc.json" --robot "$out/robot_noisy.json" --out "$out/gains_identified.json" --quiet
 "$fassmc" tune --config "$here/tune_fassmc.json" --out "$out/gains_nominal.json" --quiet

@@ -15,6 +15,9 @@ Recording ReadRecording(const std::string& path, int num_joints) {
   // The number of joints the log has, from its theta columns.
   int log_joints = 0;
   while (csv.HasColumn(name("theta", log_joints))) ++log_joints;
+  if (log_joints == 0) {
+    throw ConfigError(path + ": missing column \"theta1\" (a log has t, theta1..n, dtheta1..n, tau1..n)");
+  }
   if (log_joints != num_joints) {
     throw ConfigError(path + ": the log has " + std::to_string(log_joints) + " joints (theta1..theta" +
                       std::to_string(log_joints) + "), the robot has " + std::to_string(num_joints));
