@@ -1,7 +1,6 @@
 // fassmc identify: the robot's dynamic parameters from a recorded log, with
 // what the log does and does not determine; and fassmc excite: a trajectory
 // designed to make that log informative.
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -28,7 +27,9 @@ int NumJoints(const RobotParams<double>& robot) {
 
 nlohmann::json FitToJson(const id::TorqueFit& f) {
   nlohmann::json share = nlohmann::json::array();
-  for (size_t i = 0; i < f.rms_error.size(); ++i) share.push_back(f.rms_torque[i] > 0 ? f.rms_error[i] / f.rms_torque[i] : 0.0);
+  for (size_t i = 0; i < f.rms_error.size(); ++i) {
+    share.push_back(f.rms_torque[i] > 0 ? f.rms_error[i] / f.rms_torque[i] : 0.0);
+  }
   return {{"rms_error_nm", f.rms_error},
           {"rms_torque_nm", f.rms_torque},
           {"share_of_rms_torque", share},
@@ -50,22 +51,6 @@ nlohmann::json Nullable(double v) { return v >= 0 ? nlohmann::json(v) : nlohmann
 // A library error about a log, as one line naming the file; its "row N"
 // (a 1-based data row) becomes the file's row, the header being row 1, as
 // ReadCsv and ReadRecording count them.
-ConfigError LogError(const std::string& path, const std::string& message) {
-  std::string what = message;
-  const std::string key = ": row ";
-  const size_t at = what.find(key);
-  if (at != std::string::npos) {
-    const size_t begin = at + key.size();
-    size_t end = begin;
-    while (end < what.size() && std::isdigit(static_cast<unsigned char>(what[end]))) ++end;
-    if (end > begin) {
-      const int row = std::stoi(what.substr(begin, end - begin));
-      what = what.substr(0, begin) + std::to_string(row + 1) + what.substr(end);
-    }
-  }
-  return ConfigError(path + ": " + what);
-}
-
 }  // namespace
 
 int RunIdentify(const IdentifyArgs& args) {

@@ -1,5 +1,6 @@
 #include "io/identification_io.h"
 
+#include <cctype>
 #include <map>
 
 #include "io/csv.h"
@@ -8,6 +9,23 @@ namespace fassmc {
 
 using identification::IdentifyOptions;
 using identification::Recording;
+
+ConfigError LogError(const std::string& path, const std::string& message) {
+  // "row N" of the library counts data rows from 1; the file's count the header too.
+  std::string what = message;
+  const std::string key = ": row ";
+  const size_t at = what.find(key);
+  if (at != std::string::npos) {
+    const size_t begin = at + key.size();
+    size_t end = begin;
+    while (end < what.size() && std::isdigit(static_cast<unsigned char>(what[end]))) ++end;
+    if (end > begin) {
+      const int row = std::stoi(what.substr(begin, end - begin));
+      what = what.substr(0, begin) + std::to_string(row + 1) + what.substr(end);
+    }
+  }
+  return ConfigError(path + ": " + what);
+}
 
 Recording ReadRecording(const std::string& path, int num_joints) {
   const CsvTable csv = ReadCsv(path);
@@ -50,16 +68,7 @@ Recording ReadRecording(const std::string& path, int num_joints) {
   try {
     identification::ValidateRecording(rec);
   } catch (const std::invalid_argument& e) {
-    // Rows in messages count the header as row 1, as ReadCsv does.
-    std::string what = e.what();
-    const std::string key = ": row ";
-    const size_t at = what.find(key);
-    if (at != std::string::npos) {
-      const size_t end = what.find(':', at + key.size());
-      const int row = std::stoi(what.substr(at + key.size(), end - at - key.size()));
-      what = what.substr(0, at) + key + std::to_string(row + 1) + what.substr(end);
-    }
-    throw ConfigError(path + ": " + what);
+    throw LogError(path, e.what());
   }
   return rec;
 }

@@ -19,6 +19,10 @@ namespace fassmc {
 // of joints, a non-finite value, time that does not increase or is irregular.
 identification::Recording ReadRecording(const std::string& path, int num_joints);
 
+// A library message about the log as a ConfigError naming the file, its
+// "row N" (data rows from 1) turned into the file's row (the header is row 1).
+ConfigError LogError(const std::string& path, const std::string& message);
+
 // The identification config; a missing key takes the default.
 identification::IdentifyOptions ReadIdentifyConfig(const std::string& path);
 nlohmann::json IdentifyOptionsToJson(const identification::IdentifyOptions& opt);
