@@ -45,6 +45,9 @@ class CliFixture : public ::testing::Test {
     return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, ss.str(), out};
   }
 
+  // A path in the source tree, e.g. Src("experiments/paper/paper.json").
+  static std::string Src(const std::string& rel) { return std::string(FASSMC_SOURCE_DIR) + "/" + rel; }
+
   std::filesystem::path dir_;
 };
 

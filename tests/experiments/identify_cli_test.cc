@@ -26,7 +26,6 @@ using fassmc::testing::Outcome;
 
 class IdentifyCliTest : public fassmc::testing::CliFixture {
  protected:
-  static std::string Src(const std::string& rel) { return std::string(FASSMC_SOURCE_DIR) + "/" + rel; }
   static std::string Quote(const std::string& s) { return "'" + s + "'"; }
   static std::string Record() { return Src("experiments/identification/record.json"); }
 

@@ -27,7 +27,6 @@ using fassmc::testing::Outcome;
 
 class TuningCliTest : public fassmc::testing::CliFixture {
  protected:
-  std::string Src(const std::string& rel) { return std::string(FASSMC_SOURCE_DIR) + "/" + rel; }
   std::string With(const std::string& rel, const std::function<void(json&)>& change, const std::string& name) {
     json j = json::parse(std::ifstream(Src(rel)));
     change(j);
