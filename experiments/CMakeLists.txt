@@ -14,6 +14,7 @@ add_library(fassmc_experiments
   io/tuning_config.cc
   dynamics.cc
   identify.cc
+  interrupt.cc
   io/identification_io.cc
 )
 target_include_directories(fassmc_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

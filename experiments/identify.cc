@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "interrupt.h"
 #include "common/version.h"
 #include "identification/excitation.h"
 #include "identification/identify.h"
@@ -70,7 +71,9 @@ int RunIdentify(const IdentifyArgs& args) {
   };
   id::IdentifyResult res;
   try {
-    res = id::Identify(robot, rec, opt, progress);
+    // Ctrl-C stops the solver; what it reached is still written, marked interrupted.
+    const InterruptScope interrupt;
+    res = id::Identify(robot, rec, opt, progress, interrupt.flag());
   } catch (const ConfigError&) {
     throw;
   } catch (const std::invalid_argument& e) {
@@ -141,6 +144,7 @@ int RunIdentify(const IdentifyArgs& args) {
                    {"seconds", res.seconds}};
   if (res.method == id::Method::kOutputError) out["solver"]["windows"] = res.num_windows;
   out["warnings"] = res.warnings;
+  out["interrupted"] = res.interrupted;
   out["fassmc_version"] = kVersion;
   out["git_commit"] = kGitCommit;
   WriteFileAtomic(args.out, out.dump(2) + "\n");
@@ -167,7 +171,7 @@ int RunIdentify(const IdentifyArgs& args) {
     for (const auto& w : res.warnings) std::printf("  warning: %s\n", w.c_str());
     std::printf("  wrote %s%s%s\n", args.out.c_str(), args.out_robot.empty() ? "" : ", ", args.out_robot.c_str());
   }
-  return 0;
+  return res.interrupted ? 130 : 0;
 }
 
 int RunExcite(const ExciteArgs& args) {
@@ -190,7 +194,9 @@ int RunExcite(const ExciteArgs& args) {
   };
   id::ExcitationResult res;
   try {
-    res = id::DesignExcitation(robot, opt, progress);
+    // Ctrl-C stops the search; the best design so far is still written.
+    const InterruptScope interrupt;
+    res = id::DesignExcitation(robot, opt, progress, interrupt.flag());
   } catch (const std::invalid_argument& e) {
     throw ConfigError(args.robot + ": " + e.what());
   }
@@ -229,7 +235,7 @@ int RunExcite(const ExciteArgs& args) {
     std::printf("  wrote %s; record a log with: fassmc simulate --config SCENARIO.json --trajectory %s --out DIR\n",
                 args.out.c_str(), args.out.c_str());
   }
-  return 0;
+  return res.stop_reason == "interrupted" ? 130 : 0;
 }
 
 }  // namespace fassmc

@@ -1,12 +1,12 @@
 // fassmc tune and fassmc gradcheck: a tuning job's search with NLopt, and the
 // check of its exact gradient against central differences.
-#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 
 #include "commands.h"
+#include "interrupt.h"
 #include "common/version.h"
 #include "io/files.h"
 #include "io/run_output.h"
@@ -18,9 +18,6 @@
 
 namespace fassmc {
 namespace {
-
-std::atomic<bool> g_interrupt{false};
-extern "C" void OnSignal(int) { g_interrupt.store(true); }
 
 // The metrics of one scenario under a controller (RK4, double).
 template <class Mech>
@@ -63,10 +60,6 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
                  job.search.algorithm.c_str(), gradient ? "exact gradients" : "derivative-free",
                  job.search.maxeval, job.search.maxtime);
   }
-  // SIGINT / SIGTERM stop the search; the best gains so far are still written.
-  g_interrupt.store(false);
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
   auto progress = [&](const tuning::SearchProgress& p) {
     if (args.quiet) return;
     const double left_eval = (job.search.maxeval - p.evaluation) / std::max(p.evaluations_per_second, 1e-9);
@@ -75,9 +68,11 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
                  p.cost, p.best_cost, p.evaluations_per_second, std::max(0.0, left));
     std::fflush(stderr);
   };
-  const tuning::SearchResult r = tuning::Search(objective, x0, lower, upper, job.search, &g_interrupt, progress);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  // SIGINT / SIGTERM stop the search; the best gains so far are still written.
+  const tuning::SearchResult r = [&] {
+    const InterruptScope interrupt;
+    return tuning::Search(objective, x0, lower, upper, job.search, interrupt.flag(), progress);
+  }();
   if (!args.quiet) std::fprintf(stderr, "\n");
 
   // The gain set: the tuned controller, costs and metrics before and after, provenance.

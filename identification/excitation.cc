@@ -114,7 +114,8 @@ Evaluation Evaluate(const RobotParams<double>& robot, const TrajectoryOptions& t
 }  // namespace
 
 ExcitationResult DesignExcitation(const RobotParams<double>& robot, const ExcitationOptions& opt,
-                                  const std::function<void(int, double)>& progress) {
+                                  const std::function<void(int, double)>& progress,
+                                  const std::atomic<bool>* interrupt) {
   const auto start = std::chrono::steady_clock::now();
   ExcitationResult res;
   DispatchMechanism(robot.type, [&](auto tag) {
@@ -191,10 +192,12 @@ ExcitationResult DesignExcitation(const RobotParams<double>& robot, const Excita
       const std::function<void(int, double)>* progress;
       int* evaluations;
       double* best;
-    } ctx{&objective, &progress, &evaluations, &best};
+      const std::atomic<bool>* interrupt;
+    } ctx{&objective, &progress, &evaluations, &best, interrupt};
     search.set_min_objective(
         [](const std::vector<double>& x, std::vector<double>&, void* data) {
           auto* c = static_cast<Context*>(data);
+          if (c->interrupt && c->interrupt->load()) throw nlopt::forced_stop();
           const double v = (*c->f)(x);
           if (v < *c->best) *c->best = v;
           if (*c->progress && *c->evaluations % 50 == 0) (*c->progress)(*c->evaluations, std::pow(10.0, *c->best));
@@ -209,6 +212,8 @@ ExcitationResult DesignExcitation(const RobotParams<double>& robot, const Excita
                                                       : "converged";
     } catch (const nlopt::roundoff_limited&) {
       res.stop_reason = "stopped by round-off";
+    } catch (const nlopt::forced_stop&) {
+      res.stop_reason = "interrupted";
     }
     if (!best_feasible.empty()) z = best_feasible;
     res.trajectory = MakeTrajectory(z, home, opt);

@@ -6,6 +6,7 @@
 // below a joint-speed limit. Searched with NLopt (derivative-free subplex).
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -48,8 +49,11 @@ struct ExcitationResult {
 };
 
 // Throws std::invalid_argument when no feasible start is found (a robot whose
-// home pose is too close to a singularity for the limits, say).
+// home pose is too close to a singularity for the limits, say). `progress`
+// gets (evaluations, best condition) every 50 evaluations; once *interrupt is
+// set the search stops with the best design so far (stop_reason "interrupted").
 ExcitationResult DesignExcitation(const RobotParams<double>& robot, const ExcitationOptions& opt,
-                                  const std::function<void(int, double)>& progress = {});
+                                  const std::function<void(int, double)>& progress = {},
+                                  const std::atomic<bool>* interrupt = nullptr);
 
 }  // namespace fassmc::identification

@@ -378,11 +378,13 @@ struct PriorResidual {
 
 namespace internal {
 
-ProgressCallback::ProgressCallback(const std::function<void(int, double)>& f) : f_(f) {}
+ProgressCallback::ProgressCallback(const std::function<void(int, double)>& f, const std::atomic<bool>* interrupt)
+    : f_(f), interrupt_(interrupt) {}
 
 ceres::CallbackReturnType ProgressCallback::operator()(const ceres::IterationSummary& s) {
   if (f_) f_(s.iteration, s.cost);
-  return ceres::SOLVER_CONTINUE;
+  // Terminating "successfully" keeps the parameters of the last accepted step.
+  return interrupt_ && interrupt_->load() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
 }
 
 ceres::LossFunction* MakeLoss(Loss loss, double scale) {
@@ -418,7 +420,7 @@ int NumThreads(const IdentifyOptions& opt) {
 }
 
 void Solve(const IdentifyOptions& opt, ceres::LinearSolverType solver, const std::function<void(int, double)>& progress,
-           ceres::Problem* problem, SolveReport* report) {
+           const std::atomic<bool>* interrupt, ceres::Problem* problem, SolveReport* report) {
   ceres::Solver::Options so;
   so.linear_solver_type = solver;
   so.max_num_iterations = opt.max_iterations;
@@ -428,7 +430,7 @@ void Solve(const IdentifyOptions& opt, ceres::LinearSolverType solver, const std
   so.function_tolerance = 1e-10;
   so.parameter_tolerance = 1e-9;
   so.gradient_tolerance = 1e-14;
-  ProgressCallback cb(progress);
+  ProgressCallback cb(progress, interrupt);
   so.callbacks.push_back(&cb);
   ceres::Solver::Summary summary;
   ceres::Solve(so, problem, &summary);
@@ -478,13 +480,13 @@ void FitEquationError(const FilteredModel<Tag>& fm, const IdentifyOptions& opt, 
   }
   IdentifyOptions serial = opt;
   serial.threads = 1;  // the shared evaluation has its own threads
-  internal::Solve(serial, ceres::DENSE_QR, progress, &problem, report);
+  internal::Solve(serial, ceres::DENSE_QR, progress, setup.interrupt, &problem, report);
   internal::ComputeCovariance(p->data(), &problem, /*sparse=*/false, 1, report);
 }
 
 template <class Tag>
 IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt,
-                            const std::function<void(int, double)>& progress) {
+                            const std::function<void(int, double)>& progress, const std::atomic<bool>* interrupt) {
   const auto start = std::chrono::steady_clock::now();
   const std::vector<std::string>& names = DynamicParamNames();
   IdentifyResult res;
@@ -515,6 +517,8 @@ IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& r
   res.before = AnalyzeIdentifiability(-J0, free, opt.priority, opt.rank_tolerance);
 
   internal::SolveSetup setup;
+  setup.interrupt = interrupt;
+  auto stopped = [&] { return interrupt && interrupt->load(); };
   setup.initial = internal::GetDynamicParams(robot);
   for (int k = 0; k < kNumParams; ++k) {
     const std::string& name = names[k];
@@ -611,7 +615,7 @@ IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& r
     if (blocked.empty() || !reselect(blocked)) break;
   }
   fit(setup, &p, &report, progress);
-  for (int round = 0; round < 2 && !res.before.dependent.empty(); ++round) {
+  for (int round = 0; round < 2 && !res.before.dependent.empty() && !stopped(); ++round) {
     std::vector<std::string> blocked;
     for (int k : setup.vary) {
       if (at_bound(p, k)) blocked.push_back(names[k]);
@@ -622,6 +626,8 @@ IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& r
     fit(setup, &p, &report, progress);
     report.iterations += before;
   }
+  res.interrupted = stopped();
+  if (res.interrupted) res.warnings.push_back("interrupted: the values are where the solver had got to");
   res.iterations = report.iterations;
   res.initial_cost = report.initial_cost;
   res.final_cost = report.final_cost;
@@ -810,11 +816,11 @@ Eigen::MatrixXd CalcTorqueJacobian(const RobotParams<double>& robot, const State
 }
 
 IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt,
-                        const std::function<void(int, double)>& progress) {
+                        const std::function<void(int, double)>& progress, const std::atomic<bool>* interrupt) {
   opt.Validate();
   ValidateRecording(rec);
   IdentifyResult res;
-  DispatchMechanism(robot.type, [&](auto tag) { res = IdentifyWith<decltype(tag)>(robot, rec, opt, progress); });
+  DispatchMechanism(robot.type, [&](auto tag) { res = IdentifyWith<decltype(tag)>(robot, rec, opt, progress, interrupt); });
   return res;
 }
 

@@ -20,6 +20,7 @@
 // ceres::Covariance, scaled by the residual variance.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <map>
 #include <string>
@@ -126,15 +127,18 @@ struct IdentifyResult {
   double seconds = 0.0;
   int num_samples = 0;              // samples fitted
   int num_windows = 0;              // output error
+  bool interrupted = false;         // stopped early by *interrupt: the best point so far
 };
 
 // Identifies `robot`'s dynamic parameters from `rec`; `robot` gives the
 // geometry (known) and the initial guess and priors. Throws
 // std::invalid_argument on bad input: a log for another number of joints,
 // angles that the robot's loops cannot close, bad options.
-// `progress`, if given, is called after every solver iteration with (iteration, cost).
+// `progress`, if given, is called after every solver iteration with (iteration, cost);
+// once *interrupt is set the solver stops and the result holds the point reached.
 IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt,
-                        const std::function<void(int, double)>& progress = {});
+                        const std::function<void(int, double)>& progress = {},
+                        const std::atomic<bool>* interrupt = nullptr);
 
 // The torques of `robot` on `rec`, prepared as for identification, against
 // the measured (prepared) torques.

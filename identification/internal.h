@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <functional>
 #include <limits>
 #include <string>
@@ -70,16 +71,18 @@ struct SolveSetup {
   std::vector<int> vary;        // indices of the identified parameters
   std::vector<std::pair<int, double>> priors;  // (index, std) on varied parameters
   double prior_scale = 1.0;     // residual standard deviation the priors are expressed in
+  const std::atomic<bool>* interrupt = nullptr;  // stops the solver when set
 };
 
 // Ceres plumbing both methods use.
 class ProgressCallback : public ceres::IterationCallback {
  public:
-  explicit ProgressCallback(const std::function<void(int, double)>& f);
+  ProgressCallback(const std::function<void(int, double)>& f, const std::atomic<bool>* interrupt);
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override;
 
  private:
   const std::function<void(int, double)>& f_;
+  const std::atomic<bool>* interrupt_;
 };
 ceres::LossFunction* MakeLoss(Loss loss, double scale);  // null for kNone
 // The parameter block p: fixed coordinates (a SubsetManifold), bounds, priors.
@@ -87,7 +90,7 @@ void AddParameterBlock(const SolveSetup& setup, double* p, ceres::Problem* probl
 int NumThreads(const IdentifyOptions& opt);
 // Levenberg-Marquardt with the options' budget; fills the report's counts and costs.
 void Solve(const IdentifyOptions& opt, ceres::LinearSolverType solver, const std::function<void(int, double)>& progress,
-           ceres::Problem* problem, SolveReport* report);
+           const std::atomic<bool>* interrupt, ceres::Problem* problem, SolveReport* report);
 // The unscaled covariance of p into report (or the reason it failed).
 bool ComputeCovariance(double* p, ceres::Problem* problem, bool sparse, int threads, SolveReport* report);
 

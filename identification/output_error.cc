@@ -121,7 +121,7 @@ void Fit(const RobotParams<double>& robot, const Recording& rec, const IdentifyO
   }
   // The state after the last window only closes the last residual (weight 0).
   problem.SetParameterBlockConstant(x0.back().data());
-  Solve(opt, ceres::SPARSE_NORMAL_CHOLESKY, progress, &problem, report);
+  Solve(opt, ceres::SPARSE_NORMAL_CHOLESKY, progress, setup.interrupt, &problem, report);
   ComputeCovariance(p->data(), &problem, /*sparse=*/true, NumThreads(opt), report);
 }
 

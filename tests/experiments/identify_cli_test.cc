@@ -11,11 +11,17 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <chrono>
+#include <csignal>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace {
 
@@ -277,6 +283,50 @@ TEST_F(IdentifyCliTest, IdentifyAndExciteHaveHelp) {
   EXPECT_EQ(e.status, 0);
   EXPECT_NE(e.out.find("--max-evaluations"), std::string::npos) << e.out;
   EXPECT_EQ(Run("identify --robot " + Quote(Record())).status, 2) << "missing required options";
+}
+
+// Runs fassmc with `args`, sends SIGINT after `ms`, and returns the exit status.
+int RunAndInterrupt(const std::vector<std::string>& args, int ms) {
+  std::vector<char*> argv{const_cast<char*>(FASSMC_BINARY)};
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execv(FASSMC_BINARY, argv.data());
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+  ::kill(pid, SIGINT);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+TEST_F(IdentifyCliTest, InterruptedJobsStillWriteWhatTheyHave) {
+  // The excitation search: the best design within the limits so far.
+  const std::string traj = Path("t.json");
+  EXPECT_EQ(RunAndInterrupt({"excite", "--robot", Record(), "--out", traj, "--max-evaluations", "1000000", "--quiet"},
+                            1500),
+            130);
+  ASSERT_TRUE(fs::exists(traj));
+  const json t = json::parse(std::ifstream(traj));
+  EXPECT_EQ(t["design"]["stop"], "interrupted");
+  EXPECT_LE(t["design"]["condition_number"].get<double>(), t["design"]["initial_condition_number"].get<double>());
+  // The output-error fit (about 10 s on this 6 s log): the point it reached.
+  const std::string log = Simulate("long", "--trajectory " + Quote(Src("experiments/identification/heldout_trajectory.json")) +
+                                               " --duration 6");
+  const std::string cfg = Write("oe.json", R"({"method": "output_error", "max_iterations": 1000})");
+  const std::string id = Path("id.json");
+  EXPECT_EQ(RunAndInterrupt({"identify", "--robot", Record(), "--log", log, "--config", cfg, "--out", id, "--quiet"},
+                            1500),
+            130);
+  ASSERT_TRUE(fs::exists(id));
+  const json r = json::parse(std::ifstream(id));
+  EXPECT_TRUE(r["interrupted"].get<bool>());
+  EXPECT_LE(r["solver"]["final_cost"].get<double>(), r["solver"]["initial_cost"].get<double>());
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "temporary file left";
+  }
 }
 
 }  // namespace
