@@ -148,6 +148,39 @@ TEST(IdentifyTest, OutputErrorByMultipleShootingRecoversTheParameters) {
   EXPECT_GT(r.num_windows, 20);
 }
 
+TEST(IdentifyTest, ARobustLossResistsTorqueOutliers) {
+  // Torque spikes of 2 N m on one sample in fifty, on a clean log.
+  Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 8.0);
+  for (int k = 500; k < rec.num_samples(); k += 50) rec.tau(k, k % 3) += 2.0;
+  IdentifyOptions opt;
+  opt.free = kIdentifiable;
+  opt.preprocess.cutoff_hz = 0;  // unfiltered, so a spike stays on its row
+  auto worst = [&](const IdentifyResult& r) {
+    double w = 0;
+    RobotParams<double> truth = kTrue;
+    for (const auto& name : kIdentifiable) w = std::max(w, RelErr(Param(r, name).value, *FindScalarField(&truth, name)));
+    return w;
+  };
+  const double plain = worst(Identify(InitialGuess(), rec, opt));
+  opt.loss = Loss::kCauchy;
+  opt.loss_scale = 0.01;
+  const double robust = worst(Identify(InitialGuess(), rec, opt));
+  EXPECT_LT(robust, 0.01);
+  EXPECT_LT(robust, 0.2 * plain) << "plain " << plain << ", robust " << robust;
+}
+
+TEST(IdentifyTest, APriorPullsAPoorlyDeterminedParameterTowardsTheRobotFile) {
+  // A short, noisy log; a tight prior on I_p keeps it near the robot file's value.
+  const Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 4.0, NoiseLevels{2e-4, 2e-3, 5e-3}, 5);
+  IdentifyOptions opt;
+  opt.free = kIdentifiable;
+  const IdentifyResult free_fit = Identify(InitialGuess(), rec, opt);
+  opt.prior_std["I_p"] = 1e-5;
+  const IdentifyResult with_prior = Identify(InitialGuess(), rec, opt);
+  const double prior = kNominal.I_p;
+  EXPECT_LT(std::abs(Param(with_prior, "I_p").value - prior), 0.2 * std::abs(Param(free_fit, "I_p").value - prior));
+}
+
 TEST(IdentifyTest, TorqueJacobianMatchesFiniteDifferences) {
   const Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 1.5);
   const ActiveJointModel<Mech> model(kTrue);
