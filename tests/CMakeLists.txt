@@ -14,12 +14,18 @@ fassmc_add_test(simulator_test sim/simulator_test.cc)
 fassmc_add_test(layering_test layering_test.cc)
 target_compile_definitions(layering_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-fassmc_add_test(cli_test experiments/cli_test.cc)
+# A test that runs the fassmc binary (tests/experiments/cli_fixture.h).
+function(fassmc_add_cli_test name)
+  fassmc_add_test(${name} ${ARGN})
+  add_dependencies(${name} fassmc)
+  target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(${name} PRIVATE
+    FASSMC_BINARY="$<TARGET_FILE:fassmc>"
+    FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
+
+fassmc_add_cli_test(cli_test experiments/cli_test.cc)
 target_link_libraries(cli_test PRIVATE fassmc_experiments)
-add_dependencies(cli_test fassmc)
-target_compile_definitions(cli_test PRIVATE
-  FASSMC_BINARY="$<TARGET_FILE:fassmc>"
-  FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The benchmark binary must keep running (a smoke run; no timing is checked).
 if(FASSMC_BUILD_BENCHMARKS)
@@ -34,23 +40,11 @@ fassmc_add_test(tuning_test tuning/tuning_test.cc)
 target_link_libraries(tuning_test PRIVATE fassmc_experiments)
 target_compile_definitions(tuning_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-fassmc_add_test(tuning_cli_test experiments/tuning_cli_test.cc)
-add_dependencies(tuning_cli_test fassmc)
-target_link_libraries(tuning_cli_test PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(tuning_cli_test PRIVATE
-  FASSMC_BINARY="$<TARGET_FILE:fassmc>"
-  FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+fassmc_add_cli_test(tuning_cli_test experiments/tuning_cli_test.cc)
 
-fassmc_add_test(identify_test identification/identify_test.cc)
-target_link_libraries(identify_test PRIVATE fassmc_identification)
-fassmc_add_test(filter_test identification/filter_test.cc)
-target_link_libraries(filter_test PRIVATE fassmc_identification)
-fassmc_add_test(excitation_test identification/excitation_test.cc)
-target_link_libraries(excitation_test PRIVATE fassmc_identification)
+foreach(t identify_test filter_test excitation_test)
+  fassmc_add_test(${t} identification/${t}.cc)
+  target_link_libraries(${t} PRIVATE fassmc_identification)
+endforeach()
 
-fassmc_add_test(identify_cli_test experiments/identify_cli_test.cc)
-add_dependencies(identify_cli_test fassmc)
-target_link_libraries(identify_cli_test PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(identify_cli_test PRIVATE
-  FASSMC_BINARY="$<TARGET_FILE:fassmc>"
-  FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+fassmc_add_cli_test(identify_cli_test experiments/identify_cli_test.cc)
