@@ -77,6 +77,7 @@ struct IdentifyArgs {
   std::string validate;        // a second log to predict; empty: none
   std::string out;             // ID.json
   std::string out_robot;       // the identified robot; empty: not written
+  bool figures = true;
   bool quiet = false;
 };
 int RunIdentify(const IdentifyArgs& args);

@@ -3,6 +3,7 @@
 // designed to make that log informative.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "commands.h"
@@ -10,6 +11,8 @@
 #include "common/version.h"
 #include "identification/excitation.h"
 #include "identification/identify.h"
+#include "io/csv.h"
+#include "io/figures.h"
 #include "io/files.h"
 #include "io/identification_io.h"
 #include "io/scenario.h"
@@ -47,7 +50,55 @@ nlohmann::json IdentifiabilityToJson(const id::Identifiability& a) {
           {"not_identifiable", a.dependent}};
 }
 
+// The directory an output file goes into, created if missing.
+void MakeParentDirectories(const std::string& file) {
+  const std::string dir = std::filesystem::path(file).parent_path().string();
+  if (!dir.empty()) MakeDirectories(dir);
+}
+
 nlohmann::json Nullable(double v) { return v >= 0 ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+// The compared torques as CSV: t, then per joint measured and model (N m).
+std::string TorquesCsv(const id::TorqueFit& f) {
+  std::vector<std::string> header{"t"};
+  for (size_t i = 0; i < f.rms_error.size(); ++i) {
+    header.push_back("tau" + std::to_string(i + 1) + "_measured");
+    header.push_back("tau" + std::to_string(i + 1) + "_model");
+  }
+  std::vector<std::vector<double>> rows;
+  for (size_t k = 0; k < f.t.size(); ++k) {
+    std::vector<double> r{f.t[k]};
+    for (Eigen::Index i = 0; i < f.measured.cols(); ++i) {
+      r.push_back(f.measured(k, i));
+      r.push_back(f.model(k, i));
+    }
+    rows.push_back(r);
+  }
+  return FormatCsv(header, rows);
+}
+
+// One panel per joint and log: measured against model torque, and their difference.
+void DrawTorques(const std::vector<std::pair<std::string, std::string>>& csvs, int joints, const std::string& base,
+                 bool quiet) {
+  std::string body = "set datafile separator ','\nset grid\nset key top right noenhanced\nset xlabel 't [s]'\n"
+                     "set multiplot layout " + std::to_string(joints) + "," + std::to_string(csvs.size()) + "\n";
+  for (int i = 0; i < joints; ++i) {
+    for (const auto& [title, csv] : csvs) {
+      const std::string f = GnuplotQuote(csv), m = std::to_string(2 + 2 * i), p = std::to_string(3 + 2 * i);
+      body += "set title '" + title + ", joint " + std::to_string(i + 1) + "' noenhanced\nset ylabel 'tau [N m]'\n"
+              "plot " + f + " skip 1 using 1:" + m + " with lines lw 2 lc rgb '#1f77b4' title 'measured', " + f +
+              " skip 1 using 1:" + p + " with lines dt 2 lw 1.5 lc rgb '#d62728' title 'model', " + f +
+              " skip 1 using 1:(10*($" + m + "-$" + p + ")) with lines lw 1 lc rgb '#2ca02c' title '10 x (measured - model)'\n";
+    }
+  }
+  body += "unset multiplot\n";
+  std::string why;
+  if (!RenderFigures({{body, base + ".torques", 700 * static_cast<int>(csvs.size()), 300 * joints}}, &why)) {
+    std::cerr << "fassmc identify: warning: " << why << "\n";
+  } else if (!quiet) {
+    std::printf("  figure: %s.torques.{png,svg}\n", base.c_str());
+  }
+}
 
 // A library error about a log, as one line naming the file; its "row N"
 // (a 1-based data row) becomes the file's row, the header being row 1, as
@@ -118,8 +169,9 @@ int RunIdentify(const IdentifyArgs& args) {
   out["base_parameters"] = base;
   out["fit"] = FitToJson(res.fit);
   out["fit"]["note"] = "filtered torques of the identification log, as fitted (see preprocessing)";
+  id::TorqueFit validation;
   if (!args.validate.empty()) {
-    id::TorqueFit v;
+    id::TorqueFit& v = validation;
     try {
       v = id::PredictTorques(res.robot, held_out, opt.preprocess);
     } catch (const std::invalid_argument& e) {
@@ -147,8 +199,21 @@ int RunIdentify(const IdentifyArgs& args) {
   out["interrupted"] = res.interrupted;
   out["fassmc_version"] = kVersion;
   out["git_commit"] = kGitCommit;
+  MakeParentDirectories(args.out);
   WriteFileAtomic(args.out, out.dump(2) + "\n");
+  if (!args.out_robot.empty()) MakeParentDirectories(args.out_robot);
   if (!args.out_robot.empty()) WriteFileAtomic(args.out_robot, RobotToJson(res.robot).dump(2) + "\n");
+  // The torques compared, beside ID.json: BASE.fit.csv, BASE.validation.csv and their figure.
+  const std::string stem = args.out.size() > 5 && args.out.substr(args.out.size() - 5) == ".json"
+                               ? args.out.substr(0, args.out.size() - 5)
+                               : args.out;
+  std::vector<std::pair<std::string, std::string>> csvs{{"fit on " + args.log, stem + ".fit.csv"}};
+  WriteFileAtomic(stem + ".fit.csv", TorquesCsv(res.fit));
+  if (!args.validate.empty()) {
+    csvs.push_back({"prediction of " + args.validate, stem + ".validation.csv"});
+    WriteFileAtomic(stem + ".validation.csv", TorquesCsv(validation));
+  }
+  if (args.figures) DrawTorques(csvs, joints, stem, args.quiet);
 
   if (!args.quiet) {
     std::printf("  rank %d of %zu free parameters, condition %.3g; %d iterations, %.3f s\n", res.before.rank,
@@ -224,6 +289,7 @@ int RunExcite(const ExciteArgs& args) {
                                {"max_joint_speed", opt.max_joint_speed}}}};
   out["robot_file"] = args.robot;
   out["fassmc_version"] = kVersion;
+  MakeParentDirectories(args.out);
   WriteFileAtomic(args.out, out.dump(2) + "\n");
   if (!args.quiet) {
     std::printf("fassmc excite: %s, %d harmonics of %.3g Hz over %.3g s\n", robot.type.c_str(), opt.harmonics,

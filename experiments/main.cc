@@ -113,6 +113,8 @@ int main(int argc, char** argv) {
   identify->add_option("--out", ident.out, "the identification result (JSON)")->required();
   identify->add_option("--out-robot", ident.out_robot,
                        "write the identified robot (a robot object for --robot of simulate, tune, validate, dynamics)");
+  identify->add_flag("--no-figures", [&](std::int64_t) { ident.figures = false; },
+                     "skip the torque figure (BASE.torques.{png,svg} beside ID.json)");
   identify->add_flag("--quiet", ident.quiet, "print nothing but errors");
 
   ExciteArgs exc;

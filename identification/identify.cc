@@ -349,8 +349,11 @@ class RowCost : public ceres::SizedCostFunction<FilteredModel<Tag>::kN, kNumPara
   int row_;
 };
 
-TorqueFit CompareTorques(const Eigen::MatrixXd& measured, const Eigen::MatrixXd& model) {
+TorqueFit CompareTorques(const Eigen::MatrixXd& measured, const Eigen::MatrixXd& model, const PreparedData& prepared) {
   TorqueFit f;
+  for (int k : prepared.rows) f.t.push_back(prepared.t[k]);
+  f.measured = measured;
+  f.model = model;
   f.num_samples = static_cast<int>(measured.rows());
   for (Eigen::Index i = 0; i < measured.cols(); ++i) {
     const Eigen::VectorXd m = measured.col(i), e = m - model.col(i);
@@ -643,7 +646,7 @@ IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& r
   {
     Eigen::MatrixXd model, measured;
     fm.Torques(p.data(), &model, &measured);
-    res.fit = CompareTorques(measured, model);
+    res.fit = CompareTorques(measured, model, data.prepared);
   }
 
   // Standard errors: the covariance scaled by the residual variance.
@@ -834,7 +837,7 @@ TorqueFit PredictTorques(const RobotParams<double>& robot, const Recording& rec,
     Eigen::MatrixXd model, measured;
     const ParamVector p = internal::GetDynamicParams(robot);
     fm.Torques(p.data(), &model, &measured);
-    fit = CompareTorques(measured, model);
+    fit = CompareTorques(measured, model, data.prepared);
   });
   return fit;
 }

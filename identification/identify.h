@@ -110,6 +110,9 @@ struct TorqueFit {
   std::vector<double> rms_torque;  // RMS of the measured torque per joint [N m]
   std::vector<double> r_squared;   // 1 - SSE / SST per joint
   int num_samples = 0;
+  // The compared series: time, measured and model torques (rows x joints), as fitted.
+  std::vector<double> t;
+  Eigen::MatrixXd measured, model;
 };
 
 struct IdentifyResult {

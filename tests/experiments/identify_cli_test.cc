@@ -175,6 +175,11 @@ TEST_F(IdentifyCliTest, IdentifiesARecordingEndToEnd) {
   ASSERT_TRUE(id.contains("validation"));
   EXPECT_EQ(id["validation"].at("rms_error_nm").size(), 3u);
   EXPECT_EQ(id["validation"].at("log"), held_out);
+  // The compared torques beside ID.json: measured and model per joint.
+  for (const char* f : {"id.fit.csv", "id.validation.csv"}) {
+    ASSERT_TRUE(fs::exists(Path(f))) << f;
+    EXPECT_EQ(Fields(Lines(Path(f)).front()).size(), 7u) << f;
+  }
 
   // The identified robot is a valid robot file.
   const Outcome s = Run("simulate --config " + Quote(Record()) + " --robot " + Quote(robot) +
