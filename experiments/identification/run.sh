@@ -14,7 +14,7 @@ mkdir -p "$out"
 
 echo "== excitation design"
 "$fassmc" excite --robot "$here/record.json" --out "$out/excite.json" --max-evaluations 800 --quiet
-python3 -c "import json,sys; d=json.load(open(sys.argv[1]))['design']; print('  condition %.3g (random start %.3g), %d evaluations, %.2f s' % (d['condition_number'], d['initial_condition_number'], d['evaluations'], d['seconds']))" "$out/excite.json" 2>/dev/null || true
+grep -E '"(condition_number|initial_condition_number|evaluations|seconds)"' "$out/excite.json" | sed 's/^ */  /'
 
 echo "== recordings (12 s excitation, 8 s held out; clean and noisy)"
 for kind in record record_noisy; do
@@ -35,16 +35,10 @@ echo "== identification"
 echo "== the model alone: the same gains with the nominal and with the identified robot as model, on the true plant"
 "$fassmc" compare --config "$here/compare_models.json" --out "$out/model_nominal" --no-figures --quiet
 "$fassmc" compare --config "$here/compare_models.json" --robot "$out/robot_noisy.json" --out "$out/model_identified" --no-figures --quiet
-python3 - "$out" <<'PY' 2>/dev/null || true
-import json, sys
-out = sys.argv[1]
-print("| controller | model | planar RMS [mm] | RMS after 1 s [mm] | peak tau [N m] |")
-print("| --- | --- | --- | --- | --- |")
-for c in ("computed_torque", "fassmc"):
-    for tag in ("nominal", "identified"):
-        m = json.load(open(f"{out}/model_{tag}/metrics.json"))["controllers"][c]
-        print(f"| {c} | {tag} | {1e3 * m['planar_error_m']['rms']:.3f} | {1e3 * m['planar_error_after_m']['rms']:.3f} | {m['peak_torque_nm']:.2f} |")
-PY
+for model in nominal identified; do
+  echo "-- $model model"
+  grep '^| ' "$out/model_$model/summary.md"
+done
 
 echo "== tuning FASSMC on the identified robot (from the noisy log) and on the nominal one"
 "$fassmc" tune --config "$here/tune_fassmc.json" --robot "$out/robot_noisy.json" --out "$out/gains_identified.json" --quiet
