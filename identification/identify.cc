@@ -539,8 +539,8 @@ IdentifyResult IdentifyWith(const RobotParams<double>& robot, const Recording& r
     }
   }
   for (const std::string& name : res.before.base) setup.vary.push_back(internal::ParamIndex(name));
-  // A prior's unit is the residual's standard deviation: estimate it from the
-  // residual of the initial guess's fit when the solve uses priors.
+  // Priors on identified parameters only; their unit is the residual's
+  // standard deviation, which a first fit without priors estimates below.
   for (const auto& [name, s] : opt.prior_std) {
     const int k = internal::ParamIndex(name);
     if (std::find(setup.vary.begin(), setup.vary.end(), k) != setup.vary.end()) setup.priors.push_back({k, s});
