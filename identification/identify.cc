@@ -113,21 +113,20 @@ ParamVector GetDynamicParams(const RobotParams<double>& robot) {
 
 namespace {
 
-// The torque residual tau_measured - tau_model(p) of the samples
-// [begin, end), the model being the simulator's inverse dynamics.
+// The model's torques tau_model(p) of the samples [begin, end), by the
+// simulator's inverse dynamics, written from `out` on (kN per sample).
 template <class Tag>
-struct TorqueResidual {
+struct ModelTorques {
   using Mech = typename Tag::template Of<double>;
   static constexpr int kN = Mech::kNumActive, kNX = Mech::kNumTask;
   const RobotParams<double>* robot;
   const StateSamples* states;
-  const Eigen::MatrixXd* tau;   // measured; null: residual = -tau_model
   int begin, end;
   // The poses of the samples solved in double, if at hand: cast instead of recomputed.
   const std::vector<typename ActiveJointModel<Mech>::Pose>* poses = nullptr;
 
   template <typename J>
-  bool operator()(const J* p, J* r) const {
+  void operator()(const J* p, J* out) const {
     using M = typename Tag::template Of<J>;
     RobotParams<J> P = robot->template Cast<J>();
     internal::SetDynamicParams(p, &P);
@@ -148,28 +147,57 @@ struct TorqueResidual {
         model.CalcPose(th, X, &q);
       }
       const Vec<J, kN> t = model.CalcInverseDynamics(q, dth, ddth);
-      for (int i = 0; i < kN; ++i) r[(s - begin) * kN + i] = (tau ? J((*tau)(s, i)) : J(0)) - t[i];
+      for (int i = 0; i < kN; ++i) out[(s - begin) * kN + i] = t[i];
     }
-    return true;
   }
 };
 
+// The model's torques of the samples [begin, end) into rows of `out`: per
+// joint i, column i * width the torque and, when width is 1 + kNumParams,
+// the next kNumParams columns its derivatives by the parameters (Jets).
+template <class Tag>
+void EvalModelTorques(const RobotParams<double>& robot, const StateSamples& states,
+                      const std::vector<typename ActiveJointModel<typename Tag::template Of<double>>::Pose>* poses,
+                      const double* p, int width, int begin, int end, Eigen::MatrixXd* out) {
+  constexpr int kN = Tag::template Of<double>::kNumActive, kChunk = 64;
+  if (width > 1) {
+    using Jet = ceres::Jet<double, kNumParams>;
+    std::array<Jet, kNumParams> pj;
+    for (int k = 0; k < kNumParams; ++k) pj[k] = Jet(p[k], k);
+    std::vector<Jet> t(kChunk * kN);
+    for (int b = begin; b < end; b += kChunk) {
+      const int e = std::min(end, b + kChunk);
+      ModelTorques<Tag>{&robot, &states, b, e, poses}(pj.data(), t.data());
+      for (int s = b; s < e; ++s) {
+        for (int i = 0; i < kN; ++i) {
+          const Jet& v = t[(s - b) * kN + i];
+          (*out)(s, i * width) = v.a;
+          out->row(s).segment(i * width + 1, kNumParams) = v.v.transpose();
+        }
+      }
+    }
+  } else {
+    std::vector<double> t(kChunk * kN);
+    for (int b = begin; b < end; b += kChunk) {
+      const int e = std::min(end, b + kChunk);
+      ModelTorques<Tag>{&robot, &states, b, e, poses}(p, t.data());
+      for (int s = b; s < e; ++s) {
+        for (int i = 0; i < kN; ++i) (*out)(s, i) = t[(s - b) * kN + i];
+      }
+    }
+  }
+}
+
 template <class Tag>
 Eigen::MatrixXd TorqueJacobian(const RobotParams<double>& robot, const StateSamples& states) {
-  using Jet = ceres::Jet<double, kNumParams>;
-  constexpr int kN = Tag::template Of<double>::kNumActive;
-  const ParamVector p0 = internal::GetDynamicParams(robot);
-  std::array<Jet, kNumParams> p;
-  for (int k = 0; k < kNumParams; ++k) p[k] = Jet(p0[k], k);
+  constexpr int kN = Tag::template Of<double>::kNumActive, kW = 1 + kNumParams;
+  const ParamVector p = internal::GetDynamicParams(robot);
   const int n = static_cast<int>(states.theta.rows());
+  Eigen::MatrixXd t(n, kN * kW);
+  EvalModelTorques<Tag>(robot, states, nullptr, p.data(), kW, 0, n, &t);
   Eigen::MatrixXd J(n * kN, kNumParams);
-  constexpr int kChunk = 64;
-  std::vector<Jet> r(kChunk * kN);
-  for (int b = 0; b < n; b += kChunk) {
-    const int e = std::min(n, b + kChunk);
-    TorqueResidual<Tag>{&robot, &states, nullptr, b, e}(p.data(), r.data());
-    // r = -tau_model, so its derivative is -d tau / d p.
-    for (int row = 0; row < (e - b) * kN; ++row) J.row(b * kN + row) = -r[row].v.transpose();
+  for (int s = 0; s < n; ++s) {
+    for (int i = 0; i < kN; ++i) J.row(s * kN + i) = t.row(s).segment(i * kW + 1, kNumParams);
   }
   return J;
 }
@@ -226,33 +254,7 @@ class FilteredModel {
     const int width = J ? 1 + kNumParams : 1;
     Eigen::MatrixXd model(n, kN * width);  // per joint: value, then the derivatives
     auto run = [&](int begin, int end) {
-      constexpr int kChunk = 64;
-      if (J) {
-        using Jet = ceres::Jet<double, kNumParams>;
-        std::array<Jet, kNumParams> pj;
-        for (int k = 0; k < kNumParams; ++k) pj[k] = Jet(p[k], k);
-        std::vector<Jet> out(kChunk * kN);
-        for (int b = begin; b < end; b += kChunk) {
-          const int e = std::min(end, b + kChunk);
-          TorqueResidual<Tag>{&robot_, &data_.states, nullptr, b, e, &poses_}(pj.data(), out.data());
-          for (int s = b; s < e; ++s) {
-            for (int i = 0; i < kN; ++i) {
-              const Jet& v = out[(s - b) * kN + i];
-              model(s, i * width) = -v.a;
-              model.row(s).segment(i * width + 1, kNumParams) = -v.v.transpose();
-            }
-          }
-        }
-      } else {
-        std::vector<double> out(kChunk * kN);
-        for (int b = begin; b < end; b += kChunk) {
-          const int e = std::min(end, b + kChunk);
-          TorqueResidual<Tag>{&robot_, &data_.states, nullptr, b, e, &poses_}(p, out.data());
-          for (int s = b; s < e; ++s) {
-            for (int i = 0; i < kN; ++i) model(s, i) = -out[(s - b) * kN + i];
-          }
-        }
-      }
+      EvalModelTorques<Tag>(robot_, data_.states, &poses_, p, width, begin, end, &model);
     };
     std::vector<std::thread> pool;
     const int per = (n + threads_ - 1) / threads_;

@@ -74,10 +74,7 @@ void Fit(const RobotParams<double>& robot, const Recording& rec, const IdentifyO
   using Mech = typename Tag::template Of<double>;
   using Functor = WindowResidual<Tag>;
   constexpr int kN = Mech::kNumActive, kS = 2 * kN;
-  if (rec.num_joints() != kN) {
-    throw std::invalid_argument("theta: the log has " + std::to_string(rec.num_joints()) + " joints, the robot (a " +
-                                robot.type + ") has " + std::to_string(kN));
-  }
+  // Identify() has checked the joint count and the filter's length (MakeData).
   const int n = rec.num_samples();
   const int w = std::max(2, static_cast<int>(std::lround(opt.window_s / rec.period())));
   if (n < w + 1) {
