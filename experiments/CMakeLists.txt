@@ -1,6 +1,7 @@
 # The command line and its file bindings (JSON, CSV, figures), on top of the core.
 add_library(fassmc_experiments
-  io/json_reader.cc
+  io/json_archive.cc
+  io/schema.cc
   io/scenario.cc
   io/csv.cc
   io/files.cc
@@ -16,6 +17,7 @@ add_library(fassmc_experiments
   identify.cc
   interrupt.cc
   io/identification_io.cc
+  schema.cc
 )
 target_include_directories(fassmc_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fassmc_experiments PUBLIC fassmc_core fassmc_tuning fassmc_identification nlohmann_json::nlohmann_json)

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "identification/excitation.h"
+
 namespace fassmc {
 
 struct SimulateArgs {
@@ -85,13 +87,15 @@ int RunIdentify(const IdentifyArgs& args);
 struct ExciteArgs {
   std::string robot;
   std::string out;             // TRAJ.json
-  int harmonics = 5;
-  double base_frequency_hz = 0.2;
-  double duration = 12.0;
-  int max_evaluations = 2000;
-  unsigned seed = 1;
+  identification::ExcitationOptions options;  // the flags set some of its fields
   bool quiet = false;
 };
 int RunExcite(const ExciteArgs& args);
+
+struct SchemaArgs {
+  std::string name;            // scenario, tuning, validation, identify, robot, gain-set, trajectory
+  std::string out;             // empty: standard output
+};
+int RunSchema(const SchemaArgs& args);
 
 }  // namespace fassmc

@@ -152,7 +152,7 @@ std::vector<GainSet> ApplyGainSets(const std::vector<std::string>& files, Scenar
     const GainSet g = ReadGainSet(f, *sc);
     for (const GainSet& other : sets) {
       if (other.controller.type == g.controller.type) {
-        throw ConfigError("--gains: two gain sets for " + g.controller.type + " (" + f + ")");
+        throw ConfigError("--gains: two gain sets for " + std::string(g.controller.name()) + " (" + f + ")");
       }
     }
     sets.push_back(g);

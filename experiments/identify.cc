@@ -100,9 +100,6 @@ void DrawTorques(const std::vector<std::pair<std::string, std::string>>& csvs, i
   }
 }
 
-// A library error about a log, as one line naming the file; its "row N"
-// (a 1-based data row) becomes the file's row, the header being row 1, as
-// ReadCsv and ReadRecording count them.
 }  // namespace
 
 int RunIdentify(const IdentifyArgs& args) {
@@ -127,8 +124,10 @@ int RunIdentify(const IdentifyArgs& args) {
     res = id::Identify(robot, rec, opt, progress, interrupt.flag());
   } catch (const ConfigError&) {
     throw;
+  } catch (const id::RecordingError& e) {
+    throw LogError(args.log, e);
   } catch (const std::invalid_argument& e) {
-    throw LogError(args.log, e.what());
+    throw ConfigError(args.log, "", e.what());
   }
 
   nlohmann::json out;
@@ -174,8 +173,10 @@ int RunIdentify(const IdentifyArgs& args) {
     id::TorqueFit& v = validation;
     try {
       v = id::PredictTorques(res.robot, held_out, opt.preprocess);
+    } catch (const id::RecordingError& e) {
+      throw LogError(args.validate, e);
     } catch (const std::invalid_argument& e) {
-      throw LogError(args.validate, e.what());
+      throw ConfigError(args.validate, "", e.what());
     }
     out["validation"] = FitToJson(v);
     out["validation"]["log"] = args.validate;
@@ -202,7 +203,7 @@ int RunIdentify(const IdentifyArgs& args) {
   MakeParentDirectories(args.out);
   WriteFileAtomic(args.out, out.dump(2) + "\n");
   if (!args.out_robot.empty()) MakeParentDirectories(args.out_robot);
-  if (!args.out_robot.empty()) WriteFileAtomic(args.out_robot, RobotToJson(res.robot).dump(2) + "\n");
+  if (!args.out_robot.empty()) WriteFileAtomic(args.out_robot, WriteFields(res.robot).dump(2) + "\n");
   // The torques compared, beside ID.json: BASE.fit.csv, BASE.validation.csv and their figure.
   const std::string stem = args.out.size() > 5 && args.out.substr(args.out.size() - 5) == ".json"
                                ? args.out.substr(0, args.out.size() - 5)
@@ -241,12 +242,7 @@ int RunIdentify(const IdentifyArgs& args) {
 
 int RunExcite(const ExciteArgs& args) {
   const RobotParams<double> robot = ReadRobotOrScenario(args.robot);
-  id::ExcitationOptions opt;
-  opt.harmonics = args.harmonics;
-  opt.base_frequency_hz = args.base_frequency_hz;
-  opt.duration = args.duration;
-  opt.max_evaluations = args.max_evaluations;
-  opt.seed = args.seed;
+  const id::ExcitationOptions& opt = args.options;
   try {
     int n = 0;
     DispatchMechanism(robot.type, [&](auto tag) { n = decltype(tag)::template Of<double>::kNumTask; });
@@ -263,13 +259,13 @@ int RunExcite(const ExciteArgs& args) {
     const InterruptScope interrupt;
     res = id::DesignExcitation(robot, opt, progress, interrupt.flag());
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(args.robot + ": " + e.what());
+    throw ConfigError(args.robot, "", e.what());
   }
   if (!args.quiet) std::fprintf(stderr, "\n");
   nlohmann::json out;
   out["description"] = "Excitation trajectory for identification, designed by fassmc excite: a sum of sines about "
                        "the home pose minimizing the condition number of the torque Jacobian";
-  out["trajectory"] = TrajectoryToJson(res.trajectory);
+  out["trajectory"] = WriteFields(res.trajectory);
   out["duration"] = opt.duration;
   out["design"] = {{"condition_number", res.condition},
                    {"initial_condition_number", res.initial_condition},

@@ -8,7 +8,7 @@
 
 #include "commands.h"
 #include "common/version.h"
-#include "io/json_reader.h"
+#include "io/json_archive.h"
 #include "models/registry.h"
 
 int main(int argc, char** argv) {
@@ -125,12 +125,19 @@ int main(int argc, char** argv) {
   excite->add_option("--robot", exc.robot, "robot JSON (bare robot or scenario)")->required();
   excite->add_option("--out", exc.out, "the trajectory (JSON with `trajectory` and `duration`, for simulate --trajectory)")
       ->required();
-  excite->add_option("--harmonics", exc.harmonics, "number of harmonics (default 5)");
-  excite->add_option("--base-frequency", exc.base_frequency_hz, "fundamental frequency [Hz] (default 0.2)");
-  excite->add_option("--duration", exc.duration, "length of the recording it is for [s] (default 12)");
-  excite->add_option("--max-evaluations", exc.max_evaluations, "search budget (default 2000)");
-  excite->add_option("--seed", exc.seed, "seed of the random start (default 1)");
+  excite->add_option("--harmonics", exc.options.harmonics, "number of harmonics")->capture_default_str();
+  excite->add_option("--base-frequency", exc.options.base_frequency_hz, "fundamental frequency [Hz]")->capture_default_str();
+  excite->add_option("--duration", exc.options.duration, "length of the recording it is for [s]")->capture_default_str();
+  excite->add_option("--max-evaluations", exc.options.max_evaluations, "search budget")->capture_default_str();
+  excite->add_option("--seed", exc.options.seed, "seed of the random start")->capture_default_str();
   excite->add_flag("--quiet", exc.quiet, "print nothing but errors");
+
+  SchemaArgs sch;
+  CLI::App* schema = app.add_subcommand(
+      "schema", "Print the JSON Schema (draft 2020-12) of a file kind, for editors and validators: scenario, tuning, "
+                "validation, identify, robot, gain-set or trajectory");
+  schema->add_option("name", sch.name, "the file kind")->required();
+  schema->add_option("--out", sch.out, "write it to this file instead of standard output");
 
   try {
     app.parse(argc, argv);
@@ -154,6 +161,7 @@ int main(int argc, char** argv) {
     if (*dynamics) return RunDynamics(dyn);
     if (*identify) return RunIdentify(ident);
     if (*excite) return RunExcite(exc);
+    if (*schema) return RunSchema(sch);
   } catch (const ConfigError& e) {
     std::cerr << "fassmc: " << e.what() << "\n";
     return 2;

@@ -85,7 +85,7 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
   nlohmann::json metrics = MetricsToJson(m);
   metrics["status"] = SimStatusName(run.status);
   if (!run.ok()) metrics["message"] = run.message;
-  metrics["controller"] = sc.controller.type;
+  metrics["controller"] = sc.controller.name();
   metrics["model"] = setup.model_source;
   AddRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall, &metrics);
   WriteFileAtomic(args.out + "/metrics.json", metrics.dump(2) + "\n");
@@ -93,7 +93,7 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
 
   if (!args.quiet) {
     std::printf("fassmc simulate: %s, %s, %s: %.3f s simulated (%d samples) in %.1f ms\n",
-                sc.robot.type.c_str(), sc.controller.type.c_str(), IntegratorName(sc.sim.integrator),
+                sc.robot.type.c_str(), sc.controller.name(), IntegratorName(sc.sim.integrator),
                 m.duration, m.num_samples, 1e3 * wall);
     std::printf("  planar error: RMS %.4g mm, max %.4g mm\n", 1e3 * m.planar.rms, 1e3 * m.planar.max);
     for (size_t i = 0; i < m.joint.size(); ++i) {
@@ -103,7 +103,7 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
     std::printf("  wrote %s/log.csv, %s/recording.csv, %s/metrics.json, %s/config.json\n", args.out.c_str(),
                 args.out.c_str(), args.out.c_str(), args.out.c_str());
   }
-  if (args.figures && !run.samples.empty()) DrawFigures<Mech>(args.out, sc.controller.type, args.quiet);
+  if (args.figures && !run.samples.empty()) DrawFigures<Mech>(args.out, sc.controller.name(), args.quiet);
   if (!run.ok()) {
     std::cerr << "fassmc simulate: the run stopped (" << SimStatusName(run.status) << "): " << run.message
               << "; the log up to that point is in " << args.out << "/log.csv\n";
@@ -129,7 +129,7 @@ int RunSimulate(const SimulateArgs& args) {
     sc.has_controller = true;
   } else if (!sc.has_controller) {
     std::string names;
-    for (const auto& c : sc.controllers) names += (names.empty() ? "" : ", ") + c.type;
+    for (const auto& c : sc.controllers) names += (names.empty() ? "" : ", ") + std::string(c.name());
     throw ConfigError(args.config + ": the scenario has several controllers; choose one with --controller (" + names + ")");
   }
   const ControllerSetup setup = MakeControllerSetup(sc, sc.controller, args.gains.empty() ? nullptr : &gains);

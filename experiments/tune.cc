@@ -7,10 +7,8 @@
 
 #include "commands.h"
 #include "interrupt.h"
-#include "common/version.h"
 #include "io/files.h"
 #include "io/run_output.h"
-#include "io/sha256.h"
 #include "io/tuning_config.h"
 #include "metrics/metrics.h"
 #include "models/registry.h"
@@ -56,7 +54,7 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
   };
   if (!args.quiet) {
     std::fprintf(stderr, "fassmc tune: %s, %zu tunables, %zu scenarios, %s (%s), at most %d evaluations / %.0f s\n",
-                 job.base.controller.type.c_str(), tunables.size(), job.scenarios.size(),
+                 job.base.controller.name(), tunables.size(), job.scenarios.size(),
                  job.search.algorithm.c_str(), gradient ? "exact gradients" : "derivative-free",
                  job.search.maxeval, job.search.maxtime);
   }
@@ -76,58 +74,27 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
   if (!args.quiet) std::fprintf(stderr, "\n");
 
   // The gain set: the tuned controller, costs and metrics before and after, provenance.
-  const std::vector<double> best = problem.Values(r.x_best);
-  const ControllerOptions tuned = tuning::WithValues(job.base.controller, tunables, best);
-  nlohmann::json g;
-  g["fassmc_gain_set"] = 1;
-  g["robot"] = {{"type", job.base.robot.type}, {"num_joints", job.base.robot.num_chains()}};
-  // The full robot the controller was tuned on: the model it runs on when loaded.
-  g["model"] = RobotToJson(job.base.robot);
-  g["controller"] = ControllerToJson(tuned);
-  g["cost_start"] = r.cost_start;
-  g["cost_end"] = r.cost_best;
-  nlohmann::json scen = nlohmann::json::array();
+  TuneOutcome outcome;
+  outcome.tunables = tunables;
+  outcome.best = problem.Values(r.x_best);
+  outcome.tuned = tuning::WithValues(job.base.controller, tunables, outcome.best);
+  outcome.search = r;
+  outcome.gradient = gradient;
+  outcome.last_failed_run = last_reason;
+  outcome.scenarios = nlohmann::json::array();
   std::vector<double> J0, J1;
   std::string why;
   problem.Cost(x0, &why, &J0);
   problem.Cost(r.x_best, &why, &J1);
   for (size_t s = 0; s < job.scenarios.size(); ++s) {
-    scen.push_back({{"name", job.scenarios[s].name},
-                    {"cost_before", J0[s]},
-                    {"cost_after", J1[s]},
-                    {"metrics_before", ScenarioMetrics<Mech>(job.base.robot, job.base.controller, job.scenarios[s])},
-                    {"metrics_after", ScenarioMetrics<Mech>(job.base.robot, tuned, job.scenarios[s])}});
+    outcome.scenarios.push_back(
+        {{"name", job.scenarios[s].name},
+         {"cost_before", J0[s]},
+         {"cost_after", J1[s]},
+         {"metrics_before", ScenarioMetrics<Mech>(job.base.robot, job.base.controller, job.scenarios[s])},
+         {"metrics_after", ScenarioMetrics<Mech>(job.base.robot, outcome.tuned, job.scenarios[s])}});
   }
-  g["scenarios"] = scen;
-  nlohmann::json tj = nlohmann::json::array();
-  for (size_t k = 0; k < tunables.size(); ++k) {
-    tj.push_back({{"name", tunables[k].name}, {"start", tunables[k].value}, {"end", best[k]},
-                  {"lower", tunables[k].lower}, {"upper", tunables[k].upper}, {"log_space", tunables[k].log_space}});
-  }
-  g["tunables"] = tj;
-  g["algorithm"] = job.search.algorithm;
-  if (job.search.algorithm == "G_MLSL_LDS") g["local_algorithm"] = job.search.local_algorithm;
-  g["gradient"] = gradient ? "automatic differentiation" : "none";
-  g["evaluations"] = r.evaluations;
-  g["wall_time_s"] = r.wall_time;
-  g["stop_reason"] = r.stop_reason;
-  // When the search first came within 1 % of the best cost it found.
-  for (const auto& h : r.history) {
-    if (h[2] <= r.cost_best * 1.01) {
-      g["within_1pct_of_best"] = {{"evaluation", h[0]}, {"wall_time_s", h[1]}};
-      break;
-    }
-  }
-  nlohmann::json hist = nlohmann::json::array();
-  for (const auto& h : r.history) hist.push_back({{"evaluation", h[0]}, {"wall_time_s", h[1]}, {"best_cost", h[2]}});
-  g["history"] = hist;
-  if (!last_reason.empty()) g["last_failed_run"] = last_reason;
-  g["cost"] = {{"error", job.cost.error}, {"weight_error", job.cost.weight_error}, {"time_weight", job.cost.time_weight},
-               {"weight_energy", job.cost.weight_energy}, {"weight_chattering", job.cost.weight_chattering},
-               {"aggregate", job.cost.aggregate}};
-  g["provenance"] = {{"config", job.file}, {"config_sha256", Sha256Hex(job.config_text)},
-                     {"fassmc_version", kVersion}, {"git_commit", kGitCommit}, {"seed", job.search.seed}};
-  if (!job.robot_file.empty()) g["provenance"]["robot_file"] = job.robot_file;
+  const nlohmann::json g = GainSetToJson(job, outcome);
   WriteFileAtomic(args.out, g.dump(2) + "\n");
   if (!args.quiet) {
     std::printf("fassmc tune: cost %.6g -> %.6g (%s after %d evaluations, %.1f s); wrote %s\n", r.cost_start,
@@ -184,9 +151,9 @@ int RunTune(const TuneArgs& args) {
 
 int RunGradcheck(const GradcheckArgs& args) {
   TuningJob job = ReadTuningJob(args.config, args.robot);
-  if (job.base.controller.type == "smc" || job.base.controller.type == "sync_smc") {
-    throw ConfigError(args.config + ": controller.type: " + job.base.controller.type +
-                      " uses sign(), which has no derivative; gradcheck needs smc_bl or fassmc");
+  if (!HasGainGradient(job.base.controller.type)) {
+    throw ConfigError(args.config, "controller.type", std::string(job.base.controller.name()) +
+                                                          " uses sign(), which has no derivative; gradcheck needs smc_bl or fassmc");
   }
   int status = 0;
   DispatchMechanism(job.base.robot.type, [&](auto tag) { status = Gradcheck<decltype(tag)>(job, args); });

@@ -14,14 +14,6 @@
 namespace fassmc {
 namespace {
 
-struct MonteCarloOptions {
-  int samples = 20;
-  unsigned seed = 1;
-  double mass_spread = 0.2;      // masses x U(1 - s, 1 + s)
-  double inertia_spread = 0.2;
-  double friction_spread = 0.5;  // b_v, f_c
-};
-
 struct MonteCarloStats {
   std::vector<double> planar_rms, chattering;
   int failures = 0;
@@ -171,42 +163,10 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
 }  // namespace
 
 int RunValidate(const ValidateArgs& args) {
-  const nlohmann::json all = ReadJsonFile(args.config);
-  if (!all.is_object()) throw ConfigError(args.config + ": expected a JSON object");
-  nlohmann::json base_json = all;
-  base_json.erase("validation");
-  base_json.erase("controllers");
-  base_json.erase("controller");
-  // --robot: before the base and the scenarios (their plants) are derived from it.
-  ReplaceRobot(args.robot, args.config, &base_json);
-  Scenario base = ReadScenarioJson(base_json, args.config);
-  JsonObject v(all.value("validation", nlohmann::json::object()), args.config, "validation");
-  std::vector<std::pair<std::string, Scenario>> scenarios;
-  const auto entries = v.Objects("scenarios");
-  if (entries.empty()) scenarios.emplace_back("nominal", base);
-  for (size_t k = 0; k < entries.size(); ++k) {
-    std::string name;
-    Scenario s = ReadScenarioVariant(base_json, entries[k], args.config, "scenario" + std::to_string(k + 1), &name);
-    scenarios.emplace_back(name, s);
-  }
-  MonteCarloOptions mc;
-  JsonObject m = v.Object("monte_carlo");
-  mc.samples = m.Integer("samples", mc.samples);
-  if (mc.samples < 0) m.Fail("samples", "expected a non-negative number of plants");
-  const int seed = m.Integer("seed", 1);
-  if (seed < 0) m.Fail("seed", "expected a non-negative integer");
-  mc.seed = static_cast<unsigned>(seed);
-  mc.mass_spread = m.Number("mass_spread", mc.mass_spread);
-  mc.inertia_spread = m.Number("inertia_spread", mc.inertia_spread);
-  mc.friction_spread = m.Number("friction_spread", mc.friction_spread);
-  for (const auto& [key, val] : {std::pair<const char*, double>{"mass_spread", mc.mass_spread},
-                                 {"inertia_spread", mc.inertia_spread}, {"friction_spread", mc.friction_spread}}) {
-    if (!(val >= 0 && val < 1)) m.Fail(key, "expected a relative spread in [0, 1)");
-  }
-  m.Finish();
-  v.Finish();
-  // CVODE for every run: the reference integrator, not the tuning one.
-  for (auto& [name, s] : scenarios) s.sim.integrator = IntegratorType::kCvode;
+  const ValidationJob job = ReadValidationJob(args.config, args.robot);
+  const Scenario& base = job.base;
+  const auto& scenarios = job.scenarios;
+  const MonteCarloOptions& mc = job.monte_carlo;
   if (args.gains.empty()) throw ConfigError("--gains: expected one or more gain sets");
   // Gain sets are named by their controller; two of one controller (tuned on
   // different models, say) by their file names instead.

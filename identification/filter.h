@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include "common/fields.h"
 #include "identification/recording.h"
 
 namespace fassmc::identification {
@@ -36,6 +37,17 @@ enum class TorqueTiming {
   kZeroOrderHold,  // tau_k is held over [t_k, t_k+1): at t_k it acts as (tau_k-1 + tau_k) / 2
   kInstant,        // tau_k is the torque at t_k itself
 };
+}  // namespace fassmc::identification
+
+template <>
+struct fassmc::EnumTable<fassmc::identification::TorqueTiming> {
+  using E = fassmc::identification::TorqueTiming;
+  static constexpr const char* kNoun = "torque timing";
+  static constexpr std::array<std::pair<E, const char*>, 3> kEntries{
+      {{E::kAuto, "auto"}, {E::kZeroOrderHold, "zoh"}, {E::kInstant, "instant"}}};
+};
+
+namespace fassmc::identification {
 const char* TorqueTimingName(TorqueTiming t);
 
 // The equation error is filtered in parallel (the same linear filter F on
@@ -52,6 +64,19 @@ struct PreprocessOptions {
   double trim_s = -1.0;           // dropped at each end [s]; negative: 1 / cutoff_hz (or one sample unfiltered)
 
   void Validate() const;          // throws naming the field
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(cutoff_hz, "cut-off of the zero-phase torque filter [Hz]; 0: no filtering")
+                 .NonNegative("cut-off frequency [Hz] (0: no filter)"));
+    a->Visit(FASSMC_FIELD(state_cutoff_hz, "cut-off for angles and velocities [Hz]; 0: unfiltered")
+                 .NonNegative("cut-off frequency [Hz] (0: no state filter)"));
+    a->Visit(FASSMC_FIELD(order, "Butterworth order of each pass").Within(1, 8, false, false, "an order from 1 to 8"));
+    a->Visit(FASSMC_FIELD(decimation, "keep every k-th filtered sample; 0: automatic")
+                 .Within(0, 1e9, false, false, "a non-negative integer (0: automatic)"));
+    a->Visit(FASSMC_FIELD(trim_s, "dropped at each end [s]; negative: 1 / cutoff_hz").Finite("a finite time [s]"));
+    a->Visit(FASSMC_FIELD(torque_timing, "auto, zoh (torques held from their sample on) or instant"));
+  }
 };
 
 // A zero-phase filter with its padding; the identity when `sections` is empty.

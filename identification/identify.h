@@ -41,6 +41,28 @@ const char* MethodName(Method m);
 enum class Loss { kNone, kHuber, kCauchy, kSoftL1 };
 const char* LossName(Loss l);
 
+}  // namespace fassmc::identification
+
+namespace fassmc {
+template <>
+struct EnumTable<identification::Method> {
+  static constexpr const char* kNoun = "method";
+  static constexpr std::array<std::pair<identification::Method, const char*>, 2> kEntries{
+      {{identification::Method::kEquationError, "equation_error"}, {identification::Method::kOutputError, "output_error"}}};
+};
+template <>
+struct EnumTable<identification::Loss> {
+  static constexpr const char* kNoun = "loss";
+  static constexpr std::array<std::pair<identification::Loss, const char*>, 4> kEntries{
+      {{identification::Loss::kNone, "none"},
+       {identification::Loss::kHuber, "huber"},
+       {identification::Loss::kCauchy, "cauchy"},
+       {identification::Loss::kSoftL1, "soft_l1"}}};
+};
+}  // namespace fassmc
+
+namespace fassmc::identification {
+
 struct IdentifyOptions {
   Method method = Method::kEquationError;
   // The parameters to fit (names of DynamicParamNames()); the others keep the
@@ -69,6 +91,33 @@ struct IdentifyOptions {
   double continuity_weight = 1.0;  // weight of the window-joining residuals
 
   void Validate() const;       // throws std::invalid_argument naming the field
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    const auto& names = DynamicParamNames();
+    a->Visit(FASSMC_FIELD(method, "equation_error (filtered torque residual) or output_error (multiple shooting)"));
+    a->Visit(FASSMC_FIELD(free, "the parameters to fit; the others keep the robot file's values; empty: all")
+                 .OneOf(names, "parameter"));
+    a->Visit(FASSMC_FIELD(bounds, "[lower, upper] per parameter, replacing the defaults (masses >= 1e-6 kg, others >= 0)")
+                 .OneOf(names, "parameter"));
+    a->Visit(FASSMC_FIELD(prior_std, "Gaussian prior around the robot file's value: its standard deviation per parameter")
+                 .OneOf(names, "parameter").Positive("standard deviation"));
+    a->Visit(FASSMC_FIELD(priority, "which parameter carries a combination the data determine only as a whole")
+                 .OneOf(names, "parameter"));
+    a->Visit(FASSMC_FIELD(loss, "robust loss on each sample's residual"));
+    a->Visit(FASSMC_FIELD(loss_scale, "where the robust loss bends [N m] or [1]").Positive("number"));
+    a->Visit(FASSMC_FIELD(rank_tolerance, "singular values below this times the largest count as zero")
+                 .Within(0, 1, true, true, "a number in (0, 1)"));
+    a->Visit(FASSMC_FIELD(max_iterations, "solver iterations").Within(1, 1e9, false, false, "at least 1"));
+    a->Visit(FASSMC_FIELD(threads, "0: all cores").Within(0, 1e6, false, false, "a number of threads >= 0 (0: all cores)"));
+    a->Visit(MakeField("filter", &preprocess, "preprocessing: filters, decimation, torque timing"));
+    a->Group("output_error", "multiple shooting", [&](auto* g) {
+      g->Visit(FASSMC_FIELD(window_s, "length of a shooting window [s]").Positive("window length [s]"));
+      g->Visit(FASSMC_FIELD(theta_std, "residual scale of the angles [rad]").Positive("scale [rad]"));
+      g->Visit(FASSMC_FIELD(dtheta_std, "residual scale of the velocities [rad/s]").Positive("scale [rad/s]"));
+      g->Visit(FASSMC_FIELD(continuity_weight, "weight of the window-joining residuals").NonNegative("weight"));
+    });
+  }
 };
 
 enum class ParamStatus { kIdentified, kNotIdentifiable, kFixed, kAtBound };

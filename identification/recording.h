@@ -9,7 +9,24 @@
 
 #include <Eigen/Dense>
 
+#include "common/fields.h"
+
 namespace fassmc::identification {
+
+// A bad value of a log: the column (field()), the data row it is in (from 1;
+// 0 when it concerns the log as a whole) and what is wrong (message()).
+class RecordingError : public FieldError {
+ public:
+  RecordingError(const std::string& column, int row, const std::string& message)
+      : FieldError(column, row > 0 ? "row " + std::to_string(row) + ": " + message : message), row_(row),
+        what_(message) {}
+  int row() const { return row_; }
+  const std::string& complaint() const { return what_; }
+
+ private:
+  int row_;
+  std::string what_;
+};
 
 struct Recording {
   std::vector<double> t;        // [s]
@@ -27,8 +44,8 @@ struct Recording {
 // Checks what every method relies on: at least 2 samples, the same number
 // of rows and joints in every signal, finite values, strictly increasing
 // time at a constant rate (each step within 1e-6 relative of the mean).
-// Throws std::invalid_argument naming the column and the row (1-based data
-// row), e.g. "t: row 17: time goes back from 0.016 to 0.0155 s".
+// Throws RecordingError naming the column and the row (1-based data row),
+// e.g. column "t", row 17, "time does not increase (0.016 s, then 0.0155 s)".
 void ValidateRecording(const Recording& rec);
 
 }  // namespace fassmc::identification

@@ -21,17 +21,52 @@
 
 namespace fassmc::tuning {
 
+enum class CostError { kPlanar, kJoint };        // planar error [mm] or joint errors [mrad]
+enum class CostAggregate { kMean, kLogSumExp };  // mean or smooth worst case
+
+}  // namespace fassmc::tuning
+
+namespace fassmc {
+template <>
+struct EnumTable<tuning::CostError> {
+  static constexpr const char* kNoun = "error";
+  static constexpr std::array<std::pair<tuning::CostError, const char*>, 2> kEntries{
+      {{tuning::CostError::kPlanar, "planar"}, {tuning::CostError::kJoint, "joint"}}};
+};
+template <>
+struct EnumTable<tuning::CostAggregate> {
+  static constexpr const char* kNoun = "aggregate";
+  static constexpr std::array<std::pair<tuning::CostAggregate, const char*>, 2> kEntries{
+      {{tuning::CostAggregate::kMean, "mean"}, {tuning::CostAggregate::kLogSumExp, "logsumexp"}}};
+};
+}  // namespace fassmc
+
+namespace fassmc::tuning {
+
 struct CostOptions {
-  std::string error = "planar";       // "planar" [mm] or "joint" [mrad]
+  CostError error = CostError::kPlanar;
   double weight_error = 1.0;
   double time_weight = 0.0;           // ITAE-like weighting (1 + w_t t) [1/s]
   double weight_energy = 0.0;
   double weight_chattering = 0.0;
   double chattering_smoothing = 1e-3; // eps [N m]
-  std::string aggregate = "mean";     // "mean" or "logsumexp"
+  CostAggregate aggregate = CostAggregate::kMean;
   double temperature = 1.0;           // of the log-sum-exp
   double failure_cost = 1e6;
-  void Validate() const;              // throws naming the key ("cost.aggregate: ...")
+  void Validate() const;              // throws FieldError naming the key
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(error, "planar: the platform's position error [mm]; joint: the joint errors [mrad]"));
+    a->Visit(FASSMC_FIELD(weight_error, "w_e, weight of the squared error").NonNegative("weight"));
+    a->Visit(FASSMC_FIELD(time_weight, "w_t in (1 + w_t t), an ITAE-like weighting [1/s]").NonNegative("weight"));
+    a->Visit(FASSMC_FIELD(weight_energy, "w_u, weight of the control energy per second").NonNegative("weight"));
+    a->Visit(FASSMC_FIELD(weight_chattering, "w_c, weight of the torque's smooth total variation per second").NonNegative("weight"));
+    a->Visit(FASSMC_FIELD(chattering_smoothing, "eps of the smooth total variation [N m]").Positive("torque [N m]"));
+    a->Visit(FASSMC_FIELD(aggregate, "how scenarios combine: mean, or logsumexp (a smooth worst case)"));
+    a->Visit(FASSMC_FIELD(temperature, "T of the log-sum-exp").Positive("number"));
+    a->Visit(FASSMC_FIELD(failure_cost, "the cost of a run that fails (finite)").Within(0, 1e300, true, false, "a positive finite number"));
+  }
 };
 
 // One scenario of the job: the plant, trajectory and simulation it runs.
@@ -53,7 +88,7 @@ class CostAccumulator {
   void Add(const SimSample<Mech>& s) {
     using std::sqrt;
     T e2 = T(0);
-    if (c_.error == "joint") {
+    if (c_.error == CostError::kJoint) {
       e2 = T(1e6) * (s.theta - s.theta_d).squaredNorm();
     } else {
       const T ex = s.X[0] - s.X_d[0], ey = s.X[1] - s.X_d[1];
@@ -124,7 +159,7 @@ T Aggregate(const std::vector<T>& J, const CostOptions& c) {
   using std::exp;
   using std::log;
   T sum = T(0);
-  if (c.aggregate == "logsumexp") {
+  if (c.aggregate == CostAggregate::kLogSumExp) {
     T m = J[0];
     for (const T& j : J) if (j > m) m = j;
     for (const T& j : J) sum += exp((j - m) / T(c.temperature));

@@ -12,15 +12,8 @@
 namespace fassmc::tuning {
 
 void CostOptions::Validate() const {
-  if (error != "planar" && error != "joint") throw std::invalid_argument("cost.error: expected \"planar\" or \"joint\", got \"" + error + "\"");
-  if (aggregate != "mean" && aggregate != "logsumexp") throw std::invalid_argument("cost.aggregate: expected \"mean\" or \"logsumexp\", got \"" + aggregate + "\"");
-  for (const auto& [name, v] : {std::pair<const char*, double>{"weight_error", weight_error}, {"time_weight", time_weight},
-                                {"weight_energy", weight_energy}, {"weight_chattering", weight_chattering}}) {
-    if (!(std::isfinite(v) && v >= 0)) throw std::invalid_argument(std::string("cost.") + name + ": expected a non-negative weight");
-  }
-  if (!(chattering_smoothing > 0)) throw std::invalid_argument("cost.chattering_smoothing: expected a positive torque [N m]");
-  if (!(temperature > 0)) throw std::invalid_argument("cost.temperature: expected a positive number");
-  if (!(failure_cost > 0 && std::isfinite(failure_cost))) throw std::invalid_argument("cost.failure_cost: expected a positive finite number");
+  CostOptions copy = *this;
+  CheckFields(&copy, FieldContext{});
 }
 
 template <class Tag>

@@ -11,7 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "common/fields.h"
+
 namespace fassmc::tuning {
+
+// The names accepted as `algorithm`.
+const std::vector<std::string>& SearchAlgorithms();
 
 struct SearchOptions {
   std::string algorithm = "LD_LBFGS";
@@ -25,10 +30,20 @@ struct SearchOptions {
   // Throws std::invalid_argument naming the key ("algorithm: ...").
   void Validate() const;
   bool NeedsGradient() const;
-};
 
-// The names accepted as `algorithm`.
-const std::vector<std::string>& SearchAlgorithms();
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(algorithm, "NLopt algorithm: LD_* use exact gradients, LN_* are derivative-free, G* global; "
+                                     "default LD_LBFGS (LN_BOBYQA for smc and sync_smc)")
+                 .OneOf(SearchAlgorithms(), "algorithm"));
+    a->Visit(FASSMC_FIELD(local_algorithm, "the local algorithm of G_MLSL_LDS").OneOf(SearchAlgorithms(), "algorithm"));
+    a->Visit(FASSMC_FIELD(maxeval, "at most this many cost evaluations").Within(1, 1e9, false, false, "a positive number of evaluations"));
+    a->Visit(FASSMC_FIELD(maxtime, "at most this long [s]").Positive("time [s]"));
+    a->Visit(FASSMC_FIELD(ftol_rel, "stop when the cost changes by less (relative)").NonNegative("tolerance"));
+    a->Visit(FASSMC_FIELD(xtol_rel, "stop when x changes by less (relative)").NonNegative("tolerance"));
+    a->Visit(FASSMC_FIELD(seed, "seed of NLopt's random numbers"));
+  }
+};
 
 struct SearchProgress {
   int evaluation;

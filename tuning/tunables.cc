@@ -35,13 +35,13 @@ std::vector<std::string> DefaultTunableGroups(const std::string& type) {
 
 std::vector<Tunable> MakeTunables(const ControllerOptions& c, const std::vector<std::string>& groups,
                                   const std::vector<GroupBounds>& bounds) {
-  const std::vector<std::string> allowed = TunableGroups(c.type);
-  if (allowed.empty()) throw std::invalid_argument("controller.type: " + c.type + " has no tunable gains (tune smc, smc_bl, sync_smc or fassmc)");
+  const std::vector<std::string> allowed = TunableGroups(c.name());
+  if (allowed.empty()) throw std::invalid_argument("controller.type: " + std::string(c.name()) + " has no tunable gains (tune smc, smc_bl, sync_smc or fassmc)");
   for (const auto& g : groups) {
     if (!Contains(allowed, g)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      throw std::invalid_argument("tunables: unknown tunable \"" + g + "\" for " + c.type + " (expected some of: " + list + ")");
+      throw std::invalid_argument("tunables: unknown tunable \"" + g + "\" for " + c.name() + " (expected some of: " + list + ")");
     }
   }
   for (const auto& b : bounds) {

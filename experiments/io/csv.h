@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "io/json_reader.h"
+#include "io/json_archive.h"
 
 namespace fassmc {
 

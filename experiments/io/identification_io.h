@@ -7,10 +7,9 @@
 
 #include <string>
 
-#include "identification/excitation.h"
 #include "identification/identify.h"
 #include "identification/recording.h"
-#include "io/json_reader.h"
+#include "io/json_archive.h"
 
 namespace fassmc {
 
@@ -19,12 +18,13 @@ namespace fassmc {
 // of joints, a non-finite value, time that does not increase or is irregular.
 identification::Recording ReadRecording(const std::string& path, int num_joints);
 
-// A library message about the log as a ConfigError naming the file, its
-// "row N" (data rows from 1) turned into the file's row (the header is row 1).
-ConfigError LogError(const std::string& path, const std::string& message);
+// A bad value of the log at `path` as a ConfigError naming the file, the
+// column and the file's row (the header is row 1, data rows follow).
+ConfigError LogError(const std::string& path, const identification::RecordingError& e);
 
 // The identification config; a missing key takes the default.
 identification::IdentifyOptions ReadIdentifyConfig(const std::string& path);
+// The settings as used: `free` and `priority` resolved.
 nlohmann::json IdentifyOptionsToJson(const identification::IdentifyOptions& opt);
 
 }  // namespace fassmc

@@ -1,24 +1,8 @@
 #include "io/run_output.h"
 
-#include <cmath>
-#include <stdexcept>
-#include <utility>
-
 #include "common/version.h"
 
 namespace fassmc {
-
-void RecordingOptions::Validate() const {
-  const std::pair<const char*, double> fields[] = {
-      {"theta_std", theta_std}, {"dtheta_std", dtheta_std}, {"tau_std", tau_std}};
-  const char* units[] = {"rad", "rad/s", "N m"};
-  for (int k = 0; k < 3; ++k) {
-    if (!(std::isfinite(fields[k].second) && fields[k].second >= 0)) {
-      throw std::invalid_argument(std::string(fields[k].first) + ": expected a non-negative standard deviation [" +
-                                  units[k] + "], got " + std::to_string(fields[k].second));
-    }
-  }
-}
 
 nlohmann::json MetricsToJson(const TrackingMetrics& m) {
   auto stats = [](const ErrorStats& s) { return nlohmann::json{{"rms", s.rms}, {"max", s.max}}; };

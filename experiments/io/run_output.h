@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/fields.h"
 #include "io/csv.h"
 #include "metrics/metrics.h"
 #include "sim/simulator.h"
@@ -78,9 +79,14 @@ struct RecordingOptions {
   double dtheta_std = 0.0;   // [rad/s]
   double tau_std = 0.0;      // [N m]
   std::uint64_t seed = 1;    // of the std::mt19937_64 the noise is drawn from
-  // Throws std::invalid_argument naming the field ("tau_std: ...") for a
-  // negative or non-finite standard deviation.
-  void Validate() const;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(theta_std, "angle noise [rad]").NonNegative("standard deviation [rad]"));
+    a->Visit(FASSMC_FIELD(dtheta_std, "velocity noise [rad/s]").NonNegative("standard deviation [rad/s]"));
+    a->Visit(FASSMC_FIELD(tau_std, "torque noise [N m]").NonNegative("standard deviation [N m]"));
+    a->Visit(FASSMC_FIELD(seed, "seed of the noise generator"));
+  }
 };
 
 // The recording's columns: t, theta1..n, dtheta1..n, tau1..n (the log's names).

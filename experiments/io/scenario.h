@@ -1,14 +1,17 @@
 // The scenario file: `robot`, `plant`, `trajectory`, `sim`, `recording`,
-// `controller` (see README "File formats"). Reading is strict and validates every value;
-// the resolved scenario (every default filled in) is written beside each run.
+// `controller` or `controllers` (see README "File formats"). Each section is
+// read by its struct's declaration (json_archive.h); the resolved scenario
+// (every default filled in) is written beside each run.
 #pragma once
 
 #include <nlohmann/json.hpp>
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "controllers/controller_factory.h"
-#include "io/json_reader.h"
+#include "io/json_archive.h"
 #include "io/run_output.h"
 #include "models/robot_params.h"
 #include "sim/plant.h"
@@ -16,6 +19,33 @@
 #include "trajectories/trajectory.h"
 
 namespace fassmc {
+
+// The sections a tuning or validation scenario may replace; a scenario file
+// has them too (absent: the defaults).
+struct ScenarioSections {
+  std::optional<PlantOptions> plant;
+  std::optional<TrajectoryOptions> trajectory;
+  std::optional<SimOptions> sim;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(plant, "the true robot: parameter overrides, scales, disturbance, noise, torque limit"));
+    a->Visit(FASSMC_FIELD(trajectory, "the task-space reference"));
+    a->Visit(FASSMC_FIELD(sim, "sampled-data simulation settings"));
+  }
+};
+
+// One scenario of a tuning or validation file: a name and what it changes.
+struct ScenarioVariant {
+  std::string name;
+  ScenarioSections sections;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(name, "what results call it; default scenario1, scenario2, ..."));
+    sections.Serialize(a);
+  }
+};
 
 struct Scenario {
   std::string file;          // where it was read from
@@ -38,48 +68,45 @@ struct Scenario {
 };
 
 // A robot object: `type` selects the mechanism and its defaults, the other
-// keys override them. Throws ConfigError naming file and field.
-RobotParams<double> ReadRobot(JsonObject obj);
-
-// A controller object (`type`, `note` and its gains), checked.
-ControllerOptions ReadControllerObject(JsonObject obj, int num_joints);
-
-// A whole scenario file, or its parsed JSON (`path` names it in messages).
-// A non-empty `robot_file` (--robot) replaces the file's `robot` first
-// (ReplaceRobot).
-Scenario ReadScenario(const std::string& path, const std::string& robot_file = "");
-Scenario ReadScenarioJson(const nlohmann::json& j, const std::string& path);
-
-// --robot FILE: FILE (a bare robot object or a scenario, ReadRobotOrScenario)
-// takes the place of the `robot` of the parsed scenario `*j` read from `path`,
-// before anything is derived from it, so it is both the controller's model and
-// the base the plant's overrides and scales apply to (the plant is validated
-// again when the scenario is read). Nothing happens when robot_file is empty.
-// ConfigError "--robot: FILE is a five_bar with 2 joints, the scenario is for
-// a 3rrr with 3" when the mechanism or joint count differ.
-void ReplaceRobot(const std::string& robot_file, const std::string& path, nlohmann::json* j);
-
-// --trajectory FILE: FILE holds a bare trajectory object, or an object with a
-// `trajectory` key (its other keys are ignored); either may have a number
-// `duration` [s], which sets sim.duration unless `duration_given` (--duration).
-// Replaces sc's trajectory; ConfigError naming FILE and the field.
-void ApplyTrajectoryFile(const std::string& file, bool duration_given, Scenario* sc);
-
-// A variant of the scenario `base` (parsed JSON): the entry's `plant`,
-// `trajectory` and `sim` replace the base's; `name` defaults to default_name.
-Scenario ReadScenarioVariant(const nlohmann::json& base, JsonObject entry, const std::string& path,
-                             const std::string& default_name, std::string* name);
-
+// keys override them; checked.
+RobotParams<double> ReadRobot(JsonReader r);
 // `path` holds either a bare robot object or a scenario (with a `robot` key).
 RobotParams<double> ReadRobotOrScenario(const std::string& path);
+
+// --robot FILE (a bare robot or a scenario), read once: it takes the place of
+// a file's `robot` before anything is derived from it, so it is both the
+// controller's model and the base of the plant.
+struct RobotOverride {
+  std::string file;
+  RobotParams<double> robot;
+};
+std::optional<RobotOverride> ReadRobotOverride(const std::string& file);  // nullopt when file is empty
+
+// A controller object (`type`, `note` and the gains of that type), resolved
+// for `num_joints` joints.
+ControllerOptions ReadController(JsonReader r, int num_joints);
+
+// A whole scenario file (or a tuning or validation file: their own sections
+// are left to their readers). With `robot`, ConfigError "--robot: R.json is a
+// five_bar with 2 joints, the scenario is for a 3rrr with 3" when the
+// mechanism or joint count differ.
+Scenario ReadScenario(const JsonFile& file, const RobotOverride* robot = nullptr);
+Scenario ReadScenario(const std::string& path, const std::string& robot_file = "");
+
+// `base` with the variant's sections in place of its own, resolved; errors
+// name the variant's path (`at`, e.g. "tuning.scenarios[0]").
+Scenario ApplyVariant(const Scenario& base, const ScenarioSections& variant, const std::string& at);
+
+// --trajectory FILE: a bare trajectory object, or an object with a
+// `trajectory` key (its other keys are ignored); either may have a number
+// `duration` [s], which sets sim.duration unless `duration_given` (--duration).
+void ApplyTrajectoryFile(const std::string& file, bool duration_given, Scenario* sc);
 
 // The command-line overrides of a run: --integrator (rk4 or cvode) when not
 // empty, --duration when positive; ConfigError naming the flag otherwise.
 void ApplyRunOverrides(const std::string& integrator, double duration, Scenario* sc);
 
-nlohmann::json RobotToJson(const RobotParams<double>& p);
-nlohmann::json ControllerToJson(const ControllerOptions& c);
-nlohmann::json TrajectoryToJson(const TrajectoryOptions& t);
+// The resolved scenario as written beside a run.
 nlohmann::json ScenarioToJson(const Scenario& s);
 
 }  // namespace fassmc

@@ -1,115 +1,91 @@
 #include "io/tuning_config.h"
 
-#include <fstream>
-#include <sstream>
+#include "common/version.h"
+#include "io/sha256.h"
 
 namespace fassmc {
+namespace {
+
+// The scenarios of a tuning or validation section: the base when none is
+// given, else each variant on the base; errors name `at`[k].
+std::vector<std::pair<std::string, Scenario>> Variants(const Scenario& base, const std::vector<ScenarioVariant>& given,
+                                                       const std::string& at) {
+  std::vector<std::pair<std::string, Scenario>> out;
+  if (given.empty()) out.emplace_back("nominal", base);
+  for (size_t k = 0; k < given.size(); ++k) {
+    const std::string where = at + ".scenarios[" + std::to_string(k) + "]";
+    const std::string name = given[k].name.empty() ? "scenario" + std::to_string(k + 1) : given[k].name;
+    out.emplace_back(name, ApplyVariant(base, given[k].sections, where));
+  }
+  return out;
+}
+
+}  // namespace
 
 TuningJob ReadTuningJob(const std::string& path, const std::string& robot_file) {
+  const JsonFile file = ReadJsonFile(path);
+  if (!file.json.is_object()) throw ConfigError(path, "", "expected a JSON object");
+  if (!file.json.contains("tuning")) throw ConfigError(path, "tuning", "expected the tuning settings (tunables, cost, algorithm, ...)");
+  const std::optional<RobotOverride> robot = ReadRobotOverride(robot_file);
   TuningJob job;
   job.file = path;
+  job.config_text = file.text;
   job.robot_file = robot_file;
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw ConfigError(path + ": cannot open the file");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    job.config_text = ss.str();
-  }
-  nlohmann::json all;
-  try {
-    all = nlohmann::json::parse(job.config_text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ConfigError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  if (!all.is_object()) throw ConfigError(path + ": expected a JSON object");
-  if (!all.contains("tuning")) throw ConfigError(path + ": tuning: expected the tuning settings (tunables, cost, algorithm, ...)");
-  // --robot: before the base and the scenarios (their plants) are derived from it.
-  ReplaceRobot(robot_file, path, &all);
-  nlohmann::json base_json = all;
-  base_json.erase("tuning");
-  job.base = ReadScenarioJson(base_json, path);
-  if (!job.base.has_controller) throw ConfigError(path + ": controller: expected the controller to tune, with its starting gains");
+  job.base = ReadScenario(file, robot ? &*robot : nullptr);
+  if (!job.base.has_controller) throw ConfigError(path, "controller", "expected the controller to tune, with its starting gains");
   const ControllerOptions& c = job.base.controller;
 
-  JsonObject t(all.at("tuning"), path, "tuning");
-  // Tunables and their bounds.
-  if (t.Has("tunables")) {
-    t.Accept("tunables");
-    const auto& v = t.json().at("tunables");
-    if (!v.is_array()) t.Fail("tunables", "expected an array of names");
-    for (const auto& name : v) {
-      if (!name.is_string()) t.Fail("tunables", "expected an array of names, got " + JsonTypeName(name));
-      job.groups.push_back(name.get<std::string>());
-    }
-  } else {
-    job.groups = tuning::DefaultTunableGroups(c.type);
-  }
-  JsonObject b = t.Object("bounds");
-  for (auto it = b.json().begin(); it != b.json().end(); ++it) {
-    const std::vector<double> lu = b.Numbers(it.key(), {}, 0);
-    if (lu.size() != 2) b.Fail(it.key(), "expected [lower, upper]");
-    job.bounds.push_back({it.key(), lu[0], lu[1]});
-  }
-  CheckUnder(t, [&] { tuning::MakeTunables(c, job.groups, job.bounds); });
-
-  // The cost.
-  JsonObject co = t.Object("cost");
-  job.cost.error = co.String("error", job.cost.error);
-  job.cost.weight_error = co.Number("weight_error", job.cost.weight_error);
-  job.cost.time_weight = co.Number("time_weight", job.cost.time_weight);
-  job.cost.weight_energy = co.Number("weight_energy", job.cost.weight_energy);
-  job.cost.weight_chattering = co.Number("weight_chattering", job.cost.weight_chattering);
-  job.cost.chattering_smoothing = co.Number("chattering_smoothing", job.cost.chattering_smoothing);
-  job.cost.aggregate = co.String("aggregate", job.cost.aggregate);
-  job.cost.temperature = co.Number("temperature", job.cost.temperature);
-  job.cost.failure_cost = co.Number("failure_cost", job.cost.failure_cost);
-  co.Finish();
-  CheckUnder(t, [&] { job.cost.Validate(); });
-
-  // The search.
-  job.search.algorithm = t.String("algorithm", c.type == "smc" || c.type == "sync_smc" ? "LN_BOBYQA" : job.search.algorithm);
-  job.search.local_algorithm = t.String("local_algorithm", job.search.local_algorithm);
-  job.search.maxeval = t.Integer("maxeval", job.search.maxeval);
-  job.search.maxtime = t.Number("maxtime", job.search.maxtime);
-  job.search.ftol_rel = t.Number("ftol_rel", job.search.ftol_rel);
-  job.search.xtol_rel = t.Number("xtol_rel", job.search.xtol_rel);
-  const int seed = t.Integer("seed", 1);
-  if (seed < 0) t.Fail("seed", "expected a non-negative integer");
-  job.search.seed = static_cast<unsigned>(seed);
-  job.fd_step = t.Number("fd_step", job.fd_step);
-  if (!(job.fd_step > 0 && job.fd_step < 1)) t.Fail("fd_step", "expected a step in (0, 1)");
-  CheckUnder(t, [&] { job.search.Validate(); });
-  if (job.search.NeedsGradient() && (c.type == "smc" || c.type == "sync_smc")) {
-    t.Fail("algorithm", job.search.algorithm + " needs gradients, and " + c.type +
+  JsonReader t(file.json.at("tuning"), path, "tuning");
+  TuningSection section;
+  if (!HasGainGradient(c.type)) section.search.algorithm = "LN_BOBYQA";
+  ReadFields(t, &section);
+  t.Checked("", [&] {
+    CheckFields(&section, FieldContext{});
+    section.search.Validate();
+  });
+  job.groups = section.tunables.empty() ? tuning::DefaultTunableGroups(c.name()) : section.tunables;
+  for (const auto& [group, lu] : section.bounds) job.bounds.push_back({group, lu.first, lu.second});
+  t.Checked("", [&] { tuning::MakeTunables(c, job.groups, job.bounds); });
+  if (section.search.NeedsGradient() && !HasGainGradient(c.type)) {
+    t.Fail("algorithm", section.search.algorithm + " needs gradients, and " + c.name() +
                             "'s sign() has none: choose a derivative-free algorithm (LN_BOBYQA, LN_SBPLX, "
                             "LN_NELDERMEAD) or a global one");
   }
-
-  // Scenarios: each replaces the base's plant, trajectory or sim.
-  const std::vector<JsonObject> entries = t.Objects("scenarios");
-  if (entries.empty()) {
-    job.scenarios.push_back({"nominal", MakePlantParams(job.base.robot, job.base.plant), job.base.plant,
-                             job.base.trajectory, job.base.sim});
-  }
-  for (size_t k = 0; k < entries.size(); ++k) {
-    std::string name;
-    const Scenario s = ReadScenarioVariant(base_json, entries[k], path, "scenario" + std::to_string(k + 1), &name);
+  job.cost = section.cost;
+  job.search = section.search;
+  job.fd_step = section.fd_step;
+  for (const auto& [name, s] : Variants(job.base, section.scenarios, "tuning")) {
     job.scenarios.push_back({name, MakePlantParams(s.robot, s.plant), s.plant, s.trajectory, s.sim});
   }
-  t.Finish();
+  return job;
+}
+
+ValidationJob ReadValidationJob(const std::string& path, const std::string& robot_file) {
+  const JsonFile file = ReadJsonFile(path);
+  if (!file.json.is_object()) throw ConfigError(path, "", "expected a JSON object");
+  const std::optional<RobotOverride> robot = ReadRobotOverride(robot_file);
+  ValidationJob job;
+  job.base = ReadScenario(file, robot ? &*robot : nullptr);
+  JsonReader v(file.json.value("validation", nlohmann::json::object()), path, "validation");
+  ValidationSection section;
+  ReadFields(v, &section);
+  v.Checked("", [&] { CheckFields(&section, FieldContext{}); });
+  job.scenarios = Variants(job.base, section.scenarios, "validation");
+  // CVODE for every run: the reference integrator, not the tuning one.
+  for (auto& [name, s] : job.scenarios) s.sim.integrator = IntegratorType::kCvode;
+  job.monte_carlo = section.monte_carlo;
   return job;
 }
 
 GainSet ReadGainSet(const std::string& path, const Scenario& scenario) {
+  const JsonFile file = ReadJsonFile(path);
+  JsonReader top(file.json, path, "");
+  if (!top.Has("fassmc_gain_set")) top.Fail("fassmc_gain_set", "missing: not a gain set written by fassmc tune");
   GainSet g;
   g.file = path;
-  g.json = ReadJsonFile(path);
-  JsonObject top(g.json, path, "");
-  if (!top.Has("fassmc_gain_set")) top.Fail("fassmc_gain_set", "missing: not a gain set written by fassmc tune");
-  JsonObject robot = top.Object("robot");
-  g.robot_type = robot.String("type", "");
-  g.num_joints = robot.Integer("num_joints", 0);
+  JsonReader robot = top.Child("robot");
+  robot.Visit(MakeField("type", &g.robot_type, ""));
+  robot.Visit(MakeField("num_joints", &g.num_joints, ""));
   if (g.robot_type != scenario.robot.type) {
     robot.Fail("type", "the gains are for a " + g.robot_type + ", the scenario's robot is a " + scenario.robot.type);
   }
@@ -118,10 +94,10 @@ GainSet ReadGainSet(const std::string& path, const Scenario& scenario) {
                                  std::to_string(scenario.robot.num_chains()));
   }
   if (!top.Has("controller")) top.Fail("controller", "missing");
-  g.controller = ReadControllerObject(top.Object("controller"), g.num_joints);
+  g.controller = ReadController(top.Child("controller"), g.num_joints);
   // The robot the controller was tuned on: the same mechanism and joints.
   if (top.Has("model")) {
-    JsonObject model = top.Object("model");
+    JsonReader model = top.Child("model");
     g.model = ReadRobot(model);
     g.has_model = true;
     if (g.model.type != scenario.robot.type) {
@@ -135,9 +111,54 @@ GainSet ReadGainSet(const std::string& path, const Scenario& scenario) {
   return g;
 }
 
+nlohmann::json GainSetToJson(const TuningJob& job, const TuneOutcome& o) {
+  const tuning::SearchResult& r = o.search;
+  nlohmann::json g;
+  g["fassmc_gain_set"] = 1;
+  g["robot"] = {{"type", job.base.robot.type}, {"num_joints", job.base.robot.num_chains()}};
+  // The full robot the controller was tuned on: the model it runs on when loaded.
+  g["model"] = WriteFields(job.base.robot);
+  g["controller"] = WriteFields(o.tuned);
+  g["cost_start"] = r.cost_start;
+  g["cost_end"] = r.cost_best;
+  g["scenarios"] = o.scenarios;
+  nlohmann::json tj = nlohmann::json::array();
+  for (size_t k = 0; k < o.tunables.size(); ++k) {
+    const tuning::Tunable& t = o.tunables[k];
+    tj.push_back({{"name", t.name}, {"start", t.value}, {"end", o.best[k]}, {"lower", t.lower}, {"upper", t.upper},
+                  {"log_space", t.log_space}});
+  }
+  g["tunables"] = tj;
+  g["algorithm"] = job.search.algorithm;
+  if (job.search.algorithm == "G_MLSL_LDS") g["local_algorithm"] = job.search.local_algorithm;
+  g["gradient"] = o.gradient ? "automatic differentiation" : "none";
+  g["evaluations"] = r.evaluations;
+  g["wall_time_s"] = r.wall_time;
+  g["stop_reason"] = r.stop_reason;
+  // When the search first came within 1 % of the best cost it found.
+  for (const auto& h : r.history) {
+    if (h[2] <= r.cost_best * 1.01) {
+      g["within_1pct_of_best"] = {{"evaluation", h[0]}, {"wall_time_s", h[1]}};
+      break;
+    }
+  }
+  nlohmann::json hist = nlohmann::json::array();
+  for (const auto& h : r.history) hist.push_back({{"evaluation", h[0]}, {"wall_time_s", h[1]}, {"best_cost", h[2]}});
+  g["history"] = hist;
+  if (!o.last_failed_run.empty()) g["last_failed_run"] = o.last_failed_run;
+  const nlohmann::json cost = WriteFields(job.cost);
+  for (const char* key : {"error", "weight_error", "time_weight", "weight_energy", "weight_chattering", "aggregate"}) {
+    g["cost"][key] = cost.at(key);
+  }
+  g["provenance"] = {{"config", job.file}, {"config_sha256", Sha256Hex(job.config_text)},
+                     {"fassmc_version", kVersion}, {"git_commit", kGitCommit}, {"seed", job.search.seed}};
+  if (!job.robot_file.empty()) g["provenance"]["robot_file"] = job.robot_file;
+  return g;
+}
+
 ControllerSetup MakeControllerSetup(const Scenario& sc, const ControllerOptions& controller, const GainSet* gains) {
-  if (gains && gains->has_model) return {controller.type, controller, gains->model, gains->file};
-  return {controller.type, controller, sc.robot, kScenarioRobot};
+  if (gains && gains->has_model) return {controller.name(), controller, gains->model, gains->file};
+  return {controller.name(), controller, sc.robot, kScenarioRobot};
 }
 
 }  // namespace fassmc

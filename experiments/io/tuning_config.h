@@ -1,12 +1,15 @@
 // The tuning file: a scenario (robot, plant, trajectory, sim) with the
 // controller to tune and its starting gains (`controller`), plus `tuning`:
-// tunables, bounds, cost, scenarios and the search. And gain sets: the JSON a
-// tuning job writes and simulate/compare/validate read.
+// tunables, bounds, cost, scenarios and the search. The validation file: a
+// scenario plus `validation` (held-out scenarios, a Monte Carlo). And gain
+// sets: the JSON a tuning job writes and simulate, compare and validate read.
 #pragma once
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "io/scenario.h"
@@ -15,6 +18,30 @@
 #include "tuning/tunables.h"
 
 namespace fassmc {
+
+// The `tuning` section as declared.
+struct TuningSection {
+  std::vector<std::string> tunables;   // groups; empty: the controller's default groups
+  std::map<std::string, std::pair<double, double>> bounds;
+  tuning::CostOptions cost;
+  tuning::SearchOptions search;        // its fields sit in the section itself
+  // Central-difference step in x for gradcheck: near the cube root of the
+  // cost's relative noise (about 1e-13 over thousands of samples), the step
+  // that balances truncation and rounding.
+  double fd_step = 3e-5;
+  std::vector<ScenarioVariant> scenarios;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(tunables, "the gain groups to tune (Lambda, Gamma, K, boundary_layer, mu, c, eta, centers, "
+                                    "widths); default: the controller's usual ones"));
+    a->Visit(FASSMC_FIELD(bounds, "[lower, upper] per group, replacing the defaults (value / 20 to value * 20)"));
+    a->Visit(FASSMC_FIELD(cost, "the closed-loop cost"));
+    search.Serialize(a);
+    a->Visit(FASSMC_FIELD(fd_step, "central-difference step of gradcheck (in x)").Within(0, 1, true, true, "a step in (0, 1)"));
+    a->Visit(FASSMC_FIELD(scenarios, "what the cost is averaged over; default: the file's own scenario"));
+  }
+};
 
 struct TuningJob {
   std::string file;
@@ -26,18 +53,53 @@ struct TuningJob {
   std::vector<tuning::GroupBounds> bounds;
   tuning::CostOptions cost;
   tuning::SearchOptions search;
-  // Central-difference step in x for gradcheck: near the cube root of the
-  // cost's relative noise (about 1e-13 over thousands of samples), the step
-  // that balances truncation and rounding.
   double fd_step = 3e-5;
 };
 
 // Reads and checks a tuning file; ConfigError naming the key otherwise
 // (an unknown tunable or algorithm, bounds with lower above upper, a gradient
 // algorithm asked of smc, ...). A non-empty `robot_file` (--robot) replaces
-// the file's robot before the base and the scenarios' plants are derived
-// (ReplaceRobot).
+// the file's robot before the base and the scenarios' plants are derived.
 TuningJob ReadTuningJob(const std::string& path, const std::string& robot_file = "");
+
+// A seeded Monte Carlo over the plant's parameters.
+struct MonteCarloOptions {
+  int samples = 20;
+  unsigned seed = 1;
+  double mass_spread = 0.2;      // masses x U(1 - s, 1 + s)
+  double inertia_spread = 0.2;
+  double friction_spread = 0.5;  // b_v, f_c
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    const std::string spread = "relative spread in [0, 1)";
+    a->Visit(FASSMC_FIELD(samples, "plants drawn; 0: none").Within(0, 1e6, false, false, "a non-negative number of plants"));
+    a->Visit(FASSMC_FIELD(seed, "seed of the draws"));
+    a->Visit(FASSMC_FIELD(mass_spread, "masses times U(1 - s, 1 + s)").Within(0, 1, false, true, "a " + spread));
+    a->Visit(FASSMC_FIELD(inertia_spread, "inertias likewise").Within(0, 1, false, true, "a " + spread));
+    a->Visit(FASSMC_FIELD(friction_spread, "b_v and f_c likewise").Within(0, 1, false, true, "a " + spread));
+  }
+};
+
+// The `validation` section as declared.
+struct ValidationSection {
+  std::vector<ScenarioVariant> scenarios;
+  MonteCarloOptions monte_carlo;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(scenarios, "held-out scenarios, each run with CVODE; default: the file's own"));
+    a->Visit(FASSMC_FIELD(monte_carlo, "perturbed plants of the first scenario"));
+  }
+};
+
+struct ValidationJob {
+  Scenario base;
+  std::vector<std::pair<std::string, Scenario>> scenarios;  // by name, integrator CVODE
+  MonteCarloOptions monte_carlo;
+};
+
+ValidationJob ReadValidationJob(const std::string& path, const std::string& robot_file = "");
 
 // A gain set: the controller it holds, the robot it is for and, when it has
 // `model`, the full robot the controller was tuned on (its model).
@@ -48,13 +110,27 @@ struct GainSet {
   ControllerOptions controller;
   bool has_model = false;
   RobotParams<double> model;
-  nlohmann::json json;
 };
 
 // Reads a gain set and checks it belongs to `scenario`'s robot (`robot` and
 // `model`: mechanism and joint count); ConfigError naming the file and key
 // otherwise.
 GainSet ReadGainSet(const std::string& path, const Scenario& scenario);
+
+// What a search produced, for the gain set.
+struct TuneOutcome {
+  ControllerOptions tuned;
+  std::vector<tuning::Tunable> tunables;
+  std::vector<double> best;            // the tunables' values
+  tuning::SearchResult search;
+  bool gradient = false;               // the algorithm used exact gradients
+  nlohmann::json scenarios;            // per scenario: costs and metrics before and after
+  std::string last_failed_run;
+};
+
+// The gain set a tuning job writes: the tuned controller, the robot and
+// model, costs, the search's history and provenance.
+nlohmann::json GainSetToJson(const TuningJob& job, const TuneOutcome& outcome);
 
 // A controller to run and the robot its model is built from.
 inline constexpr char kScenarioRobot[] = "scenario robot";

@@ -8,26 +8,24 @@
 #include <string>
 #include <vector>
 
+#include "common/fields.h"
 #include "models/active_joint_model.h"
 #include "sim/controller.h"
 
 namespace fassmc {
 
 struct ComputedTorqueOptions {
-  std::vector<double> kp{400.0, 400.0, 400.0};  // [1/s^2]: natural frequency 20 rad/s
-  std::vector<double> kd{40.0, 40.0, 40.0};     // [1/s]: critically damped
-  // Throws naming the key, e.g. "kp: expected 3 positive gains, got 2".
-  void Validate(int num_joints) const {
-    for (const auto* g : {&kp, &kd}) {
-      const std::string key = g == &kp ? "kp" : "kd";
-      if (static_cast<int>(g->size()) != num_joints) {
-        throw std::invalid_argument(key + ": expected " + std::to_string(num_joints) +
-                                    " gains (one per active joint), got " + std::to_string(g->size()));
-      }
-      for (double v : *g) {
-        if (!(v > 0 && std::isfinite(v))) throw std::invalid_argument(key + ": expected positive gains");
-      }
-    }
+  // One gain per active joint; a single value stands for every joint.
+  std::vector<double> kp{400.0};  // [1/s^2]: natural frequency 20 rad/s
+  std::vector<double> kd{40.0};   // [1/s]: critically damped
+  // Repeats single gains to `num_joints` and checks them; throws FieldError
+  // ("kp", "expected 3 numbers (one per active joint), got 2").
+  void Resolve(int num_joints) { CheckFields(this, FieldContext{num_joints, 0}); }
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(kp, "position gains [1/s^2]").PerJoint().Positive("gain [1/s^2]"));
+    a->Visit(FASSMC_FIELD(kd, "velocity gains [1/s]").PerJoint().Positive("gain [1/s]"));
   }
 };
 
@@ -41,9 +39,10 @@ class ComputedTorqueController final : public Controller<Mech> {
 
   ComputedTorqueController(const Model& model, const ComputedTorqueOptions& opt)
       : model_(model) {
+    // Unresolved options may still hold one gain for every joint.
     for (int i = 0; i < kN; ++i) {
-      kp_[i] = T(opt.kp[i]);
-      kd_[i] = T(opt.kd[i]);
+      kp_[i] = T(opt.kp[opt.kp.size() == 1 ? 0 : i]);
+      kd_[i] = T(opt.kd[opt.kd.size() == 1 ? 0 : i]);
     }
   }
 

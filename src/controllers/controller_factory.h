@@ -13,45 +13,67 @@
 
 namespace fassmc {
 
-// The controller names, in the order of the comparison tables.
-inline std::vector<std::string> ControllerNames() {
-  return {"smc", "smc_bl", "sync_smc", "fassmc", "computed_torque"};
-}
+// The controllers, in the order of the comparison tables.
+enum class ControllerKind { kSmc, kSmcBoundaryLayer, kSyncSmc, kFassmc, kComputedTorque };
+template <>
+struct EnumTable<ControllerKind> {
+  static constexpr const char* kNoun = "controller";
+  static constexpr std::array<std::pair<ControllerKind, const char*>, 5> kEntries{
+      {{ControllerKind::kSmc, "smc"},
+       {ControllerKind::kSmcBoundaryLayer, "smc_bl"},
+       {ControllerKind::kSyncSmc, "sync_smc"},
+       {ControllerKind::kFassmc, "fassmc"},
+       {ControllerKind::kComputedTorque, "computed_torque"}}};
+};
+inline const char* ControllerName(ControllerKind k) { return EnumName(k); }
+inline std::vector<std::string> ControllerNames() { return EnumNames<ControllerKind>(); }
 
-// The sliding-mode kind of a name; false for computed_torque and unknown names.
-inline bool SlidingModeKindOf(const std::string& type, SlidingModeKind* kind) {
-  for (SlidingModeKind k : {SlidingModeKind::kSmc, SlidingModeKind::kSmcBoundaryLayer,
-                            SlidingModeKind::kSyncSmc, SlidingModeKind::kFassmc}) {
-    if (type == SlidingModeKindName(k)) {
-      *kind = k;
-      return true;
-    }
+// The sliding-mode kind of a controller; false for computed torque.
+inline bool SlidingModeKindOf(ControllerKind type, SlidingModeKind* kind) {
+  switch (type) {
+    case ControllerKind::kSmc: *kind = SlidingModeKind::kSmc; return true;
+    case ControllerKind::kSmcBoundaryLayer: *kind = SlidingModeKind::kSmcBoundaryLayer; return true;
+    case ControllerKind::kSyncSmc: *kind = SlidingModeKind::kSyncSmc; return true;
+    case ControllerKind::kFassmc: *kind = SlidingModeKind::kFassmc; return true;
+    case ControllerKind::kComputedTorque: return false;
   }
   return false;
 }
 
+// Whether the closed-loop cost has a derivative in this controller's gains:
+// smc and sync_smc switch by sign(s*), which has none.
+inline bool HasGainGradient(ControllerKind k) {
+  return k == ControllerKind::kSmcBoundaryLayer || k == ControllerKind::kFassmc;
+}
+
 struct ControllerOptions {
-  std::string type = "computed_torque";
+  ControllerKind type = ControllerKind::kComputedTorque;
   ComputedTorqueOptions computed_torque;
   SlidingModeOptions sliding_mode;  // smc, smc_bl, sync_smc, fassmc
   std::string note;                 // why these gains (free text, kept with the results)
 
-  // Resolves defaults and checks the gains; throws naming the key
-  // ("type: unknown controller ...", "kp: ...", "Lambda: ...").
+  const char* name() const { return ControllerName(type); }
+
+  // Resolves defaults and checks the gains; throws FieldError naming the key
+  // ("kp", "Lambda[1]", "fuzzy.widths[1][2]").
   void Resolve(int num_joints) {
-    if (type == "computed_torque") {
-      computed_torque.Validate(num_joints);
-      return;
-    }
-    SlidingModeKind kind;
-    if (SlidingModeKindOf(type, &kind)) {
-      sliding_mode.kind = kind;
+    if (SlidingModeKindOf(type, &sliding_mode.kind)) {
       sliding_mode.Resolve(num_joints);
-      return;
+    } else {
+      computed_torque.Resolve(num_joints);
     }
-    std::string known;
-    for (const auto& n : ControllerNames()) known += (known.empty() ? "" : ", ") + n;
-    throw std::invalid_argument("type: unknown controller \"" + type + "\" (known: " + known + ")");
+  }
+
+  // `type`, `note` and the gains of that type, side by side.
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(type, "the control law").Discriminator());
+    a->Visit(FASSMC_FIELD(note, "why these gains (free text, kept with the results)"));
+    if (SlidingModeKindOf(type, &sliding_mode.kind)) {
+      sliding_mode.Serialize(a);
+    } else {
+      computed_torque.Serialize(a);
+    }
   }
 };
 
@@ -59,14 +81,10 @@ struct ControllerOptions {
 template <class Mech>
 std::unique_ptr<Controller<Mech>> MakeController(const ControllerOptions& opt,
                                                  const ActiveJointModel<Mech>& model) {
-  if (opt.type == "computed_torque") {
+  if (opt.type == ControllerKind::kComputedTorque) {
     return std::make_unique<ComputedTorqueController<Mech>>(model, opt.computed_torque);
   }
-  SlidingModeKind kind;
-  if (SlidingModeKindOf(opt.type, &kind)) {
-    return std::make_unique<SlidingModeController<Mech>>(model, opt.sliding_mode);
-  }
-  throw std::invalid_argument("type: unknown controller \"" + opt.type + "\"");
+  return std::make_unique<SlidingModeController<Mech>>(model, opt.sliding_mode);
 }
 
 }  // namespace fassmc

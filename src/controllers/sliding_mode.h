@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "common/fields.h"
 #include "fuzzy/fuzzy_system.h"
 #include "models/active_joint_model.h"
 #include "sim/controller.h"
@@ -36,7 +37,16 @@
 namespace fassmc {
 
 enum class SlidingModeKind { kSmc, kSmcBoundaryLayer, kSyncSmc, kFassmc };
-const char* SlidingModeKindName(SlidingModeKind k);
+template <>
+struct EnumTable<SlidingModeKind> {
+  static constexpr const char* kNoun = "sliding-mode controller";
+  static constexpr std::array<std::pair<SlidingModeKind, const char*>, 4> kEntries{
+      {{SlidingModeKind::kSmc, "smc"},
+       {SlidingModeKind::kSmcBoundaryLayer, "smc_bl"},
+       {SlidingModeKind::kSyncSmc, "sync_smc"},
+       {SlidingModeKind::kFassmc, "fassmc"}}};
+};
+inline const char* SlidingModeKindName(SlidingModeKind k) { return EnumName(k); }
 
 // Gains in the spec's names; vectors have one entry per active joint.
 struct SlidingModeOptions {
@@ -53,8 +63,34 @@ struct SlidingModeOptions {
   FuzzyOptions fuzzy;                  // (fassmc)
 
   // Fills what the kind fixes (smc: mu = 0, c = 1) and the fuzzy defaults,
-  // and checks every gain; throws std::invalid_argument naming the key.
+  // and checks every gain; throws FieldError naming the key.
   void Resolve(int num_joints);
+
+  bool synchronized() const { return kind == SlidingModeKind::kSyncSmc || kind == SlidingModeKind::kFassmc; }
+
+  // The gains of `kind` only (a key of another kind is unknown to it).
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(Lambda, "a_i, the linear sliding gains [N m s/rad]").PerJoint().Required().Positive("gain [N m s/rad]"));
+    a->Visit(FASSMC_FIELD(Gamma, "lambda_i, the sliding-surface slopes [1/s]").PerJoint().Required().Positive("gain [1/s]"));
+    if (kind != SlidingModeKind::kFassmc) {
+      a->Visit(FASSMC_FIELD(K, "k_i, the switching gains [N m]").PerJoint().Required().Positive("gain [N m]"));
+    }
+    if (kind == SlidingModeKind::kSmcBoundaryLayer) {
+      a->Visit(FASSMC_FIELD(boundary_layer, "phi_i, the boundary-layer widths [rad/s]").PerJoint().Required()
+                   .Positive("width [rad/s]"));
+    }
+    if (synchronized()) {
+      a->Visit(FASSMC_FIELD(mu, "coupling of the synchronization errors [1/s]").NonNegative("coupling gain"));
+      a->Visit(FASSMC_FIELD(c, "coupling coefficients c_i; default 1").PerJoint().Positive("coupling coefficient"));
+    }
+    if (kind == SlidingModeKind::kFassmc) {
+      a->Visit(FASSMC_FIELD(eta, "adaptation rate of W (eq. 28)").NonNegative("adaptation rate"));
+      a->Visit(FASSMC_FIELD(leakage, "sigma-modification of W [1/s]").NonNegative("rate [1/s]"));
+      a->Visit(FASSMC_FIELD(w_max, "projection bound on |W|_F; 0: none").NonNegative("bound (0: none)"));
+      a->Visit(FASSMC_FIELD(fuzzy, "the fuzzy system whose output weights W adapt"));
+    }
+  }
 };
 
 // The gains as the scalar T (what tuning differentiates).

@@ -25,28 +25,60 @@
 #include <vector>
 
 #include "common/eigen_types.h"
+#include "common/fields.h"
 
 namespace fassmc {
 
 enum class MembershipType { kGaussian, kTriangular };
 enum class FuzzyStructure { kGrid, kPerJoint };
+enum class FuzzyInputs { kSlidingVariables };  // the inputs are s* (eq. 21)
+
+template <>
+struct EnumTable<MembershipType> {
+  static constexpr const char* kNoun = "membership";
+  static constexpr std::array<std::pair<MembershipType, const char*>, 2> kEntries{
+      {{MembershipType::kGaussian, "gaussian"}, {MembershipType::kTriangular, "triangular"}}};
+};
+template <>
+struct EnumTable<FuzzyStructure> {
+  static constexpr const char* kNoun = "structure";
+  static constexpr std::array<std::pair<FuzzyStructure, const char*>, 2> kEntries{
+      {{FuzzyStructure::kGrid, "grid"}, {FuzzyStructure::kPerJoint, "per_joint"}}};
+};
+template <>
+struct EnumTable<FuzzyInputs> {
+  static constexpr const char* kNoun = "input";
+  static constexpr std::array<std::pair<FuzzyInputs, const char*>, 1> kEntries{{{FuzzyInputs::kSlidingVariables, "s_star"}}};
+};
 
 // Settings; centres and widths are the tunable parameters.
 struct FuzzyOptions {
   MembershipType membership = MembershipType::kGaussian;
   FuzzyStructure structure = FuzzyStructure::kGrid;
+  FuzzyInputs inputs = FuzzyInputs::kSlidingVariables;
   int count = 5;                            // memberships per input
   double range = 0.5;                       // default centres evenly on [-range, range]
   std::vector<std::vector<double>> centers; // per input, `count` increasing values; empty: from range
   std::vector<std::vector<double>> widths;  // per input; empty: the centre spacing
 
   // Fills default centres and widths for `num_inputs` inputs and checks
-  // them; throws std::invalid_argument naming the key ("fuzzy.widths[1][2]: ...").
+  // them; throws FieldError ("widths[1][2]", "expected a positive width, got 0").
   void Resolve(int num_inputs);
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(membership, "membership shape: gaussian or triangular (with shoulders)"));
+    a->Visit(FASSMC_FIELD(structure, "grid (rules over all inputs) or per_joint (one small system per joint)"));
+    a->Visit(FASSMC_FIELD(inputs, "what the fuzzy system reads: the sliding variables s*"));
+    a->Visit(FASSMC_FIELD(count, "memberships per input").Within(2, 15, false, false, "2 to 15 memberships per input"));
+    a->Visit(FASSMC_FIELD(range, "default centres lie evenly on [-range, range]").Positive("number"));
+    a->Visit(FASSMC_FIELD(centers, "per input, `count` increasing centres; default: from range"));
+    a->Visit(FASSMC_FIELD(widths, "per input, `count` widths; default: the centre spacing").Positive("width"));
+  }
 };
 
-const char* MembershipName(MembershipType t);
-const char* FuzzyStructureName(FuzzyStructure s);
+inline const char* MembershipName(MembershipType t) { return EnumName(t); }
+inline const char* FuzzyStructureName(FuzzyStructure s) { return EnumName(s); }
 
 template <typename T>
 class FuzzySystem {

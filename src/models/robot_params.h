@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/eigen_types.h"
+#include "common/fields.h"
 
 namespace fassmc {
 
@@ -33,29 +34,46 @@ struct RobotParams {
 
   int num_chains() const { return static_cast<int>(alpha_deg.size()); }
 
+  // The fields, their meaning and their constraints (common/fields.h); one
+  // alpha and one sigma per chain. `type` is checked against the registered
+  // mechanisms where files are read.
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(type, "mechanism: selects the defaults of every other field").Discriminator());
+    a->Visit(FASSMC_FIELD(R_b, "radius of the base circle through the joints A_i [m]").NonNegative("length [m]"));
+    a->Visit(FASSMC_FIELD(alpha_deg, "angle of A_i on the base circle (and of C_i on the platform) [deg]")
+                 .PerJoint().Finite("a finite angle [deg]"));
+    a->Visit(FASSMC_FIELD(sigma, "working mode of each chain: +1 or -1").PerJoint().Within(-1, 1, false, false, "+1 or -1"));
+    a->Visit(FASSMC_FIELD(l1, "active link length A_i B_i [m]").Positive("length [m]"));
+    a->Visit(FASSMC_FIELD(l2, "passive link length B_i C_i [m]").Positive("length [m]"));
+    a->Visit(FASSMC_FIELD(r_p, "platform radius P C_i [m]").NonNegative("length [m]"));
+    a->Visit(FASSMC_FIELD(m1, "mass of an active link [kg]").Positive("mass [kg]"));
+    a->Visit(FASSMC_FIELD(r1, "CoM distance of an active link from A_i [m]").NonNegative("CoM distance [m]"));
+    a->Visit(FASSMC_FIELD(I1, "inertia of an active link about its CoM [kg m^2]").NonNegative("inertia [kg m^2]"));
+    a->Visit(FASSMC_FIELD(m2, "mass of a passive link [kg]").Positive("mass [kg]"));
+    a->Visit(FASSMC_FIELD(r2, "CoM distance of a passive link from B_i [m]").NonNegative("CoM distance [m]"));
+    a->Visit(FASSMC_FIELD(I2, "inertia of a passive link about its CoM [kg m^2]").NonNegative("inertia [kg m^2]"));
+    a->Visit(FASSMC_FIELD(m_p, "platform (or payload) mass [kg]").Positive("mass [kg]"));
+    a->Visit(FASSMC_FIELD(I_p, "platform inertia about P [kg m^2]").NonNegative("inertia [kg m^2]"));
+    a->Visit(FASSMC_FIELD(b_v, "viscous friction at the active joints [N m s/rad]").NonNegative("viscous friction [N m s/rad]"));
+    a->Visit(FASSMC_FIELD(f_c, "Coulomb friction at the active joints [N m]").NonNegative("Coulomb friction [N m]"));
+    a->Visit(FASSMC_FIELD(v_s, "velocity scale of the tanh friction model [rad/s]").Positive("Stribeck velocity [rad/s]"));
+    a->Visit(FASSMC_FIELD(gravity, "gravity acceleration in the plane of motion [m/s^2]").Finite("two finite numbers [m/s^2]"));
+  }
+
   // The same parameters in another scalar type (double to a Jet, say).
   template <typename U>
   RobotParams<U> Cast() const {
     RobotParams<U> out;
-    out.type = type;
-    out.R_b = U(R_b);
-    out.alpha_deg.resize(alpha_deg.size());
-    for (size_t i = 0; i < alpha_deg.size(); ++i) out.alpha_deg[i] = U(alpha_deg[i]);
-    out.sigma = sigma;
-    out.l1 = U(l1); out.l2 = U(l2); out.r_p = U(r_p);
-    out.m1 = U(m1); out.r1 = U(r1); out.I1 = U(I1);
-    out.m2 = U(m2); out.r2 = U(r2); out.I2 = U(I2);
-    out.m_p = U(m_p); out.I_p = U(I_p);
-    out.b_v = U(b_v); out.f_c = U(f_c); out.v_s = U(v_s);
-    out.gravity = gravity.template cast<U>();
+    CastFields(*this, &out);
     return out;
   }
 };
 
-// Checks the physical sense of a parameter set: positive masses and lengths,
-// non-negative inertias and friction, a positive v_s, one alpha and one sigma
-// (+1 or -1) per chain, `num_chains` chains. Throws std::invalid_argument whose
-// message starts with the field name, e.g. "m1: expected a positive mass [kg], got -1".
+// Checks the physical sense of a parameter set, as declared in Serialize:
+// positive masses and lengths, non-negative inertias and friction, a positive
+// v_s, `num_chains` chains each with one alpha and one sigma (+1 or -1).
+// Throws FieldError, e.g. field "m1", "expected a positive mass [kg], got -1".
 void ValidateRobotParams(const RobotParams<double>& p, int num_chains);
 
 // Names of the inertial and friction parameters, in the order of the spec.
@@ -65,21 +83,27 @@ const std::vector<std::string>& DynamicParamNames();
 
 namespace fassmc {
 
+namespace internal {
+template <typename T>
+struct ScalarFieldFinder {
+  const std::string& name;
+  T* found = nullptr;
+  template <typename V>
+  void Visit(const Field<V>& f) {
+    if constexpr (std::is_same_v<V, T>) {
+      if (name == f.name) found = f.value;
+    }
+  }
+};
+}  // namespace internal
+
 // The scalar fields of RobotParams by their spec name (R_b, l1, ..., v_s),
-// for plant overrides and identification; nullptr if no such field.
+// for plant overrides; nullptr if no such field.
 template <typename T>
 T* FindScalarField(RobotParams<T>* p, const std::string& name) {
-  struct Entry { const char* name; T RobotParams<T>::*member; };
-  static const Entry kEntries[] = {
-      {"R_b", &RobotParams<T>::R_b}, {"l1", &RobotParams<T>::l1}, {"l2", &RobotParams<T>::l2},
-      {"r_p", &RobotParams<T>::r_p}, {"m1", &RobotParams<T>::m1}, {"r1", &RobotParams<T>::r1},
-      {"I1", &RobotParams<T>::I1},   {"m2", &RobotParams<T>::m2}, {"r2", &RobotParams<T>::r2},
-      {"I2", &RobotParams<T>::I2},   {"m_p", &RobotParams<T>::m_p}, {"I_p", &RobotParams<T>::I_p},
-      {"b_v", &RobotParams<T>::b_v}, {"f_c", &RobotParams<T>::f_c}, {"v_s", &RobotParams<T>::v_s}};
-  for (const Entry& e : kEntries) {
-    if (name == e.name) return &(p->*e.member);
-  }
-  return nullptr;
+  internal::ScalarFieldFinder<T> finder{name};
+  p->Serialize(&finder);
+  return finder.found;
 }
 
 // Names accepted by FindScalarField, in the spec's order.

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -24,7 +25,15 @@ struct DisturbanceOptions {
   std::vector<double> offset;      // per joint, constant [N m]; empty: none
 
   bool active() const { return !amplitude.empty() || !offset.empty(); }
-  void Validate(int num_joints) const;  // throws naming the field
+  void Validate(int num_joints) const;  // throws FieldError
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(amplitude, "sinusoid amplitude per joint [N m]; empty: no sinusoid").PerJoint());
+    a->Visit(FASSMC_FIELD(frequency_hz, "sinusoid frequency [Hz]").NonNegative("frequency [Hz]"));
+    a->Visit(FASSMC_FIELD(phase_deg, "phase per joint [deg]; empty: 360 (i - 1) / n").PerJoint());
+    a->Visit(FASSMC_FIELD(offset, "constant part per joint [N m]; empty: none").PerJoint());
+  }
 
   template <typename T, int N>
   Vec<T, N> Eval(const T& t) const {
@@ -47,18 +56,38 @@ struct NoiseOptions {
   double dtheta_std = 0.0;   // [rad/s]
   std::uint64_t seed = 1;
   bool active() const { return theta_std > 0 || dtheta_std > 0; }
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(theta_std, "angle noise [rad]").NonNegative("standard deviation [rad]"));
+    a->Visit(FASSMC_FIELD(dtheta_std, "velocity noise [rad/s]").NonNegative("standard deviation [rad/s]"));
+    a->Visit(FASSMC_FIELD(seed, "seed of the noise generator"));
+  }
 };
 
 struct PlantOptions {
   // Robot fields the plant has other values of, applied first (e.g. {"m_p", 0.8}).
-  std::vector<std::pair<std::string, double>> overrides;
+  std::map<std::string, double> overrides;
   double mass_scale = 1.0;      // multiplies m1, m2, m_p
   double inertia_scale = 1.0;   // multiplies I1, I2, I_p
   DisturbanceOptions disturbance;
   NoiseOptions noise;
   double torque_limit = 0.0;    // |tau_i| <= limit [N m]; 0: no limit
 
-  void Validate(int num_joints) const;  // throws naming the field
+  void Validate(int num_joints) const;  // throws FieldError
+  // Repeats single per-joint numbers to `num_joints`, then validates.
+  void Resolve(int num_joints) { CheckFields(this, FieldContext{num_joints, 0}); }
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(overrides, "robot parameters (R_b, l1, ..., v_s) the plant has other values of")
+                 .InlineMap().OneOf(ScalarFieldNames(), "robot parameter"));
+    a->Visit(FASSMC_FIELD(mass_scale, "multiplies m1, m2, m_p").Positive("factor"));
+    a->Visit(FASSMC_FIELD(inertia_scale, "multiplies I1, I2, I_p").Positive("factor"));
+    a->Visit(FASSMC_FIELD(torque_limit, "|tau_i| <= limit [N m]; 0: no limit").NonNegative("torque [N m] (0: none)"));
+    a->Visit(FASSMC_FIELD(disturbance, "d(t) = offset + amplitude sin(2 pi f t + phase), beside friction"));
+    a->Visit(FASSMC_FIELD(noise, "Gaussian noise on what the controller measures"));
+  }
 };
 
 // The plant's parameters: the robot's, with the overrides, then the scales.

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/fields.h"
 #include "models/active_joint_model.h"
 #include "sim/controller.h"
 #include "sim/plant.h"
@@ -21,7 +22,17 @@
 namespace fassmc {
 
 enum class IntegratorType { kRk4, kCvode };
-const char* IntegratorName(IntegratorType t);
+template <>
+struct EnumTable<IntegratorType> {
+  static constexpr const char* kNoun = "integrator";
+  static constexpr std::array<std::pair<IntegratorType, const char*>, 2> kEntries{
+      {{IntegratorType::kRk4, "rk4"}, {IntegratorType::kCvode, "cvode"}}};
+};
+inline const char* IntegratorName(IntegratorType t) { return EnumName(t); }
+
+// The spec's initial offset of the platform from X_d(0) (spec 3:
+// (+0.01 m, -0.01 m), zero in any further coordinate), coordinate j.
+inline double SpecInitialOffset(int j) { return j == 0 ? 0.01 : j == 1 ? -0.01 : 0.0; }
 
 struct SimOptions {
   double control_rate_hz = 1000.0;
@@ -38,8 +49,26 @@ struct SimOptions {
   bool keep_samples = true;              // false: only the observer sees them (cost evaluation)
   FkOptions fk;
 
-  void Validate() const;                 // throws naming the field
+  void Validate() const;                 // throws FieldError
+  // Fills the spec's initial offset for `num_task` coordinates when it is
+  // empty, and validates (initial_offset must then have num_task entries).
+  void Resolve(int num_task);
   int num_samples() const;               // control periods in `duration`
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(integrator, "rk4 (fixed step, differentiable) or cvode (the accurate reference)"));
+    a->Visit(FASSMC_FIELD(control_rate_hz, "control (sample) rate [Hz]").Positive("rate [Hz]"));
+    a->Visit(FASSMC_FIELD(duration, "simulated time [s]").Positive("time [s]"));
+    a->Visit(FASSMC_FIELD(rk4_substeps, "RK4 steps per control period").Within(1, 1000, false, false, "an integer from 1 to 1000"));
+    a->Visit(FASSMC_FIELD(cvode_rtol, "CVODE relative tolerance").Within(0, 1, true, true, "a number in (0, 1)"));
+    a->Visit(FASSMC_FIELD(cvode_atol, "CVODE absolute tolerance").Positive("number"));
+    a->Visit(FASSMC_FIELD(initial_offset, "task-space offset of the initial pose from X_d(0), at rest; default (0.01, -0.01[, 0])")
+                 .PerTask());
+    a->Visit(FASSMC_FIELD(singularity_threshold, "stop when a singularity measure falls below this")
+                 .Within(0, 1, false, true, "a number in [0, 1)"));
+    a->Visit(FASSMC_FIELD(max_speed, "a faster joint counts as divergence [rad/s]").Positive("speed [rad/s]"));
+  }
 };
 
 enum class SimStatus {
@@ -51,7 +80,19 @@ enum class SimStatus {
   kControllerFailed,
   kIntegratorFailed,
 };
-const char* SimStatusName(SimStatus s);
+template <>
+struct EnumTable<SimStatus> {
+  static constexpr const char* kNoun = "status";
+  static constexpr std::array<std::pair<SimStatus, const char*>, 7> kEntries{
+      {{SimStatus::kOk, "ok"},
+       {SimStatus::kUnreachable, "unreachable"},
+       {SimStatus::kSingular, "singular"},
+       {SimStatus::kDiverged, "diverged"},
+       {SimStatus::kKinematicsFailed, "kinematics_failed"},
+       {SimStatus::kControllerFailed, "controller_failed"},
+       {SimStatus::kIntegratorFailed, "integrator_failed"}}};
+};
+inline const char* SimStatusName(SimStatus s) { return EnumName(s); }
 
 // One control sample: the state at t_k and the torque held from t_k on.
 template <class Mech>

@@ -10,16 +10,30 @@
 #include <vector>
 
 #include "common/eigen_types.h"
+#include "common/fields.h"
 
 namespace fassmc {
 
 enum class TrajectoryType { kCircle, kQuintic, kSines };
+template <>
+struct EnumTable<TrajectoryType> {
+  static constexpr const char* kNoun = "trajectory";
+  static constexpr std::array<std::pair<TrajectoryType, const char*>, 3> kEntries{
+      {{TrajectoryType::kCircle, "circle"}, {TrajectoryType::kQuintic, "quintic"}, {TrajectoryType::kSines, "sines"}}};
+};
 
 // One sinusoid of a sum of sines: X_j += amplitude_j sin(2 pi f t + phase_j).
 struct SineComponent {
   std::vector<double> amplitude;   // per task coordinate [m or rad]
   double frequency_hz = 0.5;
   std::vector<double> phase_deg;   // per task coordinate; empty means zeros
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(amplitude, "amplitude per task coordinate [m or rad]").PerTask().Required());
+    a->Visit(FASSMC_FIELD(frequency_hz, "frequency [Hz]").Positive("frequency [Hz]"));
+    a->Visit(FASSMC_FIELD(phase_deg, "phase per task coordinate [deg]; empty: zeros").PerTask());
+  }
 };
 
 struct TrajectoryOptions {
@@ -41,8 +55,33 @@ struct TrajectoryOptions {
   std::vector<SineComponent> components;
   double ramp_time = 0.0;
 
-  // Throws std::invalid_argument naming the field (e.g. "radius: expected ...").
+  // Throws FieldError (e.g. field "radius", "expected a positive radius [m], got -1").
   void Validate() const;
+
+  // The fields of the selected `type` only.
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(type, "circle, quintic (point to point) or sines (excitation)").Discriminator());
+    switch (type) {
+      case TrajectoryType::kCircle:
+        a->Visit(FASSMC_FIELD(center, "(x_c, y_c[, phi_d]) [m, m, rad]; default: the mechanism's home pose").PerTask());
+        a->Visit(FASSMC_FIELD(radius, "radius [m]").Positive("radius [m]"));
+        a->Visit(FASSMC_FIELD(period, "time of one lap [s]").Positive("time [s]"));
+        a->Visit(FASSMC_FIELD(start_angle_deg, "angle at t = 0 [deg]").Finite("a finite angle [deg]"));
+        break;
+      case TrajectoryType::kQuintic:
+        a->Visit(FASSMC_FIELD(start, "the initial pose; default: the mechanism's home pose").PerTask());
+        a->Visit(FASSMC_FIELD(end, "the final pose, held after the move").PerTask().Required());
+        a->Visit(FASSMC_FIELD(start_time, "when the move starts [s]").NonNegative("time [s]"));
+        a->Visit(FASSMC_FIELD(move_time, "how long the move takes [s]").Positive("time [s]"));
+        break;
+      case TrajectoryType::kSines:
+        a->Visit(FASSMC_FIELD(center, "the pose the sines are added to; default: the mechanism's home pose").PerTask());
+        a->Visit(FASSMC_FIELD(components, "the sinusoids").Required());
+        a->Visit(FASSMC_FIELD(ramp_time, "fade-in from the centre at rest [s]; 0: none").NonNegative("time [s] (0: no fade-in)"));
+        break;
+    }
+  }
 };
 
 // The reference at one instant.
@@ -57,10 +96,11 @@ template <typename T>
 TaskReference<T> EvalTrajectory(const TrajectoryOptions& opt, const T& t);
 
 // Fills defaults that depend on the mechanism (the circle's centre, the
-// sines' centre) from its home pose.
+// sines' centre, the quintic's start) from its home pose, and repeats single numbers given for
+// per-coordinate fields; throws FieldError for a bad field.
 void ResolveTrajectory(const std::vector<double>& home_pose, TrajectoryOptions* opt);
 
-const char* TrajectoryTypeName(TrajectoryType t);
+inline const char* TrajectoryTypeName(TrajectoryType t) { return EnumName(t); }
 
 extern template TaskReference<double> EvalTrajectory<double>(const TrajectoryOptions&, const double&);
 

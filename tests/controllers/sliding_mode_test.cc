@@ -169,10 +169,10 @@ TEST(SlidingModeTest, BadGainsNameTheKey) {
   EXPECT_EQ(message(o).rfind("Lambda: expected 3", 0), 0u) << message(o);
   o = Gains(SlidingModeKind::kSyncSmc);
   o.K = {1, 0, 1};
-  EXPECT_EQ(message(o).rfind("K: expected positive", 0), 0u) << message(o);
+  EXPECT_EQ(message(o).rfind("K[1]: expected a positive gain", 0), 0u) << message(o);
   o = Gains(SlidingModeKind::kSyncSmc);
   o.c = {1, -1, 1};
-  EXPECT_EQ(message(o).rfind("c: expected positive", 0), 0u) << message(o);
+  EXPECT_EQ(message(o).rfind("c[1]: expected a positive coupling", 0), 0u) << message(o);
   o = Gains(SlidingModeKind::kFassmc);
   o.eta = -1;
   EXPECT_EQ(message(o).rfind("eta:", 0), 0u) << message(o);

@@ -493,7 +493,7 @@ TEST_F(CliTest, AGainSetsModelIsTheControllersModel) {
     if (model) g["model"] = *model;
     return Write(name, g.dump(2));
   };
-  nlohmann::json same = RobotToJson(sc.robot), other = same, five = RobotToJson(FiveBar<double>::DefaultParams());
+  nlohmann::json same = WriteFields(sc.robot), other = same, five = WriteFields(FiveBar<double>::DefaultParams());
   other["I_p"] = 3 * same["I_p"].get<double>();
   const std::string plain = gain_set("plain.json", nullptr), own = gain_set("own.json", &same),
                     changed = gain_set("changed.json", &other), wrong = gain_set("wrong.json", &five);

@@ -100,23 +100,26 @@ TEST(FuzzySystemTest, JetsGiveTheValuesAndExactDerivatives) {
 }
 
 TEST(FuzzySystemTest, BadOptionsNameTheKey) {
-  auto message = [](FuzzyOptions o) {
+  // The field's path and the complaint come apart, as data.
+  auto error = [](FuzzyOptions o) {
     try {
       o.Resolve(3);
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
+    } catch (const FieldError& e) {
+      return std::make_pair(e.field(), e.message());
     }
-    return std::string();
+    return std::make_pair(std::string(), std::string());
   };
   FuzzyOptions o;
   o.widths = {{0.2, 0.2, 0.0, 0.2, 0.2}, {0.2, 0.2, 0.2, 0.2, 0.2}, {0.2, 0.2, 0.2, 0.2, 0.2}};
-  EXPECT_EQ(message(o).rfind("fuzzy.widths[0][2]: expected a positive width", 0), 0u) << message(o);
+  EXPECT_EQ(error(o).first, "widths[0][2]");
+  EXPECT_EQ(error(o).second.rfind("expected a positive width", 0), 0u) << error(o).second;
   o = FuzzyOptions();
   o.centers = {{0, 1, 2, 3, 4}, {0, 1, 1, 3, 4}, {0, 1, 2, 3, 4}};
-  EXPECT_EQ(message(o).rfind("fuzzy.centers[1]: expected strictly increasing", 0), 0u) << message(o);
+  EXPECT_EQ(error(o).first, "centers[1]");
+  EXPECT_EQ(error(o).second.rfind("expected strictly increasing", 0), 0u) << error(o).second;
   o = FuzzyOptions();
   o.count = 1;
-  EXPECT_EQ(message(o).rfind("fuzzy.count:", 0), 0u);
+  EXPECT_EQ(error(o).first, "count");
 }
 
 }  // namespace

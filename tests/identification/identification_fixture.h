@@ -55,7 +55,7 @@ identification::Recording Record(const RobotParams<double>& nominal, const Robot
                                  unsigned seed = 3) {
   const ActiveJointModel<Mech> model(nominal), plant(plant_params);
   ControllerOptions c;
-  c.type = "computed_torque";
+  c.type = ControllerKind::kComputedTorque;
   c.computed_torque.kp.assign(Mech::kNumActive, 400.0);
   c.computed_torque.kd.assign(Mech::kNumActive, 40.0);
   c.Resolve(Mech::kNumActive);

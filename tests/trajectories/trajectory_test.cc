@@ -128,7 +128,7 @@ TEST(TrajectoryTest, BadOptionsNameTheirField) {
   q.move_time = 0;
   EXPECT_EQ(message(q).rfind("move_time:", 0), 0u);
   TrajectoryOptions s = AllTypes()[2];
-  s.components[1].amplitude = {0.1};
+  s.components[1].amplitude = {0.1, 0.2};  // one number would stand for every coordinate
   EXPECT_EQ(message(s).rfind("components[1].amplitude:", 0), 0u) << message(s);
   s = AllTypes()[3];
   s.ramp_time = -0.5;

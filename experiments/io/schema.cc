@@ -1,0 +1,126 @@
+#include "io/schema.h"
+
+#include "io/identification_io.h"
+#include "io/tuning_config.h"
+#include "models/registry.h"
+
+namespace fassmc {
+namespace {
+
+// One branch per mechanism, each with that mechanism's defaults.
+nlohmann::json RobotSchema() {
+  nlohmann::json branches = nlohmann::json::array();
+  const std::string default_type = RobotParams<double>().type;
+  for (const std::string& name : MechanismNames()) {
+    RobotParams<double> p;
+    DispatchMechanism(name, [&](auto tag) { p = decltype(tag)::template Of<double>::DefaultParams(); });
+    SchemaWriter w;
+    p.Serialize(&w);
+    nlohmann::json b = w.Object("a " + name);
+    b["properties"]["type"] = {{"const", name}, {"description", "mechanism: selects the defaults of every other field"}};
+    if (name != default_type) b["required"] = {"type"};
+    branches.push_back(b);
+  }
+  return {{"oneOf", branches}, {"description", "the robot: `type` selects the mechanism and its defaults"}};
+}
+
+// Scenario files and the files built on them; `extra` adds their own section.
+nlohmann::json ScenarioSchema(const char* title, const char* section, const nlohmann::json& extra) {
+  SchemaWriter w;
+  ScenarioSections sections;
+  sections.Serialize(&w);
+  RecordingOptions recording;
+  w.Visit(MakeField("recording", &recording, "sensor noise of recording.csv (never seen by the controller)"));
+  nlohmann::json props = w.properties();
+  props["description"] = {{"type", "string"}, {"description", "free text"}};
+  props["robot"] = RobotSchema();
+  props["controller"] = SchemaOf(ControllerOptions());
+  props["controller"]["description"] = "the controller simulate runs (and tune starts from)";
+  nlohmann::json controllers = {{"type", "object"}, {"additionalProperties", false}, {"minProperties", 1},
+                                {"description", "the controllers compare runs, by name"}};
+  for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) {
+    controllers["properties"][name] = VariantSchema(ControllerOptions(), kind, false);
+  }
+  props["controllers"] = controllers;
+  for (const char* other : {"tuning", "validation"}) props[other] = {{"type", "object"}};
+  nlohmann::json schema = {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
+                           {"title", title},
+                           {"type", "object"},
+                           {"properties", props},
+                           {"additionalProperties", false}};
+  if (section) {
+    schema["properties"][section] = extra;
+    schema["required"] = {section};
+  }
+  return schema;
+}
+
+nlohmann::json GainSetSchema() {
+  SchemaWriter w;
+  int num_joints = 0;
+  w.Visit(MakeField("num_joints", &num_joints, "joints of the robot the gains are for").Within(1, 64, false, false, ""));
+  return {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
+          {"title", "fassmc gain set (written by fassmc tune)"},
+          {"type", "object"},
+          {"required", {"fassmc_gain_set", "robot", "controller"}},
+          {"properties",
+           {{"fassmc_gain_set", {{"const", 1}}},
+            {"robot",
+             {{"type", "object"},
+              {"properties", {{"type", {{"enum", MechanismNames()}}}, {"num_joints", w.properties()["num_joints"]}}},
+              {"required", {"type", "num_joints"}}}},
+            {"model", RobotSchema()},
+            {"controller", SchemaOf(ControllerOptions())}}},
+          {"additionalProperties", true}};
+}
+
+nlohmann::json TrajectorySchema() {
+  nlohmann::json bare = SchemaOf(TrajectoryOptions());
+  const nlohmann::json duration = {{"type", "number"}, {"exclusiveMinimum", 0},
+                                   {"description", "sets sim.duration [s] unless --duration is given"}};
+  for (auto& branch : bare["oneOf"]) branch["properties"]["duration"] = duration;
+  const nlohmann::json wrapped = {{"type", "object"},
+                                  {"required", {"trajectory"}},
+                                  {"properties", {{"trajectory", SchemaOf(TrajectoryOptions())}, {"duration", duration}}},
+                                  {"additionalProperties", true}};
+  return {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
+          {"title", "fassmc trajectory (for --trajectory)"},
+          {"oneOf", {bare, wrapped}}};
+}
+
+}  // namespace
+
+const std::vector<std::string>& SchemaNames() {
+  static const std::vector<std::string> names{"scenario", "tuning", "validation", "identify",
+                                              "robot", "gain-set", "trajectory"};
+  return names;
+}
+
+nlohmann::json SchemaFor(const std::string& name) {
+  const std::string draft = "https://json-schema.org/draft/2020-12/schema";
+  if (name == "scenario") return ScenarioSchema("fassmc scenario", nullptr, {});
+  if (name == "tuning") {
+    nlohmann::json s = ScenarioSchema("fassmc tuning job", "tuning", SchemaOf(TuningSection()));
+    s["required"].push_back("controller");
+    return s;
+  }
+  if (name == "validation") return ScenarioSchema("fassmc validation job", "validation", SchemaOf(ValidationSection()));
+  if (name == "identify") {
+    nlohmann::json s = SchemaOf(identification::IdentifyOptions());
+    s["properties"]["description"] = {{"type", "string"}};
+    s["$schema"] = draft;
+    s["title"] = "fassmc identification settings (identify --config)";
+    return s;
+  }
+  if (name == "robot") {
+    nlohmann::json s = RobotSchema();
+    s["$schema"] = draft;
+    s["title"] = "fassmc robot (a bare robot object, as --robot and identify --out-robot use)";
+    return s;
+  }
+  if (name == "gain-set") return GainSetSchema();
+  if (name == "trajectory") return TrajectorySchema();
+  throw ConfigError("schema: unknown file kind \"" + name + "\" (expected " + QuotedList(SchemaNames()) + ")");
+}
+
+}  // namespace fassmc

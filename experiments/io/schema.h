@@ -1,0 +1,18 @@
+// JSON Schemas (draft 2020-12) of the files fassmc reads, made from the same
+// declarations the readers use, for editors and validators.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace fassmc {
+
+// The kinds: scenario, tuning, validation, identify, robot, gain-set, trajectory.
+const std::vector<std::string>& SchemaNames();
+
+// The schema of one kind; ConfigError for an unknown name.
+nlohmann::json SchemaFor(const std::string& name);
+
+}  // namespace fassmc
