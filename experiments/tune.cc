@@ -14,6 +14,7 @@
 #include "io/tuning_config.h"
 #include "metrics/metrics.h"
 #include "models/registry.h"
+#include "tuning/gradcheck.h"
 #include "tuning/problem.h"
 
 namespace fassmc {
@@ -147,28 +148,24 @@ int Gradcheck(const TuningJob& job, const GradcheckArgs& args) {
   const double J = problem.CostAndGradient(x, &grad, &why);
   const double t_ad = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!why.empty()) throw std::runtime_error("the run at the starting gains failed: " + why);
+  // Central differences against the exact gradient (tuning/gradcheck.h).
+  const tuning::GradcheckResult check = tuning::CalcGradcheck(
+      [&](const std::vector<double>& xk) { return problem.Cost(xk, &why); }, x, grad, job.fd_step);
   nlohmann::json out;
   out["cost"] = J;
   out["tunables"] = nlohmann::json::array();
-  double worst = 0.0;
   std::printf("%-16s %16s %16s %12s\n", "tunable", "ad", "fd", "rel_error");
   for (size_t k = 0; k < tunables.size(); ++k) {
-    const double h = job.fd_step * std::max(1.0, std::abs(x[k]));
-    std::vector<double> xp = x, xm = x;
-    xp[k] += h;
-    xm[k] -= h;
-    const double fd = (problem.Cost(xp, &why) - problem.Cost(xm, &why)) / (2 * h);
-    const double abs_err = std::abs(grad[k] - fd);
-    const double rel = abs_err <= 1e-9 ? 0.0 : abs_err / std::max(std::abs(fd), std::abs(grad[k]));
-    worst = std::max(worst, rel);
-    std::printf("%-16s %16.9g %16.9g %12.3g\n", tunables[k].name.c_str(), grad[k], fd, rel);
-    out["tunables"].push_back({{"name", tunables[k].name}, {"ad", grad[k]}, {"fd", fd}, {"rel_error", rel},
-                               {"abs_error", abs_err}, {"log_space", tunables[k].log_space}});
+    const tuning::GradcheckEntry& e = check.entries[k];
+    std::printf("%-16s %16.9g %16.9g %12.3g\n", tunables[k].name.c_str(), e.ad, e.fd, e.rel_error);
+    out["tunables"].push_back({{"name", tunables[k].name}, {"ad", e.ad}, {"fd", e.fd}, {"rel_error", e.rel_error},
+                               {"abs_error", e.abs_error}, {"log_space", tunables[k].log_space}});
   }
-  out["max_rel_error"] = worst;
+  out["max_rel_error"] = check.max_rel_error;
   out["fd_step"] = job.fd_step;
   out["gradient_time_s"] = t_ad;
-  std::printf("max relative error %.3g (relative errors under an absolute difference of 1e-9 count as 0)\n", worst);
+  std::printf("max relative error %.3g (relative errors under an absolute difference of 1e-9 count as 0)\n",
+              check.max_rel_error);
   if (!args.out.empty()) WriteFileAtomic(args.out, out.dump(2) + "\n");
   return 0;
 }

@@ -36,6 +36,8 @@ endif()
 fassmc_add_test(fuzzy_system_test fuzzy/fuzzy_system_test.cc)
 fassmc_add_test(sliding_mode_test controllers/sliding_mode_test.cc)
 
+fassmc_add_test(gradcheck_test tuning/gradcheck_test.cc)
+target_link_libraries(gradcheck_test PRIVATE fassmc_tuning)
 fassmc_add_test(tuning_test tuning/tuning_test.cc)
 target_link_libraries(tuning_test PRIVATE fassmc_experiments)
 target_compile_definitions(tuning_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,9 +1,11 @@
 # fassmc_tuning: the differentiable closed-loop cost, its exact gradient
-# (Jets through the sampled-data loop), and the NLopt search. Uses the core.
+# (Jets through the sampled-data loop), its check against central differences,
+# and the NLopt search. Uses the core.
 add_library(fassmc_tuning
   tunables.cc
   problem.cc
   search.cc
+  gradcheck.cc
 )
 target_include_directories(fassmc_tuning PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fassmc_tuning PUBLIC fassmc_core Ceres::ceres NLopt::nlopt)

@@ -1,10 +1,13 @@
 // Tuning: the exact gradient equals central differences for every tunable of
-// fassmc and smc_bl on the paper scenario; the search lowers the cost; a
-// failed run costs a large finite number with a reason.
+// fassmc and smc_bl on the paper scenario, and the same check fails a wrong
+// gradient; a failed run costs a large finite number with a reason.
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "io/tuning_config.h"
 #include "models/registry.h"
+#include "tuning/gradcheck.h"
 #include "tuning/problem.h"
 
 namespace fassmc {
@@ -21,25 +24,27 @@ TuningJob Job(const std::string& name) {
   return ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/tuning/" + name + ".json");
 }
 
-// Max over tunables of |ad - fd| / max(|ad|, |fd|), counting 0 under 1e-9 absolute.
-double GradcheckError(const Problem& p, double step) {
-  const std::vector<double> x = tuning::StartVector(p.tunables());
+// The exact gradient at the starting gains (the run must succeed).
+std::vector<double> GradientAtStart(const Problem& p) {
   std::vector<double> grad;
   std::string why;
-  p.CostAndGradient(x, &grad, &why);
+  p.CostAndGradient(tuning::StartVector(p.tunables()), &grad, &why);
   EXPECT_TRUE(why.empty()) << why;
-  double worst = 0.0;
-  for (size_t k = 0; k < x.size(); ++k) {
-    const double h = step * std::max(1.0, std::abs(x[k]));
-    std::vector<double> xp = x, xm = x;
-    xp[k] += h;
-    xm[k] -= h;
-    const double fd = (p.Cost(xp, &why) - p.Cost(xm, &why)) / (2 * h);
-    const double err = std::abs(grad[k] - fd);
-    if (err > 1e-9) worst = std::max(worst, err / std::max(std::abs(fd), std::abs(grad[k])));
-  }
-  return worst;
+  return grad;
 }
+
+// Central differences of the cost at the starting gains.
+std::vector<double> DifferencesAtStart(const Problem& p, double step) {
+  return tuning::CalcCentralDifferences(
+      [&](const std::vector<double>& x) {
+        std::string why;
+        return p.Cost(x, &why);
+      },
+      tuning::StartVector(p.tunables()), step);
+}
+
+// The tolerance of the paper scenario's gradient check.
+constexpr double kGradcheckTolerance = 1e-6;
 
 TEST(TuningTest, GradientEqualsCentralDifferencesOnThePaperScenario) {
   for (const std::string name : {"fassmc", "smc_bl"}) {
@@ -47,27 +52,38 @@ TEST(TuningTest, GradientEqualsCentralDifferencesOnThePaperScenario) {
     job.scenarios.resize(1);  // the paper scenario, 7 s
     if (name == "fassmc") job.groups = tuning::TunableGroups("fassmc");  // every tunable, widths and c included
     const Problem p = MakeProblem(job);
-    EXPECT_LT(GradcheckError(p, job.fd_step), 1e-6) << name;
+    const tuning::GradcheckResult r = tuning::CompareGradients(GradientAtStart(p), DifferencesAtStart(p, job.fd_step));
+    EXPECT_EQ(r.entries.size(), p.tunables().size()) << name;
+    EXPECT_LT(r.max_rel_error, kGradcheckTolerance) << name;
   }
 }
 
+// Negative controls: the same check fails the exact gradient with one
+// component off by 1e-3 relative, and the exact gradient of another cost.
 TEST(TuningTest, AWrongGradientFailsTheCheck) {
-  // Negative control: the cost of a different job differentiated against this one's differences.
   TuningJob job = Job("smc_bl");
   job.scenarios.resize(1);
   job.scenarios[0].sim.duration = 1.0;
   const Problem p = MakeProblem(job);
+  const std::vector<double> grad = GradientAtStart(p);
+  const std::vector<double> fd = DifferencesAtStart(p, job.fd_step);
+  EXPECT_LT(tuning::CompareGradients(grad, fd).max_rel_error, kGradcheckTolerance) << "the exact gradient passes";
+  int perturbed = 0;
+  for (size_t k = 0; k < grad.size(); ++k) {
+    // Only where the change stands clear of the absolute floor of the check.
+    if (1e-3 * std::abs(grad[k]) < 100 * tuning::kGradcheckAbsoluteFloor) continue;
+    std::vector<double> wrong = grad;
+    wrong[k] *= 1 + 1e-3;
+    const tuning::GradcheckResult r = tuning::CompareGradients(wrong, fd);
+    EXPECT_GT(r.max_rel_error, kGradcheckTolerance) << p.tunables()[k].name;
+    EXPECT_NEAR(r.entries[k].rel_error, 1e-3, 1e-5) << p.tunables()[k].name;
+    ++perturbed;
+  }
+  EXPECT_EQ(perturbed, static_cast<int>(grad.size())) << "every component of this job is far from zero";
+  // The gradient of a cost with another chattering weight, against this cost's differences.
   TuningJob other = job;
   other.cost.weight_chattering = 0.5;
-  const Problem q = MakeProblem(other);
-  const std::vector<double> x = tuning::StartVector(p.tunables());
-  std::vector<double> gp, gq;
-  std::string why;
-  p.CostAndGradient(x, &gp, &why);
-  q.CostAndGradient(x, &gq, &why);
-  double diff = 0.0;
-  for (size_t k = 0; k < gp.size(); ++k) diff = std::max(diff, std::abs(gp[k] - gq[k]));
-  EXPECT_GT(diff, 1e-4);
+  EXPECT_GT(tuning::CompareGradients(GradientAtStart(MakeProblem(other)), fd).max_rel_error, kGradcheckTolerance);
 }
 
 TEST(TuningTest, AFailedRunCostsALargeFiniteNumberAndSaysWhy) {
