@@ -26,6 +26,8 @@ endfunction()
 
 fassmc_add_cli_test(cli_test experiments/cli_test.cc)
 target_link_libraries(cli_test PRIVATE fassmc_experiments)
+fassmc_add_test(sha256_test experiments/io/sha256_test.cc)
+target_link_libraries(sha256_test PRIVATE fassmc_experiments)
 
 # The benchmark binary must keep running (a smoke run; no timing is checked).
 if(FASSMC_BUILD_BENCHMARKS)
