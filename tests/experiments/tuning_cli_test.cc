@@ -1,6 +1,6 @@
 // tune, gradcheck, validate and --gains as a user meets them: the gradcheck
 // table, a short deterministic tuning job against golden metrics (a change
-// that makes tuning worse fails), an interrupted tune that still writes its
+// that moves tuning either way fails), an interrupted tune that still writes its
 // best gains, and bad input.
 #include <gtest/gtest.h>
 
@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -24,6 +25,15 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 using fassmc::testing::Outcome;
+
+// The digest of a file by coreutils' sha256sum, independent of the program's own.
+std::string Sha256sum(const std::string& path) {
+  FILE* pipe = ::popen(("sha256sum '" + path + "'").c_str(), "r");
+  char digest[65] = {};
+  const bool read = pipe && std::fscanf(pipe, "%64s", digest) == 1;
+  if (pipe) ::pclose(pipe);
+  return read ? digest : "";
+}
 
 class TuningCliTest : public fassmc::testing::CliFixture {
  protected:
@@ -53,8 +63,18 @@ TEST_F(TuningCliTest, GradcheckWritesTheTableAndAgrees) {
   EXPECT_NE(o.out.find("widths[2][4]"), std::string::npos);
 }
 
-// The golden metrics of tests/regression/smc_bl_short.json (see its
-// golden file for how they were produced): tuning must reach them.
+// |value - golden| <= rel |golden|, naming the metric and both numbers in full.
+void ExpectWithinBand(const std::string& what, double value, double golden, double rel) {
+  char numbers[160];
+  std::snprintf(numbers, sizeof numbers, "%.17g against the golden %.17g (relative band %g)", value, golden, rel);
+  EXPECT_LE(std::abs(value - golden), rel * std::abs(golden)) << what << ": " << numbers;
+}
+
+// The golden metrics of tests/regression/smc_bl_short.json (see its golden
+// file for how they were produced and what the tolerances mean): the cost at
+// the starting gains is deterministic and matches to 1e-12 relative; the
+// tuned metrics fall within the golden band on both sides, so tuning that
+// gets worse, or better than it should without a new golden file, fails.
 TEST_F(TuningCliTest, ARegressionJobReachesItsGoldenMetrics) {
   const std::string out = (dir_ / "gains.json").string();
   const Outcome o = Run("tune --config '" + Src("tests/regression/smc_bl_short.json") + "' --out '" + out + "' --quiet");
@@ -63,13 +83,14 @@ TEST_F(TuningCliTest, ARegressionJobReachesItsGoldenMetrics) {
   const json golden = json::parse(std::ifstream(Src("tests/regression/smc_bl_short.golden.json")));
   const auto& tol = golden["tolerance"];
   EXPECT_EQ(g["stop_reason"], "maxeval");
-  EXPECT_LE(g["cost_end"].get<double>(), golden["cost_end"].get<double>() * (1 + tol["cost"].get<double>()));
+  ExpectWithinBand("cost_start", g["cost_start"].get<double>(), golden["cost_start"].get<double>(), 1e-12);
+  ExpectWithinBand("cost_end", g["cost_end"].get<double>(), golden["cost_end"].get<double>(), tol["cost"].get<double>());
   EXPECT_LT(g["cost_end"].get<double>(), g["cost_start"].get<double>());
   const auto& after = g["scenarios"][0]["metrics_after"];
-  EXPECT_LE(after["planar_error_m"]["rms"].get<double>(),
-            golden["planar_rms_m"].get<double>() * (1 + tol["planar_rms"].get<double>()));
-  EXPECT_LE(after["chattering_index"].get<double>(),
-            golden["chattering_index"].get<double>() * (1 + tol["chattering"].get<double>()));
+  ExpectWithinBand("planar_rms_m", after["planar_error_m"]["rms"].get<double>(), golden["planar_rms_m"].get<double>(),
+                   tol["planar_rms"].get<double>());
+  ExpectWithinBand("chattering_index", after["chattering_index"].get<double>(), golden["chattering_index"].get<double>(),
+                   tol["chattering"].get<double>());
   // The gain set is complete and loads back: simulate runs it.
   for (const char* k : {"controller", "cost_start", "cost_end", "scenarios", "algorithm", "evaluations", "wall_time_s",
                         "stop_reason", "provenance", "tunables", "model"}) {
@@ -79,7 +100,8 @@ TEST_F(TuningCliTest, ARegressionJobReachesItsGoldenMetrics) {
   EXPECT_EQ(g["model"]["type"], "3rrr");
   EXPECT_TRUE(g["model"].contains("I_p"));
   EXPECT_TRUE(g["model"].contains("sigma"));
-  EXPECT_EQ(g["provenance"]["config_sha256"].get<std::string>().size(), 64u);
+  // The provenance's digest is the SHA-256 of the configuration file's bytes.
+  EXPECT_EQ(g["provenance"]["config_sha256"].get<std::string>(), Sha256sum(Src("tests/regression/smc_bl_short.json")));
   const Outcome sim = Run("simulate --config '" + Src("experiments/paper/paper.json") + "' --gains '" + out + "' --out '" +
                           (dir_ / "sim").string() + "' --no-figures --quiet");
   EXPECT_EQ(sim.status, 0) << sim.err;
