@@ -1,29 +1,84 @@
 // The dependency rule: the core (src/) includes nothing of tuning/,
 // identification/ or experiments/; tuning/ and identification/ use the core
-// only, never each other or experiments/.
+// only, never each other or experiments/; core headers name no third-party
+// solver or JSON type and include no solver or JSON header. A negative
+// control shows each pattern catches the lines it is meant to.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <string>
+#include <unistd.h>
+#include <vector>
 
 namespace {
 
-// Every line of every file below `dir` (or of its headers only) misses `forbidden`;
-// returns the number of files read.
-int ExpectNoLineMatches(const std::string& dir, const std::regex& forbidden, bool headers_only = false) {
-  int files = 0;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(std::string(FASSMC_SOURCE_DIR) + dir)) {
+namespace fs = std::filesystem;
+
+// What core headers may not name in code: SUNDIALS' vectors and context,
+// NLopt, Ceres, nlohmann and its `json` type (a whole lower-case word;
+// "JSON" in prose is fine, and comments are not code).
+const std::regex kThirdPartyTypes(R"(N_Vector|SUNContext|nlopt::|ceres::|nlohmann|\bjson\b)");
+// ... nor include: NLopt, Ceres, CVODE(S), SUNDIALS' other headers, nlohmann.
+const std::regex kThirdPartyIncludes(
+    R"(#\s*include\s*[<"](nlopt\.h|ceres/|cvodes?/|sundials/|nvector/|sunmatrix/|sunlinsol/|nlohmann/))");
+
+// The code of a line: without // comments and /* */ comments; *in_block
+// carries an open block comment from line to line. (A "//" inside a string
+// literal cuts the line short: it can only hide a hit, never make one.)
+std::string CodeOf(const std::string& line, bool* in_block) {
+  std::string code;
+  for (size_t i = 0; i < line.size();) {
+    if (*in_block) {
+      const size_t end = line.find("*/", i);
+      if (end == std::string::npos) return code;
+      *in_block = false;
+      i = end + 2;
+    } else if (line.compare(i, 2, "//") == 0) {
+      return code;
+    } else if (line.compare(i, 2, "/*") == 0) {
+      *in_block = true;
+      i += 2;
+    } else {
+      code += line[i++];
+    }
+  }
+  return code;
+}
+
+// Whether the code of `line` (comments removed) matches `pattern`.
+bool CodeMatches(const std::string& line, const std::regex& pattern) {
+  bool in_block = false;
+  return std::regex_search(CodeOf(line, &in_block), pattern);
+}
+
+// "path:line: text" of every line below `dir` (or of its headers only) whose
+// code matches `forbidden`; *files receives the number of files read.
+std::vector<std::string> OffendingLines(const fs::path& dir, const std::regex& forbidden, bool headers_only,
+                                        int* files) {
+  std::vector<std::string> hits;
+  *files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
     if (!entry.is_regular_file() || (headers_only && entry.path().extension() != ".h")) continue;
     std::ifstream in(entry.path());
     std::string line;
-    int n = 0;
-    ++files;
-    while (std::getline(in, line)) {
-      ++n;
-      EXPECT_FALSE(std::regex_search(line, forbidden)) << entry.path() << ":" << n << ": " << line;
+    bool in_block = false;
+    ++*files;
+    for (int n = 1; std::getline(in, line); ++n) {
+      if (std::regex_search(CodeOf(line, &in_block), forbidden)) {
+        hits.push_back(entry.path().string() + ":" + std::to_string(n) + ": " + line);
+      }
     }
+  }
+  return hits;
+}
+
+// No line of the source folder `dir` matches; returns the number of files read.
+int ExpectNoLineMatches(const std::string& dir, const std::regex& forbidden, bool headers_only = false) {
+  int files = 0;
+  for (const std::string& hit : OffendingLines(std::string(FASSMC_SOURCE_DIR) + dir, forbidden, headers_only, &files)) {
+    ADD_FAILURE() << hit;
   }
   return files;
 }
@@ -37,8 +92,63 @@ TEST(LayeringTest, LibrariesUseTheCoreOnly) {
   EXPECT_GT(ExpectNoLineMatches("/identification", std::regex(R"(#include\s+["<](tuning|experiments)/)")), 3);
 }
 
-TEST(LayeringTest, CoreHeadersNameNoThirdPartySolverTypes) {
-  ExpectNoLineMatches("/src", std::regex(R"(N_Vector|nlopt::|ceres::|nlohmann|SUNContext)"), /*headers_only=*/true);
+TEST(LayeringTest, CoreHeadersNameNoThirdPartySolverOrJsonTypes) {
+  EXPECT_GT(ExpectNoLineMatches("/src", kThirdPartyTypes, /*headers_only=*/true), 10);
+}
+
+TEST(LayeringTest, CoreHeadersIncludeNoSolverOrJsonHeaders) {
+  EXPECT_GT(ExpectNoLineMatches("/src", kThirdPartyIncludes, /*headers_only=*/true), 10);
+}
+
+// Negative control: the patterns catch offending lines and pass clean ones.
+TEST(LayeringTest, ThePatternsCatchOffendingLines) {
+  for (const std::string line : {"  N_Vector y_;", "  SUNContext context;", "void Minimize(nlopt::opt* opt);",
+                                 "ceres::Problem problem;", "template <> struct ceres::Jet<double, 3>;",
+                                 "nlohmann::json ToJson() const;", "using json = nlohmann::json;",
+                                 "void Read(const json& j);", "std::vector<json> runs;", "namespace json {",
+                                 "x = 1;  /* closed */ json j;"}) {
+    EXPECT_TRUE(CodeMatches(line, kThirdPartyTypes)) << line;
+  }
+  for (const std::string line : {"#include <nlopt.hpp>", "#include <nlopt.h>", "#include <ceres/ceres.h>", "#include <ceres/jet.h>",
+                                 "#include <cvodes/cvodes.h>", "#include <cvode/cvode.h>", "#  include <nlohmann/json.hpp>",
+                                 "#include \"nlohmann/json.hpp\"", "#include <sundials/sundials_context.h>",
+                                 "#include <nvector/nvector_serial.h>", "#include <sunmatrix/sunmatrix_dense.h>"}) {
+    EXPECT_TRUE(CodeMatches(line, kThirdPartyIncludes)) << line;
+  }
+  for (const std::string line : {"// Controllers from plain options (the JSON binding lives in experiments/).",
+                                 "  static constexpr const char* kName;  // robot.type in JSON, e.g. robot.json",
+                                 "/* nlohmann::json stays in experiments/ */ int x;", "double json_weight = 0.0;",
+                                 "int num_jsons;", "JsonLike ToJsonLike() const;", "#include <Eigen/Dense>",
+                                 "#include \"sim/cvode_integrator.h\"", "#include \"cvode_integrator.h\"",
+                                 "#include \"models/json_free.h\""}) {
+    EXPECT_FALSE(CodeMatches(line, kThirdPartyTypes)) << line;
+    EXPECT_FALSE(CodeMatches(line, kThirdPartyIncludes)) << line;
+  }
+}
+
+// Negative control of the scan itself: a header that breaks the rule in a
+// temporary tree is reported, line by line; block comments span lines.
+TEST(LayeringTest, TheScanReportsAnOffendingHeader) {
+  const fs::path dir = fs::temp_directory_path() / ("fassmc_layering_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "sim");
+  std::ofstream(dir / "sim" / "bad.h") << "#pragma once\n"
+                                          "/* A block comment on the json\n"
+                                          "   of a run: nlohmann::json */\n"
+                                          "#include <nlohmann/json.hpp>\n"
+                                          "// The JSON of a run (json, in prose).\n"
+                                          "nlohmann::json RunToJson();\n";
+  std::ofstream(dir / "sim" / "fine.cc") << "#include <nlohmann/json.hpp>\n";
+  int files = 0;
+  const std::vector<std::string> types = OffendingLines(dir, kThirdPartyTypes, /*headers_only=*/true, &files);
+  EXPECT_EQ(files, 1) << "headers only";
+  ASSERT_EQ(types.size(), 2u);
+  EXPECT_NE(types[0].find("bad.h:4: "), std::string::npos) << types[0];
+  EXPECT_NE(types[1].find("bad.h:6: "), std::string::npos) << types[1];
+  const std::vector<std::string> includes = OffendingLines(dir, kThirdPartyIncludes, /*headers_only=*/true, &files);
+  ASSERT_EQ(includes.size(), 1u);
+  EXPECT_NE(includes[0].find("bad.h:4: "), std::string::npos) << includes[0];
+  fs::remove_all(dir);
 }
 
 }  // namespace
