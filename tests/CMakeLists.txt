@@ -27,6 +27,8 @@ endfunction()
 
 fassmc_add_cli_test(cli_test experiments/cli_test.cc)
 target_link_libraries(cli_test PRIVATE fassmc_experiments)
+# What `fassmc --version` must print, from the project's own declaration.
+target_compile_definitions(cli_test PRIVATE FASSMC_PROJECT_VERSION="${PROJECT_VERSION}")
 fassmc_add_test(sha256_test experiments/io/sha256_test.cc)
 target_link_libraries(sha256_test PRIVATE fassmc_experiments)
 

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <functional>
+#include <regex>
 #include <sstream>
 
 #include "io/csv.h"
@@ -26,6 +27,23 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string FindGnuplotForTest() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0 ? "gnuplot" : ""; }
+
+// The whole of a file ("" when it cannot be read).
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// BASE.png is a PNG (its 8 magic bytes and more) and BASE.svg an SVG document.
+void ExpectFigure(const std::string& base) {
+  const std::string png = ReadAll(base + ".png"), svg = ReadAll(base + ".svg");
+  const std::string magic("\x89PNG\r\n\x1a\n", 8);
+  EXPECT_GT(png.size(), magic.size()) << base << ".png is missing or empty";
+  EXPECT_EQ(png.compare(0, magic.size(), magic), 0) << base << ".png is not a PNG";
+  EXPECT_NE(svg.find("<svg"), std::string::npos) << base << ".svg is missing or not an SVG";
+}
 
 using testing::Outcome;
 
@@ -66,6 +84,17 @@ TEST_F(CliTest, EverySubcommandHasHelp) {
   }
   EXPECT_EQ(Run("simulate").status, 2) << "missing required options";
   EXPECT_EQ(Run("frobnicate").status, 2);
+}
+
+// --version: the project's version as CMake declares it, and the commit it
+// was built from (12 hex digits, or "unknown" outside a git checkout).
+TEST_F(CliTest, VersionPrintsTheProjectVersionAndTheCommit) {
+  const Outcome o = Run("--version");
+  EXPECT_EQ(o.status, 0) << o.err;
+  const std::regex expected(std::regex_replace(FASSMC_PROJECT_VERSION, std::regex(R"(\.)"), R"(\.)") +
+                            R"( \(([0-9a-f]{12}|unknown)\)\n)");
+  EXPECT_TRUE(std::regex_match(o.out, expected)) << "'" << o.out << "' for version " << FASSMC_PROJECT_VERSION;
+  EXPECT_FALSE(std::regex_match("9.9.9 (0123456789ab)\n", expected)) << "the pattern must reject another version";
 }
 
 TEST_F(CliTest, SimulateWritesTheLogMetricsAndResolvedConfig) {
@@ -273,11 +302,11 @@ TEST_F(CliTest, CompareRunsEveryControllerOfThePaperScenario) {
   ss << summary.rdbuf();
   EXPECT_NE(ss.str().find("| fassmc |"), std::string::npos);
   EXPECT_NE(ss.str().find("What the numbers show"), std::string::npos);
-  if (!FindGnuplotForTest().empty()) {
-    for (const std::string f : {"xy", "joint1_error", "joint2_error", "joint3_error", "x_error", "y_error", "torque1"}) {
-      EXPECT_TRUE(fs::exists(out + "/" + f + ".png")) << f;
-      EXPECT_TRUE(fs::exists(out + "/" + f + ".svg")) << f;
-    }
+  if (FindGnuplotForTest().empty()) {
+    GTEST_SKIP() << "gnuplot is not installed: the figures of compare are not checked (apt-get install gnuplot-nox)";
+  }
+  for (const std::string f : {"xy", "joint1_error", "joint2_error", "joint3_error", "x_error", "y_error", "torque1"}) {
+    ExpectFigure(out + "/" + f);
   }
 }
 
@@ -335,10 +364,12 @@ TEST_F(CliTest, TheFiveBarComparisonRunsThroughTheSameControllers) {
     EXPECT_EQ(m["controllers"][name]["status"], "ok") << name;
     EXPECT_LT(m["controllers"][name]["planar_error_after_m"]["rms"].get<double>(), 1e-3) << name;
   }
-  if (!FindGnuplotForTest().empty()) {
-    EXPECT_TRUE(fs::exists(out + "/joint2_error.png"));
-    EXPECT_FALSE(fs::exists(out + "/joint3_error.png"));
+  if (FindGnuplotForTest().empty()) {
+    GTEST_SKIP() << "gnuplot is not installed: the five-bar's figures are not checked (apt-get install gnuplot-nox)";
   }
+  ExpectFigure(out + "/joint2_error");
+  EXPECT_FALSE(fs::exists(out + "/joint3_error.png")) << "two joints, two joint-error figures";
+  EXPECT_FALSE(fs::exists(out + "/joint3_error.svg"));
 }
 
 // simulate writes recording.csv: the log's sample instants, true joint
