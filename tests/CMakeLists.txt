@@ -11,6 +11,7 @@ endfunction()
 fassmc_add_test(active_joint_model_test models/active_joint_model_test.cc)
 fassmc_add_test(trajectory_test trajectories/trajectory_test.cc)
 fassmc_add_test(simulator_test sim/simulator_test.cc)
+fassmc_add_test(metrics_test metrics/metrics_test.cc)
 fassmc_add_test(layering_test layering_test.cc)
 target_compile_definitions(layering_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -26,6 +27,10 @@ endfunction()
 
 fassmc_add_cli_test(cli_test experiments/cli_test.cc)
 target_link_libraries(cli_test PRIVATE fassmc_experiments)
+# What `fassmc --version` must print, from the project's own declaration.
+target_compile_definitions(cli_test PRIVATE FASSMC_PROJECT_VERSION="${PROJECT_VERSION}")
+fassmc_add_test(sha256_test experiments/io/sha256_test.cc)
+target_link_libraries(sha256_test PRIVATE fassmc_experiments)
 
 # The benchmark binary must keep running (a smoke run; no timing is checked).
 if(FASSMC_BUILD_BENCHMARKS)
@@ -36,6 +41,8 @@ endif()
 fassmc_add_test(fuzzy_system_test fuzzy/fuzzy_system_test.cc)
 fassmc_add_test(sliding_mode_test controllers/sliding_mode_test.cc)
 
+fassmc_add_test(gradcheck_test tuning/gradcheck_test.cc)
+target_link_libraries(gradcheck_test PRIVATE fassmc_tuning)
 fassmc_add_test(tuning_test tuning/tuning_test.cc)
 target_link_libraries(tuning_test PRIVATE fassmc_experiments)
 target_compile_definitions(tuning_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
