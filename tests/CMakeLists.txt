@@ -11,6 +11,7 @@ endfunction()
 fassmc_add_test(active_joint_model_test models/active_joint_model_test.cc)
 fassmc_add_test(trajectory_test trajectories/trajectory_test.cc)
 fassmc_add_test(simulator_test sim/simulator_test.cc)
+fassmc_add_test(loop_stages_test sim/loop_stages_test.cc)
 fassmc_add_test(layering_test layering_test.cc)
 target_compile_definitions(layering_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -1,9 +1,7 @@
 #pragma once
 
 #include <cmath>
-#include <random>
 #include <sstream>
-#include <type_traits>
 
 #include "sim/cvode_integrator.h"
 
@@ -152,11 +150,6 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
                          const ActiveJointModel<Mech>& reference, Controller<Mech>* controller,
                          const TrajectoryOptions& traj, const SimOptions& opt,
                          const SampleObserver<Mech>& observer) {
-  using T = typename Mech::Scalar;
-  constexpr int kN = Mech::kNumActive;
-  constexpr int kNX = Mech::kNumTask;
-  using VecA = Vec<T, kN>;
-  using VecX = Vec<T, kNX>;
   SimResult<Mech> result;
   result.controller_state_names = controller->LogNames();
 
@@ -165,153 +158,36 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
   result.status = CalcReferences(reference, traj, opt, &ref, &result.message);
   if (!result.ok()) return result;
 
-  // Initial state: at rest at X_d(0) + offset (spec 3), by the plant's own IK.
-  VecX X = ref.X[0];  // the plant's pose: initial guess, then the CVODE warm start
-  for (int j = 0; j < kNX; ++j) {
-    const double off = opt.initial_offset.empty() ? (j == 0 ? 0.01 : j == 1 ? -0.01 : 0.0)
-                                                  : opt.initial_offset[j];
-    X[j] += T(off);
-  }
-  VecA theta, dtheta = VecA::Zero();
-  int chain = -1;
-  if (!plant.InverseKinematics(X, &theta, &chain)) {
-    result.status = SimStatus::kUnreachable;
-    result.message = "sim.initial_offset: the initial pose is out of reach of chain " +
-                     std::to_string(chain + 1);
-    return result;
-  }
-  typename ActiveJointModel<Mech>::Pose q;  // the plant's configuration, kept current
-  plant.CalcPose(theta, X, &q);
-
-  const int num = opt.num_samples();
-  const double h = 1.0 / opt.control_rate_hz;
-  const int substeps = opt.rk4_substeps;
-  const T h_sub = T(h / substeps);
-  std::unique_ptr<CvodeIntegrator<Mech>> cvode;
-  if constexpr (std::is_same_v<T, double>) {
-    if (opt.integrator == IntegratorType::kCvode) {
-      cvode = std::make_unique<CvodeIntegrator<Mech>>(plant, plant_opt.disturbance, opt.cvode_rtol,
-                                                     opt.cvode_atol, opt.fk);
-    }
-  } else if (opt.integrator == IntegratorType::kCvode) {
-    result.status = SimStatus::kIntegratorFailed;
-    result.message = "sim.integrator: cvode integrates double states only; use rk4";
-    return result;
-  }
-
-  std::mt19937_64 rng(plant_opt.noise.seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  const bool noisy = plant_opt.noise.active();
-  const double limit = plant_opt.torque_limit;
+  // The plant at rest at X_d(0) + offset, and its integrator.
+  LoopState<Mech> ws(plant_opt.noise.seed);
+  result.status = InitialState(plant, ref, opt, &ws, &result.message);
+  if (!result.ok()) return result;
+  result.status = StartIntegrator(plant, plant_opt.disturbance, opt, &ws, &result.message);
+  if (!result.ok()) return result;
   controller->Reset();
+  const int num = opt.num_samples();
   if (opt.keep_samples) result.samples.reserve(num + 1);
 
-  SimSample<Mech> s;  // reused from sample to sample (its controller-state buffer too)
-  for (int k = 0; k <= num; ++k) {
-    const T t = T(k * h);
-    s.t = t;
-    s.theta = theta;
-    s.dtheta = dtheta;
-    s.X = q.X;
-    s.X_d = ref.X[k];
-    s.theta_d = ref.theta[k];
-    s.dtheta_d = ref.dtheta[k];
-    s.ddtheta_d = ref.ddtheta[k];
-    const auto sing = plant.CalcSingularity(q);
-    s.sing_inverse = sing.inverse;
-    s.sing_direct = sing.direct;
-
-    // Measurement, then the control law at this sample.
-    s.theta_meas = theta;
-    s.dtheta_meas = dtheta;
-    if (noisy) {
-      for (int i = 0; i < kN; ++i) {
-        s.theta_meas[i] += T(plant_opt.noise.theta_std * normal(rng));
-        s.dtheta_meas[i] += T(plant_opt.noise.dtheta_std * normal(rng));
-      }
-    }
-    ControlInput<Mech> in;
-    in.t = t;
-    in.dt = T(h);
-    in.theta = s.theta_meas;
-    in.dtheta = s.dtheta_meas;
-    in.theta_d = s.theta_d;
-    in.dtheta_d = s.dtheta_d;
-    in.ddtheta_d = s.ddtheta_d;
-    in.X_d = s.X_d;
-    VecA tau;
-    const bool control_ok = controller->Compute(in, &tau);
-    if (control_ok && limit > 0) {
-      for (int i = 0; i < kN; ++i) {
-        if (tau[i] > T(limit)) tau[i] = T(limit);
-        if (tau[i] < T(-limit)) tau[i] = T(-limit);
-      }
-    }
-    s.tau = control_ok ? tau : VecA::Zero();
-    controller->LogValues(&s.controller_state);
-    if (observer) observer(s);
-    if (opt.keep_samples) result.samples.push_back(s);
-    if (!control_ok) {
+  // One control period per sample (the stages of sim/loop_stages.h).
+  for (ws.k = 0; ws.k <= num; ++ws.k) {
+    Measure(plant, ref, plant_opt.noise, &ws);
+    Control(controller, &ws);
+    HoldAndLimit(plant_opt.torque_limit, &ws);
+    if (observer) observer(ws.sample);
+    if (opt.keep_samples) result.samples.push_back(ws.sample);
+    if (!ws.control_ok) {
       result.status = SimStatus::kControllerFailed;
       result.message = controller->error();
       break;
     }
-    if (k == num) break;
-
+    if (ws.k == num) break;
     // Stop before crossing a singularity, keeping the log so far.
-    const char* kind = nullptr;
-    if (internal::NearSingularity(sing.inverse, sing.direct, opt.singularity_threshold, &kind)) {
-      std::ostringstream os;
-      os << "t = " << k * h << " s: the plant is too close to a " << kind
-         << " singularity (measure below sim.singularity_threshold = " << opt.singularity_threshold << ")";
-      result.status = SimStatus::kSingular;
-      result.message = os.str();
-      break;
-    }
-
+    result.status = CheckSingularity(ws, opt, &result.message);
+    if (!result.ok()) break;
     // Zero-order hold over [t_k, t_k+1].
-    bool step_ok = true;
-    std::string why;
-    if constexpr (std::is_same_v<T, double>) {
-      if (cvode) {
-        X = q.X;
-        step_ok = cvode->Advance(k * h, (k + 1) * h, tau, &theta, &dtheta, &X, &why);
-        if (step_ok) step_ok = plant.ForwardKinematics(theta, &X, opt.fk, &q) == FkStatus::kOk;
-      }
-    }
-    if (!cvode) {
-      for (int j = 0; j < substeps && step_ok; ++j) {
-        step_ok = Rk4Step(plant, plant_opt.disturbance, T(t + T(j) * h_sub), h_sub, tau, &theta,
-                          &dtheta, &q, opt.fk);
-      }
-      if (!step_ok) why = "forward kinematics failed inside an RK4 step";
-    }
-    bool finite = true;
-    for (int i = 0; i < kN; ++i) {
-      finite = finite && internal::IsFiniteScalar(theta[i]) && internal::IsFiniteScalar(dtheta[i]);
-    }
-    if (!finite || !step_ok) {
-      std::ostringstream os;
-      os << "t = " << (k + 1) * h << " s: "
-         << (!finite ? "the state is no longer finite" : why.empty() ? "plant forward kinematics failed" : why);
-      result.status = !finite ? SimStatus::kDiverged
-                              : cvode ? SimStatus::kIntegratorFailed : SimStatus::kKinematicsFailed;
-      result.message = os.str();
-      break;
-    }
-    T speed = T(0);
-    for (int i = 0; i < kN; ++i) {
-      using std::abs;
-      if (abs(dtheta[i]) > speed) speed = abs(dtheta[i]);
-    }
-    if (speed > T(opt.max_speed)) {
-      std::ostringstream os;
-      os << "t = " << (k + 1) * h << " s: a joint speed exceeds sim.max_speed = " << opt.max_speed
-         << " rad/s (diverged)";
-      result.status = SimStatus::kDiverged;
-      result.message = os.str();
-      break;
-    }
+    Advance(plant, plant_opt.disturbance, opt, &ws);
+    result.status = CheckHealth(ws, opt, &result.message);
+    if (!result.ok()) break;
   }
   return result;
 }

@@ -118,4 +118,5 @@ bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
 
 }  // namespace fassmc
 
-#include "sim/simulator-inl.h"
+// The loop's stages, and with them every definition (sim/simulator-inl.h).
+#include "sim/loop_stages.h"

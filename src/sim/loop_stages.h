@@ -1,0 +1,120 @@
+// The stages of the sampled-data loop (Simulate), MuJoCo-style: each is a
+// function of the run's fixed inputs and its workspace LoopState, reading
+// what earlier stages wrote and writing what later ones read. One control
+// period, from sample t_k = k h to t_{k+1}:
+//
+//   Measure       plant state at t_k, references, singularity measures and
+//                 the noisy measurement            -> sample
+//   Control       tau_k = controller(measurement), its log values -> tau, sample
+//   HoldAndLimit  |tau_i| <= limit; the torque held over [t_k, t_{k+1})
+//                 (zero on a controller failure)    -> tau, sample.tau
+//   (the driver logs the sample here)
+//   CheckSingularity  the plant at t_k too close to a singularity: stop,
+//                 keeping the sample (before crossing it)
+//   Advance       (theta, theta') from t_k to t_{k+1} under the held torque,
+//                 RK4 substeps or CVODE             -> theta, dtheta, q
+//   CheckHealth   the step failed, the state is not finite, or a joint is
+//                 faster than sim.max_speed: stop
+//
+// InitialState and StartIntegrator set the workspace up before the first
+// sample. The stages are templated on the scalar like the rest of the loop.
+// This header is part of sim/simulator.h; including either gives both.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "sim/cvode_integrator.h"
+#include "sim/simulator.h"
+
+namespace fassmc {
+
+// The mutable state of one closed-loop run (MuJoCo's mjData beside the
+// model): everything that changes from sample to sample.
+template <class Mech>
+struct LoopState {
+  using T = typename Mech::Scalar;
+  using VecA = Vec<T, Mech::kNumActive>;
+
+  // The measurement noise's generator, seeded once per run.
+  explicit LoopState(std::uint64_t noise_seed) : rng(noise_seed) {}
+
+  double h = 0.0;                           // control period 1 / rate [s] (InitialState)
+  int k = 0;                                // current sample, t_k = k h (the driver)
+  VecA theta, dtheta;                       // plant state at t_k; at t_{k+1} after Advance
+  typename ActiveJointModel<Mech>::Pose q;  // the plant's configuration at theta, kept current
+  // CVODE for double runs that ask for it, null for RK4. A shared_ptr binds
+  // its deleter where it is made (double only), so other scalars never need CVODE.
+  std::shared_ptr<CvodeIntegrator<Mech>> cvode;
+  std::mt19937_64 rng;                      // measurement noise (Measure)
+  std::normal_distribution<double> normal{0.0, 1.0};
+  SimSample<Mech> sample;                   // sample k (Measure, Control, HoldAndLimit)
+  VecA tau;                                 // the controller's torque, then the held one
+  bool control_ok = false;                  // Control succeeded
+  bool step_ok = true;                      // Advance succeeded
+  std::string step_error;                   // why it did not ("" when the plant's FK failed)
+};
+
+// The plant at rest at X_d(0) + offset (spec 3: sim.initial_offset, by
+// default (+0.01 m, -0.01 m)), by the plant's own inverse kinematics; sets
+// ws->h, theta, dtheta = 0 and q. kUnreachable with *message when the pose is
+// out of reach, kOk otherwise.
+template <class Mech>
+SimStatus InitialState(const ActiveJointModel<Mech>& plant, const ReferenceSamples<Mech>& ref,
+                       const SimOptions& opt, LoopState<Mech>* ws, std::string* message);
+
+// Makes the CVODE integrator when opt.integrator asks for it (double runs
+// only: other scalars get kIntegratorFailed with *message). kOk otherwise.
+template <class Mech>
+SimStatus StartIntegrator(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& disturbance,
+                          const SimOptions& opt, LoopState<Mech>* ws, std::string* message);
+
+// Sample k of the run: t_k = k h, the plant's state, pose and singularity
+// measures, the references of sample k, and the measurement the controller
+// sees, theta_meas_i = theta_i + sigma_theta n, dtheta_meas_i = theta'_i +
+// sigma_dtheta n with n ~ N(0, 1) drawn from ws->rng in the order theta_1,
+// theta'_1, theta_2, ... (no draw without noise, so the measurement is exact).
+template <class Mech>
+void Measure(const ActiveJointModel<Mech>& plant, const ReferenceSamples<Mech>& ref,
+             const NoiseOptions& noise, LoopState<Mech>* ws);
+
+// The control law at sample k, on the measurement and references of
+// ws->sample with period h: ws->tau, ws->control_ok, and the controller's
+// log values in ws->sample.controller_state.
+template <class Mech>
+void Control(Controller<Mech>* controller, LoopState<Mech>* ws);
+
+// The torque limit, tau_i := min(max(tau_i, -limit), limit) when limit > 0
+// (values within it are left as they are), and the zero-order hold: the
+// torque applied over [t_k, t_{k+1}), recorded in ws->sample.tau, zero when
+// the controller failed.
+template <class Mech>
+void HoldAndLimit(double torque_limit, LoopState<Mech>* ws);
+
+// Whether the plant at t_k (ws->sample's measures) is closer to a singularity
+// than opt.singularity_threshold: kSingular with *message naming the time and
+// the kind, kOk otherwise.
+template <class Mech>
+SimStatus CheckSingularity(const LoopState<Mech>& ws, const SimOptions& opt, std::string* message);
+
+// Integrates the plant from t_k to t_{k+1} under the held torque ws->tau:
+// by CVODE when ws->cvode is set (then the pose by forward kinematics at
+// t_{k+1}), else by opt.rk4_substeps steps of Rk4Step of length h /
+// substeps. Sets ws->step_ok and ws->step_error; returns step_ok.
+template <class Mech>
+bool Advance(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& disturbance,
+             const SimOptions& opt, LoopState<Mech>* ws);
+
+// The outcome of Advance, at t_{k+1}, in this order: kDiverged when the
+// state is not finite, kIntegratorFailed (CVODE) or kKinematicsFailed (RK4)
+// when the step failed, kDiverged when some |theta'_i| > opt.max_speed; each
+// with *message naming the time. kOk otherwise.
+template <class Mech>
+SimStatus CheckHealth(const LoopState<Mech>& ws, const SimOptions& opt, std::string* message);
+
+}  // namespace fassmc
+
+#include "sim/simulator-inl.h"
+#include "sim/loop_stages-inl.h"
