@@ -14,7 +14,7 @@
 //   smc_bl    the same with K sat(s* / phi) for K sign(s*)                      (boundary layer)
 //   sync_smc  smc with the coupled s* above
 //   fassmc    tau = M theta_r'' + C theta_r' + G + F - Lambda s* + W^T Phi(s*)   (eq. 21)
-//             W' = -eta (Phi(s*) s*^T + sigma W), W(0) = 0                      (eq. 28)
+//             W' = -eta Phi(s*) s*^T - sigma W, W(0) = 0                        (eq. 28)
 //
 // F is the model's friction, zero for the nominal robot (so the formulas are
 // the spec's); it is there so that an identified friction model is used.
@@ -190,7 +190,10 @@ class SlidingModeController final : public Controller<Mech> {
             for (int j = 0; j < fuzzy_.num_rules(); ++j) W_(j, i) -= g.eta * h * phi[j] * s_star_[i];
           }
         }
-        if (opt_.leakage > 0) W_ *= T(1) - g.leakage * h;
+        // Leakage (sigma-modification) by the gains, so a tuned sigma acts
+        // whatever the option was; sigma = 0 multiplies by exactly 1. Then the
+        // projection onto |W|_F <= w_max (a setting, not a gain).
+        W_ *= T(1) - g.leakage * h;
         if (opt_.w_max > 0) {
           const T norm = sqrt(W_.squaredNorm());
           if (norm > T(opt_.w_max)) W_ *= T(opt_.w_max) / norm;

@@ -265,5 +265,31 @@ TEST(SlidingModeTest, LeakageAndProjectionBoundTheWeights) {
   EXPECT_LT(leaky.first, 0.9 * plain.first);
 }
 
+// The leakage is a gain: set through gains() (as tuning does) with the
+// option at 0, it acts exactly as the option would, and it does act.
+TEST(SlidingModeTest, LeakageSetThroughTheGainsActs) {
+  const Model model(Mech::DefaultParams());
+  PlantOptions p;
+  p.disturbance.offset = {0.3, -0.2, 0.25};
+  SimOptions sim;
+  sim.duration = 2.0;
+  const SlidingModeOptions plain = Gains(SlidingModeKind::kFassmc);
+  SlidingModeOptions leaky_option = plain;
+  leaky_option.leakage = 2.0;
+  SlidingModeController<Mech> a(model, plain), b(model, plain), c(model, leaky_option);
+  b.gains().leakage = 2.0;
+  const auto ra = Simulate(model, p, model, &a, Circle({0, 0, 0}), sim);
+  const auto rb = Simulate(model, p, model, &b, Circle({0, 0, 0}), sim);
+  const auto rc = Simulate(model, p, model, &c, Circle({0, 0, 0}), sim);
+  ASSERT_TRUE(ra.ok() && rb.ok() && rc.ok());
+  ASSERT_EQ(rb.samples.size(), rc.samples.size());
+  for (size_t k = 0; k < rb.samples.size(); ++k) {
+    ASSERT_EQ(rb.samples[k].tau, rc.samples[k].tau) << "sample " << k;
+  }
+  EXPECT_TRUE(b.W() == c.W());
+  EXPECT_NE(ra.samples.back().tau, rb.samples.back().tau) << "the leakage set through gains() is ignored";
+  EXPECT_LT(std::sqrt(b.W().squaredNorm()), 0.9 * std::sqrt(a.W().squaredNorm()));
+}
+
 }  // namespace
 }  // namespace fassmc
