@@ -41,6 +41,11 @@ fassmc_add_test(tuning_test tuning/tuning_test.cc)
 target_link_libraries(tuning_test PRIVATE fassmc_experiments)
 target_compile_definitions(tuning_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+foreach(t tunables_test)
+  fassmc_add_test(${t} tuning/${t}.cc)
+  target_link_libraries(${t} PRIVATE fassmc_tuning)
+endforeach()
+
 fassmc_add_cli_test(tuning_cli_test experiments/tuning_cli_test.cc)
 
 foreach(t identify_test filter_test excitation_test)

@@ -8,42 +8,48 @@
 namespace fassmc::tuning {
 namespace {
 
+constexpr TunableGroup kAllGroups[] = {TunableGroup::kLambda, TunableGroup::kGamma, TunableGroup::kK,
+                                       TunableGroup::kBoundaryLayer, TunableGroup::kC, TunableGroup::kMu,
+                                       TunableGroup::kEta, TunableGroup::kCenters, TunableGroup::kWidths};
+
+// The groups a controller type can tune, in the order of its tunables.
+std::vector<TunableGroup> GroupsOf(const std::string& type) {
+  using G = TunableGroup;
+  if (type == "smc") return {G::kLambda, G::kGamma, G::kK};
+  if (type == "sync_smc") return {G::kLambda, G::kGamma, G::kK, G::kMu, G::kC};
+  if (type == "smc_bl") return {G::kLambda, G::kGamma, G::kK, G::kBoundaryLayer};
+  if (type == "fassmc") return {G::kLambda, G::kGamma, G::kMu, G::kC, G::kEta, G::kCenters, G::kWidths};
+  return {};
+}
+
+std::vector<std::string> Names(const std::vector<TunableGroup>& groups) {
+  std::vector<std::string> names;
+  for (TunableGroup g : groups) names.push_back(TunableGroupName(g));
+  return names;
+}
+
 bool Contains(const std::vector<std::string>& v, const std::string& x) {
   return std::find(v.begin(), v.end(), x) != v.end();
 }
 
-}  // namespace
-
-std::vector<std::string> TunableGroups(const std::string& type) {
-  if (type == "smc" || type == "sync_smc") {
-    std::vector<std::string> g{"Lambda", "Gamma", "K"};
-    if (type == "sync_smc") g.insert(g.end(), {"mu", "c"});
-    return g;
-  }
-  if (type == "smc_bl") return {"Lambda", "Gamma", "K", "boundary_layer"};
-  if (type == "fassmc") return {"Lambda", "Gamma", "mu", "c", "eta", "centers", "widths"};
-  return {};
-}
-
-std::vector<std::string> DefaultTunableGroups(const std::string& type) {
-  std::vector<std::string> g = TunableGroups(type);
-  // c_i scale xi and s*: a common factor changes nothing but the units, so
-  // the default leaves them; widths follow the centres' spacing by default.
-  g.erase(std::remove_if(g.begin(), g.end(), [](const std::string& s) { return s == "c" || s == "widths"; }), g.end());
-  return g;
-}
-
-std::vector<Tunable> MakeTunables(const ControllerOptions& c, const std::vector<std::string>& groups,
-                                  const std::vector<GroupBounds>& bounds) {
+// The groups of `names`, checked against the controller's; throws naming the first unknown one.
+std::vector<TunableGroup> ResolveGroups(const ControllerOptions& c, const std::vector<std::string>& names) {
   const std::vector<std::string> allowed = TunableGroups(c.type);
   if (allowed.empty()) throw std::invalid_argument("controller.type: " + c.type + " has no tunable gains (tune smc, smc_bl, sync_smc or fassmc)");
-  for (const auto& g : groups) {
-    if (!Contains(allowed, g)) {
+  std::vector<TunableGroup> groups;
+  for (const auto& g : names) {
+    TunableGroup group;
+    if (!Contains(allowed, g) || !ParseTunableGroup(g, &group)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
       throw std::invalid_argument("tunables: unknown tunable \"" + g + "\" for " + c.type + " (expected some of: " + list + ")");
     }
+    groups.push_back(group);
   }
+  return groups;
+}
+
+void CheckBounds(const std::vector<std::string>& groups, const std::vector<GroupBounds>& bounds) {
   for (const auto& b : bounds) {
     if (!Contains(groups, b.group)) throw std::invalid_argument("bounds." + b.group + ": not among the tunables");
     if (!(std::isfinite(b.lower) && std::isfinite(b.upper) && b.lower < b.upper)) {
@@ -52,52 +58,124 @@ std::vector<Tunable> MakeTunables(const ControllerOptions& c, const std::vector<
       throw std::invalid_argument(os.str());
     }
   }
-  const SlidingModeOptions& s = c.sliding_mode;
-  std::vector<Tunable> out;
-  auto add = [&](const std::string& group, int i, int j, double value, bool log_space, double lo, double hi) {
-    Tunable t;
-    t.group = group;
-    t.i = i;
-    t.j = j;
-    t.name = group == "mu" || group == "eta" ? group
-             : (group == "centers" || group == "widths") ? group + "[" + std::to_string(i) + "][" + std::to_string(j) + "]"
-                                                          : group + "[" + std::to_string(i) + "]";
-    t.log_space = log_space;
-    t.lower = lo;
-    t.upper = hi;
-    for (const auto& b : bounds) {
-      if (b.group == group) {
-        t.lower = b.lower;
-        t.upper = b.upper;
+}
+
+// One tunable, its default bounds [lo, hi] overridden by the group's in `bounds`.
+Tunable MakeTunable(TunableGroup group, int i, int j, double value, bool log_space, double lo, double hi,
+                    const std::vector<GroupBounds>& bounds) {
+  const std::string name = TunableGroupName(group);
+  Tunable t;
+  t.group = group;
+  t.i = i;
+  t.j = j;
+  t.name = group == TunableGroup::kMu || group == TunableGroup::kEta ? name
+           : (group == TunableGroup::kCenters || group == TunableGroup::kWidths)
+               ? name + "[" + std::to_string(i) + "][" + std::to_string(j) + "]"
+               : name + "[" + std::to_string(i) + "]";
+  t.log_space = log_space;
+  t.lower = lo;
+  t.upper = hi;
+  for (const auto& b : bounds) {
+    if (b.group == name) {
+      t.lower = b.lower;
+      t.upper = b.upper;
+    }
+  }
+  if (log_space && !(t.lower > 0)) throw std::invalid_argument("bounds." + name + ": a positive gain needs a positive lower bound");
+  t.value = std::min(std::max(value, t.lower), t.upper);
+  return t;
+}
+
+// The tunables of one fuzzy group: centres within 0.45 of their spacing, widths within a factor 5.
+void AddFuzzy(const FuzzyOptions& f, TunableGroup group, int n, const std::vector<GroupBounds>& bounds,
+              std::vector<Tunable>* out) {
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < f.count; ++j) {
+      const auto& cs = f.centers[i];
+      const double spacing = j + 1 < f.count ? cs[j + 1] - cs[j] : cs[j] - cs[j - 1];
+      const double left = j > 0 ? cs[j] - cs[j - 1] : spacing;
+      const double half = 0.45 * std::min(left, spacing);
+      if (group == TunableGroup::kCenters) {
+        out->push_back(MakeTunable(group, i, j, cs[j], false, cs[j] - half, cs[j] + half, bounds));
+      } else {
+        out->push_back(MakeTunable(group, i, j, f.widths[i][j], true, f.widths[i][j] / 5, f.widths[i][j] * 5, bounds));
       }
     }
-    if (log_space && !(t.lower > 0)) throw std::invalid_argument("bounds." + group + ": a positive gain needs a positive lower bound");
-    t.value = std::min(std::max(value, t.lower), t.upper);
-    out.push_back(t);
-  };
+  }
+}
+
+}  // namespace
+
+const char* TunableGroupName(TunableGroup g) {
+  switch (g) {
+    case TunableGroup::kLambda: return "Lambda";
+    case TunableGroup::kGamma: return "Gamma";
+    case TunableGroup::kK: return "K";
+    case TunableGroup::kBoundaryLayer: return "boundary_layer";
+    case TunableGroup::kC: return "c";
+    case TunableGroup::kMu: return "mu";
+    case TunableGroup::kEta: return "eta";
+    case TunableGroup::kCenters: return "centers";
+    case TunableGroup::kWidths: return "widths";
+  }
+  return "?";
+}
+
+bool ParseTunableGroup(const std::string& name, TunableGroup* g) {
+  for (TunableGroup candidate : kAllGroups) {
+    if (name == TunableGroupName(candidate)) {
+      *g = candidate;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<std::string> TunableGroups(const std::string& type) { return Names(GroupsOf(type)); }
+
+std::vector<std::string> DefaultTunableGroups(const std::string& type) {
+  std::vector<TunableGroup> g = GroupsOf(type);
+  // c_i scale xi and s*: a common factor changes nothing but the units, so
+  // the default leaves them; widths follow the centres' spacing by default.
+  g.erase(std::remove_if(g.begin(), g.end(),
+                         [](TunableGroup x) { return x == TunableGroup::kC || x == TunableGroup::kWidths; }),
+          g.end());
+  return Names(g);
+}
+
+std::vector<Tunable> MakeTunables(const ControllerOptions& c, const std::vector<std::string>& groups,
+                                  const std::vector<GroupBounds>& bounds) {
+  const std::vector<TunableGroup> resolved = ResolveGroups(c, groups);
+  CheckBounds(groups, bounds);
+  const SlidingModeOptions& s = c.sliding_mode;
+  std::vector<Tunable> out;
   const int n = static_cast<int>(s.Lambda.size());
-  for (const auto& g : groups) {
-    if (g == "Lambda" || g == "Gamma" || g == "K" || g == "boundary_layer" || g == "c") {
-      const std::vector<double>& v = g == "Lambda" ? s.Lambda : g == "Gamma" ? s.Gamma : g == "K" ? s.K
-                                   : g == "boundary_layer" ? s.boundary_layer : s.c;
-      for (int i = 0; i < n; ++i) add(g, i, 0, v[i], true, v[i] / 20, v[i] * 20);
-    } else if (g == "mu") {
-      const double mu = std::max(s.mu, 1e-3);  // searched in log space: from a positive start
-      add(g, 0, 0, mu, true, mu / 20, mu * 20);
-    } else if (g == "eta") {
-      const double eta = std::max(s.eta, 1e-3);
-      add(g, 0, 0, eta, true, eta / 20, eta * 20);
-    } else if (g == "centers" || g == "widths") {
-      for (int i = 0; i < n; ++i) {
-        for (int j = 0; j < s.fuzzy.count; ++j) {
-          const auto& cs = s.fuzzy.centers[i];
-          const double spacing = j + 1 < s.fuzzy.count ? cs[j + 1] - cs[j] : cs[j] - cs[j - 1];
-          const double left = j > 0 ? cs[j] - cs[j - 1] : spacing;
-          const double half = 0.45 * std::min(left, spacing);
-          if (g == "centers") add(g, i, j, cs[j], false, cs[j] - half, cs[j] + half);
-          else add(g, i, j, s.fuzzy.widths[i][j], true, s.fuzzy.widths[i][j] / 5, s.fuzzy.widths[i][j] * 5);
-        }
+  for (TunableGroup g : resolved) {
+    switch (g) {
+      case TunableGroup::kLambda:
+      case TunableGroup::kGamma:
+      case TunableGroup::kK:
+      case TunableGroup::kBoundaryLayer:
+      case TunableGroup::kC: {
+        const std::vector<double>& v = g == TunableGroup::kLambda ? s.Lambda
+                                       : g == TunableGroup::kGamma ? s.Gamma
+                                       : g == TunableGroup::kK     ? s.K
+                                       : g == TunableGroup::kBoundaryLayer ? s.boundary_layer
+                                                                           : s.c;
+        for (int i = 0; i < n; ++i) out.push_back(MakeTunable(g, i, 0, v[i], true, v[i] / 20, v[i] * 20, bounds));
+        break;
       }
+      case TunableGroup::kMu:
+      case TunableGroup::kEta: {
+        // Searched in log space: from a positive start.
+        const double v = std::max(g == TunableGroup::kMu ? s.mu : s.eta, 1e-3);
+        out.push_back(MakeTunable(g, 0, 0, v, true, v / 20, v * 20, bounds));
+        break;
+      }
+      case TunableGroup::kCenters:
+      case TunableGroup::kWidths:
+        AddFuzzy(s.fuzzy, g, n, bounds, &out);
+        break;
     }
   }
   return out;
@@ -125,7 +203,7 @@ ControllerOptions WithValues(const ControllerOptions& c, const std::vector<Tunab
   for (size_t k = 0; k < tunables.size(); ++k) {
     const Tunable& t = tunables[k];
     if (IsFuzzyGroup(t)) {
-      (t.group == "centers" ? s.fuzzy.centers : s.fuzzy.widths)[t.i][t.j] = values[k];
+      (t.group == TunableGroup::kCenters ? s.fuzzy.centers : s.fuzzy.widths)[t.i][t.j] = values[k];
     } else {
       GainSlot(s, t) = values[k];
     }

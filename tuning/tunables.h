@@ -13,9 +13,19 @@
 
 namespace fassmc::tuning {
 
+// The groups of tunables: one per gain vector or scalar of
+// SlidingModeOptions, and the fuzzy centres and widths.
+enum class TunableGroup { kLambda, kGamma, kK, kBoundaryLayer, kC, kMu, kEta, kCenters, kWidths };
+
+// The group's name in tuning files and tunable names: "Lambda", "Gamma", "K",
+// "boundary_layer", "c", "mu", "eta", "centers", "widths".
+const char* TunableGroupName(TunableGroup g);
+// The group of a name; false (and *g unchanged) for an unknown one.
+bool ParseTunableGroup(const std::string& name, TunableGroup* g);
+
 struct Tunable {
   std::string name;    // e.g. "Lambda[0]"
-  std::string group;   // e.g. "Lambda"
+  TunableGroup group = TunableGroup::kLambda;
   int i = 0, j = 0;    // indices within the group
   bool log_space = true;
   double lower = 0.0, upper = 0.0;  // bounds on the value (not on x)
@@ -55,17 +65,24 @@ T TunableValue(const Tunable& t, const T& x) {
 // controller's, in T) or SlidingModeOptions (the settings, in double).
 template <class Gains>
 auto& GainSlot(Gains& g, const Tunable& t) {
-  if (t.group == "Lambda") return g.Lambda[t.i];
-  if (t.group == "Gamma") return g.Gamma[t.i];
-  if (t.group == "K") return g.K[t.i];
-  if (t.group == "boundary_layer") return g.boundary_layer[t.i];
-  if (t.group == "c") return g.c[t.i];
-  if (t.group == "mu") return g.mu;
-  assert(t.group == "eta");
+  switch (t.group) {
+    case TunableGroup::kLambda: return g.Lambda[t.i];
+    case TunableGroup::kGamma: return g.Gamma[t.i];
+    case TunableGroup::kK: return g.K[t.i];
+    case TunableGroup::kBoundaryLayer: return g.boundary_layer[t.i];
+    case TunableGroup::kC: return g.c[t.i];
+    case TunableGroup::kMu: return g.mu;
+    case TunableGroup::kEta:
+    case TunableGroup::kCenters:
+    case TunableGroup::kWidths: break;
+  }
+  assert(t.group == TunableGroup::kEta);
   return g.eta;
 }
 
-inline bool IsFuzzyGroup(const Tunable& t) { return t.group == "centers" || t.group == "widths"; }
+inline bool IsFuzzyGroup(const Tunable& t) {
+  return t.group == TunableGroup::kCenters || t.group == TunableGroup::kWidths;
+}
 
 // Writes values (one per tunable) into a controller's gains and fuzzy system.
 template <class Mech>
@@ -74,7 +91,7 @@ void ApplyTunables(const std::vector<Tunable>& tunables, const std::vector<typen
   for (size_t k = 0; k < tunables.size(); ++k) {
     const Tunable& t = tunables[k];
     if (IsFuzzyGroup(t)) {
-      auto& params = t.group == "centers" ? c->fuzzy().centers() : c->fuzzy().widths();
+      auto& params = t.group == TunableGroup::kCenters ? c->fuzzy().centers() : c->fuzzy().widths();
       params[t.i * c->fuzzy().count() + t.j] = values[k];
     } else {
       GainSlot(c->gains(), t) = values[k];
