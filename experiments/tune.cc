@@ -110,7 +110,7 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
   g["gradient"] = gradient ? "automatic differentiation" : "none";
   g["evaluations"] = r.evaluations;
   g["wall_time_s"] = r.wall_time;
-  g["stop_reason"] = r.stop_reason;
+  g["stop_reason"] = tuning::SearchStopName(r.stop_reason);
   // When the search first came within 1 % of the best cost it found.
   for (const auto& h : r.history) {
     if (h[2] <= r.cost_best * 1.01) {
@@ -131,9 +131,9 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
   WriteFileAtomic(args.out, g.dump(2) + "\n");
   if (!args.quiet) {
     std::printf("fassmc tune: cost %.6g -> %.6g (%s after %d evaluations, %.1f s); wrote %s\n", r.cost_start,
-                r.cost_best, r.stop_reason.c_str(), r.evaluations, r.wall_time, args.out.c_str());
+                r.cost_best, tuning::SearchStopName(r.stop_reason), r.evaluations, r.wall_time, args.out.c_str());
   }
-  return r.stop_reason == "interrupted" ? 130 : 0;
+  return r.stop_reason == StopReason::kInterrupted ? 130 : 0;
 }
 
 template <class Tag>

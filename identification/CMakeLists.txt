@@ -9,7 +9,7 @@ add_library(fassmc_identification
   excitation.cc
 )
 target_include_directories(fassmc_identification PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(fassmc_identification PUBLIC fassmc_core Ceres::ceres NLopt::nlopt)
+target_link_libraries(fassmc_identification PUBLIC fassmc_core Ceres::ceres)
 # The Jet arithmetic of the residuals must be inlined to be fast.
 set_source_files_properties(identify.cc output_error.cc PROPERTIES
   COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")

@@ -1,7 +1,5 @@
 #include "identification/excitation.h"
 
-#include <nlopt.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -9,6 +7,7 @@
 #include <stdexcept>
 
 #include "models/registry.h"
+#include "optim/nlopt_minimize.h"
 
 namespace fassmc::identification {
 
@@ -111,6 +110,107 @@ Evaluation Evaluate(const RobotParams<double>& robot, const TrajectoryOptions& t
   return ev;
 }
 
+// The words an excitation design records for how its search ended.
+const char* ExcitationStopName(StopReason r) {
+  switch (r) {
+    case StopReason::kMaxEval: return "evaluation budget reached";
+    case StopReason::kMaxTime: return "time limit reached";
+    case StopReason::kRoundoff: return "stopped by round-off";
+    case StopReason::kInterrupted: return "interrupted";
+    case StopReason::kConverged:
+    case StopReason::kFailed: break;
+  }
+  return "converged";
+}
+
+// The bounds on the decision vector (lower = -upper): harmonic k may reach
+// max_amplitude / k in each of sin and cos.
+std::vector<double> UpperBounds(const ExcitationOptions& opt, int nx) {
+  std::vector<double> amp = opt.max_amplitude;
+  if (amp.empty()) {
+    amp.assign(nx, 0.08);
+    if (nx > 2) amp[2] = 0.25;
+  }
+  std::vector<double> hi(2 * opt.harmonics * nx);
+  for (int k = 0; k < opt.harmonics; ++k) {
+    for (int j = 0; j < nx; ++j) {
+      for (int c = 0; c < 2; ++c) hi[2 * (k * nx + j) + c] = amp[j] / (k + 1) / std::sqrt(2.0);
+    }
+  }
+  return hi;
+}
+
+// A feasible random start: amplitudes shrunk until every constraint holds;
+// *condition is its condition number. Throws std::invalid_argument when 30
+// shrinks do not get there.
+template <class Tag>
+std::vector<double> FeasibleStart(const RobotParams<double>& robot, const std::vector<double>& home,
+                                  const std::vector<double>& hi, const ExcitationOptions& opt,
+                                  const std::vector<std::string>& free, double* condition) {
+  std::mt19937_64 rng(opt.seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int dim = static_cast<int>(hi.size());
+  std::vector<double> z(dim);
+  for (int i = 0; i < dim; ++i) z[i] = 0.5 * hi[i] * u(rng);
+  for (int attempt = 0;; ++attempt) {
+    const Evaluation ev = Evaluate<Tag>(robot, MakeTrajectory(z, home, opt), opt, free);
+    if (ev.reachable && ev.violation == 0.0) {
+      *condition = ev.condition;
+      return z;
+    }
+    if (attempt == 30) {
+      throw std::invalid_argument("no excitation within the limits: even small motions about the home pose "
+                                  "violate min_inverse, min_direct or max_joint_speed");
+    }
+    for (double& v : z) v *= 0.7;
+  }
+}
+
+// Subplex from the start z on the log condition, plus a penalty that pushes
+// back into the feasible set (unreachable samples cost most). The best design
+// that keeps every limit is the result, whatever point the search stops at
+// (the penalty lets it graze a limit); the search's best point if none did.
+template <class Tag>
+std::vector<double> SearchDesign(const RobotParams<double>& robot, const std::vector<double>& home,
+                                 const std::vector<double>& hi, const std::vector<double>& z,
+                                 const ExcitationOptions& opt, const std::vector<std::string>& free,
+                                 const std::function<void(int, double)>& progress,
+                                 const std::atomic<bool>* interrupt, ExcitationResult* res) {
+  int evaluations = 0;
+  std::vector<double> best_feasible;
+  double best_feasible_value = std::numeric_limits<double>::infinity();
+  double best = std::numeric_limits<double>::infinity();
+  auto objective = [&](const std::vector<double>& x, std::vector<double>*) {
+    const Evaluation ev = Evaluate<Tag>(robot, MakeTrajectory(x, home, opt), opt, free);
+    ++evaluations;
+    double value = 1e3 + 1e2 * ev.violation;
+    if (ev.reachable) {
+      value = std::log10(ev.condition) + 1e2 * ev.violation;
+      if (ev.violation == 0.0 && value < best_feasible_value) {
+        best_feasible_value = value;
+        best_feasible = x;
+      }
+    }
+    // The progress every 50 evaluations.
+    if (value < best) best = value;
+    if (progress && evaluations % 50 == 0) progress(evaluations, std::pow(10.0, best));
+    return value;
+  };
+  MinimizeOptions search;
+  search.algorithm = "LN_SBPLX";
+  search.maxeval = opt.max_evaluations;
+  search.maxtime = opt.seconds_limit;
+  search.xtol_rel = 1e-4;
+  std::vector<double> lo(hi.size());
+  for (size_t i = 0; i < hi.size(); ++i) lo[i] = -hi[i];
+  const MinimizeResult found = NloptMinimize(objective, z, lo, hi, search, interrupt);
+  if (found.error) std::rethrow_exception(found.error);
+  if (found.stop_reason == StopReason::kFailed) throw std::runtime_error(found.message);
+  res->stop_reason = ExcitationStopName(found.stop_reason);
+  res->evaluations = evaluations;
+  return best_feasible.empty() ? found.x_best : best_feasible;
+}
+
 }  // namespace
 
 ExcitationResult DesignExcitation(const RobotParams<double>& robot, const ExcitationOptions& opt,
@@ -125,97 +225,13 @@ ExcitationResult DesignExcitation(const RobotParams<double>& robot, const Excita
     opt.Validate(kNX);
     const Vec<double, kNX> home_v = Mech::HomePose();
     const std::vector<double> home(home_v.data(), home_v.data() + kNX);
-    std::vector<double> amp = opt.max_amplitude;
-    if (amp.empty()) {
-      amp.assign(kNX, 0.08);
-      if (kNX > 2) amp[2] = 0.25;
-    }
     std::vector<std::string> free = opt.free;
     if (free.empty()) free = DynamicParamNames();
 
-    // Bounds: harmonic k may reach max_amplitude / k in each of sin and cos.
-    const int dim = 2 * opt.harmonics * kNX;
-    std::vector<double> lo(dim), hi(dim);
-    for (int k = 0; k < opt.harmonics; ++k) {
-      for (int j = 0; j < kNX; ++j) {
-        for (int c = 0; c < 2; ++c) {
-          hi[2 * (k * kNX + j) + c] = amp[j] / (k + 1) / std::sqrt(2.0);
-          lo[2 * (k * kNX + j) + c] = -hi[2 * (k * kNX + j) + c];
-        }
-      }
-    }
-    // The objective: log condition, plus a penalty that pushes back into the
-    // feasible set (unreachable samples cost most).
-    // The best design that keeps every limit is the result, whatever point
-    // the search stops at (the penalty lets it graze a limit).
-    int evaluations = 0;
-    std::vector<double> best_feasible;
-    double best_feasible_value = std::numeric_limits<double>::infinity();
-    auto objective = [&](const std::vector<double>& z) {
-      const Evaluation ev = Evaluate<Tag>(robot, MakeTrajectory(z, home, opt), opt, free);
-      ++evaluations;
-      if (!ev.reachable) return 1e3 + 1e2 * ev.violation;
-      const double value = std::log10(ev.condition) + 1e2 * ev.violation;
-      if (ev.violation == 0.0 && value < best_feasible_value) {
-        best_feasible_value = value;
-        best_feasible = z;
-      }
-      return value;
-    };
-    // A feasible random start: amplitudes shrunk until every constraint holds.
-    std::mt19937_64 rng(opt.seed);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    std::vector<double> z(dim);
-    for (int i = 0; i < dim; ++i) z[i] = 0.5 * hi[i] * u(rng);
-    for (int attempt = 0;; ++attempt) {
-      const Evaluation ev = Evaluate<Tag>(robot, MakeTrajectory(z, home, opt), opt, free);
-      if (ev.reachable && ev.violation == 0.0) {
-        res.initial_condition = ev.condition;
-        break;
-      }
-      if (attempt == 30) {
-        throw std::invalid_argument("no excitation within the limits: even small motions about the home pose "
-                                    "violate min_inverse, min_direct or max_joint_speed");
-      }
-      for (double& v : z) v *= 0.7;
-    }
-
-    nlopt::opt search(nlopt::LN_SBPLX, dim);
-    search.set_lower_bounds(lo);
-    search.set_upper_bounds(hi);
-    search.set_maxeval(opt.max_evaluations);
-    search.set_maxtime(opt.seconds_limit);
-    search.set_xtol_rel(1e-4);
-    double best = std::numeric_limits<double>::infinity();
-    struct Context {
-      decltype(objective)* f;
-      const std::function<void(int, double)>* progress;
-      int* evaluations;
-      double* best;
-      const std::atomic<bool>* interrupt;
-    } ctx{&objective, &progress, &evaluations, &best, interrupt};
-    search.set_min_objective(
-        [](const std::vector<double>& x, std::vector<double>&, void* data) {
-          auto* c = static_cast<Context*>(data);
-          if (c->interrupt && c->interrupt->load()) throw nlopt::forced_stop();
-          const double v = (*c->f)(x);
-          if (v < *c->best) *c->best = v;
-          if (*c->progress && *c->evaluations % 50 == 0) (*c->progress)(*c->evaluations, std::pow(10.0, *c->best));
-          return v;
-        },
-        &ctx);
-    double value = 0.0;
-    try {
-      const nlopt::result r = search.optimize(z, value);
-      res.stop_reason = r == nlopt::MAXEVAL_REACHED   ? "evaluation budget reached"
-                        : r == nlopt::MAXTIME_REACHED ? "time limit reached"
-                                                      : "converged";
-    } catch (const nlopt::roundoff_limited&) {
-      res.stop_reason = "stopped by round-off";
-    } catch (const nlopt::forced_stop&) {
-      res.stop_reason = "interrupted";
-    }
-    if (!best_feasible.empty()) z = best_feasible;
+    // A feasible start, the search, and the design's measures.
+    const std::vector<double> hi = UpperBounds(opt, kNX);
+    const std::vector<double> z0 = FeasibleStart<Tag>(robot, home, hi, opt, free, &res.initial_condition);
+    const std::vector<double> z = SearchDesign<Tag>(robot, home, hi, z0, opt, free, progress, interrupt, &res);
     res.trajectory = MakeTrajectory(z, home, opt);
     const Evaluation ev = Evaluate<Tag>(robot, res.trajectory, opt, free);
     if (!ev.reachable || ev.violation > 0) {
@@ -226,7 +242,6 @@ ExcitationResult DesignExcitation(const RobotParams<double>& robot, const Excita
     res.min_inverse = ev.min_inverse;
     res.min_direct = ev.min_direct;
     res.max_joint_speed = ev.max_speed;
-    res.evaluations = evaluations;
   });
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return res;

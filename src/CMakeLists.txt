@@ -1,6 +1,6 @@
 # fassmc_core: models, kinematics, dynamics, trajectories, the sampled-data
-# simulator and metrics. It depends on Eigen and SUNDIALS only, and knows
-# nothing of tuning/, identification/ or experiments/.
+# simulator, metrics and the NLopt wrapper. It depends on Eigen, SUNDIALS and
+# NLopt only, and knows nothing of tuning/, identification/ or experiments/.
 
 # Mechanisms are discovered: every header in models/mechanisms/ that declares
 # FASSMC_REGISTER_MECHANISM(Name) is added to the generated list, so a new
@@ -36,9 +36,11 @@ add_library(fassmc_core
   sim/simulator.cc
   sim/cvode_integrator.cc
   metrics/metrics.cc
+  optim/nlopt_minimize.cc
 )
 target_include_directories(fassmc_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR} ${FASSMC_GENERATED_DIR})
 target_link_libraries(fassmc_core
   PUBLIC Eigen3::Eigen
-  PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
+  PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
+          NLopt::nlopt)

@@ -1,11 +1,12 @@
 # fassmc_tuning: the differentiable closed-loop cost, its exact gradient
-# (Jets through the sampled-data loop), and the NLopt search. Uses the core.
+# (Jets through the sampled-data loop), and the search (the core's NLopt
+# wrapper). Uses the core.
 add_library(fassmc_tuning
   tunables.cc
   problem.cc
   search.cc
 )
 target_include_directories(fassmc_tuning PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(fassmc_tuning PUBLIC fassmc_core Ceres::ceres NLopt::nlopt)
+target_link_libraries(fassmc_tuning PUBLIC fassmc_core Ceres::ceres)
 # The Jet arithmetic of the gradient must be inlined to be fast.
 set_source_files_properties(problem.cc PROPERTIES COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")

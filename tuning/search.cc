@@ -1,7 +1,5 @@
 #include "tuning/search.h"
 
-#include <nlopt.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -44,91 +42,46 @@ void SearchOptions::Validate() const {
   if (!(ftol_rel >= 0) || !(xtol_rel >= 0)) throw std::invalid_argument("ftol_rel: expected non-negative tolerances");
 }
 
+const char* SearchStopName(StopReason r) {
+  return r == StopReason::kRoundoff ? StopReasonName(StopReason::kConverged) : StopReasonName(r);
+}
+
 SearchResult Search(const Objective& f, const std::vector<double>& x0, const std::vector<double>& lower,
                     const std::vector<double>& upper, const SearchOptions& opt,
                     const std::atomic<bool>* interrupt,
                     const std::function<void(const SearchProgress&)>& progress) {
-  const unsigned n = static_cast<unsigned>(x0.size());
-  nlopt::srand(opt.seed);
-  nlopt::opt solver(opt.algorithm.c_str(), n);
-  if (opt.algorithm == "G_MLSL_LDS") {
-    nlopt::opt local(opt.local_algorithm.c_str(), n);
-    local.set_ftol_rel(opt.ftol_rel);
-    local.set_xtol_rel(opt.xtol_rel);
-    solver.set_local_optimizer(local);
-  }
-  solver.set_lower_bounds(lower);
-  solver.set_upper_bounds(upper);
-  solver.set_maxeval(opt.maxeval);
-  solver.set_maxtime(opt.maxtime);
-  solver.set_ftol_rel(opt.ftol_rel);
-  solver.set_xtol_rel(opt.xtol_rel);
+  MinimizeOptions m;
+  m.algorithm = opt.algorithm;
+  if (opt.algorithm == "G_MLSL_LDS") m.local_algorithm = opt.local_algorithm;
+  m.maxeval = opt.maxeval;
+  m.maxtime = opt.maxtime;
+  m.ftol_rel = opt.ftol_rel;
+  m.xtol_rel = opt.xtol_rel;
+  m.seed = opt.seed;
 
+  // Every completed evaluation: the first cost, improvements with their time, progress.
   SearchResult r;
-  r.x_best = x0;
   r.cost_best = std::numeric_limits<double>::infinity();
   const auto start = std::chrono::steady_clock::now();
-  bool interrupted = false;
-  struct Context {
-    const Objective* f;
-    SearchResult* r;
-    const std::atomic<bool>* interrupt;
-    bool* interrupted;
-    nlopt::opt* solver;
-    const std::function<void(const SearchProgress&)>* progress;
-    std::chrono::steady_clock::time_point start;
-  } ctx{&f, &r, interrupt, &interrupted, &solver, &progress, start};
-  auto objective = [](unsigned, const double* x, double* grad, void* data) -> double {
-    Context& c = *static_cast<Context*>(data);
-    if (c.interrupt && c.interrupt->load()) {
-      *c.interrupted = true;
-      c.solver->force_stop();
-      return c.r->cost_best;
+  auto objective = [&](const std::vector<double>& x, std::vector<double>* grad) {
+    const double J = f(x, grad);
+    ++r.evaluations;
+    if (r.evaluations == 1) r.cost_start = J;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (J < r.cost_best) {
+      r.cost_best = J;
+      r.history.push_back({double(r.evaluations), elapsed, J});
     }
-    const std::vector<double> xv(x, x + c.r->x_best.size());
-    std::vector<double> g;
-    double J;
-    try {
-      J = (*c.f)(xv, grad ? &g : nullptr);
-    } catch (...) {
-      c.solver->force_stop();  // no exception crosses the C callback
-      return c.r->cost_best;
-    }
-    if (grad) std::copy(g.begin(), g.end(), grad);
-    ++c.r->evaluations;
-    if (c.r->evaluations == 1) c.r->cost_start = J;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.start).count();
-    if (J < c.r->cost_best) {
-      c.r->cost_best = J;
-      c.r->x_best = xv;
-      c.r->history.push_back({double(c.r->evaluations), elapsed, J});
-    }
-    if (*c.progress) (*c.progress)({c.r->evaluations, J, c.r->cost_best, elapsed, c.r->evaluations / std::max(elapsed, 1e-9)});
+    if (progress) progress({r.evaluations, J, r.cost_best, elapsed, r.evaluations / std::max(elapsed, 1e-9)});
     return J;
   };
-  solver.set_min_objective(objective, &ctx);
-  std::vector<double> x = x0;
-  for (unsigned k = 0; k < n; ++k) x[k] = std::min(std::max(x[k], lower[k]), upper[k]);
-  double fx = 0.0;
-  nlopt::result result = nlopt::FAILURE;
-  try {
-    result = solver.optimize(x, fx);
-    r.message = "nlopt result " + std::to_string(static_cast<int>(result));
-  } catch (const nlopt::roundoff_limited&) {
-    result = nlopt::SUCCESS;
-    r.message = "roundoff limited";
-  } catch (const nlopt::forced_stop&) {
-    result = nlopt::FORCED_STOP;
-    r.message = "forced stop";
-  } catch (const std::exception& e) {
-    r.message = e.what();
-  }
+  const MinimizeResult out = NloptMinimize(objective, x0, lower, upper, m, interrupt);
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (interrupted || (interrupt && interrupt->load())) r.stop_reason = "interrupted";
-  else if (result == nlopt::MAXEVAL_REACHED) r.stop_reason = "maxeval";
-  else if (result == nlopt::MAXTIME_REACHED) r.stop_reason = "maxtime";
-  else if (result > 0) r.stop_reason = "converged";
-  else r.stop_reason = "failed";
+  r.x_best = out.x_best;
+  r.message = out.message;
+  r.stop_reason = out.stop_reason;
+  // An interrupt that came after the last evaluation still marks the job interrupted.
+  if (interrupt && interrupt->load()) r.stop_reason = StopReason::kInterrupted;
   if (r.evaluations == 0) r.cost_best = r.cost_start;
   return r;
 }

@@ -2,7 +2,8 @@
 // LD_MMA, LD_SLSQP), derivative-free local (LN_BOBYQA, LN_SBPLX,
 // LN_NELDERMEAD), global (GN_ISRES, GN_CRS2_LM, GN_DIRECT_L) and multistart
 // (G_MLSL_LDS with a local algorithm), within bounds, stopping on
-// evaluations, time, ftol or xtol, or an interrupt. No NLopt type appears here.
+// evaluations, time, ftol or xtol, or an interrupt; through the core's
+// NloptMinimize. No NLopt type appears here.
 #pragma once
 
 #include <array>
@@ -10,6 +11,8 @@
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "optim/nlopt_minimize.h"
 
 namespace fassmc::tuning {
 
@@ -40,17 +43,23 @@ struct SearchResult {
   double cost_start = 0.0, cost_best = 0.0;
   int evaluations = 0;
   double wall_time = 0.0;
-  std::string stop_reason;   // converged, maxeval, maxtime, interrupted, failed
+  StopReason stop_reason = StopReason::kFailed;
   // (evaluation, elapsed [s], best cost so far) at every improvement.
   std::vector<std::array<double, 3>> history;
   std::string message;       // NLopt's own result, for the record
 };
 
+// The word a gain set records for a stop reason: "converged" (round-off
+// limited counts as converged), "maxeval", "maxtime", "interrupted", "failed".
+const char* SearchStopName(StopReason r);
+
 // f(x, grad) returns the cost and, when grad is not null, fills the gradient.
 using Objective = std::function<double(const std::vector<double>& x, std::vector<double>* grad)>;
 
-// Minimizes f from x0 within [lower, upper]. The best point seen is kept
-// whatever happens (an interrupt sets *interrupt, checked at each evaluation).
+// Minimizes f from x0 within [lower, upper] (NloptMinimize). The best point
+// seen is kept whatever happens (an interrupt sets *interrupt, checked at each
+// evaluation; set at any time before the search returns, it makes the stop
+// reason kInterrupted). An exception from f stops the search (kFailed).
 SearchResult Search(const Objective& f, const std::vector<double>& x0, const std::vector<double>& lower,
                     const std::vector<double>& upper, const SearchOptions& opt,
                     const std::atomic<bool>* interrupt,
