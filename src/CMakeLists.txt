@@ -1,6 +1,7 @@
 # fassmc_core: models, kinematics, dynamics, trajectories, the sampled-data
-# simulator, metrics and the NLopt wrapper. It depends on Eigen, SUNDIALS and
-# NLopt only, and knows nothing of tuning/, identification/ or experiments/.
+# simulator, metrics, the NLopt wrapper and ParallelFor. It depends on
+# Eigen, SUNDIALS and NLopt only, and knows nothing of tuning/,
+# identification/ or experiments/.
 
 # Mechanisms are discovered: every header in models/mechanisms/ that declares
 # FASSMC_REGISTER_MECHANISM(Name) is added to the generated list, so a new
@@ -26,6 +27,7 @@ set(FASSMC_GENERATED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
 configure_file(models/mechanism_list.h.in ${FASSMC_GENERATED_DIR}/models/mechanism_list.h @ONLY)
 configure_file(common/version.h.in ${FASSMC_GENERATED_DIR}/common/version.h @ONLY)
 
+find_package(Threads REQUIRED)
 add_library(fassmc_core
   models/robot_params.cc
   fuzzy/fuzzy_system.cc
@@ -37,10 +39,11 @@ add_library(fassmc_core
   sim/cvode_integrator.cc
   metrics/metrics.cc
   optim/nlopt_minimize.cc
+  common/parallel.cc
 )
 target_include_directories(fassmc_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR} ${FASSMC_GENERATED_DIR})
 target_link_libraries(fassmc_core
   PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
-          NLopt::nlopt)
+          NLopt::nlopt Threads::Threads)

@@ -4,9 +4,9 @@
 
 #include <ceres/jet.h>
 
-#include <future>
 #include <stdexcept>
 
+#include "common/parallel.h"
 #include "models/registry.h"
 
 namespace fassmc::tuning {
@@ -35,20 +35,17 @@ double TuningProblem<Tag>::Cost(const std::vector<double>& x, std::string* reaso
                                 std::vector<double>* per_scenario) const {
   using Mech = typename Tag::template Of<double>;
   const std::vector<double> values = Values(x);
-  std::vector<std::future<std::pair<double, std::string>>> jobs;
-  for (const TuningScenario& sc : scenarios_) {
-    jobs.push_back(std::async(scenarios_.size() > 1 ? std::launch::async : std::launch::deferred, [&, &sc = sc] {
-      std::string why;
-      const double J = ScenarioCost<Mech>(robot_, base_, tunables_, values, sc, cost_, &why);
-      return std::make_pair(J, why);
-    }));
-  }
-  std::vector<double> J;
+  // One run per scenario, each into its own slot.
+  const int ns = static_cast<int>(scenarios_.size());
+  std::vector<double> J(ns);
+  std::vector<std::string> why(ns);
+  ParallelFor(ns, threads_, [&](int s) {
+    J[s] = ScenarioCost<Mech>(robot_, base_, tunables_, values, scenarios_[s], cost_, &why[s]);
+  });
+  // The first failure in scenario order, and the aggregate.
   reason->clear();
-  for (auto& j : jobs) {
-    auto [value, why] = j.get();
-    J.push_back(value);
-    if (!why.empty() && reason->empty()) *reason = why;
+  for (const std::string& w : why) {
+    if (!w.empty() && reason->empty()) *reason = w;
   }
   if (per_scenario) *per_scenario = J;
   return Aggregate(J, cost_);
@@ -61,37 +58,30 @@ double TuningProblem<Tag>::CostAndGradient(const std::vector<double>& x, std::ve
   using JetMech = typename Tag::template Of<Jet>;
   const int n = dimension();
   const int passes = (n + kJetSize - 1) / kJetSize;
-  // One job per (pass, scenario): pass p seeds the derivatives of x[p*16 .. p*16+15].
-  struct Out {
-    Jet J;
-    std::string why;
-  };
-  std::vector<std::future<Out>> jobs;
-  for (int p = 0; p < passes; ++p) {
-    for (const TuningScenario& sc : scenarios_) {
-      jobs.push_back(std::async(std::launch::async, [&, p, &sc = sc] {
-        std::vector<Jet> values(n);
-        for (int k = 0; k < n; ++k) {
-          Jet xk(x[k]);
-          if (k >= p * kJetSize && k < (p + 1) * kJetSize) xk.v[k - p * kJetSize] = 1.0;
-          values[k] = TunableValue(tunables_[k], xk);
-        }
-        Out o;
-        o.J = ScenarioCost<JetMech>(robot_, base_, tunables_, values, sc, cost_, &o.why);
-        return o;
-      }));
+  const int ns = static_cast<int>(scenarios_.size());
+  // One job per (pass, scenario), job p * ns + s: pass p seeds the
+  // derivatives of x[p*16 .. p*16+15].
+  std::vector<Jet> costs(passes * ns);
+  std::vector<std::string> why(passes * ns);
+  ParallelFor(passes * ns, threads_, [&](int job) {
+    const int p = job / ns;
+    std::vector<Jet> values(n);
+    for (int k = 0; k < n; ++k) {
+      Jet xk(x[k]);
+      if (k >= p * kJetSize && k < (p + 1) * kJetSize) xk.v[k - p * kJetSize] = 1.0;
+      values[k] = TunableValue(tunables_[k], xk);
     }
-  }
+    costs[job] = ScenarioCost<JetMech>(robot_, base_, tunables_, values, scenarios_[job % ns], cost_, &why[job]);
+  });
+  // Each pass's aggregate gives its slice of the gradient, in job order.
   grad->assign(n, 0.0);
   reason->clear();
   double cost = 0.0;
-  const size_t ns = scenarios_.size();
   for (int p = 0; p < passes; ++p) {
     std::vector<Jet> J;
-    for (size_t s = 0; s < ns; ++s) {
-      Out o = jobs[p * ns + s].get();
-      if (!o.why.empty() && reason->empty()) *reason = o.why;
-      J.push_back(o.J);
+    for (int s = 0; s < ns; ++s) {
+      if (!why[p * ns + s].empty() && reason->empty()) *reason = why[p * ns + s];
+      J.push_back(costs[p * ns + s]);
     }
     const Jet total = Aggregate(J, cost_);
     cost = total.a;
