@@ -277,7 +277,7 @@ int RunExcite(const ExciteArgs& args) {
                    {"max_joint_speed_rad_s", res.max_joint_speed},
                    {"evaluations", res.evaluations},
                    {"seconds", res.seconds},
-                   {"stop", res.stop_reason},
+                   {"stop", id::ExcitationStopName(res.stop_reason)},
                    {"harmonics", opt.harmonics},
                    {"base_frequency_hz", opt.base_frequency_hz},
                    {"limits", {{"min_inverse", opt.min_inverse},
@@ -291,13 +291,13 @@ int RunExcite(const ExciteArgs& args) {
     std::printf("fassmc excite: %s, %d harmonics of %.3g Hz over %.3g s\n", robot.type.c_str(), opt.harmonics,
                 opt.base_frequency_hz, opt.duration);
     std::printf("  condition number %.4g (random start %.4g), rank %d, %d evaluations in %.2f s (%s)\n", res.condition,
-                res.initial_condition, res.identifiability.rank, res.evaluations, res.seconds, res.stop_reason.c_str());
+                res.initial_condition, res.identifiability.rank, res.evaluations, res.seconds, id::ExcitationStopName(res.stop_reason));
     std::printf("  singularity measures >= %.3g (inverse), %.3g (direct); joint speed <= %.3g rad/s\n",
                 res.min_inverse, res.min_direct, res.max_joint_speed);
     std::printf("  wrote %s; record a log with: fassmc simulate --config SCENARIO.json --trajectory %s --out DIR\n",
                 args.out.c_str(), args.out.c_str());
   }
-  return res.stop_reason == "interrupted" ? 130 : 0;
+  return res.stop_reason == StopReason::kInterrupted ? 130 : 0;
 }
 
 }  // namespace fassmc

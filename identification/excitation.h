@@ -13,6 +13,7 @@
 
 #include "identification/identify.h"
 #include "models/robot_params.h"
+#include "optim/nlopt_minimize.h"
 #include "trajectories/trajectory.h"
 
 namespace fassmc::identification {
@@ -37,6 +38,11 @@ struct ExcitationOptions {
   void Validate(int num_task) const; // throws naming the field
 };
 
+// How an excitation search ended, in the words the trajectory file records:
+// "evaluation budget reached", "time limit reached", "stopped by round-off",
+// "interrupted" or "converged".
+const char* ExcitationStopName(StopReason r);
+
 struct ExcitationResult {
   TrajectoryOptions trajectory;      // type sines, centre the home pose, fade-in
   double condition = 0.0;            // of the base columns at the design
@@ -45,13 +51,13 @@ struct ExcitationResult {
   int evaluations = 0;
   double seconds = 0.0;
   double min_inverse = 0.0, min_direct = 0.0, max_joint_speed = 0.0;  // over the samples
-  std::string stop_reason;
+  StopReason stop_reason = StopReason::kFailed;
 };
 
 // Throws std::invalid_argument when no feasible start is found (a robot whose
 // home pose is too close to a singularity for the limits, say). `progress`
 // gets (evaluations, best condition) every 50 evaluations; once *interrupt is
-// set the search stops with the best design so far (stop_reason "interrupted").
+// set the search stops with the best design so far (stop_reason kInterrupted).
 ExcitationResult DesignExcitation(const RobotParams<double>& robot, const ExcitationOptions& opt,
                                   const std::function<void(int, double)>& progress = {},
                                   const std::atomic<bool>* interrupt = nullptr);

@@ -12,6 +12,9 @@ fassmc_add_test(active_joint_model_test models/active_joint_model_test.cc)
 fassmc_add_test(trajectory_test trajectories/trajectory_test.cc)
 fassmc_add_test(simulator_test sim/simulator_test.cc)
 fassmc_add_test(metrics_test metrics/metrics_test.cc)
+fassmc_add_test(loop_stages_test sim/loop_stages_test.cc)
+fassmc_add_test(parallel_test common/parallel_test.cc)
+fassmc_add_test(nlopt_minimize_test optim/nlopt_minimize_test.cc)
 fassmc_add_test(layering_test layering_test.cc)
 target_compile_definitions(layering_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -46,6 +49,11 @@ target_link_libraries(gradcheck_test PRIVATE fassmc_tuning)
 fassmc_add_test(tuning_test tuning/tuning_test.cc)
 target_link_libraries(tuning_test PRIVATE fassmc_experiments)
 target_compile_definitions(tuning_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+foreach(t tunables_test search_test)
+  fassmc_add_test(${t} tuning/${t}.cc)
+  target_link_libraries(${t} PRIVATE fassmc_tuning)
+endforeach()
 
 fassmc_add_cli_test(tuning_cli_test experiments/tuning_cli_test.cc)
 

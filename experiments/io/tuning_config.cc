@@ -34,6 +34,9 @@ TuningJob ReadTuningJob(const std::string& path, const std::string& robot_file) 
   job.base = ReadScenario(file, robot ? &*robot : nullptr);
   if (!job.base.has_controller) throw ConfigError(path, "controller", "expected the controller to tune, with its starting gains");
   const ControllerOptions& c = job.base.controller;
+  if (c.type == ControllerKind::kComputedTorque) {
+    throw ConfigError(path, "controller.type", "computed_torque has no tunable gains (tune smc, smc_bl, sync_smc or fassmc)");
+  }
 
   JsonReader t(file.json.at("tuning"), path, "tuning");
   TuningSection section;
@@ -134,7 +137,7 @@ nlohmann::json GainSetToJson(const TuningJob& job, const TuneOutcome& o) {
   g["gradient"] = o.gradient ? "automatic differentiation" : "none";
   g["evaluations"] = r.evaluations;
   g["wall_time_s"] = r.wall_time;
-  g["stop_reason"] = r.stop_reason;
+  g["stop_reason"] = tuning::SearchStopName(r.stop_reason);
   // When the search first came within 1 % of the best cost it found.
   for (const auto& h : r.history) {
     if (h[2] <= r.cost_best * 1.01) {
