@@ -4,12 +4,18 @@
 add_library(fassmc_identification
   recording.cc
   filter.cc
-  identify.cc
+  torque_model.cc
+  solve.cc
+  equation_error.cc
   output_error.cc
+  identifiability.cc
+  report.cc
+  identify.cc
   excitation.cc
 )
 target_include_directories(fassmc_identification PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fassmc_identification PUBLIC fassmc_core Ceres::ceres NLopt::nlopt)
-# The Jet arithmetic of the residuals must be inlined to be fast.
-set_source_files_properties(identify.cc output_error.cc PROPERTIES
+# The Jet arithmetic of the model's torques and of the shooting residuals
+# must be inlined to be fast.
+set_source_files_properties(torque_model.cc output_error.cc PROPERTIES
   COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,14 +21,26 @@ namespace fassmc::identification::internal {
 constexpr int kNumParams = 10;  // DynamicParamNames()
 using ParamVector = std::array<double, kNumParams>;
 
-int ParamIndex(const std::string& name);  // throws std::invalid_argument for an unknown name
+// The index of a name of DynamicParamNames(); for setting up, not for the
+// evaluations. Throws std::invalid_argument for an unknown name.
+int ParamIndex(const std::string& name);
+
+// The fields of RobotParams<T> that DynamicParamNames() names, in its order,
+// resolved once: robot.*DynamicParamMembers<T>()[k] is parameter k.
+template <typename T>
+const std::array<T RobotParams<T>::*, kNumParams>& DynamicParamMembers() {
+  static const std::array<T RobotParams<T>::*, kNumParams> members{
+      &RobotParams<T>::m1,  &RobotParams<T>::r1,  &RobotParams<T>::I1,  &RobotParams<T>::m2,  &RobotParams<T>::r2,
+      &RobotParams<T>::I2,  &RobotParams<T>::m_p, &RobotParams<T>::I_p, &RobotParams<T>::b_v, &RobotParams<T>::f_c};
+  return members;
+}
 
 // The dynamic parameters p (in DynamicParamNames order) written into a
 // robot of any scalar.
 template <typename J>
 void SetDynamicParams(const J* p, RobotParams<J>* robot) {
-  const std::vector<std::string>& names = DynamicParamNames();
-  for (int k = 0; k < kNumParams; ++k) *FindScalarField(robot, names[k]) = p[k];
+  const auto& members = DynamicParamMembers<J>();
+  for (int k = 0; k < kNumParams; ++k) robot->*members[k] = p[k];
 }
 ParamVector GetDynamicParams(const RobotParams<double>& robot);
 
@@ -74,7 +87,18 @@ struct SolveSetup {
   const std::atomic<bool>* interrupt = nullptr;  // stops the solver when set
 };
 
-// Ceres plumbing both methods use.
+// solve.cc: Ceres plumbing both methods use.
+
+// The setup at the robot file's values: the bounds (masses >= 1e-6 kg, the
+// others >= 0, unless opt.bounds says otherwise), `base` varied, the priors
+// of opt.prior_std on varied parameters. Throws std::invalid_argument when a
+// value lies outside its bounds.
+SolveSetup MakeSolveSetup(const RobotParams<double>& robot, const IdentifyOptions& opt,
+                          const std::vector<std::string>& base, const std::atomic<bool>* interrupt);
+// Whether q[k] lies on one of its bounds (to 1e-9 relative).
+bool AtBound(const SolveSetup& setup, const ParamVector& q, int k);
+
+// Reports every iteration to f and stops the solver once *interrupt is set.
 class ProgressCallback : public ceres::IterationCallback {
  public:
   ProgressCallback(const std::function<void(int, double)>& f, const std::atomic<bool>* interrupt);
@@ -94,9 +118,100 @@ void Solve(const IdentifyOptions& opt, ceres::LinearSolverType solver, const std
 // The unscaled covariance of p into report (or the reason it failed).
 bool ComputeCovariance(double* p, ceres::Problem* problem, bool sparse, int threads, SolveReport* report);
 
-// Output error by multiple shooting; p starts at setup.initial and ends at the solution.
+// equation_error.cc
+
+class FilteredModel;  // torque_model.h
+
+// The equation-error problem on the parameter block p: one residual block
+// of the joints' torques per fitted row of `fm`, with the options' loss. A
+// ceres::EvaluationCallback evaluates `fm` once per point Ceres visits (with
+// the Jacobian when Ceres asks for one) and the blocks read their rows.
+class EquationErrorProblem {
+ public:
+  EquationErrorProblem(const FilteredModel& fm, const IdentifyOptions& opt, const SolveSetup& setup, double* p);
+  ~EquationErrorProblem();
+  ceres::Problem* problem() { return problem_.get(); }
+
+  class SharedTorques;  // the callback the residual blocks read
+
+ private:
+  std::unique_ptr<SharedTorques> shared_;  // outlives the problem, which only points to it
+  std::unique_ptr<ceres::Problem> problem_;
+};
+
+// Equation error: Levenberg-Marquardt on EquationErrorProblem from p, the
+// covariance at the solution.
+void FitEquationError(const FilteredModel& fm, const IdentifyOptions& opt, const SolveSetup& setup, ParamVector* p,
+                      SolveReport* report, const std::function<void(int, double)>& progress);
+
+// output_error.cc: output error by multiple shooting; p starts at
+// setup.initial and ends at the solution.
 void FitOutputError(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt,
                     const SolveSetup& setup, ParamVector* p, SolveReport* report,
                     const std::function<void(int, double)>& progress);
+
+// identifiability.cc
+
+// The parameters of opt.free (all if empty) in DynamicParamNames() order.
+// Throws std::invalid_argument if there are none.
+std::vector<std::string> FreeParameters(const IdentifyOptions& opt);
+
+// Which free parameters are identified, as the fit goes.
+struct Selection {
+  std::vector<std::string> free;      // FreeParameters
+  Identifiability analysis;           // at the initial guess, in the current order
+  std::vector<std::string> demoted;   // held at their priors to stay within their bounds, as found
+};
+
+// Re-analyses `dtau` (d tau_model / d p at the initial guess) with `blocked`
+// moved to the end of the priority order, after those demoted before. If the
+// base changes, adopts it: demotes `blocked`, varies the new base in `setup`
+// (keeping only their priors) and adds a warning. Returns whether it did.
+bool Reselect(const Eigen::MatrixXd& dtau, const IdentifyOptions& opt, const std::vector<std::string>& blocked,
+              Selection* sel, SolveSetup* setup, std::vector<std::string>* warnings);
+
+// Before the fit: one Gauss-Newton step on the residual r0 (Jacobian J0 =
+// d r / d p = -dtau) from the initial guess; the base parameters it takes
+// out of their bounds are demoted by Reselect, for up to three rounds while
+// some free parameter is dependent.
+void ReselectByStep(const Eigen::MatrixXd& J0, const Eigen::VectorXd& r0, const IdentifyOptions& opt, Selection* sel,
+                    SolveSetup* setup, std::vector<std::string>* warnings);
+
+// The names of the varied parameters at one of their bounds (AtBound).
+std::vector<std::string> VariedAtBounds(const SolveSetup& setup, const ParamVector& p);
+
+// How a dependent parameter d reaches the torques through the base ones, to
+// first order: J_d = sum_b c_b J_b (least squares on the unscaled columns),
+// with the terms whose |c_b| exceeds 1e-6 |J_d| / |J_b|.
+struct Combination {
+  int dependent = 0;                          // index in DynamicParamNames()
+  bool reaches = true;                        // false: J_d is zero
+  std::vector<std::pair<int, double>> terms;  // (position in `base`, c_b), in base order
+};
+std::vector<Combination> CalcCombinations(const Eigen::MatrixXd& dtau, const std::vector<int>& base,
+                                          const std::vector<int>& dependent);
+
+// report.cc
+
+// The measured against the model's torques: RMS error, RMS torque, R^2 per joint.
+TorqueFit CompareTorques(const Eigen::MatrixXd& measured, const Eigen::MatrixXd& model, const PreparedData& prepared);
+
+// Every dynamic parameter's result at the solution p: fixed, not
+// identifiable (held at its prior), identified or at its bound, the standard
+// error sqrt(sigma^2 C_kk) with sigma^2 = 2 cost / (residuals - varied).
+// Warns of a failed covariance, parameters at bounds, poorly determined ones.
+std::vector<ParameterResult> ParameterResults(const Selection& sel, const SolveSetup& setup, const ParamVector& p,
+                                              const SolveReport& report, std::vector<std::string>* warnings);
+
+// The base parameters at p: each varied parameter with the dependent ones it
+// carries (CalcCombinations on dtau, d tau_model / d p at p), and a warning
+// per dependent parameter naming those it reaches the torques through.
+std::vector<BaseParameter> BaseParameters(const Eigen::MatrixXd& dtau, const Selection& sel, const SolveSetup& setup,
+                                          const ParamVector& p, const std::vector<ParameterResult>& params,
+                                          std::vector<std::string>* warnings);
+
+// Warnings on the fit: a rank that changed from the initial guess, a joint
+// whose R^2 is below 0.9.
+void AddFitWarnings(IdentifyResult* res);
 
 }  // namespace fassmc::identification::internal

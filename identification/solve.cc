@@ -1,0 +1,148 @@
+// Ceres plumbing both methods share: the parameter block with its bounds and
+// priors, the solver's options, progress and interruption, the covariance.
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <thread>
+
+#include "identification/internal.h"
+
+namespace fassmc::identification::internal {
+namespace {
+
+// (p_k - p0_k) / std_k in units of the data residuals' standard deviation.
+struct PriorResidual {
+  int k;
+  double mean, inv_std;
+  template <typename J>
+  bool operator()(const J* p, J* r) const {
+    r[0] = (p[k] - J(mean)) * J(inv_std);
+    return true;
+  }
+};
+
+}  // namespace
+
+SolveSetup MakeSolveSetup(const RobotParams<double>& robot, const IdentifyOptions& opt,
+                          const std::vector<std::string>& base, const std::atomic<bool>* interrupt) {
+  const std::vector<std::string>& names = DynamicParamNames();
+  SolveSetup setup;
+  setup.interrupt = interrupt;
+  setup.initial = GetDynamicParams(robot);
+  // Bounds: the defaults, or the options'; the robot file's value must lie within.
+  for (int k = 0; k < kNumParams; ++k) {
+    const std::string& name = names[k];
+    const bool is_mass = name == "m1" || name == "m2" || name == "m_p";
+    setup.lower[k] = is_mass ? 1e-6 : 0.0;
+    setup.upper[k] = std::numeric_limits<double>::infinity();
+    const auto b = opt.bounds.find(name);
+    if (b != opt.bounds.end()) {
+      setup.lower[k] = b->second.first;
+      setup.upper[k] = b->second.second;
+    }
+    if (!(setup.initial[k] >= setup.lower[k] && setup.initial[k] <= setup.upper[k])) {
+      throw std::invalid_argument("bounds." + name + ": the robot file's value " + std::to_string(setup.initial[k]) +
+                                  " lies outside the bounds");
+    }
+  }
+  for (const std::string& name : base) setup.vary.push_back(ParamIndex(name));
+  // Priors on identified parameters only; their unit is the residual's
+  // standard deviation, which a first fit without priors estimates.
+  for (const auto& [name, s] : opt.prior_std) {
+    const int k = ParamIndex(name);
+    if (std::find(setup.vary.begin(), setup.vary.end(), k) != setup.vary.end()) setup.priors.push_back({k, s});
+  }
+  return setup;
+}
+
+bool AtBound(const SolveSetup& setup, const ParamVector& q, int k) {
+  const double scale = std::max(std::abs(q[k]), 1e-12);
+  return std::abs(q[k] - setup.lower[k]) <= 1e-9 * scale || std::abs(q[k] - setup.upper[k]) <= 1e-9 * scale;
+}
+
+ProgressCallback::ProgressCallback(const std::function<void(int, double)>& f, const std::atomic<bool>* interrupt)
+    : f_(f), interrupt_(interrupt) {}
+
+ceres::CallbackReturnType ProgressCallback::operator()(const ceres::IterationSummary& s) {
+  if (f_) f_(s.iteration, s.cost);
+  // Terminating "successfully" keeps the parameters of the last accepted step.
+  return interrupt_ && interrupt_->load() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+}
+
+ceres::LossFunction* MakeLoss(Loss loss, double scale) {
+  switch (loss) {
+    case Loss::kNone: return nullptr;
+    case Loss::kHuber: return new ceres::HuberLoss(scale);
+    case Loss::kCauchy: return new ceres::CauchyLoss(scale);
+    case Loss::kSoftL1: return new ceres::SoftLOneLoss(scale);
+  }
+  return nullptr;
+}
+
+void AddParameterBlock(const SolveSetup& setup, double* p, ceres::Problem* problem) {
+  problem->AddParameterBlock(p, kNumParams);
+  std::vector<int> fixed;
+  for (int k = 0; k < kNumParams; ++k) {
+    if (std::find(setup.vary.begin(), setup.vary.end(), k) == setup.vary.end()) fixed.push_back(k);
+  }
+  if (!fixed.empty()) problem->SetManifold(p, new ceres::SubsetManifold(kNumParams, fixed));
+  for (int k : setup.vary) {
+    if (std::isfinite(setup.lower[k])) problem->SetParameterLowerBound(p, k, setup.lower[k]);
+    if (std::isfinite(setup.upper[k])) problem->SetParameterUpperBound(p, k, setup.upper[k]);
+  }
+  for (const auto& [k, std] : setup.priors) {
+    problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PriorResidual, 1, kNumParams>(
+                                  new PriorResidual{k, setup.initial[k], setup.prior_scale / std}),
+                              nullptr, p);
+  }
+}
+
+int NumThreads(const IdentifyOptions& opt) {
+  return opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+void Solve(const IdentifyOptions& opt, ceres::LinearSolverType solver, const std::function<void(int, double)>& progress,
+           const std::atomic<bool>* interrupt, ceres::Problem* problem, SolveReport* report) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = solver;
+  so.max_num_iterations = opt.max_iterations;
+  so.num_threads = NumThreads(opt);
+  so.logging_type = ceres::SILENT;
+  // Parameters to 1e-9 relative are far finer than any log determines them.
+  so.function_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-9;
+  so.gradient_tolerance = 1e-14;
+  ProgressCallback cb(progress, interrupt);
+  so.callbacks.push_back(&cb);
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, problem, &summary);
+  report->iterations = static_cast<int>(summary.iterations.size()) - 1;
+  report->initial_cost = summary.initial_cost;
+  report->final_cost = summary.final_cost;
+  report->termination = summary.message;
+  report->num_residuals = summary.num_residuals;
+}
+
+bool ComputeCovariance(double* p, ceres::Problem* problem, bool sparse, int threads, SolveReport* report) {
+  ceres::Covariance::Options copt;
+  copt.algorithm_type = sparse ? ceres::SPARSE_QR : ceres::DENSE_SVD;
+  if (!sparse) {
+    copt.null_space_rank = -1;
+    copt.min_reciprocal_condition_number = 1e-14;
+  }
+  copt.num_threads = threads;
+  ceres::Covariance cov(copt);
+  std::vector<std::pair<const double*, const double*>> blocks{{p, p}};
+  if (!cov.Compute(blocks, problem)) {
+    report->covariance_failure = "ceres::Covariance could not invert the problem's Jacobian";
+    return false;
+  }
+  report->covariance.resize(kNumParams, kNumParams);
+  cov.GetCovarianceBlock(p, p, report->covariance.data());
+  return true;
+}
+
+}  // namespace fassmc::identification::internal

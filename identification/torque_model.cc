@@ -1,0 +1,241 @@
+// The model's torques on a recording, their Jets, and the filtered equation
+// error of the fitted rows.
+#include "identification/torque_model.h"
+
+#include <ceres/jet.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "models/registry.h"
+
+namespace fassmc::identification::internal {
+
+int ParamIndex(const std::string& name) {
+  const std::vector<std::string>& names = DynamicParamNames();
+  for (int k = 0; k < kNumParams; ++k) {
+    if (names[k] == name) return k;
+  }
+  std::string known;
+  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown parameter \"" + name + "\" (expected one of " + known + ")");
+}
+
+ParamVector GetDynamicParams(const RobotParams<double>& robot) {
+  ParamVector p{};
+  const auto& members = DynamicParamMembers<double>();
+  for (int k = 0; k < kNumParams; ++k) p[k] = robot.*members[k];
+  return p;
+}
+
+namespace {
+
+template <class Tag>
+using PosesOf = std::vector<typename ActiveJointModel<typename Tag::template Of<double>>::Pose>;
+
+// The model's torques tau_model(p) of the samples [begin, end), by the
+// simulator's inverse dynamics, written from `out` on (kN per sample).
+template <class Tag>
+struct ModelTorques {
+  using Mech = typename Tag::template Of<double>;
+  static constexpr int kN = Mech::kNumActive, kNX = Mech::kNumTask;
+  const RobotParams<double>* robot;
+  const StateSamples* states;
+  int begin, end;
+  // The poses of the samples solved in double, if at hand: cast instead of recomputed.
+  const PosesOf<Tag>* poses = nullptr;
+
+  template <typename J>
+  void operator()(const J* p, J* out) const {
+    using M = typename Tag::template Of<J>;
+    RobotParams<J> P = robot->template Cast<J>();
+    SetDynamicParams(p, &P);
+    const ActiveJointModel<M> model(P);
+    typename ActiveJointModel<M>::Pose q;
+    Vec<J, kN> th, dth, ddth;
+    Vec<J, kNX> X;
+    for (int s = begin; s < end; ++s) {
+      for (int i = 0; i < kN; ++i) {
+        th[i] = J(states->theta(s, i));
+        dth[i] = J(states->dtheta(s, i));
+        ddth[i] = J(states->ddtheta(s, i));
+      }
+      if (poses) {
+        q = (*poses)[s].template Cast<J>();
+      } else {
+        for (int j = 0; j < kNX; ++j) X[j] = J(states->X(s, j));
+        model.CalcPose(th, X, &q);
+      }
+      const Vec<J, kN> t = model.CalcInverseDynamics(q, dth, ddth);
+      for (int i = 0; i < kN; ++i) out[(s - begin) * kN + i] = t[i];
+    }
+  }
+};
+
+// The model's torques of the samples [begin, end) into rows of `out`: per
+// joint i, column i * width the torque and, when width is 1 + kNumParams,
+// the next kNumParams columns its derivatives by the parameters (Jets).
+// Samples go through the model in chunks, so the Jets' workspace stays small.
+template <class Tag>
+void EvalModelTorques(const RobotParams<double>& robot, const StateSamples& states, const PosesOf<Tag>* poses,
+                      const double* p, int width, int begin, int end, Eigen::MatrixXd* out) {
+  constexpr int kN = Tag::template Of<double>::kNumActive, kChunk = 64;
+  if (width > 1) {
+    using Jet = ceres::Jet<double, kNumParams>;
+    std::array<Jet, kNumParams> pj;
+    for (int k = 0; k < kNumParams; ++k) pj[k] = Jet(p[k], k);
+    std::vector<Jet> t(kChunk * kN);
+    for (int b = begin; b < end; b += kChunk) {
+      const int e = std::min(end, b + kChunk);
+      ModelTorques<Tag>{&robot, &states, b, e, poses}(pj.data(), t.data());
+      for (int s = b; s < e; ++s) {
+        for (int i = 0; i < kN; ++i) {
+          const Jet& v = t[(s - b) * kN + i];
+          (*out)(s, i * width) = v.a;
+          out->row(s).segment(i * width + 1, kNumParams) = v.v.transpose();
+        }
+      }
+    }
+  } else {
+    std::vector<double> t(kChunk * kN);
+    for (int b = begin; b < end; b += kChunk) {
+      const int e = std::min(end, b + kChunk);
+      ModelTorques<Tag>{&robot, &states, b, e, poses}(p, t.data());
+      for (int s = b; s < e; ++s) {
+        for (int i = 0; i < kN; ++i) (*out)(s, i) = t[(s - b) * kN + i];
+      }
+    }
+  }
+}
+
+template <class Tag>
+Eigen::MatrixXd TorqueJacobian(const RobotParams<double>& robot, const StateSamples& states) {
+  constexpr int kN = Tag::template Of<double>::kNumActive, kW = 1 + kNumParams;
+  const ParamVector p = GetDynamicParams(robot);
+  const int n = static_cast<int>(states.theta.rows());
+  Eigen::MatrixXd t(n, kN * kW);
+  EvalModelTorques<Tag>(robot, states, nullptr, p.data(), kW, 0, n, &t);
+  Eigen::MatrixXd J(n * kN, kNumParams);
+  for (int s = 0; s < n; ++s) {
+    for (int i = 0; i < kN; ++i) J.row(s * kN + i) = t.row(s).segment(i * kW + 1, kNumParams);
+  }
+  return J;
+}
+
+}  // namespace
+
+ModelData MakeData(const RobotParams<double>& robot, const Recording& rec, const PreprocessOptions& opt) {
+  ModelData d;
+  DispatchMechanism(robot.type, [&](auto tag) {
+    using Mech = typename decltype(tag)::template Of<double>;
+    if (rec.num_joints() != Mech::kNumActive) {
+      throw std::invalid_argument("theta: the log has " + std::to_string(rec.num_joints()) + " joints, the robot (a " +
+                                  robot.type + ") has " + std::to_string(Mech::kNumActive));
+    }
+    d.prepared = Prepare(rec, opt);
+    const ActiveJointModel<Mech> model(robot);
+    d.states.theta = d.prepared.theta;
+    d.states.dtheta = d.prepared.dtheta;
+    d.states.ddtheta = d.prepared.ddtheta;
+    d.states.X = SolvePoses(model, d.prepared.theta, 0);
+  });
+  return d;
+}
+
+// The mechanism's part of FilteredModel: the model torques of a range of samples.
+class FilteredModel::Mechanism {
+ public:
+  virtual ~Mechanism() = default;
+  // As EvalModelTorques.
+  virtual void Eval(const double* p, int width, int begin, int end, Eigen::MatrixXd* out) const = 0;
+};
+
+namespace {
+
+template <class Tag>
+class MechanismOf : public FilteredModel::Mechanism {
+ public:
+  MechanismOf(const RobotParams<double>& robot, const StateSamples& states) : robot_(robot), states_(states) {
+    // The kinematics do not depend on what is identified: solve every pose once.
+    const ActiveJointModel<typename Tag::template Of<double>> model(robot);
+    poses_.resize(states.theta.rows());
+    for (Eigen::Index s = 0; s < states.theta.rows(); ++s) {
+      model.CalcPose(states.theta.row(s).transpose(), states.X.row(s).transpose(), &poses_[s]);
+    }
+  }
+  void Eval(const double* p, int width, int begin, int end, Eigen::MatrixXd* out) const override {
+    EvalModelTorques<Tag>(robot_, states_, &poses_, p, width, begin, end, out);
+  }
+
+ private:
+  const RobotParams<double>& robot_;
+  const StateSamples& states_;
+  PosesOf<Tag> poses_;
+};
+
+}  // namespace
+
+FilteredModel::FilteredModel(const RobotParams<double>& robot, const ModelData& data, int threads)
+    : data_(data), threads_(std::max(1, threads)) {
+  DispatchMechanism(robot.type, [&](auto tag) {
+    using Tag = decltype(tag);
+    num_joints_ = Tag::template Of<double>::kNumActive;
+    mechanism_ = std::make_unique<MechanismOf<Tag>>(robot, data.states);
+  });
+}
+
+FilteredModel::~FilteredModel() = default;
+
+void FilteredModel::Evaluate(const double* p, Eigen::VectorXd* r, Eigen::MatrixXd* J) const {
+  const int n = data_.prepared.num_samples(), kN = num_joints_;
+  const int width = J ? 1 + kNumParams : 1;
+  // The model's torques at every sample, the samples split among the threads.
+  Eigen::MatrixXd model(n, kN * width);  // per joint: value, then the derivatives
+  auto run = [&](int begin, int end) { mechanism_->Eval(p, width, begin, end, &model); };
+  std::vector<std::thread> pool;
+  const int per = (n + threads_ - 1) / threads_;
+  for (int t = 1; t < threads_; ++t) pool.emplace_back(run, std::min(n, t * per), std::min(n, (t + 1) * per));
+  run(0, std::min(n, per));
+  for (auto& th : pool) th.join();
+  // Every column through F, then the fitted rows.
+  for (int c = 0; c < model.cols(); ++c) model.col(c) = data_.prepared.torque_filter.Apply(model.col(c));
+  const std::vector<int>& rows = data_.prepared.rows;
+  r->resize(num_residuals());
+  if (J) J->resize(num_residuals(), kNumParams);
+  for (size_t k = 0; k < rows.size(); ++k) {
+    for (int i = 0; i < kN; ++i) {
+      (*r)[k * kN + i] = data_.prepared.tau_filtered(rows[k], i) - model(rows[k], i * width);
+      if (J) J->row(k * kN + i) = -model.row(rows[k]).segment(i * width + 1, kNumParams);
+    }
+  }
+}
+
+void FilteredModel::Torques(const double* p, Eigen::MatrixXd* model, Eigen::MatrixXd* measured) const {
+  Eigen::VectorXd r;
+  Evaluate(p, &r, nullptr);
+  const std::vector<int>& rows = data_.prepared.rows;
+  const int kN = num_joints_;
+  model->resize(rows.size(), kN);
+  measured->resize(rows.size(), kN);
+  for (size_t k = 0; k < rows.size(); ++k) {
+    for (int i = 0; i < kN; ++i) {
+      (*measured)(k, i) = data_.prepared.tau_filtered(rows[k], i);
+      (*model)(k, i) = (*measured)(k, i) - r[k * kN + i];
+    }
+  }
+}
+
+}  // namespace fassmc::identification::internal
+
+namespace fassmc::identification {
+
+Eigen::MatrixXd CalcTorqueJacobian(const RobotParams<double>& robot, const StateSamples& states) {
+  Eigen::MatrixXd J;
+  DispatchMechanism(robot.type, [&](auto tag) { J = internal::TorqueJacobian<decltype(tag)>(robot, states); });
+  return J;
+}
+
+}  // namespace fassmc::identification
