@@ -3,7 +3,7 @@
 // priority order, the choice redone when a base parameter would have to leave
 // its bounds, and the combinations the dependent parameters reach the
 // torques through.
-#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 
 #include <algorithm>
 #include <cmath>
@@ -37,10 +37,14 @@ Eigen::MatrixXd ScaledColumns(const Eigen::MatrixXd& jacobian, const std::vector
   return A;
 }
 
-// The singular values of A, descending, from the small Gram matrix A^T A.
+// The singular values of A, descending, by an SVD of A itself (Eigen's
+// Jacobi SVD): their error is about 1e-16 sigma_max, so ratios
+// sigma / sigma_max down to about 1e-14 are resolved. The eigenvalues of
+// the Gram matrix A^T A carry an error of about 1e-16 sigma_max^2, so their
+// square roots lose every singular value below about 1e-8 sigma_max.
 Eigen::VectorXd SingularValues(const Eigen::MatrixXd& A) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A.transpose() * A);
-  return eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().reverse();
+  if (A.size() == 0) return Eigen::VectorXd(0);
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues();
 }
 
 // Greedy selection in priority order: a column joins the base if its
@@ -97,13 +101,12 @@ Identifiability AnalyzeIdentifiability(const Eigen::MatrixXd& jacobian, const st
     if (smax > 0 && sv[i] > rank_tolerance * smax) ++id.rank;
   }
   const std::vector<int> chosen = SelectBase(A, priority, rank_tolerance, &id);
-  // The condition of the chosen columns.
+  // The condition of the chosen columns, sigma_max / sigma_min.
   if (!chosen.empty()) {
     Eigen::MatrixXd B(A.rows(), chosen.size());
     for (size_t k = 0; k < chosen.size(); ++k) B.col(k) = A.col(chosen[k]);
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> e(B.transpose() * B);
-    const Eigen::VectorXd ev = e.eigenvalues().cwiseMax(0.0);
-    id.condition = ev[0] > 0 ? std::sqrt(ev[ev.size() - 1] / ev[0]) : std::numeric_limits<double>::infinity();
+    const Eigen::VectorXd s = SingularValues(B);
+    id.condition = s[s.size() - 1] > 0 ? s[0] / s[s.size() - 1] : std::numeric_limits<double>::infinity();
   }
   return id;
 }

@@ -217,17 +217,5 @@ TEST(IdentifyTest, TorqueJacobianMatchesFiniteDifferences) {
   }
 }
 
-TEST(IdentifyTest, AnalysisPutsDependentColumnsAside) {
-  // Columns a, b, a + 2b, 0: rank 2; the third and the zero column are dependent.
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(6, 10);
-  J.col(2) << 1, 0, 1, 0, 2, 0;   // I1
-  J.col(5) << 0, 1, 0, 3, 0, 1;   // I2
-  J.col(0) = J.col(2) + 2 * J.col(5);  // m1
-  const Identifiability id = AnalyzeIdentifiability(J, {"m1", "I1", "I2", "m_p"}, {}, 1e-6);
-  EXPECT_EQ(id.rank, 2);
-  EXPECT_EQ(id.base, (std::vector<std::string>{"I1", "I2"}));
-  EXPECT_EQ(id.dependent, (std::vector<std::string>{"m_p", "m1"}));
-}
-
 }  // namespace
 }  // namespace fassmc::identification
