@@ -42,7 +42,8 @@ target_compile_definitions(tuning_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOUR
 
 fassmc_add_cli_test(tuning_cli_test experiments/tuning_cli_test.cc)
 
-foreach(t identify_test filter_test excitation_test identifiability_test)
+foreach(t identify_test filter_test excitation_test torque_model_test solve_test equation_error_test
+         identifiability_test report_test)
   fassmc_add_test(${t} identification/${t}.cc)
   target_link_libraries(${t} PRIVATE fassmc_identification)
 endforeach()

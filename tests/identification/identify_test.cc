@@ -181,41 +181,5 @@ TEST(IdentifyTest, APriorPullsAPoorlyDeterminedParameterTowardsTheRobotFile) {
   EXPECT_LT(std::abs(Param(with_prior, "I_p").value - prior), 0.2 * std::abs(Param(free_fit, "I_p").value - prior));
 }
 
-TEST(IdentifyTest, TorqueJacobianMatchesFiniteDifferences) {
-  const Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 1.5);
-  const ActiveJointModel<Mech> model(kTrue);
-  StateSamples st;
-  const int n = 40;
-  st.theta = rec.theta.topRows(n);
-  st.dtheta = rec.dtheta.topRows(n);
-  st.ddtheta = Eigen::MatrixXd::Constant(n, 3, 0.7);
-  st.X.resize(n, 3);
-  Vec<double, 3> x = Mech::HomePose();
-  for (int k = 0; k < n; ++k) {
-    ASSERT_EQ(model.ForwardKinematics(st.theta.row(k).transpose(), &x), FkStatus::kOk);
-    st.X.row(k) = x.transpose();
-  }
-  const Eigen::MatrixXd J = CalcTorqueJacobian(kTrue, st);
-  auto torques = [&](const RobotParams<double>& p) {
-    const ActiveJointModel<Mech> m(p);
-    Eigen::VectorXd tau(3 * n);
-    for (int k = 0; k < n; ++k) {
-      typename ActiveJointModel<Mech>::Pose q;
-      m.CalcPose(st.theta.row(k).transpose(), st.X.row(k).transpose(), &q);
-      tau.segment<3>(3 * k) = m.CalcInverseDynamics(q, st.dtheta.row(k).transpose(), st.ddtheta.row(k).transpose());
-    }
-    return tau;
-  };
-  const auto& names = DynamicParamNames();
-  for (size_t c = 0; c < names.size(); ++c) {
-    RobotParams<double> hi = kTrue, lo = kTrue;
-    const double h = 1e-6 * std::max(1.0, std::abs(*FindScalarField(&hi, names[c])));
-    *FindScalarField(&hi, names[c]) += h;
-    *FindScalarField(&lo, names[c]) -= h;
-    const Eigen::VectorXd fd = (torques(hi) - torques(lo)) / (2 * h);
-    EXPECT_LT((J.col(c) - fd).norm(), 1e-6 * std::max(1.0, fd.norm())) << names[c];
-  }
-}
-
 }  // namespace
 }  // namespace fassmc::identification
