@@ -1,6 +1,7 @@
 // fassmc identify: the robot's dynamic parameters from a recorded log, with
 // what the log does and does not determine; and fassmc excite: a trajectory
 // designed to make that log informative.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -126,6 +127,8 @@ int RunIdentify(const IdentifyArgs& args) {
     throw;
   } catch (const id::RecordingError& e) {
     throw LogError(args.log, e);
+  } catch (const FieldError& e) {
+    throw ConfigError(args.config.empty() ? args.robot : args.config, e.field(), e.message());
   } catch (const std::invalid_argument& e) {
     throw ConfigError(args.log, "", e.what());
   }
@@ -247,8 +250,12 @@ int RunExcite(const ExciteArgs& args) {
     int n = 0;
     DispatchMechanism(robot.type, [&](auto tag) { n = decltype(tag)::template Of<double>::kNumTask; });
     opt.Validate(n);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(std::string("--") + e.what());
+  } catch (const FieldError& e) {
+    // The options the flags set, by the flag's name.
+    std::string flag = e.field();
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    if (flag == "base-frequency-hz") flag = "base-frequency";
+    throw ConfigError("--" + flag + ": " + e.message());
   }
   auto progress = [&](int evals, double cond) {
     if (!args.quiet) std::fprintf(stderr, "\r  %d evaluations, best condition %.4g", evals, cond);

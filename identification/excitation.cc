@@ -12,22 +12,9 @@
 namespace fassmc::identification {
 
 void ExcitationOptions::Validate(int num_task) const {
-  if (harmonics < 1 || harmonics > 20) throw std::invalid_argument("harmonics: expected 1 to 20");
-  if (!(base_frequency_hz > 0)) throw std::invalid_argument("base_frequency_hz: expected a positive frequency [Hz]");
-  if (!(duration > 0)) throw std::invalid_argument("duration: expected a positive time [s]");
-  if (!(ramp_time >= 0 && ramp_time < duration)) throw std::invalid_argument("ramp_time: expected [0, duration)");
-  if (!max_amplitude.empty() && static_cast<int>(max_amplitude.size()) != num_task) {
-    throw std::invalid_argument("max_amplitude: expected " + std::to_string(num_task) + " numbers, one per task coordinate");
-  }
-  for (double a : max_amplitude) {
-    if (!(a > 0)) throw std::invalid_argument("max_amplitude: expected positive amplitudes");
-  }
-  if (!(min_inverse >= 0 && min_inverse < 1)) throw std::invalid_argument("min_inverse: expected [0, 1)");
-  if (!(min_direct >= 0 && min_direct < 1)) throw std::invalid_argument("min_direct: expected [0, 1)");
-  if (!(max_joint_speed > 0)) throw std::invalid_argument("max_joint_speed: expected a positive speed [rad/s]");
-  if (samples_per_second < 1) throw std::invalid_argument("samples_per_second: expected at least 1");
-  if (max_evaluations < 1) throw std::invalid_argument("max_evaluations: expected at least 1");
-  if (!(seconds_limit > 0)) throw std::invalid_argument("seconds_limit: expected a positive time [s]");
+  ExcitationOptions copy = *this;
+  CheckFields(&copy, FieldContext{0, num_task});
+  if (!(ramp_time < duration)) throw FieldError("ramp_time", "expected [0, duration)");
 }
 
 namespace {

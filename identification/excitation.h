@@ -35,7 +35,25 @@ struct ExcitationOptions {
   unsigned seed = 1;                 // of the random start
   std::vector<std::string> free;     // parameters the condition is for; empty: all
 
-  void Validate(int num_task) const; // throws naming the field
+  void Validate(int num_task) const; // throws FieldError
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(harmonics, "harmonics k = 1..harmonics").Within(1, 20, false, false, "1 to 20"));
+    a->Visit(FASSMC_FIELD(base_frequency_hz, "f0 [Hz]").Positive("frequency [Hz]"));
+    a->Visit(FASSMC_FIELD(duration, "of the recording it is designed for [s]").Positive("time [s]"));
+    a->Visit(FASSMC_FIELD(ramp_time, "fade-in from the home pose at rest [s]").NonNegative("time [s]"));
+    a->Visit(FASSMC_FIELD(max_amplitude, "amplitude bound per coordinate at k = 1; empty: 0.08 m and 0.25 rad")
+                 .PerTask().Positive("amplitude"));
+    a->Visit(FASSMC_FIELD(min_inverse, "inverse singularity measure to keep above").Within(0, 1, false, true, "[0, 1)"));
+    a->Visit(FASSMC_FIELD(min_direct, "direct singularity measure to keep above").Within(0, 1, false, true, "[0, 1)"));
+    a->Visit(FASSMC_FIELD(max_joint_speed, "[rad/s]").Positive("speed [rad/s]"));
+    a->Visit(FASSMC_FIELD(samples_per_second, "where limits and the Jacobian are evaluated").Within(1, 1e6, false, false, "at least 1"));
+    a->Visit(FASSMC_FIELD(max_evaluations, "search budget").Within(1, 1e9, false, false, "at least 1"));
+    a->Visit(FASSMC_FIELD(seconds_limit, "search time limit [s]").Positive("time [s]"));
+    a->Visit(FASSMC_FIELD(seed, "seed of the random start"));
+    a->Visit(FASSMC_FIELD(free, "parameters the condition is for; empty: all").OneOf(DynamicParamNames(), "parameter"));
+  }
 };
 
 // How an excitation search ended, in the words the trajectory file records:

@@ -7,12 +7,11 @@
 namespace fassmc::identification {
 
 std::vector<Biquad> DesignButterworth(int order, double cutoff_hz, double rate_hz) {
-  if (order < 1 || order > 8) throw std::invalid_argument("order: expected 1 to 8, got " + std::to_string(order));
+  if (order < 1 || order > 8) throw FieldError("order", "expected 1 to 8, got " + std::to_string(order));
   if (!(cutoff_hz > 0) || !(cutoff_hz < 0.5 * rate_hz)) {
     std::ostringstream s;
-    s << "cutoff_hz: expected a cut-off between 0 and half the sample rate (" << 0.5 * rate_hz << " Hz), got "
-      << cutoff_hz;
-    throw std::invalid_argument(s.str());
+    s << "expected a cut-off between 0 and half the sample rate (" << 0.5 * rate_hz << " Hz), got " << cutoff_hz;
+    throw FieldError("cutoff_hz", s.str());
   }
   const double w0 = 2.0 * M_PI * cutoff_hz / rate_hz;
   std::vector<Biquad> out;
@@ -68,24 +67,9 @@ Eigen::VectorXd FiltFilt(const std::vector<Biquad>& sections, const Eigen::Vecto
   return y.segment(pad, n);
 }
 
-const char* TorqueTimingName(TorqueTiming t) {
-  switch (t) {
-    case TorqueTiming::kAuto: return "auto";
-    case TorqueTiming::kZeroOrderHold: return "zoh";
-    case TorqueTiming::kInstant: return "instant";
-  }
-  return "?";
-}
-
 void PreprocessOptions::Validate() const {
-  if (!(cutoff_hz >= 0) || !std::isfinite(cutoff_hz)) {
-    throw std::invalid_argument("cutoff_hz: expected a cut-off frequency >= 0 [Hz] (0: no filter)");
-  }
-  if (!(state_cutoff_hz >= 0) || !std::isfinite(state_cutoff_hz)) {
-    throw std::invalid_argument("state_cutoff_hz: expected a cut-off frequency >= 0 [Hz] (0: no state filter)");
-  }
-  if (order < 1 || order > 8) throw std::invalid_argument("order: expected 1 to 8, got " + std::to_string(order));
-  if (decimation < 0) throw std::invalid_argument("decimation: expected >= 0 (0: automatic)");
+  PreprocessOptions copy = *this;
+  CheckFields(&copy, FieldContext{});
 }
 
 int MinimumSamples(const PreprocessOptions& opt, double rate_hz) {
@@ -102,9 +86,8 @@ ZeroPhaseFilter MakeFilter(const PreprocessOptions& opt, double cutoff, double r
   if (cutoff >= 0.5 * rate && std::string(field) == "state_cutoff_hz") return f;
   try {
     f.sections = DesignButterworth(opt.order, cutoff, rate);
-  } catch (const std::invalid_argument& e) {
-    std::string what = e.what();
-    throw std::invalid_argument(std::string(field) + what.substr(what.find(':')));
+  } catch (const FieldError& e) {
+    throw FieldError(field, e.message());  // the design's cut-off is this field's
   }
   f.pad = static_cast<int>(std::ceil(3.0 * rate / cutoff));
   return f;
@@ -126,11 +109,11 @@ PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt) {
   const int need = std::max(MinimumSamples(opt, rate), 2 * trim + 3);
   if (n < need) {
     std::ostringstream s;
-    s << "t: the log has " << n << " samples (" << (n - 1) * h << " s), fewer than the " << need
+    s << "the log has " << n << " samples (" << (n - 1) * h << " s), fewer than the " << need
       << " the preprocessing needs";
     if (filtered) s << " (the " << opt.cutoff_hz << " Hz zero-phase filter spans " << d.torque_filter.pad
                     << " samples, and " << trim << " are trimmed at each end)";
-    throw std::invalid_argument(s.str());
+    throw RecordingError("t", 0, s.str());
   }
   TorqueTiming timing = opt.torque_timing;
   if (timing == TorqueTiming::kAuto) {

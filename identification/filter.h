@@ -48,7 +48,7 @@ struct fassmc::EnumTable<fassmc::identification::TorqueTiming> {
 };
 
 namespace fassmc::identification {
-const char* TorqueTimingName(TorqueTiming t);
+inline const char* TorqueTimingName(TorqueTiming t) { return EnumName(t); }
 
 // The equation error is filtered in parallel (the same linear filter F on
 // the measured and on the model torques, so F(tau_meas) - F(tau_model) =
@@ -63,7 +63,7 @@ struct PreprocessOptions {
   TorqueTiming torque_timing = TorqueTiming::kAuto;
   double trim_s = -1.0;           // dropped at each end [s]; negative: 1 / cutoff_hz (or one sample unfiltered)
 
-  void Validate() const;          // throws naming the field
+  void Validate() const;          // throws FieldError
 
   template <class Archive>
   void Serialize(Archive* a) {

@@ -36,10 +36,7 @@
 namespace fassmc::identification {
 
 enum class Method { kEquationError, kOutputError };
-const char* MethodName(Method m);
-
 enum class Loss { kNone, kHuber, kCauchy, kSoftL1 };
-const char* LossName(Loss l);
 
 }  // namespace fassmc::identification
 
@@ -62,6 +59,9 @@ struct EnumTable<identification::Loss> {
 }  // namespace fassmc
 
 namespace fassmc::identification {
+
+inline const char* MethodName(Method m) { return EnumName(m); }
+inline const char* LossName(Loss l) { return EnumName(l); }
 
 struct IdentifyOptions {
   Method method = Method::kEquationError;
@@ -90,7 +90,7 @@ struct IdentifyOptions {
   double dtheta_std = 1e-3;    // residual scale of the velocities [rad/s]
   double continuity_weight = 1.0;  // weight of the window-joining residuals
 
-  void Validate() const;       // throws std::invalid_argument naming the field
+  void Validate() const;       // throws FieldError
 
   template <class Archive>
   void Serialize(Archive* a) {
@@ -121,7 +121,21 @@ struct IdentifyOptions {
 };
 
 enum class ParamStatus { kIdentified, kNotIdentifiable, kFixed, kAtBound };
-const char* ParamStatusName(ParamStatus s);
+
+}  // namespace fassmc::identification
+
+template <>
+struct fassmc::EnumTable<fassmc::identification::ParamStatus> {
+  using S = fassmc::identification::ParamStatus;
+  static constexpr const char* kNoun = "status";
+  static constexpr std::array<std::pair<S, const char*>, 4> kEntries{
+      {{S::kIdentified, "identified"}, {S::kNotIdentifiable, "not identifiable"}, {S::kFixed, "fixed"},
+       {S::kAtBound, "at bound"}}};
+};
+
+namespace fassmc::identification {
+
+inline const char* ParamStatusName(ParamStatus s) { return EnumName(s); }
 
 struct ParameterResult {
   std::string name;

@@ -78,8 +78,8 @@ void Fit(const RobotParams<double>& robot, const Recording& rec, const IdentifyO
   const int n = rec.num_samples();
   const int w = std::max(2, static_cast<int>(std::lround(opt.window_s / rec.period())));
   if (n < w + 1) {
-    throw std::invalid_argument("t: the log has " + std::to_string(n) + " samples, fewer than one shooting window (" +
-                                std::to_string(w + 1) + " samples of window_s)");
+    throw RecordingError("t", 0, "the log has " + std::to_string(n) + " samples, fewer than one shooting window (" +
+                                     std::to_string(w + 1) + " samples of window_s)");
   }
   const ActiveJointModel<Mech> model(robot);
   const Eigen::MatrixXd X = SolvePoses(model, rec.theta, 0);

@@ -57,7 +57,8 @@ endforeach()
 
 fassmc_add_cli_test(tuning_cli_test experiments/tuning_cli_test.cc)
 
-foreach(t identify_test filter_test excitation_test)
+foreach(t identify_test filter_test excitation_test torque_model_test solve_test equation_error_test
+         identifiability_test report_test)
   fassmc_add_test(${t} identification/${t}.cc)
   target_link_libraries(${t} PRIVATE fassmc_identification)
 endforeach()

@@ -63,7 +63,7 @@ IdentifyOptions ReadIdentifyConfig(const std::string& path) {
   top.Accept("description");
   IdentifyOptions o;
   ReadFields(top, &o);
-  top.Checked("", [&] { CheckFields(&o, FieldContext{}); });
+  top.Checked("", [&] { o.Validate(); });
   return o;
 }
 

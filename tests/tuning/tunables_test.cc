@@ -184,7 +184,7 @@ TEST(TunablesTest, BadSelectionsFailNamingTheKey) {
   ControllerOptions ct;
   ct.type = ControllerKind::kComputedTorque;
   EXPECT_EQ(ErrorOf(ct, {"Lambda"}),
-            "controller.type: computed_torque has no tunable gains (tune smc, smc_bl, sync_smc or fassmc)");
+            "type: computed_torque has no tunable gains (tune smc, smc_bl, sync_smc or fassmc)");
   EXPECT_EQ(ErrorOf(fassmc, {"Lambda"}, {{"eta", 1.0, 2.0}}), "bounds.eta: not among the tunables");
   EXPECT_EQ(ErrorOf(fassmc, {"Lambda"}, {{"Lambda", 5.0, 1.0}}), "bounds.Lambda: expected lower < upper, got [5, 1]");
   EXPECT_EQ(ErrorOf(fassmc, {"Lambda"}, {{"Lambda", 0.0, 1.0}}),
