@@ -7,7 +7,7 @@ packages=(
   cmake ninja-build g++ git
   libeigen3-dev libsundials-dev libceres-dev libnlopt-cxx-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
-  gnuplot-nox
+  gnuplot-nox python3 python3-jsonschema
 )
 
 missing=()

@@ -64,3 +64,11 @@ foreach(t identify_test filter_test excitation_test torque_model_test solve_test
 endforeach()
 
 fassmc_add_cli_test(identify_cli_test experiments/identify_cli_test.cc)
+
+# Every shipped config, and every file fassmc writes for another command,
+# against the schemas of `fassmc schema`, by an independent validator.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME schema_test
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_schemas.py
+          $<TARGET_FILE:fassmc> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/schema_work)
+set_tests_properties(schema_test PROPERTIES TIMEOUT 300)

@@ -104,7 +104,7 @@ ControllerOptions ReadController(JsonReader r, int num_joints) {
   return c;
 }
 
-Scenario ReadScenario(const JsonFile& file, const RobotOverride* robot) {
+Scenario ReadScenario(const JsonFile& file, const RobotOverride* robot, bool controllers) {
   JsonReader top(file.json, file.path, "");
   // Tuning and validation files are scenarios too: their own sections are
   // read by tune and validate, and left alone here.
@@ -132,8 +132,13 @@ Scenario ReadScenario(const JsonFile& file, const RobotOverride* robot) {
   ResolveSections(sections, "", &s);
   top.Visit(MakeField("recording", &s.recording, ""));
   top.Checked("recording", [&] { CheckFields(&s.recording, FieldContext{}); });
-  if (top.Has("controllers")) s.controllers = ReadControllers(top.Child("controllers"), n);
-  if (top.Has("controller") || s.controllers.empty()) {
+  if (!controllers) {
+    top.Accept("controller");
+    top.Accept("controllers");
+  } else if (top.Has("controllers")) {
+    s.controllers = ReadControllers(top.Child("controllers"), n);
+  }
+  if (controllers && (top.Has("controller") || s.controllers.empty())) {
     s.controller = ReadController(top.Child("controller"), n);
     s.has_controller = true;
   }

@@ -90,7 +90,9 @@ ControllerOptions ReadController(JsonReader r, int num_joints);
 // are left to their readers). With `robot`, ConfigError "--robot: R.json is a
 // five_bar with 2 joints, the scenario is for a 3rrr with 3" when the
 // mechanism or joint count differ.
-Scenario ReadScenario(const JsonFile& file, const RobotOverride* robot = nullptr);
+// Without `controllers` (validation files: the gain sets bring them), the
+// file's controller keys are left unread.
+Scenario ReadScenario(const JsonFile& file, const RobotOverride* robot = nullptr, bool controllers = true);
 Scenario ReadScenario(const std::string& path, const std::string& robot_file = "");
 
 // `base` with the variant's sections in place of its own, resolved; errors

@@ -104,7 +104,13 @@ nlohmann::json SchemaFor(const std::string& name) {
     s["required"].push_back("controller");
     return s;
   }
-  if (name == "validation") return ScenarioSchema("fassmc validation job", "validation", SchemaOf(ValidationSection()));
+  if (name == "validation") {
+    nlohmann::json s = ScenarioSchema("fassmc validation job", "validation", SchemaOf(ValidationSection()));
+    for (const char* key : {"controller", "controllers"}) {
+      s["properties"][key] = {{"description", "not read: the gain sets bring the controllers"}};
+    }
+    return s;
+  }
   if (name == "identify") {
     nlohmann::json s = SchemaOf(identification::IdentifyOptions());
     s["properties"]["description"] = {{"type", "string"}};

@@ -68,7 +68,7 @@ ValidationJob ReadValidationJob(const std::string& path, const std::string& robo
   if (!file.json.is_object()) throw ConfigError(path, "", "expected a JSON object");
   const std::optional<RobotOverride> robot = ReadRobotOverride(robot_file);
   ValidationJob job;
-  job.base = ReadScenario(file, robot ? &*robot : nullptr);
+  job.base = ReadScenario(file, robot ? &*robot : nullptr, /*controllers=*/false);
   JsonReader v(file.json.value("validation", nlohmann::json::object()), path, "validation");
   ValidationSection section;
   ReadFields(v, &section);

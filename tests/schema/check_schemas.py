@@ -1,0 +1,131 @@
+#!/usr/bin/env python3
+"""Every config shipped in experiments/ and tests/, and every kind of file fassmc
+writes for another command to read, validates against the JSON Schema that
+`fassmc schema NAME` prints; broken configs do not. The validator is an
+independent implementation (python3-jsonschema, draft 2020-12).
+
+Usage: check_schemas.py FASSMC_BINARY SOURCE_DIR WORK_DIR
+Prints one line per check and a closing 'N passed, N failed' line; exits 1 on
+any failure."""
+
+import copy
+import json
+import os
+import subprocess
+import sys
+
+from jsonschema import Draft202012Validator
+
+fassmc, source, work = sys.argv[1], sys.argv[2], sys.argv[3]
+os.makedirs(work, exist_ok=True)
+
+KINDS = ["scenario", "tuning", "validation", "identify", "robot", "gain-set", "trajectory"]
+# Each shipped config and the kind of file it is.
+SHIPPED = {
+    "experiments/paper/paper.json": "scenario",
+    "experiments/five_bar/five_bar.json": "scenario",
+    "experiments/identification/record.json": "scenario",
+    "experiments/identification/record_noisy.json": "scenario",
+    "experiments/identification/compare_models.json": "scenario",
+    "experiments/identification/heldout_trajectory.json": "trajectory",
+    "experiments/identification/identify_noisy.json": "identify",
+    "experiments/identification/identify_output_error.json": "identify",
+    "experiments/identification/tune_fassmc.json": "tuning",
+    "experiments/identification/validate.json": "validation",
+    "experiments/tuning/smc.json": "tuning",
+    "experiments/tuning/smc_bl.json": "tuning",
+    "experiments/tuning/sync_smc.json": "tuning",
+    "experiments/tuning/fassmc.json": "tuning",
+    "experiments/tuning/validate.json": "validation",
+    "tests/regression/smc_bl_short.json": "tuning",
+}
+
+passed, failed = 0, 0
+
+
+def check(ok, what):
+    global passed, failed
+    print(("ok      " if ok else "FAILED  ") + what)
+    if ok:
+        passed += 1
+    else:
+        failed += 1
+
+
+def run(*args):
+    return subprocess.run([fassmc, *args], check=True, capture_output=True, text=True).stdout
+
+
+def errors(kind, document):
+    return [e.message for e in validators[kind].iter_errors(document)]
+
+
+validators = {}
+for kind in KINDS:
+    schema = json.loads(run("schema", kind))
+    Draft202012Validator.check_schema(schema)  # the schema itself is well formed
+    validators[kind] = Draft202012Validator(schema)
+check(True, "every kind's schema is a valid draft 2020-12 schema")
+
+# Every config shipped with the project.
+listed = set(SHIPPED)
+for root in ("experiments", "tests"):
+    for directory, _, files in os.walk(os.path.join(source, root)):
+        for name in files:
+            rel = os.path.relpath(os.path.join(directory, name), source)
+            if name.endswith(".json") and not name.endswith(".golden.json"):
+                check(rel in listed, f"{rel} is listed with its kind")
+for rel, kind in SHIPPED.items():
+    with open(os.path.join(source, rel)) as f:
+        e = errors(kind, json.load(f))
+    check(not e, f"{rel} is a valid {kind} file" + ("" if not e else f": {e[0]}"))
+
+# What fassmc writes for other commands: the resolved config, a gain set, an
+# identified robot, an excitation trajectory.
+paper = os.path.join(source, "experiments/paper/paper.json")
+run("simulate", "--config", paper, "--controller", "fassmc", "--duration", "0.05", "--out",
+    os.path.join(work, "sim"), "--no-figures", "--quiet")
+with open(os.path.join(work, "sim/config.json")) as f:
+    e = errors("scenario", json.load(f))
+check(not e, "simulate's resolved config.json is a valid scenario" + ("" if not e else f": {e[0]}"))
+gains = os.path.join(work, "gains.json")
+run("tune", "--config", os.path.join(source, "tests/regression/smc_bl_short.json"), "--out", gains, "--quiet")
+with open(gains) as f:
+    e = errors("gain-set", json.load(f))
+check(not e, "tune's gain set is a valid gain-set" + ("" if not e else f": {e[0]}"))
+excite = os.path.join(work, "excite.json")
+run("excite", "--robot", paper, "--out", excite, "--max-evaluations", "20", "--quiet")
+with open(excite) as f:
+    e = errors("trajectory", json.load(f))
+check(not e, "excite's trajectory is a valid trajectory file" + ("" if not e else f": {e[0]}"))
+run("simulate", "--config", os.path.join(source, "experiments/identification/record.json"), "--trajectory", excite,
+    "--duration", "3", "--out", os.path.join(work, "rec"), "--no-figures", "--quiet")
+robot = os.path.join(work, "robot.json")
+run("identify", "--robot", paper, "--log", os.path.join(work, "rec/recording.csv"), "--out",
+    os.path.join(work, "id.json"), "--out-robot", robot, "--no-figures", "--quiet")
+with open(robot) as f:
+    e = errors("robot", json.load(f))
+check(not e, "identify's robot is a valid robot file" + ("" if not e else f": {e[0]}"))
+
+# Broken configs must fail, so the check can fail.
+with open(paper) as f:
+    base = json.load(f)
+broken = {
+    "a mass given as a string": lambda j: j["robot"].__setitem__("m1", "heavy"),
+    "a negative mass": lambda j: j["robot"].__setitem__("m1", -1.0),
+    "an unknown key": lambda j: j.__setitem__("colour", "red"),
+    "an unknown mechanism": lambda j: j["robot"].__setitem__("type", "stewart"),
+    "an unknown integrator": lambda j: j["sim"].__setitem__("integrator", "euler"),
+    "a key of another trajectory type": lambda j: j["trajectory"].__setitem__("move_time", 1),
+    "a gain of another controller": lambda j: j["controllers"]["fassmc"].__setitem__("K", [1, 1, 1]),
+    "a non-positive width": lambda j: j["controllers"]["fassmc"]["fuzzy"].__setitem__("range", 0),
+}
+for what, change in broken.items():
+    j = copy.deepcopy(base)
+    change(j)
+    check(bool(errors("scenario", j)), f"a scenario with {what} is rejected")
+check(bool(errors("identify", {"method": "least_squares"})), "an identify file with an unknown method is rejected")
+check(bool(errors("tuning", {k: v for k, v in base.items()})), "a tuning file without `tuning` is rejected")
+
+print(f"{passed} passed, {failed} failed")
+sys.exit(1 if failed else 0)
