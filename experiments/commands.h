@@ -30,6 +30,7 @@ struct CompareArgs {
   std::string out;
   std::string controllers;     // comma-separated filter; empty: all in the scenario
   std::vector<std::string> gains;  // gain sets replacing the scenario's controllers of their type
+  int threads = 0;             // at most this many runs at once; 0: every core
   std::string robot;
   std::string trajectory;
   std::string integrator;
@@ -42,6 +43,7 @@ int RunCompare(const CompareArgs& args);
 struct TuneArgs {
   std::string config;
   std::string out;
+  int threads = 0;             // at most this many runs at once; 0: every core
   std::string robot;           // --robot: replaces the tuning file's robot
   bool quiet = false;
 };
@@ -50,6 +52,7 @@ int RunTune(const TuneArgs& args);
 
 struct GradcheckArgs {
   std::string config;
+  int threads = 0;
   std::string robot;
   std::string out;             // empty: print only
 };
@@ -57,6 +60,7 @@ int RunGradcheck(const GradcheckArgs& args);
 
 struct ValidateArgs {
   std::string config;
+  int threads = 0;
   std::vector<std::string> gains;
   std::string robot;
   std::string out;
@@ -74,6 +78,7 @@ int RunDynamics(const DynamicsArgs& args);
 
 struct IdentifyArgs {
   std::string robot;           // known geometry and the initial guess
+  int threads = -1;            // -1: the config's `threads`; 0: every core
   std::string log;
   std::string config;          // empty: every dynamic parameter free, equation error
   std::string validate;        // a second log to predict; empty: none

@@ -121,7 +121,7 @@ int RunAll(const Scenario& sc, const std::vector<ControllerSetup>& controllers, 
   const auto start = std::chrono::steady_clock::now();
   nlohmann::json metrics;
   const std::vector<ControllerRun> runs =
-      RunControllers<Mech>(sc, controllers, args.out, args.figures, args.quiet, &metrics["controllers"]);
+      RunControllers<Mech>(sc, controllers, args.out, args.figures, args.quiet, args.threads, &metrics["controllers"]);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   AddRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall, &metrics);
   WriteFileAtomic(args.out + "/metrics.json", metrics.dump(2) + "\n");

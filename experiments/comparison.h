@@ -6,11 +6,11 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <future>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include "common/parallel.h"
 #include "controllers/controller_factory.h"
 #include "io/figures.h"
 #include "io/files.h"
@@ -80,14 +80,15 @@ inline std::string Num(double v, const char* fmt = "%.3g") {
   return b;
 }
 
-// Runs every controller on `sc` (in parallel; a run is a pure function of its
-// inputs), each on its own model (ControllerSetup) and all on the scenario's
+// Runs every controller on `sc` (on at most `threads` threads, <= 0: every
+// core; a run is a pure function of its inputs), each on its own model (ControllerSetup) and all on the scenario's
 // plant, writes OUT/<controller>/log.csv and, with `figures`, the figures
 // into OUT; metrics of each go to (*metrics)[name], with the model's source.
 // ConfigError when the scenario's reference is out of reach of a model.
 template <class Mech>
 std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<ControllerSetup>& controllers,
-                                          const std::string& out, bool figures, bool quiet, nlohmann::json* metrics) {
+                                          const std::string& out, bool figures, bool quiet, int threads,
+                                          nlohmann::json* metrics) {
   constexpr int kN = Mech::kNumActive;
   using Model = ActiveJointModel<Mech>;
   const Model plant(MakePlantParams(sc.robot, sc.plant));
@@ -103,20 +104,19 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
     }
   }
   MakeDirectories(out);
-  std::vector<std::future<std::pair<SimResult<Mech>, double>>> jobs;
-  for (size_t i = 0; i < controllers.size(); ++i) {
-    jobs.push_back(std::async(std::launch::async, [&, i] {
-      const Model& model = models[i];
-      auto controller = MakeController<Mech>(controllers[i].controller, model);
-      const auto t0 = std::chrono::steady_clock::now();
-      SimResult<Mech> r = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
-      return std::make_pair(std::move(r), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    }));
-  }
+  std::vector<SimResult<Mech>> done(controllers.size());
+  std::vector<double> walls(controllers.size());
+  ParallelFor(static_cast<int>(controllers.size()), threads, [&](int i) {
+    auto controller = MakeController<Mech>(controllers[i].controller, models[i]);
+    const auto t0 = std::chrono::steady_clock::now();
+    done[i] = Simulate(plant, sc.plant, models[i], controller.get(), sc.trajectory, sc.sim);
+    walls[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
   std::vector<ControllerRun> runs;
   std::vector<SimResult<Mech>> results;
   for (size_t i = 0; i < controllers.size(); ++i) {
-    auto [result, wall] = jobs[i].get();
+    SimResult<Mech>& result = done[i];
+    const double wall = walls[i];
     const std::string& name = controllers[i].name;
     MakeDirectories(out + "/" + name);
     WriteFileAtomic(out + "/" + name + "/log.csv", FormatLog(result, sc.plant.noise.active()));

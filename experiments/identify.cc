@@ -106,7 +106,8 @@ void DrawTorques(const std::vector<std::pair<std::string, std::string>>& csvs, i
 int RunIdentify(const IdentifyArgs& args) {
   const RobotParams<double> robot = ReadRobotOrScenario(args.robot);
   const int joints = NumJoints(robot);
-  const id::IdentifyOptions opt = args.config.empty() ? id::IdentifyOptions{} : ReadIdentifyConfig(args.config);
+  id::IdentifyOptions opt = args.config.empty() ? id::IdentifyOptions{} : ReadIdentifyConfig(args.config);
+  if (args.threads >= 0) opt.threads = args.threads;  // --threads over the config's
   const id::Recording rec = ReadRecording(args.log, joints);
   id::Recording held_out;
   if (!args.validate.empty()) held_out = ReadRecording(args.validate, joints);
@@ -175,7 +176,7 @@ int RunIdentify(const IdentifyArgs& args) {
   if (!args.validate.empty()) {
     id::TorqueFit& v = validation;
     try {
-      v = id::PredictTorques(res.robot, held_out, opt.preprocess);
+      v = id::PredictTorques(res.robot, held_out, opt.preprocess, opt.threads);
     } catch (const id::RecordingError& e) {
       throw LogError(args.validate, e);
     } catch (const std::invalid_argument& e) {

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
       "trajectory JSON (a bare trajectory object, or an object with a `trajectory` key and an optional "
       "`duration` [s]) in place of the scenario's trajectory";
 
+  const std::string kThreadsHelp = "run at most this many simulations (or solver threads) at once; 0: every core";
   SimulateArgs sim;
   CLI::App* simulate = app.add_subcommand(
       "simulate",
@@ -56,6 +57,7 @@ int main(int argc, char** argv) {
   compare->add_option("--duration", cmp.duration, "override sim.duration [s]");
   compare->add_flag("--no-figures", [&](std::int64_t) { cmp.figures = false; }, "skip the gnuplot figures");
   compare->add_flag("--quiet", cmp.quiet, "print nothing but errors");
+  compare->add_option("--threads", cmp.threads, kThreadsHelp)->check(CLI::NonNegativeNumber)->capture_default_str();
 
   TuneArgs tune;
   CLI::App* tune_cmd = app.add_subcommand(
@@ -67,6 +69,7 @@ int main(int argc, char** argv) {
   tune_cmd->add_option("--out", tune.out, "the gain set to write (JSON)")->required();
   tune_cmd->add_option("--robot", tune.robot, kRobotHelp);
   tune_cmd->add_flag("--quiet", tune.quiet, "no progress line");
+  tune_cmd->add_option("--threads", tune.threads, kThreadsHelp)->check(CLI::NonNegativeNumber)->capture_default_str();
 
   GradcheckArgs grad;
   CLI::App* grad_cmd = app.add_subcommand(
@@ -75,6 +78,7 @@ int main(int argc, char** argv) {
   grad_cmd->add_option("--config", grad.config, "tuning JSON")->required();
   grad_cmd->add_option("--out", grad.out, "also write the table as JSON");
   grad_cmd->add_option("--robot", grad.robot, kRobotHelp);
+  grad_cmd->add_option("--threads", grad.threads, kThreadsHelp)->check(CLI::NonNegativeNumber)->capture_default_str();
 
   ValidateArgs val;
   CLI::App* val_cmd = app.add_subcommand(
@@ -86,6 +90,7 @@ int main(int argc, char** argv) {
   val_cmd->add_option("--robot", val.robot, kRobotHelp);
   val_cmd->add_flag("--no-figures", [&](std::int64_t) { val.figures = false; }, "skip the figures");
   val_cmd->add_flag("--quiet", val.quiet, "print nothing but errors");
+  val_cmd->add_option("--threads", val.threads, kThreadsHelp)->check(CLI::NonNegativeNumber)->capture_default_str();
 
   DynamicsArgs dyn;
   CLI::App* dynamics = app.add_subcommand(
@@ -116,6 +121,8 @@ int main(int argc, char** argv) {
   identify->add_flag("--no-figures", [&](std::int64_t) { ident.figures = false; },
                      "skip the torque figure (BASE.torques.{png,svg} beside ID.json)");
   identify->add_flag("--quiet", ident.quiet, "print nothing but errors");
+  identify->add_option("--threads", ident.threads, "solver threads; 0: every core (default: the config's `threads`)")
+      ->check(CLI::NonNegativeNumber);
 
   ExciteArgs exc;
   CLI::App* excite = app.add_subcommand(

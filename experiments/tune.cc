@@ -31,16 +31,16 @@ nlohmann::json ScenarioMetrics(const RobotParams<double>& robot, const Controlle
 }
 
 template <class Tag>
-tuning::TuningProblem<Tag> MakeProblem(const TuningJob& job) {
+tuning::TuningProblem<Tag> MakeProblem(const TuningJob& job, int threads) {
   return tuning::TuningProblem<Tag>(job.base.robot, job.base.controller,
                                     tuning::MakeTunables(job.base.controller, job.groups, job.bounds), job.scenarios,
-                                    job.cost);
+                                    job.cost, threads);
 }
 
 template <class Tag>
 int Tune(const TuningJob& job, const TuneArgs& args) {
   using Mech = typename Tag::template Of<double>;
-  const tuning::TuningProblem<Tag> problem = MakeProblem<Tag>(job);
+  const tuning::TuningProblem<Tag> problem = MakeProblem<Tag>(job, args.threads);
   const auto& tunables = problem.tunables();
   const std::vector<double> x0 = tuning::StartVector(tunables);
   std::vector<double> lower, upper;
@@ -106,7 +106,7 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
 
 template <class Tag>
 int Gradcheck(const TuningJob& job, const GradcheckArgs& args) {
-  const tuning::TuningProblem<Tag> problem = MakeProblem<Tag>(job);
+  const tuning::TuningProblem<Tag> problem = MakeProblem<Tag>(job, args.threads);
   const auto& tunables = problem.tunables();
   const std::vector<double> x = tuning::StartVector(tunables);
   std::string why;

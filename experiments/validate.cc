@@ -3,11 +3,11 @@
 // parameters; metrics, a summary table and the comparison's figures.
 #include <algorithm>
 #include <filesystem>
-#include <future>
 #include <random>
 #include <sstream>
 
 #include "commands.h"
+#include "common/parallel.h"
 #include "comparison.h"
 #include "io/tuning_config.h"
 
@@ -27,7 +27,7 @@ double Percentile(std::vector<double> v, double p) {
 
 template <class Mech>
 std::vector<MonteCarloStats> MonteCarlo(const Scenario& base, const std::vector<ControllerSetup>& controllers,
-                                        const MonteCarloOptions& mc) {
+                                        const MonteCarloOptions& mc, int threads) {
   // The perturbed plants, drawn once and shared by every controller.
   std::mt19937_64 rng(mc.seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -44,35 +44,27 @@ std::vector<MonteCarloStats> MonteCarlo(const Scenario& base, const std::vector<
   std::vector<ActiveJointModel<Mech>> models;
   models.reserve(controllers.size());
   for (const ControllerSetup& c : controllers) models.emplace_back(c.model);
+  // One job per plant and controller, each writing its own slot; gathered in plant order.
+  const int nc = static_cast<int>(controllers.size());
+  std::vector<TrackingMetrics> metrics(mc.samples * nc);
+  std::vector<char> ok(mc.samples * nc, 0);
+  ParallelFor(mc.samples * nc, threads, [&](int job) {
+    const int i = job / nc, c = job % nc;
+    const ActiveJointModel<Mech> plant(plants[i]);
+    auto ctrl = MakeController<Mech>(controllers[c].controller, models[c]);
+    const auto run = Simulate(plant, base.plant, models[c], ctrl.get(), base.trajectory, base.sim);
+    ok[job] = run.ok();
+    if (run.ok()) metrics[job] = CalcTrackingMetrics(run);
+  });
   std::vector<MonteCarloStats> stats(controllers.size());
-  // Two threads, each taking every other plant.
-  auto work = [&](int first) {
-    std::vector<MonteCarloStats> local(controllers.size());
-    for (int i = first; i < mc.samples; i += 2) {
-      const ActiveJointModel<Mech> plant(plants[i]);
-      for (size_t c = 0; c < controllers.size(); ++c) {
-        auto ctrl = MakeController<Mech>(controllers[c].controller, models[c]);
-        const auto run = Simulate(plant, base.plant, models[c], ctrl.get(), base.trajectory, base.sim);
-        if (!run.ok()) {
-          ++local[c].failures;
-          continue;
-        }
-        const TrackingMetrics m = CalcTrackingMetrics(run);
-        local[c].planar_rms.push_back(m.planar.rms);
-        local[c].chattering.push_back(m.chattering_index);
-      }
+  for (int job = 0; job < mc.samples * nc; ++job) {
+    MonteCarloStats& s = stats[job % nc];
+    if (!ok[job]) {
+      ++s.failures;
+      continue;
     }
-    return local;
-  };
-  auto a = std::async(std::launch::async, work, 0);
-  auto b = std::async(std::launch::async, work, 1);
-  for (auto* f : {&a, &b}) {
-    const auto local = f->get();
-    for (size_t c = 0; c < controllers.size(); ++c) {
-      stats[c].planar_rms.insert(stats[c].planar_rms.end(), local[c].planar_rms.begin(), local[c].planar_rms.end());
-      stats[c].chattering.insert(stats[c].chattering.end(), local[c].chattering.begin(), local[c].chattering.end());
-      stats[c].failures += local[c].failures;
-    }
+    s.planar_rms.push_back(metrics[job].planar.rms);
+    s.chattering.push_back(metrics[job].chattering_index);
   }
   return stats;
 }
@@ -99,7 +91,7 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
   std::map<std::string, std::vector<double>> rms_by_controller;
   for (const auto& [name, sc] : scenarios) {
     if (!args.quiet) std::printf("scenario %s\n", name.c_str());
-    const auto runs = RunControllers<Mech>(sc, controllers, args.out + "/" + name, args.figures, args.quiet,
+    const auto runs = RunControllers<Mech>(sc, controllers, args.out + "/" + name, args.figures, args.quiet, args.threads,
                                            &metrics["scenarios"][name]);
     md << "## " << name << "\n\n| controller | planar RMS [mm] | planar max [mm] | planar RMS after 1 s [mm] | "
           "settling to 1 mm [s] | chattering [N m/s] | peak tau [N m] | energy [N^2 m^2 s] |\n"
@@ -117,7 +109,7 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
   }
   if (mc.samples > 0) {
     if (!args.quiet) std::printf("Monte Carlo: %d plants\n", mc.samples);
-    const auto stats = MonteCarlo<Mech>(scenarios.front().second, controllers, mc);
+    const auto stats = MonteCarlo<Mech>(scenarios.front().second, controllers, mc, args.threads);
     md << "## Monte Carlo over the plant (" << mc.samples << " plants of scenario " << scenarios.front().first
        << ": masses +-" << 100 * mc.mass_spread << " %, inertias +-" << 100 * mc.inertia_spread
        << " %, friction +-" << 100 * mc.friction_spread << " %, seed " << mc.seed << ")\n\n"

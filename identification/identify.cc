@@ -3,6 +3,7 @@
 // initial guess and the choice of what to fit (identifiability.cc), the fit
 // by equation error (equation_error.cc) or output error (output_error.cc) on
 // the shared Ceres plumbing (solve.cc), and the report (report.cc).
+#include "common/parallel.h"
 #include "identification/identify.h"
 
 #include <algorithm>
@@ -144,10 +145,11 @@ IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, 
   return res;
 }
 
-TorqueFit PredictTorques(const RobotParams<double>& robot, const Recording& rec, const PreprocessOptions& opt) {
+TorqueFit PredictTorques(const RobotParams<double>& robot, const Recording& rec, const PreprocessOptions& opt,
+                         int threads) {
   ValidateRecording(rec);
   const internal::ModelData data = internal::MakeData(robot, rec, opt);
-  const internal::FilteredModel fm(robot, data, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  const internal::FilteredModel fm(robot, data, threads > 0 ? threads : DefaultThreads());
   Eigen::MatrixXd model, measured;
   const ParamVector p = internal::GetDynamicParams(robot);
   fm.Torques(p.data(), &model, &measured);

@@ -208,7 +208,9 @@ IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, 
 
 // The torques of `robot` on `rec`, prepared as for identification, against
 // the measured (prepared) torques.
-TorqueFit PredictTorques(const RobotParams<double>& robot, const Recording& rec, const PreprocessOptions& opt);
+// `threads`: at most this many (<= 0: every core).
+TorqueFit PredictTorques(const RobotParams<double>& robot, const Recording& rec, const PreprocessOptions& opt,
+                         int threads = 0);
 
 // Samples of the state along a trajectory, for the torque Jacobian.
 struct StateSamples {

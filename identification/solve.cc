@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "common/parallel.h"
 #include "identification/internal.h"
 
 namespace fassmc::identification::internal {
@@ -100,7 +101,7 @@ void AddParameterBlock(const SolveSetup& setup, double* p, ceres::Problem* probl
 }
 
 int NumThreads(const IdentifyOptions& opt) {
-  return opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return opt.threads > 0 ? opt.threads : DefaultThreads();
 }
 
 void Solve(const IdentifyOptions& opt, ceres::LinearSolverType solver, const std::function<void(int, double)>& progress,

@@ -2,6 +2,8 @@
 // error of the fitted rows.
 #include "identification/torque_model.h"
 
+#include "common/parallel.h"
+
 #include <ceres/jet.h>
 
 #include <algorithm>
@@ -194,12 +196,10 @@ void FilteredModel::Evaluate(const double* p, Eigen::VectorXd* r, Eigen::MatrixX
   const int width = J ? 1 + kNumParams : 1;
   // The model's torques at every sample, the samples split among the threads.
   Eigen::MatrixXd model(n, kN * width);  // per joint: value, then the derivatives
-  auto run = [&](int begin, int end) { mechanism_->Eval(p, width, begin, end, &model); };
-  std::vector<std::thread> pool;
   const int per = (n + threads_ - 1) / threads_;
-  for (int t = 1; t < threads_; ++t) pool.emplace_back(run, std::min(n, t * per), std::min(n, (t + 1) * per));
-  run(0, std::min(n, per));
-  for (auto& th : pool) th.join();
+  ParallelFor(threads_, threads_, [&](int t) {
+    mechanism_->Eval(p, width, std::min(n, t * per), std::min(n, (t + 1) * per), &model);
+  });
   // Every column through F, then the fitted rows.
   for (int c = 0; c < model.cols(); ++c) model.col(c) = data_.prepared.torque_filter.Apply(model.col(c));
   const std::vector<int>& rows = data_.prepared.rows;
