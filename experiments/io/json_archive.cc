@@ -59,6 +59,7 @@ void JsonReader::Finish() const {
   if (!j_.is_object()) return;
   for (auto it = j_.begin(); it != j_.end(); ++it) {
     if (used_.count(it.key())) continue;
+    if (path_.empty() && it.key() == "$schema") continue;  // where an editor finds the file's schema
     std::string known;
     for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
     Fail(it.key(), "unknown key (expected one of: " + known + ")");

@@ -76,7 +76,8 @@ class JsonReader {
   void Accept(const std::string& key) { used_.insert(key); }
   // The object under `key` (an empty one when absent), marked as known.
   JsonReader Child(const std::string& key);
-  // Rejects every key not asked for.
+  // Rejects every key not asked for (but a top-level "$schema", which
+  // points editors at the file's JSON Schema).
   void Finish() const;
   [[noreturn]] void Fail(const std::string& key, const std::string& message) const;
   // Runs f(); a FieldError it throws becomes a ConfigError under this

@@ -88,15 +88,18 @@ nlohmann::json TrajectorySchema() {
           {"oneOf", {bare, wrapped}}};
 }
 
-}  // namespace
 
-const std::vector<std::string>& SchemaNames() {
-  static const std::vector<std::string> names{"scenario", "tuning", "validation", "identify",
-                                              "robot", "gain-set", "trajectory"};
-  return names;
+// Every kind's top level may name its schema, for editors.
+void AllowSchemaKey(nlohmann::json* s) {
+  const nlohmann::json key = {{"type", "string"}, {"description", "the file's JSON Schema (fassmc schema NAME), for editors"}};
+  if (s->contains("oneOf")) {
+    for (auto& branch : (*s)["oneOf"]) AllowSchemaKey(&branch);
+  } else if (s->contains("properties")) {
+    (*s)["properties"]["$schema"] = key;
+  }
 }
 
-nlohmann::json SchemaFor(const std::string& name) {
+nlohmann::json SchemaOfKind(const std::string& name) {
   const std::string draft = "https://json-schema.org/draft/2020-12/schema";
   if (name == "scenario") return ScenarioSchema("fassmc scenario", nullptr, {});
   if (name == "tuning") {
@@ -127,6 +130,20 @@ nlohmann::json SchemaFor(const std::string& name) {
   if (name == "gain-set") return GainSetSchema();
   if (name == "trajectory") return TrajectorySchema();
   throw ConfigError("schema: unknown file kind \"" + name + "\" (expected " + QuotedList(SchemaNames()) + ")");
+}
+
+}  // namespace
+
+const std::vector<std::string>& SchemaNames() {
+  static const std::vector<std::string> names{"scenario", "tuning", "validation", "identify",
+                                              "robot", "gain-set", "trajectory"};
+  return names;
+}
+
+nlohmann::json SchemaFor(const std::string& name) {
+  nlohmann::json s = SchemaOfKind(name);
+  AllowSchemaKey(&s);
+  return s;
 }
 
 }  // namespace fassmc

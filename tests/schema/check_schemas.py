@@ -107,6 +107,17 @@ with open(robot) as f:
     e = errors("robot", json.load(f))
 check(not e, "identify's robot is a valid robot file" + ("" if not e else f": {e[0]}"))
 
+# A file may name its schema for an editor; fassmc and the schema accept that.
+with open(paper) as f:
+    named = {"$schema": "scenario.schema.json", **json.load(f)}
+check(not errors("scenario", named), "a scenario naming its $schema is valid")
+named_file = os.path.join(work, "named.json")
+with open(named_file, "w") as f:
+    json.dump(named, f)
+run("simulate", "--config", named_file, "--controller", "smc", "--duration", "0.01", "--out", os.path.join(work, "named"),
+    "--no-figures", "--quiet")
+check(True, "fassmc reads a scenario naming its $schema")
+
 # Broken configs must fail, so the check can fail.
 with open(paper) as f:
     base = json.load(f)
