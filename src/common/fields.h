@@ -168,10 +168,10 @@ struct Field {
   // Per-joint and per-task arrays may be given as one number for every element.
   Field& PerJoint() { extent = Extent::kPerJoint; broadcast = true; return *this; }
   Field& PerTask() { extent = Extent::kPerTask; broadcast = true; return *this; }
-  Field& Broadcast() { broadcast = true; return *this; }
   Field& Required() { required = true; return *this; }
   Field& Discriminator() { discriminator = true; return *this; }
   Field& InlineMap() { inline_map = true; return *this; }
+  // `allowed` must outlive the field (a function's static list, say).
   Field& OneOf(const std::vector<std::string>& allowed, const char* what) {
     names = &allowed;
     noun = what;
@@ -240,7 +240,7 @@ class FieldChecker {
   }
 
   template <typename V>
-  void Number(const Field<V>& f, double v, const std::string& where) {
+  static void Number(const Field<V>& f, double v, const std::string& where) {
     if (f.limits.what.empty()) {
       if (!std::isfinite(v)) throw FieldError(where, "expected a finite number, got " + Got(v));
       return;

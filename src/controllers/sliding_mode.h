@@ -153,6 +153,12 @@ class SlidingModeController final : public Controller<Mech> {
     return names;
   }
 
+  // s*, then the synchronization integrals (sync_smc, fassmc), then |W|_F (fassmc).
+  int WeightNormIndex() const override {
+    if (opt_.kind != SlidingModeKind::kFassmc) return -1;
+    return 2 * kN;
+  }
+
   void LogValues(std::vector<T>* v) const override {
     using std::sqrt;
     v->clear();
@@ -226,10 +232,12 @@ class SlidingModeController final : public Controller<Mech> {
             for (int j = 0; j < fuzzy_.num_rules(); ++j) W_(j, i) -= g.eta * h * phi[j] * s_star_[i];
           }
         }
-        // Leakage (sigma-modification) by the gains, so a tuned sigma acts
-        // whatever the option was; sigma = 0 multiplies by exactly 1. Then the
-        // projection onto |W|_F <= w_max (a setting, not a gain).
-        W_ *= T(1) - g.leakage * h;
+        // Leakage (sigma-modification), decided by the gain, so a sigma set
+        // through gains() acts whatever the option was. At sigma = 0 the scale
+        // is skipped (it would be exactly 1), and with it the derivative with
+        // respect to sigma there: sigma is not a tunable. Then the projection
+        // onto |W|_F <= w_max (a setting, not a gain).
+        if (g.leakage != T(0)) W_ *= T(1) - g.leakage * h;
         if (opt_.w_max > 0) {
           const T norm = sqrt(W_.squaredNorm());
           if (norm > T(opt_.w_max)) W_ *= T(opt_.w_max) / norm;

@@ -106,9 +106,7 @@ TrackingMetrics CalcTrackingMetrics(const SimResult<Mech>& run) {
     if (k > 0) variation += (tau - run.samples[k - 1].tau).cwiseAbs().sum();
   }
   m.chattering_index = m.duration > 0 ? variation / m.duration : 0.0;
-  for (size_t j = 0; j < run.controller_state_names.size(); ++j) {
-    if (run.controller_state_names[j] == "W_norm" && num) m.final_W_norm = run.samples.back().controller_state[j];
-  }
+  if (run.weight_norm_index >= 0 && num) m.final_W_norm = run.samples.back().controller_state[run.weight_norm_index];
   return m;
 }
 

@@ -41,6 +41,8 @@ class Controller {
   // Internal state written to the log beside the torques, one value per name.
   virtual std::vector<std::string> LogNames() const { return {}; }
   virtual void LogValues(std::vector<T>* values) const { values->clear(); }
+  // Where LogValues puts |W|_F of an adaptive controller; -1 when it has none.
+  virtual int WeightNormIndex() const { return -1; }
 
   const std::string& error() const { return error_; }
 

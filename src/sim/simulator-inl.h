@@ -152,6 +152,7 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
                          const SampleObserver<Mech>& observer) {
   SimResult<Mech> result;
   result.controller_state_names = controller->LogNames();
+  result.weight_norm_index = controller->WeightNormIndex();
 
   // Joint references at every sample, checked for reach and singularity.
   ReferenceSamples<Mech> ref;

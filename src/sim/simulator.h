@@ -115,6 +115,7 @@ struct SimResult {
   std::string message;                    // why the run stopped early
   std::vector<SimSample<Mech>> samples;
   std::vector<std::string> controller_state_names;
+  int weight_norm_index = -1;             // Controller::WeightNormIndex of the run's controller
   bool ok() const { return status == SimStatus::kOk; }
 };
 

@@ -253,6 +253,7 @@ TEST(SlidingModeTest, LeakageAndProjectionBoundTheWeights) {
     EXPECT_TRUE(run.ok()) << run.message;
     const size_t col = run.controller_state_names.size() - 1;
     EXPECT_EQ(run.controller_state_names[col], "W_norm");
+    EXPECT_EQ(run.weight_norm_index, static_cast<int>(col)) << "the metrics find |W| by this index";
     double mx = 0.0;
     for (const auto& s : run.samples) mx = std::max(mx, s.controller_state[col]);
     return std::make_pair(run.samples.back().controller_state[col], mx);

@@ -172,6 +172,7 @@ TEST(MetricsTest, FinalWNormIsTheLastSampleOfTheControllersWNorm) {
   EXPECT_EQ(CalcTrackingMetrics(SyntheticRun(5)).final_W_norm, -1.0) << "no W";
   SimResult<Mech> run = SyntheticRun(5, [](int k, Sample* s) { s->controller_state = {10.0 * k, 0.5 * k}; });
   run.controller_state_names = {"s_norm", "W_norm"};
+  run.weight_norm_index = 1;
   EXPECT_EQ(CalcTrackingMetrics(run).final_W_norm, 2.5);
 }
 
