@@ -197,7 +197,8 @@ int RunIdentify(const IdentifyArgs& args) {
   out["solver"] = {{"iterations", res.iterations},
                    {"initial_cost", res.initial_cost},
                    {"final_cost", res.final_cost},
-                   {"termination", res.termination},
+                   {"termination", EnumName(res.termination)},
+                   {"message", res.termination_message},
                    {"seconds", res.seconds}};
   if (res.method == id::Method::kOutputError) out["solver"]["windows"] = res.num_windows;
   out["warnings"] = res.warnings;

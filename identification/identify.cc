@@ -88,6 +88,7 @@ void ReportSolution(const Fitter& fit, const internal::Selection& sel, const int
   res->initial_cost = report.initial_cost;
   res->final_cost = report.final_cost;
   res->termination = report.termination;
+  res->termination_message = report.termination_message;
   res->num_samples = fit.fm.num_rows();
   res->num_windows = report.num_windows;
   res->before = sel.analysis;

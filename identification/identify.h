@@ -121,8 +121,19 @@ struct IdentifyOptions {
 };
 
 enum class ParamStatus { kIdentified, kNotIdentifiable, kFixed, kAtBound };
+// How the solver ended.
+enum class Termination { kConverged, kNoConvergence, kFailure, kInterrupted };
 
 }  // namespace fassmc::identification
+
+template <>
+struct fassmc::EnumTable<fassmc::identification::Termination> {
+  using E = fassmc::identification::Termination;
+  static constexpr const char* kNoun = "termination";
+  static constexpr std::array<std::pair<E, const char*>, 4> kEntries{
+      {{E::kConverged, "converged"}, {E::kNoConvergence, "iteration limit"}, {E::kFailure, "failed"},
+       {E::kInterrupted, "interrupted"}}};
+};
 
 template <>
 struct fassmc::EnumTable<fassmc::identification::ParamStatus> {
@@ -187,7 +198,8 @@ struct IdentifyResult {
   TorqueFit fit;                    // on the prepared identification data
   std::vector<std::string> warnings;
   std::string preprocessing;        // filter and derivative, as done
-  std::string termination;          // the solver's
+  Termination termination = Termination::kFailure;
+  std::string termination_message;  // the solver's own words
   int iterations = 0;
   double initial_cost = 0.0, final_cost = 0.0;
   double seconds = 0.0;

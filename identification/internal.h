@@ -71,7 +71,8 @@ Eigen::MatrixXd SolvePoses(const ActiveJointModel<Mech>& model, const Eigen::Mat
 struct SolveReport {
   int iterations = 0;
   double initial_cost = 0.0, final_cost = 0.0;
-  std::string termination;
+  Termination termination = Termination::kFailure;
+  std::string termination_message;
   int num_residuals = 0;
   Eigen::MatrixXd covariance;   // kNumParams square, unscaled (J^T J)^-1; empty if not available
   std::string covariance_failure;

@@ -122,7 +122,11 @@ void Solve(const IdentifyOptions& opt, ceres::LinearSolverType solver, const std
   report->iterations = static_cast<int>(summary.iterations.size()) - 1;
   report->initial_cost = summary.initial_cost;
   report->final_cost = summary.final_cost;
-  report->termination = summary.message;
+  report->termination = summary.termination_type == ceres::CONVERGENCE     ? Termination::kConverged
+                        : summary.termination_type == ceres::NO_CONVERGENCE ? Termination::kNoConvergence
+                        : summary.termination_type == ceres::USER_SUCCESS   ? Termination::kInterrupted
+                                                                            : Termination::kFailure;
+  report->termination_message = summary.message;
   report->num_residuals = summary.num_residuals;
 }
 

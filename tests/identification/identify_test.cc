@@ -52,6 +52,7 @@ TEST(IdentifyTest, NoiseFreeLogRecoversTheIdentifiableParametersTo0p1Percent) {
   opt.free = kIdentifiable;
   const IdentifyResult r = Identify(InitialGuess(), rec, opt);
   EXPECT_EQ(r.before.rank, 6);
+  EXPECT_EQ(r.termination, Termination::kConverged) << r.termination_message;
   RobotParams<double> truth = kTrue;
   for (const auto& name : kIdentifiable) {
     const ParameterResult& p = Param(r, name);
@@ -61,6 +62,16 @@ TEST(IdentifyTest, NoiseFreeLogRecoversTheIdentifiableParametersTo0p1Percent) {
     EXPECT_GT(p.std_error, 0.0) << name;
   }
   for (double r2 : r.fit.r_squared) EXPECT_GT(r2, 0.9999);
+}
+
+TEST(IdentifyTest, AnIterationLimitIsReportedAsSuch) {
+  const Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 4.0);
+  IdentifyOptions opt;
+  opt.free = kIdentifiable;
+  opt.max_iterations = 1;
+  const IdentifyResult r = Identify(InitialGuess(), rec, opt);
+  EXPECT_EQ(r.termination, Termination::kNoConvergence) << r.termination_message;
+  EXPECT_STREQ(EnumName(r.termination), "iteration limit");
 }
 
 TEST(IdentifyTest, AllParametersFreeFindsRankSixAndReportsTheRest) {
