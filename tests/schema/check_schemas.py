@@ -138,5 +138,10 @@ for what, change in broken.items():
 check(bool(errors("identify", {"method": "least_squares"})), "an identify file with an unknown method is rejected")
 check(bool(errors("tuning", {k: v for k, v in base.items()})), "a tuning file without `tuning` is rejected")
 
+# An unknown kind is bad input: exit status 2 and one line naming it.
+bad = subprocess.run([fassmc, "schema", "scenery"], capture_output=True, text=True)
+check(bad.returncode == 2 and bad.stderr.count("\n") == 1 and "scenery" in bad.stderr,
+      "fassmc schema with an unknown kind exits 2 naming it")
+
 print(f"{passed} passed, {failed} failed")
 sys.exit(1 if failed else 0)
