@@ -119,7 +119,15 @@ IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, 
   IdentifyResult res;
   res.method = opt.method;
   // The prepared log and the model's filtered torques on it.
-  const internal::ModelData data = internal::MakeData(robot, rec, opt.preprocess);
+  const internal::ModelData data = [&] {
+    try {
+      return internal::MakeData(robot, rec, opt.preprocess);
+    } catch (const RecordingError&) {
+      throw;  // the log's fault, with its column and row
+    } catch (const FieldError& e) {
+      throw e.Within("filter");  // a preprocessing setting: `filter` in IdentifyOptions
+    }
+  }();
   res.preprocessing = data.prepared.description;
   const internal::FilteredModel fm(robot, data, internal::NumThreads(opt));
   const Fitter fit{robot, rec, fm, opt};

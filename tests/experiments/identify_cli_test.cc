@@ -253,6 +253,9 @@ TEST_F(IdentifyCliTest, BadConfigsExitTwoNamingTheField) {
   ExpectBadInput(Identify(log, "--config " + Quote(magic)), magic, {"method", "\"magic\""});
   const std::string filter = Write("filter.json", R"({"filter": {"order": 0}})");
   ExpectBadInput(Identify(log, "--config " + Quote(filter)), filter, {"filter.order"});
+  // A cut-off the log's rate cannot carry is found only with the log, and still named as the config's field.
+  const std::string nyquist = Write("nyquist.json", R"({"filter": {"cutoff_hz": 600}})");
+  ExpectBadInput(Identify(log, "--config " + Quote(nyquist)), nyquist, {"filter.cutoff_hz", "half the sample rate"});
 }
 
 // excite designs a trajectory no worse than its random start, in the file
