@@ -50,9 +50,9 @@ struct TuneArgs {
 // Exit 130 when interrupted (the gain file holds the best gains so far).
 int RunTune(const TuneArgs& args);
 
+// gradcheck runs on one thread, so that its timings compare.
 struct GradcheckArgs {
   std::string config;
-  int threads = 0;
   std::string robot;
   std::string out;             // empty: print only
 };

@@ -73,12 +73,11 @@ int main(int argc, char** argv) {
 
   GradcheckArgs grad;
   CLI::App* grad_cmd = app.add_subcommand(
-      "gradcheck", "Compare, for every tunable, the automatic-differentiation derivative of the tuning cost with a "
-                   "central finite difference");
+      "gradcheck", "Compare, for every tunable, the tuning cost's gradient (tuning.gradient: adjoint by default) "
+                   "with forward-mode automatic differentiation and central differences, each timed on one thread");
   grad_cmd->add_option("--config", grad.config, "tuning JSON")->required();
   grad_cmd->add_option("--out", grad.out, "also write the table as JSON");
   grad_cmd->add_option("--robot", grad.robot, kRobotHelp);
-  grad_cmd->add_option("--threads", grad.threads, kThreadsHelp)->check(CLI::NonNegativeNumber)->capture_default_str();
 
   ValidateArgs val;
   CLI::App* val_cmd = app.add_subcommand(

@@ -34,7 +34,11 @@ template <class Tag>
 tuning::TuningProblem<Tag> MakeProblem(const TuningJob& job, int threads) {
   return tuning::TuningProblem<Tag>(job.base.robot, job.base.controller,
                                     tuning::MakeTunables(job.base.controller, job.groups, job.bounds), job.scenarios,
-                                    job.cost, threads);
+                                    job.cost, threads, job.gradient);
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 template <class Tag>
@@ -47,16 +51,24 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
   tuning::VectorBounds(tunables, &lower, &upper);
   const bool gradient = job.search.NeedsGradient();
   std::string last_reason;
+  double gradient_s = 0.0;  // time in gradient evaluations, and their number
+  int gradients = 0;
   auto objective = [&](const std::vector<double>& x, std::vector<double>* grad) {
     std::string why;
+    const auto t0 = std::chrono::steady_clock::now();
     const double J = grad ? problem.CostAndGradient(x, grad, &why) : problem.Cost(x, &why);
+    if (grad) {
+      gradient_s += SecondsSince(t0);
+      ++gradients;
+    }
     if (!why.empty()) last_reason = why;
     return J;
   };
   if (!args.quiet) {
+    const std::string how = gradient ? std::string(EnumName(job.gradient.method)) + " gradients" : "derivative-free";
     std::fprintf(stderr, "fassmc tune: %s, %zu tunables, %zu scenarios, %s (%s), at most %d evaluations / %.0f s\n",
-                 job.base.controller.name(), tunables.size(), job.scenarios.size(),
-                 job.search.algorithm.c_str(), gradient ? "exact gradients" : "derivative-free",
+                 job.base.controller.name(), tunables.size(), job.scenarios.size(), job.search.algorithm.c_str(),
+                 how.c_str(),
                  job.search.maxeval, job.search.maxtime);
   }
   auto progress = [&](const tuning::SearchProgress& p) {
@@ -85,7 +97,10 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
   outcome.scenarios = nlohmann::json::array();
   std::vector<double> J0, J1;
   std::string why;
+  const auto t_cost = std::chrono::steady_clock::now();
   problem.Cost(x0, &why, &J0);
+  const double cost_s = SecondsSince(t_cost);
+  if (gradients > 0 && cost_s > 0) outcome.gradient_cost_evaluations = gradient_s / gradients / cost_s;
   problem.Cost(r.x_best, &why, &J1);
   for (size_t s = 0; s < job.scenarios.size(); ++s) {
     outcome.scenarios.push_back(
@@ -104,35 +119,64 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
   return r.stop_reason == StopReason::kInterrupted ? 130 : 0;
 }
 
+// gradcheck: the job's gradient (`ad`, by tuning.gradient), forward mode
+// and central differences at the starting gains, each timed on one thread.
 template <class Tag>
 int Gradcheck(const TuningJob& job, const GradcheckArgs& args) {
-  const tuning::TuningProblem<Tag> problem = MakeProblem<Tag>(job, args.threads);
+  const tuning::TuningProblem<Tag> problem = MakeProblem<Tag>(job, 1);
   const auto& tunables = problem.tunables();
   const std::vector<double> x = tuning::StartVector(tunables);
   std::string why;
-  std::vector<double> grad;
-  const auto t0 = std::chrono::steady_clock::now();
-  const double J = problem.CostAndGradient(x, &grad, &why);
-  const double t_ad = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<double> grad, forward;
+  tuning::AdjointStats kept;
+  auto t0 = std::chrono::steady_clock::now();
+  const double J = problem.Cost(x, &why);
+  const double cost_s = SecondsSince(t0);
   if (!why.empty()) throw std::runtime_error("the run at the starting gains failed: " + why);
-  // Central differences against the exact gradient (tuning/gradcheck.h).
-  const tuning::GradcheckResult check = tuning::CalcGradcheck(
-      [&](const std::vector<double>& xk) { return problem.Cost(xk, &why); }, x, grad, job.fd_step);
+  t0 = std::chrono::steady_clock::now();
+  problem.CostAndGradient(job.gradient.method, x, &grad, &why, &kept);
+  const double gradient_s = SecondsSince(t0);
+  t0 = std::chrono::steady_clock::now();
+  problem.CostAndGradient(tuning::GradientMethod::kForward, x, &forward, &why);
+  const double forward_s = SecondsSince(t0);
+  t0 = std::chrono::steady_clock::now();
+  const std::vector<double> fd = tuning::CalcCentralDifferences(
+      [&](const std::vector<double>& xk) { return problem.Cost(xk, &why); }, x, job.gradient.fd_step);
+  const double fd_s = SecondsSince(t0);
+  // Each exact gradient against central differences and against the other.
+  const tuning::GradcheckResult check = tuning::CompareGradients(grad, fd);
   nlohmann::json out;
   out["cost"] = J;
+  out["gradient"] = EnumName(job.gradient.method);
   out["tunables"] = nlohmann::json::array();
-  std::printf("%-16s %16s %16s %12s\n", "tunable", "ad", "fd", "rel_error");
+  std::printf("%-16s %16s %16s %16s %10s %10s\n", "tunable", "ad", "forward", "fd", "rel_error", "rel_fwd");
+  double max_rel_forward = 0.0;
   for (size_t k = 0; k < tunables.size(); ++k) {
     const tuning::GradcheckEntry& e = check.entries[k];
-    std::printf("%-16s %16.9g %16.9g %12.3g\n", tunables[k].name.c_str(), e.ad, e.fd, e.rel_error);
-    out["tunables"].push_back({{"name", tunables[k].name}, {"ad", e.ad}, {"fd", e.fd}, {"rel_error", e.rel_error},
+    const double rel_forward = tuning::RelativeDifference(grad[k], forward[k]);
+    max_rel_forward = std::max(max_rel_forward, rel_forward);
+    std::printf("%-16s %16.9g %16.9g %16.9g %10.3g %10.3g\n", tunables[k].name.c_str(), e.ad, forward[k], e.fd,
+                e.rel_error, rel_forward);
+    out["tunables"].push_back({{"name", tunables[k].name}, {"ad", e.ad}, {"forward", forward[k]}, {"fd", e.fd},
+                               {"rel_error", e.rel_error}, {"rel_error_forward", rel_forward},
                                {"abs_error", e.abs_error}, {"log_space", tunables[k].log_space}});
   }
   out["max_rel_error"] = check.max_rel_error;
-  out["fd_step"] = job.fd_step;
-  out["gradient_time_s"] = t_ad;
-  std::printf("max relative error %.3g (relative errors under an absolute difference of 1e-9 count as 0)\n",
-              check.max_rel_error);
+  out["max_rel_error_forward"] = max_rel_forward;
+  out["fd_step"] = job.gradient.fd_step;
+  out["gradient_time_s"] = gradient_s;
+  out["timing"] = {{"threads", 1}, {"cost_s", cost_s}, {"gradient_s", gradient_s}, {"forward_s", forward_s},
+                   {"fd_s", fd_s}};
+  if (job.gradient.method == tuning::GradientMethod::kAdjoint) {
+    out["adjoint_memory"] = {{"samples", kept.samples}, {"bytes_per_sample", kept.bytes_per_sample},
+                             {"stored_bytes", kept.stored_bytes}, {"segments", kept.segments}};
+  }
+  std::printf("max relative error %.3g against central differences (under an absolute difference of 1e-9: 0), "
+              "%.3g against forward mode\n",
+              check.max_rel_error, max_rel_forward);
+  std::printf("one thread: cost %.3f s, %s gradient %.3f s (%.1f costs), forward %.3f s (%.1f), central %.3f s (%.1f)\n",
+              cost_s, EnumName(job.gradient.method), gradient_s, gradient_s / cost_s, forward_s, forward_s / cost_s,
+              fd_s, fd_s / cost_s);
   if (!args.out.empty()) WriteFileAtomic(args.out, out.dump(2) + "\n");
   return 0;
 }

@@ -109,6 +109,19 @@ class CostAccumulator {
     have_prev_ = true;
   }
 
+  // What carries from one sample to the next: the previous torque (n
+  // values) and whether there is one. Loading it starts the sums afresh, so
+  // that Value() is then the contribution of the samples added since.
+  void SaveState(T* prev_tau, bool* have_prev) const {
+    for (int i = 0; i < Mech::kNumActive; ++i) prev_tau[i] = prev_tau_[i];
+    *have_prev = have_prev_;
+  }
+  void LoadState(const T* prev_tau, bool have_prev) {
+    for (int i = 0; i < Mech::kNumActive; ++i) prev_tau_[i] = prev_tau[i];
+    have_prev_ = have_prev;
+    error_ = energy_ = variation_ = T(0);
+  }
+
   T Value() const {
     const T inv = T(1.0 / duration_);
     return T(c_.weight_error) * error_ * inv + T(c_.weight_energy) * energy_ * inv +
@@ -119,7 +132,7 @@ class CostAccumulator {
   const CostOptions& c_;
   double h_, duration_;
   T error_ = T(0), energy_ = T(0), variation_ = T(0);
-  Vec<T, Mech::kNumActive> prev_tau_;
+  Vec<T, Mech::kNumActive> prev_tau_ = Vec<T, Mech::kNumActive>::Zero();
   bool have_prev_ = false;
 };
 
@@ -137,6 +150,7 @@ typename Mech::Scalar ScenarioCost(const RobotParams<double>& robot, const Contr
   ApplyTunables(tunables, values, &controller);
   SimOptions sim = sc.sim;
   sim.keep_samples = false;
+  sim.controller_log = false;
   CostAccumulator<Mech> acc(cost, 1.0 / sim.control_rate_hz, sim.duration);
   const SimResult<Mech> run = Simulate(plant, sc.plant, model, &controller, sc.trajectory, sim,
                                        SampleObserver<Mech>([&](const SimSample<Mech>& s) { acc.Add(s); }));

@@ -50,4 +50,9 @@ GradcheckResult CalcGradcheck(const GradcheckCost& cost, const std::vector<doubl
   return CompareGradients(ad, CalcCentralDifferences(cost, x, step));
 }
 
+double RelativeDifference(double a, double b) {
+  const double scale = std::max(std::abs(a), std::abs(b));
+  return scale > 0 ? std::abs(a - b) / scale : 0.0;
+}
+
 }  // namespace fassmc::tuning

@@ -37,6 +37,10 @@ using GradcheckCost = std::function<double(const std::vector<double>& x)>;
 // (2 n evaluations: x + h_0 e_0, x - h_0 e_0, x + h_1 e_1, ...).
 std::vector<double> CalcCentralDifferences(const GradcheckCost& cost, const std::vector<double>& x, double step);
 
+// |a - b| / max(|a|, |b|), 0 when both are 0: how two exact derivatives of
+// one computation (adjoint and forward mode) differ.
+double RelativeDifference(double a, double b);
+
 // The component-wise comparison of an exact gradient with central
 // differences. Throws std::invalid_argument when the sizes differ.
 GradcheckResult CompareGradients(const std::vector<double>& ad, const std::vector<double>& fd);

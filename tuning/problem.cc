@@ -8,6 +8,7 @@
 
 #include "common/parallel.h"
 #include "models/registry.h"
+#include "tuning/gradcheck.h"
 
 namespace fassmc::tuning {
 
@@ -45,7 +46,72 @@ double TuningProblem<Tag>::Cost(const std::vector<double>& x, std::string* reaso
 }
 
 template <class Tag>
-double TuningProblem<Tag>::CostAndGradient(const std::vector<double>& x, std::vector<double>* grad,
+double TuningProblem<Tag>::CostAndGradient(GradientMethod method, const std::vector<double>& x,
+                                           std::vector<double>* grad, std::string* reason,
+                                           AdjointStats* stats) const {
+  switch (method) {
+    case GradientMethod::kForward: return ForwardGradient(x, grad, reason);
+    case GradientMethod::kCentral: return CentralGradient(x, grad, reason);
+    case GradientMethod::kAdjoint: break;
+  }
+  return AdjointGradient(x, grad, reason, stats);
+}
+
+template <class Tag>
+double TuningProblem<Tag>::AdjointGradient(const std::vector<double>& x, std::vector<double>* grad,
+                                           std::string* reason, AdjointStats* stats) const {
+  const int n = dimension();
+  const int ns = static_cast<int>(scenarios_.size());
+  const std::vector<double> values = Values(x);
+  // One sweep per scenario, each into its own slot: J_s and dJ_s/dvalues.
+  std::vector<double> J(ns);
+  std::vector<std::vector<double>> dJ(ns);
+  std::vector<std::string> why(ns);
+  std::vector<AdjointStats> kept(ns);
+  const AdjointOptions opt{gradient_.max_memory_mb, gradient_.fault};
+  ParallelFor(ns, threads_, [&](int s) {
+    J[s] = ScenarioCostAndAdjoint<Tag>(robot_, base_, tunables_, values, scenarios_[s], cost_, opt, &dJ[s], &why[s],
+                                       &kept[s]);
+  });
+  if (stats) *stats = kept[0];
+  reason->clear();
+  for (const std::string& w : why) {
+    if (!w.empty() && reason->empty()) *reason = w;
+  }
+  // The aggregate's weights dJ/dJ_s, by reverse mode through Aggregate itself.
+  ad::Tape tape;
+  ad::TapeScope scope(&tape);
+  std::vector<ad::Var> Jv;
+  for (double j : J) Jv.push_back(ad::Var::Input(j));
+  const ad::Var total = Aggregate(Jv, cost_);
+  std::vector<double> adj(tape.size(), 0.0);
+  if (!total.constant()) adj[total.index()] = 1.0;
+  tape.Sweep(&adj);
+  // dJ/dx_k = sum_s w_s dJ_s/dvalue_k dvalue_k/dx_k (value = exp(x) in log space).
+  grad->assign(n, 0.0);
+  for (int s = 0; s < ns; ++s) {
+    const double w = adj[Jv[s].index()];
+    for (int k = 0; k < n; ++k) (*grad)[k] += w * dJ[s][k];
+  }
+  for (int k = 0; k < n; ++k) {
+    if (tunables_[k].log_space) (*grad)[k] *= values[k];
+  }
+  if (!reason->empty()) grad->assign(n, 0.0);  // a failed run has no useful slope
+  return total.value();
+}
+
+template <class Tag>
+double TuningProblem<Tag>::CentralGradient(const std::vector<double>& x, std::vector<double>* grad,
+                                           std::string* reason) const {
+  const double J = Cost(x, reason);
+  std::string why;
+  *grad = CalcCentralDifferences([&](const std::vector<double>& xk) { return Cost(xk, &why); }, x, gradient_.fd_step);
+  if (!reason->empty()) grad->assign(x.size(), 0.0);
+  return J;
+}
+
+template <class Tag>
+double TuningProblem<Tag>::ForwardGradient(const std::vector<double>& x, std::vector<double>* grad,
                                            std::string* reason) const {
   using Jet = ceres::Jet<double, kJetSize>;
   using JetMech = typename Tag::template Of<Jet>;

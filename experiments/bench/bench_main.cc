@@ -4,6 +4,10 @@
 // (simulated seconds per wall-clock second).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
+#include <functional>
+
 #include "controllers/controller_factory.h"
 #include "io/scenario.h"
 #include "io/tuning_config.h"
@@ -176,6 +180,71 @@ void BM_TuningCostAndGradient(benchmark::State& state) {
   state.counters["evaluations_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TuningCostAndGradient)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The gradient of the tuning cost on the 7 s paper scenario, one thread, by
+// each method, for jobs of 12 (smc_bl, every gain), 23 (fassmc's default
+// groups), 41 (fassmc, every group) and 101 tunables (fassmc with per-joint
+// systems of 15 memberships: gains, c, mu, eta and 90 centres and widths).
+// `cost_evaluations` is a gradient's time over one cost evaluation measured
+// in the same benchmark; `stored_bytes_per_sample` what the adjoint keeps.
+tuning::TuningProblem<MechanismTag<ThreeRrr>> GradientJob(int tunables, tuning::GradientMethod method) {
+  const bool smc_bl = tunables == 12;
+  TuningJob job =
+      ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/tuning/" + (smc_bl ? "smc_bl" : "fassmc") + ".json");
+  job.scenarios.resize(1);
+  ControllerOptions c = job.base.controller;
+  if (tunables == 101) {
+    c.sliding_mode.fuzzy.structure = FuzzyStructure::kPerJoint;
+    c.sliding_mode.fuzzy.count = 15;
+    c.sliding_mode.fuzzy.centers.clear();
+    c.sliding_mode.fuzzy.widths.clear();
+    c.Resolve(3);
+  }
+  const std::vector<std::string> groups =
+      tunables == 23 ? tuning::DefaultTunableGroups(c.name()) : tuning::TunableGroups(c.name());
+  tuning::GradientOptions g;
+  g.method = method;
+  g.fd_step = job.gradient.fd_step;
+  return tuning::TuningProblem<MechanismTag<ThreeRrr>>(job.base.robot, c, tuning::MakeTunables(c, groups, job.bounds),
+                                                       job.scenarios, job.cost, 1, g);
+}
+
+double SecondsOf(const std::function<void()>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void BM_Gradient(benchmark::State& state, tuning::GradientMethod method) {
+  const int n = static_cast<int>(state.range(0));
+  const auto p = GradientJob(n, method);
+  if (p.dimension() != n) state.SkipWithError("unexpected number of tunables");
+  const auto x = tuning::StartVector(p.tunables());
+  std::string why;
+  // One cost evaluation, the best of three, in this process.
+  double cost_s = 1e300;
+  for (int r = 0; r < 3; ++r) cost_s = std::min(cost_s, SecondsOf([&] { p.Cost(x, &why); }));
+  std::vector<double> grad;
+  tuning::AdjointStats stats;
+  double total = 0.0;
+  for (auto _ : state) {
+    total += SecondsOf([&] { p.CostAndGradient(method, x, &grad, &why, &stats); });
+    if (!why.empty()) state.SkipWithError(why.c_str());
+  }
+  state.counters["tunables"] = n;
+  state.counters["cost_evaluations"] = total / state.iterations() / cost_s;
+  state.counters["cost_ms"] = 1e3 * cost_s;
+  if (method == tuning::GradientMethod::kAdjoint) {
+    state.counters["stored_bytes_per_sample"] = stats.bytes_per_sample;
+    state.counters["stored_MB"] = stats.stored_bytes / 1048576.0;
+  }
+}
+BENCHMARK_CAPTURE(BM_Gradient, adjoint, tuning::GradientMethod::kAdjoint)
+    ->Arg(12)->Arg(23)->Arg(41)->Arg(101)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Gradient, forward, tuning::GradientMethod::kForward)
+    ->Arg(12)->Arg(23)->Arg(41)->Arg(101)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK_CAPTURE(BM_Gradient, central, tuning::GradientMethod::kCentral)
+    ->Arg(12)->Arg(23)->Arg(41)->Arg(101)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 // Identification of a 12 s log at 1 kHz (experiments/identification/record.json
 // on its held-out sum of sines, noise-free): every dynamic parameter free,

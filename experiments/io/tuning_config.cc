@@ -56,7 +56,9 @@ TuningJob ReadTuningJob(const std::string& path, const std::string& robot_file) 
   }
   job.cost = section.cost;
   job.search = section.search;
-  job.fd_step = section.fd_step;
+  job.gradient.method = section.gradient;
+  job.gradient.max_memory_mb = section.max_memory_mb;
+  job.gradient.fd_step = section.fd_step;
   for (const auto& [name, s] : Variants(job.base, section.scenarios, "tuning")) {
     job.scenarios.push_back({name, MakePlantParams(s.robot, s.plant), s.plant, s.trajectory, s.sim});
   }
@@ -134,7 +136,7 @@ nlohmann::json GainSetToJson(const TuningJob& job, const TuneOutcome& o) {
   g["tunables"] = tj;
   g["algorithm"] = job.search.algorithm;
   if (job.search.algorithm == "G_MLSL_LDS") g["local_algorithm"] = job.search.local_algorithm;
-  g["gradient"] = o.gradient ? "automatic differentiation" : "none";
+  g["gradient"] = o.gradient ? EnumName(job.gradient.method) : "none";
   g["evaluations"] = r.evaluations;
   g["wall_time_s"] = r.wall_time;
   g["stop_reason"] = tuning::SearchStopName(r.stop_reason);
@@ -156,6 +158,9 @@ nlohmann::json GainSetToJson(const TuningJob& job, const TuneOutcome& o) {
   g["provenance"] = {{"config", job.file}, {"config_sha256", Sha256Hex(job.config_text)},
                      {"fassmc_version", kVersion}, {"git_commit", kGitCommit}, {"seed", job.search.seed}};
   if (!job.robot_file.empty()) g["provenance"]["robot_file"] = job.robot_file;
+  // How the gradients were had, and what one cost, in cost evaluations (both timed in the search).
+  g["provenance"]["gradient"] = o.gradient ? EnumName(job.gradient.method) : "none";
+  if (o.gradient) g["provenance"]["gradient_cost_evaluations"] = o.gradient_cost_evaluations;
   return g;
 }
 

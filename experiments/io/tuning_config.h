@@ -14,6 +14,7 @@
 
 #include "io/scenario.h"
 #include "tuning/cost.h"
+#include "tuning/problem.h"
 #include "tuning/search.h"
 #include "tuning/tunables.h"
 
@@ -29,6 +30,8 @@ struct TuningSection {
   // cost's relative noise (about 1e-13 over thousands of samples), the step
   // that balances truncation and rounding.
   double fd_step = 3e-5;
+  tuning::GradientMethod gradient = tuning::GradientMethod::kAdjoint;
+  double max_memory_mb = 256.0;
   std::vector<ScenarioVariant> scenarios;
 
   template <class Archive>
@@ -38,7 +41,12 @@ struct TuningSection {
     a->Visit(FASSMC_FIELD(bounds, "[lower, upper] per group, replacing the defaults (value / 20 to value * 20)"));
     a->Visit(FASSMC_FIELD(cost, "the closed-loop cost"));
     search.Serialize(a);
-    a->Visit(FASSMC_FIELD(fd_step, "central-difference step of gradcheck (in x)").Within(0, 1, true, true, "a step in (0, 1)"));
+    a->Visit(FASSMC_FIELD(fd_step, "central-difference step (in x) of gradcheck and of gradient central")
+                 .Within(0, 1, true, true, "a step in (0, 1)"));
+    a->Visit(FASSMC_FIELD(gradient, "how gradient algorithms get the gradient: adjoint (one reverse sweep), "
+                                    "forward (Jets, the check) or central (differences)"));
+    a->Visit(FASSMC_FIELD(max_memory_mb, "what the adjoint may keep per scenario run [MB]; beyond, it checkpoints")
+                 .Within(0.1, 1e7, false, false, "a memory bound in [0.1, 1e7] MB"));
     a->Visit(FASSMC_FIELD(scenarios, "what the cost is averaged over; default: the file's own scenario"));
   }
 };
@@ -53,7 +61,7 @@ struct TuningJob {
   std::vector<tuning::GroupBounds> bounds;
   tuning::CostOptions cost;
   tuning::SearchOptions search;
-  double fd_step = 3e-5;
+  tuning::GradientOptions gradient;        // method, memory bound, fd_step
 };
 
 // Reads and checks a tuning file; ConfigError naming the key otherwise
@@ -123,7 +131,8 @@ struct TuneOutcome {
   std::vector<tuning::Tunable> tunables;
   std::vector<double> best;            // the tunables' values
   tuning::SearchResult search;
-  bool gradient = false;               // the algorithm used exact gradients
+  bool gradient = false;               // the algorithm used gradients
+  double gradient_cost_evaluations = 0.0;  // one gradient's time over one cost evaluation's, measured
   nlohmann::json scenarios;            // per scenario: costs and metrics before and after
   std::string last_failed_run;
 };

@@ -141,6 +141,21 @@ class SlidingModeController final : public Controller<Mech> {
     pose_.Reset();
   }
 
+  // The internal state as numbers, for replaying single samples (the
+  // discrete adjoint of tuning): the synchronization integrals, W column by
+  // column, then the model pose tracker's state.
+  int StateSize() const { return kN + static_cast<int>(W_.size()) + ModelPoseTracker<Mech>::kStateSize; }
+  void SaveState(T* out) const {
+    for (int i = 0; i < kN; ++i) out[i] = sync_integral_[i];
+    for (Eigen::Index k = 0; k < W_.size(); ++k) out[kN + k] = W_.data()[k];
+    pose_.SaveState(out + kN + W_.size());
+  }
+  void LoadState(const T* in) {
+    for (int i = 0; i < kN; ++i) sync_integral_[i] = in[i];
+    for (Eigen::Index k = 0; k < W_.size(); ++k) W_.data()[k] = in[kN + k];
+    pose_.LoadState(model_, in + kN + W_.size());
+  }
+
   const char* name() const override { return SlidingModeKindName(opt_.kind); }
 
   std::vector<std::string> LogNames() const override {

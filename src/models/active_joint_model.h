@@ -103,48 +103,43 @@ class ActiveJointModel {
   // configuration there; otherwise *X is left unchanged and the status says
   // why (never a silently wrong pose). Newton stops once a step is below
   // opt.tolerance, the step is applied, and quadratic convergence leaves an
-  // error of order tolerance^2. For a scalar with derivatives (a Jet), one
-  // more step makes them the exact implicit derivative dX/dtheta.
+  // error of order tolerance^2. For a scalar with derivatives (a Jet, a
+  // reverse-mode variable) Newton runs on the values alone, and one more step
+  // in T at the solution x*, x = x* - (dPhi/dX)^-1 Phi(theta, x*), gives the
+  // derivatives: exactly the implicit ones, dX/dtheta = -(dPhi/dX)^-1 dPhi/dtheta.
   FkStatus ForwardKinematics(const VecA& theta, VecX* X, const FkOptions& opt = {},
                              Pose* pose = nullptr) const {
-    using std::abs;
     Pose local;
     Pose& q = pose ? *pose : local;
-    VecX x = *X;
-    int extra = std::is_floating_point<T>::value ? 0 : 1;
-    bool converged = false;
-    for (int it = 0; it < opt.max_iterations; ++it) {
-      mech_.CalcPose(theta, x, &q, /*with_psi=*/false);
-      if (converged && extra-- <= 0) break;
-      const VecX step = q.J_closure_inv * q.residual;
-      x -= step;
-      T step_norm = T(0);
-      for (int k = 0; k < kNX; ++k) {
-        if (abs(step[k]) > step_norm) step_norm = abs(step[k]);
-      }
-      if (!(step_norm == step_norm)) return FkStatus::kNonFinite;
-      if (step_norm < T(opt.tolerance)) converged = true;
+    if constexpr (std::is_floating_point<T>::value) {
+      return SolveClosure(theta, X, opt, &q);
+    } else {
+      VecA theta_c;
+      VecX x = *X;
+      for (int i = 0; i < kN; ++i) theta_c[i] = Constant(theta[i]);
+      for (int j = 0; j < kNX; ++j) x[j] = Constant(x[j]);
+      const FkStatus status = SolveClosure(theta_c, &x, opt, &q);
+      if (status != FkStatus::kOk) return status;
+      x -= q.J_closure_inv * mech_.CalcClosureResidual(theta, x);
+      mech_.CalcPose(theta, x, &q);
+      *X = x;
+      return FkStatus::kOk;
     }
-    if (!converged) return FkStatus::kNoConvergence;
-    if (!(q.X == x)) mech_.CalcPose(theta, x, &q, false);
-    if (InverseConditioning(q.J_x, q.J_x_inv) < T(opt.min_conditioning)) return FkStatus::kSingular;
-    T change = T(0);
-    for (int k = 0; k < kNX; ++k) {
-      if (abs(x[k] - (*X)[k]) > change) change = abs(x[k] - (*X)[k]);
-    }
-    if (change > T(opt.max_change)) return FkStatus::kBranchJump;
-    if (!mech_.InWorkingMode(q)) return FkStatus::kWorkingModeFlip;
-    mech_.CalcPsi(&q);  // for the dynamics
-    *X = x;
-    return FkStatus::kOk;
   }
 
   // A second-order prediction of the pose after the joints move by dtheta
   // from the configuration q, X + Psi_X dtheta + H_X(dtheta, dtheta) / 2: a
   // warm start that leaves Newton one step.
+  // Newton keeps no derivative of its start, so for a scalar with
+  // derivatives the prediction is made on values alone (constants of T).
   VecX PredictPose(const Pose& q, const VecA& dtheta) const {
-    const VecO h = mech_.CalcQuadraticAcceleration(q, dtheta, dtheta);
-    return q.X + q.Psi.template bottomRows<kNX>() * dtheta + T(0.5) * h.template tail<kNX>();
+    if constexpr (std::is_floating_point<T>::value) {
+      return Predict(q, dtheta);
+    } else {
+      VecA d;
+      for (int i = 0; i < kN; ++i) d[i] = Constant(dtheta[i]);
+      return Predict(q.Constants(), d);
+    }
   }
 
   Singularity CalcSingularity(const Pose& q) const {
@@ -257,6 +252,43 @@ class ActiveJointModel {
     MatOA MP;
     for (int j = 0; j < kN; ++j) MP.col(j) = mech_.MultiplyMassOpen(q, q.Psi.col(j));
     return MP;
+  }
+
+  VecX Predict(const Pose& q, const VecA& dtheta) const {
+    const VecO h = mech_.CalcQuadraticAcceleration(q, dtheta, dtheta);
+    return q.X + q.Psi.template bottomRows<kNX>() * dtheta + T(0.5) * h.template tail<kNX>();
+  }
+
+  // Newton on the closure at theta from *X (ForwardKinematics).
+  FkStatus SolveClosure(const VecA& theta, VecX* X, const FkOptions& opt, Pose* pose) const {
+    using std::abs;
+    Pose& q = *pose;
+    VecX x = *X;
+    bool converged = false;
+    for (int it = 0; it < opt.max_iterations; ++it) {
+      mech_.CalcPose(theta, x, &q, /*with_psi=*/false);
+      if (converged) break;
+      const VecX step = q.J_closure_inv * q.residual;
+      x -= step;
+      T step_norm = T(0);
+      for (int k = 0; k < kNX; ++k) {
+        if (abs(step[k]) > step_norm) step_norm = abs(step[k]);
+      }
+      if (!(step_norm == step_norm)) return FkStatus::kNonFinite;
+      if (step_norm < T(opt.tolerance)) converged = true;
+    }
+    if (!converged) return FkStatus::kNoConvergence;
+    if (!(q.X == x)) mech_.CalcPose(theta, x, &q, false);
+    if (InverseConditioning(q.J_x, q.J_x_inv) < T(opt.min_conditioning)) return FkStatus::kSingular;
+    T change = T(0);
+    for (int k = 0; k < kNX; ++k) {
+      if (abs(x[k] - (*X)[k]) > change) change = abs(x[k] - (*X)[k]);
+    }
+    if (change > T(opt.max_change)) return FkStatus::kBranchJump;
+    if (!mech_.InWorkingMode(q)) return FkStatus::kWorkingModeFlip;
+    mech_.CalcPsi(&q);  // for the dynamics
+    *X = x;
+    return FkStatus::kOk;
   }
 
   static T InverseConditioning(const MatXX& J, const MatXX& J_inv) {

@@ -9,11 +9,13 @@
 //   static Vec<double, kNumTask> HomePose();
 //   static const char* const* TaskNames();
 //   struct Pose { VecA theta; VecX X; VecA residual; MatXX J_closure_inv;  (and Cast<U>(): the pose in scalar U)
-//                 MatXX J_x, J_x_inv; VecA J_theta, sin_rel; MatOA Psi; ... };
+//                 MatXX J_x, J_x_inv; VecA J_theta, sin_rel; MatOA Psi; ...;
+//                 Pose Constants() const;  (the same values without derivatives) };
 //   explicit Mech(const RobotParams<T>&);
 //   bool CalcInverseKinematics(const VecX& X, VecA* theta, int* chain) const;
 //   void CalcPose(theta, X, Pose*, bool with_psi = true) const;  // closure, Jacobians[, Psi]
 //   void CalcPsi(Pose*) const;                     // completes a pose made without Psi
+//   VecA CalcClosureResidual(theta, X) const;      // Pose::residual alone
 //   VecO CalcQuadraticAcceleration(const Pose&, v, w) const;          // dPsi[v] w
 //   VecO MultiplyMassOpen(const Pose&, x) const;                      // M_O x
 //   VecO MultiplyCoriolisOpen(const Pose&, dq_O, x) const;            // C_O x

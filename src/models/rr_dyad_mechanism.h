@@ -111,6 +111,32 @@ class RrDyadMechanism {
       q.psi_valid = psi_valid;
       return q;
     }
+
+    // The same configuration as constants of T (values kept, derivatives
+    // dropped): what a warm start is made from.
+    Pose Constants() const {
+      auto c = [](const auto& m) { return m.unaryExpr([](const T& x) { return Constant(x); }).eval(); };
+      Pose q = *this;
+      q.theta = c(theta);
+      q.X = c(X);
+      for (int i = 0; i < kNumActive; ++i) {
+        q.B[i] = c(B[i]);
+        q.C[i] = c(C[i]);
+        q.e_theta[i] = c(e_theta[i]);
+        q.u[i] = c(u[i]);
+        q.n[i] = c(n[i]);
+        q.dC[i] = c(dC[i]);
+      }
+      q.sin_rel = c(sin_rel);
+      q.cos_rel = c(cos_rel);
+      q.residual = c(residual);
+      q.J_closure_inv = c(J_closure_inv);
+      q.J_x = c(J_x);
+      q.J_theta = c(J_theta);
+      q.J_x_inv = c(J_x_inv);
+      q.Psi = c(Psi);
+      return q;
+    }
   };
 
   static RobotParams<double> DefaultParams() { return Platform::DefaultParams(); }
@@ -195,6 +221,21 @@ class RrDyadMechanism {
     q->J_closure_inv = q->J_x_inv * closure_scale.asDiagonal();
     q->psi_valid = false;
     if (with_psi) CalcPsi(q);
+  }
+
+  // The loop closure Phi(theta, X) alone, as Pose::residual (for the
+  // implicit derivative of forward kinematics).
+  VecA CalcClosureResidual(const VecA& theta, const VecX& X) const {
+    VecA residual;
+    const Rotation rot = MakeRotation(X);
+    for (int i = 0; i < kNumActive; ++i) {
+      Vec2<T> C;
+      Mat2X dC;
+      Attachment(rot, X, i, &C, &dC);
+      const Vec2<T> r = C - (A_[i] + p_.l1 * UnitVector(theta[i]));
+      residual[i] = (r.squaredNorm() - p_.l2 * p_.l2) * T(0.5) * inv_l2_;
+    }
+    return residual;
   }
 
   // Completes a pose computed without Psi.

@@ -73,6 +73,27 @@ class ModelPoseTracker {
   }
   const typename Model::Pose& pose() const { return q_; }
 
+  // The tracker's state as numbers, for replaying single samples: whether it
+  // has a pose, then the pose's theta and X (kStateSize values). Loading
+  // rebuilds the pose from them on `model`.
+  static constexpr int kStateSize = 1 + Mech::kNumActive + Mech::kNumTask;
+  void SaveState(T* out) const {
+    out[0] = T(valid_ ? 1.0 : 0.0);
+    for (int i = 0; i < Mech::kNumActive; ++i) out[1 + i] = q_.theta[i];
+    for (int j = 0; j < Mech::kNumTask; ++j) out[1 + Mech::kNumActive + j] = q_.X[j];
+  }
+  // The pose only warm-starts Newton, which keeps no derivative of its
+  // start: it is loaded as constants.
+  void LoadState(const Model& model, const T* in) {
+    valid_ = in[0] != T(0);
+    if (!valid_) return;
+    Vec<T, Mech::kNumActive> theta;
+    Vec<T, Mech::kNumTask> X;
+    for (int i = 0; i < Mech::kNumActive; ++i) theta[i] = Constant(in[1 + i]);
+    for (int j = 0; j < Mech::kNumTask; ++j) X[j] = Constant(in[1 + Mech::kNumActive + j]);
+    model.CalcPose(theta, X, &q_);
+  }
+
  private:
   typename Model::Pose q_;
   bool valid_ = false;

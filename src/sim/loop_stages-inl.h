@@ -45,6 +45,15 @@ SimStatus StartIntegrator(const ActiveJointModel<Mech>& plant, const Disturbance
 }
 
 template <class Mech>
+void DrawNoise(const NoiseOptions& noise, LoopState<Mech>* ws) {
+  if (!noise.active()) return;
+  for (int i = 0; i < Mech::kNumActive; ++i) {
+    ws->noise_theta[i] = noise.theta_std * ws->normal(ws->rng);
+    ws->noise_dtheta[i] = noise.dtheta_std * ws->normal(ws->rng);
+  }
+}
+
+template <class Mech>
 void Measure(const ActiveJointModel<Mech>& plant, const ReferenceSamples<Mech>& ref,
              const NoiseOptions& noise, LoopState<Mech>* ws) {
   using T = typename Mech::Scalar;
@@ -67,8 +76,8 @@ void Measure(const ActiveJointModel<Mech>& plant, const ReferenceSamples<Mech>& 
   s.dtheta_meas = ws->dtheta;
   if (noise.active()) {
     for (int i = 0; i < Mech::kNumActive; ++i) {
-      s.theta_meas[i] += T(noise.theta_std * ws->normal(ws->rng));
-      s.dtheta_meas[i] += T(noise.dtheta_std * ws->normal(ws->rng));
+      s.theta_meas[i] += T(ws->noise_theta[i]);
+      s.dtheta_meas[i] += T(ws->noise_dtheta[i]);
     }
   }
 }
@@ -87,7 +96,7 @@ void Control(Controller<Mech>* controller, LoopState<Mech>* ws) {
   in.ddtheta_d = s.ddtheta_d;
   in.X_d = s.X_d;
   ws->control_ok = controller->Compute(in, &ws->tau);
-  controller->LogValues(&ws->sample.controller_state);
+  if (ws->log_controller) controller->LogValues(&ws->sample.controller_state);
 }
 
 template <class Mech>
@@ -178,6 +187,24 @@ SimStatus CheckHealth(const LoopState<Mech>& ws, const SimOptions& opt, std::str
     return SimStatus::kDiverged;
   }
   return SimStatus::kOk;
+}
+
+template <class Mech>
+void SampleAndControl(const LoopInputs<Mech>& in, Controller<Mech>* controller, LoopState<Mech>* ws) {
+  DrawNoise(in.plant_opt.noise, ws);
+  Measure(in.plant, in.ref, in.plant_opt.noise, ws);
+  Control(controller, ws);
+  HoldAndLimit(in.plant_opt.torque_limit, ws);
+}
+
+template <class Mech>
+SimStatus StepToNext(const LoopInputs<Mech>& in, LoopState<Mech>* ws, std::string* message) {
+  // Stop before crossing a singularity, keeping the log so far.
+  SimStatus status = CheckSingularity(*ws, in.opt, message);
+  if (status != SimStatus::kOk) return status;
+  // Zero-order hold over [t_k, t_k+1].
+  Advance(in.plant, in.plant_opt.disturbance, in.opt, ws);
+  return CheckHealth(*ws, in.opt, message);
 }
 
 }  // namespace fassmc

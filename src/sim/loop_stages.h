@@ -3,6 +3,7 @@
 // what earlier stages wrote and writing what later ones read. One control
 // period, from sample t_k = k h to t_{k+1}:
 //
+//   DrawNoise     the measurement noise of sample k  -> noise_theta, noise_dtheta
 //   Measure       plant state at t_k, references, singularity measures and
 //                 the noisy measurement            -> sample
 //   Control       tau_k = controller(measurement), its log values -> tau, sample
@@ -17,7 +18,10 @@
 //                 faster than sim.max_speed: stop
 //
 // InitialState and StartIntegrator set the workspace up before the first
-// sample. The stages are templated on the scalar like the rest of the loop.
+// sample. SampleAndControl (DrawNoise to HoldAndLimit) and StepToNext
+// (CheckSingularity to CheckHealth) are the two halves of a period that
+// every driver runs: Simulate, and the discrete adjoint of the tuning cost,
+// which replays single periods without the noise draws and the checks. The stages are templated on the scalar like the rest of the loop.
 // This header is part of sim/simulator.h; including either gives both.
 #pragma once
 
@@ -48,11 +52,14 @@ struct LoopState {
   // CVODE for double runs that ask for it, null for RK4. A shared_ptr binds
   // its deleter where it is made (double only), so other scalars never need CVODE.
   std::shared_ptr<CvodeIntegrator<Mech>> cvode;
-  std::mt19937_64 rng;                      // measurement noise (Measure)
+  std::mt19937_64 rng;                      // measurement noise (DrawNoise)
   std::normal_distribution<double> normal{0.0, 1.0};
+  Vec<double, Mech::kNumActive> noise_theta = Vec<double, Mech::kNumActive>::Zero();   // of sample k
+  Vec<double, Mech::kNumActive> noise_dtheta = Vec<double, Mech::kNumActive>::Zero();
   SimSample<Mech> sample;                   // sample k (Measure, Control, HoldAndLimit)
   VecA tau;                                 // the controller's torque, then the held one
   bool control_ok = false;                  // Control succeeded
+  bool log_controller = true;               // Control fills sample.controller_state
   bool step_ok = true;                      // Advance succeeded
   std::string step_error;                   // why it did not ("" when the plant's FK failed)
 };
@@ -71,18 +78,24 @@ template <class Mech>
 SimStatus StartIntegrator(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& disturbance,
                           const SimOptions& opt, LoopState<Mech>* ws, std::string* message);
 
+// The measurement noise of sample k: noise_theta_i = sigma_theta n,
+// noise_dtheta_i = sigma_dtheta n with n ~ N(0, 1) drawn from ws->rng in the
+// order theta_1, theta'_1, theta_2, ... (no draw without noise).
+template <class Mech>
+void DrawNoise(const NoiseOptions& noise, LoopState<Mech>* ws);
+
 // Sample k of the run: t_k = k h, the plant's state, pose and singularity
 // measures, the references of sample k, and the measurement the controller
-// sees, theta_meas_i = theta_i + sigma_theta n, dtheta_meas_i = theta'_i +
-// sigma_dtheta n with n ~ N(0, 1) drawn from ws->rng in the order theta_1,
-// theta'_1, theta_2, ... (no draw without noise, so the measurement is exact).
+// sees, theta + noise_theta and theta' + noise_dtheta (exactly the state
+// without noise).
 template <class Mech>
 void Measure(const ActiveJointModel<Mech>& plant, const ReferenceSamples<Mech>& ref,
              const NoiseOptions& noise, LoopState<Mech>* ws);
 
 // The control law at sample k, on the measurement and references of
-// ws->sample with period h: ws->tau, ws->control_ok, and the controller's
-// log values in ws->sample.controller_state.
+// ws->sample with period h: ws->tau, ws->control_ok, and (when
+// ws->log_controller) the controller's log values in
+// ws->sample.controller_state.
 template <class Mech>
 void Control(Controller<Mech>* controller, LoopState<Mech>* ws);
 
@@ -113,6 +126,25 @@ bool Advance(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
 // with *message naming the time. kOk otherwise.
 template <class Mech>
 SimStatus CheckHealth(const LoopState<Mech>& ws, const SimOptions& opt, std::string* message);
+
+// The fixed inputs of a run's periods.
+template <class Mech>
+struct LoopInputs {
+  const ActiveJointModel<Mech>& plant;
+  const PlantOptions& plant_opt;
+  const ReferenceSamples<Mech>& ref;
+  const SimOptions& opt;
+};
+
+// Sample k: DrawNoise, Measure, Control, HoldAndLimit.
+template <class Mech>
+void SampleAndControl(const LoopInputs<Mech>& in, Controller<Mech>* controller, LoopState<Mech>* ws);
+
+// From sample k (not the last, its controller succeeded) to k + 1:
+// CheckSingularity, Advance, CheckHealth; the first status that is not kOk,
+// with *message.
+template <class Mech>
+SimStatus StepToNext(const LoopInputs<Mech>& in, LoopState<Mech>* ws, std::string* message);
 
 }  // namespace fassmc
 

@@ -170,10 +170,10 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
   if (opt.keep_samples) result.samples.reserve(num + 1);
 
   // One control period per sample (the stages of sim/loop_stages.h).
+  ws.log_controller = opt.controller_log;
+  const LoopInputs<Mech> in{plant, plant_opt, ref, opt};
   for (ws.k = 0; ws.k <= num; ++ws.k) {
-    Measure(plant, ref, plant_opt.noise, &ws);
-    Control(controller, &ws);
-    HoldAndLimit(plant_opt.torque_limit, &ws);
+    SampleAndControl(in, controller, &ws);
     if (observer) observer(ws.sample);
     if (opt.keep_samples) result.samples.push_back(ws.sample);
     if (!ws.control_ok) {
@@ -182,12 +182,7 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
       break;
     }
     if (ws.k == num) break;
-    // Stop before crossing a singularity, keeping the log so far.
-    result.status = CheckSingularity(ws, opt, &result.message);
-    if (!result.ok()) break;
-    // Zero-order hold over [t_k, t_k+1].
-    Advance(plant, plant_opt.disturbance, opt, &ws);
-    result.status = CheckHealth(ws, opt, &result.message);
+    result.status = StepToNext(in, &ws, &result.message);
     if (!result.ok()) break;
   }
   return result;

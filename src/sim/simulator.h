@@ -47,6 +47,7 @@ struct SimOptions {
   double singularity_threshold = 1e-3;   // stop when a measure falls below
   double max_speed = 100.0;              // [rad/s]; faster is divergence
   bool keep_samples = true;              // false: only the observer sees them (cost evaluation)
+  bool controller_log = true;            // false: samples carry no controller_state (cost evaluation)
   FkOptions fk;
 
   void Validate() const;                 // throws FieldError

@@ -1,6 +1,6 @@
 // The stages of the sampled-data loop, each on its own: the initial state is
 // at rest at the offset pose, Measure copies the state exactly without noise
-// and draws the seeded noise with the given deviations, Control hands the
+// and adds the seeded noise DrawNoise draws with the given deviations, Control hands the
 // controller the measurement, HoldAndLimit clips to the limit and nothing
 // else, the checks report what they are for and nothing otherwise, Advance
 // is Rk4Step repeated (or CVODE), and the stages composed by hand are Simulate.
@@ -106,7 +106,7 @@ TEST(LoopStagesTest, MeasureWithoutNoiseCopiesTheStateAndTheReferences) {
   EXPECT_EQ(ws.rng(), fresh());
 }
 
-TEST(LoopStagesTest, MeasureDrawsTheSeededNoiseWithTheGivenDeviations) {
+TEST(LoopStagesTest, DrawNoiseAndMeasureGiveTheSeededNoiseWithTheGivenDeviations) {
   Fixture f;
   NoiseOptions noise;
   noise.theta_std = 1e-3;
@@ -120,9 +120,10 @@ TEST(LoopStagesTest, MeasureDrawsTheSeededNoiseWithTheGivenDeviations) {
   const int samples = 2000;
   for (int k = 0; k < samples; ++k) {
     ws.k = again.k = other.k = k % 100;
-    Measure(f.model, f.ref, noise, &ws);
-    Measure(f.model, f.ref, noise, &again);
-    Measure(f.model, f.ref, noise, &other);
+    for (State* w : {&ws, &again, &other}) {
+      DrawNoise(noise, w);
+      Measure(f.model, f.ref, noise, w);
+    }
     ASSERT_EQ(ws.sample.theta_meas, again.sample.theta_meas);
     ASSERT_EQ(ws.sample.dtheta_meas, again.sample.dtheta_meas);
     ASSERT_NE(ws.sample.theta_meas, other.sample.theta_meas) << "another seed, other noise";
@@ -145,6 +146,7 @@ TEST(LoopStagesTest, ControlGivesTheControllerTheMeasurementAndLogsItsValues) {
   NoiseOptions noise;
   noise.theta_std = 1e-3;
   State ws = f.Start(3, 4);
+  DrawNoise(noise, &ws);
   Measure(f.model, f.ref, noise, &ws);
   Probe probe(VecA(0.1, 0.2, 0.3));
   Control(&probe, &ws);
@@ -319,6 +321,7 @@ TEST(LoopStagesTest, TheStagesComposedByHandAreSimulate) {
   const int num = f.opt.num_samples();
   ASSERT_EQ(run.samples.size(), static_cast<size_t>(num + 1));
   for (ws.k = 0; ws.k <= num; ++ws.k) {
+    DrawNoise(p.noise, &ws);
     Measure(plant, f.ref, p.noise, &ws);
     Control(&b, &ws);
     HoldAndLimit(p.torque_limit, &ws);

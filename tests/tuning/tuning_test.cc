@@ -52,7 +52,7 @@ TEST(TuningTest, GradientEqualsCentralDifferencesOnThePaperScenario) {
     job.scenarios.resize(1);  // the paper scenario, 7 s
     if (name == "fassmc") job.groups = tuning::TunableGroups("fassmc");  // every tunable, widths and c included
     const Problem p = MakeProblem(job);
-    const tuning::GradcheckResult r = tuning::CompareGradients(GradientAtStart(p), DifferencesAtStart(p, job.fd_step));
+    const tuning::GradcheckResult r = tuning::CompareGradients(GradientAtStart(p), DifferencesAtStart(p, job.gradient.fd_step));
     EXPECT_EQ(r.entries.size(), p.tunables().size()) << name;
     EXPECT_LT(r.max_rel_error, kGradcheckTolerance) << name;
   }
@@ -66,7 +66,7 @@ TEST(TuningTest, AWrongGradientFailsTheCheck) {
   job.scenarios[0].sim.duration = 1.0;
   const Problem p = MakeProblem(job);
   const std::vector<double> grad = GradientAtStart(p);
-  const std::vector<double> fd = DifferencesAtStart(p, job.fd_step);
+  const std::vector<double> fd = DifferencesAtStart(p, job.gradient.fd_step);
   EXPECT_LT(tuning::CompareGradients(grad, fd).max_rel_error, kGradcheckTolerance) << "the exact gradient passes";
   int perturbed = 0;
   for (size_t k = 0; k < grad.size(); ++k) {

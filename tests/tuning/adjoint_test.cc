@@ -1,0 +1,141 @@
+// The discrete adjoint: its gradient equals the forward-mode (Jet) gradient
+// to rounding and central differences to the gradient check's tolerance, for
+// every tunable of fassmc (41) and smc_bl (12) on the 7 s paper scenario and
+// on a two-scenario job with the smooth worst case; checkpointing changes
+// nothing; a wrong stage derivative is caught.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "io/tuning_config.h"
+#include "models/registry.h"
+#include "tuning/gradcheck.h"
+#include "tuning/problem.h"
+
+namespace fassmc {
+namespace {
+
+using Problem = tuning::TuningProblem<MechanismTag<ThreeRrr>>;
+using tuning::GradientMethod;
+
+TuningJob Job(const std::string& name) {
+  TuningJob job = ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/tuning/" + name + ".json");
+  job.groups = tuning::TunableGroups(job.base.controller.name());  // every tunable
+  return job;
+}
+
+Problem MakeProblem(const TuningJob& job, tuning::GradientOptions g = {}) {
+  return Problem(job.base.robot, job.base.controller, tuning::MakeTunables(job.base.controller, job.groups, job.bounds),
+                 job.scenarios, job.cost, 0, g);
+}
+
+std::vector<double> Gradient(const Problem& p, GradientMethod m, tuning::AdjointStats* stats = nullptr) {
+  std::vector<double> grad;
+  std::string why;
+  p.CostAndGradient(m, tuning::StartVector(p.tunables()), &grad, &why, stats);
+  EXPECT_TRUE(why.empty()) << why;
+  return grad;
+}
+
+// max_k |a_k - b_k| / max(|a_k|, |b_k|), components below 1e-14 |a|_inf
+// counting as agreement.
+double MaxRelative(const std::vector<double>& a, const std::vector<double>& b) {
+  double scale = 0.0;
+  for (double v : a) scale = std::max(scale, std::abs(v));
+  double worst = 0.0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    const double m = std::max({std::abs(a[k]), std::abs(b[k]), 1e-14 * scale});
+    if (m > 0) worst = std::max(worst, std::abs(a[k] - b[k]) / m);
+  }
+  return worst;
+}
+
+// To rounding: what two exact derivatives of the same computation share.
+constexpr double kForwardTolerance = 1e-9;
+constexpr double kCentralTolerance = 1e-6;
+
+// Every tunable of fassmc (41) and smc_bl (12), 7 s paper scenario (central
+// differences for the same are in tuning_test: the adjoint is the default).
+TEST(AdjointTest, EqualsForwardModeOnThePaperScenario) {
+  for (const std::string name : {"fassmc", "smc_bl"}) {
+    TuningJob job = Job(name);
+    job.scenarios.resize(1);
+    const Problem p = MakeProblem(job);
+    EXPECT_EQ(p.dimension(), name == "fassmc" ? 41 : 12);
+    const std::vector<double> adjoint = Gradient(p, GradientMethod::kAdjoint);
+    const std::vector<double> forward = Gradient(p, GradientMethod::kForward);
+    EXPECT_LT(MaxRelative(adjoint, forward), kForwardTolerance) << name;
+  }
+}
+
+// Two scenarios (the paper plant and the payload) combined by the smooth
+// worst case: the aggregate's weights enter the gradient too.
+TEST(AdjointTest, EqualsForwardModeAndCentralDifferencesOnTheSmoothWorstCase) {
+  TuningJob job = Job("fassmc");
+  ASSERT_EQ(job.scenarios.size(), 2u);
+  job.cost.aggregate = tuning::CostAggregate::kLogSumExp;
+  job.cost.temperature = 0.5;
+  const Problem p = MakeProblem(job);
+  const std::vector<double> adjoint = Gradient(p, GradientMethod::kAdjoint);
+  EXPECT_LT(MaxRelative(adjoint, Gradient(p, GradientMethod::kForward)), kForwardTolerance);
+  const auto central = tuning::CalcCentralDifferences(
+      [&](const std::vector<double>& x) {
+        std::string why;
+        return p.Cost(x, &why);
+      },
+      tuning::StartVector(p.tunables()), job.gradient.fd_step);
+  EXPECT_LT(tuning::CompareGradients(adjoint, central).max_rel_error, kCentralTolerance);
+}
+
+// Under a memory bound the sweep recomputes segments from checkpoints: the
+// same gradient to the last bit, and it kept no more than the bound.
+TEST(AdjointTest, CheckpointingKeepsWithinTheBoundAndChangesNothing) {
+  TuningJob job = Job("smc_bl");
+  job.scenarios.resize(1);
+  tuning::AdjointStats all, bounded;
+  const std::vector<double> whole = Gradient(MakeProblem(job), GradientMethod::kAdjoint, &all);
+  tuning::GradientOptions g;
+  g.max_memory_mb = 0.5;
+  const std::vector<double> segmented = Gradient(MakeProblem(job, g), GradientMethod::kAdjoint, &bounded);
+  EXPECT_EQ(all.segments, 1);
+  EXPECT_GT(bounded.segments, 1);
+  EXPECT_EQ(all.samples, 7001);
+  EXPECT_DOUBLE_EQ(all.stored_bytes, all.bytes_per_sample * all.samples);
+  EXPECT_LE(bounded.stored_bytes, 0.5 * 1024 * 1024);
+  EXPECT_EQ(whole, segmented);
+}
+
+// The 7 s FASSMC paper run with 125 rules keeps under 50 MB.
+TEST(AdjointTest, ThePaperRunWith125RulesKeepsUnder50MB) {
+  TuningJob job = Job("fassmc");
+  job.scenarios.resize(1);
+  tuning::AdjointStats stats;
+  Gradient(MakeProblem(job), GradientMethod::kAdjoint, &stats);
+  EXPECT_EQ(stats.segments, 1);
+  EXPECT_LT(stats.stored_bytes, 50.0 * 1024 * 1024);
+  // z_k: theta, dtheta, X, the previous torque and its flag, the integrals,
+  // W (125 x 3) and the model pose tracker; then the noise.
+  EXPECT_EQ(stats.state_size, 3 + 3 + 3 + 3 + 1 + 3 + 375 + 7 + 6);
+}
+
+// A derivative made wrong in one stage by a tenth of a percent: the
+// comparison with forward mode fails. (Measure records only the singularity
+// measures, which the cost never reads, and HoldAndLimit records nothing
+// within the limit: they have no derivative to get wrong here.)
+TEST(AdjointTest, AWrongStageDerivativeFailsTheCheck) {
+  TuningJob job = Job("smc_bl");
+  job.scenarios.resize(1);
+  const std::vector<double> forward = Gradient(MakeProblem(job), GradientMethod::kForward);
+  for (const auto stage : {tuning::AdjointStage::kControl, tuning::AdjointStage::kCost, tuning::AdjointStage::kAdvance}) {
+    tuning::GradientOptions g;
+    g.fault = {stage, 1.001};
+    const std::vector<double> wrong = Gradient(MakeProblem(job, g), GradientMethod::kAdjoint);
+    EXPECT_GT(MaxRelative(wrong, forward), 1e3 * kForwardTolerance) << static_cast<int>(stage);
+  }
+}
+
+}  // namespace
+}  // namespace fassmc

@@ -1,0 +1,354 @@
+// The discrete adjoint of one scenario's tuning cost: J_s and its gradient
+// with respect to every tunable at the price of one forward run and one
+// backward sweep, whatever the number of tunables.
+//
+// The closed loop is a map from the state z_k at sample t_k (plant angles,
+// velocities and pose X, the previous torque the cost needs, the
+// controller's integrals, weights W and model pose) to z_{k+1}, with a cost
+// contribution L_k (tuning/cost.h), all depending on the tunables p:
+//   z_{k+1} = F_k(z_k, p),  J_s = sum_k L_k(z_k, p),  z_0 independent of p.
+// The forward run (double) keeps each z_k and its measurement noise; the
+// sweep goes from the last sample to the first with the adjoint
+// lambda_{num+1} = 0,
+//   lambda_k = dL_k/dz_k + (dF_k/dz_k)^T lambda_{k+1},
+//   dJ_s/dp += dL_k/dp + (dF_k/dp)^T lambda_{k+1},
+// each product by reverse-mode differentiation (tuning/reverse.h) of the
+// loop's own stages (Measure, Control, HoldAndLimit, Advance) replayed for
+// sample k alone: the same templated code as the double run and the Jets,
+// so the result is the derivative of the discrete computation, forward
+// kinematics' Newton solves (with their extra step, the implicit
+// derivative) included. It equals the forward-mode gradient to rounding.
+//
+// Memory: a stored sample is state_size doubles (about 400 for fassmc with
+// 125 rules, 3.2 kB). When the run's samples would exceed max_memory_mb,
+// the forward run keeps checkpoints every m samples instead and the sweep
+// recomputes each segment from its checkpoint (one more forward run in all).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tuning/cost.h"
+#include "tuning/reverse.h"
+
+namespace fassmc::tuning {
+
+// The stages a replayed sample records, in order.
+enum class AdjointStage { kNone, kMeasure, kControl, kHoldAndLimit, kCost, kAdvance };
+inline constexpr int kNumAdjointStages = 5;
+
+struct AdjointOptions {
+  double max_memory_mb = 256.0;  // what the sweep may keep per scenario run
+  // A fault to inject, for tests that the gradient checks catch a wrong
+  // stage derivative: every partial derivative `stage` records is
+  // multiplied by `factor` (kNone: none).
+  struct Fault {
+    AdjointStage stage = AdjointStage::kNone;
+    double factor = 1.0;
+  } fault;
+};
+
+// What a sweep kept, for reports.
+struct AdjointStats {
+  int samples = 0;               // control samples of the run
+  int state_size = 0;            // numbers kept per sample (state and noise)
+  double bytes_per_sample = 0.0;
+  double stored_bytes = 0.0;     // what was kept at most: samples and checkpoints
+  int segments = 1;              // 1: every sample kept; more: checkpointed, each recomputed once
+};
+
+// J_s of scenario `sc` (exactly ScenarioCost's, in double) and, in *grad,
+// dJ_s/dvalues (one entry per tunable, with respect to its value, not x).
+// On a failed run: failure_cost, *reason, and a zero gradient.
+template <class Tag>
+double ScenarioCostAndAdjoint(const RobotParams<double>& robot, const ControllerOptions& base,
+                              const std::vector<Tunable>& tunables, const std::vector<double>& values,
+                              const TuningScenario& sc, const CostOptions& cost, const AdjointOptions& opt,
+                              std::vector<double>* grad, std::string* reason, AdjointStats* stats = nullptr);
+
+namespace internal {
+
+// The layout of a stored sample: z_k, then the noise of sample k.
+template <int kN, int kNX>
+struct SampleLayout {
+  int controller = 0;   // the controller's state size
+  static constexpr int kTheta = 0, kDtheta = kN, kX = 2 * kN, kPrevTau = 2 * kN + kNX, kHavePrev = 3 * kN + kNX;
+  static constexpr int kController = kHavePrev + 1;
+  int state() const { return kController + controller; }  // z_k
+  int noise() const { return state(); }                   // noise_theta, then noise_dtheta
+  int size() const { return state() + 2 * kN; }
+};
+
+// The double run: the loop's workspace, the controller and the cost so far.
+template <class Mech>
+struct ForwardRun {
+  LoopState<Mech> ws;
+  SlidingModeController<Mech> controller;
+  CostAccumulator<Mech> acc;
+
+  // Writes z_k (before sample k) into row.
+  template <class Layout>
+  void Save(const Layout& L, double* row) const {
+    constexpr int kN = Mech::kNumActive, kNX = Mech::kNumTask;
+    for (int i = 0; i < kN; ++i) {
+      row[L.kTheta + i] = ws.theta[i];
+      row[L.kDtheta + i] = ws.dtheta[i];
+    }
+    for (int j = 0; j < kNX; ++j) row[L.kX + j] = ws.q.X[j];
+    bool have_prev = false;
+    acc.SaveState(row + L.kPrevTau, &have_prev);
+    row[L.kHavePrev] = have_prev ? 1.0 : 0.0;
+    controller.SaveState(row + L.kController);
+  }
+};
+
+template <class Tag>
+class Adjoint {
+ public:
+  using MechD = typename Tag::template Of<double>;
+  using MechV = typename Tag::template Of<ad::Var>;
+  using Var = ad::Var;
+  static constexpr int kN = MechD::kNumActive, kNX = MechD::kNumTask;
+  using Layout = SampleLayout<kN, kNX>;
+
+  Adjoint(const RobotParams<double>& robot, const ControllerOptions& base, const std::vector<Tunable>& tunables,
+          const TuningScenario& sc, const CostOptions& cost, const AdjointOptions& opt)
+      : base_(base), tunables_(tunables), sc_(sc), cost_(cost), opt_(opt),
+        model_(robot), plant_(sc.plant_params), model_v_(robot.Cast<Var>()),
+        plant_v_(sc.plant_params.Cast<Var>()) {
+    sim_ = sc.sim;
+    sim_.keep_samples = false;
+    sim_.controller_log = false;
+  }
+
+  double Run(const std::vector<double>& values, std::vector<double>* grad, std::string* reason,
+             AdjointStats* stats);
+
+ private:
+  // The double run from `f` over samples [k0, k1): each z_k and noise into
+  // rows (when given, row k - k0), a copy of f every m samples into
+  // checkpoints (when given). kOk, or why the run stopped.
+  SimStatus Periods(int k0, int k1, ForwardRun<MechD>* f, std::vector<double>* rows,
+                    std::vector<ForwardRun<MechD>>* checkpoints, int m, std::string* message) const;
+  // One sample replayed on the tape from its stored row: lambda (lambda_{k+1}
+  // on entry, lambda_k on return) and the gradient's share of sample k.
+  void Replay(int k, const double* row, std::vector<double>* lambda, std::vector<double>* grad);
+
+  const ControllerOptions& base_;
+  const std::vector<Tunable>& tunables_;
+  const TuningScenario& sc_;
+  const CostOptions& cost_;
+  AdjointOptions opt_;
+  SimOptions sim_;
+  const ActiveJointModel<MechD> model_, plant_;
+  const ActiveJointModel<MechV> model_v_, plant_v_;
+  ReferenceSamples<MechD> ref_;
+  Layout layout_;
+  int num_ = 0;
+  // The replay's workspace (Var): reused from sample to sample.
+  std::optional<SlidingModeController<MechV>> controller_v_;
+  std::optional<CostAccumulator<MechV>> acc_v_;
+  std::optional<LoopState<MechV>> ws_v_;
+  ReferenceSamples<MechV> ref_v_;
+  std::vector<double> values_;
+  ad::Tape tape_;
+  std::vector<double> adj_;
+  std::vector<Var> params_, in_, out_;
+};
+
+template <class Tag>
+SimStatus Adjoint<Tag>::Periods(int k0, int k1, ForwardRun<MechD>* f, std::vector<double>* rows,
+                                std::vector<ForwardRun<MechD>>* checkpoints, int m, std::string* message) const {
+  const LoopInputs<MechD> in{plant_, sc_.plant, ref_, sim_};
+  LoopState<MechD>& ws = f->ws;
+  for (int k = k0; k < k1; ++k) {
+    ws.k = k;
+    if (checkpoints && k % m == 0) checkpoints->push_back(*f);
+    double* row = rows ? rows->data() + static_cast<size_t>(k - k0) * layout_.size() : nullptr;
+    if (row) f->Save(layout_, row);
+    SampleAndControl(in, &f->controller, &ws);
+    if (row) {
+      for (int i = 0; i < kN; ++i) {
+        row[layout_.noise() + i] = ws.noise_theta[i];
+        row[layout_.noise() + kN + i] = ws.noise_dtheta[i];
+      }
+    }
+    f->acc.Add(ws.sample);
+    if (!ws.control_ok) {
+      *message = f->controller.error();
+      return SimStatus::kControllerFailed;
+    }
+    if (k == num_) break;
+    const SimStatus status = StepToNext(in, &ws, message);
+    if (status != SimStatus::kOk) return status;
+  }
+  return SimStatus::kOk;
+}
+
+template <class Tag>
+void Adjoint<Tag>::Replay(int k, const double* row, std::vector<double>* lambda, std::vector<double>* grad) {
+  const Layout& L = layout_;
+  const int ns = L.state();
+  tape_.Clear();
+  // The tunables and z_k, inputs of this sample's tape.
+  for (size_t j = 0; j < values_.size(); ++j) params_[j] = Var::Input(values_[j]);
+  ApplyTunables(tunables_, params_, &*controller_v_);
+  for (int i = 0; i < ns; ++i) in_[i] = Var::Input(row[i]);
+  LoopState<MechV>& ws = *ws_v_;
+  ws.k = k;
+  Vec<Var, kNX> X;
+  for (int i = 0; i < kN; ++i) {
+    ws.theta[i] = in_[L.kTheta + i];
+    ws.dtheta[i] = in_[L.kDtheta + i];
+    ws.noise_theta[i] = row[L.noise() + i];
+    ws.noise_dtheta[i] = row[L.noise() + kN + i];
+  }
+  for (int j = 0; j < kNX; ++j) X[j] = in_[L.kX + j];
+  plant_v_.CalcPose(ws.theta, X, &ws.q);
+  acc_v_->LoadState(&in_[L.kPrevTau], row[L.kHavePrev] != 0.0);
+  controller_v_->LoadState(&in_[L.kController]);
+  // Sample k as the double run made it, then the step to k + 1.
+  // Each stage's records, for a fault injected in tests.
+  int begin[kNumAdjointStages + 1];
+  begin[0] = tape_.size();
+  Measure(plant_v_, ref_v_, sc_.plant.noise, &ws);
+  begin[1] = tape_.size();
+  Control(&*controller_v_, &ws);
+  begin[2] = tape_.size();
+  HoldAndLimit(sc_.plant.torque_limit, &ws);
+  begin[3] = tape_.size();
+  acc_v_->Add(ws.sample);
+  const Var cost = acc_v_->Value();
+  begin[4] = tape_.size();
+  const bool last = k == num_;
+  if (!last) {
+    Advance(plant_v_, sc_.plant.disturbance, sim_, &ws);
+    for (int i = 0; i < kN; ++i) {
+      out_[L.kTheta + i] = ws.theta[i];
+      out_[L.kDtheta + i] = ws.dtheta[i];
+      out_[L.kPrevTau + i] = ws.sample.tau[i];
+    }
+    for (int j = 0; j < kNX; ++j) out_[L.kX + j] = ws.q.X[j];
+    out_[L.kHavePrev] = Var(1.0);
+    controller_v_->SaveState(&out_[L.kController]);
+  }
+  begin[5] = tape_.size();
+  if (opt_.fault.stage != AdjointStage::kNone) {
+    const int st = static_cast<int>(opt_.fault.stage) - 1;
+    tape_.ScalePartials(begin[st], begin[st + 1], opt_.fault.factor);
+  }
+  // Seeds: 1 on L_k, lambda_{k+1} on z_{k+1}; one sweep gives both products.
+  adj_.assign(tape_.size(), 0.0);
+  if (!cost.constant()) adj_[cost.index()] += 1.0;
+  if (!last) {
+    for (int i = 0; i < ns; ++i) {
+      if (!out_[i].constant()) adj_[out_[i].index()] += (*lambda)[i];
+    }
+  }
+  tape_.Sweep(&adj_);
+  for (int i = 0; i < ns; ++i) (*lambda)[i] = adj_[in_[i].index()];
+  for (size_t j = 0; j < values_.size(); ++j) (*grad)[j] += adj_[params_[j].index()];
+}
+
+template <class Tag>
+double Adjoint<Tag>::Run(const std::vector<double>& values, std::vector<double>* grad, std::string* reason,
+                         AdjointStats* stats) {
+  grad->assign(values.size(), 0.0);
+  values_ = values;
+  auto fail = [&](const std::string& why) {
+    *reason = sc_.name + ": " + why;
+    grad->assign(values.size(), 0.0);
+    return cost_.failure_cost;
+  };
+  // The double run's set-up, as Simulate's.
+  std::string message;
+  SimStatus status = CalcReferences(model_, sc_.trajectory, sim_, &ref_, &message);
+  if (status != SimStatus::kOk) return fail(SimStatusName(status) + std::string(" (") + message + ")");
+  if (sim_.integrator != IntegratorType::kRk4) {
+    return fail(std::string(SimStatusName(SimStatus::kIntegratorFailed)) +
+                " (sim.integrator: the adjoint differentiates rk4 runs only)");
+  }
+  num_ = sim_.num_samples();
+  SlidingModeController<MechD> controller(model_, base_.sliding_mode);
+  ApplyTunables(tunables_, values, &controller);
+  controller.Reset();
+  ForwardRun<MechD> start{LoopState<MechD>(sc_.plant.noise.seed), controller,
+                          CostAccumulator<MechD>(cost_, 1.0 / sim_.control_rate_hz, sim_.duration)};
+  start.ws.log_controller = false;
+  status = InitialState(plant_, ref_, sim_, &start.ws, &message);
+  if (status != SimStatus::kOk) return fail(SimStatusName(status) + std::string(" (") + message + ")");
+  layout_.controller = controller.StateSize();
+
+  // Keep every sample when they fit, else checkpoints every m samples.
+  const int samples = num_ + 1;
+  const double row_bytes = 8.0 * layout_.size();
+  const double checkpoint_bytes = sizeof(ForwardRun<MechD>) + 16.0 * layout_.controller;
+  const double budget = opt_.max_memory_mb * 1024.0 * 1024.0;
+  int m = samples;
+  if (row_bytes * samples > budget) m = static_cast<int>(std::ceil(std::sqrt(samples * checkpoint_bytes / row_bytes)));
+  const int segments = (samples + m - 1) / m;
+  const double stored = row_bytes * m + (segments > 1 ? checkpoint_bytes * segments : 0.0);
+  if (stored > budget) {
+    return fail("tuning.max_memory_mb = " + std::to_string(opt_.max_memory_mb) + " is too small for " +
+                std::to_string(samples) + " samples (at least " + std::to_string(stored / 1048576.0) + " MB)");
+  }
+  if (stats) *stats = {samples, layout_.size(), row_bytes, stored, segments};
+
+  // The forward run: J_s, and what the sweep needs.
+  std::vector<double> rows;
+  std::vector<ForwardRun<MechD>> checkpoints;
+  rows.resize(static_cast<size_t>(m) * layout_.size());
+  ForwardRun<MechD> f = start;
+  status = segments == 1 ? Periods(0, samples, &f, &rows, nullptr, m, &message)
+                         : Periods(0, samples, &f, nullptr, &checkpoints, m, &message);
+  if (status != SimStatus::kOk) return fail(SimStatusName(status) + std::string(" (") + message + ")");
+  const double J = f.acc.Value();
+  if (!std::isfinite(J)) return fail("non-finite cost");
+
+  // The replay's workspace: the controller and cost in Var, the references as constants.
+  controller_v_.emplace(model_v_, base_.sliding_mode);
+  controller_v_->Reset();
+  acc_v_.emplace(cost_, 1.0 / sim_.control_rate_hz, sim_.duration);
+  ws_v_.emplace(sc_.plant.noise.seed);
+  ws_v_->h = 1.0 / sim_.control_rate_hz;
+  ws_v_->log_controller = false;
+  ref_v_ = {};
+  for (int k = 0; k < samples; ++k) {
+    ref_v_.theta.push_back(ref_.theta[k].template cast<Var>());
+    ref_v_.dtheta.push_back(ref_.dtheta[k].template cast<Var>());
+    ref_v_.ddtheta.push_back(ref_.ddtheta[k].template cast<Var>());
+    ref_v_.X.push_back(ref_.X[k].template cast<Var>());
+  }
+  params_.assign(values.size(), Var());
+  in_.assign(layout_.state(), Var());
+  out_.assign(layout_.state(), Var());
+  ad::TapeScope scope(&tape_);
+
+  // The sweep, segment by segment from the last (one segment: the rows kept).
+  std::vector<double> lambda(layout_.state(), 0.0);
+  for (int s = segments - 1; s >= 0; --s) {
+    const int k0 = s * m, k1 = std::min(samples, k0 + m);
+    if (segments > 1) {
+      ForwardRun<MechD> g = checkpoints[s];
+      Periods(k0, k1, &g, &rows, nullptr, m, &message);
+    }
+    for (int k = k1 - 1; k >= k0; --k) {
+      Replay(k, rows.data() + static_cast<size_t>(k - k0) * layout_.size(), &lambda, grad);
+    }
+  }
+  return J;
+}
+
+}  // namespace internal
+
+template <class Tag>
+double ScenarioCostAndAdjoint(const RobotParams<double>& robot, const ControllerOptions& base,
+                              const std::vector<Tunable>& tunables, const std::vector<double>& values,
+                              const TuningScenario& sc, const CostOptions& cost, const AdjointOptions& opt,
+                              std::vector<double>* grad, std::string* reason, AdjointStats* stats) {
+  internal::Adjoint<Tag> adjoint(robot, base, tunables, sc, cost, opt);
+  return adjoint.Run(values, grad, reason, stats);
+}
+
+}  // namespace fassmc::tuning
