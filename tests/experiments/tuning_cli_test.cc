@@ -57,10 +57,39 @@ TEST_F(TuningCliTest, GradcheckWritesTheTableAndAgrees) {
   const json g = json::parse(std::ifstream(out));
   EXPECT_EQ(g["tunables"].size(), 3u + 3 + 1 + 3 + 1 + 15 + 15);
   for (const auto& t : g["tunables"]) {
-    for (const char* k : {"name", "ad", "fd", "rel_error"}) EXPECT_TRUE(t.contains(k)) << k;
+    for (const char* k : {"name", "ad", "forward", "fd", "rel_error", "rel_error_forward"}) EXPECT_TRUE(t.contains(k)) << k;
   }
+  // The default gradient is the adjoint: it agrees with central differences
+  // to the check's tolerance and with forward mode to rounding.
+  EXPECT_EQ(g["gradient"], "adjoint");
   EXPECT_LT(g["max_rel_error"].get<double>(), 1e-6);
+  EXPECT_LT(g["max_rel_error_forward"].get<double>(), 1e-9);
+  for (const char* k : {"cost_s", "gradient_s", "forward_s", "fd_s"}) {
+    EXPECT_GT(g["timing"][k].get<double>(), 0.0) << k;
+  }
+  EXPECT_EQ(g["adjoint_memory"]["samples"], 1001);
   EXPECT_NE(o.out.find("widths[2][4]"), std::string::npos);
+}
+
+// tuning.gradient chooses the method gradcheck reports as `ad`.
+TEST_F(TuningCliTest, GradcheckReportsTheChosenGradientMethod) {
+  const std::string cfg = With("experiments/tuning/smc_bl.json", [](json& j) {
+    j["sim"]["duration"] = 0.5;
+    j["tuning"]["gradient"] = "forward";
+  }, "f.json");
+  const std::string out = (dir_ / "f_grad.json").string();
+  const Outcome o = Run("gradcheck --config '" + cfg + "' --out '" + out + "'");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json g = json::parse(std::ifstream(out));
+  EXPECT_EQ(g["gradient"], "forward");
+  EXPECT_EQ(g["max_rel_error_forward"].get<double>(), 0.0);  // the same Jets twice
+  EXPECT_FALSE(g.contains("adjoint_memory"));
+  const Outcome bad = Run("gradcheck --config '" +
+                          With("experiments/tuning/smc_bl.json", [](json& j) { j["tuning"]["gradient"] = "reverse"; },
+                               "bad.json") + "'");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("tuning.gradient: unknown gradient method \"reverse\" (expected \"adjoint\", \"forward\" or \"central\")"),
+            std::string::npos) << bad.err;
 }
 
 // |value - golden| <= rel |golden|, naming the metric and both numbers in full.
