@@ -53,7 +53,7 @@ fassmc_add_test(adjoint_test tuning/adjoint_test.cc)
 target_link_libraries(adjoint_test PRIVATE fassmc_experiments)
 target_compile_definitions(adjoint_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-foreach(t tunables_test search_test)
+foreach(t tunables_test search_test reverse_test)
   fassmc_add_test(${t} tuning/${t}.cc)
   target_link_libraries(${t} PRIVATE fassmc_tuning)
 endforeach()

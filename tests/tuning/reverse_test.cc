@@ -1,0 +1,190 @@
+// The reverse-mode tape: every operation's derivative equals forward mode's
+// (ceres::Jet) at several points, for inputs on either side and constants
+// mixed in; a composite through Eigen (a 3x3 inverse, products, norms) gives
+// the Jet gradient in one sweep; seeds combine linearly; constants and
+// structural zeros and ones leave no record; a scope restores the tape before
+// it; scaling a range of partials changes exactly that range's share.
+#include <gtest/gtest.h>
+
+#include <ceres/jet.h>
+
+#include <cmath>
+#include <functional>
+#include <vector>
+
+#include "common/eigen_types.h"
+#include "tuning/reverse.h"
+
+namespace fassmc {
+namespace {
+
+using ad::Tape;
+using ad::TapeScope;
+using ad::Var;
+using Jet2 = ceres::Jet<double, 2>;
+
+// d f / d(x, y) at (x, y), by one sweep of the tape.
+template <class F>
+std::vector<double> TapeGradient(F&& f, double x, double y) {
+  Tape tape;
+  TapeScope scope(&tape);
+  const Var vx = Var::Input(x), vy = Var::Input(y);
+  const Var r = f(vx, vy);
+  std::vector<double> adj(tape.size(), 0.0);
+  if (!r.constant()) adj[r.index()] = 1.0;
+  tape.Sweep(&adj);
+  return {adj[vx.index()], adj[vy.index()]};
+}
+
+template <class F>
+std::vector<double> JetGradient(F&& f, double x, double y) {
+  Jet2 jx(x, 0), jy(y, 1);
+  const Jet2 r = f(jx, jy);
+  return {r.v[0], r.v[1]};
+}
+
+// f written once for both scalars, as the core's templates are.
+#define EXPECT_SAME_GRADIENT(expr, x, y)                                                             \
+  do {                                                                                               \
+    auto f = [](const auto& a, const auto& b) {                                                      \
+      using std::abs, std::acos, std::asin, std::atan, std::atan2, std::cos, std::exp, std::log,     \
+          std::pow, std::sin, std::sqrt, std::tan, std::tanh;                                        \
+      using ceres::abs, ceres::acos, ceres::asin, ceres::atan, ceres::atan2, ceres::cos, ceres::exp, \
+          ceres::log, ceres::pow, ceres::sin, ceres::sqrt, ceres::tan, ceres::tanh;                  \
+      return (expr);                                                                                 \
+    };                                                                                               \
+    const auto t = TapeGradient(f, x, y);                                                            \
+    const auto j = JetGradient(f, x, y);                                                             \
+    for (int k = 0; k < 2; ++k) EXPECT_NEAR(t[k], j[k], 1e-14 * (1 + std::abs(j[k]))) << #expr;     \
+  } while (0)
+
+TEST(ReverseTest, EveryOperationHasForwardModesDerivative) {
+  for (const auto& p : std::vector<std::pair<double, double>>{{0.3, -0.7}, {1.7, 0.4}, {-0.2, 2.5}}) {
+    const double x = p.first, y = p.second;
+    EXPECT_SAME_GRADIENT(a + b, x, y);
+    EXPECT_SAME_GRADIENT(a - b, x, y);
+    EXPECT_SAME_GRADIENT(a * b, x, y);
+    EXPECT_SAME_GRADIENT(a / b, x, y);
+    EXPECT_SAME_GRADIENT(-a + 2.0 * b - b * 3.0 + 1.0 - (4.0 - a) + a / 5.0 + 6.0 / b, x, y);
+    EXPECT_SAME_GRADIENT(sqrt(a * a + b * b), x, y);
+    EXPECT_SAME_GRADIENT(exp(a) * log(b * b), x, y);
+    EXPECT_SAME_GRADIENT(sin(a) * cos(b) + tan(a * b), x, y);
+    EXPECT_SAME_GRADIENT(tanh(a / b), x, y);
+    EXPECT_SAME_GRADIENT(acos(a / 3.0) + asin(b / 3.0) + atan(a * b), x, y);
+    EXPECT_SAME_GRADIENT(atan2(a, b) + atan2(b, a), x, y);
+    EXPECT_SAME_GRADIENT(abs(a) * abs(b), x, y);
+    EXPECT_SAME_GRADIENT(pow(a * a + 1.0, 1.5) * b, x, y);
+    EXPECT_SAME_GRADIENT(a * a * a / (b * b + 0.5), x, y);
+  }
+  // Compound assignment.
+  EXPECT_SAME_GRADIENT(([&] { auto r = a; r += b; r *= a; r -= b * b; r /= b; r *= 2.0; r /= 3.0; r += 1.0; return r; })(), 0.8, -1.3);
+}
+
+// A composite through Eigen: r = |M(x)^-1 v(x)|^2 with a 3x3 M.
+template <typename T>
+T Composite(const std::vector<T>& x) {
+  using std::cos;
+  using std::sin;
+  Mat<T, 3, 3> M;
+  M << T(2) + x[0], sin(x[1]), T(0.3), cos(x[2]), T(3) + x[1] * x[0], T(0), T(0.1), x[2], T(4);
+  Vec<T, 3> v(x[0], T(1), x[1] * x[2]);
+  const Vec<T, 3> w = M.inverse() * v;
+  return w.squaredNorm() + (M.transpose() * w).dot(v);
+}
+
+TEST(ReverseTest, ACompositeThroughEigenGivesTheJetGradientInOneSweep) {
+  const std::vector<double> x0{0.4, -0.9, 1.3};
+  Tape tape;
+  TapeScope scope(&tape);
+  std::vector<Var> x;
+  for (double v : x0) x.push_back(Var::Input(v));
+  const Var r = Composite(x);
+  std::vector<double> adj(tape.size(), 0.0);
+  adj[r.index()] = 1.0;
+  tape.Sweep(&adj);
+  using Jet3 = ceres::Jet<double, 3>;
+  std::vector<Jet3> xj;
+  for (int k = 0; k < 3; ++k) xj.emplace_back(x0[k], k);
+  const Jet3 rj = Composite(xj);
+  EXPECT_NEAR(r.value(), rj.a, 1e-15 * std::abs(rj.a));
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(adj[x[k].index()], rj.v[k], 1e-13 * (1 + std::abs(rj.v[k]))) << k;
+}
+
+TEST(ReverseTest, SeedsCombineLinearly) {
+  Tape tape;
+  TapeScope scope(&tape);
+  const Var x = Var::Input(0.7), y = Var::Input(-1.1);
+  const Var f = sin(x) * y, g = x * x + exp(y);
+  std::vector<double> adj(tape.size(), 0.0);
+  adj[f.index()] = 2.0;
+  adj[g.index()] = -3.0;
+  tape.Sweep(&adj);
+  EXPECT_NEAR(adj[x.index()], 2.0 * std::cos(0.7) * -1.1 - 3.0 * 2 * 0.7, 1e-15);
+  EXPECT_NEAR(adj[y.index()], 2.0 * std::sin(0.7) - 3.0 * std::exp(-1.1), 1e-15);
+}
+
+TEST(ReverseTest, ConstantsAndStructuralZerosAndOnesLeaveNoRecord) {
+  Tape tape;
+  TapeScope scope(&tape);
+  const Var x = Var::Input(2.0);
+  const int after_input = tape.size();
+  const Var c = Var(3.0) * Var(4.0) + sin(Var(1.0));  // constants only
+  EXPECT_TRUE(c.constant());
+  EXPECT_EQ((x * Var(1.0)).index(), x.index());
+  EXPECT_EQ((Var(1.0) * x).index(), x.index());
+  EXPECT_EQ((x + Var(0.0)).index(), x.index());
+  EXPECT_EQ((Var(0.0) + x).index(), x.index());
+  EXPECT_EQ((x - Var(0.0)).index(), x.index());
+  EXPECT_TRUE((x * Var(0.0)).constant());
+  EXPECT_EQ((x * Var(0.0)).value(), 0.0);
+  EXPECT_EQ(tape.size(), after_input);
+  EXPECT_FALSE((x * Var(2.0)).constant());
+  EXPECT_EQ(tape.size(), after_input + 1);
+  // Clear forgets the records; constants stay usable.
+  tape.Clear();
+  EXPECT_EQ(tape.size(), 1);
+  EXPECT_DOUBLE_EQ((c * Var(2.0)).value(), 2.0 * (12.0 + std::sin(1.0)));
+}
+
+TEST(ReverseTest, AScopeRestoresTheTapeBeforeIt) {
+  Tape outer, inner;
+  EXPECT_EQ(Tape::Active(), nullptr);
+  {
+    TapeScope a(&outer);
+    {
+      TapeScope b(&inner);
+      EXPECT_EQ(Tape::Active(), &inner);
+    }
+    EXPECT_EQ(Tape::Active(), &outer);
+  }
+  EXPECT_EQ(Tape::Active(), nullptr);
+}
+
+TEST(ReverseTest, ScalingARangeOfPartialsScalesItsShareOnly) {
+  Tape tape;
+  TapeScope scope(&tape);
+  const Var x = Var::Input(1.5);
+  const int begin = tape.size();
+  const Var y = x * x;  // dy/dx = 3
+  const int end = tape.size();
+  const Var z = y + sin(x);
+  tape.ScalePartials(begin, end, 2.0);
+  std::vector<double> adj(tape.size(), 0.0);
+  adj[z.index()] = 1.0;
+  tape.Sweep(&adj);
+  EXPECT_NEAR(adj[x.index()], 2.0 * 3.0 + std::cos(1.5), 1e-15);
+}
+
+TEST(ReverseTest, ValueOfAndConstantStripDerivatives) {
+  Tape tape;
+  TapeScope scope(&tape);
+  const Var x = Var::Input(0.25);
+  EXPECT_EQ(ValueOf(x), 0.25);
+  EXPECT_TRUE(Constant(x).constant());
+  EXPECT_EQ(ValueOf(Jet2(0.5, 1)), 0.5);
+  EXPECT_EQ(Constant(Jet2(0.5, 1)).v.norm(), 0.0);
+  EXPECT_EQ(ValueOf(0.75), 0.75);
+}
+
+}  // namespace
+}  // namespace fassmc
