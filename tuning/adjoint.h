@@ -239,7 +239,8 @@ void Adjoint<Tag>::Replay(int k, const double* row, std::vector<double>* lambda,
     tape_.ScalePartials(begin[st], begin[st + 1], opt_.fault.factor);
   }
   // Seeds: 1 on L_k, lambda_{k+1} on z_{k+1}; one sweep gives both products.
-  adj_.assign(tape_.size(), 0.0);
+  // adj_ is all zero between samples (Sweep leaves it so, the inputs are cleared below).
+  if (static_cast<int>(adj_.size()) < tape_.size()) adj_.resize(tape_.size(), 0.0);
   if (!cost.constant()) adj_[cost.index()] += 1.0;
   if (!last) {
     for (int i = 0; i < ns; ++i) {
@@ -247,8 +248,15 @@ void Adjoint<Tag>::Replay(int k, const double* row, std::vector<double>* lambda,
     }
   }
   tape_.Sweep(&adj_);
-  for (int i = 0; i < ns; ++i) (*lambda)[i] = adj_[in_[i].index()];
-  for (size_t j = 0; j < values_.size(); ++j) (*grad)[j] += adj_[params_[j].index()];
+  for (int i = 0; i < ns; ++i) {
+    (*lambda)[i] = adj_[in_[i].index()];
+    adj_[in_[i].index()] = 0.0;
+  }
+  for (size_t j = 0; j < values_.size(); ++j) {
+    (*grad)[j] += adj_[params_[j].index()];
+    adj_[params_[j].index()] = 0.0;
+  }
+  adj_[0] = 0.0;
 }
 
 template <class Tag>

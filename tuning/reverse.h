@@ -64,14 +64,18 @@ class Tape {
   int NewInput() { return Push(0, 0.0, 0, 0.0); }
 
   // The reverse sweep: on entry (*adjoint)[i] holds the seed of record i
-  // (sized to size()); on return, the derivative of the seeded combination
-  // with respect to record i, in particular of every input.
+  // (at least size() entries); on return, the derivative of the seeded
+  // combination with respect to every input, in the inputs' entries.
+  // Every other entry is left zero (the sink's, 0, holds garbage), so a
+  // buffer swept once needs only its inputs' entries cleared to be seeded again.
   void Sweep(std::vector<double>* adjoint) const {
-    assert(static_cast<int>(adjoint->size()) == size());
+    assert(static_cast<int>(adjoint->size()) >= size());
     double* adj = adjoint->data();
     const Record* r = records_.data();
     for (int i = size_ - 1; i > 0; --i) {
       const double g = adj[i];
+      if (r[i].a == 0 && r[i].b == 0) continue;  // an input keeps its derivative
+      adj[i] = 0.0;
       adj[r[i].a] += r[i].da * g;
       adj[r[i].b] += r[i].db * g;
     }

@@ -329,7 +329,8 @@ void CheckFields(S* obj, const FieldContext& ctx) {
 }
 
 // Copies the declared fields of `from` (scalar T) into *to (scalar U): T and
-// containers of T are converted by U(x), everything else copied.
+// containers of T are converted by U(x) (to double: their values),
+// everything else copied.
 namespace internal {
 
 template <typename V, typename T, typename U>
@@ -348,6 +349,16 @@ struct AddressCollector {
   template <typename F> void Group(const char*, const char*, F&& body) { body(this); }
 };
 
+// x in scalar U: U(x), or x's value when U is double and T carries derivatives.
+template <typename U, typename T>
+U CastScalar(const T& x) {
+  if constexpr (std::is_same_v<U, double> && !std::is_floating_point_v<T>) {
+    return ValueOf(x);
+  } else {
+    return U(x);
+  }
+}
+
 template <typename T, typename U>
 struct CastFeeder {
   const std::vector<void*>* addresses;
@@ -357,12 +368,12 @@ struct CastFeeder {
     using Target = typename Rebind<V, T, U>::type;
     Target* out = static_cast<Target*>((*addresses)[next++]);
     if constexpr (std::is_same_v<V, T> && !std::is_same_v<T, U>) {
-      *out = U(*f.value);
+      *out = CastScalar<U>(*f.value);
     } else if constexpr (std::is_same_v<V, std::vector<T>> && !std::is_same_v<T, U>) {
       out->resize(f.value->size());
-      for (size_t i = 0; i < f.value->size(); ++i) (*out)[i] = U((*f.value)[i]);
+      for (size_t i = 0; i < f.value->size(); ++i) (*out)[i] = CastScalar<U>((*f.value)[i]);
     } else if constexpr (std::is_same_v<V, Vec2<T>> && !std::is_same_v<T, U>) {
-      *out = f.value->template cast<U>();
+      *out = Vec2<U>(CastScalar<U>(f.value->x()), CastScalar<U>(f.value->y()));
     } else {
       *out = *f.value;
     }

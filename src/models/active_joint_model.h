@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cmath>
+#include <memory>
 #include <type_traits>
 
 #include "common/eigen_types.h"
@@ -70,7 +71,15 @@ class ActiveJointModel {
     T direct;
   };
 
-  explicit ActiveJointModel(const RobotParams<T>& p) : mech_(p) {}
+  // The same model in double (values only): Newton and warm starts of a
+  // scalar with derivatives run on it.
+  using ValueModel = ActiveJointModel<typename Mech::template Rebind<double>>;
+
+  explicit ActiveJointModel(const RobotParams<T>& p) : mech_(p) {
+    if constexpr (!std::is_floating_point<T>::value) {
+      values_ = std::make_shared<const ValueModel>(p.template Cast<double>());
+    }
+  }
 
   const Mech& mechanism() const { return mech_; }
   const RobotParams<T>& params() const { return mech_.params(); }
@@ -104,9 +113,10 @@ class ActiveJointModel {
   // why (never a silently wrong pose). Newton stops once a step is below
   // opt.tolerance, the step is applied, and quadratic convergence leaves an
   // error of order tolerance^2. For a scalar with derivatives (a Jet, a
-  // reverse-mode variable) Newton runs on the values alone, and one more step
-  // in T at the solution x*, x = x* - (dPhi/dX)^-1 Phi(theta, x*), gives the
-  // derivatives: exactly the implicit ones, dX/dtheta = -(dPhi/dX)^-1 dPhi/dtheta.
+  // reverse-mode variable) Newton runs on the values alone, in double, and
+  // one more step in T at the solution x*, x = x* - (dPhi/dX)^-1 Phi(theta, x*),
+  // gives the derivatives: exactly the implicit ones,
+  // dX/dtheta = -(dPhi/dX)^-1 dPhi/dtheta.
   FkStatus ForwardKinematics(const VecA& theta, VecX* X, const FkOptions& opt = {},
                              Pose* pose = nullptr) const {
     Pose local;
@@ -114,13 +124,20 @@ class ActiveJointModel {
     if constexpr (std::is_floating_point<T>::value) {
       return SolveClosure(theta, X, opt, &q);
     } else {
-      VecA theta_c;
-      VecX x = *X;
-      for (int i = 0; i < kN; ++i) theta_c[i] = Constant(theta[i]);
-      for (int j = 0; j < kNX; ++j) x[j] = Constant(x[j]);
-      const FkStatus status = SolveClosure(theta_c, &x, opt, &q);
+      Vec<double, kN> theta_d;
+      Vec<double, kNX> x_d;
+      for (int i = 0; i < kN; ++i) theta_d[i] = ValueOf(theta[i]);
+      for (int j = 0; j < kNX; ++j) x_d[j] = ValueOf((*X)[j]);
+      typename ValueModel::Pose q_d;
+      const FkStatus status = values_->ForwardKinematics(theta_d, &x_d, opt, &q_d);
       if (status != FkStatus::kOk) return status;
-      x -= q.J_closure_inv * mech_.CalcClosureResidual(theta, x);
+      VecX x;
+      MatXX J_inv;
+      for (int j = 0; j < kNX; ++j) {
+        x[j] = T(x_d[j]);
+        for (int l = 0; l < kNX; ++l) J_inv(j, l) = T(q_d.J_closure_inv(j, l));
+      }
+      x -= J_inv * mech_.CalcClosureResidual(theta, x);
       mech_.CalcPose(theta, x, &q);
       *X = x;
       return FkStatus::kOk;
@@ -136,9 +153,12 @@ class ActiveJointModel {
     if constexpr (std::is_floating_point<T>::value) {
       return Predict(q, dtheta);
     } else {
-      VecA d;
-      for (int i = 0; i < kN; ++i) d[i] = Constant(dtheta[i]);
-      return Predict(q.Constants(), d);
+      Vec<double, kN> d;
+      for (int i = 0; i < kN; ++i) d[i] = ValueOf(dtheta[i]);
+      const Vec<double, kNX> X = values_->PredictPose(q.Values(), d);
+      VecX out;
+      for (int j = 0; j < kNX; ++j) out[j] = T(X[j]);
+      return out;
     }
   }
 
@@ -259,7 +279,7 @@ class ActiveJointModel {
     return q.X + q.Psi.template bottomRows<kNX>() * dtheta + T(0.5) * h.template tail<kNX>();
   }
 
-  // Newton on the closure at theta from *X (ForwardKinematics).
+  // Newton on the closure at theta from *X (ForwardKinematics, double).
   FkStatus SolveClosure(const VecA& theta, VecX* X, const FkOptions& opt, Pose* pose) const {
     using std::abs;
     Pose& q = *pose;
@@ -298,6 +318,7 @@ class ActiveJointModel {
   }
 
   Mech mech_;
+  std::shared_ptr<const ValueModel> values_;  // scalars with derivatives only
 };
 
 }  // namespace fassmc

@@ -10,7 +10,8 @@
 //   static const char* const* TaskNames();
 //   struct Pose { VecA theta; VecX X; VecA residual; MatXX J_closure_inv;  (and Cast<U>(): the pose in scalar U)
 //                 MatXX J_x, J_x_inv; VecA J_theta, sin_rel; MatOA Psi; ...;
-//                 Pose Constants() const;  (the same values without derivatives) };
+//                 Rebind<double>::Pose Values() const;  (its values, in double) };
+//   template <typename U> using Rebind = ...;      // the same mechanism in scalar U
 //   explicit Mech(const RobotParams<T>&);
 //   bool CalcInverseKinematics(const VecX& X, VecA* theta, int* chain) const;
 //   void CalcPose(theta, X, Pose*, bool with_psi = true) const;  // closure, Jacobians[, Psi]

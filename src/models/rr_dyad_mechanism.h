@@ -52,6 +52,8 @@ template <typename T, class Platform>
 class RrDyadMechanism {
  public:
   using Scalar = T;
+  template <typename U>
+  using Rebind = RrDyadMechanism<U, Platform>;
   static constexpr int kNumActive = Platform::kNumChains;
   static constexpr int kNumTask = Platform::kNumTask;
   static constexpr int kNumOpen = 2 * kNumActive + kNumTask;
@@ -112,11 +114,13 @@ class RrDyadMechanism {
       return q;
     }
 
-    // The same configuration as constants of T (values kept, derivatives
-    // dropped): what a warm start is made from.
-    Pose Constants() const {
-      auto c = [](const auto& m) { return m.unaryExpr([](const T& x) { return Constant(x); }).eval(); };
-      Pose q = *this;
+    // The same configuration in double, values only: what a warm start is
+    // made from.
+    typename RrDyadMechanism<double, Platform>::Pose Values() const {
+      auto c = [](const auto& m) { return m.unaryExpr([](const T& x) { return ValueOf(x); }).eval(); };
+      typename RrDyadMechanism<double, Platform>::Pose q;
+      q.theta_valid = theta_valid;
+      q.psi_valid = psi_valid;
       q.theta = c(theta);
       q.X = c(X);
       for (int i = 0; i < kNumActive; ++i) {
