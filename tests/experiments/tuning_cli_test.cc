@@ -129,6 +129,10 @@ TEST_F(TuningCliTest, ARegressionJobReachesItsGoldenMetrics) {
   EXPECT_EQ(g["model"]["type"], "3rrr");
   EXPECT_TRUE(g["model"].contains("I_p"));
   EXPECT_TRUE(g["model"].contains("sigma"));
+  // Its gradients were the adjoint's (the default), and what one cost is on record.
+  EXPECT_EQ(g["gradient"], "adjoint");
+  EXPECT_EQ(g["provenance"]["gradient"], "adjoint");
+  EXPECT_GT(g["provenance"]["gradient_cost_evaluations"].get<double>(), 1.0);
   // The provenance's digest is the SHA-256 of the configuration file's bytes.
   EXPECT_EQ(g["provenance"]["config_sha256"].get<std::string>(), Sha256sum(Src("tests/regression/smc_bl_short.json")));
   const Outcome sim = Run("simulate --config '" + Src("experiments/paper/paper.json") + "' --gains '" + out + "' --out '" +
