@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "io/scenario.h"
 #include "io/tuning_config.h"
 #include "models/registry.h"
 #include "tuning/gradcheck.h"
@@ -88,6 +89,43 @@ TEST(AdjointTest, EqualsForwardModeAndCentralDifferencesOnTheSmoothWorstCase) {
       },
       tuning::StartVector(p.tunables()), job.gradient.fd_step);
   EXPECT_LT(tuning::CompareGradients(adjoint, central).max_rel_error, kCentralTolerance);
+}
+
+// What the paper job leaves out: measurement noise (replayed from the
+// stored draws), a torque limit that clips (zero derivative where it does),
+// two RK4 substeps per period.
+TEST(AdjointTest, EqualsForwardModeWithNoiseATorqueLimitAndSubsteps) {
+  TuningJob job = Job("smc_bl");
+  job.scenarios.resize(1);
+  tuning::TuningScenario& sc = job.scenarios[0];
+  sc.sim.duration = 2.0;
+  sc.sim.rk4_substeps = 2;
+  sc.plant.noise.theta_std = 1e-4;
+  sc.plant.noise.dtheta_std = 1e-3;
+  sc.plant.noise.seed = 3;
+  sc.plant.torque_limit = 20.0;  // below smc_bl's first peaks (about 45 N m)
+  const Problem p = MakeProblem(job);
+  EXPECT_LT(MaxRelative(Gradient(p, GradientMethod::kAdjoint), Gradient(p, GradientMethod::kForward)),
+            kForwardTolerance);
+}
+
+// The other mechanism: the five-bar (a point platform, 2 joints), fassmc.
+TEST(AdjointTest, EqualsForwardModeOnTheFiveBar) {
+  using FiveBarProblem = tuning::TuningProblem<MechanismTag<FiveBar>>;
+  const Scenario base = ReadScenario(std::string(FASSMC_SOURCE_DIR) + "/experiments/five_bar/five_bar.json");
+  const ControllerOptions c = base.Find("fassmc");
+  tuning::TuningScenario sc{"five_bar", MakePlantParams(base.robot, base.plant), base.plant, base.trajectory, base.sim};
+  sc.sim.duration = 2.0;
+  const FiveBarProblem p(base.robot, c, tuning::MakeTunables(c, tuning::TunableGroups("fassmc"), {}), {sc},
+                         tuning::CostOptions());
+  std::vector<double> adjoint, forward;
+  std::string why;
+  const std::vector<double> x = tuning::StartVector(p.tunables());
+  p.CostAndGradient(GradientMethod::kAdjoint, x, &adjoint, &why);
+  ASSERT_TRUE(why.empty()) << why;
+  p.CostAndGradient(GradientMethod::kForward, x, &forward, &why);
+  EXPECT_EQ(adjoint.size(), p.tunables().size());
+  EXPECT_LT(MaxRelative(adjoint, forward), kForwardTolerance);
 }
 
 // Under a memory bound the sweep recomputes segments from checkpoints: the
