@@ -25,6 +25,8 @@
 // recomputes each segment from its checkpoint (one more forward run in all).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,6 +70,26 @@ double ScenarioCostAndAdjoint(const RobotParams<double>& robot, const Controller
                               std::vector<double>* grad, std::string* reason, AdjointStats* stats = nullptr);
 
 namespace internal {
+
+// How a run of `samples` samples of row_bytes each is kept within `budget`
+// bytes: every sample (one segment) when they fit, else a checkpoint of
+// checkpoint_bytes every m samples, m about sqrt(samples checkpoint / row),
+// the least memory, with one segment's rows at a time.
+struct CheckpointPlan {
+  int m = 0;              // samples per segment
+  int segments = 1;
+  double stored = 0.0;    // bytes kept at most
+};
+inline CheckpointPlan PlanCheckpoints(int samples, double row_bytes, double checkpoint_bytes, double budget) {
+  CheckpointPlan plan;
+  plan.m = samples;
+  if (row_bytes * samples > budget) {
+    plan.m = std::max(1, static_cast<int>(std::ceil(std::sqrt(samples * checkpoint_bytes / row_bytes))));
+  }
+  plan.segments = (samples + plan.m - 1) / plan.m;
+  plan.stored = row_bytes * plan.m + (plan.segments > 1 ? checkpoint_bytes * plan.segments : 0.0);
+  return plan;
+}
 
 // The layout of a stored sample: z_k, then the noise of sample k.
 template <int kN, int kNX>
@@ -131,6 +153,9 @@ class Adjoint {
   // checkpoints (when given). kOk, or why the run stopped.
   SimStatus Periods(int k0, int k1, ForwardRun<MechD>* f, std::vector<double>* rows,
                     std::vector<ForwardRun<MechD>>* checkpoints, int m, std::string* message) const;
+  // The replay's workspace: the controller and cost in Var, the references
+  // as constants, the input and output slots.
+  void PrepareReplay(int samples);
   // One sample replayed on the tape from its stored row: lambda (lambda_{k+1}
   // on entry, lambda_k on return) and the gradient's share of sample k.
   void Replay(int k, const double* row, std::vector<double>* lambda, std::vector<double>* grad);
@@ -260,6 +285,26 @@ void Adjoint<Tag>::Replay(int k, const double* row, std::vector<double>* lambda,
 }
 
 template <class Tag>
+void Adjoint<Tag>::PrepareReplay(int samples) {
+  controller_v_.emplace(model_v_, base_.sliding_mode);
+  controller_v_->Reset();
+  acc_v_.emplace(cost_, 1.0 / sim_.control_rate_hz, sim_.duration);
+  ws_v_.emplace(sc_.plant.noise.seed);
+  ws_v_->h = 1.0 / sim_.control_rate_hz;
+  ws_v_->log_controller = false;
+  ref_v_ = {};
+  for (int k = 0; k < samples; ++k) {
+    ref_v_.theta.push_back(ref_.theta[k].template cast<Var>());
+    ref_v_.dtheta.push_back(ref_.dtheta[k].template cast<Var>());
+    ref_v_.ddtheta.push_back(ref_.ddtheta[k].template cast<Var>());
+    ref_v_.X.push_back(ref_.X[k].template cast<Var>());
+  }
+  params_.assign(values_.size(), Var());
+  in_.assign(layout_.state(), Var());
+  out_.assign(layout_.state(), Var());
+}
+
+template <class Tag>
 double Adjoint<Tag>::Run(const std::vector<double>& values, std::vector<double>* grad, std::string* reason,
                          AdjointStats* stats) {
   grad->assign(values.size(), 0.0);
@@ -291,17 +336,14 @@ double Adjoint<Tag>::Run(const std::vector<double>& values, std::vector<double>*
   // Keep every sample when they fit, else checkpoints every m samples.
   const int samples = num_ + 1;
   const double row_bytes = 8.0 * layout_.size();
-  const double checkpoint_bytes = sizeof(ForwardRun<MechD>) + 16.0 * layout_.controller;
-  const double budget = opt_.max_memory_mb * 1024.0 * 1024.0;
-  int m = samples;
-  if (row_bytes * samples > budget) m = static_cast<int>(std::ceil(std::sqrt(samples * checkpoint_bytes / row_bytes)));
-  const int segments = (samples + m - 1) / m;
-  const double stored = row_bytes * m + (segments > 1 ? checkpoint_bytes * segments : 0.0);
-  if (stored > budget) {
+  const CheckpointPlan plan = PlanCheckpoints(samples, row_bytes, sizeof(ForwardRun<MechD>) + 16.0 * layout_.controller,
+                                              opt_.max_memory_mb * 1024.0 * 1024.0);
+  const int m = plan.m, segments = plan.segments;
+  if (plan.stored > opt_.max_memory_mb * 1024.0 * 1024.0) {
     return fail("tuning.max_memory_mb = " + std::to_string(opt_.max_memory_mb) + " is too small for " +
-                std::to_string(samples) + " samples (at least " + std::to_string(stored / 1048576.0) + " MB)");
+                std::to_string(samples) + " samples (at least " + std::to_string(plan.stored / 1048576.0) + " MB)");
   }
-  if (stats) *stats = {samples, layout_.size(), row_bytes, stored, segments};
+  if (stats) *stats = {samples, layout_.size(), row_bytes, plan.stored, segments};
 
   // The forward run: J_s, and what the sweep needs.
   std::vector<double> rows;
@@ -314,23 +356,7 @@ double Adjoint<Tag>::Run(const std::vector<double>& values, std::vector<double>*
   const double J = f.acc.Value();
   if (!std::isfinite(J)) return fail("non-finite cost");
 
-  // The replay's workspace: the controller and cost in Var, the references as constants.
-  controller_v_.emplace(model_v_, base_.sliding_mode);
-  controller_v_->Reset();
-  acc_v_.emplace(cost_, 1.0 / sim_.control_rate_hz, sim_.duration);
-  ws_v_.emplace(sc_.plant.noise.seed);
-  ws_v_->h = 1.0 / sim_.control_rate_hz;
-  ws_v_->log_controller = false;
-  ref_v_ = {};
-  for (int k = 0; k < samples; ++k) {
-    ref_v_.theta.push_back(ref_.theta[k].template cast<Var>());
-    ref_v_.dtheta.push_back(ref_.dtheta[k].template cast<Var>());
-    ref_v_.ddtheta.push_back(ref_.ddtheta[k].template cast<Var>());
-    ref_v_.X.push_back(ref_.X[k].template cast<Var>());
-  }
-  params_.assign(values.size(), Var());
-  in_.assign(layout_.state(), Var());
-  out_.assign(layout_.state(), Var());
+  PrepareReplay(samples);
   ad::TapeScope scope(&tape_);
 
   // The sweep, segment by segment from the last (one segment: the rows kept).
