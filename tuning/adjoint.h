@@ -108,22 +108,41 @@ struct ForwardRun {
   LoopState<Mech> ws;
   SlidingModeController<Mech> controller;
   CostAccumulator<Mech> acc;
-
-  // Writes z_k (before sample k) into row.
-  template <class Layout>
-  void Save(const Layout& L, double* row) const {
-    constexpr int kN = Mech::kNumActive, kNX = Mech::kNumTask;
-    for (int i = 0; i < kN; ++i) {
-      row[L.kTheta + i] = ws.theta[i];
-      row[L.kDtheta + i] = ws.dtheta[i];
-    }
-    for (int j = 0; j < kNX; ++j) row[L.kX + j] = ws.q.X[j];
-    bool have_prev = false;
-    acc.SaveState(row + L.kPrevTau, &have_prev);
-    row[L.kHavePrev] = have_prev ? 1.0 : 0.0;
-    controller.SaveState(row + L.kController);
-  }
 };
+
+// z in the layout above, from the loop's workspace (theta, theta', X), the
+// cost's carried torque and the controller: the double run writes each
+// sample's row with it, the replay its outputs z_{k+1}.
+template <class Mech, class Layout>
+void SaveSample(const Layout& L, const LoopState<Mech>& ws, const SlidingModeController<Mech>& controller,
+                const CostAccumulator<Mech>& acc, typename Mech::Scalar* z) {
+  using T = typename Mech::Scalar;
+  for (int i = 0; i < Mech::kNumActive; ++i) {
+    z[L.kTheta + i] = ws.theta[i];
+    z[L.kDtheta + i] = ws.dtheta[i];
+  }
+  for (int j = 0; j < Mech::kNumTask; ++j) z[L.kX + j] = ws.q.X[j];
+  bool have_prev = false;
+  acc.SaveState(z + L.kPrevTau, &have_prev);
+  z[L.kHavePrev] = T(have_prev ? 1.0 : 0.0);
+  controller.SaveState(z + L.kController);
+}
+
+// The inverse, for the replay: the plant's pose rebuilt at (theta, X).
+template <class Mech, class Layout>
+void LoadSample(const Layout& L, const ActiveJointModel<Mech>& plant, const typename Mech::Scalar* z,
+                LoopState<Mech>* ws, SlidingModeController<Mech>* controller, CostAccumulator<Mech>* acc) {
+  using T = typename Mech::Scalar;
+  Vec<T, Mech::kNumTask> X;
+  for (int i = 0; i < Mech::kNumActive; ++i) {
+    ws->theta[i] = z[L.kTheta + i];
+    ws->dtheta[i] = z[L.kDtheta + i];
+  }
+  for (int j = 0; j < Mech::kNumTask; ++j) X[j] = z[L.kX + j];
+  plant.CalcPose(ws->theta, X, &ws->q);
+  acc->LoadState(z + L.kPrevTau, z[L.kHavePrev] != T(0));
+  controller->LoadState(z + L.kController);
+}
 
 template <class Tag>
 class Adjoint {
@@ -191,7 +210,7 @@ SimStatus Adjoint<Tag>::Periods(int k0, int k1, ForwardRun<MechD>* f, std::vecto
     ws.k = k;
     if (checkpoints && k % m == 0) checkpoints->push_back(*f);
     double* row = rows ? rows->data() + static_cast<size_t>(k - k0) * layout_.size() : nullptr;
-    if (row) f->Save(layout_, row);
+    if (row) SaveSample(layout_, ws, f->controller, f->acc, row);
     SampleAndControl(in, &f->controller, &ws);
     if (row) {
       for (int i = 0; i < kN; ++i) {
@@ -222,17 +241,11 @@ void Adjoint<Tag>::Replay(int k, const double* row, std::vector<double>* lambda,
   for (int i = 0; i < ns; ++i) in_[i] = Var::Input(row[i]);
   LoopState<MechV>& ws = *ws_v_;
   ws.k = k;
-  Vec<Var, kNX> X;
+  LoadSample(L, plant_v_, in_.data(), &ws, &*controller_v_, &*acc_v_);
   for (int i = 0; i < kN; ++i) {
-    ws.theta[i] = in_[L.kTheta + i];
-    ws.dtheta[i] = in_[L.kDtheta + i];
     ws.noise_theta[i] = row[L.noise() + i];
     ws.noise_dtheta[i] = row[L.noise() + kN + i];
   }
-  for (int j = 0; j < kNX; ++j) X[j] = in_[L.kX + j];
-  plant_v_.CalcPose(ws.theta, X, &ws.q);
-  acc_v_->LoadState(&in_[L.kPrevTau], row[L.kHavePrev] != 0.0);
-  controller_v_->LoadState(&in_[L.kController]);
   // Sample k as the double run made it, then the step to k + 1.
   // Each stage's records, for a fault injected in tests.
   int begin[kNumAdjointStages + 1];
@@ -249,14 +262,7 @@ void Adjoint<Tag>::Replay(int k, const double* row, std::vector<double>* lambda,
   const bool last = k == num_;
   if (!last) {
     Advance(plant_v_, sc_.plant.disturbance, sim_, &ws);
-    for (int i = 0; i < kN; ++i) {
-      out_[L.kTheta + i] = ws.theta[i];
-      out_[L.kDtheta + i] = ws.dtheta[i];
-      out_[L.kPrevTau + i] = ws.sample.tau[i];
-    }
-    for (int j = 0; j < kNX; ++j) out_[L.kX + j] = ws.q.X[j];
-    out_[L.kHavePrev] = Var(1.0);
-    controller_v_->SaveState(&out_[L.kController]);
+    SaveSample(L, ws, *controller_v_, *acc_v_, out_.data());  // the cost carries this sample's torque
   }
   begin[5] = tape_.size();
   if (opt_.fault.stage != AdjointStage::kNone) {

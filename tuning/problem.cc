@@ -78,24 +78,33 @@ double TuningProblem<Tag>::AdjointGradient(const std::vector<double>& x, std::ve
   for (const std::string& w : why) {
     if (!w.empty() && reason->empty()) *reason = w;
   }
-  // The aggregate's weights dJ/dJ_s, by reverse mode through Aggregate itself.
+  // dJ/dx_k = sum_s w_s dJ_s/dvalue_k dvalue_k/dx_k, the weights w_s = dJ/dJ_s
+  // and dvalue/dx by reverse mode through Aggregate and TunableValue themselves.
   ad::Tape tape;
   ad::TapeScope scope(&tape);
-  std::vector<ad::Var> Jv;
+  std::vector<ad::Var> Jv, xv, vv;
   for (double j : J) Jv.push_back(ad::Var::Input(j));
   const ad::Var total = Aggregate(Jv, cost_);
+  for (int k = 0; k < n; ++k) {
+    xv.push_back(ad::Var::Input(x[k]));
+    vv.push_back(TunableValue(tunables_[k], xv[k]));
+  }
   std::vector<double> adj(tape.size(), 0.0);
   if (!total.constant()) adj[total.index()] = 1.0;
   tape.Sweep(&adj);
-  // dJ/dx_k = sum_s w_s dJ_s/dvalue_k dvalue_k/dx_k (value = exp(x) in log space).
-  grad->assign(n, 0.0);
+  std::vector<double> w(ns);
   for (int s = 0; s < ns; ++s) {
-    const double w = adj[Jv[s].index()];
-    for (int k = 0; k < n; ++k) (*grad)[k] += w * dJ[s][k];
+    w[s] = adj[Jv[s].index()];
+    adj[Jv[s].index()] = 0.0;
   }
   for (int k = 0; k < n; ++k) {
-    if (tunables_[k].log_space) (*grad)[k] *= values[k];
+    double dvalue = 0.0;
+    for (int s = 0; s < ns; ++s) dvalue += w[s] * dJ[s][k];
+    adj[vv[k].index()] += dvalue;
   }
+  tape.Sweep(&adj);
+  grad->assign(n, 0.0);
+  for (int k = 0; k < n; ++k) (*grad)[k] = adj[xv[k].index()];
   if (!reason->empty()) grad->assign(n, 0.0);  // a failed run has no useful slope
   return total.value();
 }
