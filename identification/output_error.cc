@@ -49,7 +49,7 @@ struct WindowResidual {
     const double h = rec->period();
     for (int k = begin; k < end; ++k) {
       for (int i = 0; i < kN; ++i) tau[i] = J(rec->tau(k, i));
-      if (!Rk4Step(model, none, J(rec->t[k]), J(h), tau, &th, &dth, &pose, FkOptions{})) return false;
+      if (!Rk4Step(model, none, J(rec->t[k]), J(h), tau, &th, &dth, &pose)) return false;
       J* out = r + (k - begin) * 2 * kN;
       if (k + 1 < end) {
         for (int i = 0; i < kN; ++i) {

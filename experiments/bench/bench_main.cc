@@ -60,6 +60,22 @@ void BM_ForwardDynamicsAtPose(benchmark::State& state) {
 }
 BENCHMARK(BM_ForwardDynamicsAtPose);
 
+// The configuration at a task pose by closed-form inverse kinematics (what
+// each RK4 stage computes instead of forward kinematics).
+void BM_PoseAtTask(benchmark::State& state) {
+  using Mech = ThreeRrr<double>;
+  const ActiveJointModel<Mech> model(Mech::DefaultParams());
+  Vec<double, 3> X = Mech::HomePose();
+  X[0] += 0.01;
+  typename ActiveJointModel<Mech>::Pose q;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(X);
+    if (!model.PoseAtTask(X, nullptr, &q)) state.SkipWithError("inverse kinematics failed");
+    benchmark::DoNotOptimize(q);
+  }
+}
+BENCHMARK(BM_PoseAtTask);
+
 void BM_Rk4Step(benchmark::State& state) {
   using Mech = ThreeRrr<double>;
   const Scenario sc = PaperScenario();

@@ -59,6 +59,7 @@ class ActiveJointModel {
     VecA C_dq;   // C_a theta'
     VecA G;      // G_a
     VecA F;      // F_a
+    VecO h;      // H(theta', theta'): the open-chain acceleration the closure forces at theta'' = 0
   };
 
   // The two singularity measures (spec 1, issue "Kinematics"): `inverse` is
@@ -94,10 +95,12 @@ class ActiveJointModel {
   // Inverse kinematics with its first two time derivatives, exact:
   // X' = Psi_X theta' and X'' = Psi_X theta'' + H_X(theta', theta'), where
   // Psi_X is the task block of Psi and H the closure's quadratic term.
+  // The configuration there goes to *pose if given.
   bool InverseKinematics(const VecX& X, const VecX& dX, const VecX& ddX, VecA* theta,
-                         VecA* dtheta, VecA* ddtheta, int* chain = nullptr) const {
+                         VecA* dtheta, VecA* ddtheta, int* chain = nullptr, Pose* pose = nullptr) const {
     if (!mech_.CalcInverseKinematics(X, theta, chain)) return false;
-    Pose q;
+    Pose local;
+    Pose& q = pose ? *pose : local;
     mech_.CalcPose(*theta, X, &q);
     // Psi_X^-1 = J_theta^-1 J_x, with J_theta diagonal.
     const MatXX psi_x_inv = q.J_theta.cwiseInverse().asDiagonal() * q.J_x;
@@ -142,6 +145,22 @@ class ActiveJointModel {
       *X = x;
       return FkStatus::kOk;
     }
+  }
+
+  // The configuration at the task pose X by closed-form inverse kinematics
+  // (with Psi), each theta_i the angle nearest theta_near_i (without
+  // theta_near, q->theta is left unset: the dynamics do not need it); false,
+  // with *chain, when a chain cannot reach.
+  bool PoseAtTask(const VecX& X, const VecA* theta_near, Pose* q, int* chain = nullptr) const {
+    return mech_.CalcPoseAtTask(X, theta_near, q, chain);
+  }
+
+  // X' = Psi_X theta' and its inverse theta' = J_theta^-1 J_x X' (J_theta diagonal).
+  VecX TaskVelocity(const Pose& q, const VecA& dtheta) const {
+    return q.Psi.template bottomRows<kNX>() * dtheta;
+  }
+  VecA JointVelocity(const Pose& q, const VecX& dX) const {
+    return (q.J_x * dX).cwiseQuotient(q.J_theta);
   }
 
   // A second-order prediction of the pose after the joints move by dtheta
@@ -233,11 +252,11 @@ class ActiveJointModel {
   // All terms at once.
   Terms CalcTerms(const Pose& q, const VecA& dtheta) const {
     const VecO dq_O = q.Psi * dtheta;
-    const VecO h = mech_.CalcQuadraticAcceleration(q, dtheta, dtheta);
     Terms t;
+    t.h = mech_.CalcQuadraticAcceleration(q, dtheta, dtheta);
     t.M = q.Psi.transpose() * MassTimesPsi(q);
     t.C_dq = q.Psi.transpose() *
-             (mech_.MultiplyMassOpen(q, h) + mech_.MultiplyCoriolisOpen(q, dq_O, dq_O));
+             (mech_.MultiplyMassOpen(q, t.h) + mech_.MultiplyCoriolisOpen(q, dq_O, dq_O));
     t.G = q.Psi.transpose() * mech_.CalcGravityOpen(q);
     t.F = CalcFriction(dtheta);
     return t;
@@ -251,8 +270,15 @@ class ActiveJointModel {
 
   // theta'' = M_a^-1 (tau - C_a theta' - G_a - F_a).
   VecA CalcForwardDynamics(const Pose& q, const VecA& dtheta, const VecA& tau) const {
-    const Terms t = CalcTerms(q, dtheta);
+    return SolveAcceleration(CalcTerms(q, dtheta), tau);
+  }
+  static VecA SolveAcceleration(const Terms& t, const VecA& tau) {
     return t.M.inverse() * (tau - t.C_dq - t.G - t.F);
+  }
+
+  // X'' = Psi_X theta'' + H_X(theta', theta'), with the terms at (q, theta').
+  VecX CalcTaskAcceleration(const Pose& q, const Terms& t, const VecA& ddtheta) const {
+    return q.Psi.template bottomRows<kNX>() * ddtheta + t.h.template tail<kNX>();
   }
 
   // T = 1/2 theta'^T M_a theta'.

@@ -192,7 +192,6 @@ class RrDyadMechanism {
   // unless `with_psi` is false (Newton iterations need only the closure), Psi.
   // Meaningful for the dynamics where the residual is zero.
   void CalcPose(const VecA& theta, const VecX& X, Pose* q, bool with_psi = true) const {
-    using std::sqrt;
     // B_i depend on theta only: Newton iterations at one theta reuse them
     // (for a scalar with derivatives, always recomputed: == compares values only).
     if (!std::is_floating_point<T>::value || !q->theta_valid || !(q->theta == theta)) {
@@ -203,28 +202,45 @@ class RrDyadMechanism {
       q->theta = theta;
       q->theta_valid = true;
     }
-    q->X = X;
-    VecA closure_scale;
+    ClosePose(X, q, with_psi);
+  }
+
+  // Inverse kinematics and the configuration there (with Psi) in one pass,
+  // for integration in task coordinates: no Newton, and no trigonometry of
+  // theta. With beta_i the angle at A_i of the triangle A_i B_i C_i (law of
+  // cosines), e(theta_i) is the unit vector A_i C_i turned by sigma_i beta_i,
+  // and theta_i is the angle of that vector nearest theta_near_i (so the state
+  // stays continuous across +-pi). Without theta_near the angles themselves
+  // are not computed (q->theta is unset; the dynamics do not read it). False,
+  // with *chain set, when a chain cannot reach (or X is not finite).
+  bool CalcPoseAtTask(const VecX& X, const VecA* theta_near, Pose* q, int* chain = nullptr) const {
+    using std::atan2;
+    using std::sqrt;
     const Rotation rot = MakeRotation(X);
     for (int i = 0; i < kNumActive; ++i) {
-      Attachment(rot, X, i, &q->C[i], &q->dC[i]);
-      const Vec2<T> r = q->C[i] - q->B[i];
-      const T r2 = r.squaredNorm();
-      const T inv_norm = T(1) / sqrt(r2);
-      q->residual[i] = (r2 - p_.l2 * p_.l2) * T(0.5) * inv_l2_;
-      closure_scale[i] = p_.l2 * inv_norm;  // dPhi_i/dX = (|r| / l2) u^T dC
-      q->u[i] = r * inv_norm;
-      q->n[i] = Vec2<T>(-q->u[i].y(), q->u[i].x());
-      q->cos_rel[i] = q->u[i].dot(q->e_theta[i]);
-      q->sin_rel[i] = q->e_theta[i].x() * q->u[i].y() - q->e_theta[i].y() * q->u[i].x();
-      // Velocity closure of chain i: u_i . C_i' = u_i . B_i' = l1 sin(psi_i - theta_i) theta_i'.
-      q->J_x.row(i) = q->u[i].transpose() * q->dC[i];
-      q->J_theta[i] = p_.l1 * q->sin_rel[i];
+      Vec2<T> C;
+      Mat2X dC;
+      Attachment(rot, X, i, &C, &dC);
+      const Vec2<T> d = C - A_[i];
+      const T dist = sqrt(d.squaredNorm());
+      const T cos_beta = (p_.l1 * p_.l1 + dist * dist - p_.l2 * p_.l2) / (T(2) * p_.l1 * dist);
+      if (!(cos_beta <= T(1) && cos_beta >= T(-1))) {
+        if (chain) *chain = i;
+        return false;
+      }
+      const T sin_beta = sigma_[i] * sqrt(T(1) - cos_beta * cos_beta);
+      const Vec2<T> w = d / dist;
+      q->e_theta[i] = Vec2<T>(cos_beta * w.x() - sin_beta * w.y(), sin_beta * w.x() + cos_beta * w.y());
+      q->B[i] = A_[i] + p_.l1 * q->e_theta[i];
+      if (theta_near) {
+        const T angle = atan2(q->e_theta[i].y(), q->e_theta[i].x());
+        const double turns = std::nearbyint((ValueOf((*theta_near)[i]) - ValueOf(angle)) / (2.0 * M_PI));
+        q->theta[i] = turns == 0.0 ? angle : T(angle + T(2.0 * M_PI * turns));
+      }
     }
-    q->J_x_inv = q->J_x.inverse();
-    q->J_closure_inv = q->J_x_inv * closure_scale.asDiagonal();
-    q->psi_valid = false;
-    if (with_psi) CalcPsi(q);
+    q->theta_valid = theta_near != nullptr;
+    ClosePose(X, q, /*with_psi=*/true);
+    return true;
   }
 
   // The loop closure Phi(theta, X) alone, as Pose::residual (for the
@@ -387,6 +403,34 @@ class RrDyadMechanism {
     *C = Vec2<T>(X[0] + Rc.x(), X[1] + Rc.y());
     dC->template leftCols<2>().setIdentity();
     if constexpr (kNumTask == 3) dC->col(2) = Vec2<T>(-Rc.y(), Rc.x());
+  }
+
+  // The part of CalcPose at X once B_i and e(theta_i) are known: closure
+  // residual, unit vectors, velocity Jacobians and optionally Psi.
+  void ClosePose(const VecX& X, Pose* q, bool with_psi) const {
+    using std::sqrt;
+    q->X = X;
+    VecA closure_scale;
+    const Rotation rot = MakeRotation(X);
+    for (int i = 0; i < kNumActive; ++i) {
+      Attachment(rot, X, i, &q->C[i], &q->dC[i]);
+      const Vec2<T> r = q->C[i] - q->B[i];
+      const T r2 = r.squaredNorm();
+      const T inv_norm = T(1) / sqrt(r2);
+      q->residual[i] = (r2 - p_.l2 * p_.l2) * T(0.5) * inv_l2_;
+      closure_scale[i] = p_.l2 * inv_norm;  // dPhi_i/dX = (|r| / l2) u^T dC
+      q->u[i] = r * inv_norm;
+      q->n[i] = Vec2<T>(-q->u[i].y(), q->u[i].x());
+      q->cos_rel[i] = q->u[i].dot(q->e_theta[i]);
+      q->sin_rel[i] = q->e_theta[i].x() * q->u[i].y() - q->e_theta[i].y() * q->u[i].x();
+      // Velocity closure of chain i: u_i . C_i' = u_i . B_i' = l1 sin(psi_i - theta_i) theta_i'.
+      q->J_x.row(i) = q->u[i].transpose() * q->dC[i];
+      q->J_theta[i] = p_.l1 * q->sin_rel[i];
+    }
+    q->J_x_inv = q->J_x.inverse();
+    q->J_closure_inv = q->J_x_inv * closure_scale.asDiagonal();
+    q->psi_valid = false;
+    if (with_psi) CalcPsi(q);
   }
 
   RobotParams<T> p_;

@@ -5,6 +5,7 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <sstream>
 #include <stdexcept>
@@ -16,51 +17,56 @@ namespace fassmc {
 
 template <class Mech>
 struct CvodeIntegrator<Mech>::Impl {
+  using Pose = typename ActiveJointModel<Mech>::Pose;
   const ActiveJointModel<Mech>& plant;
   DisturbanceOptions disturbance;
-  FkOptions fk;
   VecA tau = VecA::Zero();
-  VecX X = VecX::Zero();    // forward-kinematics warm start of the right-hand side
   std::string last_error;
   long rhs_evaluations = 0;
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
+  SUNNonlinearSolver NLS = nullptr;
   void* mem = nullptr;
 
-  Impl(const ActiveJointModel<Mech>& p, const DisturbanceOptions& d, const FkOptions& f)
-      : plant(p), disturbance(d), fk(f) {}
+  Impl(const ActiveJointModel<Mech>& p, const DisturbanceOptions& d) : plant(p), disturbance(d) {}
 
   ~Impl() {
     if (mem) CVodeFree(&mem);
+    if (NLS) SUNNonlinSolFree(NLS);
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
     if (y) N_VDestroy(y);
     if (ctx) SUNContext_Free(&ctx);
   }
 
-  // y = (theta, theta'); y' = (theta', theta''). A failed forward kinematics
-  // is recoverable (CVODE retries with a smaller step); no exception leaves.
+  // y = (X, X'); y' = (X', X''), the task state as in Rk4Step: the
+  // configuration comes from closed-form inverse kinematics, with no Newton.
+  // A pose out of reach is recoverable (CVODE retries with a smaller step);
+  // no exception leaves.
   static int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     Impl* self = static_cast<Impl*>(user_data);
     ++self->rhs_evaluations;
     const sunrealtype* yy = N_VGetArrayPointer(y);
     sunrealtype* yd = N_VGetArrayPointer(ydot);
-    VecA theta, dtheta, ddtheta;
-    for (int i = 0; i < kN; ++i) {
-      theta[i] = yy[i];
-      dtheta[i] = yy[kN + i];
+    VecX X, dX;
+    for (int j = 0; j < kNX; ++j) {
+      X[j] = yy[j];
+      dX[j] = yy[kNX + j];
     }
-    VecX X = self->X;
-    if (!internal::PlantAcceleration(self->plant, self->disturbance, double(t), theta, dtheta,
-                                     self->tau, &X, self->fk, &ddtheta)) {
-      return 1;
-    }
-    self->X = X;
-    for (int i = 0; i < kN; ++i) {
-      yd[i] = dtheta[i];
-      yd[kN + i] = ddtheta[i];
+    Pose q;
+    if (!self->plant.PoseAtTask(X, nullptr, &q)) return 1;
+    const VecA dtheta = self->plant.JointVelocity(q, dX);
+    const auto terms = self->plant.CalcTerms(q, dtheta);
+    const VecA net = self->disturbance.active()
+                         ? VecA(self->tau - self->disturbance.template Eval<double, kN>(double(t)))
+                         : self->tau;
+    const VecX ddX =
+        self->plant.CalcTaskAcceleration(q, terms, ActiveJointModel<Mech>::SolveAcceleration(terms, net));
+    for (int j = 0; j < kNX; ++j) {
+      yd[j] = dX[j];
+      yd[kNX + j] = ddX[j];
     }
     return 0;
   }
@@ -74,11 +80,11 @@ struct CvodeIntegrator<Mech>::Impl {
 template <class Mech>
 CvodeIntegrator<Mech>::CvodeIntegrator(const ActiveJointModel<Mech>& plant,
                                        const DisturbanceOptions& disturbance, double rtol,
-                                       double atol, const FkOptions& fk)
-    : impl_(std::make_unique<Impl>(plant, disturbance, fk)) {
+                                       double atol, bool newton)
+    : impl_(std::make_unique<Impl>(plant, disturbance)) {
   Impl& m = *impl_;
   if (SUNContext_Create(nullptr, &m.ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
-  m.y = N_VNew_Serial(2 * kN, m.ctx);
+  m.y = N_VNew_Serial(2 * kNX, m.ctx);
   N_VConst(0.0, m.y);
   m.mem = CVodeCreate(CV_ADAMS, m.ctx);
   if (!m.y || !m.mem) throw std::runtime_error("CVODE: out of memory");
@@ -86,9 +92,16 @@ CvodeIntegrator<Mech>::CvodeIntegrator(const ActiveJointModel<Mech>& plant,
   CVodeInit(m.mem, &Impl::Rhs, 0.0, m.y);
   CVodeSStolerances(m.mem, rtol, atol);
   CVodeSetUserData(m.mem, &m);
-  m.A = SUNDenseMatrix(2 * kN, 2 * kN, m.ctx);
-  m.LS = SUNLinSol_Dense(m.y, m.A, m.ctx);
-  CVodeSetLinearSolver(m.mem, m.LS, m.A);
+  if (newton) {  // CVODE's default nonlinear solver, with a dense linear one
+    m.A = SUNDenseMatrix(2 * kNX, 2 * kNX, m.ctx);
+    m.LS = SUNLinSol_Dense(m.y, m.A, m.ctx);
+    if (!m.A || !m.LS) throw std::runtime_error("CVODE: out of memory");
+    CVodeSetLinearSolver(m.mem, m.LS, m.A);
+  } else {
+    m.NLS = SUNNonlinSol_FixedPoint(m.y, 0, m.ctx);
+    if (!m.NLS) throw std::runtime_error("CVODE: out of memory");
+    CVodeSetNonlinearSolver(m.mem, m.NLS);
+  }
   CVodeSetMaxNumSteps(m.mem, 200000);
 }
 
@@ -99,13 +112,15 @@ template <class Mech>
 bool CvodeIntegrator<Mech>::Advance(double t0, double t1, const VecA& tau, VecA* theta,
                                     VecA* dtheta, VecX* X, std::string* message) {
   Impl& m = *impl_;
+  typename Impl::Pose q;
+  m.plant.CalcPose(*theta, *X, &q);
+  const VecX dX = m.plant.TaskVelocity(q, *dtheta);
   sunrealtype* yy = N_VGetArrayPointer(m.y);
-  for (int i = 0; i < kN; ++i) {
-    yy[i] = (*theta)[i];
-    yy[kN + i] = (*dtheta)[i];
+  for (int j = 0; j < kNX; ++j) {
+    yy[j] = (*X)[j];
+    yy[kNX + j] = dX[j];
   }
   m.tau = tau;
-  m.X = *X;
   // The held torque jumps at t0: restart the multistep history there.
   CVodeReInit(m.mem, t0, m.y);
   CVodeSetStopTime(m.mem, t1);
@@ -117,11 +132,19 @@ bool CvodeIntegrator<Mech>::Advance(double t0, double t1, const VecA& tau, VecA*
     *message = os.str();
     return false;
   }
-  for (int i = 0; i < kN; ++i) {
-    (*theta)[i] = yy[i];
-    (*dtheta)[i] = yy[kN + i];
+  VecX X_new, dX_new;
+  for (int j = 0; j < kNX; ++j) {
+    X_new[j] = yy[j];
+    dX_new[j] = yy[kNX + j];
   }
-  *X = m.X;
+  int chain = -1;
+  if (!m.plant.PoseAtTask(X_new, theta, &q, &chain)) {
+    *message = "CVODE: chain " + std::to_string(chain + 1) + " cannot reach the pose at the step's end";
+    return false;
+  }
+  *theta = q.theta;
+  *dtheta = m.plant.JointVelocity(q, dX_new);
+  *X = X_new;
   return true;
 }
 

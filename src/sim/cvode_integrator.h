@@ -20,16 +20,17 @@ class CvodeIntegrator {
   using VecA = Vec<double, kN>;
   using VecX = Vec<double, kNX>;
 
-  // Adams-Moulton with Newton iterations and a dense linear solver; rtol and
-  // atol are CVODE's relative and absolute tolerances.
+  // Adams-Moulton on the task state (X, X'), as Rk4Step; rtol and atol are
+  // CVODE's relative and absolute tolerances on it, and `newton` chooses
+  // Newton iterations with a dense linear solver over fixed-point ones.
   CvodeIntegrator(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& disturbance,
-                  double rtol, double atol, const FkOptions& fk);
+                  double rtol, double atol, bool newton = false);
   ~CvodeIntegrator();
   CvodeIntegrator(const CvodeIntegrator&) = delete;
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
-  // From (t0, theta, dtheta) to t1 under constant tau; X is the forward-
-  // kinematics warm start and ends as the pose at t1. False with a message on failure.
+  // From (t0, theta, dtheta) at the pose X to t1 under constant tau; all
+  // three end at t1. False with a message on failure.
   bool Advance(double t0, double t1, const VecA& tau, VecA* theta, VecA* dtheta, VecX* X,
                std::string* message);
 

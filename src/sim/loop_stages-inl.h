@@ -36,7 +36,7 @@ SimStatus StartIntegrator(const ActiveJointModel<Mech>& plant, const Disturbance
   if (opt.integrator != IntegratorType::kCvode) return SimStatus::kOk;
   if constexpr (std::is_same_v<typename Mech::Scalar, double>) {
     ws->cvode = std::make_shared<CvodeIntegrator<Mech>>(plant, disturbance, opt.cvode_rtol, opt.cvode_atol,
-                                                        opt.fk);
+                                                        opt.cvode_iteration == CvodeIteration::kNewton);
     return SimStatus::kOk;
   } else {
     *message = "sim.integrator: cvode integrates double states only; use rk4";
@@ -134,12 +134,12 @@ bool Advance(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
   const double h = ws->h;
   ws->step_ok = true;
   ws->step_error.clear();
-  // CVODE over [t_k, t_{k+1}], then the pose there.
+  // CVODE over [t_k, t_{k+1}], then the configuration there.
   if constexpr (std::is_same_v<T, double>) {
     if (ws->cvode) {
-      Vec<T, Mech::kNumTask> X = ws->q.X;  // the warm start
+      Vec<T, Mech::kNumTask> X = ws->q.X;
       ws->step_ok = ws->cvode->Advance(k * h, (k + 1) * h, ws->tau, &ws->theta, &ws->dtheta, &X, &ws->step_error);
-      if (ws->step_ok) ws->step_ok = plant.ForwardKinematics(ws->theta, &X, opt.fk, &ws->q) == FkStatus::kOk;
+      if (ws->step_ok) plant.CalcPose(ws->theta, X, &ws->q);
       return ws->step_ok;
     }
   }
@@ -149,9 +149,9 @@ bool Advance(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
   const T h_sub = T(h / substeps);
   for (int j = 0; j < substeps && ws->step_ok; ++j) {
     ws->step_ok = Rk4Step(plant, disturbance, T(t + T(j) * h_sub), h_sub, ws->tau, &ws->theta, &ws->dtheta,
-                          &ws->q, opt.fk);
+                          &ws->q);
   }
-  if (!ws->step_ok) ws->step_error = "forward kinematics failed inside an RK4 step";
+  if (!ws->step_ok) ws->step_error = "a chain cannot reach the pose of an RK4 stage";
   return ws->step_ok;
 }
 

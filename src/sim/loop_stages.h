@@ -113,9 +113,9 @@ template <class Mech>
 SimStatus CheckSingularity(const LoopState<Mech>& ws, const SimOptions& opt, std::string* message);
 
 // Integrates the plant from t_k to t_{k+1} under the held torque ws->tau:
-// by CVODE when ws->cvode is set (then the pose by forward kinematics at
-// t_{k+1}), else by opt.rk4_substeps steps of Rk4Step of length h /
-// substeps. Sets ws->step_ok and ws->step_error; returns step_ok.
+// by CVODE when ws->cvode is set, else by opt.rk4_substeps steps of Rk4Step
+// of length h / substeps; both integrate the task pose and give the
+// configuration at t_{k+1} without forward kinematics. Sets ws->step_ok and ws->step_error; returns step_ok.
 template <class Mech>
 bool Advance(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& disturbance,
              const SimOptions& opt, LoopState<Mech>* ws);

@@ -67,39 +67,53 @@ bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
              const Vec<typename Mech::Scalar, Mech::kNumActive>& tau,
              Vec<typename Mech::Scalar, Mech::kNumActive>* theta,
              Vec<typename Mech::Scalar, Mech::kNumActive>* dtheta,
-             typename ActiveJointModel<Mech>::Pose* pose, const FkOptions& fk) {
+             typename ActiveJointModel<Mech>::Pose* pose) {
   using T = typename Mech::Scalar;
-  using VecA = Vec<T, Mech::kNumActive>;
+  constexpr int kN = Mech::kNumActive;
+  using VecA = Vec<T, kN>;
+  using VecX = Vec<T, Mech::kNumTask>;
   using Pose = typename ActiveJointModel<Mech>::Pose;
-  using internal::PlantAccelerationAt;
-  // Classic RK4 on y = (theta, theta'), torque held constant. Every stage's
-  // forward kinematics starts from a second-order prediction off the pose at
-  // the step's start, so Newton needs a single step.
+  // Classic RK4 on the task state y = (X, X'), torque held constant. Inverse
+  // kinematics is closed form, so every stage's configuration comes without
+  // Newton, and theta, theta' follow from it (theta = IK(X),
+  // theta' = Psi_X^-1 X'). In and out the state is (theta, theta') as before.
   const Pose& q0 = *pose;
-  auto pose_at = [&](const VecA& th, Pose* q) {
-    auto X = plant.PredictPose(q0, VecA(th - q0.theta));
-    return plant.ForwardKinematics(th, &X, fk, q) == FkStatus::kOk;
-  };
   const T half = T(0.5) * h;
-  const VecA v0 = *dtheta;
-  Pose q1, q2, q3;
-  const VecA a1 = PlantAccelerationAt(plant, dist, t, q0, v0, tau);
-  const VecA th1 = q0.theta + half * v0, v1 = v0 + half * a1;
-  if (!pose_at(th1, &q1)) return false;
-  const VecA a2 = PlantAccelerationAt(plant, dist, T(t + half), q1, v1, tau);
-  const VecA th2 = q0.theta + half * v1, v2 = v0 + half * a2;
-  if (!pose_at(th2, &q2)) return false;
-  const VecA a3 = PlantAccelerationAt(plant, dist, T(t + half), q2, v2, tau);
-  const VecA th3 = q0.theta + h * v2, v3 = v0 + h * a3;
-  if (!pose_at(th3, &q3)) return false;
-  const VecA a4 = PlantAccelerationAt(plant, dist, T(t + h), q3, v3, tau);
+  // The torque less the disturbance at the step's three distinct times.
+  auto net_at = [&](const T& ts) -> VecA {
+    return dist.active() ? VecA(tau - dist.template Eval<T, kN>(ts)) : tau;
+  };
+  const VecA net0 = net_at(t), net_half = net_at(T(t + half)), net1 = net_at(T(t + h));
+  auto accel = [&](const VecA& net, const Pose& q, const VecA& v) -> VecX {
+    const auto terms = plant.CalcTerms(q, v);
+    return plant.CalcTaskAcceleration(q, terms, ActiveJointModel<Mech>::SolveAcceleration(terms, net));
+  };
+  // The stages' dynamics need no joint angles; the step's end does.
+  auto pose_at = [&](const VecX& X, const VecX& dX, Pose* q, VecA* v, const VecA* theta_near = nullptr) {
+    if (!plant.PoseAtTask(X, theta_near, q)) return false;
+    *v = plant.JointVelocity(*q, dX);
+    return true;
+  };
+  const VecX& X0 = q0.X;
+  const VecX dX0 = plant.TaskVelocity(q0, *dtheta);
+  Pose q1, q2, q3, q_new;
+  VecA v1, v2, v3, v_new;
+  const VecX a1 = accel(net0, q0, *dtheta);
+  const VecX dX1 = dX0 + half * a1;
+  if (!pose_at(VecX(X0 + half * dX0), dX1, &q1, &v1)) return false;
+  const VecX a2 = accel(net_half, q1, v1);
+  const VecX dX2 = dX0 + half * a2;
+  if (!pose_at(VecX(X0 + half * dX1), dX2, &q2, &v2)) return false;
+  const VecX a3 = accel(net_half, q2, v2);
+  const VecX dX3 = dX0 + h * a3;
+  if (!pose_at(VecX(X0 + h * dX2), dX3, &q3, &v3)) return false;
+  const VecX a4 = accel(net1, q3, v3);
   const T sixth = h / T(6);
-  const VecA theta_new = q0.theta + sixth * (v0 + T(2) * v1 + T(2) * v2 + v3);
-  const VecA dtheta_new = v0 + sixth * (a1 + T(2) * a2 + T(2) * a3 + a4);
-  Pose q_new;
-  if (!pose_at(theta_new, &q_new)) return false;
-  *theta = theta_new;
-  *dtheta = dtheta_new;
+  const VecX X_new = X0 + sixth * (dX0 + T(2) * dX1 + T(2) * dX2 + dX3);
+  const VecX dX_new = dX0 + sixth * (a1 + T(2) * a2 + T(2) * a3 + a4);
+  if (!pose_at(X_new, dX_new, &q_new, &v_new, &q0.theta)) return false;
+  *theta = q_new.theta;
+  *dtheta = v_new;
   *pose = q_new;
   return true;
 }
@@ -121,16 +135,15 @@ SimStatus CalcReferences(const ActiveJointModel<Mech>& model, const TrajectoryOp
     const TaskReference<T> r = EvalTrajectory(traj, t);
     const Vec<T, kNX> X = r.X.template head<kNX>();
     int chain = -1;
+    typename ActiveJointModel<Mech>::Pose q;
     if (!model.InverseKinematics(X, Vec<T, kNX>(r.dX.template head<kNX>()),
                                  Vec<T, kNX>(r.ddX.template head<kNX>()), &ref->theta[k],
-                                 &ref->dtheta[k], &ref->ddtheta[k], &chain)) {
+                                 &ref->dtheta[k], &ref->ddtheta[k], &chain, &q)) {
       std::ostringstream os;
       os << "trajectory: the pose at t = " << k * h << " s is out of reach of chain " << chain + 1;
       *message = os.str();
       return SimStatus::kUnreachable;
     }
-    typename ActiveJointModel<Mech>::Pose q;
-    model.CalcPose(ref->theta[k], X, &q);
     const auto s = model.CalcSingularity(q);
     const char* kind = nullptr;
     if (internal::NearSingularity(s.inverse, s.direct, opt.singularity_threshold, &kind)) {

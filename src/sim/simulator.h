@@ -30,6 +30,17 @@ struct EnumTable<IntegratorType> {
 };
 inline const char* IntegratorName(IntegratorType t) { return EnumName(t); }
 
+// How CVODE solves each implicit Adams-Moulton step: fixed-point iteration
+// (no Jacobian; the plant is not stiff at the usual friction and gains) or
+// Newton with a dense difference-quotient Jacobian (for stiff plants).
+enum class CvodeIteration { kFixedPoint, kNewton };
+template <>
+struct EnumTable<CvodeIteration> {
+  static constexpr const char* kNoun = "CVODE iteration";
+  static constexpr std::array<std::pair<CvodeIteration, const char*>, 2> kEntries{
+      {{CvodeIteration::kFixedPoint, "fixed_point"}, {CvodeIteration::kNewton, "newton"}}};
+};
+
 // The spec's initial offset of the platform from X_d(0) (spec 3:
 // (+0.01 m, -0.01 m), zero in any further coordinate), coordinate j.
 inline double SpecInitialOffset(int j) { return j == 0 ? 0.01 : j == 1 ? -0.01 : 0.0; }
@@ -41,6 +52,7 @@ struct SimOptions {
   int rk4_substeps = 1;                  // RK4 steps per control period
   double cvode_rtol = 1e-10;
   double cvode_atol = 1e-12;
+  CvodeIteration cvode_iteration = CvodeIteration::kFixedPoint;
   // Task-space offset of the initial pose from X_d(0), at rest (spec 3:
   // (+0.01 m, -0.01 m)); empty means the spec's, truncated to the task size.
   std::vector<double> initial_offset;
@@ -64,6 +76,8 @@ struct SimOptions {
     a->Visit(FASSMC_FIELD(rk4_substeps, "RK4 steps per control period").Within(1, 1000, false, false, "an integer from 1 to 1000"));
     a->Visit(FASSMC_FIELD(cvode_rtol, "CVODE relative tolerance").Within(0, 1, true, true, "a number in (0, 1)"));
     a->Visit(FASSMC_FIELD(cvode_atol, "CVODE absolute tolerance").Positive("number"));
+    a->Visit(FASSMC_FIELD(cvode_iteration,
+                          "fixed_point (no Jacobian) or newton (dense Jacobian, for stiff plants): how CVODE solves its implicit steps"));
     a->Visit(FASSMC_FIELD(initial_offset, "task-space offset of the initial pose from X_d(0), at rest; default (0.01, -0.01[, 0])")
                  .PerTask());
     a->Visit(FASSMC_FIELD(singularity_threshold, "stop when a singularity measure falls below this")
@@ -150,14 +164,16 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
 
 // One fixed RK4 step of length h of the plant under the constant torque tau,
 // from (theta, dtheta) whose configuration is *pose; all three are updated.
-// False (state unchanged) when forward kinematics fails at a stage.
+// The step integrates the task pose X and X' (inverse kinematics is closed
+// form, so no stage solves forward kinematics). False (state unchanged) when
+// a chain cannot reach a stage's pose.
 template <class Mech>
 bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist,
              const typename Mech::Scalar& t, const typename Mech::Scalar& h,
              const Vec<typename Mech::Scalar, Mech::kNumActive>& tau,
              Vec<typename Mech::Scalar, Mech::kNumActive>* theta,
              Vec<typename Mech::Scalar, Mech::kNumActive>* dtheta,
-             typename ActiveJointModel<Mech>::Pose* pose, const FkOptions& fk = {});
+             typename ActiveJointModel<Mech>::Pose* pose);
 
 }  // namespace fassmc
 

@@ -225,7 +225,7 @@ TEST(LoopStagesTest, AdvanceWithRk4IsRk4StepRepeated) {
   EXPECT_TRUE(ws.step_error.empty());
   const double h_sub = ws.h / 3;
   for (int j = 0; j < 3; ++j) {
-    ASSERT_TRUE(Rk4Step(f.model, dist, 5 * ws.h + j * h_sub, h_sub, ws.tau, &theta, &dtheta, &q, f.opt.fk));
+    ASSERT_TRUE(Rk4Step(f.model, dist, 5 * ws.h + j * h_sub, h_sub, ws.tau, &theta, &dtheta, &q));
   }
   EXPECT_EQ(ws.theta, theta);
   EXPECT_EQ(ws.dtheta, dtheta);
@@ -235,12 +235,12 @@ TEST(LoopStagesTest, AdvanceWithRk4IsRk4StepRepeated) {
   VecA theta0 = f.Start(1, 5).theta, dtheta0(0.1, 0.0, -0.1);
   auto q0 = f.Start(1, 5).q;
   for (int j = 0; j < 3; ++j) {
-    ASSERT_TRUE(Rk4Step(f.model, dist, j * h_sub, h_sub, ws.tau, &theta0, &dtheta0, &q0, f.opt.fk));
+    ASSERT_TRUE(Rk4Step(f.model, dist, j * h_sub, h_sub, ws.tau, &theta0, &dtheta0, &q0));
   }
   EXPECT_NE(ws.dtheta, dtheta0);
 }
 
-TEST(LoopStagesTest, AdvanceWithCvodeIsTheIntegratorAndTheForwardKinematics) {
+TEST(LoopStagesTest, AdvanceWithCvodeIsTheIntegratorAndThePoseItEndsAt) {
   Fixture f;
   f.opt.integrator = IntegratorType::kCvode;
   State ws = f.Start(1, 2);
@@ -251,7 +251,7 @@ TEST(LoopStagesTest, AdvanceWithCvodeIsTheIntegratorAndTheForwardKinematics) {
   VecA theta = ws.theta, dtheta = ws.dtheta;
   Vec<double, 3> X = ws.q.X;
   ASSERT_TRUE(Advance(f.model, DisturbanceOptions(), f.opt, &ws)) << ws.step_error;
-  CvodeIntegrator<Mech> cvode(f.model, DisturbanceOptions(), f.opt.cvode_rtol, f.opt.cvode_atol, f.opt.fk);
+  CvodeIntegrator<Mech> cvode(f.model, DisturbanceOptions(), f.opt.cvode_rtol, f.opt.cvode_atol);
   ASSERT_TRUE(cvode.Advance(2 * ws.h, 3 * ws.h, ws.tau, &theta, &dtheta, &X, &why)) << why;
   EXPECT_EQ(ws.theta, theta);
   EXPECT_EQ(ws.dtheta, dtheta);
@@ -287,9 +287,9 @@ TEST(LoopStagesTest, CheckHealthReportsANonFiniteOrTooFastStateAndAFailedStep) {
   // A failed RK4 step, with and without a reason.
   ws.theta[2] = 0.3;
   ws.dtheta[1] = 0.0;
-  ws.step_error = "forward kinematics failed inside an RK4 step";
+  ws.step_error = "a chain cannot reach the pose of an RK4 stage";
   EXPECT_EQ(CheckHealth(ws, opt, &why), SimStatus::kKinematicsFailed);
-  EXPECT_EQ(why, "t = 0.1 s: forward kinematics failed inside an RK4 step");
+  EXPECT_EQ(why, "t = 0.1 s: a chain cannot reach the pose of an RK4 stage");
   ws.step_error.clear();
   EXPECT_EQ(CheckHealth(ws, opt, &why), SimStatus::kKinematicsFailed);
   EXPECT_EQ(why, "t = 0.1 s: plant forward kinematics failed");

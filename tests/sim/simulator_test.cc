@@ -80,7 +80,7 @@ TYPED_TEST(SimTest, KineticEnergyIsConservedWithCvode) {
     return plant.CalcKineticEnergy(q, dth);
   };
   const double T0 = energy(theta, dtheta, X);
-  CvodeIntegrator<Mech> cvode(plant, DisturbanceOptions(), 1e-12, 1e-14, FkOptions());
+  CvodeIntegrator<Mech> cvode(plant, DisturbanceOptions(), 1e-12, 1e-14);
   std::string why;
   for (int k = 0; k < 100; ++k) {  // 1 s in 10 ms pieces, each a CVODE restart
     ASSERT_TRUE(cvode.Advance(0.01 * k, 0.01 * (k + 1), Vec<double, kN>::Zero(), &theta, &dtheta, &X, &why)) << why;
@@ -153,6 +153,36 @@ TEST(SimulatorTest, Rk4AgreesWithCvodeOnThePaperScenario) {
   const TrackingMetrics m = CalcTrackingMetrics(cvode);
   EXPECT_LT(m.planar.rms, 5e-3);
   EXPECT_GT(m.planar.max, 0.01);  // the 1.4 cm initial offset
+}
+
+// CVODE's two ways of solving its implicit steps are the same integrator to
+// its tolerance: fixed-point iteration (the default) and Newton agree on the
+// paper scenario far below the RK4 difference.
+TEST(SimulatorTest, CvodeFixedPointAndNewtonIterationsAgree) {
+  using Mech = ThreeRrr<double>;
+  const RobotParams<double> robot = Mech::DefaultParams();
+  const PlantOptions plant_opt = PaperPlant();
+  const ActiveJointModel<Mech> model(robot);
+  const ActiveJointModel<Mech> plant(MakePlantParams(robot, plant_opt));
+  ComputedTorqueController<Mech> controller(model, ComputedTorqueOptions());
+  SimOptions opt;
+  opt.integrator = IntegratorType::kCvode;
+  opt.duration = 2.0;
+  ASSERT_EQ(opt.cvode_iteration, CvodeIteration::kFixedPoint);
+  const auto fixed_point = Simulate(plant, plant_opt, model, &controller, Circle(Home<Mech>()), opt);
+  opt.cvode_iteration = CvodeIteration::kNewton;
+  const auto newton = Simulate(plant, plant_opt, model, &controller, Circle(Home<Mech>()), opt);
+  ASSERT_TRUE(fixed_point.ok()) << fixed_point.message;
+  ASSERT_TRUE(newton.ok()) << newton.message;
+  ASSERT_EQ(fixed_point.samples.size(), newton.samples.size());
+  double worst = 0.0;
+  bool differ = false;
+  for (size_t k = 0; k < newton.samples.size(); ++k) {
+    worst = std::max(worst, (fixed_point.samples[k].theta - newton.samples[k].theta).cwiseAbs().maxCoeff());
+    differ = differ || fixed_point.samples[k].theta != newton.samples[k].theta;
+  }
+  EXPECT_TRUE(differ);  // two solvers ran, not one twice
+  EXPECT_LT(worst, 1e-10);
 }
 
 // A plant pushed by a large constant torque runs into a singularity or the
