@@ -151,8 +151,14 @@ class ActiveJointModel {
   // (with Psi), each theta_i the angle nearest theta_near_i (without
   // theta_near, q->theta is left unset: the dynamics do not need it); false,
   // with *chain, when a chain cannot reach.
-  bool PoseAtTask(const VecX& X, const VecA* theta_near, Pose* q, int* chain = nullptr) const {
-    return mech_.CalcPoseAtTask(X, theta_near, q, chain);
+  // Without `with_psi`, Psi is left for CompletePsi.
+  bool PoseAtTask(const VecX& X, const VecA* theta_near, Pose* q, int* chain = nullptr,
+                  bool with_psi = true) const {
+    return mech_.CalcPoseAtTask(X, theta_near, q, chain, with_psi);
+  }
+  // Computes Psi of a pose made without it (nothing if it has it).
+  void CompletePsi(Pose* q) const {
+    if (!q->psi_valid) mech_.CalcPsi(q);
   }
 
   // X' = Psi_X theta' and its inverse theta' = J_theta^-1 J_x X' (J_theta diagonal).

@@ -15,7 +15,7 @@
 //   explicit Mech(const RobotParams<T>&);
 //   bool CalcInverseKinematics(const VecX& X, VecA* theta, int* chain) const;
 //   void CalcPose(theta, X, Pose*, bool with_psi = true) const;  // closure, Jacobians[, Psi]
-//   bool CalcPoseAtTask(X, const VecA* theta_near, Pose*, int* chain) const;  // IK, pose with Psi
+//   bool CalcPoseAtTask(X, const VecA* theta_near, Pose*, int* chain, bool with_psi) const;  // IK and pose
 //   void CalcPsi(Pose*) const;                     // completes a pose made without Psi
 //   VecA CalcClosureResidual(theta, X) const;      // Pose::residual alone
 //   VecO CalcQuadraticAcceleration(const Pose&, v, w) const;          // dPsi[v] w

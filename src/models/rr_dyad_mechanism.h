@@ -155,6 +155,8 @@ class RrDyadMechanism {
       sigma_[i] = T(double(p.sigma[i]));
     }
     inv_l2_ = T(1) / p.l2;
+    l1_sq_minus_l2_sq_ = p.l1 * p.l1 - p.l2 * p.l2;
+    inv_2l1_ = T(1) / (T(2) * p.l1);
     m11_ = p.I1 + p.m1 * p.r1 * p.r1 + p.m2 * p.l1 * p.l1;
     m22_ = p.I2 + p.m2 * p.r2 * p.r2;
     h_ = p.m2 * p.l1 * p.r2;
@@ -213,7 +215,9 @@ class RrDyadMechanism {
   // stays continuous across +-pi). Without theta_near the angles themselves
   // are not computed (q->theta is unset; the dynamics do not read it). False,
   // with *chain set, when a chain cannot reach (or X is not finite).
-  bool CalcPoseAtTask(const VecX& X, const VecA* theta_near, Pose* q, int* chain = nullptr) const {
+  // Psi is left for CompletePsi when with_psi is false.
+  bool CalcPoseAtTask(const VecX& X, const VecA* theta_near, Pose* q, int* chain = nullptr,
+                      bool with_psi = true) const {
     using std::atan2;
     using std::sqrt;
     const Rotation rot = MakeRotation(X);
@@ -222,14 +226,15 @@ class RrDyadMechanism {
       Mat2X dC;
       Attachment(rot, X, i, &C, &dC);
       const Vec2<T> d = C - A_[i];
-      const T dist = sqrt(d.squaredNorm());
-      const T cos_beta = (p_.l1 * p_.l1 + dist * dist - p_.l2 * p_.l2) / (T(2) * p_.l1 * dist);
+      const T dist2 = d.squaredNorm();
+      const T inv_dist = T(1) / sqrt(dist2);
+      const T cos_beta = (l1_sq_minus_l2_sq_ + dist2) * inv_dist * inv_2l1_;
       if (!(cos_beta <= T(1) && cos_beta >= T(-1))) {
         if (chain) *chain = i;
         return false;
       }
       const T sin_beta = sigma_[i] * sqrt(T(1) - cos_beta * cos_beta);
-      const Vec2<T> w = d / dist;
+      const Vec2<T> w = d * inv_dist;
       q->e_theta[i] = Vec2<T>(cos_beta * w.x() - sin_beta * w.y(), sin_beta * w.x() + cos_beta * w.y());
       q->B[i] = A_[i] + p_.l1 * q->e_theta[i];
       if (theta_near) {
@@ -239,7 +244,7 @@ class RrDyadMechanism {
       }
     }
     q->theta_valid = theta_near != nullptr;
-    ClosePose(X, q, /*with_psi=*/true);
+    ClosePose(X, q, with_psi);
     return true;
   }
 
@@ -438,6 +443,7 @@ class RrDyadMechanism {
   std::array<Vec2<T>, kNumActive> c_;   // attachment points in the platform frame
   std::array<T, kNumActive> sigma_;
   T inv_l2_;
+  T l1_sq_minus_l2_sq_, inv_2l1_;  // the law of cosines of inverse kinematics
   T m11_, m22_, h_;   // dyad inertia constants
   MatXX M_P_;         // platform mass matrix in X
   VecX G_P_;          // platform gravity in X

@@ -138,7 +138,7 @@ bool CvodeIntegrator<Mech>::Advance(double t0, double t1, const VecA& tau, VecA*
     dX_new[j] = yy[kNX + j];
   }
   int chain = -1;
-  if (!m.plant.PoseAtTask(X_new, theta, &q, &chain)) {
+  if (!m.plant.PoseAtTask(X_new, theta, &q, &chain, /*with_psi=*/false)) {
     *message = "CVODE: chain " + std::to_string(chain + 1) + " cannot reach the pose at the step's end";
     return false;
   }

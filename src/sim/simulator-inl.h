@@ -77,6 +77,9 @@ bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
   // kinematics is closed form, so every stage's configuration comes without
   // Newton, and theta, theta' follow from it (theta = IK(X),
   // theta' = Psi_X^-1 X'). In and out the state is (theta, theta') as before.
+  // The step's end leaves Psi to the next step (a replay of one step on a
+  // tape then records none that nothing reads).
+  plant.CompletePsi(pose);
   const Pose& q0 = *pose;
   const T half = T(0.5) * h;
   // The torque less the disturbance at the step's three distinct times.
@@ -90,7 +93,7 @@ bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
   };
   // The stages' dynamics need no joint angles; the step's end does.
   auto pose_at = [&](const VecX& X, const VecX& dX, Pose* q, VecA* v, const VecA* theta_near = nullptr) {
-    if (!plant.PoseAtTask(X, theta_near, q)) return false;
+    if (!plant.PoseAtTask(X, theta_near, q, nullptr, /*with_psi=*/theta_near == nullptr)) return false;
     *v = plant.JointVelocity(*q, dX);
     return true;
   };
