@@ -91,7 +91,7 @@ enum class SimStatus {
   kUnreachable,       // the reference or the initial pose is out of reach or singular
   kSingular,          // the plant came too close to a singularity
   kDiverged,          // non-finite state or speed above max_speed
-  kKinematicsFailed,  // the plant's forward kinematics failed
+  kKinematicsFailed,  // the plant reached a pose a chain cannot (inside an RK4 step)
   kControllerFailed,
   kIntegratorFailed,
 };
