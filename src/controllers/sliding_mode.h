@@ -232,20 +232,24 @@ class SlidingModeController final : public Controller<Mech> {
         break;
       case SlidingModeKind::kFassmc: {
         // tau_fuzzy = W^T Phi(s*) (eq. 11, 21); then W' = -eta Phi s*^T (eq. 28).
+        // Column by column (a dot product and an axpy) rather than matrix
+        // products: no temporary for the outer product, vectorized for
+        // double, and for a scalar with derivatives one operation per element.
         const T h = in.dt;
-        if (fuzzy_.structure() == FuzzyStructure::kGrid) {
+        const bool grid = fuzzy_.structure() == FuzzyStructure::kGrid;
+        if (grid) {
           fuzzy_.CalcBasis(s_star_.data(), phi_.data());
-          *tau += W_.transpose() * phi_;
-          W_ -= (g.eta * h) * (phi_ * s_star_.transpose());
         } else {
           fuzzy_.CalcNormalizedMemberships(s_star_.data());
-          for (int i = 0; i < kN; ++i) {
-            const T* phi = fuzzy_.PerJointBasis(i);
-            T y = T(0);
-            for (int j = 0; j < fuzzy_.num_rules(); ++j) y += W_(j, i) * phi[j];
-            (*tau)[i] += y;
-            for (int j = 0; j < fuzzy_.num_rules(); ++j) W_(j, i) -= g.eta * h * phi[j] * s_star_[i];
-          }
+        }
+        const T step = g.eta * h;
+        const int rules = fuzzy_.num_rules();
+        for (int i = 0; i < kN; ++i) {
+          const Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, 1>> phi(
+              grid ? phi_.data() : fuzzy_.PerJointBasis(i), rules);
+          auto w = W_.col(i);
+          (*tau)[i] += w.dot(phi);
+          w -= (step * s_star_[i]) * phi;
         }
         // Leakage (sigma-modification), decided by the gain, so a sigma set
         // through gains() acts whatever the option was. At sigma = 0 the scale
