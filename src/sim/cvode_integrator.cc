@@ -57,13 +57,9 @@ struct CvodeIntegrator<Mech>::Impl {
     }
     Pose q;
     if (!self->plant.PoseAtTask(X, nullptr, &q)) return 1;
-    const VecA dtheta = self->plant.JointVelocity(q, dX);
-    const auto terms = self->plant.CalcTerms(q, dtheta);
-    const VecA net = self->disturbance.active()
-                         ? VecA(self->tau - self->disturbance.template Eval<double, kN>(double(t)))
-                         : self->tau;
-    const VecX ddX =
-        self->plant.CalcTaskAcceleration(q, terms, ActiveJointModel<Mech>::SolveAcceleration(terms, net));
+    const VecX ddX = internal::PlantTaskAcceleration(
+        self->plant, q, self->plant.JointVelocity(q, dX),
+        internal::NetTorque<Mech>(self->disturbance, double(t), self->tau));
     for (int j = 0; j < kNX; ++j) {
       yd[j] = dX[j];
       yd[kNX + j] = ddX[j];

@@ -8,34 +8,26 @@
 namespace fassmc {
 namespace internal {
 
-// theta'' of the plant at a known configuration q:
-// M_a theta'' = tau - C_a theta' - G_a - F_a - d(t).
+// The torque the plant's dynamics see: tau less the disturbance d(t).
 template <class Mech>
-Vec<typename Mech::Scalar, Mech::kNumActive> PlantAccelerationAt(
-    const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist,
-    const typename Mech::Scalar& t, const typename ActiveJointModel<Mech>::Pose& q,
-    const Vec<typename Mech::Scalar, Mech::kNumActive>& dtheta,
-    const Vec<typename Mech::Scalar, Mech::kNumActive>& tau) {
-  using T = typename Mech::Scalar;
-  constexpr int kN = Mech::kNumActive;
-  if (!dist.active()) return plant.CalcForwardDynamics(q, dtheta, tau);
-  return plant.CalcForwardDynamics(q, dtheta, Vec<T, kN>(tau - dist.template Eval<T, kN>(t)));
+Vec<typename Mech::Scalar, Mech::kNumActive> NetTorque(const DisturbanceOptions& dist,
+                                                       const typename Mech::Scalar& t,
+                                                       const Vec<typename Mech::Scalar, Mech::kNumActive>& tau) {
+  using VecA = Vec<typename Mech::Scalar, Mech::kNumActive>;
+  return dist.active() ? VecA(tau - dist.template Eval<typename Mech::Scalar, Mech::kNumActive>(t)) : tau;
 }
 
-// The same where only theta is known: forward kinematics from the warm start
-// *X first (updated); false if it fails.
+// X'' of the plant at the configuration q and joint velocity theta' under
+// the net torque: M_a theta'' = net - C_a theta' - G_a - F_a, then
+// X'' = Psi_X theta'' + H_X(theta', theta'). The right-hand side of both
+// integrators (RK4 and CVODE step the task state).
 template <class Mech>
-bool PlantAcceleration(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist,
-                       const typename Mech::Scalar& t,
-                       const Vec<typename Mech::Scalar, Mech::kNumActive>& theta,
-                       const Vec<typename Mech::Scalar, Mech::kNumActive>& dtheta,
-                       const Vec<typename Mech::Scalar, Mech::kNumActive>& tau,
-                       Vec<typename Mech::Scalar, Mech::kNumTask>* X, const FkOptions& fk,
-                       Vec<typename Mech::Scalar, Mech::kNumActive>* ddtheta) {
-  typename ActiveJointModel<Mech>::Pose q;
-  if (plant.ForwardKinematics(theta, X, fk, &q) != FkStatus::kOk) return false;
-  *ddtheta = PlantAccelerationAt(plant, dist, t, q, dtheta, tau);
-  return true;
+Vec<typename Mech::Scalar, Mech::kNumTask> PlantTaskAcceleration(
+    const ActiveJointModel<Mech>& plant, const typename ActiveJointModel<Mech>::Pose& q,
+    const Vec<typename Mech::Scalar, Mech::kNumActive>& dtheta,
+    const Vec<typename Mech::Scalar, Mech::kNumActive>& net) {
+  const auto terms = plant.CalcTerms(q, dtheta);
+  return plant.CalcTaskAcceleration(q, terms, ActiveJointModel<Mech>::SolveAcceleration(terms, net));
 }
 
 // Whether a configuration is closer to a singularity than `threshold`, and
@@ -83,13 +75,11 @@ bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
   const Pose& q0 = *pose;
   const T half = T(0.5) * h;
   // The torque less the disturbance at the step's three distinct times.
-  auto net_at = [&](const T& ts) -> VecA {
-    return dist.active() ? VecA(tau - dist.template Eval<T, kN>(ts)) : tau;
-  };
-  const VecA net0 = net_at(t), net_half = net_at(T(t + half)), net1 = net_at(T(t + h));
+  using internal::NetTorque;
+  const VecA net0 = NetTorque<Mech>(dist, t, tau), net_half = NetTorque<Mech>(dist, T(t + half), tau),
+             net1 = NetTorque<Mech>(dist, T(t + h), tau);
   auto accel = [&](const VecA& net, const Pose& q, const VecA& v) -> VecX {
-    const auto terms = plant.CalcTerms(q, v);
-    return plant.CalcTaskAcceleration(q, terms, ActiveJointModel<Mech>::SolveAcceleration(terms, net));
+    return internal::PlantTaskAcceleration(plant, q, v, net);
   };
   // The stages' dynamics need no joint angles; the step's end does.
   auto pose_at = [&](const VecX& X, const VecX& dX, Pose* q, VecA* v, const VecA* theta_near = nullptr) {

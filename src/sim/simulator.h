@@ -60,7 +60,6 @@ struct SimOptions {
   double max_speed = 100.0;              // [rad/s]; faster is divergence
   bool keep_samples = true;              // false: only the observer sees them (cost evaluation)
   bool controller_log = true;            // false: samples carry no controller_state (cost evaluation)
-  FkOptions fk;
 
   void Validate() const;                 // throws FieldError
   // Fills the spec's initial offset for `num_task` coordinates when it is
