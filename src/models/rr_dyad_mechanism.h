@@ -172,20 +172,15 @@ class RrDyadMechanism {
   bool CalcInverseKinematics(const VecX& X, VecA* theta, int* chain = nullptr) const {
     using std::acos;
     using std::atan2;
-    using std::sqrt;
     const Rotation rot = MakeRotation(X);
     for (int i = 0; i < kNumActive; ++i) {
-      Vec2<T> C;
-      Mat2X dC;
-      Attachment(rot, X, i, &C, &dC);
-      const Vec2<T> d = C - A_[i];
-      const T dist = sqrt(d.squaredNorm());
-      const T arg = (p_.l1 * p_.l1 + dist * dist - p_.l2 * p_.l2) / (T(2) * p_.l1 * dist);
-      if (!(arg <= T(1) && arg >= T(-1))) {
+      Vec2<T> d;
+      T inv_dist, cos_beta;
+      if (!ChainTriangle(rot, X, i, &d, &inv_dist, &cos_beta)) {
         if (chain) *chain = i;
         return false;
       }
-      (*theta)[i] = atan2(d.y(), d.x()) + sigma_[i] * acos(arg);
+      (*theta)[i] = atan2(d.y(), d.x()) + sigma_[i] * acos(cos_beta);
     }
     return true;
   }
@@ -222,14 +217,9 @@ class RrDyadMechanism {
     using std::sqrt;
     const Rotation rot = MakeRotation(X);
     for (int i = 0; i < kNumActive; ++i) {
-      Vec2<T> C;
-      Mat2X dC;
-      Attachment(rot, X, i, &C, &dC);
-      const Vec2<T> d = C - A_[i];
-      const T dist2 = d.squaredNorm();
-      const T inv_dist = T(1) / sqrt(dist2);
-      const T cos_beta = (l1_sq_minus_l2_sq_ + dist2) * inv_dist * inv_2l1_;
-      if (!(cos_beta <= T(1) && cos_beta >= T(-1))) {
+      Vec2<T> d;
+      T inv_dist, cos_beta;
+      if (!ChainTriangle(rot, X, i, &d, &inv_dist, &cos_beta)) {
         if (chain) *chain = i;
         return false;
       }
@@ -408,6 +398,21 @@ class RrDyadMechanism {
     *C = Vec2<T>(X[0] + Rc.x(), X[1] + Rc.y());
     dC->template leftCols<2>().setIdentity();
     if constexpr (kNumTask == 3) dC->col(2) = Vec2<T>(-Rc.y(), Rc.x());
+  }
+
+  // The triangle A_i B_i C_i of chain i at the pose X: d = C_i - A_i,
+  // 1 / |d| and cos beta_i, beta_i the angle at A_i (law of cosines). False
+  // when the chain cannot reach (|cos beta_i| > 1, or X not finite).
+  bool ChainTriangle(const Rotation& rot, const VecX& X, int i, Vec2<T>* d, T* inv_dist, T* cos_beta) const {
+    using std::sqrt;
+    Vec2<T> C;
+    Mat2X dC;
+    Attachment(rot, X, i, &C, &dC);
+    *d = C - A_[i];
+    const T dist2 = d->squaredNorm();
+    *inv_dist = T(1) / sqrt(dist2);
+    *cos_beta = (l1_sq_minus_l2_sq_ + dist2) * *inv_dist * inv_2l1_;
+    return *cos_beta <= T(1) && *cos_beta >= T(-1);
   }
 
   // The part of CalcPose at X once B_i and e(theta_i) are known: closure

@@ -17,7 +17,6 @@ namespace fassmc {
 
 template <class Mech>
 struct CvodeIntegrator<Mech>::Impl {
-  using Pose = typename ActiveJointModel<Mech>::Pose;
   const ActiveJointModel<Mech>& plant;
   DisturbanceOptions disturbance;
   VecA tau = VecA::Zero();
@@ -55,7 +54,7 @@ struct CvodeIntegrator<Mech>::Impl {
       X[j] = yy[j];
       dX[j] = yy[kNX + j];
     }
-    Pose q;
+    typename ActiveJointModel<Mech>::Pose q;
     if (!self->plant.PoseAtTask(X, nullptr, &q)) return 1;
     const VecX ddX = internal::PlantTaskAcceleration(
         self->plant, q, self->plant.JointVelocity(q, dX),
@@ -106,14 +105,13 @@ CvodeIntegrator<Mech>::~CvodeIntegrator() = default;
 
 template <class Mech>
 bool CvodeIntegrator<Mech>::Advance(double t0, double t1, const VecA& tau, VecA* theta,
-                                    VecA* dtheta, VecX* X, std::string* message) {
+                                    VecA* dtheta, Pose* pose, std::string* message) {
   Impl& m = *impl_;
-  typename Impl::Pose q;
-  m.plant.CalcPose(*theta, *X, &q);
-  const VecX dX = m.plant.TaskVelocity(q, *dtheta);
+  m.plant.CompletePsi(pose);
+  const VecX dX = m.plant.TaskVelocity(*pose, *dtheta);
   sunrealtype* yy = N_VGetArrayPointer(m.y);
   for (int j = 0; j < kNX; ++j) {
-    yy[j] = (*X)[j];
+    yy[j] = pose->X[j];
     yy[kNX + j] = dX[j];
   }
   m.tau = tau;
@@ -134,13 +132,14 @@ bool CvodeIntegrator<Mech>::Advance(double t0, double t1, const VecA& tau, VecA*
     dX_new[j] = yy[kNX + j];
   }
   int chain = -1;
+  Pose q;
   if (!m.plant.PoseAtTask(X_new, theta, &q, &chain, /*with_psi=*/false)) {
     *message = "CVODE: chain " + std::to_string(chain + 1) + " cannot reach the pose at the step's end";
     return false;
   }
   *theta = q.theta;
   *dtheta = m.plant.JointVelocity(q, dX_new);
-  *X = X_new;
+  *pose = q;
   return true;
 }
 

@@ -29,9 +29,12 @@ class CvodeIntegrator {
   CvodeIntegrator(const CvodeIntegrator&) = delete;
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
-  // From (t0, theta, dtheta) at the pose X to t1 under constant tau; all
-  // three end at t1. False with a message on failure.
-  bool Advance(double t0, double t1, const VecA& tau, VecA* theta, VecA* dtheta, VecX* X,
+  using Pose = typename ActiveJointModel<Mech>::Pose;
+
+  // From (t0, theta, dtheta) whose configuration is *pose to t1 under
+  // constant tau; all three end at t1 (as Rk4Step: the pose may lack Psi,
+  // which the next step completes). False with a message on failure.
+  bool Advance(double t0, double t1, const VecA& tau, VecA* theta, VecA* dtheta, Pose* pose,
                std::string* message);
 
   long num_rhs_evaluations() const;

@@ -134,12 +134,10 @@ bool Advance(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
   const double h = ws->h;
   ws->step_ok = true;
   ws->step_error.clear();
-  // CVODE over [t_k, t_{k+1}], then the configuration there.
+  // CVODE over [t_k, t_{k+1}].
   if constexpr (std::is_same_v<T, double>) {
     if (ws->cvode) {
-      Vec<T, Mech::kNumTask> X = ws->q.X;
-      ws->step_ok = ws->cvode->Advance(k * h, (k + 1) * h, ws->tau, &ws->theta, &ws->dtheta, &X, &ws->step_error);
-      if (ws->step_ok) plant.CalcPose(ws->theta, X, &ws->q);
+      ws->step_ok = ws->cvode->Advance(k * h, (k + 1) * h, ws->tau, &ws->theta, &ws->dtheta, &ws->q, &ws->step_error);
       return ws->step_ok;
     }
   }

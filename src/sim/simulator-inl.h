@@ -78,9 +78,6 @@ bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
   using internal::NetTorque;
   const VecA net0 = NetTorque<Mech>(dist, t, tau), net_half = NetTorque<Mech>(dist, T(t + half), tau),
              net1 = NetTorque<Mech>(dist, T(t + h), tau);
-  auto accel = [&](const VecA& net, const Pose& q, const VecA& v) -> VecX {
-    return internal::PlantTaskAcceleration(plant, q, v, net);
-  };
   // The stages' dynamics need no joint angles; the step's end does.
   auto pose_at = [&](const VecX& X, const VecX& dX, Pose* q, VecA* v, const VecA* theta_near = nullptr) {
     if (!plant.PoseAtTask(X, theta_near, q, nullptr, /*with_psi=*/theta_near == nullptr)) return false;
@@ -91,16 +88,16 @@ bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
   const VecX dX0 = plant.TaskVelocity(q0, *dtheta);
   Pose q1, q2, q3, q_new;
   VecA v1, v2, v3, v_new;
-  const VecX a1 = accel(net0, q0, *dtheta);
+  const VecX a1 = internal::PlantTaskAcceleration(plant, q0, *dtheta, net0);
   const VecX dX1 = dX0 + half * a1;
   if (!pose_at(VecX(X0 + half * dX0), dX1, &q1, &v1)) return false;
-  const VecX a2 = accel(net_half, q1, v1);
+  const VecX a2 = internal::PlantTaskAcceleration(plant, q1, v1, net_half);
   const VecX dX2 = dX0 + half * a2;
   if (!pose_at(VecX(X0 + half * dX1), dX2, &q2, &v2)) return false;
-  const VecX a3 = accel(net_half, q2, v2);
+  const VecX a3 = internal::PlantTaskAcceleration(plant, q2, v2, net_half);
   const VecX dX3 = dX0 + h * a3;
   if (!pose_at(VecX(X0 + h * dX2), dX3, &q3, &v3)) return false;
-  const VecX a4 = accel(net1, q3, v3);
+  const VecX a4 = internal::PlantTaskAcceleration(plant, q3, v3, net1);
   const T sixth = h / T(6);
   const VecX X_new = X0 + sixth * (dX0 + T(2) * dX1 + T(2) * dX2 + dX3);
   const VecX dX_new = dX0 + sixth * (a1 + T(2) * a2 + T(2) * a3 + a4);

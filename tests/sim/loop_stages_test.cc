@@ -249,13 +249,13 @@ TEST(LoopStagesTest, AdvanceWithCvodeIsTheIntegratorAndThePoseItEndsAt) {
   ASSERT_TRUE(ws.cvode != nullptr);
   ws.tau = VecA(0.2, -0.1, 0.05);
   VecA theta = ws.theta, dtheta = ws.dtheta;
-  Vec<double, 3> X = ws.q.X;
+  auto pose = ws.q;
   ASSERT_TRUE(Advance(f.model, DisturbanceOptions(), f.opt, &ws)) << ws.step_error;
   CvodeIntegrator<Mech> cvode(f.model, DisturbanceOptions(), f.opt.cvode_rtol, f.opt.cvode_atol);
-  ASSERT_TRUE(cvode.Advance(2 * ws.h, 3 * ws.h, ws.tau, &theta, &dtheta, &X, &why)) << why;
+  ASSERT_TRUE(cvode.Advance(2 * ws.h, 3 * ws.h, ws.tau, &theta, &dtheta, &pose, &why)) << why;
   EXPECT_EQ(ws.theta, theta);
   EXPECT_EQ(ws.dtheta, dtheta);
-  EXPECT_NEAR((ws.q.X - X).cwiseAbs().maxCoeff(), 0.0, 1e-12);
+  EXPECT_NEAR((ws.q.X - pose.X).cwiseAbs().maxCoeff(), 0.0, 1e-12);
   // Other scalars have no CVODE.
   using JetMech = ThreeRrr<testing::Jet1>;
   const ActiveJointModel<JetMech> jet_model(Mech::DefaultParams().Cast<testing::Jet1>());

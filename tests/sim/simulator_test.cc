@@ -80,12 +80,14 @@ TYPED_TEST(SimTest, KineticEnergyIsConservedWithCvode) {
     return plant.CalcKineticEnergy(q, dth);
   };
   const double T0 = energy(theta, dtheta, X);
+  typename ActiveJointModel<Mech>::Pose pose;
+  plant.CalcPose(theta, X, &pose);
   CvodeIntegrator<Mech> cvode(plant, DisturbanceOptions(), 1e-12, 1e-14);
   std::string why;
   for (int k = 0; k < 100; ++k) {  // 1 s in 10 ms pieces, each a CVODE restart
-    ASSERT_TRUE(cvode.Advance(0.01 * k, 0.01 * (k + 1), Vec<double, kN>::Zero(), &theta, &dtheta, &X, &why)) << why;
+    ASSERT_TRUE(cvode.Advance(0.01 * k, 0.01 * (k + 1), Vec<double, kN>::Zero(), &theta, &dtheta, &pose, &why)) << why;
   }
-  const double T1 = energy(theta, dtheta, X);
+  const double T1 = energy(theta, dtheta, pose.X);
   EXPECT_GT(T0, 1e-4);
   EXPECT_LT(std::abs(T1 - T0) / T0, 1e-9) << "T0 = " << T0 << ", T1 = " << T1;
 }
@@ -128,18 +130,24 @@ TYPED_TEST(SimTest, WorkOfHeldTorquesEqualsTheChangeOfEnergy) {
   }
 }
 
-TEST(SimulatorTest, Rk4AgreesWithCvodeOnThePaperScenario) {
+// The paper's plant (robot and uncertainty) under computed torque along the
+// circle, with the given simulation options.
+SimResult<ThreeRrr<double>> PaperRun(const SimOptions& opt) {
   using Mech = ThreeRrr<double>;
   const RobotParams<double> robot = Mech::DefaultParams();
   const PlantOptions plant_opt = PaperPlant();
   const ActiveJointModel<Mech> model(robot);
   const ActiveJointModel<Mech> plant(MakePlantParams(robot, plant_opt));
   ComputedTorqueController<Mech> controller(model, ComputedTorqueOptions());
+  return Simulate(plant, plant_opt, model, &controller, Circle(Home<Mech>()), opt);
+}
+
+TEST(SimulatorTest, Rk4AgreesWithCvodeOnThePaperScenario) {
   SimOptions opt;
   opt.integrator = IntegratorType::kRk4;
-  const auto rk4 = Simulate(plant, plant_opt, model, &controller, Circle(Home<Mech>()), opt);
+  const auto rk4 = PaperRun(opt);
   opt.integrator = IntegratorType::kCvode;
-  const auto cvode = Simulate(plant, plant_opt, model, &controller, Circle(Home<Mech>()), opt);
+  const auto cvode = PaperRun(opt);
   ASSERT_TRUE(rk4.ok()) << rk4.message;
   ASSERT_TRUE(cvode.ok()) << cvode.message;
   ASSERT_EQ(rk4.samples.size(), 7001u);
@@ -159,19 +167,13 @@ TEST(SimulatorTest, Rk4AgreesWithCvodeOnThePaperScenario) {
 // its tolerance: fixed-point iteration (the default) and Newton agree on the
 // paper scenario far below the RK4 difference.
 TEST(SimulatorTest, CvodeFixedPointAndNewtonIterationsAgree) {
-  using Mech = ThreeRrr<double>;
-  const RobotParams<double> robot = Mech::DefaultParams();
-  const PlantOptions plant_opt = PaperPlant();
-  const ActiveJointModel<Mech> model(robot);
-  const ActiveJointModel<Mech> plant(MakePlantParams(robot, plant_opt));
-  ComputedTorqueController<Mech> controller(model, ComputedTorqueOptions());
   SimOptions opt;
   opt.integrator = IntegratorType::kCvode;
   opt.duration = 2.0;
   ASSERT_EQ(opt.cvode_iteration, CvodeIteration::kFixedPoint);
-  const auto fixed_point = Simulate(plant, plant_opt, model, &controller, Circle(Home<Mech>()), opt);
+  const auto fixed_point = PaperRun(opt);
   opt.cvode_iteration = CvodeIteration::kNewton;
-  const auto newton = Simulate(plant, plant_opt, model, &controller, Circle(Home<Mech>()), opt);
+  const auto newton = PaperRun(opt);
   ASSERT_TRUE(fixed_point.ok()) << fixed_point.message;
   ASSERT_TRUE(newton.ok()) << newton.message;
   ASSERT_EQ(fixed_point.samples.size(), newton.samples.size());
