@@ -21,6 +21,7 @@ struct CvodeIntegrator<Mech>::Impl {
   DisturbanceOptions disturbance;
   VecA tau = VecA::Zero();
   std::string last_error;
+  double first_step = 0;
   long rhs_evaluations = 0;
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;
@@ -75,9 +76,10 @@ struct CvodeIntegrator<Mech>::Impl {
 template <class Mech>
 CvodeIntegrator<Mech>::CvodeIntegrator(const ActiveJointModel<Mech>& plant,
                                        const DisturbanceOptions& disturbance, double rtol,
-                                       double atol, bool newton)
+                                       double atol, bool newton, double first_step)
     : impl_(std::make_unique<Impl>(plant, disturbance)) {
   Impl& m = *impl_;
+  m.first_step = first_step;
   if (SUNContext_Create(nullptr, &m.ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
   m.y = N_VNew_Serial(2 * kNX, m.ctx);
   N_VConst(0.0, m.y);
@@ -115,8 +117,13 @@ bool CvodeIntegrator<Mech>::Advance(double t0, double t1, const VecA& tau, VecA*
     yy[kNX + j] = dX[j];
   }
   m.tau = tau;
-  // The held torque jumps at t0: restart the multistep history there.
+  // The held torque jumps at t0: restart the multistep history there. A tiny
+  // first step costs one right-hand side, passes its error test, and CVODE
+  // then grows the step up to 10^4 times from its error estimate; its own
+  // initial-step estimate costs about three right-hand sides per restart and
+  // overshoots into rejected steps about twice per sample.
   CVodeReInit(m.mem, t0, m.y);
+  if (m.first_step > 0) CVodeSetInitStep(m.mem, m.first_step * (t1 - t0));
   CVodeSetStopTime(m.mem, t1);
   sunrealtype t_reached = t0;
   const int flag = CVode(m.mem, t1, m.y, &t_reached, CV_NORMAL);

@@ -23,8 +23,10 @@ class CvodeIntegrator {
   // Adams-Moulton on the task state (X, X'), as Rk4Step; rtol and atol are
   // CVODE's relative and absolute tolerances on it, and `newton` chooses
   // Newton iterations with a dense linear solver over fixed-point ones.
+  // `first_step` is the first step after each restart as a fraction of the
+  // interval (t1 - t0) of Advance; 0 leaves it to CVODE's own estimate.
   CvodeIntegrator(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& disturbance,
-                  double rtol, double atol, bool newton = false);
+                  double rtol, double atol, bool newton = false, double first_step = 1e-8);
   ~CvodeIntegrator();
   CvodeIntegrator(const CvodeIntegrator&) = delete;
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;

@@ -36,7 +36,8 @@ SimStatus StartIntegrator(const ActiveJointModel<Mech>& plant, const Disturbance
   if (opt.integrator != IntegratorType::kCvode) return SimStatus::kOk;
   if constexpr (std::is_same_v<typename Mech::Scalar, double>) {
     ws->cvode = std::make_shared<CvodeIntegrator<Mech>>(plant, disturbance, opt.cvode_rtol, opt.cvode_atol,
-                                                        opt.cvode_iteration == CvodeIteration::kNewton);
+                                                        opt.cvode_iteration == CvodeIteration::kNewton,
+                                                        opt.cvode_first_step);
     return SimStatus::kOk;
   } else {
     *message = "sim.integrator: cvode integrates double states only; use rk4";

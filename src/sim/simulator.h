@@ -53,6 +53,7 @@ struct SimOptions {
   double cvode_rtol = 1e-10;
   double cvode_atol = 1e-12;
   CvodeIteration cvode_iteration = CvodeIteration::kFixedPoint;
+  double cvode_first_step = 1e-8;        // of the control period, after each restart; 0: CVODE's estimate
   // Task-space offset of the initial pose from X_d(0), at rest (spec 3:
   // (+0.01 m, -0.01 m)); empty means the spec's, truncated to the task size.
   std::vector<double> initial_offset;
@@ -77,6 +78,9 @@ struct SimOptions {
     a->Visit(FASSMC_FIELD(cvode_atol, "CVODE absolute tolerance").Positive("number"));
     a->Visit(FASSMC_FIELD(cvode_iteration,
                           "fixed_point (no Jacobian) or newton (dense Jacobian, for stiff plants): how CVODE solves its implicit steps"));
+    a->Visit(FASSMC_FIELD(cvode_first_step,
+                          "CVODE's first step after each sample's restart, as a fraction of the control period; 0 leaves it to CVODE's own estimate")
+                 .Within(0, 1, false, true, "a number in [0, 1)"));
     a->Visit(FASSMC_FIELD(initial_offset, "task-space offset of the initial pose from X_d(0), at rest; default (0.01, -0.01[, 0])")
                  .PerTask());
     a->Visit(FASSMC_FIELD(singularity_threshold, "stop when a singularity measure falls below this")

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "controllers/controller_factory.h"
 #include "metrics/metrics.h"
@@ -90,6 +91,7 @@ TYPED_TEST(SimTest, KineticEnergyIsConservedWithCvode) {
   const double T1 = energy(theta, dtheta, pose.X);
   EXPECT_GT(T0, 1e-4);
   EXPECT_LT(std::abs(T1 - T0) / T0, 1e-9) << "T0 = " << T0 << ", T1 = " << T1;
+  std::cout << "relative drift of the kinetic energy over 1 s: " << std::abs(T1 - T0) / T0 << "\n";
 }
 
 // Under zero-order-hold torques and without friction or disturbance the work
@@ -127,6 +129,8 @@ TYPED_TEST(SimTest, WorkOfHeldTorquesEqualsTheChangeOfEnergy) {
     EXPECT_GT(scale, 1e-3);
     EXPECT_LT(std::abs(work - dE), 1e-8 * scale) << "work " << work << ", dE " << dE
                                                  << (gravity ? " (with gravity)" : "");
+    std::cout << "work against the change of energy" << (gravity ? " (with gravity): " : ": ")
+              << std::abs(work - dE) / scale << " of the work's scale\n";
   }
 }
 
@@ -157,34 +161,64 @@ TEST(SimulatorTest, Rk4AgreesWithCvodeOnThePaperScenario) {
     worst = std::max(worst, (rk4.samples[k].theta - cvode.samples[k].theta).cwiseAbs().maxCoeff());
   }
   EXPECT_LT(worst, 1e-6);
+  std::cout << "RK4 against CVODE: " << worst << " rad\n";
   // The transient converges: the last second tracks to well under a millimetre.
   const TrackingMetrics m = CalcTrackingMetrics(cvode);
   EXPECT_LT(m.planar.rms, 5e-3);
   EXPECT_GT(m.planar.max, 0.01);  // the 1.4 cm initial offset
 }
 
-// CVODE's two ways of solving its implicit steps are the same integrator to
-// its tolerance: fixed-point iteration (the default) and Newton agree on the
-// paper scenario far below the RK4 difference.
-TEST(SimulatorTest, CvodeFixedPointAndNewtonIterationsAgree) {
+// The largest joint-angle difference between two runs of the same length,
+// and whether they differ at all.
+double MaxThetaDifference(const SimResult<ThreeRrr<double>>& a, const SimResult<ThreeRrr<double>>& b,
+                          bool* differ) {
+  EXPECT_EQ(a.samples.size(), b.samples.size());
+  double worst = 0.0;
+  *differ = false;
+  for (size_t k = 0; k < std::min(a.samples.size(), b.samples.size()); ++k) {
+    worst = std::max(worst, (a.samples[k].theta - b.samples[k].theta).cwiseAbs().maxCoeff());
+    *differ = *differ || a.samples[k].theta != b.samples[k].theta;
+  }
+  return worst;
+}
+
+// CVODE's choices of how to solve its implicit steps (fixed-point iteration,
+// the default, or Newton) and of its first step after each restart (a tiny
+// one, the default, or its own estimate) are the same integrator to its
+// tolerance: on the paper scenario each stays within 1e-9 rad of a run at
+// 1000 times tighter tolerances, twenty times closer than RK4 comes.
+TEST(SimulatorTest, CvodeSolverChoicesAgree) {
   SimOptions opt;
   opt.integrator = IntegratorType::kCvode;
   opt.duration = 2.0;
   ASSERT_EQ(opt.cvode_iteration, CvodeIteration::kFixedPoint);
-  const auto fixed_point = PaperRun(opt);
-  opt.cvode_iteration = CvodeIteration::kNewton;
-  const auto newton = PaperRun(opt);
-  ASSERT_TRUE(fixed_point.ok()) << fixed_point.message;
-  ASSERT_TRUE(newton.ok()) << newton.message;
-  ASSERT_EQ(fixed_point.samples.size(), newton.samples.size());
-  double worst = 0.0;
-  bool differ = false;
-  for (size_t k = 0; k < newton.samples.size(); ++k) {
-    worst = std::max(worst, (fixed_point.samples[k].theta - newton.samples[k].theta).cwiseAbs().maxCoeff());
-    differ = differ || fixed_point.samples[k].theta != newton.samples[k].theta;
+  ASSERT_GT(opt.cvode_first_step, 0.0);
+  SimOptions tight = opt;
+  tight.cvode_rtol = 1e-13;
+  tight.cvode_atol = 1e-15;
+  const auto reference = PaperRun(tight);
+  ASSERT_TRUE(reference.ok()) << reference.message;
+  SimOptions newton = opt;
+  newton.cvode_iteration = CvodeIteration::kNewton;
+  SimOptions estimate = opt;
+  estimate.cvode_first_step = 0.0;
+  const std::vector<std::pair<const char*, SimOptions>> choices = {
+      {"default", opt}, {"Newton", newton}, {"CVODE's first-step estimate", estimate}};
+  std::vector<SimResult<ThreeRrr<double>>> runs;
+  for (const auto& [name, choice] : choices) {
+    runs.push_back(PaperRun(choice));
+    ASSERT_TRUE(runs.back().ok()) << runs.back().message;
+    bool differ = false;
+    const double error = MaxThetaDifference(reference, runs.back(), &differ);
+    EXPECT_TRUE(differ);
+    EXPECT_LT(error, 1e-9) << name;
+    std::cout << name << ": " << error << " rad from the tight run\n";
   }
-  EXPECT_TRUE(differ);  // two solvers ran, not one twice
-  EXPECT_LT(worst, 1e-10);
+  for (size_t i = 1; i < runs.size(); ++i) {  // three solvers ran, not one thrice
+    bool differ = false;
+    MaxThetaDifference(runs[0], runs[i], &differ);
+    EXPECT_TRUE(differ) << choices[i].first;
+  }
 }
 
 // A plant pushed by a large constant torque runs into a singularity or the
