@@ -51,6 +51,26 @@ nlohmann::json IdentifiabilityToJson(const id::Identifiability& a) {
           {"not_identifiable", a.dependent}};
 }
 
+// What the preprocessing did: in words, and the log's segments and gaps.
+nlohmann::json PreprocessingToJson(const id::IdentifyResult& res) {
+  nlohmann::json segments = nlohmann::json::array(), gaps = nlohmann::json::array();
+  for (const id::LogSegment& g : res.segments) {
+    segments.push_back({{"t_begin", g.t_begin},
+                        {"t_end", g.t_end},
+                        {"log_samples", g.raw_samples},
+                        {"samples", g.samples},
+                        {"resampled", g.resampled},
+                        {"used", g.samples > 0}});
+  }
+  for (const id::TimeGap& g : res.gaps) {
+    gaps.push_back({{"t", g.t}, {"duration_s", g.duration}, {"handled", g.split ? "split" : "bridged"}});
+  }
+  return {{"description", res.preprocessing},
+          {"nominal_step_s", res.nominal_step},
+          {"segments", segments},
+          {"gaps", gaps}};
+}
+
 // The directory an output file goes into, created if missing.
 void MakeParentDirectories(const std::string& file) {
   const std::string dir = std::filesystem::path(file).parent_path().string();
@@ -108,13 +128,17 @@ int RunIdentify(const IdentifyArgs& args) {
   const int joints = NumJoints(robot);
   id::IdentifyOptions opt = args.config.empty() ? id::IdentifyOptions{} : ReadIdentifyConfig(args.config);
   if (args.threads >= 0) opt.threads = args.threads;  // --threads over the config's
-  const id::Recording rec = ReadRecording(args.log, joints);
+  // The log section's per-joint scales and offsets, for this robot's joints.
+  if (opt.log) CheckedAt(args.config, "log", [&] { CheckFields(&*opt.log, FieldContext{joints, 0}); });
+  const id::LogFormat* format = opt.log ? &*opt.log : nullptr;
+  const id::Recording rec = ReadRecording(args.log, joints, format);
   id::Recording held_out;
-  if (!args.validate.empty()) held_out = ReadRecording(args.validate, joints);
+  if (!args.validate.empty()) held_out = ReadRecording(args.validate, joints, format);
 
   if (!args.quiet) {
-    std::printf("fassmc identify: %s, %d samples at %.4g Hz (%.3g s), %s\n", robot.type.c_str(), rec.num_samples(),
-                1.0 / rec.period(), rec.t.back() - rec.t.front(), id::MethodName(opt.method));
+    std::printf("fassmc identify: %s, %d samples at %.4g Hz (%.3g s)%s, %s\n", robot.type.c_str(), rec.num_samples(),
+                1.0 / rec.median_step(), rec.t.back() - rec.t.front(), rec.has_velocity() ? "" : ", positions only",
+                id::MethodName(opt.method));
   }
   auto progress = [&](int it, double cost) {
     if (!args.quiet) std::fprintf(stderr, "  iteration %d: cost %.6g\n", it, cost);
@@ -127,7 +151,7 @@ int RunIdentify(const IdentifyArgs& args) {
   } catch (const ConfigError&) {
     throw;
   } catch (const id::RecordingError& e) {
-    throw LogError(args.log, e);
+    throw LogError(args.log, e, format);
   } catch (const FieldError& e) {
     throw ConfigError(args.config.empty() ? args.robot : args.config, e.field(), e.message());
   } catch (const std::invalid_argument& e) {
@@ -137,12 +161,13 @@ int RunIdentify(const IdentifyArgs& args) {
   nlohmann::json out;
   out["method"] = id::MethodName(res.method);
   out["settings"] = IdentifyOptionsToJson(opt);
-  out["preprocessing"] = res.preprocessing;
+  out["preprocessing"] = PreprocessingToJson(res);
   out["robot_file"] = args.robot;
   out["log"] = {{"file", args.log},
                 {"samples", rec.num_samples()},
-                {"rate_hz", 1.0 / rec.period()},
+                {"rate_hz", 1.0 / rec.median_step()},
                 {"duration_s", rec.t.back() - rec.t.front()},
+                {"has_velocity", rec.has_velocity()},
                 {"has_acceleration", rec.has_acceleration()},
                 {"samples_fitted", res.num_samples}};
   nlohmann::json params = nlohmann::json::object();
@@ -178,7 +203,7 @@ int RunIdentify(const IdentifyArgs& args) {
     try {
       v = id::PredictTorques(res.robot, held_out, opt.preprocess, opt.threads);
     } catch (const id::RecordingError& e) {
-      throw LogError(args.validate, e);
+      throw LogError(args.validate, e, format);
     } catch (const std::invalid_argument& e) {
       throw ConfigError(args.validate, "", e.what());
     }

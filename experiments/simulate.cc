@@ -80,7 +80,14 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
   // Outputs, each written atomically; the log and the recording are kept even
   // when the run stopped early.
   WriteFileAtomic(args.out + "/log.csv", FormatLog(run, sc.plant.noise.active()));
-  WriteFileAtomic(args.out + "/recording.csv", FormatRecording(run, sc.recording));
+  if (sc.recording.format == RecordingFormat::kRobot) {
+    WriteFileAtomic(args.out + "/recording.csv", FormatRobotRecording(run, sc.recording, sc.sim.control_rate_hz));
+    // The identify config's `log` section that reads it.
+    WriteFileAtomic(args.out + "/recording_format.json",
+                    nlohmann::json{{"log", RobotRecordingLogSection(sc.recording, Mech::kNumActive)}}.dump(2) + "\n");
+  } else {
+    WriteFileAtomic(args.out + "/recording.csv", FormatRecording(run, sc.recording));
+  }
   const TrackingMetrics m = CalcTrackingMetrics(run);
   nlohmann::json metrics = MetricsToJson(m);
   metrics["status"] = SimStatusName(run.status);

@@ -1,5 +1,6 @@
 #include "identification/filter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -93,10 +94,16 @@ ZeroPhaseFilter MakeFilter(const PreprocessOptions& opt, double cutoff, double r
   return f;
 }
 
-}  // namespace
 
-PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt) {
-  opt.Validate();
+// Positions only: the angles' low-pass before differences [Hz] (0: none).
+double PositionCutoff(const PreprocessOptions& opt, double rate) {
+  if (opt.position_cutoff_hz > 0) return opt.position_cutoff_hz;
+  return opt.cutoff_hz > 0 ? std::min(10.0 * opt.cutoff_hz, 0.45 * rate) : 0.0;
+}
+
+// One segment on a constant step, as Prepare: filtered states and torque,
+// the fitted rows. `resampled`: its stamps were a logger's (torque timing).
+PreparedData PrepareRegular(const Recording& rec, const PreprocessOptions& opt, bool resampled) {
   const int n = rec.num_samples(), joints = rec.num_joints();
   const double h = rec.period(), rate = 1.0 / h;
   const bool filtered = opt.cutoff_hz > 0;
@@ -104,66 +111,260 @@ PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt) {
   PreparedData d;
   d.torque_filter = MakeFilter(opt, opt.cutoff_hz, rate, "cutoff_hz");
   const ZeroPhaseFilter state_filter = MakeFilter(opt, filtered ? state_cutoff : 0.0, rate, "state_cutoff_hz");
+  const double position_cutoff = PositionCutoff(opt, rate);
+  const ZeroPhaseFilter position_filter =
+      rec.has_velocity() ? ZeroPhaseFilter{} : MakeFilter(opt, position_cutoff, rate, "position_cutoff_hz");
   const int trim = opt.trim_s >= 0 ? static_cast<int>(std::lround(opt.trim_s * rate))
                                    : (filtered ? static_cast<int>(std::lround(rate / opt.cutoff_hz)) : 1);
-  const int need = std::max(MinimumSamples(opt, rate), 2 * trim + 3);
-  if (n < need) {
-    std::ostringstream s;
-    s << "the log has " << n << " samples (" << (n - 1) * h << " s), fewer than the " << need
-      << " the preprocessing needs";
-    if (filtered) s << " (the " << opt.cutoff_hz << " Hz zero-phase filter spans " << d.torque_filter.pad
-                    << " samples, and " << trim << " are trimmed at each end)";
-    throw RecordingError("t", 0, s.str());
-  }
   TorqueTiming timing = opt.torque_timing;
   if (timing == TorqueTiming::kAuto) {
-    timing = rec.has_acceleration() ? TorqueTiming::kInstant : TorqueTiming::kZeroOrderHold;
+    // A logger's stamps (resampled) sample the torque where they fall.
+    timing = rec.has_acceleration() || resampled ? TorqueTiming::kInstant : TorqueTiming::kZeroOrderHold;
   }
 
-  d.t = rec.t;
-  d.theta.resize(n, joints);
-  d.dtheta.resize(n, joints);
-  d.ddtheta.resize(n, joints);
-  d.tau_filtered.resize(n, joints);
+  d.step = h;
+  Eigen::MatrixXd theta(n, joints), dtheta(n, joints), ddtheta(n, joints);
   for (int i = 0; i < joints; ++i) {
-    d.theta.col(i) = state_filter.Apply(rec.theta.col(i));
-    d.dtheta.col(i) = state_filter.Apply(rec.dtheta.col(i));
+    if (rec.has_velocity()) {
+      theta.col(i) = state_filter.Apply(rec.theta.col(i));
+      dtheta.col(i) = state_filter.Apply(rec.dtheta.col(i));
+    } else {
+      // theta' by central differences of the low-passed angles.
+      theta.col(i) = position_filter.Apply(rec.theta.col(i));
+      const Eigen::VectorXd q = theta.col(i);
+      for (int k = 1; k + 1 < n; ++k) dtheta(k, i) = (q[k + 1] - q[k - 1]) / (2.0 * h);
+      dtheta(0, i) = (q[1] - q[0]) / h;
+      dtheta(n - 1, i) = (q[n - 1] - q[n - 2]) / h;
+    }
     if (rec.has_acceleration()) {
-      d.ddtheta.col(i) = state_filter.Apply(rec.ddtheta.col(i));
+      ddtheta.col(i) = state_filter.Apply(rec.ddtheta.col(i));
+    } else if (!rec.has_velocity()) {
+      // The second difference of the low-passed angles.
+      const Eigen::VectorXd q = theta.col(i);
+      for (int k = 1; k + 1 < n; ++k) ddtheta(k, i) = (q[k + 1] - 2.0 * q[k] + q[k - 1]) / (h * h);
+      ddtheta(0, i) = ddtheta(1, i);
+      ddtheta(n - 1, i) = ddtheta(n - 2, i);
     } else {
       // Central differences, one-sided at the ends (which are trimmed): the
       // mean acceleration over [t_k-1, t_k+1].
-      const Eigen::VectorXd v = d.dtheta.col(i);
-      for (int k = 1; k + 1 < n; ++k) d.ddtheta(k, i) = (v[k + 1] - v[k - 1]) / (2.0 * h);
-      d.ddtheta(0, i) = (v[1] - v[0]) / h;
-      d.ddtheta(n - 1, i) = (v[n - 1] - v[n - 2]) / h;
+      const Eigen::VectorXd v = dtheta.col(i);
+      for (int k = 1; k + 1 < n; ++k) ddtheta(k, i) = (v[k + 1] - v[k - 1]) / (2.0 * h);
+      ddtheta(0, i) = (v[1] - v[0]) / h;
+      ddtheta(n - 1, i) = (v[n - 1] - v[n - 2]) / h;
     }
+  }
+  // Positions only: the low-pass of the angles bends their curvature near the
+  // segment's ends (the padding), so its span is cut before the torque filter
+  // sees the states; F would spread the model's error there into the fit.
+  const int cut = rec.has_velocity() ? 0 : std::min(position_filter.pad, (n - 3) / 2);
+  const int m = n - 2 * cut;
+  d.t.assign(rec.t.begin() + cut, rec.t.begin() + cut + m);
+  d.theta = theta.middleRows(cut, m);
+  d.dtheta = dtheta.middleRows(cut, m);
+  d.ddtheta = ddtheta.middleRows(cut, m);
+  d.tau_filtered.resize(m, joints);
+  for (int i = 0; i < joints; ++i) {
     // A torque held over [t_k, t_k+1) acts, averaged over [t_k - h/2, t_k + h/2],
     // as the mean of the two samples around t_k.
-    Eigen::VectorXd u = rec.tau.col(i);
+    Eigen::VectorXd u = rec.tau.col(i).segment(cut, m);
     if (timing == TorqueTiming::kZeroOrderHold) {
-      for (int k = n - 1; k > 0; --k) u[k] = 0.5 * (u[k] + u[k - 1]);
+      for (int k = m - 1; k > 0; --k) u[k] = 0.5 * (u[k] + u[k - 1]);
     }
     d.tau_filtered.col(i) = d.torque_filter.Apply(u);
   }
   const int step = opt.decimation > 0 ? opt.decimation
                                       : (filtered ? std::max(1, static_cast<int>(rate / (10.0 * opt.cutoff_hz))) : 1);
-  for (int k = trim; k < n - trim; k += step) d.rows.push_back(k);
+  for (int k = trim; k < m - trim; k += step) d.rows.push_back(k);
+  for (int k = 0; k < m; ++k) d.lines.push_back(rec.line(cut + k));
 
   std::ostringstream s;
   if (filtered) {
     s << "parallel filtering: measured and model torques through the same zero-phase Butterworth low-pass (order "
       << opt.order << ", forward and backward), cut-off " << opt.cutoff_hz << " Hz, then every " << step
-      << " samples kept; angles and velocities ";
-    if (state_filter.sections.empty()) s << "unfiltered; ";
-    else s << "through the same filter at " << state_cutoff << " Hz; ";
+      << " samples kept; ";
+    if (rec.has_velocity()) {
+      s << "angles and velocities ";
+      if (state_filter.sections.empty()) s << "unfiltered; ";
+      else s << "through the same filter at " << state_cutoff << " Hz; ";
+    }
   } else {
     s << "no filtering; ";
   }
-  s << (rec.has_acceleration() ? "accelerations from the log" : "accelerations by central differences of the velocities")
-    << "; torque timing " << TorqueTimingName(timing) << "; " << trim << " samples (" << trim * h
-    << " s) trimmed at each end";
+  if (!rec.has_velocity()) {
+    s << "positions only: angles through the zero-phase Butterworth low-pass at " << position_cutoff
+      << " Hz, velocities by central differences and accelerations by the second difference";
+    if (rec.resolution > 0) {
+      // White quantization noise q^2 / 12 over [0, rate / 2], band-limited to
+      // f_c and differentiated twice: (2 pi)^4 q^2 / 12 f_c^5 / (5 rate / 2).
+      const double var = std::pow(2.0 * M_PI, 4) * rec.resolution * rec.resolution / 12.0 *
+                         std::pow(position_cutoff, 5) / (2.5 * rate);
+      s << " (the encoder's step of " << rec.resolution << " rad leaves about " << std::sqrt(var)
+        << " rad/s^2 of noise on the accelerations)";
+    }
+  } else {
+    s << (rec.has_acceleration() ? "accelerations from the log" : "accelerations by central differences of the velocities");
+  }
+  s << "; torque timing " << TorqueTimingName(timing) << "; ";
+  if (cut > 0) s << cut << " samples (" << cut * h << " s, the angles' filter) cut and ";
+  s << trim << " samples (" << trim * h << " s) trimmed at each end";
   d.description = s.str();
+  return d;
+}
+
+// Samples [first, end) of rec.
+Recording Slice(const Recording& rec, int first, int end) {
+  Recording r;
+  const int n = end - first;
+  r.t.assign(rec.t.begin() + first, rec.t.begin() + end);
+  r.theta = rec.theta.middleRows(first, n);
+  if (rec.has_velocity()) r.dtheta = rec.dtheta.middleRows(first, n);
+  r.tau = rec.tau.middleRows(first, n);
+  if (rec.has_acceleration()) r.ddtheta = rec.ddtheta.middleRows(first, n);
+  r.resolution = rec.resolution;
+  for (int k = first; k < end; ++k) r.lines.push_back(rec.line(k));
+  return r;
+}
+
+// rec on the step h from its first stamp: angles, velocities and
+// accelerations by the cubic through the four samples nearest each new
+// instant (three or two near the ends of a short log), torques linearly;
+// each new sample takes the line of the log's sample before it.
+Recording Resample(const Recording& rec, double h) {
+  const int n = rec.num_samples();
+  const int m = static_cast<int>(std::floor((rec.t.back() - rec.t.front()) / h + 1e-9)) + 1;
+  Recording r;
+  r.resolution = rec.resolution;
+  r.theta.resize(m, rec.num_joints());
+  if (rec.has_velocity()) r.dtheta.resize(m, rec.num_joints());
+  if (rec.has_acceleration()) r.ddtheta.resize(m, rec.num_joints());
+  r.tau.resize(m, rec.num_joints());
+  int i = 0;  // rec.t[i] <= t < rec.t[i + 1]
+  for (int j = 0; j < m; ++j) {
+    const double t = rec.t.front() + j * h;
+    while (i + 2 < n && rec.t[i + 1] <= t) ++i;
+    r.t.push_back(t);
+    r.lines.push_back(rec.line(i));
+    const int width = std::min(4, n);
+    const int a = std::clamp(i - 1, 0, n - width);
+    double w[4];
+    for (int p = 0; p < width; ++p) {  // Lagrange weights
+      w[p] = 1.0;
+      for (int q = 0; q < width; ++q) {
+        if (q != p) w[p] *= (t - rec.t[a + q]) / (rec.t[a + p] - rec.t[a + q]);
+      }
+    }
+    auto cubic = [&](const Eigen::MatrixXd& x, Eigen::MatrixXd* out) {
+      for (Eigen::Index c = 0; c < x.cols(); ++c) {
+        double v = 0.0;
+        for (int p = 0; p < width; ++p) v += w[p] * x(a + p, c);
+        (*out)(j, c) = v;
+      }
+    };
+    cubic(rec.theta, &r.theta);
+    if (rec.has_velocity()) cubic(rec.dtheta, &r.dtheta);
+    if (rec.has_acceleration()) cubic(rec.ddtheta, &r.ddtheta);
+    const double u = std::clamp((t - rec.t[i]) / (rec.t[i + 1] - rec.t[i]), 0.0, 1.0);
+    r.tau.row(j) = (1.0 - u) * rec.tau.row(i) + u * rec.tau.row(i + 1);
+  }
+  return r;
+}
+
+}  // namespace
+
+Eigen::VectorXd PreparedData::FilterTorque(const Eigen::VectorXd& x) const {
+  if (segments.size() <= 1) return torque_filter.Apply(x);
+  Eigen::VectorXd y(x.size());
+  for (const LogSegment& g : segments) {
+    if (g.samples > 0) y.segment(g.begin, g.samples) = torque_filter.Apply(x.segment(g.begin, g.samples));
+  }
+  return y;
+}
+
+PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt) {
+  opt.Validate();
+  const int n = rec.num_samples();
+  const double h = rec.median_step();
+  // Steps above 1.5 nominal ones are gaps; above gap_factor, splits.
+  std::vector<TimeGap> gaps;
+  std::vector<int> starts{0};
+  for (int k = 1; k < n; ++k) {
+    const double step = rec.t[k] - rec.t[k - 1];
+    if (step > 1.5 * h) {
+      gaps.push_back({rec.t[k - 1], step, step > opt.gap_factor * h});
+      if (gaps.back().split) starts.push_back(k);
+    }
+  }
+  starts.push_back(n);
+
+  PreparedData d;
+  std::string first_error;
+  const int num_segments = static_cast<int>(starts.size()) - 1;
+  for (int g = 0; g < num_segments; ++g) {
+    LogSegment seg;
+    seg.t_begin = rec.t[starts[g]];
+    seg.t_end = rec.t[starts[g + 1] - 1];
+    seg.raw_samples = starts[g + 1] - starts[g];
+    Recording part = num_segments == 1 ? rec : Slice(rec, starts[g], starts[g + 1]);
+    seg.resampled = part.num_samples() > 1 && !part.regular();
+    if (seg.resampled) part = Resample(part, h);
+    const int m = part.num_samples();
+    const double rate = m > 1 ? 1.0 / part.period() : 1.0 / h;
+    const int trim = opt.trim_s >= 0 ? static_cast<int>(std::lround(opt.trim_s * rate))
+                                     : (opt.cutoff_hz > 0 ? static_cast<int>(std::lround(rate / opt.cutoff_hz)) : 1);
+    const double pc = part.has_velocity() ? 0.0 : PositionCutoff(opt, rate);
+    const int cut = pc > 0 ? static_cast<int>(std::ceil(3.0 * rate / pc)) : 0;  // as PrepareRegular's
+    const int need = std::max(MinimumSamples(opt, rate), 2 * trim + 3) + 2 * cut;
+    if (m < need) {
+      if (first_error.empty()) {
+        std::ostringstream s;
+        s << (num_segments > 1 ? "a segment of the log has " : "the log has ") << m << " samples ("
+          << (m - 1) / rate << " s), fewer than the " << need << " the preprocessing needs";
+        if (opt.cutoff_hz > 0) {
+          s << " (the " << opt.cutoff_hz << " Hz zero-phase filter spans " << static_cast<int>(std::ceil(3.0 * rate / opt.cutoff_hz))
+            << " samples, and " << trim << " are trimmed at each end)";
+        }
+        first_error = s.str();
+      }
+      d.segments.push_back(seg);
+      continue;
+    }
+    PreparedData piece = PrepareRegular(part, opt, seg.resampled);
+    seg.begin = d.num_samples();
+    seg.samples = piece.num_samples();
+    d.segments.push_back(seg);
+    if (d.t.empty()) {
+      d = std::move(piece);
+      d.segments = {seg};
+      continue;
+    }
+    auto append = [](Eigen::MatrixXd* a, const Eigen::MatrixXd& b) {
+      Eigen::MatrixXd c(a->rows() + b.rows(), a->cols());
+      c << *a, b;
+      *a = std::move(c);
+    };
+    for (int r : piece.rows) d.rows.push_back(r + seg.begin);
+    d.t.insert(d.t.end(), piece.t.begin(), piece.t.end());
+    d.lines.insert(d.lines.end(), piece.lines.begin(), piece.lines.end());
+    append(&d.theta, piece.theta);
+    append(&d.dtheta, piece.dtheta);
+    append(&d.ddtheta, piece.ddtheta);
+    append(&d.tau_filtered, piece.tau_filtered);
+  }
+  if (d.t.empty()) throw RecordingError("t", 0, first_error);
+  d.gaps = std::move(gaps);
+  if (num_segments > 1 || !d.gaps.empty() || d.segments[0].resampled) {
+    int used = 0, resampled = 0, splits = 0;
+    for (const LogSegment& g : d.segments) {
+      used += g.samples > 0;
+      resampled += g.resampled && g.samples > 0;
+    }
+    for (const TimeGap& g : d.gaps) splits += g.split;
+    std::ostringstream s;
+    s << "; time: nominal step " << h << " s, " << d.gaps.size() << " gaps (" << splits << " splitting the log, "
+      << d.gaps.size() - splits << " bridged), " << used << " of " << num_segments << " segments used, " << resampled
+      << " resampled from their time stamps";
+    d.description += s.str();
+  }
   return d;
 }
 

@@ -62,6 +62,12 @@ struct PreprocessOptions {
   int decimation = 0;             // keep every k-th filtered sample; 0: rate / (10 cutoff_hz), at least 1
   TorqueTiming torque_timing = TorqueTiming::kAuto;
   double trim_s = -1.0;           // dropped at each end [s]; negative: 1 / cutoff_hz (or one sample unfiltered)
+  // Positions-only logs: the angles' low-pass before central differences
+  // [Hz]; 0: 10 x cutoff_hz (below the Nyquist frequency).
+  double position_cutoff_hz = 0.0;
+  // A time step longer than this many nominal (median) steps is a gap: the
+  // log is split there into segments, each prepared on its own.
+  double gap_factor = 2.5;
 
   void Validate() const;          // throws FieldError
 
@@ -76,6 +82,10 @@ struct PreprocessOptions {
                  .Within(0, 1e9, false, false, "a non-negative integer (0: automatic)"));
     a->Visit(FASSMC_FIELD(trim_s, "dropped at each end [s]; negative: 1 / cutoff_hz").Finite("a finite time [s]"));
     a->Visit(FASSMC_FIELD(torque_timing, "auto, zoh (torques held from their sample on) or instant"));
+    a->Visit(FASSMC_FIELD(position_cutoff_hz, "positions-only logs: the angles' low-pass before differences [Hz]; 0: 10 x cutoff_hz")
+                 .NonNegative("cut-off frequency [Hz] (0: automatic)"));
+    a->Visit(FASSMC_FIELD(gap_factor, "a time step longer than this many nominal steps splits the log")
+                 .Within(1.5, 1e6, false, false, "a number >= 1.5"));
   }
 };
 
@@ -86,24 +96,56 @@ struct ZeroPhaseFilter {
   Eigen::VectorXd Apply(const Eigen::VectorXd& x) const { return sections.empty() ? x : FiltFilt(sections, x, pad); }
 };
 
+// A step of the time stamps longer than 1.5 nominal steps: bridged (within
+// a segment, resampled across) or a split between two segments.
+struct TimeGap {
+  double t = 0.0;         // the stamp before it [s]
+  double duration = 0.0;  // the step [s]
+  bool split = false;
+};
+
+// A stretch of the log without gaps, prepared on its own.
+struct LogSegment {
+  double t_begin = 0.0, t_end = 0.0;  // [s]
+  int raw_samples = 0;                // the log's samples in it
+  int samples = 0;                    // prepared samples (0: too short, not used)
+  bool resampled = false;             // irregular stamps, resampled onto the nominal step
+  int begin = 0;                      // its first prepared sample
+};
+
 // A recording made ready for the equation error: the states at every
-// sample, the filtered measured torque, and the rows the fit uses.
+// sample, the filtered measured torque, and the rows the fit uses. The
+// samples are those of every usable segment, one after the other, each
+// segment on a constant step.
 struct PreparedData {
   std::vector<double> t;
   Eigen::MatrixXd theta, dtheta, ddtheta;  // every sample, states filtered
   Eigen::MatrixXd tau_filtered;            // F(tau), every sample, aligned with the sample instants
-  ZeroPhaseFilter torque_filter;           // F, to apply to the model's torques
+  ZeroPhaseFilter torque_filter;           // F, to apply to the model's torques, segment by segment
   std::vector<int> rows;                   // the samples fitted: trimmed ends, decimated
+  std::vector<int> lines;                  // the log's line nearest each sample (for messages)
+  std::vector<LogSegment> segments;
+  std::vector<TimeGap> gaps;
+  double step = 0.0;                       // the nominal step [s]
   std::string description;                 // what was done, for the output file
 
   int num_samples() const { return static_cast<int>(t.size()); }
+  // F applied to a series of every sample, segment by segment.
+  Eigen::VectorXd FilterTorque(const Eigen::VectorXd& x) const;
 };
 
 // The number of samples the filter needs: its padding, 3 / cutoff_hz seconds.
 int MinimumSamples(const PreprocessOptions& opt, double rate_hz);
 
-// Throws std::invalid_argument when the recording is too short for the
-// filter ("t: the log has 200 samples ...").
+// Splits the log at gaps (steps above gap_factor nominal steps), resamples
+// each irregular segment onto the nominal step from its real time stamps
+// (angles, velocities and accelerations by cubic interpolation through the
+// four nearest samples, torques linearly), and prepares each segment long
+// enough for the filter; shorter ones are reported and left out.
+// Positions-only logs are differentiated after a zero-phase low-pass of the
+// angles at position_cutoff_hz: theta' by central differences, theta'' by
+// the second difference. Throws RecordingError when no segment is long
+// enough ("t: the log has 200 samples ...").
 PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt);
 
 }  // namespace fassmc::identification

@@ -129,6 +129,9 @@ IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, 
     }
   }();
   res.preprocessing = data.prepared.description;
+  res.segments = data.prepared.segments;
+  res.gaps = data.prepared.gaps;
+  res.nominal_step = data.prepared.step;
   const internal::FilteredModel fm(robot, data, internal::NumThreads(opt));
   const Fitter fit{robot, rec, fm, opt};
 

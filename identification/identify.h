@@ -23,6 +23,7 @@
 #include <atomic>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -84,6 +85,9 @@ struct IdentifyOptions {
   int max_iterations = 100;
   int threads = 0;             // 0: all cores
   PreprocessOptions preprocess;
+  // How the log's CSV maps onto the model; empty: the simulator's columns
+  // t, theta1..n, dtheta1..n, tau1..n (ddtheta1..n optional) in SI units.
+  std::optional<LogFormat> log;
   // Output error.
   double window_s = 0.1;       // length of a shooting window [s]
   double theta_std = 1e-4;     // residual scale of the angles [rad]
@@ -110,7 +114,9 @@ struct IdentifyOptions {
                  .Within(0, 1, true, true, "a number in (0, 1)"));
     a->Visit(FASSMC_FIELD(max_iterations, "solver iterations").Within(1, 1e9, false, false, "at least 1"));
     a->Visit(FASSMC_FIELD(threads, "0: all cores").Within(0, 1e6, false, false, "a number of threads >= 0 (0: all cores)"));
-    a->Visit(MakeField("filter", &preprocess, "preprocessing: filters, decimation, torque timing"));
+    a->Visit(MakeField("filter", &preprocess, "preprocessing: filters, decimation, torque timing, gaps"));
+    a->Visit(FASSMC_FIELD(log, "how the log's columns map onto the model (time, theta, dtheta, tau: columns, scale, "
+                               "offset; resolution); absent: t, theta1..n, dtheta1..n, tau1..n in SI units"));
     a->Group("output_error", "multiple shooting", [&](auto* g) {
       g->Visit(FASSMC_FIELD(window_s, "length of a shooting window [s]").Positive("window length [s]"));
       g->Visit(FASSMC_FIELD(theta_std, "residual scale of the angles [rad]").Positive("scale [rad]"));
@@ -198,6 +204,9 @@ struct IdentifyResult {
   TorqueFit fit;                    // on the prepared identification data
   std::vector<std::string> warnings;
   std::string preprocessing;        // filter and derivative, as done
+  std::vector<LogSegment> segments; // the log's stretches between gaps, as prepared
+  std::vector<TimeGap> gaps;        // steps above 1.5 nominal ones
+  double nominal_step = 0.0;        // the log's median step [s]
   Termination termination = Termination::kFailure;
   std::string termination_message;  // the solver's own words
   int iterations = 0;

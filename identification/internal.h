@@ -45,10 +45,12 @@ void SetDynamicParams(const J* p, RobotParams<J>* robot) {
 ParamVector GetDynamicParams(const RobotParams<double>& robot);
 
 // The task poses of every sample, by forward kinematics from the previous
-// one (the first from the mechanism's home pose). Throws
-// std::invalid_argument naming the row when the angles do not close the loops.
+// one (the first from the mechanism's home pose). Throws RecordingError
+// naming the log's line (lines[k]; empty: sample k is line k + 2) when the
+// angles do not close the loops.
 template <class Mech>
-Eigen::MatrixXd SolvePoses(const ActiveJointModel<Mech>& model, const Eigen::MatrixXd& theta, int first_row) {
+Eigen::MatrixXd SolvePoses(const ActiveJointModel<Mech>& model, const Eigen::MatrixXd& theta,
+                           const std::vector<int>& lines) {
   constexpr int kN = Mech::kNumActive, kNX = Mech::kNumTask;
   Eigen::MatrixXd X(theta.rows(), kNX);
   Vec<double, kNX> x = Mech::HomePose();
@@ -58,7 +60,7 @@ Eigen::MatrixXd SolvePoses(const ActiveJointModel<Mech>& model, const Eigen::Mat
     const Vec<double, kN> th = theta.row(k).transpose();
     const FkStatus st = model.ForwardKinematics(th, &x, k == 0 ? first : FkOptions{});
     if (st != FkStatus::kOk) {
-      throw RecordingError("theta", static_cast<int>(k) + 1 + first_row,
+      throw RecordingError("theta", lines.empty() ? static_cast<int>(k) + 2 : lines[k],
                            std::string("the angles do not fit the robot's geometry (forward kinematics: ") +
                                FkStatusMessage(st) + "); is it the robot the log was recorded on?");
     }

@@ -75,6 +75,14 @@ void Fit(const RobotParams<double>& robot, const Recording& rec, const IdentifyO
   using Functor = WindowResidual<Tag>;
   constexpr int kN = Mech::kNumActive, kS = 2 * kN;
   // Identify() has checked the joint count and the filter's length (MakeData).
+  if (!rec.has_velocity()) {
+    throw RecordingError("dtheta", 0, "output_error fits angles and velocities: this log has positions only "
+                                      "(use method equation_error)");
+  }
+  if (!rec.regular()) {
+    throw RecordingError("t", 0, "output_error steps the plant once per log sample and needs a constant rate: "
+                                 "this log's stamps are irregular or have gaps (use method equation_error)");
+  }
   const int n = rec.num_samples();
   const int w = std::max(2, static_cast<int>(std::lround(opt.window_s / rec.period())));
   if (n < w + 1) {
@@ -82,7 +90,7 @@ void Fit(const RobotParams<double>& robot, const Recording& rec, const IdentifyO
                                      std::to_string(w + 1) + " samples of window_s)");
   }
   const ActiveJointModel<Mech> model(robot);
-  const Eigen::MatrixXd X = SolvePoses(model, rec.theta, 0);
+  const Eigen::MatrixXd X = SolvePoses(model, rec.theta, rec.lines);
 
   // Windows [b, e]; the last one absorbs a short remainder.
   std::vector<std::pair<int, int>> windows;

@@ -1,5 +1,6 @@
 #include "identification/recording.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -14,7 +15,7 @@ std::string Num(double v) {
   return s.str();
 }
 
-void CheckSignal(const Eigen::MatrixXd& m, const char* name, int rows, int joints) {
+void CheckSignal(const Recording& rec, const Eigen::MatrixXd& m, const char* name, int rows, int joints) {
   if (m.rows() != rows || m.cols() != joints) {
     throw RecordingError(name, 0, "expected " + std::to_string(rows) + " rows of " + std::to_string(joints) +
                                       " joints, got " + std::to_string(m.rows()) + " of " + std::to_string(m.cols()));
@@ -22,7 +23,7 @@ void CheckSignal(const Eigen::MatrixXd& m, const char* name, int rows, int joint
   for (int k = 0; k < m.rows(); ++k) {
     for (int i = 0; i < m.cols(); ++i) {
       if (!std::isfinite(m(k, i))) {
-        throw RecordingError(std::string(name) + std::to_string(i + 1), k + 1, "expected a finite number, got " + Num(m(k, i)));
+        throw RecordingError(std::string(name) + std::to_string(i + 1), rec.line(k), "expected a finite number, got " + Num(m(k, i)));
       }
     }
   }
@@ -35,27 +36,38 @@ void ValidateRecording(const Recording& rec) {
   if (n < 2) throw RecordingError("t", 0, "expected at least 2 samples, got " + std::to_string(n));
   const int joints = rec.num_joints();
   if (joints < 1) throw RecordingError("theta", 0, "expected at least one joint");
-  CheckSignal(rec.theta, "theta", n, joints);
-  CheckSignal(rec.dtheta, "dtheta", n, joints);
-  CheckSignal(rec.tau, "tau", n, joints);
-  if (rec.has_acceleration()) CheckSignal(rec.ddtheta, "ddtheta", n, joints);
+  CheckSignal(rec, rec.theta, "theta", n, joints);
+  if (rec.has_velocity()) CheckSignal(rec, rec.dtheta, "dtheta", n, joints);
+  CheckSignal(rec, rec.tau, "tau", n, joints);
+  if (rec.has_acceleration()) CheckSignal(rec, rec.ddtheta, "ddtheta", n, joints);
   for (int k = 0; k < n; ++k) {
     if (!std::isfinite(rec.t[k])) {
-      throw RecordingError("t", k + 1, "expected a finite time, got " + Num(rec.t[k]));
+      throw RecordingError("t", rec.line(k), "expected a finite time, got " + Num(rec.t[k]));
     }
     if (k > 0 && !(rec.t[k] > rec.t[k - 1])) {
-      throw RecordingError("t", k + 1, "time does not increase (" + Num(rec.t[k - 1]) + " s, then " + Num(rec.t[k]) + " s)");
+      throw RecordingError("t", rec.line(k), std::string(rec.t[k] == rec.t[k - 1] ? "a duplicated time stamp" : "time decreases") +
+                                                 " (" + Num(rec.t[k - 1]) + " s, then " + Num(rec.t[k]) + " s)");
     }
   }
-  // A constant rate: every step within 1e-6 (relative) of the mean step.
-  const double h = rec.period();
-  for (int k = 1; k < n; ++k) {
-    const double step = rec.t[k] - rec.t[k - 1];
-    if (std::abs(step - h) > 1e-6 * h + 1e-12) {
-      throw RecordingError("t", k + 1, "irregular sampling, a step of " + Num(step) + " s where the log's mean step is " +
-                                           Num(h) + " s (identification needs a constant rate)");
-    }
+  if (!(rec.resolution >= 0) || !std::isfinite(rec.resolution)) {
+    throw RecordingError("resolution", 0, "expected a step >= 0 [rad], got " + Num(rec.resolution));
   }
+}
+
+bool Recording::regular() const {
+  const double h = period();
+  for (size_t k = 1; k < t.size(); ++k) {
+    if (std::abs(t[k] - t[k - 1] - h) > 1e-6 * h + 1e-12) return false;
+  }
+  return true;
+}
+
+double Recording::median_step() const {
+  if (t.size() < 2) return 0.0;
+  std::vector<double> steps(t.size() - 1);
+  for (size_t k = 1; k < t.size(); ++k) steps[k - 1] = t[k] - t[k - 1];
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  return steps[steps.size() / 2];
 }
 
 }  // namespace fassmc::identification

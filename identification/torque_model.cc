@@ -142,7 +142,7 @@ ModelData MakeData(const RobotParams<double>& robot, const Recording& rec, const
     d.states.theta = d.prepared.theta;
     d.states.dtheta = d.prepared.dtheta;
     d.states.ddtheta = d.prepared.ddtheta;
-    d.states.X = SolvePoses(model, d.prepared.theta, 0);
+    d.states.X = SolvePoses(model, d.prepared.theta, d.prepared.lines);
   });
   return d;
 }
@@ -201,7 +201,7 @@ void FilteredModel::Evaluate(const double* p, Eigen::VectorXd* r, Eigen::MatrixX
     mechanism_->Eval(p, width, std::min(n, t * per), std::min(n, (t + 1) * per), &model);
   });
   // Every column through F, then the fitted rows.
-  for (int c = 0; c < model.cols(); ++c) model.col(c) = data_.prepared.torque_filter.Apply(model.col(c));
+  for (int c = 0; c < model.cols(); ++c) model.col(c) = data_.prepared.FilterTorque(model.col(c));
   const std::vector<int>& rows = data_.prepared.rows;
   r->resize(num_residuals());
   if (J) J->resize(num_residuals(), kNumParams);

@@ -11,12 +11,12 @@
 namespace fassmc {
 namespace {
 
-std::vector<std::string> SplitFields(const std::string& line) {
+std::vector<std::string> SplitFields(const std::string& line, char sep) {
   std::vector<std::string> out;
   std::string field;
   std::istringstream in(line);
-  while (std::getline(in, field, ',')) out.push_back(field);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
+  while (std::getline(in, field, sep)) out.push_back(field);
+  if (!line.empty() && line.back() == sep) out.emplace_back();
   return out;
 }
 
@@ -33,7 +33,7 @@ int CsvTable::Column(const std::string& name) const {
   for (size_t i = 0; i < header.size(); ++i) {
     if (header[i] == name) return static_cast<int>(i);
   }
-  throw ConfigError(file + ": missing column \"" + name + "\"");
+  throw ConfigError(file + ": row " + std::to_string(header_line) + " (the header): missing column \"" + name + "\"");
 }
 
 bool CsvTable::HasColumn(const std::string& name) const {
@@ -52,9 +52,15 @@ CsvTable ReadCsv(const std::string& path) {
   int row = 0;
   while (std::getline(in, line)) {
     ++row;
-    if (Trim(line).empty()) continue;
+    const std::string trimmed = Trim(line);
+    if (trimmed.empty() || trimmed[0] == '#') continue;
     if (t.header.empty()) {
-      for (const auto& f : SplitFields(line)) t.header.push_back(Trim(f));
+      t.header_line = row;
+      t.separator = line.find(',') != std::string::npos   ? ','
+                    : line.find(';') != std::string::npos ? ';'
+                    : line.find('\t') != std::string::npos ? '\t'
+                                                           : ',';
+      for (const auto& f : SplitFields(line, t.separator)) t.header.push_back(Trim(f));
       for (size_t i = 0; i < t.header.size(); ++i) {
         if (t.header[i].empty()) {
           throw ConfigError(path + ": row " + std::to_string(row) + ": column " + std::to_string(i + 1) + " has no name");
@@ -62,7 +68,7 @@ CsvTable ReadCsv(const std::string& path) {
       }
       continue;
     }
-    const auto fields = SplitFields(line);
+    const auto fields = SplitFields(line, t.separator);
     if (fields.size() != t.header.size()) {
       std::ostringstream os;
       os << path << ": row " << row << ": expected " << t.header.size() << " fields, got " << fields.size();
@@ -82,6 +88,7 @@ CsvTable ReadCsv(const std::string& path) {
       values[i] = v;
     }
     t.rows.push_back(std::move(values));
+    t.lines.push_back(row);
   }
   if (t.header.empty()) throw ConfigError(path + ": empty file (expected a header row of column names)");
   return t;

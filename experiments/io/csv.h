@@ -1,6 +1,9 @@
-// CSV with a header row of names, numbers only. Reading is strict: a missing
-// column, a ragged row, a field that is not a finite number is a ConfigError
-// naming the file, the row (1-based, the header is row 1) and the column.
+// CSV with a header row of names, numbers only, separated by commas,
+// semicolons or tabs (whichever the header uses, in that order of
+// preference); blank lines and lines starting with `#` are skipped. Reading
+// is strict: a missing column, a ragged row, a field that is not a finite
+// number is a ConfigError naming the file, the row (the file's line, from 1)
+// and the column.
 #pragma once
 
 #include <string>
@@ -14,6 +17,9 @@ struct CsvTable {
   std::string file;
   std::vector<std::string> header;
   std::vector<std::vector<double>> rows;
+  std::vector<int> lines;  // the file's line of each row
+  int header_line = 0;
+  char separator = ',';
 
   // Index of a column; ConfigError "FILE: missing column NAME" otherwise.
   int Column(const std::string& name) const;

@@ -1,6 +1,7 @@
 // The files of identification: the CSV log (columns by name: t, theta1..n,
-// dtheta1..n, tau1..n, optional ddtheta1..n; other columns are ignored) and
-// the identification config (see README "Identification").
+// dtheta1..n, tau1..n, optional ddtheta1..n, or as the config's `log`
+// section maps them; other columns are ignored) and the identification
+// config (see README "Identification").
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -13,14 +14,19 @@
 
 namespace fassmc {
 
-// Reads a log for a robot with `num_joints` joints. ConfigError naming the
-// file, the column and the row: a missing column, a log for another number
-// of joints, a non-finite value, time that does not increase or is irregular.
-identification::Recording ReadRecording(const std::string& path, int num_joints);
+// Reads a log for a robot with `num_joints` joints: without `format`, the
+// simulator's own columns in SI units; with it, the columns and units it
+// names (its per-joint scales and offsets already checked against
+// num_joints). ConfigError naming the file, the column and the row: a
+// missing column, a log for another number of joints, a non-finite value,
+// time that does not increase.
+identification::Recording ReadRecording(const std::string& path, int num_joints,
+                                        const identification::LogFormat* format = nullptr);
 
 // A bad value of the log at `path` as a ConfigError naming the file, the
-// column and the file's row (the header is row 1, data rows follow).
-ConfigError LogError(const std::string& path, const identification::RecordingError& e);
+// column (the log's own name for it when `format` renames it) and the row.
+ConfigError LogError(const std::string& path, const identification::RecordingError& e,
+                     const identification::LogFormat* format = nullptr);
 
 // The identification config; a missing key takes the default.
 identification::IdentifyOptions ReadIdentifyConfig(const std::string& path);

@@ -333,6 +333,10 @@ void JsonReader::Read(const nlohmann::json& v, const std::string& key, const Met
       out->push_back(e);
     }
   } else if constexpr (IsOptional<V>::value) {
+    if (v.is_null()) {  // null: not given
+      out->reset();
+      return;
+    }
     out->emplace();
     Read(v, key, Field<typename V::value_type>{f.name, nullptr, f.doc}, &**out);
   } else if constexpr (IsSerializable<V>::value) {
@@ -404,7 +408,8 @@ nlohmann::json SchemaOfValue(const V& v, const Field<V>* f) {
   } else if constexpr (std::is_same_v<V, std::vector<std::vector<double>>>) {
     return {{"type", "array"}, {"items", {{"type", "array"}, {"items", NumberSchema<double>("number", l)}}}};
   } else if constexpr (IsOptional<V>::value) {
-    return SchemaOfValue(v.value_or(typename V::value_type{}), static_cast<const Field<typename V::value_type>*>(nullptr));
+    return {{"oneOf", {SchemaOfValue(v.value_or(typename V::value_type{}), static_cast<const Field<typename V::value_type>*>(nullptr)),
+                       {{"type", "null"}}}}};
   } else if constexpr (IsSerializable<V>::value) {
     return SchemaOf(v);
   } else if constexpr (IsSerializableVector<V>::value) {

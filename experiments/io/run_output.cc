@@ -42,4 +42,19 @@ void AddRunInfo(const std::string& robot, const char* integrator, double wall_ti
   (*j)["git_commit"] = kGitCommit;
 }
 
+nlohmann::json RobotRecordingLogSection(const RecordingOptions& opt, int num_joints) {
+  auto columns = [&](const char* prefix) {
+    std::vector<std::string> c;
+    for (int i = 0; i < num_joints; ++i) c.push_back(prefix + std::to_string(i + 1));
+    return c;
+  };
+  const double scale = opt.counts_per_rev > 0 ? 2.0 * M_PI / opt.counts_per_rev : 1.0;
+  nlohmann::json log = {{"time", {{"column", "stamp"}, {"scale", opt.time_unit}}},
+                        {"theta", {{"columns", columns("enc")}, {"scale", scale}, {"offset", opt.encoder_offset}}},
+                        {"dtheta", nullptr},
+                        {"tau", {{"columns", columns("cur")}, {"scale", opt.torque_constant}}}};
+  if (opt.counts_per_rev > 0) log["resolution"] = scale;
+  return log;
+}
+
 }  // namespace fassmc

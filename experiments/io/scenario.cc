@@ -131,7 +131,7 @@ Scenario ReadScenario(const JsonFile& file, const RobotOverride* robot, bool con
   if (!sections.sim) sections.sim.emplace();
   ResolveSections(sections, "", &s);
   top.Visit(MakeField("recording", &s.recording, ""));
-  top.Checked("recording", [&] { CheckFields(&s.recording, FieldContext{}); });
+  top.Checked("recording", [&] { CheckFields(&s.recording, FieldContext{n, 0}); });
   if (!controllers) {
     top.Accept("controller");
     top.Accept("controllers");

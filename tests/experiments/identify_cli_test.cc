@@ -202,11 +202,15 @@ TEST_F(IdentifyCliTest, BadLogsExitTwoNamingTheColumnAndRow) {
     l[10] = Join(a);
     l[11] = Join(b);
   });
-  ExpectBadInput(Identify(back), back, {"t: row 12", "time does not increase"});
+  ExpectBadInput(Identify(back), back, {"t: row 12", "time decreases"});
 
-  // (b) Irregular sampling: one time moved by half a step.
-  const std::string irregular = WithField(log, "irregular.csv", 21, "t", "0.0195");
-  ExpectBadInput(Identify(irregular), irregular, {"t: row 21", "irregular sampling"});
+  // (b) A duplicated time stamp (a logger writing a line twice).
+  const std::string twice = Edited(log, "twice.csv", [&](std::vector<std::string>& l) {
+    auto a = Fields(l[19]), b = Fields(l[20]);  // rows 20 and 21
+    b[t] = a[t];
+    l[20] = Join(b);
+  });
+  ExpectBadInput(Identify(twice), twice, {"t: row 21", "a duplicated time stamp"});
 
   // (c) A value that is not a number, found by the CSV reader.
   const std::string nan = WithField(log, "nan.csv", 31, "tau2", "nan");

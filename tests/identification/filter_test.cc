@@ -104,15 +104,25 @@ TEST(RecordingTest, ValidationNamesTheRowAndColumn) {
     }
     return std::string("no error");
   };
+  // Rows are the file's lines: sample k is line k + 2 (the header is line 1)
+  // unless the recording says otherwise.
   Recording back = r;
   std::swap(back.t[5], back.t[6]);
-  EXPECT_EQ(message(back).rfind("t: row 7: time does not increase", 0), 0u) << message(back);
-  Recording uneven = r;
+  EXPECT_EQ(message(back).rfind("t: row 8: time decreases", 0), 0u) << message(back);
+  Recording twice = r;
+  twice.t[9] = twice.t[8];
+  EXPECT_EQ(message(twice).rfind("t: row 11: a duplicated time stamp", 0), 0u) << message(twice);
+  twice.lines.resize(20);
+  for (int k = 0; k < 20; ++k) twice.lines[k] = 3 * k + 5;  // comments between the rows
+  EXPECT_EQ(message(twice).rfind("t: row 32: a duplicated time stamp", 0), 0u) << message(twice);
+  Recording uneven = r;  // a logger's jitter is not an error
   uneven.t[8] += 4e-4;
-  EXPECT_NE(message(uneven).find("irregular sampling"), std::string::npos) << message(uneven);
+  EXPECT_EQ(message(uneven), "no error");
+  EXPECT_FALSE(uneven.regular());
+  EXPECT_TRUE(r.regular());
   Recording nan = r;
   nan.tau(3, 0) = std::nan("");
-  EXPECT_EQ(message(nan).rfind("tau1: row 4", 0), 0u) << message(nan);
+  EXPECT_EQ(message(nan).rfind("tau1: row 5", 0), 0u) << message(nan);
 }
 
 }  // namespace
