@@ -129,7 +129,7 @@ int RunIdentify(const IdentifyArgs& args) {
   id::IdentifyOptions opt = args.config.empty() ? id::IdentifyOptions{} : ReadIdentifyConfig(args.config);
   if (args.threads >= 0) opt.threads = args.threads;  // --threads over the config's
   // The log section's per-joint scales and offsets, for this robot's joints.
-  if (opt.log) CheckedAt(args.config, "log", [&] { CheckFields(&*opt.log, FieldContext{joints, 0}); });
+  if (opt.log) CheckedAt(args.config, "log", [&] { opt.log->Validate(joints); });
   const id::LogFormat* format = opt.log ? &*opt.log : nullptr;
   const id::Recording rec = ReadRecording(args.log, joints, format);
   id::Recording held_out;
@@ -247,6 +247,22 @@ int RunIdentify(const IdentifyArgs& args) {
   if (args.figures) DrawTorques(csvs, joints, stem, args.quiet);
 
   if (!args.quiet) {
+    int used = 0, resampled = 0, splits = 0;
+    for (const id::LogSegment& g : res.segments) {
+      used += g.samples > 0;
+      resampled += g.samples > 0 && g.resampled;
+    }
+    for (const id::TimeGap& g : res.gaps) splits += g.split;
+    if (res.segments.size() > 1 || !res.gaps.empty() || resampled > 0) {
+      std::printf("  time stamps: nominal step %.4g ms; %zu gaps (%d split the log, %zu bridged); %d of %zu segments "
+                  "used, %d resampled from their stamps\n",
+                  1e3 * res.nominal_step, res.gaps.size(), splits, res.gaps.size() - splits, used, res.segments.size(),
+                  resampled);
+    }
+    if (!rec.has_velocity()) {
+      std::printf("  positions only: velocities and accelerations differentiated (see preprocessing in %s)\n",
+                  args.out.c_str());
+    }
     std::printf("  rank %d of %zu free parameters, condition %.3g; %d iterations, %.3f s\n", res.before.rank,
                 res.before.free.size(), res.after.condition, res.iterations, res.seconds);
     std::printf("  %-5s %12s %12s %12s  %s\n", "param", "initial", "value", "std error", "status");

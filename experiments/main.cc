@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
       ->required();
   identify->add_option("--log", ident.log, "CSV log with t, theta1..n, dtheta1..n, tau1..n [, ddtheta1..n]")->required();
   identify->add_option("--config", ident.config,
-                       "identification JSON (method, free, bounds, prior_std, loss, filter, output_error); "
+                       "identification JSON (method, free, bounds, prior_std, loss, filter, log, output_error); "
                        "default: every parameter free, equation error");
   identify->add_option("--validate", ident.validate, "a second log whose torques the identified robot must predict");
   identify->add_option("--out", ident.out, "the identification result (JSON)")->required();

@@ -54,6 +54,19 @@ void ValidateRecording(const Recording& rec) {
   }
 }
 
+void LogFormat::Validate(int num_joints) {
+  CheckFields(this, FieldContext{num_joints, 0});
+  const std::pair<const char*, const LogChannel*> channels[] = {
+      {"theta", &theta}, {"dtheta", dtheta ? &*dtheta : nullptr}, {"tau", &tau}, {"ddtheta", ddtheta ? &*ddtheta : nullptr}};
+  for (const auto& [name, c] : channels) {
+    if (c && !c->columns.empty() && static_cast<int>(c->columns.size()) != num_joints) {
+      throw FieldError(std::string(name) + ".columns", "expected " + std::to_string(num_joints) +
+                                                           " columns (one per active joint), got " +
+                                                           std::to_string(c->columns.size()));
+    }
+  }
+}
+
 bool Recording::regular() const {
   const double h = period();
   for (size_t k = 1; k < t.size(); ++k) {

@@ -107,6 +107,10 @@ struct LogFormat {
   // resampled from the real time stamps.
   double gap_factor = 2.5;
 
+  // Checks the fields for a robot of `num_joints` joints (and broadcasts
+  // single scales and offsets): FieldError naming the field.
+  void Validate(int num_joints);
+
   template <class Archive>
   void Serialize(Archive* a) {
     a->Visit(FASSMC_FIELD(time, "the time column and its unit"));

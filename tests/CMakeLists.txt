@@ -67,6 +67,8 @@ foreach(t identify_test filter_test excitation_test torque_model_test solve_test
 endforeach()
 
 fassmc_add_cli_test(identify_cli_test experiments/identify_cli_test.cc)
+fassmc_add_cli_test(robot_log_test experiments/robot_log_test.cc)
+target_link_libraries(robot_log_test PRIVATE fassmc_experiments fassmc_identification)
 
 # Every shipped config, and every file fassmc writes for another command,
 # against the schemas of `fassmc schema`, by an independent validator.
