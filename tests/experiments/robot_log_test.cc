@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -24,6 +25,7 @@
 #include "io/identification_io.h"
 #include "io/json_archive.h"
 #include "io/scenario.h"
+#include "models/mechanisms/five_bar.h"
 #include "models/mechanisms/three_rrr.h"
 
 namespace fassmc {
@@ -34,7 +36,7 @@ using nlohmann::json;
 using testing::Outcome;
 
 class RobotLogTest : public testing::CliFixture {
- protected:
+ public:
   static std::string Quote(const std::string& s) { return "'" + s + "'"; }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   std::string Write(const std::string& name, const std::string& text) {
@@ -58,86 +60,170 @@ class RobotLogTest : public testing::CliFixture {
     ASSERT_EQ(o.status, 0) << o.err;
   }
   // The excitation of the identification tests as a trajectory file.
-  std::string Trajectory(int variant) {
+  std::string Trajectory(int variant, int num_task = 3) {
     return Write("trajectory" + std::to_string(variant) + ".json",
-                 json{{"trajectory", WriteFields(testing::TestTrajectory(variant))}}.dump(2));
+                 json{{"trajectory", WriteFields(testing::TestTrajectory(variant, num_task))}}.dump(2));
   }
-  // The true plant of the record scenarios.
-  static RobotParams<double> TruePlant() {
-    const Scenario sc = ReadScenario(Src("experiments/identification/record.json"));
-    return MakePlantParams(sc.robot, sc.plant);
-  }
+  using CliFixture::Run;
 };
 
 double RelErr(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
-// The log: 12 s at 500 Hz, 2^17 counts per revolution, currents
-// with noise of 1 % of their RMS, 20 % stamp jitter, five 50 ms dropouts.
-// The six combinations a horizontal 3-RRR determines come out within 1 %
-// and the identified robot predicts a held-out log of the same kind within
-// 1.2 times the noise floor (the true parameters through the same
-// preprocessing), while the nominal robot does not.
-TEST_F(RobotLogTest, ALoggersPositionOnlyFileIsIdentifiedWithinOnePercent) {
-  const std::string scenario = Src("experiments/identification/record_robot.json");
-  const json rec_opt = ReadJson(scenario).at("recording");
-  ASSERT_EQ(rec_opt.at("rate_hz"), 500);
-  ASSERT_EQ(rec_opt.at("counts_per_rev"), 131072);
-  ASSERT_EQ(rec_opt.at("jitter"), 0.2);
-  ASSERT_EQ(rec_opt.at("dropouts").size(), 5u);
-  Record(scenario, Trajectory(0), 12.0, "excite");
-  // The shipped identify config reads what simulate says the file is.
-  const std::string config = Src("experiments/identification/identify_robot.json");
-  EXPECT_EQ(ReadJson(config).at("log"), ReadJson(Path("excite/recording_format.json")).at("log"));
+// The RMS of each current column of a logger's file.
+std::vector<double> RmsOfCurrents(const std::string& csv, int joints) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);  // stamp, enc1..n, cur1..n
+  std::vector<double> sum(joints, 0.0);
+  int n = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::vector<double> f;
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(std::stod(x));
+    for (int i = 0; i < joints; ++i) sum[i] += f[1 + joints + i] * f[1 + joints + i];
+    ++n;
+  }
+  for (double& v : sum) v = std::sqrt(v / n);
+  return sum;
+}
 
-  const std::string robot = Path("robot.json");
-  const Outcome o = Run("identify --robot " + Quote(Src("experiments/identification/record.json")) + " --log " +
-                        Quote(Path("excite/recording.csv")) + " --config " + Quote(config) + " --out " +
-                        Quote(Path("id.json")) + " --out-robot " + Quote(robot) + " --quiet");
-  ASSERT_EQ(o.status, 0) << o.err;
-  const json id = ReadJson(Path("id.json"));
-  EXPECT_FALSE(id.at("log").at("has_velocity").get<bool>());
-  const json& pre = id.at("preprocessing");
-  ASSERT_EQ(pre.at("gaps").size(), 5u);
+// The log on `scenario` (a logger's recording section): 12 s at
+// 500 Hz, 2^17 counts per revolution, 20 % stamp jitter, five 50 ms
+// dropouts, and currents with noise of 1 % of their RMS (measured on a
+// noise-free recording first), along an excitation designed by fassmc
+// excite. Identified with `config`; the identified robot and a held-out log
+// of the same logger (along the tests' sum of sines) are checked by the caller.
+struct LoggerRun {
+  RobotParams<double> truth, identified;
+  json id;
+  identification::Recording held_out;
+  identification::IdentifyOptions options;
+};
+
+LoggerRun IdentifyALoggersFile(RobotLogTest* t, json scenario, const std::string& config, int joints) {
+  LoggerRun r;
+  json& rec = scenario["recording"];
+  EXPECT_EQ(rec.at("rate_hz"), 500);
+  EXPECT_EQ(rec.at("counts_per_rev"), 131072);
+  EXPECT_EQ(rec.at("jitter"), 0.2);
+  EXPECT_EQ(rec.at("dropouts").size(), 5u);
+  rec["current_std"] = 0.0;
+  const std::string clean = t->Write("clean.json", scenario.dump(2));
+  // The excitation as a user makes it: fassmc excite on the robot.
+  const std::string excitation = t->Path("excitation.json");
+  const Outcome e = t->Run("excite --robot " + RobotLogTest::Quote(clean) + " --out " + RobotLogTest::Quote(excitation) +
+                           " --max-evaluations 400 --quiet");
+  EXPECT_EQ(e.status, 0) << e.err;
+  t->Record(clean, excitation, 12.0, "clean");
+  std::vector<double> noise = RmsOfCurrents(t->Path("clean/recording.csv"), joints);
+  for (double& v : noise) v *= 0.01;
+  rec["current_std"] = noise;
+  const std::string noisy = t->Write("noisy.json", scenario.dump(2));
+  t->Record(noisy, excitation, 12.0, "excite");
+  // The config reads what simulate says the file is.
+  EXPECT_EQ(RobotLogTest::ReadJson(config).at("log"), RobotLogTest::ReadJson(t->Path("excite/recording_format.json")).at("log"));
+  const std::string robot = t->Path("robot.json");
+  const Outcome o = t->Run("identify --robot " + RobotLogTest::Quote(noisy) + " --log " +
+                           RobotLogTest::Quote(t->Path("excite/recording.csv")) + " --config " + RobotLogTest::Quote(config) +
+                           " --out " + RobotLogTest::Quote(t->Path("id.json")) + " --out-robot " +
+                           RobotLogTest::Quote(robot) + " --quiet --no-figures");
+  EXPECT_EQ(o.status, 0) << o.err;
+  r.id = RobotLogTest::ReadJson(t->Path("id.json"));
+  r.identified = ReadRobotOrScenario(robot);
+  const Scenario sc = ReadScenario(noisy);
+  r.truth = MakePlantParams(sc.robot, sc.plant);
+  // A held-out log of the same logger (its own noise and jitter).
+  rec["seed"] = rec.value("seed", 1) + 12;
+  t->Record(t->Write("heldout.json", scenario.dump(2)), t->Trajectory(1, joints), 8.0, "heldout");
+  r.options = ReadIdentifyConfig(config);
+  r.held_out = ReadRecording(t->Path("heldout/recording.csv"), joints, &*r.options.log);
+  return r;
+}
+
+// The preprocessing found the five dropouts, split the log there and
+// resampled every segment; the identified robot predicts the held-out log
+// within 1.2 times the noise floor (the true parameters through the same
+// preprocessing), while the nominal robot does not.
+void ExpectPreprocessedAndPredicted(const LoggerRun& r, const RobotParams<double>& nominal, int joints) {
+  EXPECT_FALSE(r.id.at("log").at("has_velocity").get<bool>());
+  const json& pre = r.id.at("preprocessing");
+  EXPECT_EQ(pre.at("gaps").size(), 5u);
   for (const json& g : pre["gaps"]) {
     EXPECT_EQ(g.at("handled"), "split");
     EXPECT_NEAR(g.at("duration_s").get<double>(), 0.052, 0.003);
   }
-  ASSERT_EQ(pre.at("segments").size(), 6u);
+  EXPECT_EQ(pre.at("segments").size(), 6u);
   for (const json& s : pre["segments"]) {
     EXPECT_TRUE(s.at("resampled").get<bool>());
     EXPECT_TRUE(s.at("used").get<bool>());
   }
+  EXPECT_FALSE(r.held_out.has_velocity());
+  const auto ident = identification::PredictTorques(r.identified, r.held_out, r.options.preprocess);
+  const auto floor = identification::PredictTorques(r.truth, r.held_out, r.options.preprocess);
+  const auto off = identification::PredictTorques(nominal, r.held_out, r.options.preprocess);
+  for (int i = 0; i < joints; ++i) {
+    EXPECT_LT(ident.rms_error[i], 1.2 * floor.rms_error[i]) << "joint " << i + 1;
+    EXPECT_GT(off.rms_error[i], 2.0 * floor.rms_error[i]) << "the check must be able to fail";
+    std::cout << "joint " << i + 1 << ": held-out error " << ident.rms_error[i] / floor.rms_error[i]
+              << " x the floor\n";
+  }
+}
 
-  const RobotParams<double> truth = TruePlant();
-  const RobotParams<double> got = ReadRobotOrScenario(robot);
-  const auto want = testing::LumpedOf(truth), have = testing::LumpedOf(got);
-  const std::vector<std::pair<const char*, std::pair<double, double>>> combos = {
-      {"active link", {have.active, want.active}},
-      {"coupling", {have.coupling, want.coupling}},
-      {"platform mass", {have.platform_mass, want.platform_mass}},
-      {"platform inertia", {have.platform_inertia, want.platform_inertia}},
-      {"b_v", {got.b_v, truth.b_v}},
-      {"f_c", {got.f_c, truth.f_c}}};
+void ExpectWithinOnePercent(const std::vector<std::pair<const char*, std::pair<double, double>>>& combos) {
   for (const auto& [name, v] : combos) {
     EXPECT_LT(RelErr(v.first, v.second), 0.01) << name << ": " << v.first << " against " << v.second;
     std::cout << name << ": " << 100 * (v.first - v.second) / v.second << " %\n";
   }
+}
 
-  // A held-out log of the same logger (its own noise and jitter).
-  Record(LoggerScenario("heldout", [](json& s) { s["recording"]["seed"] = 23; }),
-         Src("experiments/identification/heldout_trajectory.json"), 8.0, "heldout");
-  const identification::IdentifyOptions opt = ReadIdentifyConfig(config);
-  const identification::Recording held = ReadRecording(Path("heldout/recording.csv"), 3, &*opt.log);
-  EXPECT_FALSE(held.has_velocity());
-  const auto ident = identification::PredictTorques(got, held, opt.preprocess);
-  const auto floor = identification::PredictTorques(truth, held, opt.preprocess);
-  const auto nominal = identification::PredictTorques(ThreeRrr<double>::DefaultParams(), held, opt.preprocess);
-  for (int i = 0; i < 3; ++i) {
-    EXPECT_LT(ident.rms_error[i], 1.2 * floor.rms_error[i]) << "joint " << i + 1;
-    EXPECT_GT(nominal.rms_error[i], 2.0 * floor.rms_error[i]) << "the check must be able to fail";
-    std::cout << "joint " << i + 1 << ": held-out error " << ident.rms_error[i] / floor.rms_error[i]
-              << " x the floor\n";
-  }
+// The 3-RRR: the six combinations a horizontal 3-RRR determines (the
+// lumped inertia of the active links, the passive links' coupling, the
+// platform's lumped mass and inertia, viscous and Coulomb friction) within 1 %.
+TEST_F(RobotLogTest, ALoggersPositionOnlyFileIsIdentifiedWithinOnePercent) {
+  const LoggerRun r = IdentifyALoggersFile(this, ReadJson(Src("experiments/identification/record_robot.json")),
+                                           Src("experiments/identification/identify_robot.json"), 3);
+  const auto want = testing::LumpedOf(r.truth), have = testing::LumpedOf(r.identified);
+  ExpectWithinOnePercent({{"active link", {have.active, want.active}},
+                          {"coupling", {have.coupling, want.coupling}},
+                          {"platform mass", {have.platform_mass, want.platform_mass}},
+                          {"platform inertia", {have.platform_inertia, want.platform_inertia}},
+                          {"b_v", {r.identified.b_v, r.truth.b_v}},
+                          {"f_c", {r.identified.f_c, r.truth.f_c}}});
+  ExpectPreprocessedAndPredicted(r, ThreeRrr<double>::DefaultParams(), 3);
+}
+
+// The five-bar: both chains meet at the point P, which carries the payload,
+// so the log determines five combinations: the active links' lumped inertia,
+// the passive links' coupling, the point mass at P with what the passive
+// links put there, and friction.
+TEST_F(RobotLogTest, TheSameOnTheFiveBar) {
+  json s = ReadJson(Src("experiments/identification/record_robot.json"));
+  s["robot"] = {{"type", "five_bar"}};
+  s["plant"] = {{"m1", 0.66}, {"r1", 0.13}, {"I1", 0.0034}, {"m2", 0.86}, {"r2", 0.18},
+                {"I2", 0.0085}, {"m_p", 0.36}, {"b_v", 0.03}, {"f_c", 0.02}};
+  s["sim"]["initial_offset"] = {0, 0};
+  s["controller"] = {{"type", "computed_torque"}, {"kp", 400}, {"kd", 40}};
+  s["recording"]["encoder_offset"] = {0.1, -0.2};
+  json c = ReadJson(Src("experiments/identification/identify_robot.json"));
+  c["log"]["theta"]["columns"] = {"enc1", "enc2"};
+  c["log"]["theta"]["offset"] = {0.1, -0.2};
+  c["log"]["tau"]["columns"] = {"cur1", "cur2"};
+  c["log"]["tau"]["scale"] = {0.21, 0.21};
+  const LoggerRun r = IdentifyALoggersFile(this, s, Write("identify_five_bar.json", c.dump(2)), 2);
+  EXPECT_EQ(r.id.at("identifiability").at("at_initial_guess").at("rank"), 5);
+  auto lumped = [](const RobotParams<double>& p) {
+    const double lambda = p.r2 / p.l2, i2 = p.I2 / (p.l2 * p.l2);
+    const double a = p.m2 * (1 - lambda) * (1 - lambda) + i2, b = p.m2 * lambda * (1 - lambda) - i2,
+                 c = p.m2 * lambda * lambda + i2;
+    return std::array<double, 3>{p.I1 + p.m1 * p.r1 * p.r1 + a * p.l1 * p.l1, b, p.m_p + 2 * c};
+  };
+  const auto want = lumped(r.truth), have = lumped(r.identified);
+  ExpectWithinOnePercent({{"active link", {have[0], want[0]}},
+                          {"coupling", {have[1], want[1]}},
+                          {"point mass", {have[2], want[2]}},
+                          {"b_v", {r.identified.b_v, r.truth.b_v}},
+                          {"f_c", {r.identified.f_c, r.truth.f_c}}});
+  ExpectPreprocessedAndPredicted(r, FiveBar<double>::DefaultParams(), 2);
 }
 
 // One log, three dialects: the simulator's own columns in SI units; the same
