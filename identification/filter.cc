@@ -165,10 +165,21 @@ PreparedData PrepareRegular(const Recording& rec, const PreprocessOptions& opt, 
   d.tau_filtered.resize(m, joints);
   for (int i = 0; i < joints; ++i) {
     // A torque held over [t_k, t_k+1) acts, averaged over [t_k - h/2, t_k + h/2],
-    // as the mean of the two samples around t_k.
+    // as the mean of the two samples around t_k; one held for another
+    // period, as the logged torque half that period earlier (linearly
+    // between the samples around it).
     Eigen::VectorXd u = rec.tau.col(i).segment(cut, m);
-    if (timing == TorqueTiming::kZeroOrderHold) {
+    if (timing == TorqueTiming::kZeroOrderHold && opt.torque_hold_s <= 0) {
       for (int k = m - 1; k > 0; --k) u[k] = 0.5 * (u[k] + u[k - 1]);
+    } else if (timing == TorqueTiming::kZeroOrderHold) {
+      const double delay = 0.5 * opt.torque_hold_s / h;
+      const int whole = static_cast<int>(std::floor(delay));
+      const double frac = delay - whole;
+      const Eigen::VectorXd v = u;
+      for (int k = 0; k < m; ++k) {
+        const int a = std::max(0, k - whole), b = std::max(0, k - whole - 1);
+        u[k] = (1.0 - frac) * v[a] + frac * v[b];
+      }
     }
     d.tau_filtered.col(i) = d.torque_filter.Apply(u);
   }
@@ -204,7 +215,9 @@ PreparedData PrepareRegular(const Recording& rec, const PreprocessOptions& opt, 
   } else {
     s << (rec.has_acceleration() ? "accelerations from the log" : "accelerations by central differences of the velocities");
   }
-  s << "; torque timing " << TorqueTimingName(timing) << "; ";
+  s << "; torque timing " << TorqueTimingName(timing);
+  if (timing == TorqueTiming::kZeroOrderHold && opt.torque_hold_s > 0) s << " (held " << opt.torque_hold_s << " s)";
+  s << "; ";
   if (cut > 0) s << cut << " samples (" << cut * h << " s, the angles' filter) cut and ";
   s << trim << " samples (" << trim * h << " s) trimmed at each end";
   d.description = s.str();

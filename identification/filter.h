@@ -34,7 +34,7 @@ Eigen::VectorXd FiltFilt(const std::vector<Biquad>& sections, const Eigen::Vecto
 // When a torque acts, relative to its sample instant.
 enum class TorqueTiming {
   kAuto,           // zero-order hold if accelerations are differentiated, instant if the log has them
-  kZeroOrderHold,  // tau_k is held over [t_k, t_k+1): at t_k it acts as (tau_k-1 + tau_k) / 2
+  kZeroOrderHold,  // tau_k is held over [t_k, t_k + hold): it acts as the torque at t_k + hold / 2
   kInstant,        // tau_k is the torque at t_k itself
 };
 }  // namespace fassmc::identification
@@ -62,6 +62,10 @@ struct PreprocessOptions {
   int decimation = 0;             // keep every k-th filtered sample; 0: rate / (10 cutoff_hz), at least 1
   TorqueTiming torque_timing = TorqueTiming::kAuto;
   double trim_s = -1.0;           // dropped at each end [s]; negative: 1 / cutoff_hz (or one sample unfiltered)
+  // zoh: how long each torque was held [s] (the controller's period); 0:
+  // the log's step. A logger slower than the controller (500 Hz against
+  // 1 kHz) samples each held torque at its start: it acts half a hold later.
+  double torque_hold_s = 0.0;
   // Positions-only logs: the angles' low-pass before central differences
   // [Hz]; 0: 10 x cutoff_hz (below the Nyquist frequency).
   double position_cutoff_hz = 0.0;
@@ -82,6 +86,8 @@ struct PreprocessOptions {
                  .Within(0, 1e9, false, false, "a non-negative integer (0: automatic)"));
     a->Visit(FASSMC_FIELD(trim_s, "dropped at each end [s]; negative: 1 / cutoff_hz").Finite("a finite time [s]"));
     a->Visit(FASSMC_FIELD(torque_timing, "auto, zoh (torques held from their sample on) or instant"));
+    a->Visit(FASSMC_FIELD(torque_hold_s, "zoh: how long each logged torque was held [s] (the control period); 0: the log's step")
+                 .NonNegative("time [s]"));
     a->Visit(FASSMC_FIELD(position_cutoff_hz, "positions-only logs: the angles' low-pass before differences [Hz]; 0: 10 x cutoff_hz")
                  .NonNegative("cut-off frequency [Hz] (0: automatic)"));
     a->Visit(FASSMC_FIELD(gap_factor, "a time step longer than this many nominal steps splits the log")
