@@ -6,9 +6,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <functional>
 
 #include "controllers/controller_factory.h"
+#include "io/files.h"
+#include "io/identification_io.h"
+#include "io/run_output.h"
 #include "io/scenario.h"
 #include "io/tuning_config.h"
 #include "models/registry.h"
@@ -309,9 +313,52 @@ void Identify(benchmark::State& state, identification::Method method) {
   state.counters["samples"] = c.rec.num_samples();
   state.counters["solver_iterations"] = iterations;
 }
+// The logger file: record_robot.json along the held-out trajectory
+// for 12 s (500 Hz, 20 % jitter, five 50 ms dropouts, 2^17 counts, currents,
+// no velocities), written by simulate's writer and read back through the
+// config's log section, as identify reads it.
+struct LoggerCase {
+  RobotParams<double> nominal;
+  identification::Recording rec;
+  identification::IdentifyOptions opt;
+};
+
+const LoggerCase& TwelveSecondLoggerFile() {
+  static const LoggerCase c = [] {
+    const std::string dir = std::string(FASSMC_SOURCE_DIR) + "/experiments/identification/";
+    Scenario sc = ReadScenario(dir + "record_robot.json");
+    ApplyTrajectoryFile(dir + "heldout_trajectory.json", /*duration_given=*/true, &sc);
+    sc.sim.duration = 12.0;
+    using Mech = ThreeRrr<double>;
+    const ActiveJointModel<Mech> model(sc.robot), plant(MakePlantParams(sc.robot, sc.plant));
+    auto ctrl = MakeController<Mech>(sc.controller, model);
+    const auto run = Simulate(plant, sc.plant, model, ctrl.get(), sc.trajectory, sc.sim);
+    const std::string csv = std::filesystem::temp_directory_path() / "fassmc_bench_logger.csv";
+    WriteFileAtomic(csv, FormatRobotRecording(run, sc.recording, sc.sim.control_rate_hz));
+    LoggerCase out{sc.robot, {}, ReadIdentifyConfig(dir + "identify_robot.json")};
+    out.rec = ReadRecording(csv, 3, &*out.opt.log);
+    std::filesystem::remove(csv);
+    return out;
+  }();
+  return c;
+}
+
 void BM_IdentifyEquationError(benchmark::State& state) { Identify(state, identification::Method::kEquationError); }
+
+void BM_IdentifyLoggerFile(benchmark::State& state) {
+  const LoggerCase& c = TwelveSecondLoggerFile();
+  int iterations = 0;
+  for (auto _ : state) {
+    const auto r = identification::Identify(c.nominal, c.rec, c.opt);
+    iterations = r.iterations;
+    benchmark::DoNotOptimize(r.final_cost);
+  }
+  state.counters["samples"] = c.rec.num_samples();
+  state.counters["solver_iterations"] = iterations;
+}
 void BM_IdentifyOutputError(benchmark::State& state) { Identify(state, identification::Method::kOutputError); }
 BENCHMARK(BM_IdentifyEquationError)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_IdentifyLoggerFile)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_IdentifyOutputError)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 void BM_ExcitationDesign(benchmark::State& state) {
