@@ -134,6 +134,16 @@ int RunIdentify(const IdentifyArgs& args) {
   const id::Recording rec = ReadRecording(args.log, joints, format);
   id::Recording held_out;
   if (!args.validate.empty()) held_out = ReadRecording(args.validate, joints, format);
+  // The payload log of the drive gains, relative to the config's directory.
+  id::Recording payload;
+  std::string payload_path;
+  if (opt.drive_gains) {
+    payload_path = opt.drive_gains->payload_log;
+    if (std::filesystem::path(payload_path).is_relative()) {
+      payload_path = (std::filesystem::path(args.config).parent_path() / payload_path).string();
+    }
+    payload = ReadRecording(payload_path, joints, format);
+  }
 
   if (!args.quiet) {
     std::printf("fassmc identify: %s, %d samples at %.4g Hz (%.3g s)%s, %s\n", robot.type.c_str(), rec.num_samples(),
@@ -147,7 +157,7 @@ int RunIdentify(const IdentifyArgs& args) {
   try {
     // Ctrl-C stops the solver; what it reached is still written, marked interrupted.
     const InterruptScope interrupt;
-    res = id::Identify(robot, rec, opt, progress, interrupt.flag());
+    res = id::Identify(robot, rec, opt, progress, interrupt.flag(), opt.drive_gains ? &payload : nullptr);
   } catch (const ConfigError&) {
     throw;
   } catch (const id::RecordingError& e) {
@@ -195,13 +205,25 @@ int RunIdentify(const IdentifyArgs& args) {
                     {"std_error", Nullable(b.std_error)}});
   }
   out["base_parameters"] = base;
+  if (opt.drive_gains) {
+    out["drive_gains"] = {{"gains", res.gains},
+                          {"std_errors", nlohmann::json::array()},
+                          {"payload_log", payload_path},
+                          {"payload_mass_kg", opt.drive_gains->payload_mass},
+                          {"payload_samples_fitted", res.payload_samples},
+                          {"scale_fixed_by", res.gain_scale},
+                          {"note", "the factor on each joint's torque as the log section reads it "
+                                   "(true torque constant = gain x the section's scale)"}};
+    for (double e : res.gain_std_errors) out["drive_gains"]["std_errors"].push_back(Nullable(e));
+    out["identifiability"]["drive_gains_scale"] = res.gain_scale;
+  }
   out["fit"] = FitToJson(res.fit);
   out["fit"]["note"] = "filtered torques of the identification log, as fitted (see preprocessing)";
   id::TorqueFit validation;
   if (!args.validate.empty()) {
     id::TorqueFit& v = validation;
     try {
-      v = id::PredictTorques(res.robot, held_out, opt.preprocess, opt.threads);
+      v = id::PredictTorques(res.robot, held_out, opt.preprocess, opt.threads, &res.gains);
     } catch (const id::RecordingError& e) {
       throw LogError(args.validate, e, format);
     } catch (const std::invalid_argument& e) {
@@ -275,6 +297,10 @@ int RunIdentify(const IdentifyArgs& args) {
     for (const auto& b : res.base) {
       if (b.terms.size() > 1) std::printf("  base parameter: %s = %.6g\n", b.Formula().c_str(), b.value);
     }
+    for (size_t i = 0; i < res.gains.size(); ++i) {
+      std::printf("  drive gain %zu: %.6g (std error %.3g)\n", i + 1, res.gains[i], res.gain_std_errors[i]);
+    }
+    if (!res.gains.empty()) std::printf("  their scale is fixed by %s\n", res.gain_scale.c_str());
     std::printf("  fit: RMS torque residual");
     for (double e : res.fit.rms_error) std::printf(" %.3g", e);
     std::printf(" N m; R^2");

@@ -27,51 +27,65 @@ namespace fassmc::identification::internal {
 // candidate's cost then comes from the same evaluation, with Jets.
 class EquationErrorProblem::SharedTorques : public ceres::EvaluationCallback {
  public:
-  SharedTorques(const FilteredModel& model, const double* p) : model_(model), p_(p) {}
+  // g: the drive gains' block (num_joints), or null when they are not fitted.
+  SharedTorques(const FilteredModel& model, const double* p, const double* g) : model_(model), p_(p), g_(g) {}
 
   void PrepareForEvaluation(bool evaluate_jacobians, bool new_evaluation_point) override {
-    if (new_evaluation_point && valid_ && !std::equal(p_, p_ + kNumParams, at_.begin())) valid_ = false;
+    if (new_evaluation_point && valid_ && !Same()) valid_ = false;
     if (valid_ && (!evaluate_jacobians || has_jacobian_)) return;
-    model_.Evaluate(p_, &r_, evaluate_jacobians ? &J_ : nullptr);
+    model_.Evaluate(p_, &r_, evaluate_jacobians ? &J_ : nullptr, g_, evaluate_jacobians && g_ ? &Jg_ : nullptr);
     std::copy(p_, p_ + kNumParams, at_.begin());
+    if (g_) at_g_.assign(g_, g_ + model_.num_joints());
     valid_ = true;
     has_jacobian_ = evaluate_jacobians;
   }
 
   const Eigen::VectorXd& residuals() const { return r_; }
   const Eigen::MatrixXd& jacobian() const { return J_; }
+  const Eigen::MatrixXd& gain_jacobian() const { return Jg_; }
   bool has_jacobian() const { return has_jacobian_; }
 
  private:
+  bool Same() const {
+    return std::equal(p_, p_ + kNumParams, at_.begin()) && (!g_ || std::equal(g_, g_ + model_.num_joints(), at_g_.begin()));
+  }
+
   const FilteredModel& model_;
   const double* p_;
+  const double* g_;
   ParamVector at_{};  // the point of r_ and J_
+  std::vector<double> at_g_;
   bool valid_ = false, has_jacobian_ = false;
   Eigen::VectorXd r_;
-  Eigen::MatrixXd J_;
+  Eigen::MatrixXd J_, Jg_;
 };
 
 namespace {
 
 // The residual of one fitted row, the joints' torques: rows of what
-// SharedTorques prepared.
+// SharedTorques prepared. Its blocks: p, and the drive gains when fitted.
 class RowCost : public ceres::CostFunction {
  public:
-  RowCost(const EquationErrorProblem::SharedTorques* shared, int row, int num_joints)
-      : shared_(shared), row_(row), n_(num_joints) {
+  RowCost(const EquationErrorProblem::SharedTorques* shared, int row, int num_joints, bool gains)
+      : shared_(shared), row_(row), n_(num_joints), gains_(gains) {
     set_num_residuals(num_joints);
     mutable_parameter_block_sizes()->push_back(kNumParams);
+    if (gains) mutable_parameter_block_sizes()->push_back(num_joints);
   }
 
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
     const Eigen::VectorXd& r = shared_->residuals();
     const bool need = jacobians && jacobians[0];
-    assert(!need || shared_->has_jacobian());
+    const bool need_g = gains_ && jacobians && jacobians[1];
+    assert(!(need || need_g) || shared_->has_jacobian());
     for (int i = 0; i < n_; ++i) {
       residuals[i] = r[row_ * n_ + i];
       if (!std::isfinite(residuals[i])) return false;
       if (need) {
         for (int k = 0; k < kNumParams; ++k) jacobians[0][i * kNumParams + k] = shared_->jacobian()(row_ * n_ + i, k);
+      }
+      if (need_g) {
+        for (int j = 0; j < n_; ++j) jacobians[1][i * n_ + j] = shared_->gain_jacobian()(row_ * n_ + i, j);
       }
     }
     return true;
@@ -80,20 +94,27 @@ class RowCost : public ceres::CostFunction {
  private:
   const EquationErrorProblem::SharedTorques* shared_;
   int row_, n_;
+  bool gains_;
 };
 
 }  // namespace
 
 EquationErrorProblem::EquationErrorProblem(const FilteredModel& fm, const IdentifyOptions& opt,
-                                           const SolveSetup& setup, double* p)
-    : shared_(std::make_unique<SharedTorques>(fm, p)) {
+                                           const SolveSetup& setup, double* p, double* g)
+    : shared_(std::make_unique<SharedTorques>(fm, p, g)) {
   ceres::Problem::Options popt;
   popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
   popt.evaluation_callback = shared_.get();
   problem_ = std::make_unique<ceres::Problem>(popt);
   AddParameterBlock(setup, p, problem_.get());
+  if (g) {
+    problem_->AddParameterBlock(g, fm.num_joints());
+    for (int i = 0; i < fm.num_joints(); ++i) problem_->SetParameterLowerBound(g, i, 1e-6);
+  }
   for (int k = 0; k < fm.num_rows(); ++k) {
-    problem_->AddResidualBlock(new RowCost(shared_.get(), k, fm.num_joints()), MakeLoss(opt.loss, opt.loss_scale), p);
+    auto* cost = new RowCost(shared_.get(), k, fm.num_joints(), g != nullptr);
+    if (g) problem_->AddResidualBlock(cost, MakeLoss(opt.loss, opt.loss_scale), p, g);
+    else problem_->AddResidualBlock(cost, MakeLoss(opt.loss, opt.loss_scale), p);
   }
 }
 
@@ -101,11 +122,27 @@ EquationErrorProblem::~EquationErrorProblem() = default;
 
 void FitEquationError(const FilteredModel& fm, const IdentifyOptions& opt, const SolveSetup& setup, ParamVector* p,
                       SolveReport* report, const std::function<void(int, double)>& progress) {
-  EquationErrorProblem eq(fm, opt, setup, p->data());
+  const bool gains = opt.drive_gains.has_value();
+  std::vector<double> g(fm.num_joints(), 1.0);
+  EquationErrorProblem eq(fm, opt, setup, p->data(), gains ? g.data() : nullptr);
   IdentifyOptions serial = opt;
   serial.threads = 1;  // the model's evaluation has its own threads
   Solve(serial, ceres::DENSE_QR, progress, setup.interrupt, eq.problem(), report);
   ComputeCovariance(p->data(), eq.problem(), /*sparse=*/false, 1, report);
+  if (gains) {
+    report->gains = g;
+    ceres::Covariance::Options copt;
+    copt.algorithm_type = ceres::DENSE_SVD;
+    copt.null_space_rank = -1;
+    copt.min_reciprocal_condition_number = 1e-14;
+    ceres::Covariance cov(copt);
+    std::vector<std::pair<const double*, const double*>> blocks{{g.data(), g.data()}};
+    report->gain_covariance.resize(fm.num_joints(), fm.num_joints());
+    if (!cov.Compute(blocks, eq.problem()) ||
+        !cov.GetCovarianceBlock(g.data(), g.data(), report->gain_covariance.data())) {
+      report->gain_covariance.resize(0, 0);
+    }
+  }
 }
 
 }  // namespace fassmc::identification::internal

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -89,20 +90,37 @@ void ReportSolution(const Fitter& fit, const internal::Selection& sel, const int
   res->final_cost = report.final_cost;
   res->termination = report.termination;
   res->termination_message = report.termination_message;
-  res->num_samples = fit.fm.num_rows();
   res->num_windows = report.num_windows;
   res->before = sel.analysis;
 
   res->robot = fit.robot;
   internal::SetDynamicParams(p.data(), &res->robot);
+  const double* g = report.gains.empty() ? nullptr : report.gains.data();
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
-  fit.fm.Evaluate(p.data(), &r, &J);
+  fit.fm.Evaluate(p.data(), &r, &J, g);
   const Eigen::MatrixXd dtau = -J;
   res->after = AnalyzeIdentifiability(dtau, sel.free, fit.opt.priority, fit.opt.rank_tolerance);
   Eigen::MatrixXd model, measured;
-  fit.fm.Torques(p.data(), &model, &measured);
+  fit.fm.Torques(p.data(), &model, &measured, g);
   res->fit = internal::CompareTorques(measured, model, fit.fm.data().prepared);
+  res->num_samples = fit.fm.main_rows();
+  res->payload_samples = fit.fm.payload_rows();
+  if (g) {
+    // Standard errors as the parameters': sigma^2 = 2 cost / (residuals - unknowns).
+    const int unknowns = static_cast<int>(setup.vary.size() + report.gains.size());
+    const double sigma2 = 2.0 * report.final_cost / std::max(1, report.num_residuals - unknowns);
+    res->gains = report.gains;
+    res->gain_std_errors.assign(report.gains.size(), -1.0);
+    for (size_t i = 0; i < report.gains.size() && report.gain_covariance.size() > 0; ++i) {
+      res->gain_std_errors[i] = std::sqrt(sigma2 * report.gain_covariance(i, i));
+    }
+    std::ostringstream os;
+    os << "the payload log's known " << fit.opt.drive_gains->payload_mass
+       << " kg at the platform: without it, multiplying every gain and every mass, inertia and friction by one "
+          "factor fits both logs equally, so only the gains' ratios would be determined";
+    res->gain_scale = os.str();
+  }
 
   res->params = internal::ParameterResults(sel, setup, p, report, &res->warnings);
   res->base = internal::BaseParameters(dtau, sel, setup, p, res->params, &res->warnings);
@@ -112,10 +130,18 @@ void ReportSolution(const Fitter& fit, const internal::Selection& sel, const int
 }  // namespace
 
 IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt,
-                        const std::function<void(int, double)>& progress, const std::atomic<bool>* interrupt) {
+                        const std::function<void(int, double)>& progress, const std::atomic<bool>* interrupt,
+                        const Recording* payload) {
   const auto start = std::chrono::steady_clock::now();
   opt.Validate();
   ValidateRecording(rec);
+  if (opt.drive_gains) {
+    if (opt.method != Method::kEquationError) {
+      throw FieldError("drive_gains", "drive gains are fitted by equation_error only");
+    }
+    if (!payload) throw FieldError("drive_gains.payload_log", "drive gains need the payload log");
+    ValidateRecording(*payload);
+  }
   IdentifyResult res;
   res.method = opt.method;
   // The prepared log and the model's filtered torques on it.
@@ -132,7 +158,12 @@ IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, 
   res.segments = data.prepared.segments;
   res.gaps = data.prepared.gaps;
   res.nominal_step = data.prepared.step;
-  const internal::FilteredModel fm(robot, data, internal::NumThreads(opt));
+  internal::FilteredModel fm(robot, data, internal::NumThreads(opt));
+  internal::ModelData payload_data;
+  if (opt.drive_gains) {
+    payload_data = internal::MakeData(robot, *payload, opt.preprocess);
+    fm.AddPayload(payload_data, opt.drive_gains->payload_mass);
+  }
   const Fitter fit{robot, rec, fm, opt};
 
   // Identifiability at the initial guess decides which parameters are
@@ -158,13 +189,13 @@ IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, 
 }
 
 TorqueFit PredictTorques(const RobotParams<double>& robot, const Recording& rec, const PreprocessOptions& opt,
-                         int threads) {
+                         int threads, const std::vector<double>* gains) {
   ValidateRecording(rec);
   const internal::ModelData data = internal::MakeData(robot, rec, opt);
   const internal::FilteredModel fm(robot, data, threads > 0 ? threads : DefaultThreads());
   Eigen::MatrixXd model, measured;
   const ParamVector p = internal::GetDynamicParams(robot);
-  fm.Torques(p.data(), &model, &measured);
+  fm.Torques(p.data(), &model, &measured, gains && !gains->empty() ? gains->data() : nullptr);
   return internal::CompareTorques(measured, model, data.prepared);
 }
 

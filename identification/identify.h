@@ -64,6 +64,23 @@ namespace fassmc::identification {
 inline const char* MethodName(Method m) { return EnumName(m); }
 inline const char* LossName(Loss l) { return EnumName(l); }
 
+// Drive gains by the known-payload method: the log's torques (currents
+// times torque constants that are not trusted) are multiplied by one fitted
+// gain per joint, and a second log of the same robot carrying `payload_mass`
+// more at the platform fixes the scale the gains share with the masses,
+// inertias and friction.
+struct DriveGainOptions {
+  std::string payload_log;     // the second log (the identify config's directory is the base of a relative path)
+  double payload_mass = 0.0;   // [kg], added at P in the payload log
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(payload_log, "the log with the known payload at the platform (same columns and units)")
+                 .Required());
+    a->Visit(FASSMC_FIELD(payload_mass, "the payload's mass [kg]").Positive("mass [kg]").Required());
+  }
+};
+
 struct IdentifyOptions {
   Method method = Method::kEquationError;
   // The parameters to fit (names of DynamicParamNames()); the others keep the
@@ -88,6 +105,8 @@ struct IdentifyOptions {
   // How the log's CSV maps onto the model; empty: the simulator's columns
   // t, theta1..n, dtheta1..n, tau1..n (ddtheta1..n optional) in SI units.
   std::optional<LogFormat> log;
+  // Fit one gain per joint on the log's torques, with a payload log.
+  std::optional<DriveGainOptions> drive_gains;
   // Output error.
   double window_s = 0.1;       // length of a shooting window [s]
   double theta_std = 1e-4;     // residual scale of the angles [rad]
@@ -117,6 +136,8 @@ struct IdentifyOptions {
     a->Visit(MakeField("filter", &preprocess, "preprocessing: filters, decimation, torque timing, gaps"));
     a->Visit(FASSMC_FIELD(log, "how the log's columns map onto the model (time, theta, dtheta, tau: columns, scale, "
                                "offset; resolution); absent: t, theta1..n, dtheta1..n, tau1..n in SI units"));
+    a->Visit(FASSMC_FIELD(drive_gains, "fit a gain per joint on the log's torques, its scale fixed by a second log "
+                                       "with a known payload (equation_error)"));
     a->Group("output_error", "multiple shooting", [&](auto* g) {
       g->Visit(FASSMC_FIELD(window_s, "length of a shooting window [s]").Positive("window length [s]"));
       g->Visit(FASSMC_FIELD(theta_std, "residual scale of the angles [rad]").Positive("scale [rad]"));
@@ -215,6 +236,12 @@ struct IdentifyResult {
   int num_samples = 0;              // samples fitted
   int num_windows = 0;              // output error
   bool interrupted = false;         // stopped early by *interrupt: the best point so far
+  // Drive gains (opt.drive_gains): per joint, the factor on the log's
+  // torques, its standard error (negative where not defined), and what fixes
+  // their scale, in words.
+  std::vector<double> gains, gain_std_errors;
+  std::string gain_scale;
+  int payload_samples = 0;          // fitted rows of the payload log
 };
 
 // Identifies `robot`'s dynamic parameters from `rec`; `robot` gives the
@@ -223,15 +250,17 @@ struct IdentifyResult {
 // angles that the robot's loops cannot close, bad options.
 // `progress`, if given, is called after every solver iteration with (iteration, cost);
 // once *interrupt is set the solver stops and the result holds the point reached.
+// With opt.drive_gains, `payload` is the log carrying the known payload.
 IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt,
                         const std::function<void(int, double)>& progress = {},
-                        const std::atomic<bool>* interrupt = nullptr);
+                        const std::atomic<bool>* interrupt = nullptr, const Recording* payload = nullptr);
 
 // The torques of `robot` on `rec`, prepared as for identification, against
 // the measured (prepared) torques.
 // `threads`: at most this many (<= 0: every core).
+// `gains`: drive gains on the log's torques (null: none).
 TorqueFit PredictTorques(const RobotParams<double>& robot, const Recording& rec, const PreprocessOptions& opt,
-                         int threads = 0);
+                         int threads = 0, const std::vector<double>* gains = nullptr);
 
 // Samples of the state along a trajectory, for the torque Jacobian.
 struct StateSamples {

@@ -78,6 +78,8 @@ struct SolveReport {
   int num_residuals = 0;
   Eigen::MatrixXd covariance;   // kNumParams square, unscaled (J^T J)^-1; empty if not available
   std::string covariance_failure;
+  std::vector<double> gains;    // the drive gains, when fitted
+  Eigen::MatrixXd gain_covariance;  // theirs, unscaled (column-major); empty if not available
   int num_windows = 0;
 };
 
@@ -131,7 +133,10 @@ class FilteredModel;  // torque_model.h
 // the Jacobian when Ceres asks for one) and the blocks read their rows.
 class EquationErrorProblem {
  public:
-  EquationErrorProblem(const FilteredModel& fm, const IdentifyOptions& opt, const SolveSetup& setup, double* p);
+  // g: the drive gains' block (num_joints values, bounded below by 1e-6),
+  // or null when they are not fitted.
+  EquationErrorProblem(const FilteredModel& fm, const IdentifyOptions& opt, const SolveSetup& setup, double* p,
+                       double* g = nullptr);
   ~EquationErrorProblem();
   ceres::Problem* problem() { return problem_.get(); }
 
@@ -142,8 +147,8 @@ class EquationErrorProblem {
   std::unique_ptr<ceres::Problem> problem_;
 };
 
-// Equation error: Levenberg-Marquardt on EquationErrorProblem from p, the
-// covariance at the solution.
+// Equation error: Levenberg-Marquardt on EquationErrorProblem from p (and
+// drive gains of 1 when opt.drive_gains is set), the covariance at the solution.
 void FitEquationError(const FilteredModel& fm, const IdentifyOptions& opt, const SolveSetup& setup, ParamVector* p,
                       SolveReport* report, const std::function<void(int, double)>& progress);
 

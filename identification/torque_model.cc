@@ -181,7 +181,7 @@ class MechanismOf : public FilteredModel::Mechanism {
 }  // namespace
 
 FilteredModel::FilteredModel(const RobotParams<double>& robot, const ModelData& data, int threads)
-    : data_(data), threads_(std::max(1, threads)) {
+    : robot_(robot), data_(data), threads_(std::max(1, threads)) {
   DispatchMechanism(robot.type, [&](auto tag) {
     using Tag = decltype(tag);
     num_joints_ = Tag::template Of<double>::kNumActive;
@@ -191,39 +191,67 @@ FilteredModel::FilteredModel(const RobotParams<double>& robot, const ModelData& 
 
 FilteredModel::~FilteredModel() = default;
 
-void FilteredModel::Evaluate(const double* p, Eigen::VectorXd* r, Eigen::MatrixXd* J) const {
-  const int n = data_.prepared.num_samples(), kN = num_joints_;
-  const int width = J ? 1 + kNumParams : 1;
+void FilteredModel::AddPayload(const ModelData& payload, double mass) {
+  payload_ = &payload;
+  payload_mass_ = mass;
+  DispatchMechanism(robot_.type, [&](auto tag) {
+    payload_mechanism_ = std::make_unique<MechanismOf<decltype(tag)>>(robot_, payload.states);
+  });
+}
+
+Eigen::MatrixXd FilteredModel::FilteredTorques(const Mechanism& mech, const ModelData& data, const double* p,
+                                               int width) const {
+  const int n = data.prepared.num_samples(), kN = num_joints_;
   // The model's torques at every sample, the samples split among the threads.
   Eigen::MatrixXd model(n, kN * width);  // per joint: value, then the derivatives
   const int per = (n + threads_ - 1) / threads_;
   ParallelFor(threads_, threads_, [&](int t) {
-    mechanism_->Eval(p, width, std::min(n, t * per), std::min(n, (t + 1) * per), &model);
+    mech.Eval(p, width, std::min(n, t * per), std::min(n, (t + 1) * per), &model);
   });
-  // Every column through F, then the fitted rows.
-  for (int c = 0; c < model.cols(); ++c) model.col(c) = data_.prepared.FilterTorque(model.col(c));
-  const std::vector<int>& rows = data_.prepared.rows;
+  // Every column through F.
+  for (int c = 0; c < model.cols(); ++c) model.col(c) = data.prepared.FilterTorque(model.col(c));
+  return model;
+}
+
+void FilteredModel::Evaluate(const double* p, Eigen::VectorXd* r, Eigen::MatrixXd* J, const double* g,
+                             Eigen::MatrixXd* Jg) const {
+  const int kN = num_joints_;
+  const int width = J ? 1 + kNumParams : 1;
   r->resize(num_residuals());
   if (J) J->resize(num_residuals(), kNumParams);
-  for (size_t k = 0; k < rows.size(); ++k) {
-    for (int i = 0; i < kN; ++i) {
-      (*r)[k * kN + i] = data_.prepared.tau_filtered(rows[k], i) - model(rows[k], i * width);
-      if (J) J->row(k * kN + i) = -model.row(rows[k]).segment(i * width + 1, kNumParams);
+  if (Jg) Jg->setZero(num_residuals(), kN);
+  // One log's fitted rows from row `first` on.
+  auto fill = [&](const Eigen::MatrixXd& model, const ModelData& data, int first) {
+    const std::vector<int>& rows = data.prepared.rows;
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const size_t at = (first + k) * kN;
+      for (int i = 0; i < kN; ++i) {
+        const double measured = data.prepared.tau_filtered(rows[k], i);
+        (*r)[at + i] = (g ? g[i] : 1.0) * measured - model(rows[k], i * width);
+        if (J) J->row(at + i) = -model.row(rows[k]).segment(i * width + 1, kNumParams);
+        if (Jg) (*Jg)(at + i, i) = measured;
+      }
     }
+  };
+  fill(FilteredTorques(*mechanism_, data_, p, width), data_, 0);
+  if (payload_) {
+    ParamVector q;
+    std::copy(p, p + kNumParams, q.begin());
+    q[ParamIndex("m_p")] += payload_mass_;
+    fill(FilteredTorques(*payload_mechanism_, *payload_, q.data(), width), *payload_, main_rows());
   }
 }
 
-void FilteredModel::Torques(const double* p, Eigen::MatrixXd* model, Eigen::MatrixXd* measured) const {
-  Eigen::VectorXd r;
-  Evaluate(p, &r, nullptr);
+void FilteredModel::Torques(const double* p, Eigen::MatrixXd* model, Eigen::MatrixXd* measured, const double* g) const {
+  const Eigen::MatrixXd m = FilteredTorques(*mechanism_, data_, p, 1);
   const std::vector<int>& rows = data_.prepared.rows;
   const int kN = num_joints_;
   model->resize(rows.size(), kN);
   measured->resize(rows.size(), kN);
   for (size_t k = 0; k < rows.size(); ++k) {
     for (int i = 0; i < kN; ++i) {
-      (*measured)(k, i) = data_.prepared.tau_filtered(rows[k], i);
-      (*model)(k, i) = (*measured)(k, i) - r[k * kN + i];
+      (*measured)(k, i) = (g ? g[i] : 1.0) * data_.prepared.tau_filtered(rows[k], i);
+      (*model)(k, i) = m(rows[k], i);
     }
   }
 }

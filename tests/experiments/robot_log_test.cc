@@ -37,6 +37,7 @@ using testing::Outcome;
 
 class RobotLogTest : public testing::CliFixture {
  public:
+  using CliFixture::Src;
   static std::string Quote(const std::string& s) { return "'" + s + "'"; }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   std::string Write(const std::string& name, const std::string& text) {
@@ -98,9 +99,15 @@ struct LoggerRun {
   json id;
   identification::Recording held_out;
   identification::IdentifyOptions options;
+  std::vector<double> gains, gain_std_errors;  // with a payload log
 };
 
-LoggerRun IdentifyALoggersFile(RobotLogTest* t, json scenario, const std::string& config, int joints) {
+// `payload_mass` > 0: the drive gains too. The config's torque scale is then
+// the torque constant's nominal value, 0.2 N m/A against the true 0.21 (so
+// every gain should come out 1.05), and a second log of the same logger
+// carries payload_mass more at the platform.
+LoggerRun IdentifyALoggersFile(RobotLogTest* t, json scenario, std::string config, int joints,
+                               double payload_mass = 0.0) {
   LoggerRun r;
   json& rec = scenario["recording"];
   EXPECT_EQ(rec.at("rate_hz"), 500);
@@ -122,6 +129,17 @@ LoggerRun IdentifyALoggersFile(RobotLogTest* t, json scenario, const std::string
   t->Record(noisy, excitation, 12.0, "excite");
   // The config reads what simulate says the file is.
   EXPECT_EQ(RobotLogTest::ReadJson(config).at("log"), RobotLogTest::ReadJson(t->Path("excite/recording_format.json")).at("log"));
+  if (payload_mass > 0) {
+    json loaded = scenario;
+    const double m_p = loaded["plant"].value("m_p", 0.0);
+    loaded["plant"]["m_p"] = m_p + payload_mass;
+    loaded["recording"]["seed"] = rec.value("seed", 1) + 5;
+    t->Record(t->Write("payload.json", loaded.dump(2)), excitation, 12.0, "payload");
+    json c = RobotLogTest::ReadJson(config);
+    c["log"]["tau"]["scale"] = 0.2;
+    c["drive_gains"] = {{"payload_log", "payload/recording.csv"}, {"payload_mass", payload_mass}};
+    config = t->Write("identify_gains.json", c.dump(2));  // beside payload/, which it names relatively
+  }
   const std::string robot = t->Path("robot.json");
   const Outcome o = t->Run("identify --robot " + RobotLogTest::Quote(noisy) + " --log " +
                            RobotLogTest::Quote(t->Path("excite/recording.csv")) + " --config " + RobotLogTest::Quote(config) +
@@ -137,14 +155,34 @@ LoggerRun IdentifyALoggersFile(RobotLogTest* t, json scenario, const std::string
   t->Record(t->Write("heldout.json", scenario.dump(2)), t->Trajectory(1, joints), 8.0, "heldout");
   r.options = ReadIdentifyConfig(config);
   r.held_out = ReadRecording(t->Path("heldout/recording.csv"), joints, &*r.options.log);
+  if (payload_mass > 0) {
+    const json& g = r.id.at("drive_gains");
+    r.gains = g.at("gains").get<std::vector<double>>();
+    r.gain_std_errors = g.at("std_errors").get<std::vector<double>>();
+    EXPECT_NE(r.id.at("identifiability").at("drive_gains_scale").get<std::string>().find("payload"), std::string::npos);
+  }
   return r;
+}
+
+// The drive gains within 1 % of the truth (1.05), each with a standard error
+// that covers the error it has within three.
+void ExpectGains(const LoggerRun& r, int joints) {
+  ASSERT_EQ(r.gains.size(), static_cast<size_t>(joints));
+  for (int i = 0; i < joints; ++i) {
+    EXPECT_LT(RelErr(r.gains[i], 1.05), 0.01) << "joint " << i + 1 << ": " << r.gains[i];
+    EXPECT_GT(r.gain_std_errors[i], 0.0);
+    EXPECT_LT(std::abs(r.gains[i] - 1.05), 3 * r.gain_std_errors[i] + 1e-4) << "joint " << i + 1;
+    std::cout << "drive gain " << i + 1 << ": " << 100 * (r.gains[i] - 1.05) / 1.05 << " % (std error "
+              << r.gain_std_errors[i] << ")\n";
+  }
 }
 
 // The preprocessing found the five dropouts, split the log there and
 // resampled every segment; the identified robot predicts the held-out log
 // within 1.2 times the noise floor (the true parameters through the same
-// preprocessing), while the nominal robot does not.
-void ExpectPreprocessedAndPredicted(const LoggerRun& r, const RobotParams<double>& nominal, int joints) {
+// preprocessing; `within`), while the nominal robot does not.
+void ExpectPreprocessedAndPredicted(const LoggerRun& r, const RobotParams<double>& nominal, int joints,
+                                    double within = 1.2) {
   EXPECT_FALSE(r.id.at("log").at("has_velocity").get<bool>());
   const json& pre = r.id.at("preprocessing");
   EXPECT_EQ(pre.at("gaps").size(), 5u);
@@ -158,11 +196,13 @@ void ExpectPreprocessedAndPredicted(const LoggerRun& r, const RobotParams<double
     EXPECT_TRUE(s.at("used").get<bool>());
   }
   EXPECT_FALSE(r.held_out.has_velocity());
-  const auto ident = identification::PredictTorques(r.identified, r.held_out, r.options.preprocess);
-  const auto floor = identification::PredictTorques(r.truth, r.held_out, r.options.preprocess);
-  const auto off = identification::PredictTorques(nominal, r.held_out, r.options.preprocess);
+  const auto ident = identification::PredictTorques(r.identified, r.held_out, r.options.preprocess, 0, &r.gains);
+  // The floor: the true parameters on the true torques (the gains' truth).
+  const std::vector<double> true_gains(r.gains.empty() ? 0 : joints, 1.05);
+  const auto floor = identification::PredictTorques(r.truth, r.held_out, r.options.preprocess, 0, &true_gains);
+  const auto off = identification::PredictTorques(nominal, r.held_out, r.options.preprocess, 0, &true_gains);
   for (int i = 0; i < joints; ++i) {
-    EXPECT_LT(ident.rms_error[i], 1.2 * floor.rms_error[i]) << "joint " << i + 1;
+    EXPECT_LT(ident.rms_error[i], within * floor.rms_error[i]) << "joint " << i + 1;
     EXPECT_GT(off.rms_error[i], 2.0 * floor.rms_error[i]) << "the check must be able to fail";
     std::cout << "joint " << i + 1 << ": held-out error " << ident.rms_error[i] / floor.rms_error[i]
               << " x the floor\n";
@@ -196,21 +236,28 @@ TEST_F(RobotLogTest, ALoggersPositionOnlyFileIsIdentifiedWithinOnePercent) {
 // so the log determines five combinations: the active links' lumped inertia,
 // the passive links' coupling, the point mass at P with what the passive
 // links put there, and friction.
-TEST_F(RobotLogTest, TheSameOnTheFiveBar) {
-  json s = ReadJson(Src("experiments/identification/record_robot.json"));
+// The logger scenario and its identify config on the five-bar.
+json FiveBarScenario() {
+  json s = RobotLogTest::ReadJson(RobotLogTest::Src("experiments/identification/record_robot.json"));
   s["robot"] = {{"type", "five_bar"}};
   s["plant"] = {{"m1", 0.66}, {"r1", 0.13}, {"I1", 0.0034}, {"m2", 0.86}, {"r2", 0.18},
                 {"I2", 0.0085}, {"m_p", 0.36}, {"b_v", 0.03}, {"f_c", 0.02}};
   s["sim"]["initial_offset"] = {0, 0};
   s["controller"] = {{"type", "computed_torque"}, {"kp", 400}, {"kd", 40}};
   s["recording"]["encoder_offset"] = {0.1, -0.2};
-  json c = ReadJson(Src("experiments/identification/identify_robot.json"));
+  return s;
+}
+json FiveBarConfig() {
+  json c = RobotLogTest::ReadJson(RobotLogTest::Src("experiments/identification/identify_robot.json"));
   c["log"]["theta"]["columns"] = {"enc1", "enc2"};
   c["log"]["theta"]["offset"] = {0.1, -0.2};
   c["log"]["tau"]["columns"] = {"cur1", "cur2"};
   c["log"]["tau"]["scale"] = {0.21, 0.21};
-  const LoggerRun r = IdentifyALoggersFile(this, s, Write("identify_five_bar.json", c.dump(2)), 2);
-  EXPECT_EQ(r.id.at("identifiability").at("at_initial_guess").at("rank"), 5);
+  return c;
+}
+
+// The five combinations a five-bar determines within 1 %.
+void ExpectFiveBarCombinations(const LoggerRun& r) {
   auto lumped = [](const RobotParams<double>& p) {
     const double lambda = p.r2 / p.l2, i2 = p.I2 / (p.l2 * p.l2);
     const double a = p.m2 * (1 - lambda) * (1 - lambda) + i2, b = p.m2 * lambda * (1 - lambda) - i2,
@@ -223,7 +270,37 @@ TEST_F(RobotLogTest, TheSameOnTheFiveBar) {
                           {"point mass", {have[2], want[2]}},
                           {"b_v", {r.identified.b_v, r.truth.b_v}},
                           {"f_c", {r.identified.f_c, r.truth.f_c}}});
+}
+
+TEST_F(RobotLogTest, TheSameOnTheFiveBar) {
+  const LoggerRun r = IdentifyALoggersFile(this, FiveBarScenario(), Write("identify_five_bar.json", FiveBarConfig().dump(2)), 2);
+  EXPECT_EQ(r.id.at("identifiability").at("at_initial_guess").at("rank"), 5);
+  ExpectFiveBarCombinations(r);
   ExpectPreprocessedAndPredicted(r, FiveBar<double>::DefaultParams(), 2);
+}
+
+// Currents through torque constants that are not trusted: one gain per
+// joint is fitted with the parameters, its scale fixed by a second log with
+// 0.5 kg more at the platform. The gains come out within 1 %, the
+// combinations still within 1 %; the held-out log, on which the gains' and
+// the parameters' errors add, within 1.5 times the floor.
+TEST_F(RobotLogTest, DriveGainsFromAKnownPayloadComeOutWithinOnePercent) {
+  const LoggerRun r = IdentifyALoggersFile(this, ReadJson(Src("experiments/identification/record_robot.json")),
+                                           Src("experiments/identification/identify_robot.json"), 3, 0.5);
+  ExpectGains(r, 3);
+  const auto want = testing::LumpedOf(r.truth), have = testing::LumpedOf(r.identified);
+  ExpectWithinOnePercent({{"active link", {have.active, want.active}},
+                          {"platform mass", {have.platform_mass, want.platform_mass}},
+                          {"b_v", {r.identified.b_v, r.truth.b_v}}});
+  ExpectPreprocessedAndPredicted(r, ThreeRrr<double>::DefaultParams(), 3, 1.5);
+}
+
+TEST_F(RobotLogTest, DriveGainsOnTheFiveBarToo) {
+  const LoggerRun r =
+      IdentifyALoggersFile(this, FiveBarScenario(), Write("identify_five_bar.json", FiveBarConfig().dump(2)), 2, 0.5);
+  ExpectGains(r, 2);
+  ExpectFiveBarCombinations(r);
+  ExpectPreprocessedAndPredicted(r, FiveBar<double>::DefaultParams(), 2, 1.5);
 }
 
 // One log, three dialects: the simulator's own columns in SI units; the same
