@@ -293,33 +293,45 @@ Eigen::VectorXd PreparedData::FilterTorque(const Eigen::VectorXd& x) const {
   return y;
 }
 
-PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt) {
-  opt.Validate();
+std::vector<RegularSegment> RegularSegments(const Recording& rec, double gap_factor, std::vector<TimeGap>* gaps) {
   const int n = rec.num_samples();
   const double h = rec.median_step();
   // Steps above 1.5 nominal ones are gaps; above gap_factor, splits.
-  std::vector<TimeGap> gaps;
   std::vector<int> starts{0};
   for (int k = 1; k < n; ++k) {
     const double step = rec.t[k] - rec.t[k - 1];
     if (step > 1.5 * h) {
-      gaps.push_back({rec.t[k - 1], step, step > opt.gap_factor * h});
-      if (gaps.back().split) starts.push_back(k);
+      const bool split = step > gap_factor * h;
+      if (gaps) gaps->push_back({rec.t[k - 1], step, split});
+      if (split) starts.push_back(k);
     }
   }
   starts.push_back(n);
-
-  PreparedData d;
-  std::string first_error;
   const int num_segments = static_cast<int>(starts.size()) - 1;
+  std::vector<RegularSegment> out(num_segments);
   for (int g = 0; g < num_segments; ++g) {
-    LogSegment seg;
+    LogSegment& seg = out[g].info;
     seg.t_begin = rec.t[starts[g]];
     seg.t_end = rec.t[starts[g + 1] - 1];
     seg.raw_samples = starts[g + 1] - starts[g];
-    Recording part = num_segments == 1 ? rec : Slice(rec, starts[g], starts[g + 1]);
-    seg.resampled = part.num_samples() > 1 && !part.regular();
-    if (seg.resampled) part = Resample(part, h);
+    out[g].rec = num_segments == 1 ? rec : Slice(rec, starts[g], starts[g + 1]);
+    seg.resampled = out[g].rec.num_samples() > 1 && !out[g].rec.regular();
+    if (seg.resampled) out[g].rec = Resample(out[g].rec, h);
+  }
+  return out;
+}
+
+PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt) {
+  opt.Validate();
+  const double h = rec.median_step();
+  PreparedData d;
+  std::vector<TimeGap> gaps;
+  std::vector<RegularSegment> parts = RegularSegments(rec, opt.gap_factor, &gaps);
+  std::string first_error;
+  const int num_segments = static_cast<int>(parts.size());
+  for (int g = 0; g < num_segments; ++g) {
+    LogSegment seg = parts[g].info;
+    const Recording& part = parts[g].rec;
     const int m = part.num_samples();
     const double rate = m > 1 ? 1.0 / part.period() : 1.0 / h;
     const int trim = opt.trim_s >= 0 ? static_cast<int>(std::lround(opt.trim_s * rate))

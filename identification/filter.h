@@ -119,6 +119,18 @@ struct LogSegment {
   int begin = 0;                      // its first prepared sample
 };
 
+// A stretch of the log between gaps on a constant step (resampled from its
+// stamps when they were irregular), and what it was.
+struct RegularSegment {
+  Recording rec;
+  LogSegment info;  // begin and samples are Prepare's
+};
+
+// The log split where a step exceeds gap_factor nominal (median) steps,
+// each irregular segment resampled onto the nominal step (see Prepare); the
+// steps above 1.5 nominal ones into *gaps when given.
+std::vector<RegularSegment> RegularSegments(const Recording& rec, double gap_factor, std::vector<TimeGap>* gaps);
+
 // A recording made ready for the equation error: the states at every
 // sample, the filtered measured torque, and the rows the fit uses. The
 // samples are those of every usable segment, one after the other, each

@@ -1,11 +1,14 @@
 // The output-error method by multiple shooting: the log is cut into windows;
 // each window's initial state (theta, theta') is a parameter block, and the
 // plant, integrated by the simulator's fixed-step RK4 under the logged
-// zero-order-hold torques, must reproduce the measured angles and velocities
-// inside the window and arrive at the next window's initial state.
+// zero-order-hold torques, must reproduce the measured angles (and the
+// velocities, when the log has them) inside the window and arrive at the
+// next window's initial state. Windows never cross a gap of the log's
+// stamps; irregular stamps are resampled first (RegularSegments).
 #include <ceres/ceres.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <thread>
 
@@ -26,8 +29,13 @@ struct WindowResidual {
   Vec<double, kNX> X0;       // the pose at `begin`, a warm start for forward kinematics
   double w_theta, w_dtheta;  // 1 / residual scales
   double w_next;             // weight of the continuity residual (0: last window)
+  bool angles_only;          // a positions-only log: no velocity residuals inside the window
 
-  static int NumResiduals(int begin, int end) { return (end - begin) * 2 * kN; }
+  // Inside the window m per sample (the angles, and the velocities when
+  // measured), then the continuity with the next window's state, 2 kN.
+  static int NumResiduals(int begin, int end, bool angles_only) {
+    return (end - begin - 1) * (angles_only ? kN : 2 * kN) + 2 * kN;
+  }
 
   template <typename J>
   bool operator()(const J* p, const J* x0, const J* x_next, J* r) const {
@@ -50,11 +58,11 @@ struct WindowResidual {
     for (int k = begin; k < end; ++k) {
       for (int i = 0; i < kN; ++i) tau[i] = J(rec->tau(k, i));
       if (!Rk4Step(model, none, J(rec->t[k]), J(h), tau, &th, &dth, &pose)) return false;
-      J* out = r + (k - begin) * 2 * kN;
+      J* out = r + (k - begin) * (angles_only ? kN : 2 * kN);
       if (k + 1 < end) {
         for (int i = 0; i < kN; ++i) {
           out[i] = (th[i] - J(rec->theta(k + 1, i))) * J(w_theta);
-          out[kN + i] = (dth[i] - J(rec->dtheta(k + 1, i))) * J(w_dtheta);
+          if (!angles_only) out[kN + i] = (dth[i] - J(rec->dtheta(k + 1, i))) * J(w_dtheta);
         }
       } else {
         // Continuity with the next window's initial state.
@@ -69,63 +77,76 @@ struct WindowResidual {
 };
 
 template <class Tag>
-void Fit(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt, const SolveSetup& setup,
+void Fit(const RobotParams<double>& robot, const Recording& log, const IdentifyOptions& opt, const SolveSetup& setup,
          ParamVector* p, SolveReport* report, const std::function<void(int, double)>& progress) {
   using Mech = typename Tag::template Of<double>;
   using Functor = WindowResidual<Tag>;
   constexpr int kN = Mech::kNumActive, kS = 2 * kN;
   // Identify() has checked the joint count and the filter's length (MakeData).
-  if (!rec.has_velocity()) {
-    throw RecordingError("dtheta", 0, "output_error fits angles and velocities: this log has positions only "
-                                      "(use method equation_error)");
-  }
-  if (!rec.regular()) {
-    throw RecordingError("t", 0, "output_error steps the plant once per log sample and needs a constant rate: "
-                                 "this log's stamps are irregular or have gaps (use method equation_error)");
-  }
-  const int n = rec.num_samples();
-  const int w = std::max(2, static_cast<int>(std::lround(opt.window_s / rec.period())));
-  if (n < w + 1) {
-    throw RecordingError("t", 0, "the log has " + std::to_string(n) + " samples, fewer than one shooting window (" +
-                                     std::to_string(w + 1) + " samples of window_s)");
-  }
+  // The log's stretches between gaps, each on a constant step (a logger's
+  // jittered stamps resampled); windows never cross a gap.
+  const std::vector<RegularSegment> segments = RegularSegments(log, opt.preprocess.gap_factor, nullptr);
+  const bool angles_only = !log.has_velocity();
   const ActiveJointModel<Mech> model(robot);
-  const Eigen::MatrixXd X = SolvePoses(model, rec.theta, rec.lines);
-
-  // Windows [b, e]; the last one absorbs a short remainder.
-  std::vector<std::pair<int, int>> windows;
-  for (int b = 0; b + w <= n - 1; b += w) windows.push_back({b, b + w});
-  if (windows.back().second < n - 1) {
-    if (n - 1 - windows.back().second < w / 2) windows.back().second = n - 1;
-    else windows.push_back({windows.back().second, n - 1});
-  }
-  report->num_windows = static_cast<int>(windows.size());
 
   ceres::Problem::Options popt;
   popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(popt);
   AddParameterBlock(setup, p->data(), &problem);
-  // Initial states from the measurements at the window starts.
-  std::vector<std::array<double, kS>> x0(windows.size() + 1);
-  for (size_t k = 0; k <= windows.size(); ++k) {
-    const int s = k < windows.size() ? windows[k].first : windows.back().second;
-    for (int i = 0; i < kN; ++i) {
-      x0[k][i] = rec.theta(s, i);
-      x0[k][kN + i] = rec.dtheta(s, i);
+  // Per segment its windows [b, e] (the last absorbs a short remainder) and
+  // the initial states of their starts and of the segment's end.
+  std::vector<std::vector<std::array<double, kS>>> states(segments.size());
+  report->num_windows = 0;
+  int longest = 0;
+  for (size_t g = 0; g < segments.size(); ++g) {
+    const Recording& rec = segments[g].rec;
+    const int n = rec.num_samples();
+    longest = std::max(longest, n);
+    const int w = std::max(2, static_cast<int>(std::lround(opt.window_s / rec.period())));
+    if (n < w + 1) continue;  // shorter than a window: not fitted
+    const Eigen::MatrixXd X = SolvePoses(model, rec.theta, rec.lines);
+    std::vector<std::pair<int, int>> windows;
+    for (int b = 0; b + w <= n - 1; b += w) windows.push_back({b, b + w});
+    if (windows.back().second < n - 1) {
+      if (n - 1 - windows.back().second < w / 2) windows.back().second = n - 1;
+      else windows.push_back({windows.back().second, n - 1});
     }
+    report->num_windows += static_cast<int>(windows.size());
+    // Initial states from the measurements at the window starts (velocities
+    // by central differences of the angles when the log has none).
+    auto velocity = [&](int s, int i) {
+      if (!angles_only) return rec.dtheta(s, i);
+      const int a = std::max(0, s - 1), c = std::min(n - 1, s + 1);
+      return (rec.theta(c, i) - rec.theta(a, i)) / (rec.t[c] - rec.t[a]);
+    };
+    std::vector<std::array<double, kS>>& x0 = states[g];
+    x0.resize(windows.size() + 1);
+    for (size_t k = 0; k <= windows.size(); ++k) {
+      const int s = k < windows.size() ? windows[k].first : windows.back().second;
+      for (int i = 0; i < kN; ++i) {
+        x0[k][i] = rec.theta(s, i);
+        x0[k][kN + i] = velocity(s, i);
+      }
+    }
+    for (size_t k = 0; k < windows.size(); ++k) {
+      const auto [b, e] = windows[k];
+      const bool last = k + 1 == windows.size();
+      auto* f = new Functor{&robot, &rec, b, e, X.row(b).transpose(), 1.0 / opt.theta_std, 1.0 / opt.dtheta_std,
+                            last ? 0.0 : std::sqrt(opt.continuity_weight), angles_only};
+      auto* cost = new ceres::AutoDiffCostFunction<Functor, ceres::DYNAMIC, kNumParams, kS, kS>(
+          f, Functor::NumResiduals(b, e, angles_only));
+      ceres::LossFunction* loss = MakeLoss(opt.loss, opt.loss_scale);
+      problem.AddResidualBlock(cost, loss, p->data(), x0[k].data(), x0[k + 1].data());
+    }
+    // The state after a segment's last window only closes its last residual (weight 0).
+    problem.SetParameterBlockConstant(x0.back().data());
   }
-  for (size_t k = 0; k < windows.size(); ++k) {
-    const auto [b, e] = windows[k];
-    const bool last = k + 1 == windows.size();
-    auto* f = new Functor{&robot, &rec, b, e, X.row(b).transpose(), 1.0 / opt.theta_std, 1.0 / opt.dtheta_std,
-                          last ? 0.0 : std::sqrt(opt.continuity_weight)};
-    auto* cost = new ceres::AutoDiffCostFunction<Functor, ceres::DYNAMIC, kNumParams, kS, kS>(
-        f, Functor::NumResiduals(b, e));
-    ceres::LossFunction* loss = MakeLoss(opt.loss, opt.loss_scale);
-    problem.AddResidualBlock(cost, loss, p->data(), x0[k].data(), x0[k + 1].data());
+  if (report->num_windows == 0) {
+    const int w = std::max(2, static_cast<int>(std::lround(opt.window_s / log.median_step())));
+    throw RecordingError("t", 0, std::string(segments.size() > 1 ? "the log's longest segment has " : "the log has ") +
+                                     std::to_string(longest) + " samples, fewer than one shooting window (" +
+                                     std::to_string(w + 1) + " samples of window_s)");
   }
-  // The state after the last window only closes the last residual (weight 0).
-  problem.SetParameterBlockConstant(x0.back().data());
   Solve(opt, ceres::SPARSE_NORMAL_CHOLESKY, progress, setup.interrupt, &problem, report);
   ComputeCovariance(p->data(), &problem, /*sparse=*/true, NumThreads(opt), report);
 }

@@ -159,6 +159,43 @@ TEST(IdentifyTest, OutputErrorByMultipleShootingRecoversTheParameters) {
   EXPECT_GT(r.num_windows, 20);
 }
 
+// A positions-only log with a 50 ms dropout: output error fits the angles
+// alone (initial velocities from differences, then free), with no window
+// across the gap (a window stepping over it would miss the angles after it
+// by the 50 ms of motion), and still recovers the parameters.
+TEST(IdentifyTest, OutputErrorFitsAnglesOnlyAndNeverAcrossAGap) {
+  const Recording full = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 3.0);
+  Recording rec;
+  rec.theta.resize(full.num_samples(), 3);
+  rec.tau.resize(full.num_samples(), 3);
+  int m = 0;
+  for (int k = 0; k < full.num_samples(); ++k) {
+    if (full.t[k] > 1.5 && full.t[k] < 1.55) continue;  // the dropout
+    rec.t.push_back(full.t[k]);
+    rec.lines.push_back(k + 2);
+    rec.theta.row(m) = full.theta.row(k);
+    rec.tau.row(m) = full.tau.row(k);
+    ++m;
+  }
+  rec.theta.conservativeResize(m, 3);
+  rec.tau.conservativeResize(m, 3);
+  ASSERT_FALSE(rec.has_velocity());
+  IdentifyOptions opt;
+  opt.method = Method::kOutputError;
+  opt.free = kIdentifiable;
+  opt.window_s = 0.1;
+  const IdentifyResult r = Identify(InitialGuess(), rec, opt);
+  RobotParams<double> truth = kTrue;
+  for (const auto& name : kIdentifiable) {
+    EXPECT_LT(RelErr(Param(r, name).value, *FindScalarField(&truth, name)), 5e-3)
+        << name << ": " << Param(r, name).value << " against " << *FindScalarField(&truth, name);
+  }
+  // 1.5 s and 1.45 s in 0.1 s windows (the second's 50 ms remainder its own).
+  EXPECT_EQ(r.num_windows, 15 + 15);
+  ASSERT_EQ(r.gaps.size(), 1u);
+  EXPECT_TRUE(r.gaps[0].split);
+}
+
 TEST(IdentifyTest, ARobustLossResistsTorqueOutliers) {
   // Torque spikes of 2 N m on one sample in fifty, on a clean log.
   Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 8.0);
