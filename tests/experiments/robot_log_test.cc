@@ -216,12 +216,7 @@ void ExpectWithinOnePercent(const std::vector<std::pair<const char*, std::pair<d
   }
 }
 
-// The 3-RRR: the six combinations a horizontal 3-RRR determines (the
-// lumped inertia of the active links, the passive links' coupling, the
-// platform's lumped mass and inertia, viscous and Coulomb friction) within 1 %.
-TEST_F(RobotLogTest, ALoggersPositionOnlyFileIsIdentifiedWithinOnePercent) {
-  const LoggerRun r = IdentifyALoggersFile(this, ReadJson(Src("experiments/identification/record_robot.json")),
-                                           Src("experiments/identification/identify_robot.json"), 3);
+void ExpectThreeRrrCombinations(const LoggerRun& r) {
   const auto want = testing::LumpedOf(r.truth), have = testing::LumpedOf(r.identified);
   ExpectWithinOnePercent({{"active link", {have.active, want.active}},
                           {"coupling", {have.coupling, want.coupling}},
@@ -229,6 +224,15 @@ TEST_F(RobotLogTest, ALoggersPositionOnlyFileIsIdentifiedWithinOnePercent) {
                           {"platform inertia", {have.platform_inertia, want.platform_inertia}},
                           {"b_v", {r.identified.b_v, r.truth.b_v}},
                           {"f_c", {r.identified.f_c, r.truth.f_c}}});
+}
+
+// The 3-RRR: the six combinations a horizontal 3-RRR determines (the
+// lumped inertia of the active links, the passive links' coupling, the
+// platform's lumped mass and inertia, viscous and Coulomb friction) within 1 %.
+TEST_F(RobotLogTest, ALoggersPositionOnlyFileIsIdentifiedWithinOnePercent) {
+  const LoggerRun r = IdentifyALoggersFile(this, ReadJson(Src("experiments/identification/record_robot.json")),
+                                           Src("experiments/identification/identify_robot.json"), 3);
+  ExpectThreeRrrCombinations(r);
   ExpectPreprocessedAndPredicted(r, ThreeRrr<double>::DefaultParams(), 3);
 }
 
@@ -288,10 +292,7 @@ TEST_F(RobotLogTest, DriveGainsFromAKnownPayloadComeOutWithinOnePercent) {
   const LoggerRun r = IdentifyALoggersFile(this, ReadJson(Src("experiments/identification/record_robot.json")),
                                            Src("experiments/identification/identify_robot.json"), 3, 0.5);
   ExpectGains(r, 3);
-  const auto want = testing::LumpedOf(r.truth), have = testing::LumpedOf(r.identified);
-  ExpectWithinOnePercent({{"active link", {have.active, want.active}},
-                          {"platform mass", {have.platform_mass, want.platform_mass}},
-                          {"b_v", {r.identified.b_v, r.truth.b_v}}});
+  ExpectThreeRrrCombinations(r);
   ExpectPreprocessedAndPredicted(r, ThreeRrr<double>::DefaultParams(), 3, 1.5);
 }
 
