@@ -103,27 +103,20 @@ double PositionCutoff(const PreprocessOptions& opt, double rate) {
 
 // One segment on a constant step, as Prepare: filtered states and torque,
 // the fitted rows. `resampled`: its stamps were a logger's (torque timing).
-PreparedData PrepareRegular(const Recording& rec, const PreprocessOptions& opt, bool resampled) {
+// The states a segment's model torques are computed from: angles and
+// velocities through the state filter, or, positions only, the angles
+// through the position filter and their differences; accelerations from the
+// log, or differentiated.
+void PrepareStates(const Recording& rec, const ZeroPhaseFilter& state_filter, const ZeroPhaseFilter& position_filter,
+                   Eigen::MatrixXd* theta_out, Eigen::MatrixXd* dtheta_out, Eigen::MatrixXd* ddtheta_out) {
   const int n = rec.num_samples(), joints = rec.num_joints();
-  const double h = rec.period(), rate = 1.0 / h;
-  const bool filtered = opt.cutoff_hz > 0;
-  const double state_cutoff = opt.state_cutoff_hz;
-  PreparedData d;
-  d.torque_filter = MakeFilter(opt, opt.cutoff_hz, rate, "cutoff_hz");
-  const ZeroPhaseFilter state_filter = MakeFilter(opt, filtered ? state_cutoff : 0.0, rate, "state_cutoff_hz");
-  const double position_cutoff = PositionCutoff(opt, rate);
-  const ZeroPhaseFilter position_filter =
-      rec.has_velocity() ? ZeroPhaseFilter{} : MakeFilter(opt, position_cutoff, rate, "position_cutoff_hz");
-  const int trim = opt.trim_s >= 0 ? static_cast<int>(std::lround(opt.trim_s * rate))
-                                   : (filtered ? static_cast<int>(std::lround(rate / opt.cutoff_hz)) : 1);
-  TorqueTiming timing = opt.torque_timing;
-  if (timing == TorqueTiming::kAuto) {
-    // A logger's stamps (resampled) sample the torque where they fall.
-    timing = rec.has_acceleration() || resampled ? TorqueTiming::kInstant : TorqueTiming::kZeroOrderHold;
-  }
-
-  d.step = h;
-  Eigen::MatrixXd theta(n, joints), dtheta(n, joints), ddtheta(n, joints);
+  const double h = rec.period();
+  Eigen::MatrixXd& theta = *theta_out;
+  Eigen::MatrixXd& dtheta = *dtheta_out;
+  Eigen::MatrixXd& ddtheta = *ddtheta_out;
+  theta.resize(n, joints);
+  dtheta.resize(n, joints);
+  ddtheta.resize(n, joints);
   for (int i = 0; i < joints; ++i) {
     if (rec.has_velocity()) {
       theta.col(i) = state_filter.Apply(rec.theta.col(i));
@@ -153,6 +146,98 @@ PreparedData PrepareRegular(const Recording& rec, const PreprocessOptions& opt, 
       ddtheta(n - 1, i) = (v[n - 1] - v[n - 2]) / h;
     }
   }
+}
+
+// A logged torque as it acts at its sample instant: held over [t_k, t_k+1)
+// it acts, averaged over [t_k - h/2, t_k + h/2], as the mean of the two
+// samples around t_k; held for another period, as the logged torque half
+// that period earlier (linearly between the samples around it).
+Eigen::VectorXd AlignTorque(Eigen::VectorXd u, TorqueTiming timing, double hold_s, double h) {
+  const int m = static_cast<int>(u.size());
+  if (timing == TorqueTiming::kZeroOrderHold && hold_s <= 0) {
+    for (int k = m - 1; k > 0; --k) u[k] = 0.5 * (u[k] + u[k - 1]);
+  } else if (timing == TorqueTiming::kZeroOrderHold) {
+    const double delay = 0.5 * hold_s / h;
+    const int whole = static_cast<int>(std::floor(delay));
+    const double frac = delay - whole;
+    const Eigen::VectorXd v = u;
+    for (int k = 0; k < m; ++k) {
+      const int a = std::max(0, k - whole), b = std::max(0, k - whole - 1);
+      u[k] = (1.0 - frac) * v[a] + frac * v[b];
+    }
+  }
+  return u;
+}
+
+// What PrepareRegular did, in words.
+struct Preparation {
+  const Recording& rec;
+  const PreprocessOptions& opt;
+  const ZeroPhaseFilter& state_filter;
+  double position_cutoff;
+  TorqueTiming timing;
+  int step, cut, trim;
+
+  std::string Describe() const {
+    const double h = rec.period(), rate = 1.0 / h;
+    std::ostringstream s;
+    if (opt.cutoff_hz > 0) {
+      s << "parallel filtering: measured and model torques through the same zero-phase Butterworth low-pass (order "
+        << opt.order << ", forward and backward), cut-off " << opt.cutoff_hz << " Hz, then every " << step
+        << " samples kept; ";
+      if (rec.has_velocity()) {
+        s << "angles and velocities ";
+        if (state_filter.sections.empty()) s << "unfiltered; ";
+        else s << "through the same filter at " << opt.state_cutoff_hz << " Hz; ";
+      }
+    } else {
+      s << "no filtering; ";
+    }
+    if (!rec.has_velocity()) {
+      s << "positions only: angles through the zero-phase Butterworth low-pass at " << position_cutoff
+        << " Hz, velocities by central differences and accelerations by the second difference";
+      if (rec.resolution > 0) {
+        // White quantization noise q^2 / 12 over [0, rate / 2], band-limited to
+        // f_c and differentiated twice: (2 pi)^4 q^2 / 12 f_c^5 / (5 rate / 2).
+        const double var = std::pow(2.0 * M_PI, 4) * rec.resolution * rec.resolution / 12.0 *
+                           std::pow(position_cutoff, 5) / (2.5 * rate);
+        s << " (the encoder's step of " << rec.resolution << " rad leaves about " << std::sqrt(var)
+          << " rad/s^2 of noise on the accelerations)";
+      }
+    } else {
+      s << (rec.has_acceleration() ? "accelerations from the log" : "accelerations by central differences of the velocities");
+    }
+    s << "; torque timing " << TorqueTimingName(timing);
+    if (timing == TorqueTiming::kZeroOrderHold && opt.torque_hold_s > 0) s << " (held " << opt.torque_hold_s << " s)";
+    s << "; ";
+    if (cut > 0) s << cut << " samples (" << cut * h << " s, the angles' filter) cut and ";
+    s << trim << " samples (" << trim * h << " s) trimmed at each end";
+    return s.str();
+  }
+};
+
+
+PreparedData PrepareRegular(const Recording& rec, const PreprocessOptions& opt, bool resampled) {
+  const int n = rec.num_samples(), joints = rec.num_joints();
+  const double h = rec.period(), rate = 1.0 / h;
+  const bool filtered = opt.cutoff_hz > 0;
+  PreparedData d;
+  d.torque_filter = MakeFilter(opt, opt.cutoff_hz, rate, "cutoff_hz");
+  const ZeroPhaseFilter state_filter = MakeFilter(opt, filtered ? opt.state_cutoff_hz : 0.0, rate, "state_cutoff_hz");
+  const double position_cutoff = PositionCutoff(opt, rate);
+  const ZeroPhaseFilter position_filter =
+      rec.has_velocity() ? ZeroPhaseFilter{} : MakeFilter(opt, position_cutoff, rate, "position_cutoff_hz");
+  const int trim = opt.trim_s >= 0 ? static_cast<int>(std::lround(opt.trim_s * rate))
+                                   : (filtered ? static_cast<int>(std::lround(rate / opt.cutoff_hz)) : 1);
+  TorqueTiming timing = opt.torque_timing;
+  if (timing == TorqueTiming::kAuto) {
+    // A logger's stamps (resampled) sample the torque where they fall.
+    timing = rec.has_acceleration() || resampled ? TorqueTiming::kInstant : TorqueTiming::kZeroOrderHold;
+  }
+
+  d.step = h;
+  Eigen::MatrixXd theta, dtheta, ddtheta;
+  PrepareStates(rec, state_filter, position_filter, &theta, &dtheta, &ddtheta);
   // Positions only: the low-pass of the angles bends their curvature near the
   // segment's ends (the padding), so its span is cut before the torque filter
   // sees the states; F would spread the model's error there into the fit.
@@ -164,63 +249,13 @@ PreparedData PrepareRegular(const Recording& rec, const PreprocessOptions& opt, 
   d.ddtheta = ddtheta.middleRows(cut, m);
   d.tau_filtered.resize(m, joints);
   for (int i = 0; i < joints; ++i) {
-    // A torque held over [t_k, t_k+1) acts, averaged over [t_k - h/2, t_k + h/2],
-    // as the mean of the two samples around t_k; one held for another
-    // period, as the logged torque half that period earlier (linearly
-    // between the samples around it).
-    Eigen::VectorXd u = rec.tau.col(i).segment(cut, m);
-    if (timing == TorqueTiming::kZeroOrderHold && opt.torque_hold_s <= 0) {
-      for (int k = m - 1; k > 0; --k) u[k] = 0.5 * (u[k] + u[k - 1]);
-    } else if (timing == TorqueTiming::kZeroOrderHold) {
-      const double delay = 0.5 * opt.torque_hold_s / h;
-      const int whole = static_cast<int>(std::floor(delay));
-      const double frac = delay - whole;
-      const Eigen::VectorXd v = u;
-      for (int k = 0; k < m; ++k) {
-        const int a = std::max(0, k - whole), b = std::max(0, k - whole - 1);
-        u[k] = (1.0 - frac) * v[a] + frac * v[b];
-      }
-    }
-    d.tau_filtered.col(i) = d.torque_filter.Apply(u);
+    d.tau_filtered.col(i) = d.torque_filter.Apply(AlignTorque(rec.tau.col(i).segment(cut, m), timing, opt.torque_hold_s, h));
   }
   const int step = opt.decimation > 0 ? opt.decimation
                                       : (filtered ? std::max(1, static_cast<int>(rate / (10.0 * opt.cutoff_hz))) : 1);
   for (int k = trim; k < m - trim; k += step) d.rows.push_back(k);
   for (int k = 0; k < m; ++k) d.lines.push_back(rec.line(cut + k));
-
-  std::ostringstream s;
-  if (filtered) {
-    s << "parallel filtering: measured and model torques through the same zero-phase Butterworth low-pass (order "
-      << opt.order << ", forward and backward), cut-off " << opt.cutoff_hz << " Hz, then every " << step
-      << " samples kept; ";
-    if (rec.has_velocity()) {
-      s << "angles and velocities ";
-      if (state_filter.sections.empty()) s << "unfiltered; ";
-      else s << "through the same filter at " << state_cutoff << " Hz; ";
-    }
-  } else {
-    s << "no filtering; ";
-  }
-  if (!rec.has_velocity()) {
-    s << "positions only: angles through the zero-phase Butterworth low-pass at " << position_cutoff
-      << " Hz, velocities by central differences and accelerations by the second difference";
-    if (rec.resolution > 0) {
-      // White quantization noise q^2 / 12 over [0, rate / 2], band-limited to
-      // f_c and differentiated twice: (2 pi)^4 q^2 / 12 f_c^5 / (5 rate / 2).
-      const double var = std::pow(2.0 * M_PI, 4) * rec.resolution * rec.resolution / 12.0 *
-                         std::pow(position_cutoff, 5) / (2.5 * rate);
-      s << " (the encoder's step of " << rec.resolution << " rad leaves about " << std::sqrt(var)
-        << " rad/s^2 of noise on the accelerations)";
-    }
-  } else {
-    s << (rec.has_acceleration() ? "accelerations from the log" : "accelerations by central differences of the velocities");
-  }
-  s << "; torque timing " << TorqueTimingName(timing);
-  if (timing == TorqueTiming::kZeroOrderHold && opt.torque_hold_s > 0) s << " (held " << opt.torque_hold_s << " s)";
-  s << "; ";
-  if (cut > 0) s << cut << " samples (" << cut * h << " s, the angles' filter) cut and ";
-  s << trim << " samples (" << trim * h << " s) trimmed at each end";
-  d.description = s.str();
+  d.description = Preparation{rec, opt, state_filter, position_cutoff, timing, step, cut, trim}.Describe();
   return d;
 }
 
