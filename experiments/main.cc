@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "commands.h"
+#include "common/parallel.h"
 #include "common/version.h"
 #include "io/json_archive.h"
 #include "models/registry.h"
@@ -57,7 +58,7 @@ int main(int argc, char** argv) {
   compare->add_option("--duration", cmp.duration, "override sim.duration [s]");
   compare->add_flag("--no-figures", [&](std::int64_t) { cmp.figures = false; }, "skip the gnuplot figures");
   compare->add_flag("--quiet", cmp.quiet, "print nothing but errors");
-  compare->add_option("--threads", cmp.threads, kThreadsHelp)->check(CLI::NonNegativeNumber)->capture_default_str();
+  compare->add_option("--threads", cmp.threads, kThreadsHelp)->check(CLI::Range(0, kMaxThreads))->capture_default_str();
 
   TuneArgs tune;
   CLI::App* tune_cmd = app.add_subcommand(
@@ -69,7 +70,7 @@ int main(int argc, char** argv) {
   tune_cmd->add_option("--out", tune.out, "the gain set to write (JSON)")->required();
   tune_cmd->add_option("--robot", tune.robot, kRobotHelp);
   tune_cmd->add_flag("--quiet", tune.quiet, "no progress line");
-  tune_cmd->add_option("--threads", tune.threads, kThreadsHelp)->check(CLI::NonNegativeNumber)->capture_default_str();
+  tune_cmd->add_option("--threads", tune.threads, kThreadsHelp)->check(CLI::Range(0, kMaxThreads))->capture_default_str();
 
   GradcheckArgs grad;
   CLI::App* grad_cmd = app.add_subcommand(
@@ -89,7 +90,7 @@ int main(int argc, char** argv) {
   val_cmd->add_option("--robot", val.robot, kRobotHelp);
   val_cmd->add_flag("--no-figures", [&](std::int64_t) { val.figures = false; }, "skip the figures");
   val_cmd->add_flag("--quiet", val.quiet, "print nothing but errors");
-  val_cmd->add_option("--threads", val.threads, kThreadsHelp)->check(CLI::NonNegativeNumber)->capture_default_str();
+  val_cmd->add_option("--threads", val.threads, kThreadsHelp)->check(CLI::Range(0, kMaxThreads))->capture_default_str();
 
   DynamicsArgs dyn;
   CLI::App* dynamics = app.add_subcommand(
@@ -121,7 +122,7 @@ int main(int argc, char** argv) {
                      "skip the torque figure (BASE.torques.{png,svg} beside ID.json)");
   identify->add_flag("--quiet", ident.quiet, "print nothing but errors");
   identify->add_option("--threads", ident.threads, "solver threads; 0: every core (default: the config's `threads`)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, kMaxThreads));
 
   ExciteArgs exc;
   CLI::App* excite = app.add_subcommand(

@@ -41,7 +41,9 @@ struct ExcitationOptions {
   void Serialize(Archive* a) {
     a->Visit(FASSMC_FIELD(harmonics, "harmonics k = 1..harmonics").Within(1, 20, false, false, "1 to 20"));
     a->Visit(FASSMC_FIELD(base_frequency_hz, "f0 [Hz]").Positive("frequency [Hz]"));
-    a->Visit(FASSMC_FIELD(duration, "of the recording it is designed for [s]").Positive("time [s]"));
+    // A recording longer than 1e5 s would pass simulate's limit of 1e8 samples at 1 kHz.
+    a->Visit(FASSMC_FIELD(duration, "of the recording it is designed for [s]")
+                 .Within(0, 1e5, true, false, "a positive time up to 1e5 s (1e8 samples at 1 kHz)"));
     a->Visit(FASSMC_FIELD(ramp_time, "fade-in from the home pose at rest [s]").NonNegative("time [s]"));
     a->Visit(FASSMC_FIELD(max_amplitude, "amplitude bound per coordinate at k = 1; empty: 0.08 m and 0.25 rad")
                  .PerTask().Positive("amplitude"));

@@ -160,7 +160,7 @@ bool Reselect(const Eigen::MatrixXd& dtau, const IdentifyOptions& opt, const std
 void ReselectByStep(const Eigen::MatrixXd& J0, const Eigen::VectorXd& r0, const IdentifyOptions& opt, Selection* sel,
                     SolveSetup* setup, std::vector<std::string>* warnings) {
   const std::vector<std::string>& names = DynamicParamNames();
-  for (int round = 0; round < 3 && !sel->analysis.dependent.empty(); ++round) {
+  for (int round = 0; round < 3 && !sel->analysis.dependent.empty() && !setup->vary.empty(); ++round) {
     Eigen::MatrixXd JB(J0.rows(), setup->vary.size());
     for (size_t c = 0; c < setup->vary.size(); ++c) JB.col(c) = J0.col(setup->vary[c]);
     const Eigen::VectorXd step = -JB.colPivHouseholderQr().solve(r0);

@@ -159,6 +159,13 @@ IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, 
   res.gaps = data.prepared.gaps;
   res.nominal_step = data.prepared.step;
   internal::FilteredModel fm(robot, data, internal::NumThreads(opt));
+  const int free_count = static_cast<int>(internal::FreeParameters(opt).size());
+  if (opt.method == Method::kEquationError && fm.num_residuals() < 10 * free_count) {
+    throw FieldError("filter.decimation",
+                     "the preprocessing leaves " + std::to_string(fm.num_rows()) + " fitted rows (" +
+                         std::to_string(fm.num_residuals()) + " residuals), fewer than the " +
+                         std::to_string(10 * free_count) + " (10 per free parameter) a fit with standard errors needs");
+  }
   internal::ModelData payload_data;
   if (opt.drive_gains) {
     payload_data = internal::MakeData(robot, *payload, opt.preprocess);
@@ -175,6 +182,12 @@ IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, 
   Eigen::MatrixXd J0;
   fm.Evaluate(internal::GetDynamicParams(robot).data(), &r0, &J0);
   sel.analysis = AnalyzeIdentifiability(-J0, sel.free, opt.priority, opt.rank_tolerance);
+  if (sel.analysis.base.empty()) {
+    // Nothing reaches the torques: a robot that never moved (no velocity, no
+    // acceleration) or a log of constant angles.
+    throw RecordingError("theta", 0, "the log determines none of the free parameters (their torque columns are all zero): "
+                                     "the robot does not move in it; record an excitation (fassmc excite)");
+  }
   internal::SolveSetup setup = internal::MakeSolveSetup(robot, opt, sel.analysis.base, interrupt);
   if (!setup.priors.empty()) setup.prior_scale = fit.ResidualScale(setup);
   internal::ReselectByStep(J0, r0, opt, &sel, &setup, &res.warnings);

@@ -30,6 +30,7 @@
 
 #include <Eigen/Dense>
 
+#include "common/parallel.h"
 #include "identification/filter.h"
 #include "identification/recording.h"
 #include "models/robot_params.h"
@@ -132,7 +133,8 @@ struct IdentifyOptions {
     a->Visit(FASSMC_FIELD(rank_tolerance, "singular values below this times the largest count as zero")
                  .Within(0, 1, true, true, "a number in (0, 1)"));
     a->Visit(FASSMC_FIELD(max_iterations, "solver iterations").Within(1, 1e9, false, false, "at least 1"));
-    a->Visit(FASSMC_FIELD(threads, "0: all cores").Within(0, 1e6, false, false, "a number of threads >= 0 (0: all cores)"));
+    a->Visit(FASSMC_FIELD(threads, "0: all cores").Within(0, kMaxThreads, false, false,
+                                                          "a number of threads from 0 (all cores) to 256"));
     a->Visit(MakeField("filter", &preprocess, "preprocessing: filters, decimation, torque timing, gaps"));
     a->Visit(FASSMC_FIELD(log, "how the log's columns map onto the model (time, theta, dtheta, tau: columns, scale, "
                                "offset; resolution); absent: t, theta1..n, dtheta1..n, tau1..n in SI units"));

@@ -67,6 +67,7 @@ foreach(t identify_test filter_test excitation_test torque_model_test solve_test
 endforeach()
 
 fassmc_add_cli_test(identify_cli_test experiments/identify_cli_test.cc)
+fassmc_add_cli_test(hardening_test experiments/hardening_test.cc)
 fassmc_add_cli_test(robot_log_test experiments/robot_log_test.cc)
 target_link_libraries(robot_log_test PRIVATE fassmc_experiments fassmc_identification)
 

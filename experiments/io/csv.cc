@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -44,8 +45,26 @@ bool CsvTable::HasColumn(const std::string& name) const {
 }
 
 CsvTable ReadCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the file");
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ConfigError(path + ": is a directory, expected a CSV file");
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw ConfigError(path + ": cannot open the file");
+  // A UTF-8 byte-order mark is dropped; CR LF and bare CR end lines as LF does.
+  std::stringstream raw;
+  raw << file.rdbuf();
+  std::string text = raw.str();
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);
+  std::string unified;
+  unified.reserve(text.size());
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\r') {
+      unified += '\n';
+      if (i + 1 < text.size() && text[i + 1] == '\n') ++i;
+    } else {
+      unified += text[i];
+    }
+  }
+  std::istringstream in(unified);
   CsvTable t;
   t.file = path;
   std::string line;
@@ -64,6 +83,12 @@ CsvTable ReadCsv(const std::string& path) {
       for (size_t i = 0; i < t.header.size(); ++i) {
         if (t.header[i].empty()) {
           throw ConfigError(path + ": row " + std::to_string(row) + ": column " + std::to_string(i + 1) + " has no name");
+        }
+        for (size_t j = 0; j < i; ++j) {
+          if (t.header[j] == t.header[i]) {
+            throw ConfigError(path + ": row " + std::to_string(row) + ": column \"" + t.header[i] + "\" appears twice (columns " +
+                              std::to_string(j + 1) + " and " + std::to_string(i + 1) + ")");
+          }
         }
       }
       continue;

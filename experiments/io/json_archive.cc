@@ -1,6 +1,9 @@
 #include "io/json_archive.h"
 
 #include <cmath>
+#include <filesystem>
+#include <set>
+#include <vector>
 #include <fstream>
 #include <sstream>
 
@@ -21,18 +24,80 @@ std::string JsonTypeName(const nlohmann::json& j) {
   }
 }
 
+namespace {
+
+// Deeper nesting is bad input: the file's structure, not a number of items,
+// bounds what a parse costs (and a recursive copy's stack).
+constexpr int kMaxJsonDepth = 64;
+
+// The path of the key being parsed ("robot.m1", "tuning.scenarios[...]").
+std::string KeyPath(const std::vector<std::string>& keys) {
+  std::string p;
+  for (const auto& k : keys) {
+    if (k.empty()) continue;
+    p += (p.empty() ? "" : ".") + k;
+  }
+  return p;
+}
+
+}  // namespace
+
 JsonFile ReadJsonFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ConfigError(path, "", "is a directory, expected a JSON file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path, "", "cannot open the file");
   std::stringstream ss;
   ss << in.rdbuf();
   JsonFile f{path, ss.str(), {}};
+  // Per open object the keys seen (a repeated key is an error, not resolved
+  // silently), and the key each level sits under.
+  std::vector<std::set<std::string>> seen;
+  std::vector<std::string> keys;
+  using Event = nlohmann::json::parse_event_t;
+  auto check = [&](int depth, Event event, nlohmann::json& parsed) {
+    if (depth > kMaxJsonDepth) {
+      throw ConfigError(path, KeyPath(keys), "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+    }
+    switch (event) {
+      case Event::object_start:
+        seen.emplace_back();
+        keys.emplace_back();
+        break;
+      case Event::array_start:
+        keys.emplace_back();
+        break;
+      case Event::key: {
+        const std::string k = parsed.get<std::string>();
+        if (!seen.empty() && !seen.back().insert(k).second) {
+          keys.back() = k;
+          throw ConfigError(path, KeyPath(keys), "duplicate key (each key may appear once in an object)");
+        }
+        if (!keys.empty()) keys.back() = k;
+        break;
+      }
+      case Event::object_end:
+        if (!seen.empty()) seen.pop_back();
+        if (!keys.empty()) keys.pop_back();
+        break;
+      case Event::array_end:
+        if (!keys.empty()) keys.pop_back();
+        break;
+      default:
+        break;
+    }
+    return true;
+  };
   try {
-    f.json = nlohmann::json::parse(f.text);
-  } catch (const nlohmann::json::parse_error& e) {
+    f.json = nlohmann::json::parse(f.text, check);
+  } catch (const nlohmann::json::exception& e) {
     const std::string what = e.what();
     const auto pos = what.find("parse error");
-    throw ConfigError(path, "", "not valid JSON (" + (pos == std::string::npos ? what : what.substr(pos)) + ")");
+    const auto overflow = what.find("number overflow");
+    const std::string why = pos != std::string::npos        ? what.substr(pos)
+                            : overflow != std::string::npos ? what.substr(overflow) + ": beyond the range of a double"
+                                                            : what;
+    throw ConfigError(path, "", "not valid JSON (" + why + ")");
   }
   return f;
 }

@@ -298,10 +298,17 @@ void JsonReader::Read(const nlohmann::json& v, const std::string& key, const Met
     *out = Number(v, key);
   } else if constexpr (std::is_same_v<V, int>) {
     expect(v.is_number_integer(), "an integer");
+    // Beyond int it would wrap: 4294967301 is not 5.
+    const bool fits = v.is_number_unsigned() ? v.get<std::uint64_t>() <= 2147483647ull
+                                             : v.get<std::int64_t>() >= -2147483648ll && v.get<std::int64_t>() <= 2147483647ll;
+    if (!fits) Fail(key, "expected an integer from -2147483648 to 2147483647, got " + v.dump());
     *out = v.get<int>();
   } else if constexpr (std::is_same_v<V, unsigned> || std::is_same_v<V, std::uint64_t>) {
     expect(v.is_number_integer(), "a non-negative integer");
-    if (v.get<long long>() < 0) Fail(key, "expected a non-negative integer");
+    if (!v.is_number_unsigned() && v.get<long long>() < 0) Fail(key, "expected a non-negative integer");
+    if (std::is_same_v<V, unsigned> && v.get<std::uint64_t>() > 4294967295ull) {
+      Fail(key, "expected an integer from 0 to 4294967295, got " + v.dump());
+    }
     *out = v.get<V>();
   } else if constexpr (std::is_same_v<V, bool>) {
     expect(v.is_boolean(), "true or false");

@@ -1,7 +1,9 @@
 #include "io/scenario.h"
 
 #include <algorithm>
+#include <cmath>
 
+#include "io/files.h"
 #include "models/registry.h"
 
 namespace fassmc {
@@ -175,15 +177,27 @@ void ApplyTrajectoryFile(const std::string& file, bool duration_given, Scenario*
   ResolveSections(given, top.Has("trajectory") ? "trajectory" : "", &s);
   sc->trajectory = s.trajectory;
   sc->trajectory_file = file;
-  if (top.Has("duration") && !duration_given) sc->sim.duration = duration;
+  if (top.Has("duration") && !duration_given) {
+    sc->sim.duration = duration;
+    top.Checked("", [&] { sc->sim.Validate(); });  // the sample limit, as for sim.duration
+  }
 }
 
 void ApplyRunOverrides(const std::string& integrator, double duration, Scenario* sc) {
   if (!integrator.empty() && !EnumFromName(integrator, &sc->sim.integrator)) {
     throw ConfigError("--integrator: expected rk4 or cvode, got \"" + integrator + "\"");
   }
-  if (duration < 0) throw ConfigError("--duration: expected a positive time [s]");
-  if (duration > 0) sc->sim.duration = duration;
+  // 0 is the flag's "not given"; anything else must be a positive finite time.
+  if (duration == 0) return;
+  if (!(duration > 0) || !std::isfinite(duration)) {
+    throw ConfigError("--duration: expected a positive finite time [s], got " + FormatExact(duration));
+  }
+  sc->sim.duration = duration;
+  try {
+    sc->sim.Validate();
+  } catch (const FieldError& e) {
+    throw ConfigError("--duration: " + e.message());
+  }
 }
 
 const ControllerOptions& Scenario::Find(const std::string& name) const {

@@ -12,6 +12,10 @@ namespace fassmc {
 // The hardware's threads (std::thread::hardware_concurrency), at least 1.
 int DefaultThreads();
 
+// The most threads a `threads` option may ask for: more is bad input (each
+// thread costs its stack and a model's workspace; 100000 exhausted memory).
+constexpr int kMaxThreads = 256;
+
 // Runs body(i) for every i in [0, n). threads <= 0 means DefaultThreads();
 // no more threads than jobs are used, and with one thread the jobs run in
 // order on the calling thread. Once a body throws, no new job starts; the
