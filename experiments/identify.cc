@@ -309,7 +309,13 @@ int RunIdentify(const IdentifyArgs& args) {
     for (const auto& w : res.warnings) std::printf("  warning: %s\n", w.c_str());
     std::printf("  wrote %s%s%s\n", args.out.c_str(), args.out_robot.empty() ? "" : ", ", args.out_robot.c_str());
   }
-  return res.interrupted ? 130 : 0;
+  if (res.interrupted) return 130;
+  if (res.termination == id::Termination::kFailure) {
+    std::cerr << "fassmc identify: the solver failed after " << res.iterations << " iterations ("
+              << res.termination_message << "); " << args.out << " holds where it stopped\n";
+    return 1;
+  }
+  return 0;
 }
 
 int RunExcite(const ExciteArgs& args) {

@@ -2,6 +2,7 @@
 // compile); every subcommand's work is in its own file (commands.h). This is
 // the only place that catches everything: bad input exits 2 with one line.
 #include <CLI/CLI.hpp>
+#include <glog/logging.h>
 
 #include <iostream>
 #include <stdexcept>
@@ -14,6 +15,10 @@
 
 int main(int argc, char** argv) {
   using namespace fassmc;
+  // Ceres logs through glog; what its lines say (a solver's termination),
+  // fassmc reports itself, so --quiet stays quiet.
+  FLAGS_minloglevel = google::GLOG_FATAL;
+  google::InitGoogleLogging(argv[0]);
   CLI::App app{"fassmc: design, tune and validate controllers of parallel manipulators"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(kVersion) + " (" + kGitCommit + ")");
@@ -146,6 +151,19 @@ int main(int argc, char** argv) {
   schema->add_option("name", sch.name, "the file kind")->required();
   schema->add_option("--out", sch.out, "write it to this file instead of standard output");
 
+  // A first word that names no subcommand is a mistyped one.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->get_name() == argv[1];
+    }
+    if (!known) {
+      std::cerr << "fassmc: unknown subcommand \"" << argv[1] << "\" (expected one of: " << names << ")\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

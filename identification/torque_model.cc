@@ -7,6 +7,7 @@
 #include <ceres/jet.h>
 
 #include <algorithm>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -34,6 +35,12 @@ ParamVector GetDynamicParams(const RobotParams<double>& robot) {
 }
 
 namespace {
+
+std::string FormatNumber(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
 
 template <class Tag>
 using PosesOf = std::vector<typename ActiveJointModel<typename Tag::template Of<double>>::Pose>;
@@ -138,6 +145,15 @@ ModelData MakeData(const RobotParams<double>& robot, const Recording& rec, const
                                            robot.type + ") has " + std::to_string(Mech::kNumActive));
     }
     d.prepared = Prepare(rec, opt);
+    // A torque no robot has (1e308) overflows the least squares (its square
+    // is not a double): bad input, named at the log's largest torque of that joint.
+    for (int i = 0; i < Mech::kNumActive; ++i) {
+      if (d.prepared.tau_filtered.col(i).array().square().allFinite()) continue;
+      Eigen::Index k = 0;
+      rec.tau.col(i).cwiseAbs().maxCoeff(&k);
+      throw RecordingError("tau" + std::to_string(i + 1), rec.line(static_cast<int>(k)),
+                           "a torque of " + FormatNumber(rec.tau(k, i)) + " N m is beyond what a least-squares fit can square");
+    }
     const ActiveJointModel<Mech> model(robot);
     d.states.theta = d.prepared.theta;
     d.states.dtheta = d.prepared.dtheta;

@@ -143,9 +143,34 @@ TEST_F(HardeningTest, IdentifyRefusesWhatCannotBeFitted) {
   ExpectBadInput(Identify(log, "--config " + Quote(threads)), threads, {"threads", "to 256", "100000"}, Path("id.json"));
   ExpectBadInput(Identify(log, "--threads 100000"), "--threads", {"256"}, Path("id.json"));
 
+  // One torque of 1e308 exited 0 with null costs and "identified" parameters.
+  std::ifstream lin(log);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(lin, l);) lines.push_back(l);
+  std::vector<std::string> cells;
+  std::stringstream row(lines[500]);
+  for (std::string c; std::getline(row, c, ',');) cells.push_back(c);
+  cells[7] = "1e308";  // tau1
+  std::string edited;
+  for (size_t c = 0; c < cells.size(); ++c) edited += (c ? "," : "") + cells[c];
+  lines[500] = edited;
+  std::string text;
+  for (const auto& l : lines) text += l + "\n";
+  const std::string huge = Write("huge.csv", text);
+  ExpectBadInput(Identify(huge), huge, {"tau1: row 501", "1e+308"}, Path("id.json"));
+
   const std::string dec = Write("dec.json", R"({"filter": {"decimation": 100000000}})");
   ExpectBadInput(Identify(log, "--config " + Quote(dec)), dec, {"filter.decimation", "1 fitted rows", "10 per free parameter"},
                  Path("id.json"));
+}
+
+// A mistyped subcommand was answered "a subcommand is required".
+TEST_F(HardeningTest, AnUnknownSubcommandIsNamed) {
+  const Outcome o = Run("simulat --config x.json");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("unknown subcommand \"simulat\""), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("simulate, compare"), std::string::npos) << o.err;
+  EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
 }
 
 // CSV: a UTF-8 byte-order mark and CR or CR LF line endings were reported
