@@ -266,25 +266,36 @@ BENCHMARK_CAPTURE(BM_Gradient, forward, tuning::GradientMethod::kForward)
 BENCHMARK_CAPTURE(BM_Gradient, central, tuning::GradientMethod::kCentral)
     ->Arg(12)->Arg(23)->Arg(41)->Arg(101)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
-// Identification of a 12 s log at 1 kHz (experiments/identification/record.json
-// on its held-out sum of sines, noise-free): every dynamic parameter free,
-// from the nominal robot, by each method; and the excitation design.
+// Identification of a 12 s log of experiments/identification/ along its
+// held-out sum of sines, noise-free, every dynamic parameter free, from the
+// nominal robot: the simulator's own 1 kHz recording (record.json) by each
+// method, and the logger file (record_robot.json: 500 Hz, 20 %
+// jitter, five 50 ms dropouts, 2^17 counts, currents, no velocities),
+// written by simulate's writer and read back through identify_robot.json's
+// log section as identify reads it; and the excitation design.
 struct IdentificationCase {
   RobotParams<double> nominal;
   identification::Recording rec;
+  identification::IdentifyOptions opt;
 };
+
+// The 12 s run of a scenario of experiments/identification/ along the held-out trajectory.
+SimResult<ThreeRrr<double>> TwelveSecondRun(const std::string& scenario, Scenario* sc) {
+  const std::string dir = std::string(FASSMC_SOURCE_DIR) + "/experiments/identification/";
+  *sc = ReadScenario(dir + scenario);
+  ApplyTrajectoryFile(dir + "heldout_trajectory.json", /*duration_given=*/true, sc);
+  sc->sim.duration = 12.0;
+  using Mech = ThreeRrr<double>;
+  const ActiveJointModel<Mech> model(sc->robot), plant(MakePlantParams(sc->robot, sc->plant));
+  auto ctrl = MakeController<Mech>(sc->controller, model);
+  return Simulate(plant, sc->plant, model, ctrl.get(), sc->trajectory, sc->sim);
+}
 
 const IdentificationCase& TwelveSecondLog() {
   static const IdentificationCase c = [] {
-    const std::string dir = std::string(FASSMC_SOURCE_DIR) + "/experiments/identification/";
-    Scenario sc = ReadScenario(dir + "record.json");
-    ApplyTrajectoryFile(dir + "heldout_trajectory.json", /*duration_given=*/true, &sc);
-    sc.sim.duration = 12.0;
-    using Mech = ThreeRrr<double>;
-    const ActiveJointModel<Mech> model(sc.robot), plant(MakePlantParams(sc.robot, sc.plant));
-    auto ctrl = MakeController<Mech>(sc.controller, model);
-    const auto run = Simulate(plant, sc.plant, model, ctrl.get(), sc.trajectory, sc.sim);
-    IdentificationCase out{sc.robot, {}};
+    Scenario sc;
+    const auto run = TwelveSecondRun("record.json", &sc);
+    IdentificationCase out{sc.robot, {}, {}};
     const int n = static_cast<int>(run.samples.size());
     out.rec.theta.resize(n, 3);
     out.rec.dtheta.resize(n, 3);
@@ -300,9 +311,23 @@ const IdentificationCase& TwelveSecondLog() {
   return c;
 }
 
-void Identify(benchmark::State& state, identification::Method method) {
-  const IdentificationCase& c = TwelveSecondLog();
-  identification::IdentifyOptions opt;
+const IdentificationCase& TwelveSecondLoggerFile() {
+  static const IdentificationCase c = [] {
+    Scenario sc;
+    const auto run = TwelveSecondRun("record_robot.json", &sc);
+    const std::string csv = std::filesystem::temp_directory_path() / "fassmc_bench_logger.csv";
+    WriteFileAtomic(csv, FormatRobotRecording(run, sc.recording, sc.sim.control_rate_hz));
+    IdentificationCase out{sc.robot, {}, ReadIdentifyConfig(std::string(FASSMC_SOURCE_DIR) +
+                                                            "/experiments/identification/identify_robot.json")};
+    out.rec = ReadRecording(csv, 3, &*out.opt.log);
+    std::filesystem::remove(csv);
+    return out;
+  }();
+  return c;
+}
+
+void Identify(benchmark::State& state, const IdentificationCase& c, identification::Method method) {
+  identification::IdentifyOptions opt = c.opt;
   opt.method = method;
   int iterations = 0;
   for (auto _ : state) {
@@ -313,50 +338,16 @@ void Identify(benchmark::State& state, identification::Method method) {
   state.counters["samples"] = c.rec.num_samples();
   state.counters["solver_iterations"] = iterations;
 }
-// The logger file: record_robot.json along the held-out trajectory
-// for 12 s (500 Hz, 20 % jitter, five 50 ms dropouts, 2^17 counts, currents,
-// no velocities), written by simulate's writer and read back through the
-// config's log section, as identify reads it.
-struct LoggerCase {
-  RobotParams<double> nominal;
-  identification::Recording rec;
-  identification::IdentifyOptions opt;
-};
 
-const LoggerCase& TwelveSecondLoggerFile() {
-  static const LoggerCase c = [] {
-    const std::string dir = std::string(FASSMC_SOURCE_DIR) + "/experiments/identification/";
-    Scenario sc = ReadScenario(dir + "record_robot.json");
-    ApplyTrajectoryFile(dir + "heldout_trajectory.json", /*duration_given=*/true, &sc);
-    sc.sim.duration = 12.0;
-    using Mech = ThreeRrr<double>;
-    const ActiveJointModel<Mech> model(sc.robot), plant(MakePlantParams(sc.robot, sc.plant));
-    auto ctrl = MakeController<Mech>(sc.controller, model);
-    const auto run = Simulate(plant, sc.plant, model, ctrl.get(), sc.trajectory, sc.sim);
-    const std::string csv = std::filesystem::temp_directory_path() / "fassmc_bench_logger.csv";
-    WriteFileAtomic(csv, FormatRobotRecording(run, sc.recording, sc.sim.control_rate_hz));
-    LoggerCase out{sc.robot, {}, ReadIdentifyConfig(dir + "identify_robot.json")};
-    out.rec = ReadRecording(csv, 3, &*out.opt.log);
-    std::filesystem::remove(csv);
-    return out;
-  }();
-  return c;
+void BM_IdentifyEquationError(benchmark::State& state) {
+  Identify(state, TwelveSecondLog(), identification::Method::kEquationError);
 }
-
-void BM_IdentifyEquationError(benchmark::State& state) { Identify(state, identification::Method::kEquationError); }
-
+void BM_IdentifyOutputError(benchmark::State& state) {
+  Identify(state, TwelveSecondLog(), identification::Method::kOutputError);
+}
 void BM_IdentifyLoggerFile(benchmark::State& state) {
-  const LoggerCase& c = TwelveSecondLoggerFile();
-  int iterations = 0;
-  for (auto _ : state) {
-    const auto r = identification::Identify(c.nominal, c.rec, c.opt);
-    iterations = r.iterations;
-    benchmark::DoNotOptimize(r.final_cost);
-  }
-  state.counters["samples"] = c.rec.num_samples();
-  state.counters["solver_iterations"] = iterations;
+  Identify(state, TwelveSecondLoggerFile(), identification::Method::kEquationError);
 }
-void BM_IdentifyOutputError(benchmark::State& state) { Identify(state, identification::Method::kOutputError); }
 BENCHMARK(BM_IdentifyEquationError)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_IdentifyLoggerFile)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_IdentifyOutputError)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);

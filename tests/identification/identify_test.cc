@@ -144,8 +144,8 @@ TEST(IdentifyTest, NoisyLogRecoversTo2PercentAndPredictsAHeldOutLogNearTheNoiseF
   }
 }
 
-TEST(IdentifyTest, OutputErrorByMultipleShootingRecoversTheParameters) {
-  const Recording rec = Record<Mech>(kNominal, kTrue, TestTrajectory(0), 3.0);
+// Output error in 0.1 s windows on `rec`, the six parameters within 0.5 %.
+IdentifyResult OutputErrorWithinHalfAPercent(const Recording& rec) {
   IdentifyOptions opt;
   opt.method = Method::kOutputError;
   opt.free = kIdentifiable;
@@ -156,6 +156,11 @@ TEST(IdentifyTest, OutputErrorByMultipleShootingRecoversTheParameters) {
     EXPECT_LT(RelErr(Param(r, name).value, *FindScalarField(&truth, name)), 5e-3)
         << name << ": " << Param(r, name).value << " against " << *FindScalarField(&truth, name);
   }
+  return r;
+}
+
+TEST(IdentifyTest, OutputErrorByMultipleShootingRecoversTheParameters) {
+  const IdentifyResult r = OutputErrorWithinHalfAPercent(Record<Mech>(kNominal, kTrue, TestTrajectory(0), 3.0));
   EXPECT_GT(r.num_windows, 20);
 }
 
@@ -180,16 +185,7 @@ TEST(IdentifyTest, OutputErrorFitsAnglesOnlyAndNeverAcrossAGap) {
   rec.theta.conservativeResize(m, 3);
   rec.tau.conservativeResize(m, 3);
   ASSERT_FALSE(rec.has_velocity());
-  IdentifyOptions opt;
-  opt.method = Method::kOutputError;
-  opt.free = kIdentifiable;
-  opt.window_s = 0.1;
-  const IdentifyResult r = Identify(InitialGuess(), rec, opt);
-  RobotParams<double> truth = kTrue;
-  for (const auto& name : kIdentifiable) {
-    EXPECT_LT(RelErr(Param(r, name).value, *FindScalarField(&truth, name)), 5e-3)
-        << name << ": " << Param(r, name).value << " against " << *FindScalarField(&truth, name);
-  }
+  const IdentifyResult r = OutputErrorWithinHalfAPercent(rec);
   // 1.5 s and 1.45 s in 0.1 s windows (the second's 50 ms remainder its own).
   EXPECT_EQ(r.num_windows, 15 + 15);
   ASSERT_EQ(r.gaps.size(), 1u);
