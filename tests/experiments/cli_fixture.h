@@ -47,6 +47,13 @@ class CliFixture : public ::testing::Test {
 
   // A path in the source tree, e.g. Src("experiments/paper/paper.json").
   static std::string Src(const std::string& rel) { return std::string(FASSMC_SOURCE_DIR) + "/" + rel; }
+  // A path in the test's directory, a file written there, an argument quoted for the shell.
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string Write(const std::string& name, const std::string& text) {
+    std::ofstream(Path(name), std::ios::binary) << text;
+    return Path(name);
+  }
+  static std::string Quote(const std::string& s) { return "'" + s + "'"; }
 
   std::filesystem::path dir_;
 };

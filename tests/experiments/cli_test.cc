@@ -49,13 +49,6 @@ using testing::Outcome;
 
 class CliTest : public testing::CliFixture {
  protected:
-
-  std::string Write(const std::string& name, const std::string& text) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path) << text;
-    return path;
-  }
-
   // The paper scenario with one change applied to its JSON.
   std::string PaperWith(const std::function<void(nlohmann::json&)>& change, const std::string& name = "s.json") {
     std::ifstream in(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper.json");

@@ -23,12 +23,6 @@ using fassmc::testing::Outcome;
 
 class HardeningTest : public fassmc::testing::CliFixture {
  protected:
-  static std::string Quote(const std::string& s) { return "'" + s + "'"; }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  std::string Write(const std::string& name, const std::string& text) {
-    std::ofstream(Path(name), std::ios::binary) << text;
-    return Path(name);
-  }
   static std::string Read(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     std::stringstream ss;

@@ -32,16 +32,8 @@ using fassmc::testing::Outcome;
 
 class IdentifyCliTest : public fassmc::testing::CliFixture {
  protected:
-  static std::string Quote(const std::string& s) { return "'" + s + "'"; }
   static std::string Record() { return Src("experiments/identification/record.json"); }
 
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-
-  std::string Write(const std::string& name, const std::string& text) {
-    const std::string path = Path(name);
-    std::ofstream(path) << text;
-    return path;
-  }
 
   // A recording of the record scenario into DIR/recording.csv: `extra` holds
   // the options (--trajectory, --duration); returns the CSV's path.

@@ -37,13 +37,10 @@ using testing::Outcome;
 
 class RobotLogTest : public testing::CliFixture {
  public:
+  using CliFixture::Path;
+  using CliFixture::Quote;
   using CliFixture::Src;
-  static std::string Quote(const std::string& s) { return "'" + s + "'"; }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  std::string Write(const std::string& name, const std::string& text) {
-    std::ofstream(Path(name)) << text;
-    return Path(name);
-  }
+  using CliFixture::Write;
   static json ReadJson(const std::string& path) { return json::parse(std::ifstream(path)); }
 
   // The logger scenario (experiments/identification/record_robot.json) with
