@@ -269,7 +269,7 @@ BENCHMARK_CAPTURE(BM_Gradient, central, tuning::GradientMethod::kCentral)
 // Identification of a 12 s log of experiments/identification/ along its
 // held-out sum of sines, noise-free, every dynamic parameter free, from the
 // nominal robot: the simulator's own 1 kHz recording (record.json) by each
-// method, and the logger file (record_robot.json: 500 Hz, 20 %
+// method, and a logger's file (record_robot.json: 500 Hz, 20 %
 // jitter, five 50 ms dropouts, 2^17 counts, currents, no velocities),
 // written by simulate's writer and read back through identify_robot.json's
 // log section as identify reads it; and the excitation design.

@@ -85,7 +85,7 @@ std::vector<double> RmsOfCurrents(const std::string& csv, int joints) {
   return sum;
 }
 
-// The log on `scenario` (a logger's recording section): 12 s at
+// A logger's file of `scenario` (its recording section): 12 s at
 // 500 Hz, 2^17 counts per revolution, 20 % stamp jitter, five 50 ms
 // dropouts, and currents with noise of 1 % of their RMS (measured on a
 // noise-free recording first), along an excitation designed by fassmc
