@@ -132,6 +132,11 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
                   1e3 * r.metrics.planar.rms, 1e3 * r.metrics.planar.max, r.metrics.chattering_index, 1e3 * wall,
                   result.ok() ? "" : ("  STOPPED: " + result.message).c_str());
     }
+    if (!result.ok()) {
+      // An error, so also under --quiet: which run, and when and why (the
+      // message says when); its log is kept.
+      std::fprintf(stderr, "fassmc: %s/%s: the run stopped: %s\n", out.c_str(), name.c_str(), result.message.c_str());
+    }
     runs.push_back(r);
     results.push_back(std::move(result));
   }

@@ -126,7 +126,11 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
                                                      {"chattering_mean", Mean(s.chattering)},
                                                      {"failures", s.failures},
                                                      {"samples", mc.samples}};
-      if (s.failures) status = 1;
+      if (s.failures) {
+        status = 1;
+        std::fprintf(stderr, "fassmc validate: %d of %d Monte Carlo plants stopped the runs of %s (%s/summary.md)\n",
+                     s.failures, mc.samples, controllers[c].name.c_str(), args.out.c_str());
+      }
     }
     metrics["monte_carlo_settings"] = {{"samples", mc.samples}, {"seed", mc.seed}, {"mass_spread", mc.mass_spread},
                                        {"inertia_spread", mc.inertia_spread}, {"friction_spread", mc.friction_spread}};

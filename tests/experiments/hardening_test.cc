@@ -158,6 +158,21 @@ TEST_F(HardeningTest, IdentifyRefusesWhatCannotBeFitted) {
                  Path("id.json"));
 }
 
+// compare (and validate, which runs its controllers the same way) with a
+// run that stops: under --quiet stderr said nothing of which run, when or why.
+TEST_F(HardeningTest, AStoppedRunIsNamedWithWhenAndWhyEvenWhenQuiet) {
+  const std::string cfg = Paper("diverging.json", [](json& j) {
+    j["controllers"] = {{"computed_torque", {{"kp", 400}, {"kd", 40}}}, {"smc", {{"Lambda", 5}, {"Gamma", 10}, {"K", 1e5}}}};
+    j["sim"]["duration"] = 1.0;
+  });
+  const Outcome o = Run("compare --config " + Quote(cfg) + " --out " + Quote(Path("cmp")) + " --no-figures --quiet");
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_NE(o.err.find(Path("cmp") + "/smc: the run stopped: t = 0.001 s"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("max_speed"), std::string::npos) << o.err;
+  EXPECT_EQ(o.err.find("computed_torque"), std::string::npos) << "the run that finished is not named: " << o.err;
+  EXPECT_TRUE(fs::exists(Path("cmp/smc/log.csv"))) << "the stopped run's log is kept";
+}
+
 // A mistyped subcommand was answered "a subcommand is required".
 TEST_F(HardeningTest, AnUnknownSubcommandIsNamed) {
   const Outcome o = Run("simulat --config x.json");
