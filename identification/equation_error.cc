@@ -128,21 +128,8 @@ void FitEquationError(const FilteredModel& fm, const IdentifyOptions& opt, const
   IdentifyOptions serial = opt;
   serial.threads = 1;  // the model's evaluation has its own threads
   Solve(serial, ceres::DENSE_QR, progress, setup.interrupt, eq.problem(), report);
-  ComputeCovariance(p->data(), eq.problem(), /*sparse=*/false, 1, report);
-  if (gains) {
-    report->gains = g;
-    ceres::Covariance::Options copt;
-    copt.algorithm_type = ceres::DENSE_SVD;
-    copt.null_space_rank = -1;
-    copt.min_reciprocal_condition_number = 1e-14;
-    ceres::Covariance cov(copt);
-    std::vector<std::pair<const double*, const double*>> blocks{{g.data(), g.data()}};
-    report->gain_covariance.resize(fm.num_joints(), fm.num_joints());
-    if (!cov.Compute(blocks, eq.problem()) ||
-        !cov.GetCovarianceBlock(g.data(), g.data(), report->gain_covariance.data())) {
-      report->gain_covariance.resize(0, 0);
-    }
-  }
+  ComputeCovariance(p->data(), eq.problem(), /*sparse=*/false, 1, report, gains ? g.data() : nullptr, fm.num_joints());
+  if (gains) report->gains = g;
 }
 
 }  // namespace fassmc::identification::internal

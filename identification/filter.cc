@@ -101,8 +101,6 @@ double PositionCutoff(const PreprocessOptions& opt, double rate) {
   return opt.cutoff_hz > 0 ? std::min(10.0 * opt.cutoff_hz, 0.45 * rate) : 0.0;
 }
 
-// One segment on a constant step, as Prepare: filtered states and torque,
-// the fitted rows. `resampled`: its stamps were a logger's (torque timing).
 // The states a segment's model torques are computed from: angles and
 // velocities through the state filter, or, positions only, the angles
 // through the position filter and their differences; accelerations from the
@@ -216,7 +214,8 @@ struct Preparation {
   }
 };
 
-
+// One segment on a constant step, as Prepare: filtered states and torque,
+// the fitted rows. `resampled`: its stamps were a logger's (torque timing).
 PreparedData PrepareRegular(const Recording& rec, const PreprocessOptions& opt, bool resampled) {
   const int n = rec.num_samples(), joints = rec.num_joints();
   const double h = rec.period(), rate = 1.0 / h;
@@ -363,6 +362,8 @@ PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt) {
   std::vector<TimeGap> gaps;
   std::vector<RegularSegment> parts = RegularSegments(rec, opt.gap_factor, &gaps);
   std::string first_error;
+  std::vector<PreparedData> pieces;
+  int total = 0;
   const int num_segments = static_cast<int>(parts.size());
   for (int g = 0; g < num_segments; ++g) {
     LogSegment seg = parts[g].info;
@@ -388,29 +389,38 @@ PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt) {
       d.segments.push_back(seg);
       continue;
     }
-    PreparedData piece = PrepareRegular(part, opt, seg.resampled);
-    seg.begin = d.num_samples();
-    seg.samples = piece.num_samples();
+    pieces.push_back(PrepareRegular(part, opt, seg.resampled));
+    seg.begin = total;
+    seg.samples = pieces.back().num_samples();
+    total += seg.samples;
     d.segments.push_back(seg);
-    if (d.t.empty()) {
-      d = std::move(piece);
-      d.segments = {seg};
-      continue;
-    }
-    auto append = [](Eigen::MatrixXd* a, const Eigen::MatrixXd& b) {
-      Eigen::MatrixXd c(a->rows() + b.rows(), a->cols());
-      c << *a, b;
-      *a = std::move(c);
-    };
-    for (int r : piece.rows) d.rows.push_back(r + seg.begin);
-    d.t.insert(d.t.end(), piece.t.begin(), piece.t.end());
-    d.lines.insert(d.lines.end(), piece.lines.begin(), piece.lines.end());
-    append(&d.theta, piece.theta);
-    append(&d.dtheta, piece.dtheta);
-    append(&d.ddtheta, piece.ddtheta);
-    append(&d.tau_filtered, piece.tau_filtered);
   }
-  if (d.t.empty()) throw RecordingError("t", 0, first_error);
+  if (pieces.empty()) throw RecordingError("t", 0, first_error);
+  // The usable segments one after the other, copied once.
+  std::vector<LogSegment> segments = std::move(d.segments);
+  if (pieces.size() == 1) {
+    d = std::move(pieces[0]);
+  } else {
+    d = pieces[0];
+    const int joints = pieces[0].theta.cols();
+    for (Eigen::MatrixXd* m : {&d.theta, &d.dtheta, &d.ddtheta, &d.tau_filtered}) m->resize(total, joints);
+    d.t.clear();
+    d.lines.clear();
+    d.rows.clear();
+    int begin = 0;
+    for (const PreparedData& piece : pieces) {
+      const int m = piece.num_samples();
+      for (int r : piece.rows) d.rows.push_back(r + begin);
+      d.t.insert(d.t.end(), piece.t.begin(), piece.t.end());
+      d.lines.insert(d.lines.end(), piece.lines.begin(), piece.lines.end());
+      d.theta.middleRows(begin, m) = piece.theta;
+      d.dtheta.middleRows(begin, m) = piece.dtheta;
+      d.ddtheta.middleRows(begin, m) = piece.ddtheta;
+      d.tau_filtered.middleRows(begin, m) = piece.tau_filtered;
+      begin += m;
+    }
+  }
+  d.segments = std::move(segments);
   d.gaps = std::move(gaps);
   if (num_segments > 1 || !d.gaps.empty() || d.segments[0].resampled) {
     int used = 0, resampled = 0, splits = 0;

@@ -120,8 +120,10 @@ int NumThreads(const IdentifyOptions& opt);
 // Levenberg-Marquardt with the options' budget; fills the report's counts and costs.
 void Solve(const IdentifyOptions& opt, ceres::LinearSolverType solver, const std::function<void(int, double)>& progress,
            const std::atomic<bool>* interrupt, ceres::Problem* problem, SolveReport* report);
-// The unscaled covariance of p into report (or the reason it failed).
-bool ComputeCovariance(double* p, ceres::Problem* problem, bool sparse, int threads, SolveReport* report);
+// The unscaled covariance of p into report (or the reason it failed), and of
+// the drive gains' block when given, from one computation.
+bool ComputeCovariance(double* p, ceres::Problem* problem, bool sparse, int threads, SolveReport* report,
+                       const double* gains = nullptr, int num_gains = 0);
 
 // equation_error.cc
 

@@ -130,7 +130,8 @@ void Solve(const IdentifyOptions& opt, ceres::LinearSolverType solver, const std
   report->num_residuals = summary.num_residuals;
 }
 
-bool ComputeCovariance(double* p, ceres::Problem* problem, bool sparse, int threads, SolveReport* report) {
+bool ComputeCovariance(double* p, ceres::Problem* problem, bool sparse, int threads, SolveReport* report,
+                       const double* gains, int num_gains) {
   ceres::Covariance::Options copt;
   copt.algorithm_type = sparse ? ceres::SPARSE_QR : ceres::DENSE_SVD;
   if (!sparse) {
@@ -140,12 +141,17 @@ bool ComputeCovariance(double* p, ceres::Problem* problem, bool sparse, int thre
   copt.num_threads = threads;
   ceres::Covariance cov(copt);
   std::vector<std::pair<const double*, const double*>> blocks{{p, p}};
+  if (gains) blocks.push_back({gains, gains});
   if (!cov.Compute(blocks, problem)) {
     report->covariance_failure = "ceres::Covariance could not invert the problem's Jacobian";
     return false;
   }
   report->covariance.resize(kNumParams, kNumParams);
   cov.GetCovarianceBlock(p, p, report->covariance.data());
+  if (gains) {
+    report->gain_covariance.resize(num_gains, num_gains);
+    cov.GetCovarianceBlock(gains, gains, report->gain_covariance.data());
+  }
   return true;
 }
 

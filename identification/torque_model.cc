@@ -210,6 +210,7 @@ FilteredModel::~FilteredModel() = default;
 void FilteredModel::AddPayload(const ModelData& payload, double mass) {
   payload_ = &payload;
   payload_mass_ = mass;
+  payload_index_ = ParamIndex("m_p");
   DispatchMechanism(robot_.type, [&](auto tag) {
     payload_mechanism_ = std::make_unique<MechanismOf<decltype(tag)>>(robot_, payload.states);
   });
@@ -253,7 +254,7 @@ void FilteredModel::Evaluate(const double* p, Eigen::VectorXd* r, Eigen::MatrixX
   if (payload_) {
     ParamVector q;
     std::copy(p, p + kNumParams, q.begin());
-    q[ParamIndex("m_p")] += payload_mass_;
+    q[payload_index_] += payload_mass_;
     fill(FilteredTorques(*payload_mechanism_, *payload_, q.data(), width), *payload_, main_rows());
   }
 }

@@ -81,6 +81,7 @@ class FilteredModel {
   std::unique_ptr<const Mechanism> mechanism_;
   const ModelData* payload_ = nullptr;
   double payload_mass_ = 0.0;
+  int payload_index_ = 0;  // m_p in the parameter vector, resolved once
   std::unique_ptr<const Mechanism> payload_mechanism_;
 };
 
