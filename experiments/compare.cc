@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "comparison.h"
 #include "controllers/controller_factory.h"
+#include "interrupt.h"
 #include "io/files.h"
 #include "io/run_output.h"
 #include "io/scenario.h"
@@ -117,26 +118,37 @@ std::string Summary(const Scenario& sc, const std::vector<ControllerRun>& runs) 
 }
 
 template <class Mech>
-int RunAll(const Scenario& sc, const std::vector<ControllerSetup>& controllers, const CompareArgs& args) {
+int RunAll(const Scenario& sc, const std::vector<ControllerSetup>& controllers, const CompareArgs& args,
+           OutputDir* dir) {
   const auto start = std::chrono::steady_clock::now();
+  const std::string& out = dir->path();
   nlohmann::json metrics;
-  const std::vector<ControllerRun> runs =
-      RunControllers<Mech>(sc, controllers, args.out, args.figures, args.quiet, args.threads, &metrics["controllers"]);
+  const std::vector<ControllerRun> runs = RunControllers<Mech>(sc, controllers, out, args.out, args.figures, args.quiet,
+                                                               args.threads, &metrics["controllers"]);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   AddRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall, &metrics);
-  WriteFileAtomic(args.out + "/metrics.json", metrics.dump(2) + "\n");
+  WriteFileAtomic(out + "/metrics.json", metrics.dump(2) + "\n");
   Scenario resolved = sc;
   resolved.controllers.clear();
   for (const ControllerSetup& c : controllers) resolved.controllers.push_back(c.controller);
   resolved.has_controller = false;
-  WriteFileAtomic(args.out + "/config.json", ScenarioToJson(resolved).dump(2) + "\n");
+  WriteFileAtomic(out + "/config.json", ScenarioToJson(resolved).dump(2) + "\n");
   const std::string summary = Summary(sc, runs);
-  WriteFileAtomic(args.out + "/summary.md", summary);
+  WriteFileAtomic(out + "/summary.md", summary);
+  dir->Commit();
   int status = 0;
-  for (const auto& r : runs) status = r.status == SimStatus::kOk ? status : 1;
+  bool interrupted = false;
+  for (const auto& r : runs) {
+    status = r.status == SimStatus::kOk ? status : 1;
+    interrupted = interrupted || r.status == SimStatus::kInterrupted;
+  }
   if (!args.quiet) {
     std::printf("\n%s\nwrote %s/{metrics.json,summary.md,config.json}, one log per controller%s (%.2f s)\n",
                 summary.c_str(), args.out.c_str(), args.figures ? " and the figures" : "", wall);
+  }
+  if (interrupted) {
+    std::cerr << "fassmc compare: interrupted; " << args.out << " holds the runs up to that point\n";
+    return 130;
   }
   if (status) std::cerr << "fassmc compare: some runs stopped early; their logs are kept up to that point\n";
   return status;
@@ -185,9 +197,13 @@ int RunCompare(const CompareArgs& args) {
     std::printf("fassmc compare: %zu controllers on %s (%s, %.3g s)\n", controllers.size(), sc.file.c_str(),
                 IntegratorName(sc.sim.integrator), sc.sim.duration);
   }
+  sc.sim.stop = InterruptFlag();
+  std::vector<FlagPath> inputs{{"--config", args.config}, {"--robot", args.robot}, {"--trajectory", args.trajectory}};
+  for (const std::string& g : args.gains) inputs.push_back({"--gains", g});
+  OutputDir dir({"--out", args.out}, inputs);
   int status = 0;
   DispatchMechanism(sc.robot.type, [&](auto tag) {
-    status = RunAll<typename decltype(tag)::template Of<double>>(sc, controllers, args);
+    status = RunAll<typename decltype(tag)::template Of<double>>(sc, controllers, args, &dir);
   });
   return status;
 }

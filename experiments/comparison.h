@@ -84,11 +84,12 @@ inline std::string Num(double v, const char* fmt = "%.3g") {
 // core; a run is a pure function of its inputs), each on its own model (ControllerSetup) and all on the scenario's
 // plant, writes OUT/<controller>/log.csv and, with `figures`, the figures
 // into OUT; metrics of each go to (*metrics)[name], with the model's source.
-// ConfigError when the scenario's reference is out of reach of a model.
+// Messages call OUT `shown` (OUT is a staging folder). ConfigError when the
+// scenario's reference is out of reach of a model.
 template <class Mech>
 std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<ControllerSetup>& controllers,
-                                          const std::string& out, bool figures, bool quiet, int threads,
-                                          nlohmann::json* metrics) {
+                                          const std::string& out, const std::string& shown, bool figures, bool quiet,
+                                          int threads, nlohmann::json* metrics) {
   constexpr int kN = Mech::kNumActive;
   using Model = ActiveJointModel<Mech>;
   const Model plant(MakePlantParams(sc.robot, sc.plant));
@@ -135,7 +136,7 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
     if (!result.ok()) {
       // An error, so also under --quiet: which run, and when and why (the
       // message says when); its log is kept.
-      std::fprintf(stderr, "fassmc: %s/%s: the run stopped: %s\n", out.c_str(), name.c_str(), result.message.c_str());
+      std::fprintf(stderr, "fassmc: %s/%s: the run stopped: %s\n", shown.c_str(), name.c_str(), result.message.c_str());
     }
     runs.push_back(r);
     results.push_back(std::move(result));

@@ -67,6 +67,7 @@ int Run(const RobotParams<double>& robot, const DynamicsArgs& args) {
 
 int RunDynamics(const DynamicsArgs& args) {
   const RobotParams<double> robot = ReadRobotOrScenario(args.robot);
+  CheckOutputFile({"--out", args.out}, {{"--robot", args.robot}, {"--in", args.in}});
   int status = 0;
   DispatchMechanism(robot.type, [&](auto tag) {
     status = Run<typename decltype(tag)::template Of<double>>(robot, args);

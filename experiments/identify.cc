@@ -131,19 +131,38 @@ int RunIdentify(const IdentifyArgs& args) {
   // The log section's per-joint scales and offsets, for this robot's joints.
   if (opt.log) CheckedAt(args.config, "log", [&] { opt.log->Validate(joints); });
   const id::LogFormat* format = opt.log ? &*opt.log : nullptr;
-  const id::Recording rec = ReadRecording(args.log, joints, format);
-  id::Recording held_out;
-  if (!args.validate.empty()) held_out = ReadRecording(args.validate, joints, format);
   // The payload log of the drive gains, relative to the config's directory.
-  id::Recording payload;
   std::string payload_path;
   if (opt.drive_gains) {
     payload_path = opt.drive_gains->payload_log;
     if (std::filesystem::path(payload_path).is_relative()) {
       payload_path = (std::filesystem::path(args.config).parent_path() / payload_path).string();
     }
-    payload = ReadRecording(payload_path, joints, format);
   }
+  // Every output, checked before reading the logs: none is an input, each can be written.
+  const std::string stem = args.out.size() > 5 && args.out.substr(args.out.size() - 5) == ".json"
+                               ? args.out.substr(0, args.out.size() - 5)
+                               : args.out;
+  {
+    const std::vector<FlagPath> inputs{{"--robot", args.robot},      {"--log", args.log},
+                                       {"--config", args.config},    {"--validate", args.validate},
+                                       {"drive_gains.payload_log", payload_path}};
+    CheckOutputFile({"--out", args.out}, inputs);
+    if (!args.out_robot.empty() && std::filesystem::path(args.out_robot).lexically_normal() ==
+                                       std::filesystem::path(args.out).lexically_normal()) {
+      throw ConfigError("--out-robot: " + args.out_robot + " is also --out");
+    }
+    CheckOutputFile({"--out-robot", args.out_robot}, inputs);
+    for (const char* ext : {".fit.csv", ".validation.csv", ".torques.png", ".torques.svg"}) {
+      CheckOutputFile({"--out (beside it, " + stem + ext + ")", stem + ext}, inputs);
+    }
+  }
+
+  const id::Recording rec = ReadRecording(args.log, joints, format);
+  id::Recording held_out;
+  if (!args.validate.empty()) held_out = ReadRecording(args.validate, joints, format);
+  id::Recording payload;
+  if (opt.drive_gains) payload = ReadRecording(payload_path, joints, format);
 
   if (!args.quiet) {
     std::printf("fassmc identify: %s, %d samples at %.4g Hz (%.3g s)%s, %s\n", robot.type.c_str(), rec.num_samples(),
@@ -156,8 +175,7 @@ int RunIdentify(const IdentifyArgs& args) {
   id::IdentifyResult res;
   try {
     // Ctrl-C stops the solver; what it reached is still written, marked interrupted.
-    const InterruptScope interrupt;
-    res = id::Identify(robot, rec, opt, progress, interrupt.flag(), opt.drive_gains ? &payload : nullptr);
+    res = id::Identify(robot, rec, opt, progress, InterruptFlag(), opt.drive_gains ? &payload : nullptr);
   } catch (const ConfigError&) {
     throw;
   } catch (const id::RecordingError& e) {
@@ -257,9 +275,6 @@ int RunIdentify(const IdentifyArgs& args) {
   if (!args.out_robot.empty()) MakeParentDirectories(args.out_robot);
   if (!args.out_robot.empty()) WriteFileAtomic(args.out_robot, WriteFields(res.robot).dump(2) + "\n");
   // The torques compared, beside ID.json: BASE.fit.csv, BASE.validation.csv and their figure.
-  const std::string stem = args.out.size() > 5 && args.out.substr(args.out.size() - 5) == ".json"
-                               ? args.out.substr(0, args.out.size() - 5)
-                               : args.out;
   std::vector<std::pair<std::string, std::string>> csvs{{"fit on " + args.log, stem + ".fit.csv"}};
   WriteFileAtomic(stem + ".fit.csv", TorquesCsv(res.fit));
   if (!args.validate.empty()) {
@@ -320,6 +335,7 @@ int RunIdentify(const IdentifyArgs& args) {
 
 int RunExcite(const ExciteArgs& args) {
   const RobotParams<double> robot = ReadRobotOrScenario(args.robot);
+  CheckOutputFile({"--out", args.out}, {{"--robot", args.robot}});
   const id::ExcitationOptions& opt = args.options;
   try {
     int n = 0;
@@ -338,8 +354,7 @@ int RunExcite(const ExciteArgs& args) {
   id::ExcitationResult res;
   try {
     // Ctrl-C stops the search; the best design so far is still written.
-    const InterruptScope interrupt;
-    res = id::DesignExcitation(robot, opt, progress, interrupt.flag());
+    res = id::DesignExcitation(robot, opt, progress, InterruptFlag());
   } catch (const std::invalid_argument& e) {
     throw ConfigError(args.robot, "", e.what());
   }

@@ -6,7 +6,14 @@ namespace fassmc {
 namespace {
 
 std::atomic<bool> g_interrupt{false};
-extern "C" void OnSignal(int) { g_interrupt.store(true); }
+
+// Both calls are async-signal-safe.
+extern "C" void OnSignal(int sig) {
+  if (g_interrupt.exchange(true)) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+  }
+}
 
 }  // namespace
 
@@ -21,6 +28,6 @@ InterruptScope::~InterruptScope() {
   std::signal(SIGTERM, SIG_DFL);
 }
 
-const std::atomic<bool>* InterruptScope::flag() const { return &g_interrupt; }
+const std::atomic<bool>* InterruptFlag() { return &g_interrupt; }
 
 }  // namespace fassmc

@@ -1,6 +1,8 @@
-// Ctrl-C for long jobs: while an InterruptScope lives, SIGINT and SIGTERM set
-// a flag the job polls (instead of killing the process), so it can stop and
-// still write what it has. The handlers are restored when the scope ends.
+// Ctrl-C and `kill` while a command runs. main() holds one InterruptScope
+// around the command: the first SIGINT or SIGTERM only sets a flag, which the
+// long loops poll (the search, the solver, every simulation through
+// SimOptions::stop), so the job stops at its next step and still writes what
+// it has as a whole (exit 130). A second signal ends the process at once.
 #pragma once
 
 #include <atomic>
@@ -13,10 +15,10 @@ class InterruptScope {
   ~InterruptScope();
   InterruptScope(const InterruptScope&) = delete;
   InterruptScope& operator=(const InterruptScope&) = delete;
-
-  // Set once a signal arrived.
-  const std::atomic<bool>* flag() const;
-  bool interrupted() const { return flag()->load(); }
 };
+
+// Set once a signal arrived while an InterruptScope lives.
+const std::atomic<bool>* InterruptFlag();
+inline bool Interrupted() { return InterruptFlag()->load(); }
 
 }  // namespace fassmc

@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "common/parallel.h"
 #include "common/version.h"
+#include "interrupt.h"
 #include "io/json_archive.h"
 #include "models/registry.h"
 
@@ -177,6 +178,8 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  // From here a signal stops the command's work, which then writes what it has.
+  const InterruptScope interrupt;
   try {
     if (*simulate) return RunSimulate(sim);
     if (*compare) return RunCompare(cmp);

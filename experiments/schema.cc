@@ -9,6 +9,7 @@ namespace fassmc {
 
 int RunSchema(const SchemaArgs& args) {
   const std::string text = SchemaFor(args.name).dump(2) + "\n";
+  CheckOutputFile({"--out", args.out}, {});
   if (args.out.empty()) {
     std::cout << text;
   } else {

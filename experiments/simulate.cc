@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "common/version.h"
 #include "controllers/controller_factory.h"
+#include "interrupt.h"
 #include "io/figures.h"
 #include "io/files.h"
 #include "io/run_output.h"
@@ -21,7 +22,7 @@ namespace {
 
 // Gnuplot commands for the path over the desired one, and the errors against time.
 template <class Mech>
-void DrawFigures(const std::string& dir, const std::string& controller, bool quiet) {
+void DrawFigures(const std::string& dir, const std::string& shown, const std::string& controller, bool quiet) {
   constexpr int kN = Mech::kNumActive;
   constexpr int kNX = Mech::kNumTask;
   const std::string log = GnuplotQuote(dir + "/log.csv");
@@ -51,12 +52,12 @@ void DrawFigures(const std::string& dir, const std::string& controller, bool qui
   if (!RenderFigures({{xy, dir + "/xy", 800, 700}, {err, dir + "/errors", 900, 700}}, &why)) {
     std::cerr << "fassmc simulate: warning: " << why << "\n";
   } else if (!quiet) {
-    std::cout << "  figures: " << dir << "/xy.{png,svg}, " << dir << "/errors.{png,svg}\n";
+    std::cout << "  figures: " << shown << "/xy.{png,svg}, " << shown << "/errors.{png,svg}\n";
   }
 }
 
 template <class Mech>
-int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& args) {
+int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& args, OutputDir* dir) {
   using Model = ActiveJointModel<Mech>;
   const Model model(setup.model);                                // the controller's model
   const Model plant(MakePlantParams(sc.robot, sc.plant));        // the true robot
@@ -71,22 +72,22 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
     }
   }
 
-  MakeDirectories(args.out);
+  const std::string& out = dir->path();
   const auto start = std::chrono::steady_clock::now();
   const SimResult<Mech> run = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (run.status == SimStatus::kUnreachable) throw ConfigError(sc.TrajectorySource() + ": " + run.message);
 
-  // Outputs, each written atomically; the log and the recording are kept even
-  // when the run stopped early.
-  WriteFileAtomic(args.out + "/log.csv", FormatLog(run, sc.plant.noise.active()));
+  // Outputs, written as one set; the log and the recording are kept even when
+  // the run stopped early.
+  WriteFileAtomic(out + "/log.csv", FormatLog(run, sc.plant.noise.active()));
   if (sc.recording.format == RecordingFormat::kRobot) {
-    WriteFileAtomic(args.out + "/recording.csv", FormatRobotRecording(run, sc.recording, sc.sim.control_rate_hz));
+    WriteFileAtomic(out + "/recording.csv", FormatRobotRecording(run, sc.recording, sc.sim.control_rate_hz));
     // The identify config's `log` section that reads it.
-    WriteFileAtomic(args.out + "/recording_format.json",
+    WriteFileAtomic(out + "/recording_format.json",
                     nlohmann::json{{"log", RobotRecordingLogSection(sc.recording, Mech::kNumActive)}}.dump(2) + "\n");
   } else {
-    WriteFileAtomic(args.out + "/recording.csv", FormatRecording(run, sc.recording));
+    WriteFileAtomic(out + "/recording.csv", FormatRecording(run, sc.recording));
   }
   const TrackingMetrics m = CalcTrackingMetrics(run);
   nlohmann::json metrics = MetricsToJson(m);
@@ -95,8 +96,8 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
   metrics["controller"] = sc.controller.name();
   metrics["model"] = setup.model_source;
   AddRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall, &metrics);
-  WriteFileAtomic(args.out + "/metrics.json", metrics.dump(2) + "\n");
-  WriteFileAtomic(args.out + "/config.json", ScenarioToJson(sc).dump(2) + "\n");
+  WriteFileAtomic(out + "/metrics.json", metrics.dump(2) + "\n");
+  WriteFileAtomic(out + "/config.json", ScenarioToJson(sc).dump(2) + "\n");
 
   if (!args.quiet) {
     std::printf("fassmc simulate: %s, %s, %s: %.3f s simulated (%d samples) in %.1f ms\n",
@@ -110,7 +111,12 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
     std::printf("  wrote %s/log.csv, %s/recording.csv, %s/metrics.json, %s/config.json\n", args.out.c_str(),
                 args.out.c_str(), args.out.c_str(), args.out.c_str());
   }
-  if (args.figures && !run.samples.empty()) DrawFigures<Mech>(args.out, sc.controller.name(), args.quiet);
+  if (args.figures && !run.samples.empty()) DrawFigures<Mech>(out, args.out, sc.controller.name(), args.quiet);
+  dir->Commit();
+  if (run.status == SimStatus::kInterrupted) {
+    std::cerr << "fassmc simulate: " << run.message << "; the log up to that point is in " << args.out << "/log.csv\n";
+    return 130;
+  }
   if (!run.ok()) {
     std::cerr << "fassmc simulate: the run stopped (" << SimStatusName(run.status) << "): " << run.message
               << "; the log up to that point is in " << args.out << "/log.csv\n";
@@ -140,9 +146,12 @@ int RunSimulate(const SimulateArgs& args) {
     throw ConfigError(args.config + ": the scenario has several controllers; choose one with --controller (" + names + ")");
   }
   const ControllerSetup setup = MakeControllerSetup(sc, sc.controller, args.gains.empty() ? nullptr : &gains);
+  sc.sim.stop = InterruptFlag();
+  OutputDir dir({"--out", args.out}, {{"--config", args.config}, {"--robot", args.robot}, {"--gains", args.gains},
+                                      {"--trajectory", args.trajectory}});
   int status = 0;
   DispatchMechanism(sc.robot.type, [&](auto tag) {
-    status = Run<typename decltype(tag)::template Of<double>>(sc, setup, args);
+    status = Run<typename decltype(tag)::template Of<double>>(sc, setup, args, &dir);
   });
   return status;
 }

@@ -80,10 +80,7 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
     std::fflush(stderr);
   };
   // SIGINT / SIGTERM stop the search; the best gains so far are still written.
-  const tuning::SearchResult r = [&] {
-    const InterruptScope interrupt;
-    return tuning::Search(objective, x0, lower, upper, job.search, interrupt.flag(), progress);
-  }();
+  const tuning::SearchResult r = tuning::Search(objective, x0, lower, upper, job.search, InterruptFlag(), progress);
   if (!args.quiet) std::fprintf(stderr, "\n");
 
   // The gain set: the tuned controller, costs and metrics before and after, provenance.
@@ -185,6 +182,8 @@ int Gradcheck(const TuningJob& job, const GradcheckArgs& args) {
 
 int RunTune(const TuneArgs& args) {
   const TuningJob job = ReadTuningJob(args.config, args.robot);
+  // Before the search: a gain set that cannot be written would throw its result away.
+  CheckOutputFile({"--out", args.out}, {{"--config", args.config}, {"--robot", args.robot}});
   int status = 0;
   DispatchMechanism(job.base.robot.type, [&](auto tag) { status = Tune<decltype(tag)>(job, args); });
   return status;
@@ -196,6 +195,7 @@ int RunGradcheck(const GradcheckArgs& args) {
     throw ConfigError(args.config, "controller.type", std::string(job.base.controller.name()) +
                                                           " uses sign(), which has no derivative; gradcheck needs smc_bl or fassmc");
   }
+  CheckOutputFile({"--out", args.out}, {{"--config", args.config}, {"--robot", args.robot}});
   int status = 0;
   DispatchMechanism(job.base.robot.type, [&](auto tag) { status = Gradcheck<decltype(tag)>(job, args); });
   return status;

@@ -9,6 +9,7 @@
 #include "commands.h"
 #include "common/parallel.h"
 #include "comparison.h"
+#include "interrupt.h"
 #include "io/tuning_config.h"
 
 namespace fassmc {
@@ -17,6 +18,7 @@ namespace {
 struct MonteCarloStats {
   std::vector<double> planar_rms, chattering;
   int failures = 0;
+  int interrupted = 0;  // runs a signal stopped: neither success nor failure
 };
 
 double Percentile(std::vector<double> v, double p) {
@@ -47,19 +49,24 @@ std::vector<MonteCarloStats> MonteCarlo(const Scenario& base, const std::vector<
   // One job per plant and controller, each writing its own slot; gathered in plant order.
   const int nc = static_cast<int>(controllers.size());
   std::vector<TrackingMetrics> metrics(mc.samples * nc);
-  std::vector<char> ok(mc.samples * nc, 0);
+  std::vector<SimStatus> status(mc.samples * nc, SimStatus::kInterrupted);
   ParallelFor(mc.samples * nc, threads, [&](int job) {
     const int i = job / nc, c = job % nc;
     const ActiveJointModel<Mech> plant(plants[i]);
     auto ctrl = MakeController<Mech>(controllers[c].controller, models[c]);
+    if (Interrupted()) return;
     const auto run = Simulate(plant, base.plant, models[c], ctrl.get(), base.trajectory, base.sim);
-    ok[job] = run.ok();
+    status[job] = run.status;
     if (run.ok()) metrics[job] = CalcTrackingMetrics(run);
   });
   std::vector<MonteCarloStats> stats(controllers.size());
   for (int job = 0; job < mc.samples * nc; ++job) {
     MonteCarloStats& s = stats[job % nc];
-    if (!ok[job]) {
+    if (status[job] == SimStatus::kInterrupted) {
+      ++s.interrupted;
+      continue;
+    }
+    if (status[job] != SimStatus::kOk) {
       ++s.failures;
       continue;
     }
@@ -77,7 +84,9 @@ double Mean(const std::vector<double>& v) {
 
 template <class Mech>
 int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, const std::vector<ControllerSetup>& controllers,
-             const MonteCarloOptions& mc, const ValidateArgs& args) {
+             const MonteCarloOptions& mc, const ValidateArgs& args, OutputDir* dir) {
+  const std::string& out = dir->path();
+  bool interrupted = false;
   nlohmann::json metrics;
   std::ostringstream md;
   md << "# Validation\n\nEvery gain set on every validation scenario, simulated with CVODE.\n\n";
@@ -91,8 +100,9 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
   std::map<std::string, std::vector<double>> rms_by_controller;
   for (const auto& [name, sc] : scenarios) {
     if (!args.quiet) std::printf("scenario %s\n", name.c_str());
-    const auto runs = RunControllers<Mech>(sc, controllers, args.out + "/" + name, args.figures, args.quiet, args.threads,
-                                           &metrics["scenarios"][name]);
+    if (Interrupted()) break;
+    const auto runs = RunControllers<Mech>(sc, controllers, out + "/" + name, args.out + "/" + name, args.figures,
+                                           args.quiet, args.threads, &metrics["scenarios"][name]);
     md << "## " << name << "\n\n| controller | planar RMS [mm] | planar max [mm] | planar RMS after 1 s [mm] | "
           "settling to 1 mm [s] | chattering [N m/s] | peak tau [N m] | energy [N^2 m^2 s] |\n"
           "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
@@ -103,11 +113,12 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
          << (m.settling_time >= 0 ? Num(m.settling_time, "%.3f") : std::string("never")) << " | "
          << Num(m.chattering_index) << " | " << Num(m.peak_torque) << " | " << Num(m.control_energy) << " |\n";
       if (r.status != SimStatus::kOk) status = 1;
+      interrupted = interrupted || r.status == SimStatus::kInterrupted;
       rms_by_controller[r.name].push_back(m.planar.rms);
     }
     md << "\n";
   }
-  if (mc.samples > 0) {
+  if (mc.samples > 0 && !Interrupted()) {
     if (!args.quiet) std::printf("Monte Carlo: %d plants\n", mc.samples);
     const auto stats = MonteCarlo<Mech>(scenarios.front().second, controllers, mc, args.threads);
     md << "## Monte Carlo over the plant (" << mc.samples << " plants of scenario " << scenarios.front().first
@@ -119,12 +130,15 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
       const auto& s = stats[c];
       const double mx = s.planar_rms.empty() ? 0.0 : *std::max_element(s.planar_rms.begin(), s.planar_rms.end());
       md << "| " << controllers[c].name << " | " << Mm(Mean(s.planar_rms)) << " | " << Mm(Percentile(s.planar_rms, 0.95))
-         << " | " << Mm(mx) << " | " << Num(Mean(s.chattering)) << " | " << s.failures << " |\n";
+         << " | " << Mm(mx) << " | " << Num(Mean(s.chattering)) << " | " << s.failures
+         << (s.interrupted ? " (" + std::to_string(s.interrupted) + " not run: interrupted)" : std::string()) << " |\n";
+      interrupted = interrupted || s.interrupted > 0;
       metrics["monte_carlo"][controllers[c].name] = {{"planar_rms_mean_m", Mean(s.planar_rms)},
                                                      {"planar_rms_p95_m", Percentile(s.planar_rms, 0.95)},
                                                      {"planar_rms_max_m", mx},
                                                      {"chattering_mean", Mean(s.chattering)},
                                                      {"failures", s.failures},
+                                                     {"interrupted", s.interrupted},
                                                      {"samples", mc.samples}};
       if (s.failures) {
         status = 1;
@@ -150,9 +164,17 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
   md << "- Lowest: **" << best << "**.\n";
   AddRunInfo(scenarios.front().second.robot.type, "cvode", 0.0, &metrics);
   metrics.erase("wall_time_s");
-  WriteFileAtomic(args.out + "/metrics.json", metrics.dump(2) + "\n");
-  WriteFileAtomic(args.out + "/summary.md", md.str());
+  interrupted = interrupted || Interrupted();
+  if (interrupted) md << "\n**Interrupted**: the runs a signal stopped are marked; the rest did not run.\n";
+  metrics["interrupted"] = interrupted;
+  WriteFileAtomic(out + "/metrics.json", metrics.dump(2) + "\n");
+  WriteFileAtomic(out + "/summary.md", md.str());
+  dir->Commit();
   if (!args.quiet) std::printf("\n%s\nwrote %s/{metrics.json,summary.md} and one folder per scenario\n", md.str().c_str(), args.out.c_str());
+  if (interrupted) {
+    std::fprintf(stderr, "fassmc validate: interrupted; %s holds what ran (summary.md says which)\n", args.out.c_str());
+    return 130;
+  }
   return status;
 }
 
@@ -161,7 +183,8 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
 int RunValidate(const ValidateArgs& args) {
   const ValidationJob job = ReadValidationJob(args.config, args.robot);
   const Scenario& base = job.base;
-  const auto& scenarios = job.scenarios;
+  auto scenarios = job.scenarios;
+  for (auto& [name, sc] : scenarios) sc.sim.stop = InterruptFlag();
   const MonteCarloOptions& mc = job.monte_carlo;
   if (args.gains.empty()) throw ConfigError("--gains: expected one or more gain sets");
   // Gain sets are named by their controller; two of one controller (tuned on
@@ -187,10 +210,16 @@ int RunValidate(const ValidateArgs& args) {
       }
     }
   }
-  MakeDirectories(args.out);
+  for (const ControllerSetup& c : controllers) {
+    const std::string why = FolderNameProblem(c.name);
+    if (!why.empty()) throw ConfigError("--gains: the gain set " + c.name + " names a folder: " + why);
+  }
+  std::vector<FlagPath> inputs{{"--config", args.config}, {"--robot", args.robot}};
+  for (const std::string& g : args.gains) inputs.push_back({"--gains", g});
+  OutputDir dir({"--out", args.out}, inputs);
   int status = 0;
   DispatchMechanism(base.robot.type, [&](auto tag) {
-    status = Validate<typename decltype(tag)::template Of<double>>(scenarios, controllers, mc, args);
+    status = Validate<typename decltype(tag)::template Of<double>>(scenarios, controllers, mc, args, &dir);
   });
   return status;
 }

@@ -69,6 +69,7 @@ endforeach()
 fassmc_add_cli_test(identify_cli_test experiments/identify_cli_test.cc)
 fassmc_add_cli_test(hardening_test experiments/hardening_test.cc)
 fassmc_add_cli_test(robot_log_test experiments/robot_log_test.cc)
+fassmc_add_cli_test(outputs_test experiments/outputs_test.cc)
 target_link_libraries(robot_log_test PRIVATE fassmc_experiments fassmc_identification)
 
 # Every shipped config, and every file fassmc writes for another command,

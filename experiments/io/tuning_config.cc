@@ -1,6 +1,7 @@
 #include "io/tuning_config.h"
 
 #include "common/version.h"
+#include "io/files.h"
 #include "io/sha256.h"
 
 namespace fassmc {
@@ -8,13 +9,19 @@ namespace {
 
 // The scenarios of a tuning or validation section: the base when none is
 // given, else each variant on the base; errors name `at`[k].
+// A name is also a folder of validate's output: it must be one, and unique.
 std::vector<std::pair<std::string, Scenario>> Variants(const Scenario& base, const std::vector<ScenarioVariant>& given,
-                                                       const std::string& at) {
+                                                       const std::string& file, const std::string& at) {
   std::vector<std::pair<std::string, Scenario>> out;
   if (given.empty()) out.emplace_back("nominal", base);
   for (size_t k = 0; k < given.size(); ++k) {
     const std::string where = at + ".scenarios[" + std::to_string(k) + "]";
     const std::string name = given[k].name.empty() ? "scenario" + std::to_string(k + 1) : given[k].name;
+    const std::string why = FolderNameProblem(name);
+    if (!why.empty()) throw ConfigError(file, where + ".name", why);
+    for (const auto& [other, s] : out) {
+      if (other == name) throw ConfigError(file, where + ".name", "\"" + name + "\" names an earlier scenario too; names must differ");
+    }
     out.emplace_back(name, ApplyVariant(base, given[k].sections, where));
   }
   return out;
@@ -59,7 +66,7 @@ TuningJob ReadTuningJob(const std::string& path, const std::string& robot_file) 
   job.gradient.method = section.gradient;
   job.gradient.max_memory_mb = section.max_memory_mb;
   job.gradient.fd_step = section.fd_step;
-  for (const auto& [name, s] : Variants(job.base, section.scenarios, "tuning")) {
+  for (const auto& [name, s] : Variants(job.base, section.scenarios, path, "tuning")) {
     job.scenarios.push_back({name, MakePlantParams(s.robot, s.plant), s.plant, s.trajectory, s.sim});
   }
   return job;
@@ -75,7 +82,7 @@ ValidationJob ReadValidationJob(const std::string& path, const std::string& robo
   ValidationSection section;
   ReadFields(v, &section);
   v.Checked("", [&] { CheckFields(&section, FieldContext{}); });
-  job.scenarios = Variants(job.base, section.scenarios, "validation");
+  job.scenarios = Variants(job.base, section.scenarios, path, "validation");
   // CVODE for every run: the reference integrator, not the tuning one.
   for (auto& [name, s] : job.scenarios) s.sim.integrator = IntegratorType::kCvode;
   job.monte_carlo = section.monte_carlo;

@@ -81,7 +81,7 @@ struct MonteCarloOptions {
   template <class Archive>
   void Serialize(Archive* a) {
     const std::string spread = "relative spread in [0, 1)";
-    a->Visit(FASSMC_FIELD(samples, "plants drawn; 0: none").Within(0, 1e6, false, false, "a non-negative number of plants"));
+    a->Visit(FASSMC_FIELD(samples, "plants drawn; 0: none").Within(0, 100000, false, false, "a number of plants from 0 to 100000"));
     a->Visit(FASSMC_FIELD(seed, "seed of the draws"));
     a->Visit(FASSMC_FIELD(mass_spread, "masses times U(1 - s, 1 + s)").Within(0, 1, false, true, "a " + spread));
     a->Visit(FASSMC_FIELD(inertia_spread, "inertias likewise").Within(0, 1, false, true, "a " + spread));

@@ -185,6 +185,13 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
       break;
     }
     if (ws.k == num) break;
+    if (opt.stop && opt.stop->load(std::memory_order_relaxed)) {
+      result.status = SimStatus::kInterrupted;
+      std::ostringstream os;
+      os << "t = " << ws.k * ws.h << " s: interrupted";
+      result.message = os.str();
+      break;
+    }
     result.status = StepToNext(in, &ws, &result.message);
     if (!result.ok()) break;
   }

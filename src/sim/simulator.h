@@ -9,6 +9,7 @@
 // in the call, so runs may proceed on several threads at once.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -61,6 +62,9 @@ struct SimOptions {
   double max_speed = 100.0;              // [rad/s]; faster is divergence
   bool keep_samples = true;              // false: only the observer sees them (cost evaluation)
   bool controller_log = true;            // false: samples carry no controller_state (cost evaluation)
+  // When set, the run ends after the first sample at which it reads true
+  // (status kInterrupted); a caller's cancel button or a signal handler's flag.
+  const std::atomic<bool>* stop = nullptr;
 
   void Validate() const;                 // throws FieldError
   // Fills the spec's initial offset for `num_task` coordinates when it is
@@ -97,18 +101,20 @@ enum class SimStatus {
   kKinematicsFailed,  // the plant reached a pose a chain cannot (inside an RK4 step)
   kControllerFailed,
   kIntegratorFailed,
+  kInterrupted,       // SimOptions::stop was set
 };
 template <>
 struct EnumTable<SimStatus> {
   static constexpr const char* kNoun = "status";
-  static constexpr std::array<std::pair<SimStatus, const char*>, 7> kEntries{
+  static constexpr std::array<std::pair<SimStatus, const char*>, 8> kEntries{
       {{SimStatus::kOk, "ok"},
        {SimStatus::kUnreachable, "unreachable"},
        {SimStatus::kSingular, "singular"},
        {SimStatus::kDiverged, "diverged"},
        {SimStatus::kKinematicsFailed, "kinematics_failed"},
        {SimStatus::kControllerFailed, "controller_failed"},
-       {SimStatus::kIntegratorFailed, "integrator_failed"}}};
+       {SimStatus::kIntegratorFailed, "integrator_failed"},
+       {SimStatus::kInterrupted, "interrupted"}}};
 };
 inline const char* SimStatusName(SimStatus s) { return EnumName(s); }
 
