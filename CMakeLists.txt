@@ -14,6 +14,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 option(FASSMC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FASSMC_BUILD_BENCHMARKS "Build the Google Benchmark binary" ON)
+option(FASSMC_BUILD_FUZZERS "Build the libFuzzer targets (clang; see scripts/fuzz.sh)" OFF)
 
 # Every dependency is a Debian package found by its CMake config; nothing is
 # downloaded at configure or build time (scripts/install-deps.sh installs them).
@@ -41,4 +42,8 @@ if(FASSMC_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED CONFIG)
   add_subdirectory(tests)
+endif()
+
+if(FASSMC_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -45,9 +45,12 @@ struct TuneArgs {
   std::string out;
   int threads = 0;             // at most this many runs at once; 0: every core
   std::string robot;           // --robot: replaces the tuning file's robot
+  std::string resume;          // a checkpoint to continue from
+  std::string progress;        // one JSON line per evaluation; empty: none
   bool quiet = false;
 };
-// Exit 130 when interrupted (the gain file holds the best gains so far).
+// Exit 130 when interrupted (the gain file holds the best gains so far; the
+// checkpoint OUT.checkpoint.json continues it with --resume).
 int RunTune(const TuneArgs& args);
 
 // gradcheck runs on one thread, so that its timings compare.

@@ -75,6 +75,13 @@ int main(int argc, char** argv) {
   tune_cmd->add_option("--config", tune.config, "tuning JSON: a scenario, `controller` and `tuning`")->required();
   tune_cmd->add_option("--out", tune.out, "the gain set to write (JSON)")->required();
   tune_cmd->add_option("--robot", tune.robot, kRobotHelp);
+  tune_cmd->add_option("--resume", tune.resume,
+                       "continue a stopped or killed search from its checkpoint (OUT.checkpoint.json, written every "
+                       "few evaluations): the recorded evaluations are replayed, then the search goes on")
+      ->check(CLI::ExistingFile);
+  tune_cmd->add_option("--progress", tune.progress,
+                       "write one JSON line per evaluation to this file (evaluation, cost, best_cost, elapsed_s, "
+                       "replayed), flushed as it goes");
   tune_cmd->add_flag("--quiet", tune.quiet, "no progress line");
   tune_cmd->add_option("--threads", tune.threads, kThreadsHelp)->check(CLI::Range(0, kMaxThreads))->capture_default_str();
 

@@ -3,6 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
 #include <iostream>
 
 #include "commands.h"
@@ -35,6 +38,16 @@ tuning::TuningProblem<Tag> MakeProblem(const TuningJob& job, int threads) {
   return tuning::TuningProblem<Tag>(job.base.robot, job.base.controller,
                                     tuning::MakeTunables(job.base.controller, job.groups, job.bounds), job.scenarios,
                                     job.cost, threads, job.gradient);
+}
+
+// Beside the gain set: G.json -> G.checkpoint.json.
+std::string CheckpointPath(const std::string& out) {
+  const bool json = out.size() > 5 && out.compare(out.size() - 5, 5, ".json") == 0;
+  return (json ? out.substr(0, out.size() - 5) : out) + ".checkpoint.json";
+}
+
+bool SameOutput(const std::string& a, const std::string& b) {
+  return std::filesystem::weakly_canonical(a) == std::filesystem::weakly_canonical(b);
 }
 
 double SecondsSince(std::chrono::steady_clock::time_point t0) {
@@ -79,8 +92,49 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
                  p.cost, p.best_cost, p.evaluations_per_second, std::max(0.0, left));
     std::fflush(stderr);
   };
+  // The checkpoint: every evaluation so far, written atomically every few
+  // evaluations (and at the end), so that even a kill -9 loses little; with
+  // --resume, the recorded evaluations are replayed first.
+  TuneCheckpoint checkpoint = NewCheckpoint(job, tunables);
+  tuning::SearchReplay replay;
+  if (!args.resume.empty()) {
+    replay = ReadCheckpoint(args.resume, checkpoint);
+    if (!args.quiet) {
+      std::fprintf(stderr, "  resuming from %s: %zu evaluations replayed without running\n", args.resume.c_str(),
+                   replay.evaluations.size());
+    }
+  }
+  const std::string checkpoint_path = CheckpointPath(args.out);
+  auto last_write = std::chrono::steady_clock::now();
+  size_t written = 0;
+  auto write_checkpoint = [&] {
+    WriteFileAtomic(checkpoint_path, WriteFields(checkpoint).dump() + "\n");
+    written = checkpoint.evaluations.size();
+    last_write = std::chrono::steady_clock::now();
+  };
+  std::ofstream progress_file;
+  if (!args.progress.empty()) progress_file.open(args.progress, std::ios::trunc);
+  double best = std::numeric_limits<double>::infinity();
+  auto on_evaluation = [&](const tuning::Evaluation& e) {
+    checkpoint.evaluations.push_back({e.x, e.gradient, e.cost, e.elapsed});
+    best = std::min(best, e.cost);
+    if (progress_file.is_open()) {
+      const bool replayed = checkpoint.evaluations.size() <= replay.evaluations.size();
+      progress_file << nlohmann::json{{"evaluation", checkpoint.evaluations.size()}, {"cost", e.cost},
+                                      {"best_cost", best}, {"elapsed_s", e.elapsed}, {"replayed", replayed}}
+                           .dump()
+                    << std::endl;
+    }
+    if (checkpoint.evaluations.size() - written >= 5 || SecondsSince(last_write) >= 2.0) write_checkpoint();
+  };
   // SIGINT / SIGTERM stop the search; the best gains so far are still written.
-  const tuning::SearchResult r = tuning::Search(objective, x0, lower, upper, job.search, InterruptFlag(), progress);
+  const tuning::SearchResult r = tuning::Search(objective, x0, lower, upper, job.search, InterruptFlag(), progress,
+                                                &replay, on_evaluation);
+  write_checkpoint();
+  if (r.replay_diverged) {
+    std::fprintf(stderr, "fassmc tune: warning: the search left the checkpoint's path after %d evaluations; "
+                         "it went on from there\n", r.replayed);
+  }
   if (!args.quiet) std::fprintf(stderr, "\n");
 
   // The gain set: the tuned controller, costs and metrics before and after, provenance.
@@ -107,8 +161,18 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
          {"metrics_before", ScenarioMetrics<Mech>(job.base.robot, job.base.controller, job.scenarios[s])},
          {"metrics_after", ScenarioMetrics<Mech>(job.base.robot, outcome.tuned, job.scenarios[s])}});
   }
-  const nlohmann::json g = GainSetToJson(job, outcome);
+  nlohmann::json g = GainSetToJson(job, outcome);
+  if (!args.resume.empty()) {
+    g["provenance"]["resumed_from"] = args.resume;
+    g["provenance"]["replayed_evaluations"] = r.replayed;
+  }
   WriteFileAtomic(args.out, g.dump(2) + "\n");
+  // A finished search needs no checkpoint; a stopped one keeps it for --resume.
+  if (r.stop_reason != StopReason::kInterrupted && r.stop_reason != StopReason::kFailed) {
+    std::remove(checkpoint_path.c_str());
+  } else if (!args.quiet) {
+    std::fprintf(stderr, "fassmc tune: continue with --resume %s\n", checkpoint_path.c_str());
+  }
   if (!args.quiet) {
     std::printf("fassmc tune: cost %.6g -> %.6g (%s after %d evaluations, %.1f s); wrote %s\n", r.cost_start,
                 r.cost_best, tuning::SearchStopName(r.stop_reason), r.evaluations, r.wall_time, args.out.c_str());
@@ -183,7 +247,13 @@ int Gradcheck(const TuningJob& job, const GradcheckArgs& args) {
 int RunTune(const TuneArgs& args) {
   const TuningJob job = ReadTuningJob(args.config, args.robot);
   // Before the search: a gain set that cannot be written would throw its result away.
-  CheckOutputFile({"--out", args.out}, {{"--config", args.config}, {"--robot", args.robot}});
+  const std::vector<FlagPath> inputs{{"--config", args.config}, {"--robot", args.robot}, {"--resume", args.resume}};
+  CheckOutputFile({"--out", args.out}, inputs);
+  CheckOutputFile({"--progress", args.progress}, inputs);
+  CheckOutputFile({"--out (its checkpoint)", CheckpointPath(args.out)}, {{"--config", args.config}, {"--robot", args.robot}});
+  if (!args.progress.empty() && SameOutput(args.progress, args.out)) {
+    throw ConfigError("--progress: " + args.progress + " is also --out");
+  }
   int status = 0;
   DispatchMechanism(job.base.robot.type, [&](auto tag) { status = Tune<decltype(tag)>(job, args); });
   return status;

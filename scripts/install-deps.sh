@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs, from Debian 12's archive, whatever the project needs and the machine
 # lacks. Nothing else is downloaded: every dependency is a Debian package.
+# Arguments name further packages a script needs (scripts/fuzz.sh: clang).
 set -euo pipefail
 
 packages=(
@@ -8,6 +9,7 @@ packages=(
   libeigen3-dev libsundials-dev libceres-dev libnlopt-cxx-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
   gnuplot-nox python3 python3-jsonschema
+  "$@"
 )
 
 missing=()

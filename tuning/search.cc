@@ -36,7 +36,8 @@ const char* SearchStopName(StopReason r) {
 SearchResult Search(const Objective& f, const std::vector<double>& x0, const std::vector<double>& lower,
                     const std::vector<double>& upper, const SearchOptions& opt,
                     const std::atomic<bool>* interrupt,
-                    const std::function<void(const SearchProgress&)>& progress) {
+                    const std::function<void(const SearchProgress&)>& progress, const SearchReplay* replay,
+                    const std::function<void(const Evaluation&)>& on_evaluation) {
   MinimizeOptions m;
   m.algorithm = opt.algorithm;
   if (opt.algorithm == "G_MLSL_LDS") m.local_algorithm = opt.local_algorithm;
@@ -45,25 +46,44 @@ SearchResult Search(const Objective& f, const std::vector<double>& x0, const std
   m.ftol_rel = opt.ftol_rel;
   m.xtol_rel = opt.xtol_rel;
   m.seed = opt.seed;
+  // The time the recorded run took counts against maxtime.
+  const double recorded = replay && !replay->evaluations.empty() ? replay->evaluations.back().elapsed : 0.0;
+  m.maxtime = std::max(opt.maxtime - recorded, 1e-3);
 
   // Every completed evaluation: the first cost, improvements with their time, progress.
   SearchResult r;
   r.cost_best = std::numeric_limits<double>::infinity();
   const auto start = std::chrono::steady_clock::now();
+  bool replaying = replay && !replay->evaluations.empty();
   auto objective = [&](const std::vector<double>& x, std::vector<double>* grad) {
-    const double J = f(x, grad);
+    double J, elapsed;
+    if (replaying && replay->evaluations[r.evaluations].x != x) {
+      replaying = false;  // another path than the record's: evaluate from here on
+      r.replay_diverged = true;
+    }
+    if (replaying) {
+      const Evaluation& e = replay->evaluations[r.evaluations];
+      if (grad && e.gradient.size() == x.size()) *grad = e.gradient;
+      J = e.cost;
+      elapsed = e.elapsed;
+      ++r.replayed;
+      replaying = r.replayed < static_cast<int>(replay->evaluations.size());
+    } else {
+      J = f(x, grad);
+      elapsed = recorded + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
     ++r.evaluations;
     if (r.evaluations == 1) r.cost_start = J;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (J < r.cost_best) {
       r.cost_best = J;
       r.history.push_back({double(r.evaluations), elapsed, J});
     }
     if (progress) progress({r.evaluations, J, r.cost_best, elapsed, r.evaluations / std::max(elapsed, 1e-9)});
+    if (on_evaluation) on_evaluation({x, J, grad ? *grad : std::vector<double>{}, elapsed});
     return J;
   };
   const MinimizeResult out = NloptMinimize(objective, x0, lower, upper, m, interrupt);
-  r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.wall_time = recorded + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   r.x_best = out.x_best;
   r.message = out.message;
   r.stop_reason = out.stop_reason;

@@ -61,6 +61,25 @@ struct SearchResult {
   // (evaluation, elapsed [s], best cost so far) at every improvement.
   std::vector<std::array<double, 3>> history;
   std::string message;       // NLopt's own result, for the record
+  int replayed = 0;          // evaluations answered from a SearchReplay
+  bool replay_diverged = false;  // NLopt asked for a point the record does not have
+};
+
+// One evaluation as the search saw it: the point, its cost, its gradient
+// (empty for derivative-free algorithms) and when it finished [s from the start].
+struct Evaluation {
+  std::vector<double> x;
+  double cost = 0.0;
+  std::vector<double> gradient;
+  double elapsed = 0.0;
+};
+
+// What a search resumes from: the evaluations of an earlier run of the same
+// job, in order. NLopt is deterministic given the values it is told, so
+// answering its first requests from the record (without calling f) brings it
+// to the same state, and the search goes on from there as if never stopped.
+struct SearchReplay {
+  std::vector<Evaluation> evaluations;
 };
 
 // The word a gain set records for a stop reason: "converged" (round-off
@@ -74,9 +93,14 @@ using Objective = std::function<double(const std::vector<double>& x, std::vector
 // seen is kept whatever happens (an interrupt sets *interrupt, checked at each
 // evaluation; set at any time before the search returns, it makes the stop
 // reason kInterrupted). An exception from f stops the search (kFailed).
+// With `replay`, its evaluations answer the search's first requests while
+// the points asked for equal the recorded ones bit for bit; maxtime counts the
+// recorded run's time too. `on_evaluation` sees every evaluation, replayed or new.
 SearchResult Search(const Objective& f, const std::vector<double>& x0, const std::vector<double>& lower,
                     const std::vector<double>& upper, const SearchOptions& opt,
                     const std::atomic<bool>* interrupt,
-                    const std::function<void(const SearchProgress&)>& progress);
+                    const std::function<void(const SearchProgress&)>& progress,
+                    const SearchReplay* replay = nullptr,
+                    const std::function<void(const Evaluation&)>& on_evaluation = {});
 
 }  // namespace fassmc::tuning

@@ -171,6 +171,43 @@ nlohmann::json GainSetToJson(const TuningJob& job, const TuneOutcome& o) {
   return g;
 }
 
+TuneCheckpoint NewCheckpoint(const TuningJob& job, const std::vector<tuning::Tunable>& tunables) {
+  TuneCheckpoint c;
+  c.config_sha256 = Sha256Hex(job.config_text);
+  if (!job.robot_file.empty()) c.robot_sha256 = Sha256Hex(ReadJsonFile(job.robot_file).text);
+  c.algorithm = job.search.algorithm == "G_MLSL_LDS" ? "G_MLSL_LDS/" + job.search.local_algorithm : job.search.algorithm;
+  for (const tuning::Tunable& t : tunables) c.tunables.push_back(t.name);
+  return c;
+}
+
+tuning::SearchReplay ReadCheckpoint(const std::string& path, const TuneCheckpoint& expected) {
+  const JsonFile file = ReadJsonFile(path);
+  JsonReader top(file.json, path, "");
+  if (!file.json.is_object() || !top.Has("fassmc_tune_checkpoint")) {
+    top.Fail("fassmc_tune_checkpoint", "missing: not a checkpoint written by fassmc tune");
+  }
+  TuneCheckpoint c;
+  ReadFields(top, &c);
+  if (c.config_sha256 != expected.config_sha256) {
+    top.Fail("config_sha256", "the checkpoint is of another tuning file (or the file changed since)");
+  }
+  if (c.robot_sha256 != expected.robot_sha256) {
+    top.Fail("robot_sha256", "the checkpoint was written with another --robot (or none)");
+  }
+  if (c.algorithm != expected.algorithm) top.Fail("algorithm", "the checkpoint's is " + c.algorithm + ", the job's " + expected.algorithm);
+  if (c.tunables != expected.tunables) top.Fail("tunables", "the checkpoint's tunables are not the job's");
+  tuning::SearchReplay replay;
+  const size_t n = expected.tunables.size();
+  for (size_t k = 0; k < c.evaluations.size(); ++k) {
+    const CheckpointEvaluation& e = c.evaluations[k];
+    const std::string at = "evaluations[" + std::to_string(k) + "]";
+    if (e.x.size() != n) top.Fail(at + ".x", "expected " + std::to_string(n) + " numbers, one per tunable");
+    if (!e.gradient.empty() && e.gradient.size() != n) top.Fail(at + ".gradient", "expected " + std::to_string(n) + " numbers");
+    replay.evaluations.push_back({e.x, e.cost, e.gradient, e.elapsed_s});
+  }
+  return replay;
+}
+
 ControllerSetup MakeControllerSetup(const Scenario& sc, const ControllerOptions& controller, const GainSet* gains) {
   if (gains && gains->has_model) return {controller.name(), controller, gains->model, gains->file};
   return {controller.name(), controller, sc.robot, kScenarioRobot};

@@ -141,6 +141,49 @@ struct TuneOutcome {
 // model, costs, the search's history and provenance.
 nlohmann::json GainSetToJson(const TuningJob& job, const TuneOutcome& outcome);
 
+// The checkpoint `tune` keeps beside its gain set: every evaluation so far,
+// so that `tune --resume` replays them and goes on (tuning::SearchReplay),
+// and what identifies the job (the config's and the robot file's digests,
+// the algorithm, the tunables).
+struct CheckpointEvaluation {
+  std::vector<double> x, gradient;
+  double cost = 0.0;
+  double elapsed_s = 0.0;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(x, "the point (the search's own coordinates)").Required());
+    a->Visit(FASSMC_FIELD(cost, "its cost").Required());
+    a->Visit(FASSMC_FIELD(gradient, "its gradient; absent for derivative-free algorithms"));
+    a->Visit(FASSMC_FIELD(elapsed_s, "when it finished, from the start of the search [s]").NonNegative("time [s]"));
+  }
+};
+
+struct TuneCheckpoint {
+  int fassmc_tune_checkpoint = 1;
+  std::string config_sha256, robot_sha256, algorithm;
+  std::vector<std::string> tunables;
+  std::vector<CheckpointEvaluation> evaluations;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(fassmc_tune_checkpoint, "format version").Within(1, 1, false, false, "1").Required());
+    a->Visit(FASSMC_FIELD(config_sha256, "SHA-256 of the tuning file").Required());
+    a->Visit(FASSMC_FIELD(robot_sha256, "SHA-256 of the --robot file; empty without one"));
+    a->Visit(FASSMC_FIELD(algorithm, "the NLopt algorithm").Required());
+    a->Visit(FASSMC_FIELD(tunables, "the tunables' names, in the search's order").Required());
+    a->Visit(FASSMC_FIELD(evaluations, "every evaluation so far, in order"));
+  }
+};
+
+// The checkpoint of `job` with no evaluations yet.
+TuneCheckpoint NewCheckpoint(const TuningJob& job, const std::vector<tuning::Tunable>& tunables);
+
+// Reads a checkpoint and checks it is one of `expected`'s job; ConfigError
+// naming the file and key otherwise (another config, robot, algorithm or
+// set of tunables, a point of the wrong size).
+tuning::SearchReplay ReadCheckpoint(const std::string& path, const TuneCheckpoint& expected);
+
 // A controller to run and the robot its model is built from.
 inline constexpr char kScenarioRobot[] = "scenario robot";
 struct ControllerSetup {

@@ -170,6 +170,88 @@ TEST_F(TuningCliTest, AnInterruptedTuneStillWritesItsBestGains) {
   }
 }
 
+// kill -9 in the middle of a search, then --resume from the checkpoint: the
+// same gain set as a search never stopped (LD_LBFGS is deterministic), from
+// fewer new evaluations; --progress has one line per evaluation.
+TEST_F(TuningCliTest, AKilledTuneResumesToTheSameGainSet) {
+  const std::string cfg = With("tests/regression/smc_bl_short.json", [](json& j) {
+    j["tuning"]["maxeval"] = 40;
+    j["tuning"]["ftol_rel"] = 0;
+    j["tuning"]["xtol_rel"] = 0;
+  }, "job.json");
+  const std::string full = (dir_ / "full.json").string(), part = (dir_ / "part.json").string();
+  const std::string progress = (dir_ / "full.jsonl").string();
+  ASSERT_EQ(Run("tune --config '" + cfg + "' --out '" + full + "' --progress '" + progress + "' --quiet").status, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "full.checkpoint.json")) << "a finished search removes its checkpoint";
+  const json a = json::parse(std::ifstream(full));
+  int lines = 0;
+  std::ifstream pl(progress);
+  for (std::string line; std::getline(pl, line); ++lines) {
+    const json p = json::parse(line);
+    EXPECT_EQ(p["evaluation"], lines + 1);
+    EXPECT_FALSE(p["replayed"].get<bool>());
+  }
+  EXPECT_EQ(lines, a["evaluations"].get<int>());
+
+  // Killed once the checkpoint holds some evaluations (it is written every five).
+  const std::string checkpoint = (dir_ / "part.checkpoint.json").string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl(FASSMC_BINARY, FASSMC_BINARY, "tune", "--config", cfg.c_str(), "--out", part.c_str(), "--quiet",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  int recorded = 0;
+  for (int k = 0; k < 600 && recorded < 10; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      recorded = static_cast<int>(json::parse(std::ifstream(checkpoint))["evaluations"].size());
+    } catch (const std::exception&) {
+      recorded = 0;  // not written yet (it is renamed into place whole, so never half)
+    }
+  }
+  ::kill(pid, SIGKILL);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFSIGNALED(st));
+  ASSERT_GE(recorded, 10);
+  ASSERT_FALSE(fs::exists(part)) << "killed before the end";
+
+  const Outcome o = Run("tune --config '" + cfg + "' --out '" + part + "' --resume '" + checkpoint + "' --quiet");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json b = json::parse(std::ifstream(part));
+  EXPECT_EQ(b["controller"], a["controller"]);
+  EXPECT_EQ(b["cost_end"], a["cost_end"]);
+  EXPECT_EQ(b["evaluations"], a["evaluations"]);
+  EXPECT_EQ(b["stop_reason"], a["stop_reason"]);
+  ASSERT_EQ(b["history"].size(), a["history"].size());
+  for (size_t k = 0; k < a["history"].size(); ++k) {
+    EXPECT_EQ(b["history"][k]["evaluation"], a["history"][k]["evaluation"]);
+    EXPECT_EQ(b["history"][k]["best_cost"], a["history"][k]["best_cost"]);
+  }
+  EXPECT_GE(b["provenance"]["replayed_evaluations"].get<int>(), recorded);
+  EXPECT_LT(b["provenance"]["replayed_evaluations"].get<int>(), a["evaluations"].get<int>());
+
+  // A checkpoint of another job is refused, naming the key.
+  const std::string other = With("tests/regression/smc_bl_short.json", [](json& j) { j["tuning"]["maxeval"] = 39; }, "other.json");
+  json c = json::parse(std::ifstream(full));  // not a checkpoint at all
+  std::ofstream((dir_ / "not.json").string()) << c.dump();
+  const Outcome not_one = Run("tune --config '" + other + "' --out '" + (dir_ / "o.json").string() + "' --resume '" +
+                              (dir_ / "not.json").string() + "' --quiet");
+  EXPECT_EQ(not_one.status, 2);
+  EXPECT_NE(not_one.err.find("fassmc_tune_checkpoint: missing"), std::string::npos) << not_one.err;
+  ASSERT_EQ(Run("tune --config '" + cfg + "' --out '" + part + "' --quiet").status, 0);
+  std::ofstream((dir_ / "ck.json").string()) << json{{"fassmc_tune_checkpoint", 1}, {"config_sha256", "0"},
+                                                     {"algorithm", "LD_LBFGS"}, {"tunables", json::array()}}.dump();
+  const Outcome wrong = Run("tune --config '" + other + "' --out '" + (dir_ / "o.json").string() + "' --resume '" +
+                            (dir_ / "ck.json").string() + "' --quiet");
+  EXPECT_EQ(wrong.status, 2);
+  EXPECT_NE(wrong.err.find("ck.json: config_sha256: the checkpoint is of another tuning file"), std::string::npos)
+      << wrong.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o.json"));
+}
+
 TEST_F(TuningCliTest, ValidateRunsGainSetsWithCvodeAndMonteCarlo) {
   const std::string gains = (dir_ / "smc_bl.json").string();
   ASSERT_EQ(Run("tune --config '" + Src("tests/regression/smc_bl_short.json") + "' --out '" + gains + "' --quiet").status, 0);

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The whole test suite built with AddressSanitizer and UndefinedBehaviorSanitizer
+# (GCC, -O1) in a second build folder, build-asan/ or $FASSMC_ASAN_BUILD_DIR.
+# Any report fails the run: UBSan aborts on its first finding, ASan on a bad
+# access, LeakSanitizer on a leak at exit.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${FASSMC_ASAN_BUILD_DIR:-$root/build-asan}
+jobs=${FASSMC_JOBS:-$(nproc)}
+"$root/scripts/install-deps.sh"
+mkdir -p "$build"
+flags="-O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined"
+echo "sanitize: configuring $build (ASan + UBSan)"
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" -DFASSMC_BUILD_BENCHMARKS=OFF \
+  >"$build/configure.log" 2>&1 || {
+  cat "$build/configure.log" >&2
+  exit 1
+}
+start=$SECONDS
+cmake --build "$build" -j "$jobs"
+echo "sanitize: built in $((SECONDS - start)) s"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
+cd "$build"
+start=$SECONDS
+ctest --output-on-failure -j "$jobs" --timeout 1200
+echo "sanitize: tests passed in $((SECONDS - start)) s"
