@@ -33,7 +33,7 @@ struct ControllerRun {
 inline const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
 
 // One figure over every controller: `series` is the gnuplot `using`
-// expression into the plot data files (see PlotData).
+// expression into the figure data files (RunFileOptions::figure_data).
 inline FigureSpec Figure(const std::string& dir, const std::string& base, const std::string& title,
                   const std::string& xlabel, const std::string& ylabel, const std::vector<ControllerRun>& runs,
                   const std::string& series, const std::string& extra, bool square) {
@@ -46,27 +46,6 @@ inline FigureSpec Figure(const std::string& dir, const std::string& base, const 
             " with lines lw 1.5 lc rgb '" + kColours[i % 6] + "' title '" + runs[i].name + "'";
   }
   return {body + extra + "\n", dir + "/" + base, 900, 600};
-}
-
-// The columns the figures need, 7 significant digits, space separated:
-// t, x, y, x_d, y_d, x - x_d [mm], y - y_d [mm], tau1, then e_i [mrad].
-template <class Mech>
-std::string PlotData(const SimResult<Mech>& run) {
-  std::string out;
-  char buf[64];
-  for (const auto& s : run.samples) {
-    const double v[] = {s.t, s.X[0], s.X[1], s.X_d[0], s.X_d[1], 1e3 * (s.X[0] - s.X_d[0]), 1e3 * (s.X[1] - s.X_d[1]), s.tau[0]};
-    for (double x : v) {
-      std::snprintf(buf, sizeof buf, "%.7g ", x);
-      out += buf;
-    }
-    for (int i = 0; i < Mech::kNumActive; ++i) {
-      std::snprintf(buf, sizeof buf, "%.7g ", 1e3 * (s.theta[i] - s.theta_d[i]));
-      out += buf;
-    }
-    out += "\n";
-  }
-  return out;
 }
 
 inline std::string Mm(double v) {
@@ -104,48 +83,57 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
       throw ConfigError(sc.TrajectorySource() + ": " + why + of);
     }
   }
-  MakeDirectories(out);
-  std::vector<SimResult<Mech>> done(controllers.size());
+  // Each run streams its log (and figure data) as it goes; nothing is held.
+  const std::string plot_dir = out + "/.plot";
+  for (const ControllerSetup& c : controllers) MakeDirectories(out + "/" + c.name);
+  if (figures) MakeDirectories(plot_dir);
+  std::vector<SimStatus> status(controllers.size());
+  std::vector<std::string> messages(controllers.size());
+  std::vector<TrackingMetrics> tracked(controllers.size());
   std::vector<double> walls(controllers.size());
   ParallelFor(static_cast<int>(controllers.size()), threads, [&](int i) {
     auto controller = MakeController<Mech>(controllers[i].controller, models[i]);
+    RunFileOptions files_opt;
+    files_opt.log = out + "/" + controllers[i].name + "/log.csv";
+    files_opt.with_measurements = sc.plant.noise.active();
+    if (figures) files_opt.figure_data = plot_dir + "/" + controllers[i].name + ".dat";
+    RunFiles<Mech> files(files_opt, *controller);
+    SimOptions sim = sc.sim;
+    sim.keep_samples = false;
     const auto t0 = std::chrono::steady_clock::now();
-    done[i] = Simulate(plant, sc.plant, models[i], controller.get(), sc.trajectory, sc.sim);
+    const SimResult<Mech> result = Simulate<Mech>(plant, sc.plant, models[i], controller.get(), sc.trajectory, sim,
+                                            [&](const SimSample<Mech>& s) { files.Add(s); });
     walls[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    tracked[i] = files.Finish();
+    status[i] = result.status;
+    messages[i] = result.message;
   });
   std::vector<ControllerRun> runs;
-  std::vector<SimResult<Mech>> results;
   for (size_t i = 0; i < controllers.size(); ++i) {
-    SimResult<Mech>& result = done[i];
     const double wall = walls[i];
     const std::string& name = controllers[i].name;
-    MakeDirectories(out + "/" + name);
-    WriteFileAtomic(out + "/" + name + "/log.csv", FormatLog(result, sc.plant.noise.active()));
-    ControllerRun r{name, CalcTrackingMetrics(result), result.status, result.message, wall};
+    const bool ok = status[i] == SimStatus::kOk;
+    ControllerRun r{name, tracked[i], status[i], messages[i], wall};
     nlohmann::json m = MetricsToJson(r.metrics);
-    m["status"] = SimStatusName(result.status);
-    if (!result.ok()) m["message"] = result.message;
+    m["status"] = SimStatusName(status[i]);
+    if (!ok) m["message"] = messages[i];
     m["wall_time_s"] = wall;
     m["model"] = controllers[i].model_source;
     (*metrics)[name] = m;
     if (!quiet) {
       std::printf("  %-16s planar RMS %7.3f mm  max %7.3f mm  chattering %9.3g N m/s  (%.0f ms)%s\n", name.c_str(),
                   1e3 * r.metrics.planar.rms, 1e3 * r.metrics.planar.max, r.metrics.chattering_index, 1e3 * wall,
-                  result.ok() ? "" : ("  STOPPED: " + result.message).c_str());
+                  ok ? "" : ("  STOPPED: " + messages[i]).c_str());
     }
-    if (!result.ok()) {
+    if (!ok) {
       // An error, so also under --quiet: which run, and when and why (the
       // message says when); its log is kept.
-      std::fprintf(stderr, "fassmc: %s/%s: the run stopped: %s\n", shown.c_str(), name.c_str(), result.message.c_str());
+      std::fprintf(stderr, "fassmc: %s/%s: the run stopped: %s\n", shown.c_str(), name.c_str(), messages[i].c_str());
     }
     runs.push_back(r);
-    results.push_back(std::move(result));
   }
   if (figures) {
     std::string error;
-    const std::string plot_dir = out + "/.plot";
-    MakeDirectories(plot_dir);
-    for (size_t i = 0; i < runs.size(); ++i) WriteFileAtomic(plot_dir + "/" + runs[i].name + ".dat", PlotData(results[i]));
     const std::string desired = ", " + GnuplotQuote(plot_dir + "/" + runs[0].name + ".dat") +
                                 " using 4:5 with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'";
     std::vector<FigureSpec> figs;

@@ -73,23 +73,27 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
   }
 
   const std::string& out = dir->path();
+  // The files are written as the run goes (RunFiles): nothing of it is held.
+  RunFileOptions files_opt;
+  files_opt.log = out + "/log.csv";
+  files_opt.with_measurements = sc.plant.noise.active();
+  files_opt.recording = out + "/recording.csv";
+  files_opt.recording_options = sc.recording;
+  files_opt.control_rate_hz = sc.sim.control_rate_hz;
+  RunFiles<Mech> files(files_opt, *controller);
+  SimOptions sim = sc.sim;
+  sim.keep_samples = false;
   const auto start = std::chrono::steady_clock::now();
-  const SimResult<Mech> run = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
+  const SimResult<Mech> run = Simulate<Mech>(plant, sc.plant, model, controller.get(), sc.trajectory, sim,
+                                       [&](const SimSample<Mech>& s) { files.Add(s); });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (run.status == SimStatus::kUnreachable) throw ConfigError(sc.TrajectorySource() + ": " + run.message);
-
-  // Outputs, written as one set; the log and the recording are kept even when
-  // the run stopped early.
-  WriteFileAtomic(out + "/log.csv", FormatLog(run, sc.plant.noise.active()));
+  const TrackingMetrics m = files.Finish();
   if (sc.recording.format == RecordingFormat::kRobot) {
-    WriteFileAtomic(out + "/recording.csv", FormatRobotRecording(run, sc.recording, sc.sim.control_rate_hz));
     // The identify config's `log` section that reads it.
     WriteFileAtomic(out + "/recording_format.json",
                     nlohmann::json{{"log", RobotRecordingLogSection(sc.recording, Mech::kNumActive)}}.dump(2) + "\n");
-  } else {
-    WriteFileAtomic(out + "/recording.csv", FormatRecording(run, sc.recording));
   }
-  const TrackingMetrics m = CalcTrackingMetrics(run);
   nlohmann::json metrics = MetricsToJson(m);
   metrics["status"] = SimStatusName(run.status);
   if (!run.ok()) metrics["message"] = run.message;
@@ -111,7 +115,7 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
     std::printf("  wrote %s/log.csv, %s/recording.csv, %s/metrics.json, %s/config.json\n", args.out.c_str(),
                 args.out.c_str(), args.out.c_str(), args.out.c_str());
   }
-  if (args.figures && !run.samples.empty()) DrawFigures<Mech>(out, args.out, sc.controller.name(), args.quiet);
+  if (args.figures && m.num_samples > 0) DrawFigures<Mech>(out, args.out, sc.controller.name(), args.quiet);
   dir->Commit();
   if (run.status == SimStatus::kInterrupted) {
     std::cerr << "fassmc simulate: " << run.message << "; the log up to that point is in " << args.out << "/log.csv\n";

@@ -55,9 +55,14 @@ std::vector<MonteCarloStats> MonteCarlo(const Scenario& base, const std::vector<
     const ActiveJointModel<Mech> plant(plants[i]);
     auto ctrl = MakeController<Mech>(controllers[c].controller, models[c]);
     if (Interrupted()) return;
-    const auto run = Simulate(plant, base.plant, models[c], ctrl.get(), base.trajectory, base.sim);
+    // Only the metrics are wanted: accumulated as the run goes, no sample kept.
+    MetricsAccumulator<Mech> acc(ctrl->WeightNormIndex());
+    SimOptions sim = base.sim;
+    sim.keep_samples = false;
+    const auto run = Simulate<Mech>(plant, base.plant, models[c], ctrl.get(), base.trajectory, sim,
+                              [&](const SimSample<Mech>& s) { acc.Add(s); });
     status[job] = run.status;
-    if (run.ok()) metrics[job] = CalcTrackingMetrics(run);
+    if (run.ok()) metrics[job] = acc.Result();
   });
   std::vector<MonteCarloStats> stats(controllers.size());
   for (int job = 0; job < mc.samples * nc; ++job) {

@@ -37,7 +37,6 @@ add_library(fassmc_core
   sim/plant.cc
   sim/simulator.cc
   sim/cvode_integrator.cc
-  metrics/metrics.cc
   optim/nlopt_minimize.cc
   common/parallel.cc
 )

@@ -316,7 +316,17 @@ const IdentificationCase& TwelveSecondLoggerFile() {
     Scenario sc;
     const auto run = TwelveSecondRun("record_robot.json", &sc);
     const std::string csv = std::filesystem::temp_directory_path() / "fassmc_bench_logger.csv";
-    WriteFileAtomic(csv, FormatRobotRecording(run, sc.recording, sc.sim.control_rate_hz));
+    {
+      using Mech = ThreeRrr<double>;
+      const ActiveJointModel<Mech> model(sc.robot);
+      RunFileOptions files_opt;
+      files_opt.recording = csv;
+      files_opt.recording_options = sc.recording;
+      files_opt.control_rate_hz = sc.sim.control_rate_hz;
+      RunFiles<Mech> files(files_opt, *MakeController<Mech>(sc.controller, model));
+      for (const auto& s : run.samples) files.Add(s);
+      files.Finish();
+    }
     IdentificationCase out{sc.robot, {}, ReadIdentifyConfig(std::string(FASSMC_SOURCE_DIR) +
                                                             "/experiments/identification/identify_robot.json")};
     out.rec = ReadRecording(csv, 3, &*out.opt.log);

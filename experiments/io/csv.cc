@@ -119,22 +119,29 @@ CsvTable ReadCsv(const std::string& path) {
   return t;
 }
 
-std::string FormatCsv(const std::vector<std::string>& header,
-                      const std::vector<std::vector<double>>& rows) {
+std::string CsvHeaderLine(const std::vector<std::string>& header) {
   std::string out;
-  out.reserve((rows.size() + 1) * header.size() * 24);
   for (size_t i = 0; i < header.size(); ++i) {
     if (i) out += ',';
     out += header[i];
   }
-  out += '\n';
-  for (const auto& r : rows) {
-    for (size_t i = 0; i < r.size(); ++i) {
-      if (i) out += ',';
-      out += FormatExact(r[i]);
-    }
-    out += '\n';
+  return out + '\n';
+}
+
+void AppendCsvRow(const double* values, size_t n, std::string* out) {
+  for (size_t i = 0; i < n; ++i) {
+    if (i) *out += ',';
+    *out += FormatExact(values[i]);
   }
+  *out += '\n';
+}
+
+std::string FormatCsv(const std::vector<std::string>& header,
+                      const std::vector<std::vector<double>>& rows) {
+  std::string out;
+  out.reserve((rows.size() + 1) * header.size() * 24);
+  out += CsvHeaderLine(header);
+  for (const auto& r : rows) AppendCsvRow(r.data(), r.size(), &out);
   return out;
 }
 

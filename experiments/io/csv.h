@@ -28,6 +28,10 @@ struct CsvTable {
 
 CsvTable ReadCsv(const std::string& path);
 
+// The header line, and one row with 17 significant digits appended to *out.
+std::string CsvHeaderLine(const std::vector<std::string>& header);
+void AppendCsvRow(const double* values, size_t n, std::string* out);
+
 // Header and rows to text with 17 significant digits.
 std::string FormatCsv(const std::vector<std::string>& header,
                       const std::vector<std::vector<double>>& rows);

@@ -1,6 +1,6 @@
-// A simulation's log and metrics as files: the CSV log (one row per control
-// sample, tau held from that sample on, 17 significant digits), the recording
-// (what sensors would record, for identification) and metrics.json.
+// A simulation's files, streamed as it runs: the CSV log, the recording
+// (what sensors would record, for identification), the figures' data, and
+// metrics.json.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -18,60 +20,6 @@
 #include "sim/simulator.h"
 
 namespace fassmc {
-
-// Column names of the log of a mechanism with n joints and the given task names.
-template <class Mech>
-std::vector<std::string> LogHeader(const SimResult<Mech>& run, bool with_measurements) {
-  constexpr int kN = Mech::kNumActive;
-  constexpr int kNX = Mech::kNumTask;
-  std::vector<std::string> h{"t"};
-  auto joints = [&](const std::string& prefix) {
-    for (int i = 0; i < kN; ++i) h.push_back(prefix + std::to_string(i + 1));
-  };
-  joints("theta");
-  joints("dtheta");
-  joints("tau");
-  for (int j = 0; j < kNX; ++j) h.push_back(Mech::TaskNames()[j]);
-  for (int j = 0; j < kNX; ++j) h.push_back(std::string(Mech::TaskNames()[j]) + "_d");
-  joints("theta_d");
-  joints("dtheta_d");
-  joints("ddtheta_d");
-  h.push_back("sing_inverse");
-  h.push_back("sing_direct");
-  if (with_measurements) {
-    joints("theta_meas");
-    joints("dtheta_meas");
-  }
-  for (const auto& name : run.controller_state_names) h.push_back(name);
-  return h;
-}
-
-template <class Mech>
-std::string FormatLog(const SimResult<Mech>& run, bool with_measurements) {
-  std::vector<std::vector<double>> rows;
-  rows.reserve(run.samples.size());
-  for (const auto& s : run.samples) {
-    std::vector<double> r{s.t};
-    auto add = [&](const auto& v) { r.insert(r.end(), v.data(), v.data() + v.size()); };
-    add(s.theta);
-    add(s.dtheta);
-    add(s.tau);
-    add(s.X);
-    add(s.X_d);
-    add(s.theta_d);
-    add(s.dtheta_d);
-    add(s.ddtheta_d);
-    r.push_back(s.sing_inverse);
-    r.push_back(s.sing_direct);
-    if (with_measurements) {
-      add(s.theta_meas);
-      add(s.dtheta_meas);
-    }
-    r.insert(r.end(), s.controller_state.begin(), s.controller_state.end());
-    rows.push_back(std::move(r));
-  }
-  return FormatCsv(LogHeader(run, with_measurements), rows);
-}
 
 // How recording.csv is written: in SI units at the control rate (the
 // simulator's own columns), or as a real robot's logger writes it.
@@ -141,93 +89,247 @@ struct RecordingOptions {
   }
 };
 
-// The recording's columns: t, theta1..n, dtheta1..n, tau1..n (the log's names).
-template <class Mech>
-std::vector<std::string> RecordingHeader() {
-  std::vector<std::string> h{"t"};
-  for (const char* prefix : {"theta", "dtheta", "tau"}) {
-    for (int i = 0; i < Mech::kNumActive; ++i) h.push_back(prefix + std::to_string(i + 1));
-  }
-  return h;
-}
+// Text made row by row and written out in blocks, so that no run's output is
+// ever held whole: a run of any length needs constant memory.
+class StreamedFile {
+ public:
+  // Creates (truncates) `path`; std::runtime_error naming it when it cannot.
+  explicit StreamedFile(const std::string& path);
+  ~StreamedFile();
+  StreamedFile(const StreamedFile&) = delete;
+  StreamedFile& operator=(const StreamedFile&) = delete;
+  std::string& text() { return buffer_; }  // append, then Flush()
+  void Flush(bool all = false);            // writes once 1 MB is buffered (everything with `all`)
+  void Close();                            // writes the rest; std::runtime_error naming the file on failure
 
+ private:
+  std::string path_, buffer_;
+  std::FILE* file_ = nullptr;
+};
+
+// Which files a run streams (empty paths: not written).
+struct RunFileOptions {
+  std::string log;              // log.csv: every sample's state, references, torque, controller state
+  bool with_measurements = false;  // log the measured theta, dtheta too (plant.noise active)
+  std::string recording;        // recording.csv, as `recording_options` says
+  RecordingOptions recording_options;
+  double control_rate_hz = 1000.0;
+  std::string figure_data;      // t, x, y, x_d, y_d, x - x_d [mm], y - y_d [mm], tau1, e_i [mrad] (7 digits)
+};
+
+// A simulation's observer that writes its files as the samples come and
+// accumulates its metrics: nothing of the run is kept.
+//
+// log.csv: one row per control sample, tau held from that sample on, 17
+// significant digits.
 // recording.csv in "si": the log's samples t_k with the true joint angles and
 // velocities and the torque held from t_k to t_(k+1), each plus N(0, std^2)
-// noise when its std is positive. Draws come row by row, theta1..n, dtheta1..n,
-// tau1..n (only the channels with noise), from one generator seeded with `seed`,
-// so a recording is reproducible.
-template <class Mech>
-std::string FormatRecording(const SimResult<Mech>& run, const RecordingOptions& opt) {
-  std::mt19937_64 rng(opt.seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  std::vector<std::vector<double>> rows;
-  rows.reserve(run.samples.size());
-  for (const auto& s : run.samples) {
-    std::vector<double> r{s.t};
-    auto add = [&](const auto& v, double stddev) {
-      for (int i = 0; i < v.size(); ++i) r.push_back(stddev > 0 ? v[i] + stddev * normal(rng) : v[i]);
-    };
-    add(s.theta, opt.theta_std);
-    add(s.dtheta, opt.dtheta_std);
-    add(s.tau, opt.tau_std);
-    rows.push_back(std::move(r));
-  }
-  return FormatCsv(RecordingHeader<Mech>(), rows);
-}
-
+// noise when its std is positive. Draws come row by row, theta1..n,
+// dtheta1..n, tau1..n (only the channels with noise), from one generator
+// seeded with `seed`, so a recording is reproducible.
 // recording.csv in "robot": a logger's stamps t_j = (j + u_j jitter) /
-// rate_hz (u_j uniform in [-1/2, 1/2], the first from the jitter generator
-// seeded with `seed`), those in a dropout left out; at each, the plant's
-// angles by cubic Hermite interpolation between the control samples around
-// it (their angles and velocities), as encoder counts
-// round((theta - encoder_offset) counts_per_rev / 2 pi), and the torque held
-// then, as a current tau / torque_constant plus N(0, current_std^2).
+// rate_hz (u_j uniform in [-1/2, 1/2], from the jitter generator seeded with
+// `seed`), those in a dropout left out; at each, the plant's angles by cubic
+// Hermite interpolation between the control samples around it (their angles
+// and velocities), as encoder counts round((theta - encoder_offset)
+// counts_per_rev / 2 pi), and the torque held then, as a current tau /
+// torque_constant plus N(0, current_std^2) (generator seeded with seed + 1).
 // The stamps are integers of time_unit.
 template <class Mech>
-std::string FormatRobotRecording(const SimResult<Mech>& run, const RecordingOptions& opt, double control_rate_hz) {
-  constexpr int kN = Mech::kNumActive;
-  std::mt19937_64 jitter_rng(opt.seed), noise_rng(opt.seed + 1);
-  std::uniform_real_distribution<double> uniform(-0.5, 0.5);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  const double rate = opt.rate_hz > 0 ? opt.rate_hz : control_rate_hz, hc = 1.0 / control_rate_hz;
-  auto per_joint = [](const std::vector<double>& v, int i) { return v.size() == 1 ? v[0] : v[i]; };
-  std::vector<std::string> header{"stamp"};
-  for (const char* prefix : {"enc", "cur"}) {
-    for (int i = 0; i < kN; ++i) header.push_back(prefix + std::to_string(i + 1));
+class RunFiles {
+ public:
+  static constexpr int kN = Mech::kNumActive;
+  static constexpr int kNX = Mech::kNumTask;
+
+  RunFiles(const RunFileOptions& opt, const Controller<Mech>& controller)
+      : opt_(opt), metrics_(controller.WeightNormIndex()), jitter_rng_(opt.recording_options.seed),
+        noise_rng_(opt.recording_options.seed + 1), si_rng_(opt.recording_options.seed) {
+    if (!opt.log.empty()) {
+      log_ = std::make_unique<StreamedFile>(opt.log);
+      log_->text() = CsvHeaderLine(LogHeader(controller.LogNames()));
+    }
+    if (!opt.recording.empty()) {
+      recording_ = std::make_unique<StreamedFile>(opt.recording);
+      recording_->text() = CsvHeaderLine(RecordingHeader());
+    }
+    if (!opt.figure_data.empty()) figure_data_ = std::make_unique<StreamedFile>(opt.figure_data);
   }
-  std::vector<std::vector<double>> rows;
-  if (run.samples.size() < 2) return FormatCsv(header, rows);
-  const double t_end = run.samples.back().t;
-  for (long j = 0;; ++j) {
-    const double u = opt.jitter > 0 ? uniform(jitter_rng) : 0.0;
-    const double t = std::max(0.0, (j + u * opt.jitter) / rate);
-    if (t > t_end) break;
-    bool lost = false;
-    for (const Dropout& d : opt.dropouts) lost = lost || (t >= d.t && t < d.t + d.duration);
-    if (lost) continue;
-    // The control sample k with t_k <= t < t_k+1, and Hermite between k and k + 1.
-    const size_t k = std::min(run.samples.size() - 2, static_cast<size_t>(std::floor(t / hc + 1e-9)));
-    const auto& a = run.samples[k];
-    const auto& b = run.samples[k + 1];
-    const double s = std::clamp((t - a.t) / hc, 0.0, 1.0);
-    const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s), h01 = s * s * (3 - 2 * s),
-                 h11 = s * s * (s - 1);
-    const double stamp = std::round(t / opt.time_unit);
-    std::vector<double> r{stamp};
-    for (int i = 0; i < kN; ++i) {
-      const double th = h00 * a.theta[i] + h10 * hc * a.dtheta[i] + h01 * b.theta[i] + h11 * hc * b.dtheta[i];
-      const double off = per_joint(opt.encoder_offset, i);
-      r.push_back(opt.counts_per_rev > 0 ? std::round((th - off) * opt.counts_per_rev / (2.0 * M_PI)) : th - off);
+
+  // The observer of Simulate.
+  void Add(const SimSample<Mech>& s) {
+    metrics_.Add(s);
+    if (log_) AddLogRow(s);
+    if (recording_) {
+      if (opt_.recording_options.format == RecordingFormat::kRobot) {
+        AddRobotRows(s, false);
+      } else {
+        AddSiRow(s);
+      }
+      recording_->Flush();
+    }
+    if (figure_data_) AddFigureRow(s);
+    prev_ = s;
+    ++num_;
+  }
+
+  // Writes what is left and closes the files; the run's metrics.
+  TrackingMetrics Finish() {
+    if (recording_ && opt_.recording_options.format == RecordingFormat::kRobot && num_ >= 2) AddRobotRows(prev_, true);
+    for (StreamedFile* f : {log_.get(), recording_.get(), figure_data_.get()}) {
+      if (f) f->Close();
+    }
+    return metrics_.Result();
+  }
+
+  // Column names: t, theta, dtheta, tau, X, X_d, theta_d, dtheta_d,
+  // ddtheta_d, the singularity measures, [theta_meas, dtheta_meas,] then the
+  // controller's own.
+  std::vector<std::string> LogHeader(const std::vector<std::string>& controller_state_names) const {
+    std::vector<std::string> h{"t"};
+    auto joints = [&](const std::string& prefix) {
+      for (int i = 0; i < kN; ++i) h.push_back(prefix + std::to_string(i + 1));
+    };
+    joints("theta");
+    joints("dtheta");
+    joints("tau");
+    for (int j = 0; j < kNX; ++j) h.push_back(Mech::TaskNames()[j]);
+    for (int j = 0; j < kNX; ++j) h.push_back(std::string(Mech::TaskNames()[j]) + "_d");
+    joints("theta_d");
+    joints("dtheta_d");
+    joints("ddtheta_d");
+    h.push_back("sing_inverse");
+    h.push_back("sing_direct");
+    if (opt_.with_measurements) {
+      joints("theta_meas");
+      joints("dtheta_meas");
+    }
+    for (const auto& name : controller_state_names) h.push_back(name);
+    return h;
+  }
+
+ private:
+  std::vector<std::string> RecordingHeader() const {
+    std::vector<std::string> h{opt_.recording_options.format == RecordingFormat::kRobot ? "stamp" : "t"};
+    const bool robot = opt_.recording_options.format == RecordingFormat::kRobot;
+    for (const char* prefix : robot ? std::vector<const char*>{"enc", "cur"}
+                                    : std::vector<const char*>{"theta", "dtheta", "tau"}) {
+      for (int i = 0; i < kN; ++i) h.push_back(prefix + std::to_string(i + 1));
+    }
+    return h;
+  }
+
+  void AddLogRow(const SimSample<Mech>& s) {
+    row_.assign(1, s.t);
+    auto add = [&](const auto& v) { row_.insert(row_.end(), v.data(), v.data() + v.size()); };
+    add(s.theta);
+    add(s.dtheta);
+    add(s.tau);
+    add(s.X);
+    add(s.X_d);
+    add(s.theta_d);
+    add(s.dtheta_d);
+    add(s.ddtheta_d);
+    row_.push_back(s.sing_inverse);
+    row_.push_back(s.sing_direct);
+    if (opt_.with_measurements) {
+      add(s.theta_meas);
+      add(s.dtheta_meas);
+    }
+    row_.insert(row_.end(), s.controller_state.begin(), s.controller_state.end());
+    AppendCsvRow(row_.data(), row_.size(), &log_->text());
+    log_->Flush();
+  }
+
+  void AddSiRow(const SimSample<Mech>& s) {
+    const RecordingOptions& o = opt_.recording_options;
+    row_.assign(1, s.t);
+    auto add = [&](const auto& v, double stddev) {
+      for (int i = 0; i < v.size(); ++i) row_.push_back(stddev > 0 ? v[i] + stddev * normal_(si_rng_) : v[i]);
+    };
+    add(s.theta, o.theta_std);
+    add(s.dtheta, o.dtheta_std);
+    add(s.tau, o.tau_std);
+    AppendCsvRow(row_.data(), row_.size(), &recording_->text());
+  }
+
+  // The stamps between the previous sample a and `b`; at the end (`last`),
+  // also those up to and at b itself, from the last pair (a, b) = (prev_, b)
+  // with b the final sample.
+  void AddRobotRows(const SimSample<Mech>& b_in, bool last) {
+    if (num_ == 0) return;  // the first sample: no pair yet
+    const RecordingOptions& o = opt_.recording_options;
+    const double rate = o.rate_hz > 0 ? o.rate_hz : opt_.control_rate_hz, hc = 1.0 / opt_.control_rate_hz;
+    // The pair (k, k + 1): k = num_ - 1 while streaming, num_ - 2 at the end (b is the final sample).
+    const size_t k = last ? num_ - 2 : num_ - 1;
+    const SimSample<Mech>& a = last ? before_last_ : prev_;
+    const SimSample<Mech>& b = last ? prev_ : b_in;
+    auto per_joint = [](const std::vector<double>& v, int i) { return v.size() == 1 ? v[0] : v[i]; };
+    for (;;) {
+      if (!pending_) {
+        const double u = o.jitter > 0 ? uniform_(jitter_rng_) : 0.0;
+        pending_t_ = std::max(0.0, (next_stamp_ + u * o.jitter) / rate);
+        pending_ = true;
+        ++next_stamp_;
+      }
+      const double t = pending_t_;
+      if (last) {
+        if (t > b.t) return;  // past the final sample: the recording ends
+      } else if (static_cast<size_t>(std::floor(t / hc + 1e-9)) > k) {
+        break;  // needs a later sample
+      }
+      pending_ = false;
+      bool lost = false;
+      for (const Dropout& d : o.dropouts) lost = lost || (t >= d.t && t < d.t + d.duration);
+      if (lost) continue;
+      const double s = std::clamp((t - a.t) / hc, 0.0, 1.0);
+      const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s), h01 = s * s * (3 - 2 * s),
+                   h11 = s * s * (s - 1);
+      row_.assign(1, std::round(t / o.time_unit));
+      for (int i = 0; i < kN; ++i) {
+        const double th = h00 * a.theta[i] + h10 * hc * a.dtheta[i] + h01 * b.theta[i] + h11 * hc * b.dtheta[i];
+        const double off = per_joint(o.encoder_offset, i);
+        row_.push_back(o.counts_per_rev > 0 ? std::round((th - off) * o.counts_per_rev / (2.0 * M_PI)) : th - off);
+      }
+      for (int i = 0; i < kN; ++i) {
+        const double tau = (s >= 1.0 ? b : a).tau[i];
+        const double noise = per_joint(o.current_std, i);
+        row_.push_back(tau / per_joint(o.torque_constant, i) + (noise > 0 ? noise * normal_(noise_rng_) : 0.0));
+      }
+      AppendCsvRow(row_.data(), row_.size(), &recording_->text());
+    }
+    before_last_ = prev_;
+  }
+
+  void AddFigureRow(const SimSample<Mech>& s) {
+    char buf[64];
+    std::string& out = figure_data_->text();
+    const double v[] = {s.t, s.X[0], s.X[1], s.X_d[0], s.X_d[1], 1e3 * (s.X[0] - s.X_d[0]), 1e3 * (s.X[1] - s.X_d[1]), s.tau[0]};
+    for (double x : v) {
+      std::snprintf(buf, sizeof buf, "%.7g ", x);
+      out += buf;
     }
     for (int i = 0; i < kN; ++i) {
-      const double tau = (s >= 1.0 ? b : a).tau[i];
-      const double noise = per_joint(opt.current_std, i);
-      r.push_back(tau / per_joint(opt.torque_constant, i) + (noise > 0 ? noise * normal(noise_rng) : 0.0));
+      std::snprintf(buf, sizeof buf, "%.7g ", 1e3 * (s.theta[i] - s.theta_d[i]));
+      out += buf;
     }
-    rows.push_back(std::move(r));
+    out += "\n";
+    figure_data_->Flush();
   }
-  return FormatCsv(header, rows);
-}
+
+  RunFileOptions opt_;
+  MetricsAccumulator<Mech> metrics_;
+  std::unique_ptr<StreamedFile> log_, recording_, figure_data_;
+  std::vector<double> row_;
+  size_t num_ = 0;
+  SimSample<Mech> prev_, before_last_;
+  // The robot recording's next stamp (its jitter drawn), and the generators.
+  long next_stamp_ = 0;
+  bool pending_ = false;
+  double pending_t_ = 0.0;
+  std::mt19937_64 jitter_rng_, noise_rng_, si_rng_;
+  std::uniform_real_distribution<double> uniform_{-0.5, 0.5};
+  std::normal_distribution<double> normal_{0.0, 1.0};
+};
 
 // The `log` section of an identify config that reads a "robot" recording.
 nlohmann::json RobotRecordingLogSection(const RecordingOptions& opt, int num_joints);

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -26,8 +27,6 @@ struct ErrorStats {
   double max = 0.0;   // of the absolute value
 };
 
-// RMS and max |x| of a series; zeros for an empty one.
-ErrorStats CalcErrorStats(const std::vector<double>& x);
 
 struct TrackingMetrics {
   std::vector<std::string> joint_names;
@@ -48,66 +47,96 @@ struct TrackingMetrics {
   double duration = 0.0;               // of the samples [s]
 };
 
+// The metrics accumulated sample by sample, so that a run of any length
+// needs no samples kept (the same sums in the same order as over a whole
+// run: CalcTrackingMetrics is this over run.samples).
 template <class Mech>
-TrackingMetrics CalcTrackingMetrics(const SimResult<Mech>& run) {
-  constexpr int kN = Mech::kNumActive;
-  constexpr int kNX = Mech::kNumTask;
-  TrackingMetrics m;
-  const size_t num = run.samples.size();
-  m.num_samples = static_cast<int>(num);
-  m.duration = num ? run.samples.back().t - run.samples.front().t : 0.0;
-  std::vector<double> e(num);
-  for (int i = 0; i < kN; ++i) {
-    for (size_t k = 0; k < num; ++k) e[k] = run.samples[k].theta[i] - run.samples[k].theta_d[i];
-    m.joint_names.push_back("theta" + std::to_string(i + 1));
-    m.joint.push_back(CalcErrorStats(e));
+class MetricsAccumulator {
+ public:
+  static constexpr int kN = Mech::kNumActive;
+  static constexpr int kNX = Mech::kNumTask;
+
+  // `weight_norm_index`: Controller::WeightNormIndex, -1 without W.
+  explicit MetricsAccumulator(int weight_norm_index = -1) : weight_norm_index_(weight_norm_index) {
+    for (int i = 0; i < kN; ++i) m_.joint_names.push_back("theta" + std::to_string(i + 1));
+    for (int j = 0; j < kNX; ++j) m_.task_names.push_back(Mech::TaskNames()[j]);
   }
-  for (int j = 0; j < kNX; ++j) {
-    for (size_t k = 0; k < num; ++k) e[k] = run.samples[k].X[j] - run.samples[k].X_d[j];
-    m.task_names.push_back(Mech::TaskNames()[j]);
-    m.task.push_back(CalcErrorStats(e));
-  }
-  for (size_t k = 0; k < num; ++k) {
-    e[k] = std::hypot(run.samples[k].X[0] - run.samples[k].X_d[0],
-                      run.samples[k].X[1] - run.samples[k].X_d[1]);
-  }
-  m.planar = CalcErrorStats(e);
-  std::vector<double> late;
-  for (size_t k = 0; k < num; ++k) {
-    if (run.samples[k].t - run.samples.front().t >= m.after_time) late.push_back(e[k]);
-  }
-  m.planar_after = CalcErrorStats(late);
-  // Settling: the first sample after the last one outside the band.
-  m.settling_time = 0.0;
-  for (size_t k = num; k-- > 0;) {
-    if (e[k] > m.settling_band) {
-      m.settling_time = k + 1 < num ? run.samples[k + 1].t - run.samples.front().t : -1.0;
-      break;
-    }
-  }
-  // Synchronization error with unit coupling.
-  double sum = 0.0;
-  for (size_t k = 0; k < num; ++k) {
-    const auto& s = run.samples[k];
+
+  void Add(const SimSample<Mech>& s) {
+    if (num_ == 0) t0_ = s.t;
+    if (num_ == 1) h_ = s.t - t0_;
+    for (int i = 0; i < kN; ++i) joint_[i].Add(s.theta[i] - s.theta_d[i]);
+    for (int j = 0; j < kNX; ++j) task_[j].Add(s.X[j] - s.X_d[j]);
+    const double e = std::hypot(s.X[0] - s.X_d[0], s.X[1] - s.X_d[1]);
+    planar_.Add(e);
+    if (s.t - t0_ >= m_.after_time) planar_after_.Add(e);
+    // Settling: the first sample after the last one outside the band.
+    if (num_ > 0 && last_outside_) settling_ = s.t - t0_;
+    last_outside_ = e > m_.settling_band;
+    ever_outside_ = ever_outside_ || last_outside_;
     for (int i = 0; i < kN; ++i) {
       const int next = (i + 1) % kN;
       const double eps = (s.theta[i] - s.theta_d[i]) - (s.theta[next] - s.theta_d[next]);
-      sum += eps * eps;
+      sync_ += eps * eps;
     }
+    // Torques: energy of the held torques (each up to the next sample), total variation, peak.
+    if (num_ > 0) {
+      m_.control_energy += prev_tau_.squaredNorm() * h_;
+      variation_ += (s.tau - prev_tau_).cwiseAbs().sum();
+    }
+    m_.peak_torque = std::max(m_.peak_torque, s.tau.cwiseAbs().maxCoeff());
+    prev_tau_ = s.tau;
+    t_last_ = s.t;
+    if (weight_norm_index_ >= 0 && weight_norm_index_ < static_cast<int>(s.controller_state.size())) {
+      final_W_ = s.controller_state[weight_norm_index_];
+    }
+    ++num_;
   }
-  m.sync_rms = num ? std::sqrt(sum / (num * kN)) : 0.0;
-  // Torques: energy of the held torques, total variation, peak.
-  const double h = num > 1 ? run.samples[1].t - run.samples[0].t : 0.0;
-  double variation = 0.0;
-  for (size_t k = 0; k < num; ++k) {
-    const auto& tau = run.samples[k].tau;
-    if (k + 1 < num) m.control_energy += tau.squaredNorm() * h;
-    m.peak_torque = std::max(m.peak_torque, tau.cwiseAbs().maxCoeff());
-    if (k > 0) variation += (tau - run.samples[k - 1].tau).cwiseAbs().sum();
+
+  TrackingMetrics Result() const {
+    TrackingMetrics m = m_;
+    m.num_samples = static_cast<int>(num_);
+    m.duration = num_ ? t_last_ - t0_ : 0.0;
+    for (int i = 0; i < kN; ++i) m.joint.push_back(joint_[i].Stats());
+    for (int j = 0; j < kNX; ++j) m.task.push_back(task_[j].Stats());
+    m.planar = planar_.Stats();
+    m.planar_after = planar_after_.Stats();
+    m.settling_time = !ever_outside_ ? 0.0 : last_outside_ ? -1.0 : settling_;
+    m.sync_rms = num_ ? std::sqrt(sync_ / (num_ * kN)) : 0.0;
+    m.chattering_index = m.duration > 0 ? variation_ / m.duration : 0.0;
+    if (weight_norm_index_ >= 0 && num_) m.final_W_norm = final_W_;
+    return m;
   }
-  m.chattering_index = m.duration > 0 ? variation / m.duration : 0.0;
-  if (run.weight_norm_index >= 0 && num) m.final_W_norm = run.samples.back().controller_state[run.weight_norm_index];
-  return m;
+
+ private:
+  // RMS and max |x| of a series; zeros for an empty one.
+  struct Series {
+    double sum = 0.0, max = 0.0;
+    size_t n = 0;
+    void Add(double v) {
+      sum += v * v;
+      max = std::max(max, std::abs(v));
+      ++n;
+    }
+    ErrorStats Stats() const { return n ? ErrorStats{std::sqrt(sum / n), max} : ErrorStats{}; }
+  };
+  int weight_norm_index_;
+  TrackingMetrics m_;
+  size_t num_ = 0;
+  double t0_ = 0.0, h_ = 0.0, t_last_ = 0.0;
+  std::array<Series, kN> joint_;
+  std::array<Series, kNX> task_;
+  Series planar_, planar_after_;
+  bool last_outside_ = false, ever_outside_ = false;
+  double settling_ = 0.0, sync_ = 0.0, variation_ = 0.0, final_W_ = 0.0;
+  Vec<double, kN> prev_tau_ = Vec<double, kN>::Zero();
+};
+
+template <class Mech>
+TrackingMetrics CalcTrackingMetrics(const SimResult<Mech>& run) {
+  MetricsAccumulator<Mech> acc(run.weight_norm_index);
+  for (const auto& s : run.samples) acc.Add(s);
+  return acc.Result();
 }
 
 }  // namespace fassmc

@@ -7,6 +7,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -246,6 +247,26 @@ TEST_F(OutputsTest, SigtermDuringValidateLeavesAWholeSetAndNoTemporaries) {
     }
   }
   EXPECT_GE(interrupted, 1);
+}
+
+// A run's log, recording and metrics are streamed as the samples come: a run
+// of 60 s (60000 samples, which once held 1.3 KB each, 80 MB in all) needs
+// no more memory than a short one.
+TEST_F(OutputsTest, ALongRunStreamsItsFilesInBoundedMemory) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's shadow memory and quarantine make RSS meaningless";
+#endif
+  const std::string paper = Src("experiments/paper/paper.json");
+  const Outcome o = Run("simulate --config " + Quote(paper) + " --controller fassmc --duration 60 --no-figures --out " +
+                        Quote(Path("long")) + " --quiet");
+  ASSERT_EQ(o.status, 0) << o.err;
+  struct rusage usage {};
+  ::getrusage(RUSAGE_CHILDREN, &usage);
+  const json m = json::parse(Read(Path("long/metrics.json")));
+  EXPECT_EQ(m["samples"], 60001);
+  EXPECT_GT(fs::file_size(Path("long/log.csv")), 30u << 20) << "the whole log was written";
+  EXPECT_LT(usage.ru_maxrss, 50 * 1024) << "peak resident memory [KB] of the run";
+  ExpectWhole(Path("long"));
 }
 
 }  // namespace

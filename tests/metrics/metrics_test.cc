@@ -49,13 +49,15 @@ void SetPlanarError(double e, Sample* s) {
   s->X[1] = s->X_d[1] + 0.8 * e;
 }
 
-TEST(MetricsTest, ErrorStatsAreTheRmsAndTheLargestMagnitude) {
-  const ErrorStats s = CalcErrorStats({1.0, -2.0, 3.0, -4.0});
-  EXPECT_DOUBLE_EQ(s.rms, std::sqrt(30.0 / 4));
-  EXPECT_EQ(s.max, 4.0);
-  const ErrorStats empty = CalcErrorStats({});
-  EXPECT_EQ(empty.rms, 0.0);
-  EXPECT_EQ(empty.max, 0.0);
+TEST(MetricsTest, ARunWithoutSamplesHasZeroMetrics) {
+  const TrackingMetrics m = CalcTrackingMetrics(SimResult<Mech>{});
+  EXPECT_EQ(m.num_samples, 0);
+  ASSERT_EQ(m.joint.size(), 3u);
+  EXPECT_EQ(m.joint[0].rms, 0.0);
+  EXPECT_EQ(m.joint[0].max, 0.0);
+  EXPECT_EQ(m.planar.rms, 0.0);
+  EXPECT_EQ(m.control_energy, 0.0);
+  EXPECT_EQ(m.chattering_index, 0.0);
 }
 
 TEST(MetricsTest, JointTaskAndPlanarErrorsOfAKnownSeries) {

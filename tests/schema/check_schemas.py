@@ -73,6 +73,8 @@ check(True, "every kind's schema is a valid draft 2020-12 schema")
 listed = set(SHIPPED)
 for root in ("experiments", "tests"):
     for directory, _, files in os.walk(os.path.join(source, root)):
+        if os.path.relpath(directory, source).startswith("tests/fuzz"):
+            continue  # the fuzzers' seeds: bad input on purpose
         for name in files:
             rel = os.path.relpath(os.path.join(directory, name), source)
             if name.endswith(".json") and not name.endswith(".golden.json"):
