@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 
 #include "commands.h"
 #include "interrupt.h"
@@ -342,11 +343,15 @@ int RunExcite(const ExciteArgs& args) {
     DispatchMechanism(robot.type, [&](auto tag) { n = decltype(tag)::template Of<double>::kNumTask; });
     opt.Validate(n);
   } catch (const FieldError& e) {
-    // The options the flags set, by the flag's name.
-    std::string flag = e.field();
-    std::replace(flag.begin(), flag.end(), '_', '-');
-    if (flag == "base-frequency-hz") flag = "base-frequency";
-    throw ConfigError("--" + flag + ": " + e.message());
+    // The options the flags set, by the flag's name; the design's fixed settings by their own.
+    static const std::map<std::string, std::string> kFlags{{"harmonics", "--harmonics"},
+                                                           {"base_frequency_hz", "--base-frequency"},
+                                                           {"duration", "--duration"},
+                                                           {"max_evaluations", "--max-evaluations"},
+                                                           {"seed", "--seed"}};
+    const auto flag = kFlags.find(e.field());
+    if (flag != kFlags.end()) throw ConfigError(flag->second + ": " + e.message());
+    throw ConfigError("excite: the design's " + e.field() + ": " + e.message());
   }
   auto progress = [&](int evals, double cond) {
     if (!args.quiet) std::fprintf(stderr, "\r  %d evaluations, best condition %.4g", evals, cond);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include "models/registry.h"
@@ -14,7 +15,11 @@ namespace fassmc::identification {
 void ExcitationOptions::Validate(int num_task) const {
   ExcitationOptions copy = *this;
   CheckFields(&copy, FieldContext{0, num_task});
-  if (!(ramp_time < duration)) throw FieldError("ramp_time", "expected [0, duration)");
+  if (!(ramp_time < duration)) {
+    std::ostringstream os;
+    os << "expected more than the ramp time of " << ramp_time << " s, got " << duration;
+    throw FieldError("duration", os.str());
+  }
 }
 
 namespace {

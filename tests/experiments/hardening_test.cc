@@ -182,6 +182,15 @@ TEST_F(HardeningTest, AnUnknownSubcommandIsNamed) {
   EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
 }
 
+// excite blamed a short --duration on "--ramp-time", an option it does not have.
+TEST_F(HardeningTest, ExciteNamesOnlyOptionsItHas) {
+  const std::string paper = Src("experiments/paper/paper.json");
+  ExpectBadInput("excite --robot " + Quote(paper) + " --duration 0.5 --out " + Quote(Path("ex.json")) + " --quiet",
+                 "--duration", {"--duration: expected more than the ramp time of 1 s, got 0.5"}, Path("ex.json"));
+  const Outcome o = Run("excite --robot " + Quote(paper) + " --duration 0.5 --out " + Quote(Path("ex.json")) + " --quiet");
+  EXPECT_EQ(o.err.find("--ramp-time"), std::string::npos) << o.err;
+}
+
 // CSV: a UTF-8 byte-order mark and CR or CR LF line endings were reported
 // as a missing column; a duplicated column was silently resolved.
 TEST_F(HardeningTest, CsvLineEndingsAndByteOrderMarkAreReadAndDuplicateColumnsAreNot) {
