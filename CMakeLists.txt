@@ -15,6 +15,11 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 option(FASSMC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FASSMC_BUILD_BENCHMARKS "Build the Google Benchmark binary" ON)
 option(FASSMC_BUILD_FUZZERS "Build the libFuzzer targets (clang; see scripts/fuzz.sh)" OFF)
+option(FASSMC_SANITIZE "AddressSanitizer and UndefinedBehaviorSanitizer everywhere, -O1 (scripts/sanitize.sh)" OFF)
+if(FASSMC_SANITIZE)
+  add_compile_options(-O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Every dependency is a Debian package found by its CMake config; nothing is
 # downloaded at configure or build time (scripts/install-deps.sh installs them).

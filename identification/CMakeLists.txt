@@ -16,6 +16,8 @@ add_library(fassmc_identification
 target_include_directories(fassmc_identification PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fassmc_identification PUBLIC fassmc_core Ceres::ceres)
 # The Jet arithmetic of the model's torques and of the shooting residuals
-# must be inlined to be fast.
-set_source_files_properties(torque_model.cc output_error.cc PROPERTIES
-  COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")
+# must be inlined to be fast (not in the sanitizer build, where it is slow to compile).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT FASSMC_SANITIZE)
+  set_source_files_properties(torque_model.cc output_error.cc PROPERTIES
+    COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")
+endif()

@@ -9,11 +9,8 @@ build=${FASSMC_ASAN_BUILD_DIR:-$root/build-asan}
 jobs=${FASSMC_JOBS:-$(nproc)}
 "$root/scripts/install-deps.sh"
 mkdir -p "$build"
-flags="-O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined"
 echo "sanitize: configuring $build (ASan + UBSan)"
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None \
-  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" -DFASSMC_BUILD_BENCHMARKS=OFF \
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DFASSMC_SANITIZE=ON -DFASSMC_BUILD_BENCHMARKS=OFF \
   >"$build/configure.log" 2>&1 || {
   cat "$build/configure.log" >&2
   exit 1
