@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "io/files.h"
@@ -49,6 +50,11 @@ CsvTable ReadCsv(const std::string& path) {
   if (std::filesystem::is_directory(path, ec)) throw ConfigError(path + ": is a directory, expected a CSV file");
   std::ifstream file(path, std::ios::binary);
   if (!file) throw ConfigError(path + ": cannot open the file");
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (!ec && bytes > kMaxCsvBytes) {
+    throw ConfigError(path + ": " + std::to_string(bytes >> 20) + " MiB, more than the limit of " +
+                      std::to_string(kMaxCsvBytes >> 20) + " MiB for a CSV file");
+  }
   // A UTF-8 byte-order mark is dropped; CR LF and bare CR end lines as LF does.
   std::stringstream raw;
   raw << file.rdbuf();
@@ -70,6 +76,7 @@ CsvTable ReadCsv(const std::string& path) {
   std::string line;
   int row = 0;
   while (std::getline(in, line)) {
+    if (row == std::numeric_limits<int>::max()) throw ConfigError(path + ": more lines than an int counts");
     ++row;
     const std::string trimmed = Trim(line);
     if (trimmed.empty() || trimmed[0] == '#') continue;
@@ -80,6 +87,10 @@ CsvTable ReadCsv(const std::string& path) {
                     : line.find('\t') != std::string::npos ? '\t'
                                                            : ',';
       for (const auto& f : SplitFields(line, t.separator)) t.header.push_back(Trim(f));
+      if (t.header.size() > kMaxCsvColumns) {
+        throw ConfigError(path + ": row " + std::to_string(row) + ": " + std::to_string(t.header.size()) +
+                          " columns, more than the limit of " + std::to_string(kMaxCsvColumns));
+      }
       for (size_t i = 0; i < t.header.size(); ++i) {
         if (t.header[i].empty()) {
           throw ConfigError(path + ": row " + std::to_string(row) + ": column " + std::to_string(i + 1) + " has no name");
@@ -92,6 +103,10 @@ CsvTable ReadCsv(const std::string& path) {
         }
       }
       continue;
+    }
+    if (t.rows.size() == kMaxCsvRows) {
+      throw ConfigError(path + ": row " + std::to_string(row) + ": more than the limit of " +
+                        std::to_string(kMaxCsvRows) + " data rows");
     }
     const auto fields = SplitFields(line, t.separator);
     if (fields.size() != t.header.size()) {

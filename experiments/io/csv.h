@@ -6,6 +6,7 @@
 // and the column.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,12 @@ struct CsvTable {
   int Column(const std::string& name) const;
   bool HasColumn(const std::string& name) const;
 };
+
+// Bad input beyond these (the bound in the message): file size, header
+// columns, data rows.
+inline constexpr std::uintmax_t kMaxCsvBytes = std::uintmax_t{4} << 30;
+inline constexpr size_t kMaxCsvColumns = 1000;
+inline constexpr size_t kMaxCsvRows = 10000000;
 
 CsvTable ReadCsv(const std::string& path);
 

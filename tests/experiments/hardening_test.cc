@@ -219,6 +219,12 @@ TEST_F(HardeningTest, CsvLineEndingsAndByteOrderMarkAreReadAndDuplicateColumnsAr
   const std::string twice = Write("twice.csv", "theta1,theta1,theta3,dtheta1,dtheta2,dtheta3,ddtheta1,ddtheta2,ddtheta3\n" + row + "\n");
   ExpectBadInput("dynamics --robot " + Quote(robot) + " --in " + Quote(twice) + " --out " + Quote(Path("t.out.csv")),
                  twice, {"row 1", "column \"theta1\" appears twice"}, Path("t.out.csv"));
+  // Columns are bounded (the header check is quadratic in them), with the bound in the message.
+  std::string wide = header;
+  for (int k = 0; k < 1000; ++k) wide += ",extra" + std::to_string(k);
+  const std::string many = Write("wide.csv", wide + "\n");
+  ExpectBadInput("dynamics --robot " + Quote(robot) + " --in " + Quote(many) + " --out " + Quote(Path("w.out.csv")),
+                 many, {"row 1", "1009 columns, more than the limit of 1000"}, Path("w.out.csv"));
 }
 
 }  // namespace
