@@ -100,7 +100,8 @@ std::string TorquesCsv(const id::TorqueFit& f) {
 }
 
 // One panel per joint and log: measured against model torque, and their difference.
-void DrawTorques(const std::vector<std::pair<std::string, std::string>>& csvs, int joints, const std::string& base,
+// True when the figure was drawn.
+bool DrawTorques(const std::vector<std::pair<std::string, std::string>>& csvs, int joints, const std::string& base,
                  bool quiet) {
   std::string body = "set datafile separator ','\nset grid\nset key top right noenhanced\nset xlabel 't [s]'\n"
                      "set multiplot layout " + std::to_string(joints) + "," + std::to_string(csvs.size()) + "\n";
@@ -117,9 +118,10 @@ void DrawTorques(const std::vector<std::pair<std::string, std::string>>& csvs, i
   std::string why;
   if (!RenderFigures({{body, base + ".torques", 700 * static_cast<int>(csvs.size()), 300 * joints}}, &why)) {
     std::cerr << "fassmc identify: warning: " << why << "\n";
-  } else if (!quiet) {
-    std::printf("  figure: %s.torques.{png,svg}\n", base.c_str());
+    return false;
   }
+  if (!quiet) std::printf("  figure: %s.torques.{png,svg}\n", base.c_str());
+  return true;
 }
 
 }  // namespace
@@ -271,18 +273,31 @@ int RunIdentify(const IdentifyArgs& args) {
   out["interrupted"] = res.interrupted;
   out["fassmc_version"] = kVersion;
   out["git_commit"] = kGitCommit;
+  // The torques compared, beside ID.json: BASE.fit.csv, BASE.validation.csv
+  // and their figure; ID.json last, listing them, so that it names one whole
+  // set (a companion an earlier run left and this one does not write is removed).
   MakeParentDirectories(args.out);
-  WriteFileAtomic(args.out, out.dump(2) + "\n");
-  if (!args.out_robot.empty()) MakeParentDirectories(args.out_robot);
-  if (!args.out_robot.empty()) WriteFileAtomic(args.out_robot, WriteFields(res.robot).dump(2) + "\n");
-  // The torques compared, beside ID.json: BASE.fit.csv, BASE.validation.csv and their figure.
   std::vector<std::pair<std::string, std::string>> csvs{{"fit on " + args.log, stem + ".fit.csv"}};
   WriteFileAtomic(stem + ".fit.csv", TorquesCsv(res.fit));
   if (!args.validate.empty()) {
     csvs.push_back({"prediction of " + args.validate, stem + ".validation.csv"});
     WriteFileAtomic(stem + ".validation.csv", TorquesCsv(validation));
+  } else {
+    std::remove((stem + ".validation.csv").c_str());
   }
-  if (args.figures) DrawTorques(csvs, joints, stem, args.quiet);
+  if (args.figures && DrawTorques(csvs, joints, stem, args.quiet)) {
+    out["files"] = {stem + ".torques.png", stem + ".torques.svg"};
+  } else {
+    for (const char* ext : {".torques.png", ".torques.svg"}) std::remove((stem + ext).c_str());
+    out["files"] = nlohmann::json::array();
+  }
+  for (const auto& [what, csv] : csvs) out["files"].push_back(csv);
+  if (!args.out_robot.empty()) {
+    MakeParentDirectories(args.out_robot);
+    WriteFileAtomic(args.out_robot, WriteFields(res.robot).dump(2) + "\n");
+    out["files"].push_back(args.out_robot);
+  }
+  WriteFileAtomic(args.out, out.dump(2) + "\n");
 
   if (!args.quiet) {
     int used = 0, resampled = 0, splits = 0;
