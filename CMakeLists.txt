@@ -18,6 +18,10 @@ option(FASSMC_BUILD_FUZZERS "Build the libFuzzer targets (clang; see scripts/fuz
 option(FASSMC_SANITIZE "AddressSanitizer and UndefinedBehaviorSanitizer everywhere, -O1 (scripts/sanitize.sh)" OFF)
 if(FASSMC_SANITIZE)
   add_compile_options(-O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined)
+  # Under ASan, Eigen stops trusting malloc's 16-byte alignment and pads its
+  # blocks itself, while Ceres (built without ASan) frees such blocks as
+  # malloc's: a bad free. ASan's malloc is 16-byte aligned, so say so.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

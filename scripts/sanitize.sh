@@ -21,7 +21,16 @@ echo "sanitize: built in $((SECONDS - start)) s"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
+# Left out: the five tests that compare gradients by forward-mode Jets over
+# the whole 7 s paper scenario (up to 41 tunables). Instrumented they take
+# 100 to 300 s each (measured 2026-12-16), which would put CI past its time;
+# the adjoint, the Jets and the loop run under the sanitizers in the shorter
+# gradient tests (five-bar, noise and torque limit, checkpointing, 125 rules).
+slow="AdjointTest.EqualsForwardModeAndCentralDifferencesOnTheSmoothWorstCase|AdjointTest.EqualsForwardModeOnThePaperScenario"
+slow+="|AdjointTest.AWrongStageDerivativeFailsTheCheck|TuningTest.GradientEqualsCentralDifferencesOnThePaperScenario"
+slow+="|TuningCliTest.GradcheckWritesTheTableAndAgrees"
 cd "$build"
 start=$SECONDS
-ctest --output-on-failure -j "$jobs" --timeout 1200
+ctest --output-on-failure -j "$jobs" --timeout 1200 -E "^($slow)\$"
+
 echo "sanitize: tests passed in $((SECONDS - start)) s"

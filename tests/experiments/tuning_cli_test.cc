@@ -203,7 +203,7 @@ TEST_F(TuningCliTest, AKilledTuneResumesToTheSameGainSet) {
     ::_exit(127);
   }
   int recorded = 0;
-  for (int k = 0; k < 600 && recorded < 10; ++k) {
+  for (int k = 0; k < 12000 && recorded < 10; ++k) {  // up to 4 min: slow under the sanitizers
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     try {
       recorded = static_cast<int>(json::parse(std::ifstream(checkpoint))["evaluations"].size());
