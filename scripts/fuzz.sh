@@ -8,6 +8,7 @@
 # starts from the shipped configs and the committed seeds (tests/fuzz/seeds),
 # keeps its corpus in build-fuzz/corpus/TARGET between runs and writes what
 # it finds to build-fuzz/findings/TARGET/. Exit status 1 when anything was found.
+# FASSMC_FUZZ_SKIP_BUILD=1 runs the targets of an existing build as they are.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${FASSMC_FUZZ_BUILD_DIR:-$root/build-fuzz}
@@ -28,6 +29,7 @@ for t in "${targets[@]}"; do
   [[ " ${all[*]} " == *" $t "* ]] || { echo "fuzz.sh: unknown target '$t' (expected one of: ${all[*]})" >&2; exit 2; }
 done
 
+if [[ ${FASSMC_FUZZ_SKIP_BUILD:-0} != 1 ]]; then
 "$root/scripts/install-deps.sh" clang libclang-rt-14-dev
 flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined"
 mkdir -p "$build"
@@ -36,6 +38,7 @@ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_COMPIL
   -DCMAKE_CXX_FLAGS="$flags" -DFASSMC_BUILD_FUZZERS=ON -DFASSMC_BUILD_TESTS=OFF -DFASSMC_BUILD_BENCHMARKS=OFF \
   >"$build/configure.log" 2>&1 || { cat "$build/configure.log" >&2; exit 1; }
 cmake --build "$build" -j "$jobs" --target "${targets[@]/#/fuzz_}"
+fi
 
 # The seeds of each target: shipped files it reads, and the committed ones.
 seeds() {
@@ -61,8 +64,8 @@ summary=()
 for t in "${targets[@]}"; do
   corpus="$build/corpus/$t" findings="$build/findings/$t" log="$build/logs/$t.log"
   mkdir -p "$corpus" "$findings" "$build/logs"
-  # shellcheck disable=SC2046
-  cp $(seeds "$t") "$corpus/"
+  # Named by folder and file: two seeds may share a file name.
+  for f in $(seeds "$t"); do cp "$f" "$corpus/$(basename "$(dirname "$f")")_$(basename "$f")"; done
   dict="$root/tests/fuzz/json.dict"
   [[ $t == csv_log ]] && dict="$root/tests/fuzz/csv.dict"
   echo "fuzz: $t for $seconds s (log: $log)"
