@@ -54,6 +54,13 @@ class CliFixture : public ::testing::Test {
     return Path(name);
   }
   static std::string Quote(const std::string& s) { return "'" + s + "'"; }
+  // A file's bytes ("" when it cannot be read).
+  static std::string Read(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
 
   std::filesystem::path dir_;
 };

@@ -23,12 +23,6 @@ using fassmc::testing::Outcome;
 
 class HardeningTest : public fassmc::testing::CliFixture {
  protected:
-  static std::string Read(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
   // The paper scenario with `edit` applied.
   std::string Paper(const std::string& name, const std::function<void(json&)>& edit) {
     json j = json::parse(Read(Src("experiments/paper/paper.json")));

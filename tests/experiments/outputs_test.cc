@@ -33,12 +33,6 @@ using fassmc::testing::Outcome;
 
 class OutputsTest : public fassmc::testing::CliFixture {
  protected:
-  static std::string Read(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
   void ExpectRefused(const std::string& args, const std::vector<std::string>& needles) {
     const Outcome o = Run(args);
     EXPECT_EQ(o.status, 2) << args << "\n" << o.err;
