@@ -151,8 +151,7 @@ int RunIdentify(const IdentifyArgs& args) {
                                        {"--config", args.config},    {"--validate", args.validate},
                                        {"drive_gains.payload_log", payload_path}};
     CheckOutputFile({"--out", args.out}, inputs);
-    if (!args.out_robot.empty() && std::filesystem::path(args.out_robot).lexically_normal() ==
-                                       std::filesystem::path(args.out).lexically_normal()) {
+    if (!args.out_robot.empty() && SamePath(args.out_robot, args.out)) {
       throw ConfigError("--out-robot: " + args.out_robot + " is also --out");
     }
     CheckOutputFile({"--out-robot", args.out_robot}, inputs);

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <iostream>
@@ -44,10 +43,6 @@ tuning::TuningProblem<Tag> MakeProblem(const TuningJob& job, int threads) {
 std::string CheckpointPath(const std::string& out) {
   const bool json = out.size() > 5 && out.compare(out.size() - 5, 5, ".json") == 0;
   return (json ? out.substr(0, out.size() - 5) : out) + ".checkpoint.json";
-}
-
-bool SameOutput(const std::string& a, const std::string& b) {
-  return std::filesystem::weakly_canonical(a) == std::filesystem::weakly_canonical(b);
 }
 
 double SecondsSince(std::chrono::steady_clock::time_point t0) {
@@ -251,7 +246,7 @@ int RunTune(const TuneArgs& args) {
   CheckOutputFile({"--out", args.out}, inputs);
   CheckOutputFile({"--progress", args.progress}, inputs);
   CheckOutputFile({"--out (its checkpoint)", CheckpointPath(args.out)}, {{"--config", args.config}, {"--robot", args.robot}});
-  if (!args.progress.empty() && SameOutput(args.progress, args.out)) {
+  if (!args.progress.empty() && SamePath(args.progress, args.out)) {
     throw ConfigError("--progress: " + args.progress + " is also --out");
   }
   int status = 0;

@@ -31,11 +31,6 @@ fs::path Resolved(const std::string& path) {
   return ec ? fs::absolute(path).lexically_normal() : p;
 }
 
-bool SameFile(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
-  return Resolved(a) == Resolved(b);
-}
 
 // True when `inner` lies inside the folder `outer`.
 bool Inside(const std::string& inner, const fs::path& outer) {
@@ -68,7 +63,7 @@ void CheckWritableFolder(const FlagPath& out, const fs::path& folder) {
 
 void CheckNotAnInput(const FlagPath& out, const std::vector<FlagPath>& inputs) {
   for (const FlagPath& in : inputs) {
-    if (!in.path.empty() && SameFile(out.path, in.path)) {
+    if (!in.path.empty() && SamePath(out.path, in.path)) {
       throw ConfigError(out.flag + ": " + out.path + " is also the input " + in.flag + "; writing would replace it");
     }
   }
@@ -94,6 +89,12 @@ void RemoveStaleTemporaries(const fs::path& path) {
 }
 
 }  // namespace
+
+bool SamePath(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+  return Resolved(a) == Resolved(b);
+}
 
 void CheckOutputFile(const FlagPath& out, const std::vector<FlagPath>& inputs) {
   if (out.path.empty()) return;
@@ -123,17 +124,15 @@ OutputDir::OutputDir(const FlagPath& out, const std::vector<FlagPath>& inputs) :
                       " is a folder that fassmc did not write (it has no metrics.json), and it would be replaced "
                       "whole; give a new or an empty folder");
   }
-  // Write into the folder the path leads to (a symbolic link stays).
+  // Write into the folder the path leads to (a symbolic link stays). An
+  // earlier staging folder of this process is among the stale ones removed.
   CheckWritableFolder(out, resolved.parent_path());
   RemoveStaleTemporaries(resolved);
-  dir_ = resolved.string();
-  staging_ = TemporaryNameFor(dir_);
-  fs::remove_all(staging_, ec);
+  target_ = resolved.string();
+  staging_ = TemporaryNameFor(target_);
   if (!fs::create_directory(staging_, ec)) {
     throw ConfigError(out.flag + ": " + out.path + ": cannot create " + staging_ + " (" + ec.message() + ")");
   }
-  dir_ = out.path;
-  while (dir_.size() > 1 && dir_.back() == '/') dir_.pop_back();
 }
 
 OutputDir::~OutputDir() {
@@ -152,7 +151,7 @@ void OutputDir::Commit() {
   std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) { return a["path"] < b["path"]; });
   WriteFileAtomic(staging_ + "/" + kManifest, nlohmann::json{{"files", files}}.dump(2) + "\n");
 
-  const std::string target = Resolved(dir_).string();
+  const std::string& target = target_;
   std::error_code ec;
   if (fs::exists(target, ec)) {
     // Swap the two folders in one step; the old set then sits at the staging name.

@@ -15,6 +15,10 @@ struct FlagPath {
   std::string path;
 };
 
+// True when the two paths name one file (followed through links; for paths
+// that do not exist yet, the same resolved name).
+bool SamePath(const std::string& a, const std::string& b);
+
 // Before any work: a ConfigError ("--out: ...") unless `out` can be written
 // as a file: it is not a folder, its folder exists or can be created (it is
 // created now) and takes a new file, and it is none of `inputs`.
@@ -43,7 +47,9 @@ class OutputDir {
   void Commit();
 
  private:
-  std::string dir_, staging_;
+  std::string dir_;      // as given
+  std::string target_;   // where the set goes: dir_ with links followed
+  std::string staging_;
   bool committed_ = false;
 };
 

@@ -142,7 +142,8 @@ class RunFiles {
   static constexpr int kNX = Mech::kNumTask;
 
   RunFiles(const RunFileOptions& opt, const Controller<Mech>& controller)
-      : opt_(opt), metrics_(controller.WeightNormIndex()), jitter_rng_(opt.recording_options.seed),
+      : opt_(opt), robot_(!opt.recording.empty() && opt.recording_options.format == RecordingFormat::kRobot),
+        metrics_(controller.WeightNormIndex()), jitter_rng_(opt.recording_options.seed),
         noise_rng_(opt.recording_options.seed + 1), si_rng_(opt.recording_options.seed) {
     if (!opt.log.empty()) {
       log_ = std::make_unique<StreamedFile>(opt.log);
@@ -160,7 +161,7 @@ class RunFiles {
     metrics_.Add(s);
     if (log_) AddLogRow(s);
     if (recording_) {
-      if (opt_.recording_options.format == RecordingFormat::kRobot) {
+      if (robot_) {
         AddRobotRows(s, false);
       } else {
         AddSiRow(s);
@@ -168,13 +169,13 @@ class RunFiles {
       recording_->Flush();
     }
     if (figure_data_) AddFigureRow(s);
-    prev_ = s;
+    if (robot_) prev_ = s;  // only the logger's interpolation looks back
     ++num_;
   }
 
   // Writes what is left and closes the files; the run's metrics.
   TrackingMetrics Finish() {
-    if (recording_ && opt_.recording_options.format == RecordingFormat::kRobot && num_ >= 2) AddRobotRows(prev_, true);
+    if (robot_ && num_ >= 2) AddRobotRows(prev_, true);
     for (StreamedFile* f : {log_.get(), recording_.get(), figure_data_.get()}) {
       if (f) f->Close();
     }
@@ -317,6 +318,7 @@ class RunFiles {
   }
 
   RunFileOptions opt_;
+  bool robot_;  // the recording is a logger's file
   MetricsAccumulator<Mech> metrics_;
   std::unique_ptr<StreamedFile> log_, recording_, figure_data_;
   std::vector<double> row_;

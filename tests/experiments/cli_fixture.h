@@ -2,7 +2,9 @@
 // directory per test, and Run() giving the exit status, stderr and stdout.
 #pragma once
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,6 +13,9 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
+
+extern char** environ;
 
 namespace fassmc::testing {
 
@@ -54,6 +59,21 @@ class CliFixture : public ::testing::Test {
     return Path(name);
   }
   static std::string Quote(const std::string& s) { return "'" + s + "'"; }
+  // Starts fassmc with `args` in the background, its output discarded; the
+  // process id (-1 when it could not start), for a test to signal and wait for.
+  static pid_t Start(const std::vector<std::string>& args) {
+    std::vector<char*> argv{const_cast<char*>(FASSMC_BINARY)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+    pid_t pid = -1;
+    const int rc = posix_spawn(&pid, FASSMC_BINARY, &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    return rc == 0 ? pid : -1;
+  }
   // A file's bytes ("" when it cannot be read).
   static std::string Read(const std::string& path) {
     std::ifstream in(path, std::ios::binary);

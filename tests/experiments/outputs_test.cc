@@ -4,9 +4,7 @@
 // at any moment leaves the old set or the new one, never a mix, and no
 // temporary file.
 #include <gtest/gtest.h>
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -22,8 +20,6 @@
 #include <vector>
 
 #include "experiments/cli_fixture.h"
-
-extern char** environ;
 
 namespace {
 
@@ -41,17 +37,8 @@ class OutputsTest : public fassmc::testing::CliFixture {
   }
   // Runs fassmc with `args`, sends SIGTERM after `delay`; the wait status.
   static int RunAndTerminate(const std::vector<std::string>& args, std::chrono::milliseconds delay) {
-    std::vector<char*> argv{const_cast<char*>(FASSMC_BINARY)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-    pid_t pid = -1;
-    const int rc = posix_spawn(&pid, FASSMC_BINARY, &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) return -1;
+    const pid_t pid = Start(args);
+    if (pid < 0) return -1;
     std::this_thread::sleep_for(delay);
     ::kill(pid, SIGTERM);
     int st = 0;
@@ -73,7 +60,9 @@ class OutputsTest : public fassmc::testing::CliFixture {
       listed.push_back(f["path"]);
       const std::string p = dir + "/" + f["path"].get<std::string>();
       EXPECT_TRUE(fs::exists(p)) << p;
-      if (fs::exists(p)) EXPECT_EQ(fs::file_size(p), f["bytes"].get<std::uintmax_t>()) << p;
+      if (fs::exists(p)) {
+        EXPECT_EQ(fs::file_size(p), f["bytes"].get<std::uintmax_t>()) << p;
+      }
     }
     for (const auto& e : fs::recursive_directory_iterator(dir)) {
       if (e.is_regular_file() && e.path().filename() != "manifest.json") {
@@ -237,7 +226,9 @@ TEST_F(OutputsTest, SigtermDuringValidateLeavesAWholeSetAndNoTemporaries) {
     if (fs::exists(out)) {
       ExpectWhole(out);
       const json m = json::parse(Read(out + "/metrics.json"));
-      if (WIFEXITED(st) && WEXITSTATUS(st) == 130) EXPECT_TRUE(m["interrupted"].get<bool>());
+      if (WIFEXITED(st) && WEXITSTATUS(st) == 130) {
+        EXPECT_TRUE(m["interrupted"].get<bool>());
+      }
     }
   }
   EXPECT_GE(interrupted, 1);

@@ -146,13 +146,8 @@ TEST_F(TuningCliTest, AnInterruptedTuneStillWritesItsBestGains) {
     j["tuning"]["maxtime"] = 600;
   }, "long.json");
   const std::string out = (dir_ / "gains.json").string();
-  const pid_t pid = ::fork();
+  const pid_t pid = Start({"tune", "--config", cfg, "--out", out, "--quiet"});
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::execl(FASSMC_BINARY, FASSMC_BINARY, "tune", "--config", cfg.c_str(), "--out", out.c_str(), "--quiet",
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   ::kill(pid, SIGINT);
   int st = 0;
@@ -195,13 +190,8 @@ TEST_F(TuningCliTest, AKilledTuneResumesToTheSameGainSet) {
 
   // Killed once the checkpoint holds some evaluations (it is written every five).
   const std::string checkpoint = (dir_ / "part.checkpoint.json").string();
-  const pid_t pid = ::fork();
+  const pid_t pid = Start({"tune", "--config", cfg, "--out", part, "--quiet"});
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::execl(FASSMC_BINARY, FASSMC_BINARY, "tune", "--config", cfg.c_str(), "--out", part.c_str(), "--quiet",
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
   int recorded = 0;
   for (int k = 0; k < 12000 && recorded < 10; ++k) {  // up to 4 min: slow under the sanitizers
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
