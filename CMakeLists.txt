@@ -33,6 +33,12 @@ find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(CLI11 2 REQUIRED CONFIG)
 find_package(Ceres 2.1 QUIET REQUIRED CONFIG)
 find_package(NLopt 2.7 REQUIRED CONFIG)
+# MPI is optional, and on where it is found: a study then spreads its jobs
+# over the ranks of mpirun; without it, the same jobs run on local threads.
+option(FASSMC_WITH_MPI "distribute a study's jobs over MPI ranks when started by mpirun" ON)
+if(FASSMC_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
 
 # Version and commit, recorded in every run's outputs.
 execute_process(COMMAND git rev-parse --short=12 HEAD

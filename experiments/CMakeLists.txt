@@ -18,9 +18,24 @@ add_library(fassmc_experiments
   interrupt.cc
   io/identification_io.cc
   schema.cc
+  io/study_config.cc
+  front.cc
+  scheduler.cc
+  study.cc
 )
 target_include_directories(fassmc_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fassmc_experiments PUBLIC fassmc_core fassmc_tuning fassmc_identification nlohmann_json::nlohmann_json)
+
+# With MPI (the top level's FASSMC_WITH_MPI), a study's jobs go to the
+# ranks of mpirun; without, to local threads.
+if(MPI_CXX_FOUND)
+  target_sources(fassmc_experiments PRIVATE scheduler_mpi.cc)
+  target_link_libraries(fassmc_experiments PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(fassmc_experiments PRIVATE FASSMC_WITH_MPI=1)
+  message(STATUS "fassmc: MPI ${MPI_CXX_VERSION} found; a study runs on the ranks of mpirun")
+else()
+  message(STATUS "fassmc: built without MPI; a study runs on local threads")
+endif()
 
 add_executable(fassmc main.cc)
 target_link_libraries(fassmc PRIVATE fassmc_experiments CLI11::CLI11)

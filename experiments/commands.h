@@ -72,6 +72,29 @@ struct ValidateArgs {
 };
 int RunValidate(const ValidateArgs& args);
 
+struct StudyArgs {
+  std::string config;
+  std::string robot;
+  std::string out;             // the study folder
+  std::string shard;           // "K/N": the K-th share of the points; empty: all
+  std::string calibration;     // a calibration.json to reuse; empty: measured (when a budget is in seconds)
+  bool resume = false;         // continue the study in `out` from its records
+  int threads = 0;             // local workers (not under mpirun); 0: every core
+  bool figures = true;
+  bool quiet = false;
+};
+// Exit 130 when interrupted (the folder keeps every finished job; --resume continues).
+int RunStudy(const StudyArgs& args);
+
+struct MergeArgs {
+  std::vector<std::string> shards;  // study folders of one study file, one per shard
+  std::string out;
+  bool figures = true;
+  bool quiet = false;
+};
+// Exit 1 when points are still missing (front.json lists them).
+int RunMerge(const MergeArgs& args);
+
 struct DynamicsArgs {
   std::string robot;
   std::string in;
@@ -101,7 +124,7 @@ struct ExciteArgs {
 int RunExcite(const ExciteArgs& args);
 
 struct SchemaArgs {
-  std::string name;            // scenario, tuning, validation, identify, robot, gain-set, trajectory
+  std::string name;            // scenario, tuning, validation, study, identify, robot, gain-set, trajectory
   std::string out;             // empty: standard output
 };
 int RunSchema(const SchemaArgs& args);

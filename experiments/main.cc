@@ -105,6 +105,40 @@ int main(int argc, char** argv) {
   val_cmd->add_flag("--quiet", val.quiet, "print nothing but errors");
   val_cmd->add_option("--threads", val.threads, kThreadsHelp)->check(CLI::Range(0, kMaxThreads))->capture_default_str();
 
+  StudyArgs study;
+  CLI::App* study_cmd = app.add_subcommand(
+      "study",
+      "Pareto fronts of every controller of a study file: each tuned at every weight of a log-spaced grid "
+      "(multistarts, the best kept) under each budget, each tuned gain set validated; writes DIR/front.json, "
+      "DIR/summary.md, DIR/fronts.{png,svg}, DIR/scaling.json and DIR/gains/<controller>/<point>.json. Under "
+      "mpirun, the jobs are spread over the ranks. Ctrl-C keeps every finished job (continue with --resume)");
+  study_cmd->add_option("--config", study.config, "study JSON: a tuning file without `controller`, plus `study`")
+      ->required();
+  study_cmd->add_option("--out", study.out, "the study folder (new or empty; with --resume, the stopped study's)")
+      ->required();
+  study_cmd->add_option("--robot", study.robot, kRobotHelp);
+  study_cmd->add_flag("--resume", study.resume, "continue the study in --out: finished jobs are kept, the rest run");
+  study_cmd->add_option("--shard", study.shard,
+                        "K/N: run only the K-th of N shares of the points (job arrays); assemble with fassmc merge");
+  study_cmd->add_option("--calibration", study.calibration,
+                        "reuse this calibration.json (what one evaluation of each controller costs) instead of "
+                        "measuring it; every shard of a study needs the same one")
+      ->check(CLI::ExistingFile);
+  study_cmd->add_option("--threads", study.threads, "local workers, one job each (not under mpirun); 0: every core")
+      ->check(CLI::Range(0, kMaxThreads))
+      ->capture_default_str();
+  study_cmd->add_flag("--no-figures", [&](std::int64_t) { study.figures = false; }, "skip fronts.{png,svg}");
+  study_cmd->add_flag("--quiet", study.quiet, "print nothing but errors");
+
+  MergeArgs merge;
+  CLI::App* merge_cmd = app.add_subcommand(
+      "merge", "Assemble the shards of a study (fassmc study --shard K/N) into one study folder, with the front.json "
+               "one run of the whole study writes");
+  merge_cmd->add_option("shards", merge.shards, "the shards' study folders")->required();
+  merge_cmd->add_option("--out", merge.out, "the merged study folder (new or empty)")->required();
+  merge_cmd->add_flag("--no-figures", [&](std::int64_t) { merge.figures = false; }, "skip fronts.{png,svg}");
+  merge_cmd->add_flag("--quiet", merge.quiet, "print nothing but errors");
+
   DynamicsArgs dyn;
   CLI::App* dynamics = app.add_subcommand(
       "dynamics",
@@ -155,7 +189,7 @@ int main(int argc, char** argv) {
   SchemaArgs sch;
   CLI::App* schema = app.add_subcommand(
       "schema", "Print the JSON Schema (draft 2020-12) of a file kind, for editors and validators: scenario, tuning, "
-                "validation, identify, robot, gain-set or trajectory");
+                "validation, study, identify, robot, gain-set or trajectory");
   schema->add_option("name", sch.name, "the file kind")->required();
   schema->add_option("--out", sch.out, "write it to this file instead of standard output");
 
@@ -193,6 +227,8 @@ int main(int argc, char** argv) {
     if (*tune_cmd) return RunTune(tune);
     if (*grad_cmd) return RunGradcheck(grad);
     if (*val_cmd) return RunValidate(val);
+    if (*study_cmd) return RunStudy(study);
+    if (*merge_cmd) return RunMerge(merge);
     if (*dynamics) return RunDynamics(dyn);
     if (*identify) return RunIdentify(ident);
     if (*excite) return RunExcite(exc);

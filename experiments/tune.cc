@@ -13,6 +13,7 @@
 #include "io/run_output.h"
 #include "io/tuning_config.h"
 #include "metrics/metrics.h"
+#include "tune_run.h"
 #include "models/registry.h"
 #include "tuning/gradcheck.h"
 #include "tuning/problem.h"
@@ -49,12 +50,14 @@ double SecondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// One search of `job` and its gain set: tune's and every study tuning's.
 template <class Tag>
-int Tune(const TuningJob& job, const TuneArgs& args) {
+TuneRunResult RunTuningOf(const TuningJob& job, const TuneRunOptions& o) {
   using Mech = typename Tag::template Of<double>;
-  const tuning::TuningProblem<Tag> problem = MakeProblem<Tag>(job, args.threads);
+  const tuning::TuningProblem<Tag> problem = MakeProblem<Tag>(job, o.threads);
   const auto& tunables = problem.tunables();
-  const std::vector<double> x0 = tuning::StartVector(tunables);
+  const std::vector<double> start = tuning::StartVector(tunables);
+  const std::vector<double>& x0 = o.x0.empty() ? start : o.x0;
   std::vector<double> lower, upper;
   tuning::VectorBounds(tunables, &lower, &upper);
   const bool gradient = job.search.NeedsGradient();
@@ -72,67 +75,12 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
     if (!why.empty()) last_reason = why;
     return J;
   };
-  if (!args.quiet) {
-    const std::string how = gradient ? std::string(EnumName(job.gradient.method)) + " gradients" : "derivative-free";
-    std::fprintf(stderr, "fassmc tune: %s, %zu tunables, %zu scenarios, %s (%s), at most %d evaluations / %.0f s\n",
-                 job.base.controller.name(), tunables.size(), job.scenarios.size(), job.search.algorithm.c_str(),
-                 how.c_str(),
-                 job.search.maxeval, job.search.maxtime);
-  }
-  auto progress = [&](const tuning::SearchProgress& p) {
-    if (args.quiet) return;
-    const double left_eval = (job.search.maxeval - p.evaluation) / std::max(p.evaluations_per_second, 1e-9);
-    const double left = std::min(job.search.maxtime - p.elapsed, left_eval);
-    std::fprintf(stderr, "\r  evaluation %4d  cost %.6g  best %.6g  %.1f eval/s  at most %.0f s left   ", p.evaluation,
-                 p.cost, p.best_cost, p.evaluations_per_second, std::max(0.0, left));
-    std::fflush(stderr);
-  };
-  // The checkpoint: every evaluation so far, written atomically every few
-  // evaluations (and at the end), so that even a kill -9 loses little; with
-  // --resume, the recorded evaluations are replayed first.
-  TuneCheckpoint checkpoint = NewCheckpoint(job, tunables);
-  tuning::SearchReplay replay;
-  if (!args.resume.empty()) {
-    replay = ReadCheckpoint(args.resume, checkpoint);
-    if (!args.quiet) {
-      std::fprintf(stderr, "  resuming from %s: %zu evaluations replayed without running\n", args.resume.c_str(),
-                   replay.evaluations.size());
-    }
-  }
-  const std::string checkpoint_path = CheckpointPath(args.out);
-  auto last_write = std::chrono::steady_clock::now();
-  size_t written = 0;
-  auto write_checkpoint = [&] {
-    WriteFileAtomic(checkpoint_path, WriteFields(checkpoint).dump() + "\n");
-    written = checkpoint.evaluations.size();
-    last_write = std::chrono::steady_clock::now();
-  };
-  std::ofstream progress_file;
-  if (!args.progress.empty()) progress_file.open(args.progress, std::ios::trunc);
-  double best = std::numeric_limits<double>::infinity();
-  auto on_evaluation = [&](const tuning::Evaluation& e) {
-    checkpoint.evaluations.push_back({e.x, e.gradient, e.cost, e.elapsed});
-    best = std::min(best, e.cost);
-    if (progress_file.is_open()) {
-      const bool replayed = checkpoint.evaluations.size() <= replay.evaluations.size();
-      progress_file << nlohmann::json{{"evaluation", checkpoint.evaluations.size()}, {"cost", e.cost},
-                                      {"best_cost", best}, {"elapsed_s", e.elapsed}, {"replayed", replayed}}
-                           .dump()
-                    << std::endl;
-    }
-    if (checkpoint.evaluations.size() - written >= 5 || SecondsSince(last_write) >= 2.0) write_checkpoint();
-  };
-  // SIGINT / SIGTERM stop the search; the best gains so far are still written.
-  const tuning::SearchResult r = tuning::Search(objective, x0, lower, upper, job.search, InterruptFlag(), progress,
-                                                &replay, on_evaluation);
-  write_checkpoint();
-  if (r.replay_diverged) {
-    std::fprintf(stderr, "fassmc tune: warning: the search left the checkpoint's path after %d evaluations; "
-                         "it went on from there\n", r.replayed);
-  }
-  if (!args.quiet) std::fprintf(stderr, "\n");
+  const tuning::SearchResult r =
+      tuning::Search(objective, x0, lower, upper, job.search, o.interrupt, o.progress, o.replay, o.on_evaluation);
 
   // The gain set: the tuned controller, costs and metrics before and after, provenance.
+  const ControllerOptions from =
+      o.x0.empty() ? job.base.controller : tuning::WithValues(job.base.controller, tunables, problem.Values(x0));
   TuneOutcome outcome;
   outcome.tunables = tunables;
   outcome.best = problem.Values(r.x_best);
@@ -153,10 +101,78 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
         {{"name", job.scenarios[s].name},
          {"cost_before", J0[s]},
          {"cost_after", J1[s]},
-         {"metrics_before", ScenarioMetrics<Mech>(job.base.robot, job.base.controller, job.scenarios[s])},
+         {"metrics_before", ScenarioMetrics<Mech>(job.base.robot, from, job.scenarios[s])},
          {"metrics_after", ScenarioMetrics<Mech>(job.base.robot, outcome.tuned, job.scenarios[s])}});
   }
-  nlohmann::json g = GainSetToJson(job, outcome);
+  return {r, GainSetToJson(job, outcome)};
+}
+
+template <class Tag>
+int Tune(const TuningJob& job, const TuneArgs& args) {
+  const std::vector<tuning::Tunable> tunables = tuning::MakeTunables(job.base.controller, job.groups, job.bounds);
+  const bool gradient = job.search.NeedsGradient();
+  if (!args.quiet) {
+    const std::string how = gradient ? std::string(EnumName(job.gradient.method)) + " gradients" : "derivative-free";
+    std::fprintf(stderr, "fassmc tune: %s, %zu tunables, %zu scenarios, %s (%s), at most %d evaluations / %.0f s\n",
+                 job.base.controller.name(), tunables.size(), job.scenarios.size(), job.search.algorithm.c_str(),
+                 how.c_str(), job.search.maxeval, job.search.maxtime);
+  }
+  TuneRunOptions o;
+  o.threads = args.threads;
+  o.interrupt = InterruptFlag();  // SIGINT / SIGTERM stop the search; the best gains so far are still written
+  o.progress = [&](const tuning::SearchProgress& p) {
+    if (args.quiet) return;
+    const double left_eval = (job.search.maxeval - p.evaluation) / std::max(p.evaluations_per_second, 1e-9);
+    const double left = std::min(job.search.maxtime - p.elapsed, left_eval);
+    std::fprintf(stderr, "\r  evaluation %4d  cost %.6g  best %.6g  %.1f eval/s  at most %.0f s left   ", p.evaluation,
+                 p.cost, p.best_cost, p.evaluations_per_second, std::max(0.0, left));
+    std::fflush(stderr);
+  };
+  // The checkpoint: every evaluation so far, written atomically every few
+  // evaluations (and at the end), so that even a kill -9 loses little; with
+  // --resume, the recorded evaluations are replayed first.
+  TuneCheckpoint checkpoint = NewCheckpoint(job, tunables);
+  tuning::SearchReplay replay;
+  if (!args.resume.empty()) {
+    replay = ReadCheckpoint(args.resume, checkpoint);
+    if (!args.quiet) {
+      std::fprintf(stderr, "  resuming from %s: %zu evaluations replayed without running\n", args.resume.c_str(),
+                   replay.evaluations.size());
+    }
+  }
+  o.replay = &replay;
+  const std::string checkpoint_path = CheckpointPath(args.out);
+  auto last_write = std::chrono::steady_clock::now();
+  size_t written = 0;
+  auto write_checkpoint = [&] {
+    WriteFileAtomic(checkpoint_path, WriteFields(checkpoint).dump() + "\n");
+    written = checkpoint.evaluations.size();
+    last_write = std::chrono::steady_clock::now();
+  };
+  std::ofstream progress_file;
+  if (!args.progress.empty()) progress_file.open(args.progress, std::ios::trunc);
+  double best = std::numeric_limits<double>::infinity();
+  o.on_evaluation = [&](const tuning::Evaluation& e) {
+    checkpoint.evaluations.push_back({e.x, e.gradient, e.cost, e.elapsed});
+    best = std::min(best, e.cost);
+    if (progress_file.is_open()) {
+      const bool replayed = checkpoint.evaluations.size() <= replay.evaluations.size();
+      progress_file << nlohmann::json{{"evaluation", checkpoint.evaluations.size()}, {"cost", e.cost},
+                                      {"best_cost", best}, {"elapsed_s", e.elapsed}, {"replayed", replayed}}
+                           .dump()
+                    << std::endl;
+    }
+    if (checkpoint.evaluations.size() - written >= 5 || SecondsSince(last_write) >= 2.0) write_checkpoint();
+  };
+  TuneRunResult run = RunTuningOf<Tag>(job, o);
+  const tuning::SearchResult& r = run.search;
+  write_checkpoint();
+  if (r.replay_diverged) {
+    std::fprintf(stderr, "fassmc tune: warning: the search left the checkpoint's path after %d evaluations; "
+                         "it went on from there\n", r.replayed);
+  }
+  if (!args.quiet) std::fprintf(stderr, "\n");
+  nlohmann::json& g = run.gain_set;
   if (!args.resume.empty()) {
     g["provenance"]["resumed_from"] = args.resume;
     g["provenance"]["replayed_evaluations"] = r.replayed;
@@ -238,6 +254,39 @@ int Gradcheck(const TuningJob& job, const GradcheckArgs& args) {
 }
 
 }  // namespace
+
+TuneRunResult RunTuning(const TuningJob& job, const TuneRunOptions& options) {
+  TuneRunResult r;
+  DispatchMechanism(job.base.robot.type, [&](auto tag) { r = RunTuningOf<decltype(tag)>(job, options); });
+  return r;
+}
+
+void SearchBounds(const TuningJob& job, std::vector<double>* lower, std::vector<double>* upper,
+                  std::vector<double>* start) {
+  const std::vector<tuning::Tunable> tunables = tuning::MakeTunables(job.base.controller, job.groups, job.bounds);
+  tuning::VectorBounds(tunables, lower, upper);
+  *start = tuning::StartVector(tunables);
+}
+
+double TimeEvaluation(const TuningJob& job, int repeats) {
+  double best = std::numeric_limits<double>::infinity();
+  DispatchMechanism(job.base.robot.type, [&](auto tag) {
+    const auto problem = MakeProblem<decltype(tag)>(job, 1);
+    const std::vector<double> x = tuning::StartVector(problem.tunables());
+    std::vector<double> grad;
+    std::string why;
+    for (int k = 0; k < std::max(1, repeats); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      if (job.search.NeedsGradient()) {
+        problem.CostAndGradient(x, &grad, &why);
+      } else {
+        problem.Cost(x, &why);
+      }
+      best = std::min(best, SecondsSince(t0));
+    }
+  });
+  return best;
+}
 
 int RunTune(const TuneArgs& args) {
   const TuningJob job = ReadTuningJob(args.config, args.robot);

@@ -11,6 +11,7 @@
 #include "comparison.h"
 #include "interrupt.h"
 #include "io/tuning_config.h"
+#include "validation.h"
 
 namespace fassmc {
 namespace {
@@ -27,21 +28,26 @@ double Percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
 }
 
+// One run for its metrics alone, accumulated as it goes (no sample kept).
+template <class Mech>
+SimStatus RunForMetrics(const ActiveJointModel<Mech>& plant, const Scenario& sc, const ActiveJointModel<Mech>& model,
+                        const ControllerOptions& c, TrackingMetrics* metrics, std::string* message = nullptr) {
+  auto ctrl = MakeController<Mech>(c, model);
+  MetricsAccumulator<Mech> acc(ctrl->WeightNormIndex());
+  SimOptions sim = sc.sim;
+  sim.keep_samples = false;
+  const auto run = Simulate<Mech>(plant, sc.plant, model, ctrl.get(), sc.trajectory, sim,
+                                  [&](const SimSample<Mech>& s) { acc.Add(s); });
+  if (run.ok()) *metrics = acc.Result();
+  if (message) *message = run.message;
+  return run.status;
+}
+
 template <class Mech>
 std::vector<MonteCarloStats> MonteCarlo(const Scenario& base, const std::vector<ControllerSetup>& controllers,
                                         const MonteCarloOptions& mc, int threads) {
   // The perturbed plants, drawn once and shared by every controller.
-  std::mt19937_64 rng(mc.seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<RobotParams<double>> plants;
-  const RobotParams<double> nominal = MakePlantParams(base.robot, base.plant);
-  for (int i = 0; i < mc.samples; ++i) {
-    RobotParams<double> p = nominal;
-    for (double* m : {&p.m1, &p.m2, &p.m_p}) *m *= 1 + mc.mass_spread * u(rng);
-    for (double* I : {&p.I1, &p.I2, &p.I_p}) *I *= 1 + mc.inertia_spread * u(rng);
-    for (double* f : {&p.b_v, &p.f_c}) *f *= 1 + mc.friction_spread * u(rng);
-    plants.push_back(p);
-  }
+  const std::vector<RobotParams<double>> plants = DrawPlants(base, mc);
   // Each controller keeps its own model; only the plant is drawn.
   std::vector<ActiveJointModel<Mech>> models;
   models.reserve(controllers.size());
@@ -53,16 +59,8 @@ std::vector<MonteCarloStats> MonteCarlo(const Scenario& base, const std::vector<
   ParallelFor(mc.samples * nc, threads, [&](int job) {
     const int i = job / nc, c = job % nc;
     const ActiveJointModel<Mech> plant(plants[i]);
-    auto ctrl = MakeController<Mech>(controllers[c].controller, models[c]);
     if (Interrupted()) return;
-    // Only the metrics are wanted: accumulated as the run goes, no sample kept.
-    MetricsAccumulator<Mech> acc(ctrl->WeightNormIndex());
-    SimOptions sim = base.sim;
-    sim.keep_samples = false;
-    const auto run = Simulate<Mech>(plant, base.plant, models[c], ctrl.get(), base.trajectory, sim,
-                              [&](const SimSample<Mech>& s) { acc.Add(s); });
-    status[job] = run.status;
-    if (run.ok()) metrics[job] = acc.Result();
+    status[job] = RunForMetrics<Mech>(plant, base, models[c], controllers[c].controller, &metrics[job]);
   });
   std::vector<MonteCarloStats> stats(controllers.size());
   for (int job = 0; job < mc.samples * nc; ++job) {
@@ -183,7 +181,52 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
   return status;
 }
 
+template <class Mech>
+std::vector<JudgedRun> Judge(const ValidationJob& job, const ControllerSetup& controller, int threads,
+                             const std::atomic<bool>* interrupt) {
+  const Scenario& first = job.scenarios.front().second;
+  const std::vector<RobotParams<double>> plants = DrawPlants(first, job.monte_carlo);
+  const ActiveJointModel<Mech> model(controller.model);
+  const int ns = static_cast<int>(job.scenarios.size());
+  std::vector<JudgedRun> runs(ns + plants.size());
+  for (int k = 0; k < ns; ++k) runs[k].name = job.scenarios[k].first;
+  for (size_t i = 0; i < plants.size(); ++i) runs[ns + i].name = "monte_carlo/" + std::to_string(i + 1);
+  for (JudgedRun& r : runs) r.status = SimStatus::kInterrupted;
+  ParallelFor(static_cast<int>(runs.size()), threads, [&](int k) {
+    if (interrupt && interrupt->load()) return;
+    Scenario sc = k < ns ? job.scenarios[k].second : first;
+    sc.sim.stop = interrupt;
+    const ActiveJointModel<Mech> plant(k < ns ? MakePlantParams(sc.robot, sc.plant) : plants[k - ns]);
+    runs[k].status = RunForMetrics<Mech>(plant, sc, model, controller.controller, &runs[k].metrics, &runs[k].message);
+  });
+  return runs;
+}
+
 }  // namespace
+
+std::vector<RobotParams<double>> DrawPlants(const Scenario& base, const MonteCarloOptions& mc) {
+  std::mt19937_64 rng(mc.seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<RobotParams<double>> plants;
+  const RobotParams<double> nominal = MakePlantParams(base.robot, base.plant);
+  for (int i = 0; i < mc.samples; ++i) {
+    RobotParams<double> p = nominal;
+    for (double* m : {&p.m1, &p.m2, &p.m_p}) *m *= 1 + mc.mass_spread * u(rng);
+    for (double* I : {&p.I1, &p.I2, &p.I_p}) *I *= 1 + mc.inertia_spread * u(rng);
+    for (double* f : {&p.b_v, &p.f_c}) *f *= 1 + mc.friction_spread * u(rng);
+    plants.push_back(p);
+  }
+  return plants;
+}
+
+std::vector<JudgedRun> JudgeController(const ValidationJob& job, const ControllerSetup& controller, int threads,
+                                       const std::atomic<bool>* interrupt) {
+  std::vector<JudgedRun> runs;
+  DispatchMechanism(job.base.robot.type, [&](auto tag) {
+    runs = Judge<typename decltype(tag)::template Of<double>>(job, controller, threads, interrupt);
+  });
+  return runs;
+}
 
 int RunValidate(const ValidateArgs& args) {
   const ValidationJob job = ReadValidationJob(args.config, args.robot);

@@ -35,7 +35,7 @@ flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined,fuzzer-no-lin
 mkdir -p "$build"
 echo "fuzz: configuring $build (clang, libFuzzer, ASan + UBSan)"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_CXX_FLAGS="$flags" -DFASSMC_BUILD_FUZZERS=ON -DFASSMC_BUILD_TESTS=OFF -DFASSMC_BUILD_BENCHMARKS=OFF \
+  -DCMAKE_CXX_FLAGS="$flags" -DFASSMC_BUILD_FUZZERS=ON -DFASSMC_WITH_MPI=OFF -DFASSMC_BUILD_TESTS=OFF -DFASSMC_BUILD_BENCHMARKS=OFF \
   >"$build/configure.log" 2>&1 || { cat "$build/configure.log" >&2; exit 1; }
 cmake --build "$build" -j "$jobs" --target "${targets[@]/#/fuzz_}"
 fi

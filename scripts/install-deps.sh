@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libsundials-dev libceres-dev libnlopt-cxx-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
   gnuplot-nox python3 python3-jsonschema
+  libopenmpi-dev openmpi-bin
   "$@"
 )
 

@@ -10,7 +10,10 @@ jobs=${FASSMC_JOBS:-$(nproc)}
 "$root/scripts/install-deps.sh"
 mkdir -p "$build"
 echo "sanitize: configuring $build (ASan + UBSan)"
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DFASSMC_SANITIZE=ON -DFASSMC_BUILD_BENCHMARKS=OFF \
+# Without MPI: Open MPI's own allocations would be reported as leaks. The
+# study's scheduler runs here on local threads; its MPI path is tested by the
+# normal build (mpirun -n 2).
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DFASSMC_SANITIZE=ON -DFASSMC_WITH_MPI=OFF -DFASSMC_BUILD_BENCHMARKS=OFF \
   >"$build/configure.log" 2>&1 || {
   cat "$build/configure.log" >&2
   exit 1

@@ -70,6 +70,12 @@ fassmc_add_cli_test(identify_cli_test experiments/identify_cli_test.cc)
 fassmc_add_cli_test(hardening_test experiments/hardening_test.cc)
 fassmc_add_cli_test(robot_log_test experiments/robot_log_test.cc)
 fassmc_add_cli_test(outputs_test experiments/outputs_test.cc)
+fassmc_add_test(front_test experiments/front_test.cc)
+target_link_libraries(front_test PRIVATE fassmc_experiments)
+fassmc_add_cli_test(study_test experiments/study_test.cc)
+if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(study_test PRIVATE FASSMC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 target_link_libraries(robot_log_test PRIVATE fassmc_experiments fassmc_identification)
 
 # Every shipped config, and every file fassmc writes for another command,

@@ -1,6 +1,7 @@
 #include "io/schema.h"
 
 #include "io/identification_io.h"
+#include "io/study_config.h"
 #include "io/tuning_config.h"
 #include "models/registry.h"
 
@@ -114,6 +115,30 @@ nlohmann::json SchemaOfKind(const std::string& name) {
     }
     return s;
   }
+  if (name == "study") {
+    // The tuning section without what the study sets itself, and the
+    // controllers keyed by type, each with its gains and its algorithm.
+    nlohmann::json tuning = SchemaOf(TuningSection());
+    for (const char* key : {"algorithm", "local_algorithm", "maxeval", "maxtime", "seed"}) tuning["properties"].erase(key);
+    nlohmann::json study = SchemaOf(StudySection());
+    nlohmann::json controllers = {{"type", "object"}, {"additionalProperties", false}, {"minProperties", 1},
+                                  {"description", "the controllers to compare, by type: starting gains and algorithm"}};
+    const nlohmann::json algorithm = SchemaOf(TuningSection())["properties"]["algorithm"];
+    for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) {
+      if (kind == ControllerKind::kComputedTorque) continue;
+      nlohmann::json c = VariantSchema(ControllerOptions(), kind, false);
+      c["properties"]["algorithm"] = algorithm;
+      c["properties"]["local_algorithm"] = SchemaOf(TuningSection())["properties"]["local_algorithm"];
+      controllers["properties"][name] = c;
+    }
+    study["properties"]["controllers"] = controllers;
+    study["required"] = {"controllers"};
+    nlohmann::json s = ScenarioSchema("fassmc trade-off study", "study", study);
+    s["properties"]["tuning"] = tuning;
+    s["required"].push_back("tuning");
+    for (const char* key : {"controller", "controllers", "validation"}) s["properties"].erase(key);
+    return s;
+  }
   if (name == "identify") {
     nlohmann::json s = SchemaOf(identification::IdentifyOptions());
     s["properties"]["description"] = {{"type", "string"}};
@@ -135,7 +160,7 @@ nlohmann::json SchemaOfKind(const std::string& name) {
 }  // namespace
 
 const std::vector<std::string>& SchemaNames() {
-  static const std::vector<std::string> names{"scenario", "tuning", "validation", "identify",
+  static const std::vector<std::string> names{"scenario", "tuning", "validation", "study", "identify",
                                               "robot", "gain-set", "trajectory"};
   return names;
 }

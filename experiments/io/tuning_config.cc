@@ -30,7 +30,11 @@ std::vector<std::pair<std::string, Scenario>> Variants(const Scenario& base, con
 }  // namespace
 
 TuningJob ReadTuningJob(const std::string& path, const std::string& robot_file) {
-  const JsonFile file = ReadJsonFile(path);
+  return ReadTuningJob(ReadJsonFile(path), robot_file);
+}
+
+TuningJob ReadTuningJob(const JsonFile& file, const std::string& robot_file) {
+  const std::string& path = file.path;
   if (!file.json.is_object()) throw ConfigError(path, "", "expected a JSON object");
   if (!file.json.contains("tuning")) throw ConfigError(path, "tuning", "expected the tuning settings (tunables, cost, algorithm, ...)");
   const std::optional<RobotOverride> robot = ReadRobotOverride(robot_file);
@@ -73,7 +77,11 @@ TuningJob ReadTuningJob(const std::string& path, const std::string& robot_file) 
 }
 
 ValidationJob ReadValidationJob(const std::string& path, const std::string& robot_file) {
-  const JsonFile file = ReadJsonFile(path);
+  return ReadValidationJob(ReadJsonFile(path), robot_file);
+}
+
+ValidationJob ReadValidationJob(const JsonFile& file, const std::string& robot_file) {
+  const std::string& path = file.path;
   if (!file.json.is_object()) throw ConfigError(path, "", "expected a JSON object");
   const std::optional<RobotOverride> robot = ReadRobotOverride(robot_file);
   ValidationJob job;

@@ -69,6 +69,8 @@ struct TuningJob {
 // algorithm asked of smc, ...). A non-empty `robot_file` (--robot) replaces
 // the file's robot before the base and the scenarios' plants are derived.
 TuningJob ReadTuningJob(const std::string& path, const std::string& robot_file = "");
+// The same of a file already read (a study's derived tuning files).
+TuningJob ReadTuningJob(const JsonFile& file, const std::string& robot_file = "");
 
 // A seeded Monte Carlo over the plant's parameters.
 struct MonteCarloOptions {
@@ -108,6 +110,7 @@ struct ValidationJob {
 };
 
 ValidationJob ReadValidationJob(const std::string& path, const std::string& robot_file = "");
+ValidationJob ReadValidationJob(const JsonFile& file, const std::string& robot_file = "");
 
 // A gain set: the controller it holds, the robot it is for and, when it has
 // `model`, the full robot the controller was tuned on (its model).

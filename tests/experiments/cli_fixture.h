@@ -36,9 +36,11 @@ class CliFixture : public ::testing::Test {
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
-  Outcome Run(const std::string& args) {
+  Outcome Run(const std::string& args) { return RunShell(std::string("'") + FASSMC_BINARY + "' " + args); }
+  // A shell command line (mpirun starting fassmc, say), its stdout and stderr captured.
+  Outcome RunShell(const std::string& command) {
     const std::string err = (dir_ / "stderr.txt").string();
-    const std::string cmd = std::string("'") + FASSMC_BINARY + "' " + args + " 2>'" + err + "'";
+    const std::string cmd = command + " 2>'" + err + "'";
     FILE* pipe = ::popen(cmd.c_str(), "r");
     std::string out;
     char buf[4096];

@@ -19,7 +19,7 @@ from jsonschema import Draft202012Validator
 fassmc, source, work = sys.argv[1], sys.argv[2], sys.argv[3]
 os.makedirs(work, exist_ok=True)
 
-KINDS = ["scenario", "tuning", "validation", "identify", "robot", "gain-set", "trajectory"]
+KINDS = ["scenario", "tuning", "validation", "study", "identify", "robot", "gain-set", "trajectory"]
 # Each shipped config and the kind of file it is.
 SHIPPED = {
     "experiments/paper/paper.json": "scenario",
@@ -40,6 +40,8 @@ SHIPPED = {
     "experiments/tuning/fassmc.json": "tuning",
     "experiments/tuning/validate.json": "validation",
     "tests/regression/smc_bl_short.json": "tuning",
+    "experiments/study/default.json": "study",
+    "tests/regression/study_short.json": "study",
 }
 
 passed, failed = 0, 0

@@ -1,0 +1,187 @@
+#include "io/study_config.h"
+
+#include <cmath>
+
+#include "io/files.h"
+#include "io/sha256.h"
+
+namespace fassmc {
+namespace {
+
+// A ConfigError of the derived tuning or validation file, moved to where the
+// user wrote the key: `from`... becomes `to`... (whole-line errors pass).
+template <class F>
+auto Relocated(const std::string& from, const std::string& to, F&& f) {
+  try {
+    return f();
+  } catch (const ConfigError& e) {
+    if (e.path().empty() || e.path().compare(0, from.size(), from) != 0) throw;
+    throw ConfigError(e.file(), to + e.path().substr(from.size()), e.message());
+  }
+}
+
+// What the study sets itself, and so a study file must leave out.
+void RejectStudyOwnKeys(const JsonFile& f, const std::string& weight) {
+  const nlohmann::json& j = f.json;
+  for (const char* key : {"controller", "controllers"}) {
+    if (j.contains(key)) throw ConfigError(f.path, key, "a study's controllers are given in study.controllers");
+  }
+  if (!j.contains("tuning") || !j.at("tuning").is_object()) {
+    throw ConfigError(f.path, "tuning", "expected the tuning settings (tunables, cost, scenarios, ...)");
+  }
+  const nlohmann::json& t = j.at("tuning");
+  const std::pair<const char*, const char*> own[] = {
+      {"algorithm", "is chosen per controller (study.controllers.NAME.algorithm)"},
+      {"local_algorithm", "is chosen per controller (study.controllers.NAME.local_algorithm)"},
+      {"maxeval", "is set by study.budgets"},
+      {"maxtime", "is set by study.budgets"},
+      {"seed", "is set by study.seed"}};
+  for (const auto& [key, why] : own) {
+    if (t.contains(key)) throw ConfigError(f.path, std::string("tuning.") + key, std::string("in a study it ") + why + "; leave it out");
+  }
+  if (t.contains("cost") && t.at("cost").is_object() && t.at("cost").contains(weight)) {
+    throw ConfigError(f.path, "tuning.cost." + weight, "is swept by study.sweep; leave it out");
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string>& StudySweep::SweptWeights() {
+  static const std::vector<std::string> names{"weight_chattering", "weight_energy"};
+  return names;
+}
+
+bool Study::NeedsCalibration() const {
+  for (const StudyBudget& b : budgets) {
+    if (b.seconds > 0) return true;
+  }
+  return false;
+}
+
+int Study::ControllerIndex(const std::string& name) const {
+  for (size_t i = 0; i < controllers.size(); ++i) {
+    if (controllers[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+int Study::BudgetIndex(const std::string& name) const {
+  for (size_t i = 0; i < budgets.size(); ++i) {
+    if (budgets[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+Study ReadStudy(const std::string& path, const std::string& robot_file) {
+  const JsonFile file = ReadJsonFile(path);
+  if (!file.json.is_object()) throw ConfigError(path, "", "expected a JSON object");
+  if (!file.json.contains("study")) {
+    throw ConfigError(path, "study", "expected the study settings (controllers, sweep, starts, budgets, validation)");
+  }
+  Study s;
+  s.file = path;
+  s.text = file.text;
+  s.robot_file = robot_file;
+  s.sha256 = Sha256Hex(robot_file.empty() ? file.text : file.text + ReadJsonFile(robot_file).text);
+
+  JsonReader st(file.json.at("study"), path, "study");
+  StudySection section;
+  section.Serialize(&st);
+  st.Accept("controllers");
+  st.Finish();
+  st.Checked("", [&] { CheckFields(&section, FieldContext{}); });
+  const StudySweep& sw = section.sweep;
+  if (sw.to < sw.from) st.Fail("sweep.to", "expected at least sweep.from (" + FormatExact(sw.from) + ")");
+  if (sw.points == 1 && sw.to != sw.from) st.Fail("sweep.points", "one point needs sweep.from equal to sweep.to; give 2 or more");
+  if (sw.points > 1 && sw.to == sw.from) st.Fail("sweep.to", "equals sweep.from: a grid of " + std::to_string(sw.points) + " equal weights");
+  s.sweep = sw;
+  for (int k = 0; k < sw.points; ++k) {
+    const double f = sw.points == 1 ? 0.0 : static_cast<double>(k) / (sw.points - 1);
+    s.weights.push_back(k == sw.points - 1 ? sw.to : sw.from * std::pow(sw.to / sw.from, f));
+  }
+  s.starts = section.starts;
+  s.seed = section.seed;
+  s.budgets = section.budgets;
+  if (s.budgets.empty()) s.budgets = {{"evaluations", 30, 0.0}, {"time", 0, 5.0}};
+  for (size_t b = 0; b < s.budgets.size(); ++b) {
+    const StudyBudget& bu = s.budgets[b];
+    const std::string at = "budgets[" + std::to_string(b) + "]";
+    const std::string why = FolderNameProblem(bu.name);
+    if (!why.empty()) st.Fail(at + ".name", why);
+    if (bu.name.find('-') != std::string::npos) st.Fail(at + ".name", "may not hold '-' (it separates a point's budget from its number)");
+    if (s.BudgetIndex(bu.name) != static_cast<int>(b)) st.Fail(at + ".name", "\"" + bu.name + "\" names an earlier budget too");
+    if (bu.evaluations == 0 && bu.seconds == 0) {
+      st.Fail(at, "a budget of 0: give evaluations, seconds or both (the tuning stops at the first reached)");
+    }
+  }
+
+  // The controllers, in the table's order; each a tuning job of the file
+  // with that controller.
+  RejectStudyOwnKeys(file, sw.weight);
+  if (!file.json.at("study").contains("controllers")) st.Fail("controllers", "expected the controllers to compare");
+  JsonReader all = st.Child("controllers");
+  if (!all.json().is_object()) all.Fail("", "expected an object keyed by controller type (smc, smc_bl, sync_smc, fassmc)");
+  for (const auto& [key, value] : all.json().items()) {
+    bool known = false;
+    for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) known = known || key == name;
+    if (!known) all.Fail(key, "unknown controller (expected smc, smc_bl, sync_smc or fassmc)");
+    if (!value.is_object()) all.Fail(key, "expected an object: the starting gains (and optionally algorithm)");
+  }
+  for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) {
+    if (!all.Has(name)) continue;
+    const std::string at = "study.controllers." + std::string(name);
+    if (kind == ControllerKind::kComputedTorque) {
+      throw ConfigError(path, at, "computed_torque has no tunable gains, so no weight of the cost can move it");
+    }
+    nlohmann::json entry = all.json().at(name);
+    if (entry.contains("type") && entry.at("type") != name) {
+      throw ConfigError(path, at + ".type", std::string("must be \"") + name + "\" here, or left out");
+    }
+    entry["type"] = name;
+    nlohmann::json derived = file.json;
+    derived.erase("study");
+    nlohmann::json& tuning = derived["tuning"];
+    for (const char* key : {"algorithm", "local_algorithm"}) {
+      if (entry.contains(key)) {
+        tuning[key] = entry.at(key);
+        entry.erase(key);
+      }
+    }
+    derived["controller"] = entry;
+    JsonFile one{path, file.text, derived};
+    StudyController c;
+    c.name = name;
+    c.job = Relocated("controller", at, [&] {
+      return Relocated("tuning.algorithm", at + ".algorithm", [&] {
+        return Relocated("tuning.local_algorithm", at + ".local_algorithm", [&] { return ReadTuningJob(one, robot_file); });
+      });
+    });
+    s.controllers.push_back(std::move(c));
+  }
+  if (s.controllers.empty()) all.Fail("", "expected at least one controller");
+
+  // The validation: the file's scenario with study.validation as its `validation`.
+  nlohmann::json derived = file.json;
+  derived.erase("study");
+  derived.erase("tuning");
+  if (file.json.at("study").contains("validation")) derived["validation"] = file.json.at("study").at("validation");
+  s.validation = Relocated("validation", "study.validation",
+                           [&] { return ReadValidationJob(JsonFile{path, file.text, derived}, robot_file); });
+  return s;
+}
+
+TuningJob PointJob(const Study& study, int controller, int weight, int evaluations) {
+  TuningJob job = study.controllers[controller].job;
+  const double w = study.weights[weight];
+  if (study.sweep.weight == "weight_chattering") {
+    job.cost.weight_chattering = w;
+  } else {
+    job.cost.weight_energy = w;
+  }
+  job.search.maxeval = evaluations;
+  job.search.maxtime = 1e9;  // never reached: the budget is the evaluations
+  job.search.seed = study.seed;
+  return job;
+}
+
+}  // namespace fassmc
