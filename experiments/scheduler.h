@@ -52,6 +52,11 @@ class Cluster {
   virtual const char* kind() const { return "threads"; }
   // The coordinator's *s, on every process.
   virtual void Broadcast(std::string* /*s*/) {}
+  // Before the jobs: the coordinator's word whether any will come (false: its
+  // input was bad, and every process ends), which the other ranks wait for.
+  // After Start(true) the coordinator calls Run once; should it throw
+  // first, the cluster's end releases the waiting ranks.
+  virtual bool Start(bool go) { return go; }
   // Every job of `g` not done. On the coordinator it returns when all have
   // finished, or (interrupt set) when the running ones have stopped, with
   // `threads` local threads working (<= 0: every core; under MPI, one per

@@ -64,7 +64,12 @@ class MpiCluster : public Cluster {
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
   }
   ~MpiCluster() override {
-    // Ranks still busy (an interrupt, a rank lost) would hang MPI_Finalize.
+    // Ranks told to serve and never given a job (the coordinator failed
+    // before Run) are idle: told to stop, they end. Ranks still busy (an
+    // interrupt, a rank lost) would hang MPI_Finalize.
+    if (rank_ == 0 && serving_ && clean_) {
+      for (int r = 1; r < size_; ++r) Send("", r, kTagStop);
+    }
     if (clean_) {
       MPI_Finalize();
     } else {
@@ -75,11 +80,20 @@ class MpiCluster : public Cluster {
   int size() const override { return size_; }
   const char* kind() const override { return "mpi"; }
 
+  // Non-blocking and polled on every rank, so that a rank waiting for the
+  // coordinator sleeps instead of spinning on a core the work needs.
   void Broadcast(std::string* s) override {
     long long n = static_cast<long long>(s->size());
-    MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+    Wait([&](MPI_Request* r) { MPI_Ibcast(&n, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD, r); });
     s->resize(static_cast<size_t>(n));
-    MPI_Bcast(s->data(), static_cast<int>(n), MPI_CHAR, 0, MPI_COMM_WORLD);
+    Wait([&](MPI_Request* r) { MPI_Ibcast(s->data(), static_cast<int>(n), MPI_CHAR, 0, MPI_COMM_WORLD, r); });
+  }
+
+  bool Start(bool go) override {
+    std::string word = go ? "go" : "stop";
+    Broadcast(&word);
+    serving_ = rank_ == 0 && word == "go";
+    return word == "go";
   }
 
   void Abort(int status) override { MPI_Abort(MPI_COMM_WORLD, status); }
@@ -95,7 +109,10 @@ class MpiCluster : public Cluster {
     JobsOutcome out;
     for (;;) {
       MPI_Status status;
-      MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
+      int flag = 0;
+      while (MPI_Iprobe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status), !flag) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
       const std::string request = Receive(status);
       if (status.MPI_TAG == kTagStop) break;
       const auto t0 = std::chrono::steady_clock::now();
@@ -218,14 +235,25 @@ class MpiCluster : public Cluster {
     for (int r = 1; r < size_; ++r) {
       if (busy[r] < 0) Send("", r, kTagStop);
     }
+    serving_ = false;
     if (!first_error.empty()) throw std::runtime_error(first_error);
     out.interrupted = interrupt && interrupt->load();
     out.unfinished = n - out.finished;
     return out;
   }
 
+  // Starts a non-blocking call and sleeps until it completes.
+  template <class Start>
+  static void Wait(Start&& start) {
+    MPI_Request r;
+    start(&r);
+    int done = 0;
+    while (MPI_Test(&r, &done, MPI_STATUS_IGNORE), !done) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+
   int rank_ = 0, size_ = 1;
   bool clean_ = true;
+  bool serving_ = false;  // rank 0: the other ranks wait for jobs or a stop
 };
 
 }  // namespace

@@ -605,9 +605,7 @@ int RunStudy(const StudyArgs& args) {
   Plan plan = MakePlan(s, shard);
   if (!cluster->coordinator()) {
     // A worker rank: wait for the coordinator's word, then serve jobs.
-    std::string go;
-    cluster->Broadcast(&go);
-    if (go != "go") return 0;
+    if (!cluster->Start(false)) return 0;
     JobHooks hooks;
     hooks.run = [&](const std::string& request) {
       const json r = RunJob(s, json::parse(request), InterruptFlag());
@@ -649,8 +647,7 @@ int RunStudy(const StudyArgs& args) {
       cal = ReadCalibration(dir + "/calibration.json", s);
     }
   } catch (...) {
-    std::string stop = "stop";
-    cluster->Broadcast(&stop);
+    cluster->Start(false);
     throw;
   }
   MakeDirectories(dir + "/input");
@@ -676,8 +673,7 @@ int RunStudy(const StudyArgs& args) {
                  shard.n > 1 ? (" (shard " + args.shard + ")").c_str() : "", to_run, workers,
                  cluster->size() > 1 ? "MPI ranks" : "threads");
   }
-  std::string go = "go";
-  cluster->Broadcast(&go);
+  cluster->Start(true);
 
   JobHooks hooks;
   hooks.request = [&](int job) { return Request(s, cal, plan, rec, job).dump(); };

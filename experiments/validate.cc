@@ -3,6 +3,7 @@
 // parameters; metrics, a summary table and the comparison's figures.
 #include <algorithm>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <sstream>
 
@@ -11,6 +12,7 @@
 #include "comparison.h"
 #include "interrupt.h"
 #include "io/tuning_config.h"
+#include "scheduler.h"
 #include "validation.h"
 
 namespace fassmc {
@@ -43,25 +45,61 @@ SimStatus RunForMetrics(const ActiveJointModel<Mech>& plant, const Scenario& sc,
   return run.status;
 }
 
+// The Monte Carlo's runs, one job per plant and controller, built alike on
+// every process so that any of them (a thread, an MPI rank) can run any job.
 template <class Mech>
-std::vector<MonteCarloStats> MonteCarlo(const Scenario& base, const std::vector<ControllerSetup>& controllers,
-                                        const MonteCarloOptions& mc, int threads) {
-  // The perturbed plants, drawn once and shared by every controller.
-  const std::vector<RobotParams<double>> plants = DrawPlants(base, mc);
-  // Each controller keeps its own model; only the plant is drawn.
-  std::vector<ActiveJointModel<Mech>> models;
-  models.reserve(controllers.size());
-  for (const ControllerSetup& c : controllers) models.emplace_back(c.model);
-  // One job per plant and controller, each writing its own slot; gathered in plant order.
+class MonteCarloJobs {
+ public:
+  MonteCarloJobs(const Scenario& base, const std::vector<ControllerSetup>& controllers, const MonteCarloOptions& mc)
+      : base_(base), controllers_(controllers), plants_(DrawPlants(base, mc)) {
+    // Each controller keeps its own model; only the plant is drawn.
+    models_.reserve(controllers.size());
+    for (const ControllerSetup& c : controllers) models_.emplace_back(c.model);
+  }
+  JobGraph Graph() const {
+    const int n = static_cast<int>(plants_.size() * controllers_.size());
+    return {std::vector<std::vector<int>>(n), std::vector<int>(n, 0), std::vector<bool>(n, false)};
+  }
+  // Job k: plant k / controllers, controller k % controllers; its status and
+  // the two metrics kept, or "" when a signal stopped it.
+  std::string Run(const std::string& request) const {
+    const int job = std::stoi(request), nc = static_cast<int>(controllers_.size());
+    if (Interrupted()) return "";
+    const ActiveJointModel<Mech> plant(plants_[job / nc]);
+    TrackingMetrics m;
+    const SimStatus st = RunForMetrics<Mech>(plant, base_, models_[job % nc], controllers_[job % nc].controller, &m);
+    if (st == SimStatus::kInterrupted) return "";
+    return nlohmann::json{{"status", static_cast<int>(st)}, {"rms", m.planar.rms}, {"chattering", m.chattering_index}}
+        .dump();
+  }
+
+ private:
+  const Scenario& base_;
+  const std::vector<ControllerSetup>& controllers_;
+  std::vector<RobotParams<double>> plants_;
+  std::vector<ActiveJointModel<Mech>> models_;
+};
+
+// On the coordinator: every job of `jobs` on the cluster's workers (local
+// threads, or MPI ranks), gathered in plant order. Each job writes its own
+// slot, so the result does not depend on who ran what.
+template <class Mech>
+std::vector<MonteCarloStats> MonteCarlo(const MonteCarloJobs<Mech>& jobs, const std::vector<ControllerSetup>& controllers,
+                                        const MonteCarloOptions& mc, int threads, Cluster* cluster) {
   const int nc = static_cast<int>(controllers.size());
   std::vector<TrackingMetrics> metrics(mc.samples * nc);
   std::vector<SimStatus> status(mc.samples * nc, SimStatus::kInterrupted);
-  ParallelFor(mc.samples * nc, threads, [&](int job) {
-    const int i = job / nc, c = job % nc;
-    const ActiveJointModel<Mech> plant(plants[i]);
-    if (Interrupted()) return;
-    status[job] = RunForMetrics<Mech>(plant, base, models[c], controllers[c].controller, &metrics[job]);
-  });
+  JobHooks hooks;
+  hooks.request = [](int job) { return std::to_string(job); };
+  hooks.run = [&](const std::string& request) { return jobs.Run(request); };
+  hooks.finished = [&](int job, const std::string& result, double, int) {
+    if (result.empty()) return;  // stopped by a signal: stays kInterrupted
+    const nlohmann::json r = nlohmann::json::parse(result);
+    status[job] = static_cast<SimStatus>(r.at("status").get<int>());
+    metrics[job].planar.rms = r.at("rms").get<double>();
+    metrics[job].chattering_index = r.at("chattering").get<double>();
+  };
+  cluster->Run(jobs.Graph(), hooks, threads, InterruptFlag());
   std::vector<MonteCarloStats> stats(controllers.size());
   for (int job = 0; job < mc.samples * nc; ++job) {
     MonteCarloStats& s = stats[job % nc];
@@ -87,7 +125,7 @@ double Mean(const std::vector<double>& v) {
 
 template <class Mech>
 int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, const std::vector<ControllerSetup>& controllers,
-             const MonteCarloOptions& mc, const ValidateArgs& args, OutputDir* dir) {
+             const MonteCarloOptions& mc, const ValidateArgs& args, OutputDir* dir, Cluster* cluster) {
   const std::string& out = dir->path();
   bool interrupted = false;
   nlohmann::json metrics;
@@ -121,9 +159,13 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
     }
     md << "\n";
   }
+  const MonteCarloJobs<Mech> jobs(scenarios.front().second, controllers, mc);
   if (mc.samples > 0 && !Interrupted()) {
-    if (!args.quiet) std::printf("Monte Carlo: %d plants\n", mc.samples);
-    const auto stats = MonteCarlo<Mech>(scenarios.front().second, controllers, mc, args.threads);
+    if (!args.quiet) {
+      std::printf("Monte Carlo: %d plants%s\n", mc.samples,
+                  cluster->size() > 1 ? (" on " + std::to_string(cluster->size()) + " MPI ranks").c_str() : "");
+    }
+    const auto stats = MonteCarlo<Mech>(jobs, controllers, mc, args.threads, cluster);
     md << "## Monte Carlo over the plant (" << mc.samples << " plants of scenario " << scenarios.front().first
        << ": masses +-" << 100 * mc.mass_spread << " %, inertias +-" << 100 * mc.inertia_spread
        << " %, friction +-" << 100 * mc.friction_spread << " %, seed " << mc.seed << ")\n\n"
@@ -152,6 +194,8 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
     metrics["monte_carlo_settings"] = {{"samples", mc.samples}, {"seed", mc.seed}, {"mass_spread", mc.mass_spread},
                                        {"inertia_spread", mc.inertia_spread}, {"friction_spread", mc.friction_spread}};
     md << "\n";
+  } else {
+    cluster->Run(JobGraph{}, JobHooks{}, 1, InterruptFlag());  // MPI ranks waiting for jobs: none come
   }
   // What it shows: the mean RMS planar error over the validation scenarios.
   md << "## What the numbers show\n\n";
@@ -229,6 +273,9 @@ std::vector<JudgedRun> JudgeController(const ValidationJob& job, const Controlle
 }
 
 int RunValidate(const ValidateArgs& args) {
+  // Under mpirun, the Monte Carlo's runs are spread over the ranks; rank 0
+  // runs the scenarios and writes everything.
+  std::unique_ptr<Cluster> cluster = JoinCluster();
   const ValidationJob job = ReadValidationJob(args.config, args.robot);
   const Scenario& base = job.base;
   auto scenarios = job.scenarios;
@@ -264,10 +311,28 @@ int RunValidate(const ValidateArgs& args) {
   }
   std::vector<FlagPath> inputs{{"--config", args.config}, {"--robot", args.robot}};
   for (const std::string& g : args.gains) inputs.push_back({"--gains", g});
-  OutputDir dir({"--out", args.out}, inputs);
+  if (!cluster->coordinator()) {
+    if (!cluster->Start(false)) return 0;
+    DispatchMechanism(base.robot.type, [&](auto tag) {
+      const MonteCarloJobs<typename decltype(tag)::template Of<double>> jobs(scenarios.front().second, controllers, mc);
+      JobHooks hooks;
+      hooks.run = [&](const std::string& request) { return jobs.Run(request); };
+      cluster->Run(jobs.Graph(), hooks, 1, InterruptFlag());
+    });
+    return 0;
+  }
+  std::unique_ptr<OutputDir> dir;
+  try {
+    dir = std::make_unique<OutputDir>(FlagPath{"--out", args.out}, inputs);
+  } catch (...) {
+    cluster->Start(false);
+    throw;
+  }
+  cluster->Start(true);
   int status = 0;
   DispatchMechanism(base.robot.type, [&](auto tag) {
-    status = Validate<typename decltype(tag)::template Of<double>>(scenarios, controllers, mc, args, &dir);
+    status = Validate<typename decltype(tag)::template Of<double>>(scenarios, controllers, mc, args, dir.get(),
+                                                                   cluster.get());
   });
   return status;
 }

@@ -234,6 +234,33 @@ TEST_F(StudyTest, AKilledRankLosesNothing) {
   for (const auto& [path, text] : before) EXPECT_EQ(Read(path), text) << path << " was rewritten";
   EXPECT_EQ(Read(Path("mpi/front.json")), Read(Path("whole/front.json")));
 }
+
+// validate under mpirun: the Monte Carlo's runs go to the ranks, and the
+// results are those of one process on threads; bad input still ends every rank.
+TEST_F(StudyTest, ValidateUnderMpiGivesTheSameResults) {
+  const std::string gains = Path("smc_bl.json");
+  ASSERT_EQ(Run("tune --config " + Quote(Src("tests/regression/smc_bl_short.json")) + " --out " + Quote(gains) + " --quiet").status, 0);
+  json v = json::parse(Read(Src("tests/regression/study_short.json")));
+  v["validation"] = v["study"]["validation"];
+  v["validation"]["monte_carlo"]["samples"] = 6;
+  v.erase("study");
+  v.erase("tuning");
+  const std::string cfg = Write("v.json", v.dump(2));
+  const std::string args = "validate --config " + Quote(cfg) + " --gains " + Quote(gains) + " --no-figures --quiet --out ";
+  ASSERT_EQ(Run(args + Quote(Path("threads"))).status, 0);
+  const std::string mpi = std::string(FASSMC_MPIEXEC) + " -n 2 --allow-run-as-root --oversubscribe '" + FASSMC_BINARY + "' ";
+  const Outcome o = RunShell(mpi + args + Quote(Path("mpi")));
+  ASSERT_EQ(o.status, 0) << o.out << o.err;
+  const json a = json::parse(Read(Path("threads/metrics.json"))), b = json::parse(Read(Path("mpi/metrics.json")));
+  EXPECT_EQ(a.at("monte_carlo"), b.at("monte_carlo"));
+  EXPECT_EQ(a.at("monte_carlo").at("smc_bl").at("samples"), 6);
+  EXPECT_EQ(Read(Path("threads/summary.md")), Read(Path("mpi/summary.md")));
+  // An output that cannot be written: exit 2 from rank 0, and no rank left waiting.
+  const std::string file = Write("a_file", "x");
+  const Outcome bad = RunShell(mpi + args + Quote(file + "/out"));
+  EXPECT_EQ(bad.status, 2) << bad.out << bad.err;
+  EXPECT_NE(bad.err.find("--out"), std::string::npos) << bad.err;
+}
 #endif
 
 }  // namespace
