@@ -2,7 +2,7 @@
 # Fuzzes every reader of user files with libFuzzer, AddressSanitizer and
 # UndefinedBehaviorSanitizer:
 #   scripts/fuzz.sh [SECONDS per target, default 600] [TARGET ...]
-# Targets: scenario tuning validation identify robot gain_set trajectory csv_log
+# Targets: scenario tuning validation study identify robot gain_set trajectory csv_log
 # (tests/fuzz/fuzz_readers.cc says what each reads and what counts as a finding).
 # Builds with clang into build-fuzz/ (or $FASSMC_FUZZ_BUILD_DIR); each target
 # starts from the shipped configs and the committed seeds (tests/fuzz/seeds),
@@ -13,7 +13,7 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${FASSMC_FUZZ_BUILD_DIR:-$root/build-fuzz}
 jobs=${FASSMC_JOBS:-$(nproc)}
-all=(scenario tuning validation identify robot gain_set trajectory csv_log)
+all=(scenario tuning validation study identify robot gain_set trajectory csv_log)
 case "${1:-}" in
   -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
 esac
@@ -50,6 +50,7 @@ seeds() {
     tuning) echo "$e/tuning/fassmc.json $e/tuning/smc.json $e/tuning/smc_bl.json $e/tuning/sync_smc.json" \
                  "$root/tests/regression/smc_bl_short.json $e/identification/tune_fassmc.json $s/json/*" ;;
     validation) echo "$e/tuning/validate.json $e/identification/validate.json $s/validation/* $s/json/*" ;;
+    study) echo "$e/study/default.json $root/tests/regression/study_short.json $s/json/*" ;;
     identify) echo "$e/identification/identify_noisy.json $e/identification/identify_output_error.json" \
                    "$e/identification/identify_robot.json $s/json/*" ;;
     robot) echo "$e/paper/paper.json $e/five_bar/five_bar.json $s/robot/* $s/json/*" ;;

@@ -15,6 +15,7 @@
 
 #include "io/identification_io.h"
 #include "io/scenario.h"
+#include "io/study_config.h"
 #include "io/tuning_config.h"
 
 namespace {
@@ -57,6 +58,8 @@ void Read(const std::string& path) {
     ReadTuningJob(path);
   } else if (target == "validation") {
     ReadValidationJob(path);
+  } else if (target == "study") {
+    ReadStudy(path);
   } else if (target == "identify") {
     auto opt = ReadIdentifyConfig(path);
     if (opt.log) opt.log->Validate(3);
