@@ -4,6 +4,8 @@
 add_library(fassmc_tuning
   tunables.cc
   problem.cc
+  problem_forward.cc
+  problem_adjoint.cc
   search.cc
   gradcheck.cc
 )
@@ -12,5 +14,5 @@ target_link_libraries(fassmc_tuning PUBLIC fassmc_core Ceres::ceres)
 # The Jet arithmetic of the gradient must be inlined to be fast (not in the
 # sanitizer build: instrumented, such inlining takes a quarter of an hour).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT FASSMC_SANITIZE)
-  set_source_files_properties(problem.cc PROPERTIES COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")
+  set_source_files_properties(problem.cc problem_forward.cc problem_adjoint.cc PROPERTIES COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")
 endif()
