@@ -16,7 +16,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <random>
 #include <sstream>
 
 #include "commands.h"
@@ -154,24 +153,6 @@ Plan MakePlan(const Study& s, const Shard& shard) {
   return plan;
 }
 
-// The start of tuning `start` of a point: the controller's gains for 0, else
-// uniform in the bounds (the search's coordinates), seeded by the study's
-// seed, the controller and the start, so that every point of a controller
-// starts its k-th tuning from the same place.
-std::vector<double> StartPoint(const Study& s, int controller, int start) {
-  std::vector<double> lower, upper, x;
-  SearchBounds(s.controllers[controller].job, &lower, &upper, &x);
-  if (start == 0) return x;
-  std::seed_seq seq{s.seed, static_cast<unsigned>(s.controllers[controller].job.base.controller.type),
-                    static_cast<unsigned>(start)};
-  std::mt19937_64 rng(seq);
-  for (size_t k = 0; k < x.size(); ++k) {
-    const double u = std::generate_canonical<double, 64>(rng);
-    x[k] = lower[k] + u * (upper[k] - lower[k]);
-  }
-  return x;
-}
-
 // What a point's validation reports: means over every run that finished.
 struct Judged {
   double planar_rms = 0.0, chattering = 0.0, energy = 0.0, peak_torque = 0.0;
@@ -185,7 +166,7 @@ json RunJob(const Study& s, const json& request, const std::atomic<bool>* interr
     TuneRunOptions o;
     o.threads = 1;
     o.interrupt = interrupt;
-    o.x0 = StartPoint(s, c, request.at("start").get<int>());
+    o.x0 = StartPoint(job, s.seed, request.at("start").get<int>());
     const TuneRunResult r = RunTuning(job, o);
     if (r.search.stop_reason == StopReason::kInterrupted) return json();
     json values = json::array();

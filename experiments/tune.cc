@@ -5,14 +5,19 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <memory>
 #include <iostream>
+#include <random>
 
 #include "commands.h"
+#include "common/parallel.h"
 #include "interrupt.h"
 #include "io/files.h"
 #include "io/run_output.h"
 #include "io/tuning_config.h"
 #include "metrics/metrics.h"
+#include "scheduler.h"
 #include "tune_run.h"
 #include "models/registry.h"
 #include "tuning/gradcheck.h"
@@ -268,6 +273,19 @@ void SearchBounds(const TuningJob& job, std::vector<double>* lower, std::vector<
   *start = tuning::StartVector(tunables);
 }
 
+std::vector<double> StartPoint(const TuningJob& job, unsigned seed, int start) {
+  std::vector<double> lower, upper, x;
+  SearchBounds(job, &lower, &upper, &x);
+  if (start == 0) return x;
+  std::seed_seq seq{seed, static_cast<unsigned>(job.base.controller.type), static_cast<unsigned>(start)};
+  std::mt19937_64 rng(seq);
+  for (size_t k = 0; k < x.size(); ++k) {
+    const double u = std::generate_canonical<double, 64>(rng);
+    x[k] = lower[k] + u * (upper[k] - lower[k]);
+  }
+  return x;
+}
+
 double TimeEvaluation(const TuningJob& job, int repeats) {
   double best = std::numeric_limits<double>::infinity();
   DispatchMechanism(job.base.robot.type, [&](auto tag) {
@@ -288,16 +306,147 @@ double TimeEvaluation(const TuningJob& job, int repeats) {
   return best;
 }
 
-int RunTune(const TuneArgs& args) {
-  const TuningJob job = ReadTuningJob(args.config, args.robot);
-  // Before the search: a gain set that cannot be written would throw its result away.
-  const std::vector<FlagPath> inputs{{"--config", args.config}, {"--robot", args.robot}, {"--resume", args.resume}};
-  CheckOutputFile({"--out", args.out}, inputs);
-  CheckOutputFile({"--progress", args.progress}, inputs);
-  CheckOutputFile({"--out (its checkpoint)", CheckpointPath(args.out)}, {{"--config", args.config}, {"--robot", args.robot}});
-  if (!args.progress.empty() && SamePath(args.progress, args.out)) {
-    throw ConfigError("--progress: " + args.progress + " is also --out");
+namespace {
+
+// One search of a multistart tune, as a job's result: its cost, evaluations,
+// stop reason and gain set; "" when a signal stopped it.
+std::string RunStart(const TuningJob& job, int start) {
+  TuneRunOptions o;
+  o.threads = 1;
+  o.interrupt = InterruptFlag();
+  o.x0 = StartPoint(job, job.search.seed, start);
+  const TuneRunResult r = RunTuning(job, o);
+  if (r.search.stop_reason == StopReason::kInterrupted) return "";
+  return nlohmann::json{{"cost", r.search.cost_best}, {"evaluations", r.search.evaluations},
+                        {"stop_reason", tuning::SearchStopName(r.search.stop_reason)}, {"gain_set", r.gain_set}}
+      .dump();
+}
+
+// tuning.starts > 1: every search a job on the cluster (local threads, or
+// MPI ranks), each on one thread; the checkpoint keeps the finished ones, so
+// that --resume (even after kill -9) reruns only the others.
+int TuneStarts(const TuningJob& job, const TuneArgs& args, Cluster* cluster) {
+  const std::vector<tuning::Tunable> tunables = tuning::MakeTunables(job.base.controller, job.groups, job.bounds);
+  const TuneCheckpoint id = NewCheckpoint(job, tunables);
+  const std::string checkpoint_path = CheckpointPath(args.out);
+  std::map<int, nlohmann::json> finished;
+  if (!args.resume.empty()) {
+    const JsonFile f = ReadJsonFile(args.resume);
+    JsonReader top(f.json, args.resume, "");
+    if (!f.json.is_object() || !top.Has("fassmc_tune_starts")) {
+      top.Fail("fassmc_tune_starts", "missing: not the checkpoint of a tune with tuning.starts > 1");
+    }
+    if (f.json.value("config_sha256", "") != id.config_sha256) {
+      top.Fail("config_sha256", "the checkpoint is of another tuning file (or the file changed since)");
+    }
+    if (f.json.value("robot_sha256", "") != id.robot_sha256) {
+      top.Fail("robot_sha256", "the checkpoint was written with another --robot (or none)");
+    }
+    for (const nlohmann::json& r : f.json.value("finished", nlohmann::json::array())) {
+      const int k = r.value("start", -1);
+      if (k < 0 || k >= job.starts || !r.contains("gain_set")) top.Fail("finished", "expected the finished starts");
+      finished[k] = r;
+    }
   }
+  auto write_checkpoint = [&] {
+    nlohmann::json c = {{"fassmc_tune_starts", 1}, {"config_sha256", id.config_sha256},
+                        {"robot_sha256", id.robot_sha256}, {"starts", job.starts}, {"finished", nlohmann::json::array()}};
+    for (const auto& [k, r] : finished) c["finished"].push_back(r);
+    WriteFileAtomic(checkpoint_path, c.dump() + "\n");
+  };
+  if (!args.quiet) {
+    std::fprintf(stderr, "fassmc tune: %s, %d starts (%zu finished before) of %s, at most %d evaluations each, on %d %s\n",
+                 job.base.controller.name(), job.starts, finished.size(), job.search.algorithm.c_str(),
+                 job.search.maxeval, cluster->size() > 1 ? cluster->size() : (args.threads > 0 ? args.threads : DefaultThreads()),
+                 cluster->size() > 1 ? "MPI ranks" : "threads");
+  }
+  JobGraph g{std::vector<std::vector<int>>(job.starts), std::vector<int>(job.starts, 0), std::vector<bool>(job.starts)};
+  for (int k = 0; k < job.starts; ++k) g.done[k] = finished.count(k) > 0;
+  JobHooks hooks;
+  hooks.request = [](int k) { return std::to_string(k); };
+  hooks.run = [&](const std::string& request) { return RunStart(job, std::stoi(request)); };
+  hooks.finished = [&](int k, const std::string& result, double seconds, int worker) {
+    if (result.empty()) return;
+    nlohmann::json r = nlohmann::json::parse(result);
+    r["start"] = k;
+    finished[k] = r;
+    write_checkpoint();
+    if (!args.quiet) {
+      std::fprintf(stderr, "  start %d: cost %.6g after %d evaluations (%s), %.1f s\n", k, r.at("cost").get<double>(),
+                   r.at("evaluations").get<int>(), r.at("stop_reason").get<std::string>().c_str(), seconds);
+    }
+  };
+  cluster->Run(g, hooks, args.threads, InterruptFlag());
+  const bool complete = static_cast<int>(finished.size()) == job.starts;
+  if (finished.empty()) {
+    std::fprintf(stderr, "fassmc tune: interrupted before any start finished; nothing written\n");
+    return 130;
+  }
+  // The best start (lowest cost, ties to the lower start), with every start's outcome.
+  int best = finished.begin()->first;
+  for (const auto& [k, r] : finished) {
+    if (r.at("cost").get<double>() < finished[best].at("cost").get<double>()) best = k;
+  }
+  nlohmann::json gains = finished[best].at("gain_set");
+  gains["starts"] = nlohmann::json::array();
+  for (const auto& [k, r] : finished) {
+    gains["starts"].push_back({{"start", k}, {"cost", r.at("cost")}, {"evaluations", r.at("evaluations")},
+                               {"stop_reason", r.at("stop_reason")}});
+  }
+  gains["provenance"]["start"] = best;
+  gains["provenance"]["starts"] = job.starts;
+  gains["provenance"]["starts_finished"] = finished.size();
+  if (!args.resume.empty()) gains["provenance"]["resumed_from"] = args.resume;
+  WriteFileAtomic(args.out, gains.dump(2) + "\n");
+  if (complete) {
+    std::remove(checkpoint_path.c_str());
+  } else {
+    std::fprintf(stderr, "fassmc tune: interrupted after %zu of %d starts; %s holds the best so far; continue with "
+                         "--resume %s\n", finished.size(), job.starts, args.out.c_str(), checkpoint_path.c_str());
+  }
+  if (!args.quiet) {
+    std::printf("fassmc tune: best of %zu starts: start %d, cost %.6g; wrote %s\n", finished.size(), best,
+                finished[best].at("cost").get<double>(), args.out.c_str());
+  }
+  return complete ? 0 : 130;
+}
+
+}  // namespace
+
+int RunTune(const TuneArgs& args) {
+  // Under mpirun, the starts of a multistart job go to the ranks; rank 0
+  // coordinates and writes.
+  std::unique_ptr<Cluster> cluster = JoinCluster();
+  const TuningJob job = ReadTuningJob(args.config, args.robot);
+  if (!cluster->coordinator()) {
+    if (!cluster->Start(false)) return 0;
+    JobHooks hooks;
+    hooks.run = [&](const std::string& request) { return RunStart(job, std::stoi(request)); };
+    cluster->Run(JobGraph{}, hooks, 1, InterruptFlag());
+    return 0;
+  }
+  try {
+    // Before the search: a gain set that cannot be written would throw its result away.
+    const std::vector<FlagPath> inputs{{"--config", args.config}, {"--robot", args.robot}, {"--resume", args.resume}};
+    CheckOutputFile({"--out", args.out}, inputs);
+    CheckOutputFile({"--progress", args.progress}, inputs);
+    CheckOutputFile({"--out (its checkpoint)", CheckpointPath(args.out)}, {{"--config", args.config}, {"--robot", args.robot}});
+    if (!args.progress.empty() && SamePath(args.progress, args.out)) {
+      throw ConfigError("--progress: " + args.progress + " is also --out");
+    }
+    if (job.starts > 1 && !args.progress.empty()) {
+      throw ConfigError("--progress: one line per evaluation is for a single search; this job has tuning.starts " +
+                        std::to_string(job.starts));
+    }
+  } catch (...) {
+    cluster->Start(false);
+    throw;
+  }
+  if (job.starts > 1) {
+    cluster->Start(true);
+    return TuneStarts(job, args, cluster.get());
+  }
+  cluster->Start(false);  // one search: the other ranks have nothing to do
   int status = 0;
   DispatchMechanism(job.base.robot.type, [&](auto tag) { status = Tune<decltype(tag)>(job, args); });
   return status;

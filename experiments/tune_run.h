@@ -34,6 +34,12 @@ TuneRunResult RunTuning(const TuningJob& job, const TuneRunOptions& options);
 void SearchBounds(const TuningJob& job, std::vector<double>* lower, std::vector<double>* upper,
                   std::vector<double>* start);
 
+// Where search number `start` of the job begins (the search's coordinates):
+// the controller's gains for 0, else uniform in the bounds (log-uniform for
+// gains searched in log space), drawn from `seed`, the controller's type and
+// the start, so that the k-th start of a controller is the same in every job.
+std::vector<double> StartPoint(const TuningJob& job, unsigned seed, int start);
+
 // What one evaluation of the job's search costs on one thread [s]: the
 // cost alone for derivative-free algorithms, cost and gradient for the
 // others; the least of `repeats` timings at the controller's start.

@@ -67,6 +67,7 @@ TuningJob ReadTuningJob(const JsonFile& file, const std::string& robot_file) {
   }
   job.cost = section.cost;
   job.search = section.search;
+  job.starts = section.starts;
   job.gradient.method = section.gradient;
   job.gradient.max_memory_mb = section.max_memory_mb;
   job.gradient.fd_step = section.fd_step;

@@ -32,6 +32,7 @@ struct TuningSection {
   double fd_step = 3e-5;
   tuning::GradientMethod gradient = tuning::GradientMethod::kAdjoint;
   double max_memory_mb = 256.0;
+  int starts = 1;
   std::vector<ScenarioVariant> scenarios;
 
   template <class Archive>
@@ -48,6 +49,9 @@ struct TuningSection {
     a->Visit(FASSMC_FIELD(max_memory_mb, "what the adjoint may keep per scenario run [MB]; beyond, it checkpoints")
                  .Within(0.1, 1e7, false, false, "a memory bound in [0.1, 1e7] MB"));
     a->Visit(FASSMC_FIELD(scenarios, "what the cost is averaged over; default: the file's own scenario"));
+    a->Visit(FASSMC_FIELD(starts, "searches: from the controller's gains, then from seeded random points in the "
+                                  "bounds; the best by cost is the gain set (under mpirun, one per rank at a time)")
+                 .Within(1, 100, false, false, "a number of starts from 1 to 100"));
   }
 };
 
@@ -62,6 +66,7 @@ struct TuningJob {
   tuning::CostOptions cost;
   tuning::SearchOptions search;
   tuning::GradientOptions gradient;        // method, memory bound, fd_step
+  int starts = 1;                          // multistarts (StartPoint), the best kept
 };
 
 // Reads and checks a tuning file; ConfigError naming the key otherwise

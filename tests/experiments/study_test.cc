@@ -1,6 +1,8 @@
 // fassmc study and merge: bad study files name their key; the short study
 // gives one front.json however it runs (threads, mpirun -n 2, two shards
 // merged, stopped and resumed); a worker rank killed mid-study loses nothing.
+// And the other jobs that go to MPI ranks: tune's multistarts, validate's
+// Monte Carlo.
 #include <signal.h>
 #include <sys/wait.h>
 
@@ -183,6 +185,52 @@ TEST_F(StudyTest, AStoppedStudyResumesToTheSameFront) {
   EXPECT_EQ(Read(Path("stopped/front.json")), Read(Path("whole/front.json")));
   // Without --resume, a started study is not overwritten.
   EXPECT_EQ(Study(config, Path("stopped")).status, 2);
+}
+
+// tuning.starts: the searches run as jobs (threads or ranks), the best kept;
+// killed with SIGKILL, --resume reruns only the unfinished ones and ends with
+// the gain set of an unbroken run.
+TEST_F(StudyTest, TuneMultistartsResumeAfterAKillToTheSameGains) {
+  json t = json::parse(Read(Src("tests/regression/smc_bl_short.json")));
+  t["tuning"]["starts"] = 4;
+  const std::string cfg = Write("t.json", t.dump(2));
+  const auto tune = [&](const std::string& out, const std::string& more) {
+    return Run("tune --config " + Quote(cfg) + " --out " + Quote(Path(out)) + " --quiet " + more);
+  };
+  ASSERT_EQ(tune("whole.json", "--threads 2").status, 0);
+  const json whole = json::parse(Read(Path("whole.json")));
+  ASSERT_EQ(whole.at("starts").size(), 4u);
+  EXPECT_EQ(whole.at("provenance").at("starts_finished"), 4);
+  double best = 1e300;
+  for (const json& st : whole.at("starts")) best = std::min(best, st.at("cost").get<double>());
+  EXPECT_EQ(whole.at("cost_end").get<double>(), best);
+  EXPECT_FALSE(fs::exists(Path("whole.checkpoint.json")));
+
+  const pid_t pid = Start({"tune", "--config", cfg, "--out", Path("k.json"), "--threads", "1", "--quiet"});
+  ASSERT_GT(pid, 0);
+  const std::string ck = Path("k.checkpoint.json");
+  for (int k = 0; k < 1500; ++k) {
+    if (fs::exists(ck) && json::parse(Read(ck)).at("finished").size() >= 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  const size_t kept = json::parse(Read(ck)).at("finished").size();
+  ASSERT_GE(kept, 1u);
+  ASSERT_LT(kept, 4u) << "the kill came after the last start";
+  const Outcome r = tune("k.json", "--resume " + Quote(ck));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json resumed = json::parse(Read(Path("k.json")));
+  EXPECT_EQ(resumed.at("controller"), whole.at("controller"));
+  EXPECT_EQ(resumed.at("starts"), whole.at("starts"));
+#ifdef FASSMC_MPIEXEC
+  const Outcome mpi = RunShell(std::string(FASSMC_MPIEXEC) + " -n 2 --allow-run-as-root --oversubscribe '" + FASSMC_BINARY +
+                               "' tune --config " + Quote(cfg) + " --out " + Quote(Path("mpi.json")) + " --quiet");
+  ASSERT_EQ(mpi.status, 0) << mpi.out << mpi.err;
+  const json m = json::parse(Read(Path("mpi.json")));
+  EXPECT_EQ(m.at("controller"), whole.at("controller"));
+  EXPECT_EQ(m.at("starts"), whole.at("starts"));
+#endif
 }
 
 #ifdef FASSMC_MPIEXEC
