@@ -356,28 +356,40 @@ std::vector<std::vector<FrontPoint>> Fronts(const json& budget, const char* x) {
   return fronts;
 }
 
+// Two numbers of a range that print alike at 3 digits get more.
+std::pair<std::string, std::string> Range(double from, double to) {
+  for (const char* fmt : {"%.3g", "%.4g", "%.6g"}) {
+    if (Num(from, fmt) != Num(to, fmt)) return {Num(from, fmt), Num(to, fmt)};
+  }
+  return {Num(from, "%.6g"), Num(to, "%.6g")};
+}
+
 // Who leads where, in words ("from 20 to 35 N m/s: fassmc tracks best"),
-// and over how many decades of the levels the fronts span each leader leads
-// (the last run, from the highest level up, counts as the level itself).
+// and over how many decades of the span of the points' levels each leads
+// (the last run reaches the highest level).
 struct LeadersText {
   std::string words;
   std::vector<std::string> leaders;  // who leads somewhere, in order of the levels
   double fassmc_decades = 0.0, decades = 0.0;
 };
 LeadersText LeadersInWords(const json& budget, const char* x, const char* unit, const std::vector<std::string>& names) {
-  const std::vector<Leadership> runs = Leaders(Fronts(budget, x));
+  const std::vector<std::vector<FrontPoint>> fronts = Fronts(budget, x);
+  const std::vector<Leadership> runs = Leaders(fronts);
+  double top = 0.0;
+  for (const auto& f : fronts) {
+    for (const FrontPoint& p : f) top = std::max(top, p.x);
+  }
   LeadersText t;
   std::ostringstream out;
   for (const Leadership& r : runs) {
     const std::string who = r.leader < 0 ? "" : names[r.leader];
-    out << "  - "
-        << (std::isfinite(r.to) ? "from " + Num(r.from) + " to " + Num(r.to) + " " + unit
-                                : "at " + Num(r.from) + " " + unit + " and above")
+    const auto [from, to] = Range(r.from, r.to);
+    out << "  - " << (std::isfinite(r.to) ? "from " + from + " to " + to + " " + unit : "at " + from + " " + unit + " and above")
         << ": " << (who.empty() ? "no controller has a point" : "**" + who + "** tracks best")
         << (who.empty() ? "" : " (" + Mm(r.y) + " mm RMS)") << "\n";
     if (!who.empty() && std::find(t.leaders.begin(), t.leaders.end(), who) == t.leaders.end()) t.leaders.push_back(who);
-    if (std::isfinite(r.to) && r.from > 0) {
-      const double d = std::log10(r.to / r.from);
+    if (r.from > 0) {
+      const double d = std::log10(std::min(r.to, top) / r.from);
       t.decades += d;
       if (who == "fassmc") t.fassmc_decades += d;
     }
@@ -400,6 +412,7 @@ std::string Summary(const Study& s, const json& front) {
     md << "**Incomplete**: " << front.at("missing").size() << " points missing (front.json lists them and why).\n\n";
   }
   std::vector<std::string> verdicts;  // per budget: "whole", "part", "none" or "n/a"
+  std::vector<double> shares;         // per budget: % of the chattering span fassmc leads
   for (const json& b : front.at("budgets")) {
     md << "## Budget `" << b.at("name").get<std::string>() << "`";
     if (b.at("evaluations").get<int>() > 0) md << ": at most " << b.at("evaluations").get<int>() << " evaluations";
@@ -426,9 +439,13 @@ std::string Summary(const Study& s, const json& front) {
          << (first ? "-" : Num(least_chat)) << " |\n";
     }
     const LeadersText chat = LeadersInWords(b, "chattering", "N m/s", names);
+    const LeadersText energy = LeadersInWords(b, "energy", "N^2 m^2 s", names);
     md << "\nWho tracks best (lowest validated RMS planar error) for the chattering one accepts:\n\n" << chat.words
-       << "\nand for the control energy one accepts:\n\n"
-       << LeadersInWords(b, "energy", "N^2 m^2 s", names).words << "\n";
+       << "\nand for the control energy one accepts:\n\n" << energy.words << "\n";
+    if (energy.decades > 0 && s.ControllerIndex("fassmc") >= 0) {
+      md << "Over the energy trade-off fassmc tracks best over " << Num(100 * energy.fassmc_decades / energy.decades, "%.1f")
+         << " % of the " << Num(energy.decades, "%.2f") << " decades the fronts span.\n\n";
+    }
     // The paper: FASSMC tracks better *and* chatters less.
     std::string verdict, kind = "n/a";
     const bool has_fassmc = s.ControllerIndex("fassmc") >= 0;
@@ -442,18 +459,28 @@ std::string Summary(const Study& s, const json& front) {
     } else if (std::find(chat.leaders.begin(), chat.leaders.end(), "fassmc") != chat.leaders.end()) {
       kind = "part";
       verdict = "holds only in part: fassmc tracks best over " + Num(chat.fassmc_decades, "%.2f") + " of the " +
-                Num(chat.decades, "%.2f") + " decades of chattering the fronts span, and " +
+                Num(chat.decades, "%.2f") + " decades of chattering the fronts span (" +
+                Num(100 * chat.fassmc_decades / std::max(chat.decades, 1e-300), "%.1f") + " %), " +
                 (chat.leaders.size() == 2 ? "another controller" : "other controllers") + " elsewhere";
     } else {
       kind = "none";
       verdict = "does not hold: at no level of chattering does fassmc track best";
     }
+    shares.push_back(chat.decades > 0 ? 100 * chat.fassmc_decades / chat.decades : (kind == "whole" ? 100.0 : 0.0));
     verdicts.push_back(kind);
     md << "**The paper's claim** (FASSMC tracks better and chatters less) under this budget " << verdict << ".\n\n";
   }
   if (verdicts.size() > 1) {
     const bool same = std::all_of(verdicts.begin(), verdicts.end(), [&](const std::string& v) { return v == verdicts.front(); });
-    md << "**Between the budgets** the verdict " << (same ? "does not change." : "changes.") << "\n";
+    md << "**Between the budgets** the verdict " << (same ? "is the same in kind" : "changes");
+    if (!verdicts.empty() && verdicts.front() != "n/a") {
+      md << ": fassmc tracks best over";
+      for (size_t b = 0; b < shares.size(); ++b) {
+        md << (b ? (b + 1 == shares.size() ? " and " : ", ") : " ") << Num(shares[b], "%.1f") << " % of the span under `"
+           << front.at("budgets")[b].at("name").get<std::string>() << "`";
+      }
+    }
+    md << ".\n";
   }
   return md.str();
 }
@@ -468,29 +495,39 @@ void DrawFronts(const std::string& dir, const json& front, bool quiet) {
     const json& jb = front.at("budgets")[b];
     for (size_t c = 0; c < jb.at("controllers").size(); ++c) {
       const json& jc = jb.at("controllers")[c];
-      std::vector<std::pair<double, const json*>> pts;
-      for (const json& p : jc.at("points")) pts.push_back({p.at("chattering").get<double>(), &p});
-      if (pts.empty()) continue;
+      if (jc.at("points").empty()) continue;
       for (const char* x : {"chattering", "energy"}) {
-        std::vector<std::pair<double, double>> xy;
-        for (const json& p : jc.at("points")) xy.push_back({p.at(x).get<double>(), 1e3 * p.at("planar_rms_m").get<double>()});
-        std::sort(xy.begin(), xy.end());
-        for (const auto& [a, y] : xy) data << FormatExact(a) << " " << FormatExact(y) << "\n";
-        data << "\n\n";
+        // Every point as a marker, the non-dominated ones joined: the front.
+        const char* nd = x[0] == 'c' ? "non_dominated" : "non_dominated_energy";
+        std::vector<std::pair<double, double>> all, joined;
+        for (const json& p : jc.at("points")) {
+          const std::pair<double, double> xy{p.at(x).get<double>(), 1e3 * p.at("planar_rms_m").get<double>()};
+          all.push_back(xy);
+          if (p.at(nd).get<bool>()) joined.push_back(xy);
+        }
+        std::sort(joined.begin(), joined.end());
+        for (const auto* v : {&all, &joined}) {
+          for (const auto& [a, y] : *v) data << FormatExact(a) << " " << FormatExact(y) << "\n";
+          data << "\n\n";
+        }
         std::ostringstream& plots = x[0] == 'c' ? plots_c : plots_e;
-        plots << (plots.tellp() > 0 ? ", " : "") << "$D index " << block << " with linespoints lw 1.5 pt 7 dt "
-              << (b + 1) << " lc rgb '" << kColours[c % 6] << "' title '" << jc.at("name").get<std::string>()
+        const std::string colour = std::string("lc rgb '") + kColours[c % 6] + "'";
+        plots << (plots.tellp() > 0 ? ", " : "") << "$D index " << block << " with points pt 6 " << colour
+              << " notitle, $D index " << block + 1 << " with linespoints lw 1.5 pt 7 dt " << (b + 1) << " " << colour
+              << " title '" << jc.at("name").get<std::string>()
               << (nb > 1 ? " (" + jb.at("name").get<std::string>() + ")" : "") << "'";
-        ++block;
+        block += 2;
       }
     }
   }
   if (block == 0) return;
   std::string body = "$D << EOD\n" + data.str() + "EOD\nset multiplot layout 1,2\nset grid\nset logscale xy\n"
                      "set key top right noenhanced\nset ylabel 'RMS planar error [mm]'\n"
-                     "set title 'Tracking against chattering' noenhanced\nset xlabel 'chattering index [N m/s]'\nplot " +
+                     "set title 'Tracking against chattering (lines join the non-dominated points)' noenhanced\n"
+                     "set xlabel 'chattering index [N m/s]' noenhanced\nplot " +
                      plots_c.str() +
-                     "\nset title 'Tracking against control energy' noenhanced\nset xlabel 'control energy [N^2 m^2 s]'\nplot " +
+                     "\nset title 'Tracking against control energy (lines join the non-dominated points)' noenhanced\n"
+                     "set xlabel 'control energy [N^2 m^2 s]' noenhanced\nplot " +
                      plots_e.str() + "\nunset multiplot\n";
   std::string error;
   if (!RenderFigures({{body, dir + "/fronts", 1400, 600}}, &error) && !quiet) {
@@ -652,7 +689,7 @@ int RunStudy(const StudyArgs& args) {
     std::fprintf(stderr, "fassmc study: %zu controllers x %zu weights x %zu budgets = %d points%s, %d jobs to run on %d %s\n",
                  s.controllers.size(), s.weights.size(), s.budgets.size(), mine,
                  shard.n > 1 ? (" (shard " + args.shard + ")").c_str() : "", to_run, workers,
-                 cluster->size() > 1 ? "MPI ranks" : "threads");
+                 cluster->size() > 1 ? "MPI ranks" : (workers == 1 ? "thread" : "threads"));
   }
   cluster->Start(true);
 
