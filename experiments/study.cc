@@ -272,6 +272,22 @@ json PointGainSet(const Study& s, const Plan& plan, const Records& rec, int poin
   return g;
 }
 
+// The record of a finished job, and the gain set of a validated point.
+void WriteRecord(const std::string& dir, const Study& s, const Plan& plan, const Records& rec, int job) {
+  const std::string path = RecordPath(dir, plan.name[job]);
+  MakeDirectories(fs::path(path).parent_path().string());
+  WriteFileAtomic(path, json{{"study_sha256", s.sha256}, {"job", plan.name[job]}, {"result", rec.result[job]},
+                             {"seconds", rec.seconds[job]}, {"worker", rec.worker[job]}}
+                            .dump() + "\n");
+}
+
+void WritePointGains(const std::string& dir, const Study& s, const Plan& plan, const Records& rec, int point) {
+  const Point& p = plan.points[point];
+  const std::string path = dir + "/gains/" + s.controllers[p.controller].name + "/" + p.name + ".json";
+  MakeDirectories(fs::path(path).parent_path().string());
+  WriteFileAtomic(path, PointGainSet(s, plan, rec, point).dump(2) + "\n");
+}
+
 const char* kMetricKeys[] = {"planar_rms_m", "chattering", "energy", "peak_torque"};
 
 // front.json: a function of the study and the records alone.
@@ -705,17 +721,9 @@ int RunStudy(const StudyArgs& args) {
     rec.result[job] = json::parse(result);
     rec.seconds[job] = seconds;
     rec.worker[job] = worker;
-    const std::string path = RecordPath(dir, plan.name[job]);
-    MakeDirectories(fs::path(path).parent_path().string());
-    WriteFileAtomic(path, json{{"study_sha256", s.sha256}, {"job", plan.name[job]}, {"request", json::parse(hooks.request(job))},
-                               {"result", rec.result[job]}, {"seconds", seconds}, {"worker", worker}}
-                              .dump() + "\n");
-    const int point = plan.point_of[job];
+    WriteRecord(dir, s, plan, rec, job);
     if (plan.start_of[job] < 0) {
-      const Point& p = plan.points[point];
-      const std::string g = dir + "/gains/" + s.controllers[p.controller].name + "/" + p.name + ".json";
-      MakeDirectories(fs::path(g).parent_path().string());
-      WriteFileAtomic(g, PointGainSet(s, plan, rec, point).dump(2) + "\n");
+      WritePointGains(dir, s, plan, rec, plan.point_of[job]);
       // The fronts so far, so that a study killed at any moment (a rank
       // lost: mpirun ends every process) still says what it has and lacks.
       WriteResults(dir, s, cal, plan, rec, nullptr, false, true);
@@ -787,18 +795,8 @@ int RunMerge(const MergeArgs& args) {
   if (!calibration.empty()) WriteFileAtomic(args.out + "/calibration.json", calibration + "\n");
   for (int j = 0; j < plan.graph.size(); ++j) {
     if (rec.result[j].is_null()) continue;
-    const std::string path = RecordPath(args.out, plan.name[j]);
-    MakeDirectories(fs::path(path).parent_path().string());
-    WriteFileAtomic(path, json{{"study_sha256", s.sha256}, {"job", plan.name[j]}, {"result", rec.result[j]},
-                               {"seconds", rec.seconds[j]}, {"worker", rec.worker[j]}}
-                              .dump() + "\n");
-  }
-  for (size_t p = 0; p < plan.points.size(); ++p) {
-    if (rec.result[plan.Job(static_cast<int>(p), -1, s.starts)].is_null()) continue;
-    const Point& pt = plan.points[p];
-    const std::string g = args.out + "/gains/" + s.controllers[pt.controller].name + "/" + pt.name + ".json";
-    MakeDirectories(fs::path(g).parent_path().string());
-    WriteFileAtomic(g, PointGainSet(s, plan, rec, static_cast<int>(p)).dump(2) + "\n");
+    WriteRecord(args.out, s, plan, rec, j);
+    if (plan.start_of[j] < 0) WritePointGains(args.out, s, plan, rec, plan.point_of[j]);
   }
   const json scaling = Scaling(plan, rec, 0.0, static_cast<int>(args.shards.size()), "shards");
   WriteResults(args.out, s, cal, plan, rec, &scaling, args.figures, args.quiet);
