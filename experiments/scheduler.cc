@@ -46,6 +46,8 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+int Cluster::Workers(int threads) const { return threads > 0 ? threads : DefaultThreads(); }
+
 JobsOutcome Cluster::Run(const JobGraph& g, const JobHooks& hooks, int threads, const std::atomic<bool>* interrupt) {
   if (threads <= 0) threads = DefaultThreads();
   std::mutex mu;

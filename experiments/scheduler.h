@@ -50,6 +50,10 @@ class Cluster {
   virtual int size() const { return 1; }
   bool coordinator() const { return rank() == 0; }
   virtual const char* kind() const { return "threads"; }
+  bool mpi() const { return std::string(kind()) == "mpi"; }
+  // How many jobs Run runs at once: `threads` local ones (<= 0: every
+  // core), or one per rank under MPI.
+  virtual int Workers(int threads) const;
   // The coordinator's *s, on every process.
   virtual void Broadcast(std::string* /*s*/) {}
   // Before the jobs: the coordinator's word whether any will come (false: its

@@ -79,6 +79,7 @@ class MpiCluster : public Cluster {
   int rank() const override { return rank_; }
   int size() const override { return size_; }
   const char* kind() const override { return "mpi"; }
+  int Workers(int /*threads*/) const override { return size_; }
 
   // Non-blocking and polled on every rank, so that a rank waiting for the
   // coordinator sleeps instead of spinning on a core the work needs.

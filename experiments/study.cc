@@ -653,7 +653,7 @@ int RunStudy(const StudyArgs& args) {
               std::vector<int>(plan.graph.size(), 0)};
   Calibration cal;
   try {
-    if (cluster->size() > 1 && shard.n > 1) throw ConfigError("--shard: a shard runs on one process; not under mpirun");
+    if (cluster->mpi() && shard.n > 1) throw ConfigError("--shard: a shard runs on one process; not under mpirun");
     if (fs::exists(dir) && !fs::is_directory(dir)) throw ConfigError("--out: " + dir + " is a file, not a folder");
     for (const FlagPath& in : std::vector<FlagPath>{{"--config", args.config}, {"--robot", args.robot},
                                                     {"--calibration", args.calibration}}) {
@@ -698,14 +698,14 @@ int RunStudy(const StudyArgs& args) {
 
   for (int j = 0; j < plan.graph.size(); ++j) plan.graph.done[j] = plan.graph.done[j] || !rec.result[j].is_null();
   const int to_run = static_cast<int>(std::count(plan.graph.done.begin(), plan.graph.done.end(), false));
-  const int workers = cluster->size() > 1 ? cluster->size() : (args.threads > 0 ? args.threads : DefaultThreads());
+  const int workers = cluster->Workers(args.threads);
   if (!args.quiet) {
     int mine = 0;
     for (const Point& p : plan.points) mine += p.mine ? 1 : 0;
     std::fprintf(stderr, "fassmc study: %zu controllers x %zu weights x %zu budgets = %d points%s, %d jobs to run on %d %s\n",
                  s.controllers.size(), s.weights.size(), s.budgets.size(), mine,
                  shard.n > 1 ? (" (shard " + args.shard + ")").c_str() : "", to_run, workers,
-                 cluster->size() > 1 ? "MPI ranks" : (workers == 1 ? "thread" : "threads"));
+                 cluster->mpi() ? (workers == 1 ? "MPI rank" : "MPI ranks") : (workers == 1 ? "thread" : "threads"));
   }
   cluster->Start(true);
 
@@ -731,7 +731,7 @@ int RunStudy(const StudyArgs& args) {
     ++done;
     if (!args.quiet) {
       std::fprintf(stderr, "  [%d/%d] %s: %.1f s on %s %d\n", done, to_run, plan.name[job].c_str(), seconds,
-                   cluster->size() > 1 ? "rank" : "worker", worker);
+                   cluster->mpi() ? "rank" : "worker", worker);
     }
   };
   const auto t0 = std::chrono::steady_clock::now();

@@ -357,8 +357,7 @@ int TuneStarts(const TuningJob& job, const TuneArgs& args, Cluster* cluster) {
   if (!args.quiet) {
     std::fprintf(stderr, "fassmc tune: %s, %d starts (%zu finished before) of %s, at most %d evaluations each, on %d %s\n",
                  job.base.controller.name(), job.starts, finished.size(), job.search.algorithm.c_str(),
-                 job.search.maxeval, cluster->size() > 1 ? cluster->size() : (args.threads > 0 ? args.threads : DefaultThreads()),
-                 cluster->size() > 1 ? "MPI ranks" : "threads");
+                 job.search.maxeval, cluster->Workers(args.threads), cluster->mpi() ? "MPI ranks" : "threads");
   }
   JobGraph g{std::vector<std::vector<int>>(job.starts), std::vector<int>(job.starts, 0), std::vector<bool>(job.starts)};
   for (int k = 0; k < job.starts; ++k) g.done[k] = finished.count(k) > 0;

@@ -163,7 +163,7 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
   if (mc.samples > 0 && !Interrupted()) {
     if (!args.quiet) {
       std::printf("Monte Carlo: %d plants%s\n", mc.samples,
-                  cluster->size() > 1 ? (" on " + std::to_string(cluster->size()) + " MPI ranks").c_str() : "");
+                  cluster->mpi() ? (" on " + std::to_string(cluster->size()) + " MPI ranks").c_str() : "");
     }
     const auto stats = MonteCarlo<Mech>(jobs, controllers, mc, args.threads, cluster);
     md << "## Monte Carlo over the plant (" << mc.samples << " plants of scenario " << scenarios.front().first
