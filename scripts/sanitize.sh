@@ -32,6 +32,11 @@ export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
 slow="AdjointTest.EqualsForwardModeAndCentralDifferencesOnTheSmoothWorstCase|AdjointTest.EqualsForwardModeOnThePaperScenario"
 slow+="|AdjointTest.AWrongStageDerivativeFailsTheCheck|TuningTest.GradientEqualsCentralDifferencesOnThePaperScenario"
 slow+="|TuningCliTest.GradcheckWritesTheTableAndAgrees"
+# And the study run five ways to compare their fronts byte for byte (115 s
+# instrumented, measured 2026-12-18): the scheduler, the records and the
+# resume run under the sanitizers in the stopped-and-resumed study and the
+# multistart tune.
+slow+="|StudyTest.EveryWayOfRunningGivesOneFront"
 cd "$build"
 start=$SECONDS
 ctest --output-on-failure -j "$jobs" --timeout 1200 -E "^($slow)\$"

@@ -37,6 +37,13 @@ class StudyTest : public CliFixture {
     EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
     EXPECT_FALSE(fs::exists(Path("out/front.json")));
   }
+  // Polls until `done` holds, or 240 s have passed (instrumented builds are slow).
+  static void WaitFor(const std::function<bool()>& done) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!done() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(240)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
   static int Records(const std::string& dir) {
     int n = 0;
     if (!fs::exists(dir + "/jobs")) return 0;
@@ -169,7 +176,7 @@ TEST_F(StudyTest, AStoppedStudyResumesToTheSameFront) {
   const pid_t pid = Start({"study", "--config", config, "--out", Path("stopped"), "--calibration", cal, "--threads",
                            "2", "--no-figures"});
   ASSERT_GT(pid, 0);
-  for (int k = 0; k < 600 && Records(Path("stopped")) < 3; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  WaitFor([&] { return Records(Path("stopped")) >= 3; });
   ::kill(pid, SIGTERM);
   int st = 0;
   ::waitpid(pid, &st, 0);
@@ -209,10 +216,7 @@ TEST_F(StudyTest, TuneMultistartsResumeAfterAKillToTheSameGains) {
   const pid_t pid = Start({"tune", "--config", cfg, "--out", Path("k.json"), "--threads", "1", "--quiet"});
   ASSERT_GT(pid, 0);
   const std::string ck = Path("k.checkpoint.json");
-  for (int k = 0; k < 1500; ++k) {
-    if (fs::exists(ck) && json::parse(Read(ck)).at("finished").size() >= 1) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  WaitFor([&] { return fs::exists(ck) && json::parse(Read(ck)).at("finished").size() >= 1; });
   ::kill(pid, SIGKILL);
   ::waitpid(pid, nullptr, 0);
   const size_t kept = json::parse(Read(ck)).at("finished").size();
@@ -255,7 +259,7 @@ TEST_F(StudyTest, AKilledRankLosesNothing) {
   pid_t mpirun = -1;
   ASSERT_EQ(posix_spawn(&mpirun, mpiexec.c_str(), &actions, nullptr, argv.data(), environ), 0);
   posix_spawn_file_actions_destroy(&actions);
-  for (int k = 0; k < 1500 && (Records(Path("mpi")) < 3 || !fs::exists(Path("mpi/front.json"))); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  WaitFor([&] { return Records(Path("mpi")) >= 3 && fs::exists(Path("mpi/front.json")); });
   const pid_t worker = RankPid(mpirun, 1);
   ASSERT_GT(worker, 0) << "no rank 1 among mpirun's children";
   ::kill(worker, SIGKILL);
