@@ -23,6 +23,9 @@ function(fassmc_add_cli_test name)
   fassmc_add_test(${name} ${ARGN})
   add_dependencies(${name} fassmc)
   target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)
+  # They start the binary and read its files: nothing in them needs the
+  # optimizer, which would take 40 % of their build time.
+  target_compile_options(${name} PRIVATE -O0)
   target_compile_definitions(${name} PRIVATE
     FASSMC_BINARY="$<TARGET_FILE:fassmc>"
     FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
