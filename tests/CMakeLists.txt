@@ -5,6 +5,10 @@ function(fassmc_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE fassmc_core GTest::gtest_main Ceres::ceres)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # -O1: the tests' own code is checks and small drivers (the libraries they
+  # call keep -O3); full optimization of their templates took a third of the
+  # build of a clean clone.
+  target_compile_options(${name} PRIVATE -O1)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)
 endfunction()
 
