@@ -66,8 +66,6 @@ class Cluster {
   // `threads` local threads working (<= 0: every core; under MPI, one per
   // rank); on the other ranks it serves jobs until the coordinator is done.
   virtual JobsOutcome Run(const JobGraph& g, const JobHooks& hooks, int threads, const std::atomic<bool>* interrupt);
-  // After an interrupt or an error on the coordinator: the other ranks stop too.
-  virtual void Abort(int /*status*/) {}
 };
 
 // An MPI cluster when this process was started by mpirun (and fassmc built

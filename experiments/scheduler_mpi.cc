@@ -97,8 +97,6 @@ class MpiCluster : public Cluster {
     return word == "go";
   }
 
-  void Abort(int status) override { MPI_Abort(MPI_COMM_WORLD, status); }
-
   JobsOutcome Run(const JobGraph& g, const JobHooks& hooks, int /*threads*/,
                   const std::atomic<bool>* interrupt) override {
     return rank_ == 0 ? Coordinate(g, hooks, interrupt) : Serve(hooks);

@@ -210,6 +210,7 @@ json RunJob(const Study& s, const json& request, const std::atomic<bool>* interr
 std::string RecordPath(const std::string& dir, const std::string& job) { return dir + "/jobs/" + job + ".json"; }
 
 struct Records {
+  explicit Records(int jobs) : result(jobs), seconds(jobs, 0.0), worker(jobs, 0) {}
   std::vector<json> result;    // per job; null: not finished
   std::vector<double> seconds;
   std::vector<int> worker;
@@ -331,7 +332,6 @@ json Front(const Study& s, const Calibration& cal, const Plan& plan, const Recor
                                                    Evaluations(s, cal, static_cast<int>(b), static_cast<int>(c))},
                  {"points", json::array()}};
       std::vector<FrontPoint> chat, energy;
-      std::vector<size_t> at;
       for (size_t p = 0; p < plan.points.size(); ++p) {
         const Point& pt = plan.points[p];
         if (pt.budget != static_cast<int>(b) || pt.controller != static_cast<int>(c) || !judged[p]) continue;
@@ -557,7 +557,6 @@ json Scaling(const Plan& plan, const Records& rec, double wall, int workers, con
   json j = {{"cluster", cluster}, {"workers", workers}, {"wall_time_s", wall}};
   std::map<std::string, std::vector<double>> by_kind;
   std::vector<double> durations;
-  std::vector<int> jobs;
   for (int i = 0; i < plan.graph.size(); ++i) {
     if (rec.result[i].is_null()) continue;
     const std::string kind = plan.start_of[i] >= 0 ? "tune" : "validate";
@@ -600,19 +599,35 @@ json Scaling(const Plan& plan, const Records& rec, double wall, int workers, con
   return j;
 }
 
-void WriteResults(const std::string& dir, const Study& s, const Calibration& cal, const Plan& plan, const Records& rec,
-                  const json* scaling, bool figures, bool quiet) {
+// Writes front.json, summary.md (and scaling.json, the figures).
+struct Results {
+  json front;
+  std::string summary;
+};
+Results WriteResults(const std::string& dir, const Study& s, const Calibration& cal, const Plan& plan,
+                         const Records& rec, const json* scaling, bool figures, bool quiet) {
   const json front = Front(s, cal, plan, rec);
+  const std::string summary = Summary(s, front);
   WriteFileAtomic(dir + "/front.json", front.dump(2) + "\n");
-  WriteFileAtomic(dir + "/summary.md", Summary(s, front));
+  WriteFileAtomic(dir + "/summary.md", summary);
   if (scaling) WriteFileAtomic(dir + "/scaling.json", scaling->dump(2) + "\n");
   if (figures) DrawFronts(dir, front, quiet);
+  return {front, summary};
 }
 
 // study.json: what the folder is a study of, written before the first job.
 json StudyMeta(const Study& s, const Shard& shard) {
   return {{"fassmc_study", 1}, {"study_sha256", s.sha256}, {"shard", {{"k", shard.k}, {"n", shard.n}}},
           {"config", "input/config.json"}, {"robot", s.robot_file.empty() ? "" : "input/robot.json"}};
+}
+
+// What a study folder holds before its first job: the study file and robot
+// (which merge reads back) and study.json.
+void WriteStudyInputs(const std::string& dir, const Study& s, const std::string& robot_file, const Shard& shard) {
+  MakeDirectories(dir + "/input");
+  WriteFileAtomic(dir + "/input/config.json", s.text);
+  if (!robot_file.empty()) WriteFileAtomic(dir + "/input/robot.json", ReadJsonFile(robot_file).text);
+  WriteFileAtomic(dir + "/study.json", StudyMeta(s, shard).dump(2) + "\n");
 }
 
 bool DirIsEmpty(const std::string& dir) { return !fs::exists(dir) || fs::is_empty(dir); }
@@ -649,8 +664,7 @@ int RunStudy(const StudyArgs& args) {
     return 0;
   }
   const std::string dir = args.out;
-  Records rec{std::vector<json>(plan.graph.size()), std::vector<double>(plan.graph.size(), 0.0),
-              std::vector<int>(plan.graph.size(), 0)};
+  Records rec(plan.graph.size());
   Calibration cal;
   try {
     if (cluster->mpi() && shard.n > 1) throw ConfigError("--shard: a shard runs on one process; not under mpirun");
@@ -684,10 +698,7 @@ int RunStudy(const StudyArgs& args) {
     cluster->Start(false);
     throw;
   }
-  MakeDirectories(dir + "/input");
-  WriteFileAtomic(dir + "/input/config.json", s.text);
-  if (!s.robot_file.empty()) WriteFileAtomic(dir + "/input/robot.json", ReadJsonFile(s.robot_file).text);
-  WriteFileAtomic(dir + "/study.json", StudyMeta(s, shard).dump(2) + "\n");
+  WriteStudyInputs(dir, s, s.robot_file, shard);
   // The time budgets become numbers of evaluations, measured once, so that
   // the jobs are functions of their requests (and reruns give the same fronts).
   if (s.NeedsCalibration() && cal.seconds.empty()) {
@@ -738,11 +749,10 @@ int RunStudy(const StudyArgs& args) {
   const JobsOutcome outcome = cluster->Run(plan.graph, hooks, args.threads, InterruptFlag());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const json scaling = Scaling(plan, rec, wall, workers, cluster->kind());
-  WriteResults(dir, s, cal, plan, rec, &scaling, args.figures, args.quiet);
-  const json front = ReadJsonFile(dir + "/front.json").json;
+  const Results results = WriteResults(dir, s, cal, plan, rec, &scaling, args.figures, args.quiet);
   if (!args.quiet) {
     std::printf("%s\nwrote %s/{front.json,summary.md,fronts.png,fronts.svg,scaling.json} and gains/\n",
-                Summary(s, front).c_str(), dir.c_str());
+                results.summary.c_str(), dir.c_str());
   }
   if (outcome.interrupted || outcome.unfinished > 0) {
     std::fprintf(stderr, "fassmc study: stopped with %d of %d jobs unfinished; %s keeps every finished one "
@@ -759,8 +769,7 @@ int RunMerge(const MergeArgs& args) {
   const std::string robot = fs::exists(first + "/input/robot.json") ? first + "/input/robot.json" : "";
   const Study s = ReadStudy(first + "/input/config.json", robot);
   Plan plan = MakePlan(s, Shard{});
-  Records rec{std::vector<json>(plan.graph.size()), std::vector<double>(plan.graph.size(), 0.0),
-              std::vector<int>(plan.graph.size(), 0)};
+  Records rec(plan.graph.size());
   std::string calibration;
   for (const std::string& d : args.shards) {
     if (SamePath(d, args.out)) throw ConfigError("--out: " + args.out + " is also one of the shards");
@@ -775,7 +784,7 @@ int RunMerge(const MergeArgs& args) {
       throw ConfigError(d + "/calibration.json", "seconds_per_evaluation",
                         "differs from " + first + "'s: run every shard with one --calibration file");
     }
-    Records r = rec;
+    Records r(plan.graph.size());
     LoadRecords(d, s, plan, &r);
     for (int j = 0; j < plan.graph.size(); ++j) {
       if (rec.result[j].is_null() && !r.result[j].is_null()) {
@@ -788,10 +797,7 @@ int RunMerge(const MergeArgs& args) {
   if (!DirIsEmpty(args.out)) throw ConfigError("--out: " + args.out + " is not empty; give a new folder");
   Calibration cal;
   if (!calibration.empty()) cal = ReadCalibration(first + "/calibration.json", s);
-  MakeDirectories(args.out + "/input");
-  WriteFileAtomic(args.out + "/input/config.json", s.text);
-  if (!robot.empty()) WriteFileAtomic(args.out + "/input/robot.json", ReadJsonFile(robot).text);
-  WriteFileAtomic(args.out + "/study.json", StudyMeta(s, Shard{}).dump(2) + "\n");
+  WriteStudyInputs(args.out, s, robot, Shard{});
   if (!calibration.empty()) WriteFileAtomic(args.out + "/calibration.json", calibration + "\n");
   for (int j = 0; j < plan.graph.size(); ++j) {
     if (rec.result[j].is_null()) continue;
@@ -799,10 +805,9 @@ int RunMerge(const MergeArgs& args) {
     if (plan.start_of[j] < 0) WritePointGains(args.out, s, plan, rec, plan.point_of[j]);
   }
   const json scaling = Scaling(plan, rec, 0.0, static_cast<int>(args.shards.size()), "shards");
-  WriteResults(args.out, s, cal, plan, rec, &scaling, args.figures, args.quiet);
-  const json front = ReadJsonFile(args.out + "/front.json").json;
-  if (!args.quiet) std::printf("%s\nwrote %s\n", Summary(s, front).c_str(), args.out.c_str());
-  return front.at("complete").get<bool>() ? 0 : 1;
+  const Results results = WriteResults(args.out, s, cal, plan, rec, &scaling, args.figures, args.quiet);
+  if (!args.quiet) std::printf("%s\nwrote %s\n", results.summary.c_str(), args.out.c_str());
+  return results.front.at("complete").get<bool>() ? 0 : 1;
 }
 
 }  // namespace fassmc

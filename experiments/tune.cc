@@ -336,12 +336,7 @@ int TuneStarts(const TuningJob& job, const TuneArgs& args, Cluster* cluster) {
     if (!f.json.is_object() || !top.Has("fassmc_tune_starts")) {
       top.Fail("fassmc_tune_starts", "missing: not the checkpoint of a tune with tuning.starts > 1");
     }
-    if (f.json.value("config_sha256", "") != id.config_sha256) {
-      top.Fail("config_sha256", "the checkpoint is of another tuning file (or the file changed since)");
-    }
-    if (f.json.value("robot_sha256", "") != id.robot_sha256) {
-      top.Fail("robot_sha256", "the checkpoint was written with another --robot (or none)");
-    }
+    CheckCheckpointDigests(top, f.json.value("config_sha256", ""), f.json.value("robot_sha256", ""), id);
     for (const nlohmann::json& r : f.json.value("finished", nlohmann::json::array())) {
       const int k = r.value("start", -1);
       if (k < 0 || k >= job.starts || !r.contains("gain_set")) top.Fail("finished", "expected the finished starts");

@@ -189,6 +189,16 @@ TuneCheckpoint NewCheckpoint(const TuningJob& job, const std::vector<tuning::Tun
   return c;
 }
 
+void CheckCheckpointDigests(const JsonReader& top, const std::string& config_sha256, const std::string& robot_sha256,
+                            const TuneCheckpoint& expected) {
+  if (config_sha256 != expected.config_sha256) {
+    top.Fail("config_sha256", "the checkpoint is of another tuning file (or the file changed since)");
+  }
+  if (robot_sha256 != expected.robot_sha256) {
+    top.Fail("robot_sha256", "the checkpoint was written with another --robot (or none)");
+  }
+}
+
 tuning::SearchReplay ReadCheckpoint(const std::string& path, const TuneCheckpoint& expected) {
   const JsonFile file = ReadJsonFile(path);
   JsonReader top(file.json, path, "");
@@ -197,12 +207,7 @@ tuning::SearchReplay ReadCheckpoint(const std::string& path, const TuneCheckpoin
   }
   TuneCheckpoint c;
   ReadFields(top, &c);
-  if (c.config_sha256 != expected.config_sha256) {
-    top.Fail("config_sha256", "the checkpoint is of another tuning file (or the file changed since)");
-  }
-  if (c.robot_sha256 != expected.robot_sha256) {
-    top.Fail("robot_sha256", "the checkpoint was written with another --robot (or none)");
-  }
+  CheckCheckpointDigests(top, c.config_sha256, c.robot_sha256, expected);
   if (c.algorithm != expected.algorithm) top.Fail("algorithm", "the checkpoint's is " + c.algorithm + ", the job's " + expected.algorithm);
   if (c.tunables != expected.tunables) top.Fail("tunables", "the checkpoint's tunables are not the job's");
   tuning::SearchReplay replay;

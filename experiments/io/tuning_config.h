@@ -192,6 +192,11 @@ TuneCheckpoint NewCheckpoint(const TuningJob& job, const std::vector<tuning::Tun
 // set of tunables, a point of the wrong size).
 tuning::SearchReplay ReadCheckpoint(const std::string& path, const TuneCheckpoint& expected);
 
+// A checkpoint's digests against those of `expected`'s job (both kinds of
+// checkpoint: one search's, and a multistart's); ConfigError naming the key.
+void CheckCheckpointDigests(const JsonReader& top, const std::string& config_sha256, const std::string& robot_sha256,
+                            const TuneCheckpoint& expected);
+
 // A controller to run and the robot its model is built from.
 inline constexpr char kScenarioRobot[] = "scenario robot";
 struct ControllerSetup {
