@@ -19,6 +19,8 @@ add_library(fassmc_experiments
   io/identification_io.cc
   schema.cc
   io/study_config.cc
+  io/fuzzy_files.cc
+  fuzzy.cc
   front.cc
   scheduler.cc
   study.cc

@@ -123,8 +123,23 @@ struct ExciteArgs {
 };
 int RunExcite(const ExciteArgs& args);
 
+struct ExportFuzzyArgs {
+  std::string in;              // a snapshot JSON (fuzzy_final.json, fuzzy_t<time>.json)
+  std::string out;             // F.fis or F.fll
+  bool quiet = false;
+};
+int RunExportFuzzy(const ExportFuzzyArgs& args);
+
+struct FuzzyEvalArgs {
+  std::string fis;             // F.fis or F.fll
+  std::string in;              // CSV with columns s1..sn
+  std::string out;             // CSV u1..un; empty: standard output
+  bool quiet = false;
+};
+int RunFuzzyEval(const FuzzyEvalArgs& args);
+
 struct SchemaArgs {
-  std::string name;            // scenario, tuning, validation, study, identify, robot, gain-set, trajectory
+  std::string name;            // scenario, tuning, validation, study, identify, robot, gain-set, trajectory, fuzzy-snapshot
   std::string out;             // empty: standard output
 };
 int RunSchema(const SchemaArgs& args);

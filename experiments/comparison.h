@@ -97,6 +97,9 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
     files_opt.log = out + "/" + controllers[i].name + "/log.csv";
     files_opt.with_measurements = sc.plant.noise.active();
     if (figures) files_opt.figure_data = plot_dir + "/" + controllers[i].name + ".dat";
+    files_opt.control_rate_hz = sc.sim.control_rate_hz;
+    files_opt.fuzzy_dir = out + "/" + controllers[i].name;
+    files_opt.fuzzy_snapshots = sc.sim.fuzzy_snapshots;
     RunFiles<Mech> files(files_opt, *controller);
     SimOptions sim = sc.sim;
     sim.keep_samples = false;

@@ -186,10 +186,29 @@ int main(int argc, char** argv) {
   excite->add_option("--seed", exc.options.seed, "seed of the random start")->capture_default_str();
   excite->add_flag("--quiet", exc.quiet, "print nothing but errors");
 
+  ExportFuzzyArgs exf;
+  CLI::App* export_fuzzy = app.add_subcommand(
+      "export-fuzzy",
+      "Write a FASSMC fuzzy system snapshot (fuzzy_final.json or fuzzy_t<time>.json of simulate, compare or "
+      "validate) as a Takagi-Sugeno system for MATLAB/Octave (.fis) or fuzzylite (.fll)");
+  export_fuzzy->add_option("--in", exf.in, "the snapshot JSON")->required();
+  export_fuzzy->add_option("--out", exf.out, "F.fis or F.fll (the extension chooses the format)")->required();
+  export_fuzzy->add_flag("--quiet", exf.quiet, "print nothing but errors");
+
+  FuzzyEvalArgs fev;
+  CLI::App* fuzzy_eval = app.add_subcommand(
+      "fuzzy-eval",
+      "Evaluate a .fis or .fll fuzzy system with fassmc's own fuzzy system: one row of outputs u1..un per row of "
+      "inputs s1..sn");
+  fuzzy_eval->add_option("--fis", fev.fis, "F.fis or F.fll (Takagi-Sugeno, as export-fuzzy writes)")->required();
+  fuzzy_eval->add_option("--in", fev.in, "CSV with a header row and columns s1..sn")->required();
+  fuzzy_eval->add_option("--out", fev.out, "CSV u1..un (default: standard output)");
+  fuzzy_eval->add_flag("--quiet", fev.quiet, "print nothing but errors");
+
   SchemaArgs sch;
   CLI::App* schema = app.add_subcommand(
       "schema", "Print the JSON Schema (draft 2020-12) of a file kind, for editors and validators: scenario, tuning, "
-                "validation, study, identify, robot, gain-set or trajectory");
+                "validation, study, identify, robot, gain-set, trajectory or fuzzy-snapshot");
   schema->add_option("name", sch.name, "the file kind")->required();
   schema->add_option("--out", sch.out, "write it to this file instead of standard output");
 
@@ -233,6 +252,8 @@ int main(int argc, char** argv) {
     if (*identify) return RunIdentify(ident);
     if (*excite) return RunExcite(exc);
     if (*schema) return RunSchema(sch);
+    if (*export_fuzzy) return RunExportFuzzy(exf);
+    if (*fuzzy_eval) return RunFuzzyEval(fev);
   } catch (const ConfigError& e) {
     std::cerr << "fassmc: " << e.what() << "\n";
     return 2;

@@ -80,6 +80,8 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
   files_opt.recording = out + "/recording.csv";
   files_opt.recording_options = sc.recording;
   files_opt.control_rate_hz = sc.sim.control_rate_hz;
+  files_opt.fuzzy_dir = out;
+  files_opt.fuzzy_snapshots = sc.sim.fuzzy_snapshots;
   RunFiles<Mech> files(files_opt, *controller);
   SimOptions sim = sc.sim;
   sim.keep_samples = false;

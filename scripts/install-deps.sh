@@ -10,6 +10,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
   gnuplot-nox python3 python3-jsonschema
   libopenmpi-dev openmpi-bin
+  libfuzzylite-dev
   "$@"
 )
 

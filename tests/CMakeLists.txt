@@ -92,3 +92,20 @@ add_test(NAME schema_test
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_schemas.py
           $<TARGET_FILE:fassmc> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/schema_work)
 set_tests_properties(schema_test PROPERTIES TIMEOUT 300)
+
+fassmc_add_test(fuzzy_files_test experiments/io/fuzzy_files_test.cc)
+target_link_libraries(fuzzy_files_test PRIVATE fassmc_experiments)
+fassmc_add_cli_test(fuzzy_cli_test experiments/fuzzy_cli_test.cc)
+target_link_libraries(fuzzy_cli_test PRIVATE fassmc_experiments)
+# The exported .fis and .fll files in fuzzylite, when it is installed
+# (scripts/install-deps.sh installs it).
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(FUZZYLITE QUIET IMPORTED_TARGET fuzzylite)
+endif()
+if(FUZZYLITE_FOUND)
+  fassmc_add_test(fuzzylite_reference_test experiments/io/fuzzylite_reference_test.cc)
+  target_link_libraries(fuzzylite_reference_test PRIVATE fassmc_experiments PkgConfig::FUZZYLITE)
+else()
+  message(STATUS "fassmc: fuzzylite not found; the check of exported fuzzy systems in it is not built")
+endif()

@@ -1,6 +1,6 @@
 // A simulation's files, streamed as it runs: the CSV log, the recording
-// (what sensors would record, for identification), the figures' data, and
-// metrics.json.
+// (what sensors would record, for identification), the figures' data, the
+// fuzzy system's snapshots (FASSMC), and metrics.json.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -16,6 +16,7 @@
 
 #include "common/fields.h"
 #include "io/csv.h"
+#include "io/fuzzy_files.h"
 #include "metrics/metrics.h"
 #include "sim/simulator.h"
 
@@ -115,6 +116,11 @@ struct RunFileOptions {
   RecordingOptions recording_options;
   double control_rate_hz = 1000.0;
   std::string figure_data;      // t, x, y, x_d, y_d, x - x_d [mm], y - y_d [mm], tau1, e_i [mrad] (7 digits)
+  // A FASSMC run's fuzzy system goes into this folder: fuzzy_final.json at
+  // the end, fuzzy_t<time>.json at the first sample at or after each of
+  // `fuzzy_snapshots` (the weights after that sample's update).
+  std::string fuzzy_dir;
+  std::vector<double> fuzzy_snapshots;
 };
 
 // A simulation's observer that writes its files as the samples come and
@@ -142,7 +148,8 @@ class RunFiles {
   static constexpr int kNX = Mech::kNumTask;
 
   RunFiles(const RunFileOptions& opt, const Controller<Mech>& controller)
-      : opt_(opt), robot_(!opt.recording.empty() && opt.recording_options.format == RecordingFormat::kRobot),
+      : opt_(opt), controller_(controller),
+        robot_(!opt.recording.empty() && opt.recording_options.format == RecordingFormat::kRobot),
         metrics_(controller.WeightNormIndex()), jitter_rng_(opt.recording_options.seed),
         noise_rng_(opt.recording_options.seed + 1), si_rng_(opt.recording_options.seed) {
     if (!opt.log.empty()) {
@@ -169,6 +176,17 @@ class RunFiles {
       recording_->Flush();
     }
     if (figure_data_) AddFigureRow(s);
+    if (!opt_.fuzzy_dir.empty()) {
+      // The first sample at or after a requested time (to a millionth of a sample).
+      const double slack = 1e-6 / opt_.control_rate_hz;
+      while (next_snapshot_ < opt_.fuzzy_snapshots.size() && s.t + slack >= opt_.fuzzy_snapshots[next_snapshot_]) {
+        const double at = opt_.fuzzy_snapshots[next_snapshot_++];
+        if (const auto f = TakeFuzzySnapshot(controller_, s.t)) {
+          WriteFuzzySnapshot(*f, opt_.fuzzy_dir + "/" + FuzzySnapshotFileName(at));
+        }
+      }
+    }
+    last_t_ = s.t;
     if (robot_) prev_ = s;  // only the logger's interpolation looks back
     ++num_;
   }
@@ -178,6 +196,9 @@ class RunFiles {
     if (robot_ && num_ >= 2) AddRobotRows(prev_, true);
     for (StreamedFile* f : {log_.get(), recording_.get(), figure_data_.get()}) {
       if (f) f->Close();
+    }
+    if (!opt_.fuzzy_dir.empty() && num_ > 0) {
+      if (const auto f = TakeFuzzySnapshot(controller_, last_t_)) WriteFuzzySnapshot(*f, opt_.fuzzy_dir + "/fuzzy_final.json");
     }
     return metrics_.Result();
   }
@@ -318,6 +339,9 @@ class RunFiles {
   }
 
   RunFileOptions opt_;
+  const Controller<Mech>& controller_;
+  size_t next_snapshot_ = 0;
+  double last_t_ = 0.0;
   bool robot_;  // the recording is a logger's file
   MetricsAccumulator<Mech> metrics_;
   std::unique_ptr<StreamedFile> log_, recording_, figure_data_;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "io/files.h"
+#include "io/fuzzy_files.h"
 #include "models/registry.h"
 
 namespace fassmc {
@@ -45,6 +46,13 @@ void ResolveSections(const ScenarioSections& given, const std::string& at, Scena
   }
 }
 
+// A fuzzy system's `import`, read before the controller is resolved.
+void ImportFuzzy(const JsonReader& r, int n, ControllerOptions* c) {
+  if (c->type != ControllerKind::kFassmc) return;
+  const nlohmann::json given = r.json().is_object() && r.json().contains("fuzzy") ? r.json().at("fuzzy") : nlohmann::json();
+  ApplyFuzzyImport(r.file(), r.Where("fuzzy"), given, n, &c->sliding_mode.fuzzy);
+}
+
 // `controllers`: an object keyed by controller name, in table order.
 std::vector<ControllerOptions> ReadControllers(JsonReader all, int n) {
   std::vector<ControllerOptions> out;
@@ -55,6 +63,7 @@ std::vector<ControllerOptions> ReadControllers(JsonReader all, int n) {
     ControllerOptions c;
     c.type = kind;
     ReadFields(one, &c);
+    ImportFuzzy(one, n, &c);
     one.Checked("", [&] { c.Resolve(n); });
     out.push_back(c);
   }
@@ -102,6 +111,7 @@ std::optional<RobotOverride> ReadRobotOverride(const std::string& file) {
 ControllerOptions ReadController(JsonReader r, int num_joints) {
   ControllerOptions c;
   ReadFields(r, &c);
+  ImportFuzzy(r, num_joints, &c);
   r.Checked("", [&] { c.Resolve(num_joints); });
   return c;
 }

@@ -152,6 +152,12 @@ nlohmann::json SchemaOfKind(const std::string& name) {
     s["title"] = "fassmc robot (a bare robot object, as --robot and identify --out-robot use)";
     return s;
   }
+  if (name == "fuzzy-snapshot") {
+    nlohmann::json s = SchemaOf(FuzzySnapshot());
+    s["$schema"] = draft;
+    s["title"] = "fassmc fuzzy system snapshot (fuzzy_final.json, fuzzy_t<time>.json; export-fuzzy --in)";
+    return s;
+  }
   if (name == "gain-set") return GainSetSchema();
   if (name == "trajectory") return TrajectorySchema();
   throw ConfigError("schema: unknown file kind \"" + name + "\" (expected " + QuotedList(SchemaNames()) + ")");
@@ -161,7 +167,7 @@ nlohmann::json SchemaOfKind(const std::string& name) {
 
 const std::vector<std::string>& SchemaNames() {
   static const std::vector<std::string> names{"scenario", "tuning", "validation", "study", "identify",
-                                              "robot", "gain-set", "trajectory"};
+                                              "robot", "gain-set", "trajectory", "fuzzy-snapshot"};
   return names;
 }
 

@@ -9,7 +9,8 @@
 
 namespace fassmc {
 
-// The kinds: scenario, tuning, validation, identify, robot, gain-set, trajectory.
+// The kinds: scenario, tuning, validation, study, identify, robot, gain-set,
+// trajectory, fuzzy-snapshot.
 const std::vector<std::string>& SchemaNames();
 
 // The schema of one kind; ConfigError for an unknown name.

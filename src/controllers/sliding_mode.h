@@ -14,7 +14,7 @@
 //   smc_bl    the same with K sat(s* / phi) for K sign(s*)                      (boundary layer)
 //   sync_smc  smc with the coupled s* above
 //   fassmc    tau = M theta_r'' + C theta_r' + G + F - Lambda s* + W^T Phi(s*)   (eq. 21)
-//             W' = -eta Phi(s*) s*^T - sigma W, W(0) = 0                        (eq. 28)
+//             W' = -eta Phi(s*) s*^T - sigma W, W(0) = 0 (or given)             (eq. 28)
 //
 // F is the model's friction, zero for the nominal robot (so the formulas are
 // the spec's); it is there so that an identified friction model is used.
@@ -133,11 +133,17 @@ class SlidingModeController final : public Controller<Mech> {
   // Gains and fuzzy parameters, to be set by tuning before Reset().
   Gains& gains() { return gains_; }
   FuzzySystem<T>& fuzzy() { return fuzzy_; }
+  const FuzzySystem<T>& fuzzy() const { return fuzzy_; }
+  const SlidingModeOptions& options() const { return opt_; }
   const Eigen::Matrix<T, Eigen::Dynamic, kN>& W() const { return W_; }
 
   void Reset() override {
     sync_integral_.setZero();
     W_.setZero();
+    const auto& w0 = opt_.fuzzy.initial_weights;  // W(0), zero unless given
+    for (size_t k = 0; k < w0.size(); ++k) {
+      for (int i = 0; i < kN; ++i) W_(k, i) = T(w0[k][i]);
+    }
     pose_.Reset();
   }
 
@@ -236,20 +242,16 @@ class SlidingModeController final : public Controller<Mech> {
         // products: no temporary for the outer product, vectorized for
         // double, and for a scalar with derivatives one operation per element.
         const T h = in.dt;
+        VecA tau_fuzzy;
+        fuzzy_.CalcOutputs(s_star_.data(), W_, phi_.data(), tau_fuzzy.data());
+        *tau += tau_fuzzy;
         const bool grid = fuzzy_.structure() == FuzzyStructure::kGrid;
-        if (grid) {
-          fuzzy_.CalcBasis(s_star_.data(), phi_.data());
-        } else {
-          fuzzy_.CalcNormalizedMemberships(s_star_.data());
-        }
         const T step = g.eta * h;
         const int rules = fuzzy_.num_rules();
         for (int i = 0; i < kN; ++i) {
           const Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, 1>> phi(
               grid ? phi_.data() : fuzzy_.PerJointBasis(i), rules);
-          auto w = W_.col(i);
-          (*tau)[i] += w.dot(phi);
-          w -= (step * s_star_[i]) * phi;
+          W_.col(i) -= (step * s_star_[i]) * phi;
         }
         // Leakage (sigma-modification), decided by the gain, so a sigma set
         // through gains() acts whatever the option was. At sigma = 0 the scale

@@ -6,6 +6,9 @@ namespace fassmc {
 
 void FuzzyOptions::Resolve(int num_inputs) {
   CheckFields(this, FieldContext{});
+  if (!import.empty()) {
+    throw FieldError("import", "a file to be read before resolving (the commands do): give its memberships and W(0) here");
+  }
   if (structure == FuzzyStructure::kGrid) {
     double rules = std::pow(double(count), num_inputs);
     if (rules > 20000) throw FieldError("count", "a grid of more than 20000 rules");
@@ -52,7 +55,45 @@ void FuzzyOptions::Resolve(int num_inputs) {
                        "expected " + std::to_string(count) + " widths, got " + std::to_string(widths[i].size()));
     }
   }
+  if (!initial_weights.empty()) {
+    const int rules = NumRules(num_inputs);
+    if (static_cast<int>(initial_weights.size()) != rules) {
+      throw FieldError("initial_weights", "expected " + std::to_string(rules) + " rows (one per rule), got " +
+                                              std::to_string(initial_weights.size()));
+    }
+    for (int k = 0; k < rules; ++k) {
+      if (static_cast<int>(initial_weights[k].size()) != num_inputs) {
+        throw FieldError("initial_weights[" + std::to_string(k) + "]",
+                         "expected " + std::to_string(num_inputs) + " weights (one per joint), got " +
+                             std::to_string(initial_weights[k].size()));
+      }
+    }
+  }
   CheckFields(this, FieldContext{});  // the default widths too
+}
+
+int FuzzyOptions::NumRules(int num_inputs) const {
+  if (structure == FuzzyStructure::kPerJoint) return count;
+  int rules = 1;
+  for (int i = 0; i < num_inputs; ++i) rules *= count;
+  return rules;
+}
+
+void FuzzySnapshot::Resolve() {
+  CheckFields(this, FieldContext{});
+  fuzzy.import.clear();
+  fuzzy.initial_weights.clear();
+  fuzzy.Resolve(inputs);
+  const int rules = num_rules();
+  if (static_cast<int>(W.size()) != rules) {
+    throw FieldError("W", "expected " + std::to_string(rules) + " rows (one per rule), got " + std::to_string(W.size()));
+  }
+  for (int k = 0; k < rules; ++k) {
+    if (static_cast<int>(W[k].size()) != inputs) {
+      throw FieldError("W[" + std::to_string(k) + "]", "expected " + std::to_string(inputs) +
+                                                           " weights (one per output), got " + std::to_string(W[k].size()));
+    }
+  }
 }
 
 }  // namespace fassmc

@@ -60,10 +60,19 @@ struct FuzzyOptions {
   double range = 0.5;                       // default centres evenly on [-range, range]
   std::vector<std::vector<double>> centers; // per input, `count` increasing values; empty: from range
   std::vector<std::vector<double>> widths;  // per input; empty: the centre spacing
+  // W(0): one row per rule (NumRules), one weight per output; empty: zero
+  // (the paper's W(0) = 0).
+  std::vector<std::vector<double>> initial_weights;
+  // A .fis or .fll file the memberships and W(0) come from; the commands read
+  // it (relative to the scenario's folder) and fill the fields above, so the
+  // core never sees a path it has to open.
+  std::string import;
 
   // Fills default centres and widths for `num_inputs` inputs and checks
   // them; throws FieldError ("widths[1][2]", "expected a positive width, got 0").
   void Resolve(int num_inputs);
+  // Rules of one output's system: count^num_inputs on a grid, count per joint.
+  int NumRules(int num_inputs) const;
 
   template <class Archive>
   void Serialize(Archive* a) {
@@ -74,6 +83,37 @@ struct FuzzyOptions {
     a->Visit(FASSMC_FIELD(range, "default centres lie evenly on [-range, range]").Positive("number"));
     a->Visit(FASSMC_FIELD(centers, "per input, `count` increasing centres; default: from range"));
     a->Visit(FASSMC_FIELD(widths, "per input, `count` widths; default: the centre spacing").Positive("width"));
+    a->Visit(FASSMC_FIELD(initial_weights, "W(0): one row per rule, one weight per joint; default: zero"));
+    a->Visit(FASSMC_FIELD(import, "a .fis or .fll file (relative to this file) giving the memberships and W(0)"));
+  }
+};
+
+// A fixed fuzzy system: FASSMC's memberships with the weights W it had at
+// time t of a run (W adapts online, so a fixed system is a snapshot of one).
+// What fuzzy_final.json holds, and what the .fis and .fll files carry.
+struct FuzzySnapshot {
+  std::string controller = "fassmc";   // the run's controller
+  double t = 0.0;                      // the sample time [s]
+  int inputs = 3;                      // n: inputs s1..sn, outputs u1..un
+  FuzzyOptions fuzzy;                  // memberships (centres and widths given)
+  std::vector<std::vector<double>> W;  // fuzzy.NumRules(inputs) rows of n weights
+
+  // Resolves the memberships for `inputs` and checks W's shape; FieldError.
+  void Resolve();
+  int num_rules() const { return fuzzy.NumRules(inputs); }
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(controller, "the controller of the run"));
+    a->Visit(FASSMC_FIELD(t, "the time of the sample whose weights these are [s]").NonNegative("time [s]"));
+    a->Visit(FASSMC_FIELD(inputs, "inputs s1..sn, and as many outputs u1..un").Within(1, 12, false, false, "1 to 12 inputs"));
+    a->Visit(MakeField("membership", &fuzzy.membership, "membership shape: gaussian or triangular (with shoulders)"));
+    a->Visit(MakeField("structure", &fuzzy.structure, "grid (rules over all inputs) or per_joint (one system per output)"));
+    a->Visit(MakeField("count", &fuzzy.count, "memberships per input").Within(2, 15, false, false, "2 to 15 memberships per input"));
+    a->Visit(MakeField("centers", &fuzzy.centers, "per input, `count` increasing centres").Required());
+    a->Visit(MakeField("widths", &fuzzy.widths, "per input, `count` widths").Required().Positive("width"));
+    a->Visit(FASSMC_FIELD(W, "the weights: one row per rule (rule k has membership k_i = (k / count^(n-1-i)) mod count "
+                             "of input i on a grid, membership k of input i per joint), one weight per output").Required());
   }
 };
 
@@ -97,12 +137,7 @@ class FuzzySystem {
         widths_[i * m_ + j] = T(opt.widths[i][j]);
       }
     }
-    num_rules_ = 1;
-    if (opt.structure == FuzzyStructure::kGrid) {
-      for (int i = 0; i < n_; ++i) num_rules_ *= m_;
-    } else {
-      num_rules_ = m_;
-    }
+    num_rules_ = opt.NumRules(n_);
     nu_.resize(n_ * m_);
   }
 
@@ -184,6 +219,24 @@ class FuzzySystem {
   // Per-joint structure: the basis of joint i's own system (count values),
   // from the memberships of the last CalcNormalizedMemberships.
   const T* PerJointBasis(int i) const { return &nu_[i * m_]; }
+
+  // The outputs y = W^T Phi(x) (eq. 11), one per column of W (num_rules()
+  // rows, num_inputs() columns): on a grid every output shares the basis,
+  // which `phi` (num_rules() values) holds after the call; per joint,
+  // output i is input i's own system, whose basis is PerJointBasis(i).
+  template <class MatW>
+  void CalcOutputs(const T* x, const MatW& W, T* phi, T* y) const {
+    const bool grid = opt_.structure == FuzzyStructure::kGrid;
+    if (grid) {
+      CalcBasis(x, phi);
+    } else {
+      CalcNormalizedMemberships(x);
+    }
+    for (int i = 0; i < n_; ++i) {
+      const Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, 1>> basis(grid ? phi : PerJointBasis(i), num_rules_);
+      y[i] = W.col(i).dot(basis);
+    }
+  }
 
   // The same grid basis rule by rule, straight from eq. 10, for checks.
   void CalcBasisNaive(const T* x, T* phi) const {

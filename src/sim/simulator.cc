@@ -1,6 +1,7 @@
 #include "sim/simulator.h"
 
 #include <cmath>
+#include <sstream>
 
 #include "models/mechanism_list.h"
 
@@ -11,6 +12,15 @@ void SimOptions::Validate() const {
   CheckFields(&copy, FieldContext{});
   if (duration * control_rate_hz > 1e8) {
     throw FieldError("duration", "more than 1e8 control samples; shorten it or lower the rate");
+  }
+  for (size_t k = 0; k < fuzzy_snapshots.size(); ++k) {
+    const std::string key = "fuzzy_snapshots[" + std::to_string(k) + "]";
+    if (k > 0 && !(fuzzy_snapshots[k] > fuzzy_snapshots[k - 1])) throw FieldError(key, "expected increasing times");
+    if (fuzzy_snapshots[k] > duration) {
+      std::ostringstream m;
+      m << "expected a time within the run (duration " << duration << " s), got " << fuzzy_snapshots[k];
+      throw FieldError(key, m.str());
+    }
   }
 }
 

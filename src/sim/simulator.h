@@ -60,6 +60,10 @@ struct SimOptions {
   std::vector<double> initial_offset;
   double singularity_threshold = 1e-3;   // stop when a measure falls below
   double max_speed = 100.0;              // [rad/s]; faster is divergence
+  // Times [s] at which the commands write FASSMC's fuzzy system (memberships
+  // and W) beside the run, increasing, within the run; the simulation itself
+  // does not read them.
+  std::vector<double> fuzzy_snapshots;
   bool keep_samples = true;              // false: only the observer sees them (cost evaluation)
   bool controller_log = true;            // false: samples carry no controller_state (cost evaluation)
   // When set, the run ends after the first sample at which it reads true
@@ -90,6 +94,9 @@ struct SimOptions {
     a->Visit(FASSMC_FIELD(singularity_threshold, "stop when a singularity measure falls below this")
                  .Within(0, 1, false, true, "a number in [0, 1)"));
     a->Visit(FASSMC_FIELD(max_speed, "a faster joint counts as divergence [rad/s]").Positive("speed [rad/s]"));
+    a->Visit(FASSMC_FIELD(fuzzy_snapshots, "times [s] at which fassmc's fuzzy system (memberships and W) is written, "
+                                           "increasing, within the run")
+                 .NonNegative("time [s]"));
   }
 };
 

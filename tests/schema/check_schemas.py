@@ -19,7 +19,8 @@ from jsonschema import Draft202012Validator
 fassmc, source, work = sys.argv[1], sys.argv[2], sys.argv[3]
 os.makedirs(work, exist_ok=True)
 
-KINDS = ["scenario", "tuning", "validation", "study", "identify", "robot", "gain-set", "trajectory"]
+KINDS = ["scenario", "tuning", "validation", "study", "identify", "robot", "gain-set", "trajectory",
+         "fuzzy-snapshot"]
 # Each shipped config and the kind of file it is.
 SHIPPED = {
     "experiments/paper/paper.json": "scenario",
@@ -94,6 +95,9 @@ run("simulate", "--config", paper, "--controller", "fassmc", "--duration", "0.05
 with open(os.path.join(work, "sim/config.json")) as f:
     e = errors("scenario", json.load(f))
 check(not e, "simulate's resolved config.json is a valid scenario" + ("" if not e else f": {e[0]}"))
+with open(os.path.join(work, "sim/fuzzy_final.json")) as f:
+    e = errors("fuzzy-snapshot", json.load(f))
+check(not e, "simulate's fuzzy_final.json is a valid fuzzy-snapshot" + ("" if not e else f": {e[0]}"))
 gains = os.path.join(work, "gains.json")
 run("tune", "--config", os.path.join(source, "tests/regression/smc_bl_short.json"), "--out", gains, "--quiet")
 with open(gains) as f:
