@@ -48,10 +48,13 @@ if(NOT FASSMC_GIT_COMMIT)
   set(FASSMC_GIT_COMMIT "unknown")
 endif()
 
+include(GNUInstallDirs)
 add_subdirectory(src)
 add_subdirectory(tuning)
 add_subdirectory(identification)
 add_subdirectory(experiments)
+# The installable package (cmake --install; see cmake/install.cmake).
+include(cmake/install.cmake)
 
 if(FASSMC_BUILD_TESTS)
   enable_testing()

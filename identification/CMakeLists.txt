@@ -13,7 +13,8 @@ add_library(fassmc_identification
   identify.cc
   excitation.cc
 )
-target_include_directories(fassmc_identification PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(fassmc_identification PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/fassmc>)
 target_link_libraries(fassmc_identification PUBLIC fassmc_core Ceres::ceres)
 # The Jet arithmetic of the model's torques and of the shooting residuals
 # must be inlined to be fast (not in the sanitizer build, where it is slow to compile).
@@ -21,3 +22,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT FASSMC_SANITIZE)
   set_source_files_properties(torque_model.cc output_error.cc PROPERTIES
     COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")
 endif()
+set_target_properties(fassmc_identification PROPERTIES EXPORT_NAME identification)
+add_library(fassmc::identification ALIAS fassmc_identification)
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fassmc/identification
+  FILES_MATCHING PATTERN "*.h")

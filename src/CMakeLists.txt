@@ -40,9 +40,16 @@ add_library(fassmc_core
   optim/nlopt_minimize.cc
   common/parallel.cc
 )
+# Headers are included by their path below src/ ("sim/simulator.h"); an
+# installed tree keeps that layout under include/fassmc (cmake/install.cmake).
 target_include_directories(fassmc_core PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR} ${FASSMC_GENERATED_DIR})
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<BUILD_INTERFACE:${FASSMC_GENERATED_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/fassmc>)
 target_link_libraries(fassmc_core
   PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
           NLopt::nlopt Threads::Threads)
+set_target_properties(fassmc_core PROPERTIES EXPORT_NAME core)
+add_library(fassmc::core ALIAS fassmc_core)
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ ${FASSMC_GENERATED_DIR}/
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fassmc FILES_MATCHING PATTERN "*.h")
