@@ -37,6 +37,10 @@ slow+="|TuningCliTest.GradcheckWritesTheTableAndAgrees"
 # resume run under the sanitizers in the stopped-and-resumed study and the
 # multistart tune.
 slow+="|StudyTest.EveryWayOfRunningGivesOneFront"
+# And, for another reason, the install test: the project it builds against
+# the installed libraries, instrumented here, is compiled without the
+# sanitizers and so cannot link them. The normal build runs it.
+slow+="|InstallTest.DownstreamExampleBuildsAndRuns"
 cd "$build"
 start=$SECONDS
 ctest --output-on-failure -j "$jobs" --timeout 1200 -E "^($slow)\$"

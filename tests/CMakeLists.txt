@@ -92,3 +92,11 @@ add_test(NAME schema_test
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_schemas.py
           $<TARGET_FILE:fassmc> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/schema_work)
 set_tests_properties(schema_test PROPERTIES TIMEOUT 300)
+
+# The installed package as another CMake project uses it: cmake --install
+# into a temporary prefix, then examples/downstream built against it and run
+# (tests/install/downstream_test.sh says what else it checks).
+add_test(NAME InstallTest.DownstreamExampleBuildsAndRuns
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/downstream_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          ${CMAKE_COMMAND} ${CMAKE_CXX_COMPILER} $<CONFIG> ${CMAKE_GENERATOR})
+set_tests_properties(InstallTest.DownstreamExampleBuildsAndRuns PROPERTIES TIMEOUT 300)
