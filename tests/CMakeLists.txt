@@ -109,3 +109,11 @@ if(FUZZYLITE_FOUND)
 else()
   message(STATUS "fassmc: fuzzylite not found; the check of exported fuzzy systems in it is not built")
 endif()
+
+# The installed package as another CMake project uses it: cmake --install
+# into a temporary prefix, then examples/downstream built against it and run
+# (tests/install/downstream_test.sh says what else it checks).
+add_test(NAME InstallTest.DownstreamExampleBuildsAndRuns
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/downstream_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          ${CMAKE_COMMAND} ${CMAKE_CXX_COMPILER} $<CONFIG> ${CMAKE_GENERATOR})
+set_tests_properties(InstallTest.DownstreamExampleBuildsAndRuns PROPERTIES TIMEOUT 300)
