@@ -22,14 +22,14 @@ std::vector<std::string> SplitFields(const std::string& line, char sep) {
   return out;
 }
 
+}  // namespace
+
 std::string Trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r");
   if (b == std::string::npos) return "";
   const auto e = s.find_last_not_of(" \t\r");
   return s.substr(b, e - b + 1);
 }
-
-}  // namespace
 
 int CsvTable::Column(const std::string& name) const {
   for (size_t i = 0; i < header.size(); ++i) {

@@ -35,6 +35,9 @@ inline constexpr size_t kMaxCsvRows = 10000000;
 
 CsvTable ReadCsv(const std::string& path);
 
+// `s` without leading and trailing spaces, tabs and carriage returns.
+std::string Trim(const std::string& s);
+
 // The header line, and one row with 17 significant digits appended to *out.
 std::string CsvHeaderLine(const std::vector<std::string>& header);
 void AppendCsvRow(const double* values, size_t n, std::string* out);

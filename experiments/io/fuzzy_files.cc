@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "io/csv.h"
 #include "io/files.h"
 
 namespace fassmc {
@@ -201,13 +202,6 @@ std::vector<int> GridIndices(int k, int n, int m) {
 // ---------------------------------------------------------------------------
 // Reading, shared by both formats.
 
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  const size_t b = s.find_last_not_of(" \t\r");
-  return s.substr(a, b - a + 1);
-}
-
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> lines;
   std::istringstream in(text);
@@ -241,6 +235,76 @@ std::vector<std::string> Words(const std::string& s) {
   std::string x;
   while (in >> x) w.push_back(x);
   return w;
+}
+
+// A membership shape of a format: its name there, its number of
+// parameters, and how they make one of the project's memberships (an empty
+// string) or why they do not.
+struct TermKind {
+  const char* type;
+  size_t params;
+  std::string (*make)(const std::vector<double>& p, Term* t);
+};
+
+std::string Gaussian(double center, double width, Term* t) {
+  t->shape = TermShape::kGaussian;
+  t->center = center;
+  t->width = width;
+  return "";
+}
+
+// Corners a, b, c: only a symmetric triangle is the project's.
+std::string Triangle(double a, double b, double c, Term* t) {
+  if (!(std::abs((b - a) - (c - b)) <= 1e-9 * (std::abs(a) + std::abs(b) + std::abs(c)))) {
+    return "expected a symmetric triangle, corners c - w, c, c + w";
+  }
+  t->shape = TermShape::kTriangle;
+  t->center = b;
+  t->width = 0.5 * (c - a);
+  return "";
+}
+
+std::string Shoulder(TermShape side, double center, double width, Term* t) {
+  t->shape = side;
+  t->center = center;
+  t->width = width;
+  return "";
+}
+
+// A term `name TYPE p...` of a format's `kinds`, or of its constant output
+// type `constant` (outputs). `height` allows one more parameter, the
+// term's height, which must then be 1.
+Term MakeTerm(const RuleBase& rb, int line, const std::string& name, const std::string& type, std::vector<double> p,
+              bool output, bool height, const std::vector<TermKind>& kinds, const std::string& constant) {
+  auto need = [&](size_t k) {
+    if (height && p.size() == k + 1 && p[k] == 1.0) p.pop_back();
+    if (p.size() != k) {
+      rb.Fail(line, type + " " + name + ": expected " + std::to_string(k) + " parameters" + (height ? " (height 1)" : "") +
+                        ", got " + std::to_string(p.size()));
+    }
+  };
+  Term t;
+  t.line = line;
+  t.name = name;
+  if (output) {
+    if (type != constant) {
+      rb.Fail(line, "output term " + name + ": expected a " + constant + " (a Takagi-Sugeno system of order 0), got " + type);
+    }
+    need(1);
+    if (!std::isfinite(p[0])) rb.Fail(line, "output term " + name + ": expected a finite constant");
+    t.value = p[0];
+    return t;
+  }
+  std::string names;
+  for (const TermKind& k : kinds) {
+    names += (names.empty() ? "" : ", ") + std::string(k.type);
+    if (type != k.type) continue;
+    need(k.params);
+    const std::string why = k.make(p, &t);
+    if (!why.empty()) rb.Fail(line, type + " " + name + ": " + why);
+    return t;
+  }
+  rb.Fail(line, "membership " + name + ": expected one of " + names + ", got " + type);
 }
 
 // ---------------------------------------------------------------------------
@@ -291,53 +355,24 @@ Term FisTerm(const RuleBase& rb, int line, const std::string& value, bool output
   if (value.empty() || value[0] != '\'' || colon == std::string::npos || comma == std::string::npos) {
     rb.Fail(line, "expected 'name':'type',[parameters], got " + value);
   }
-  Term t;
-  t.line = line;
-  t.name = value.substr(1, colon - 1);
-  const std::string type = value.substr(colon + 3, comma - colon - 3);
-  const std::vector<double> p = FisNumbers(rb, line, value.substr(comma + 2), "the parameters of " + t.name);
-  auto need = [&](size_t k) {
-    if (p.size() != k) rb.Fail(line, type + " " + t.name + ": expected " + std::to_string(k) + " parameters, got " + std::to_string(p.size()));
-  };
-  if (output) {
-    if (type != "constant") {
-      rb.Fail(line, "output term " + t.name + ": expected a 'constant' (a Takagi-Sugeno system of order 0), got '" + type + "'");
-    }
-    need(1);
-    t.value = p[0];
-    if (!std::isfinite(t.value)) rb.Fail(line, "output term " + t.name + ": expected a finite constant");
-    return t;
-  }
-  if (type == "gaussmf") {
-    need(2);
-    t.shape = TermShape::kGaussian;
-    t.width = p[0];
-    t.center = p[1];
-  } else if (type == "trimf") {
-    need(3);
-    t.shape = TermShape::kTriangle;
-    t.center = p[1];
-    t.width = 0.5 * (p[2] - p[0]);
-    if (!(std::abs((p[1] - p[0]) - (p[2] - p[1])) <= 1e-9 * (std::abs(p[0]) + std::abs(p[1]) + std::abs(p[2])))) {
-      rb.Fail(line, "trimf " + t.name + ": expected a symmetric triangle [c - w, c, c + w]");
-    }
-  } else if (type == "trapmf") {
-    need(4);
-    if (p[0] == -INFINITY && p[1] == -INFINITY && std::isfinite(p[2]) && std::isfinite(p[3])) {
-      t.shape = TermShape::kLeftShoulder;
-      t.center = p[2];
-      t.width = p[3] - p[2];
-    } else if (p[2] == INFINITY && p[3] == INFINITY && std::isfinite(p[0]) && std::isfinite(p[1])) {
-      t.shape = TermShape::kRightShoulder;
-      t.center = p[1];
-      t.width = p[1] - p[0];
-    } else {
-      rb.Fail(line, "trapmf " + t.name + ": expected a shoulder, [-inf -inf c c+w] or [c-w c inf inf]");
-    }
-  } else {
-    rb.Fail(line, "membership " + t.name + ": expected gaussmf, trimf or a trapmf shoulder, got '" + type + "'");
-  }
-  return t;
+  const std::string name = value.substr(1, colon - 1), type = value.substr(colon + 3, comma - colon - 3);
+  // gaussmf [w c]; trimf [a b c]; trapmf with an infinite corner is a
+  // shoulder: [-inf b c d] is 1 up to c whatever b (the limit of the rising
+  // side as its foot goes to -inf), [a b c inf] 1 from b on.
+  static const std::vector<TermKind> kinds = {
+      {"gaussmf", 2, [](const std::vector<double>& p, Term* t) { return Gaussian(p[1], p[0], t); }},
+      {"trimf", 3, [](const std::vector<double>& p, Term* t) { return Triangle(p[0], p[1], p[2], t); }},
+      {"trapmf", 4, [](const std::vector<double>& p, Term* t) {
+         if (p[0] == -INFINITY && p[1] <= p[2] && std::isfinite(p[2]) && std::isfinite(p[3])) {
+           return Shoulder(TermShape::kLeftShoulder, p[2], p[3] - p[2], t);
+         }
+         if (p[3] == INFINITY && p[1] <= p[2] && std::isfinite(p[0]) && std::isfinite(p[1])) {
+           return Shoulder(TermShape::kRightShoulder, p[1], p[1] - p[0], t);
+         }
+         return std::string("expected a shoulder, [-inf c-w c c+w] or [c-w c c+w inf]");
+       }}};
+  return MakeTerm(rb, line, name, type, FisNumbers(rb, line, value.substr(comma + 2), "the parameters of " + name),
+                  output, false, kinds, "constant");
 }
 
 // ---------------------------------------------------------------------------
@@ -355,54 +390,21 @@ bool FllKeyValue(const std::string& line, std::string* key, std::string* value) 
 Term FllTerm(const RuleBase& rb, int line, const std::string& value, bool output) {
   const std::vector<std::string> w = Words(value);
   if (w.size() < 2) rb.Fail(line, "expected term: NAME TYPE parameters, got " + value);
-  Term t;
-  t.line = line;
-  t.name = w[0];
-  const std::string& type = w[1];
   std::vector<double> p;
   for (size_t k = 2; k < w.size(); ++k) {
     double x;
-    if (!ParseNumber(w[k], &x)) rb.Fail(line, type + " " + t.name + ": expected a number, got \"" + w[k] + "\"");
+    if (!ParseNumber(w[k], &x)) rb.Fail(line, w[1] + " " + w[0] + ": expected a number, got \"" + w[k] + "\"");
     p.push_back(x);
   }
-  auto need = [&](size_t k) {
-    // A last parameter beyond those is the term's height, which must be 1.
-    if (p.size() == k + 1 && p[k] == 1.0) p.pop_back();
-    if (p.size() != k) rb.Fail(line, type + " " + t.name + ": expected " + std::to_string(k) + " parameters (height 1), got " + std::to_string(p.size()));
-  };
-  if (output) {
-    if (type != "Constant") {
-      rb.Fail(line, "output term " + t.name + ": expected a Constant (a Takagi-Sugeno system of order 0), got " + type);
-    }
-    need(1);
-    t.value = p[0];
-    if (!std::isfinite(t.value)) rb.Fail(line, "output term " + t.name + ": expected a finite constant");
-    return t;
-  }
-  if (type == "Gaussian") {
-    need(2);
-    t.shape = TermShape::kGaussian;
-    t.center = p[0];
-    t.width = p[1];
-  } else if (type == "Triangle") {
-    need(3);
-    t.shape = TermShape::kTriangle;
-    t.center = p[1];
-    t.width = 0.5 * (p[2] - p[0]);
-    if (!(std::abs((p[1] - p[0]) - (p[2] - p[1])) <= 1e-9 * (std::abs(p[0]) + std::abs(p[1]) + std::abs(p[2])))) {
-      rb.Fail(line, "Triangle " + t.name + ": expected a symmetric triangle c - w, c, c + w");
-    }
-  } else if (type == "Ramp") {
-    need(2);
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || p[0] == p[1]) rb.Fail(line, "Ramp " + t.name + ": expected two different finite ends");
-    // Ramp start end: 0 at start, 1 at end and beyond.
-    t.shape = p[0] > p[1] ? TermShape::kLeftShoulder : TermShape::kRightShoulder;
-    t.center = p[1];
-    t.width = std::abs(p[0] - p[1]);
-  } else {
-    rb.Fail(line, "membership " + t.name + ": expected Gaussian, Triangle or a Ramp shoulder, got " + type);
-  }
-  return t;
+  // Gaussian c w; Triangle a b c; Ramp start end (0 at start, 1 at end and beyond).
+  static const std::vector<TermKind> kinds = {
+      {"Gaussian", 2, [](const std::vector<double>& p, Term* t) { return Gaussian(p[0], p[1], t); }},
+      {"Triangle", 3, [](const std::vector<double>& p, Term* t) { return Triangle(p[0], p[1], p[2], t); }},
+      {"Ramp", 2, [](const std::vector<double>& p, Term* t) {
+         if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || p[0] == p[1]) return std::string("expected two different finite ends");
+         return Shoulder(p[0] > p[1] ? TermShape::kLeftShoulder : TermShape::kRightShoulder, p[1], std::abs(p[0] - p[1]), t);
+       }}};
+  return MakeTerm(rb, line, w[0], w[1], p, output, true, kinds, "Constant");
 }
 
 int FindByName(const std::vector<Variable>& vars, const std::string& name) {
@@ -515,9 +517,9 @@ std::string FisText(const FuzzySnapshot& s) {
       if (s.fuzzy.membership == MembershipType::kGaussian) {
         o << "'gaussmf',[" << Text(w[j]) << " " << Text(c[j]) << "]\n";
       } else if (j == 0) {
-        o << "'trapmf',[-inf -inf " << Text(c[j]) << " " << Text(c[j] + w[j]) << "]\n";
+        o << "'trapmf',[-inf " << Text(c[j] - w[j]) << " " << Text(c[j]) << " " << Text(c[j] + w[j]) << "]\n";
       } else if (j == m - 1) {
-        o << "'trapmf',[" << Text(c[j] - w[j]) << " " << Text(c[j]) << " inf inf]\n";
+        o << "'trapmf',[" << Text(c[j] - w[j]) << " " << Text(c[j]) << " " << Text(c[j] + w[j]) << " inf]\n";
       } else {
         o << "'trimf',[" << Text(c[j] - w[j]) << " " << Text(c[j]) << " " << Text(c[j] + w[j]) << "]\n";
       }

@@ -122,7 +122,7 @@ TEST(FuzzyFilesTest, WhatTheSystemCannotBeIsRefusedNamingTheLine) {
       {true, Replace(fis, "AndMethod='prod'", "AndMethod='min'"), "AndMethod", "products"},
       {true, Replace(fis, "DefuzzMethod='wtaver'", "DefuzzMethod='wtsum'"), "DefuzzMethod", "weighted average"},
       {true, Replace(fis, tri_line, "MF2='m2':'trimf',[-0.5 -0.3 0.4]"), "MF2='m2':'trimf',[-0.5", "symmetric"},
-      {true, Replace(fis, "MF1='m1':'trapmf',[-inf -inf", "MF1='m1':'trapmf',[-5 -4"), "MF1='m1':'trapmf',[-5", "shoulder"},
+      {true, Replace(fis, "MF1='m1':'trapmf',[-inf ", "MF1='m1':'trapmf',[-5 "), "MF1='m1':'trapmf',[-5", "shoulder"},
       {true, Replace(gfis, "'constant',[", "'linear',[1 2 "), "'linear'", "constant"},
       {true, Replace(gfis, "1 1, 1 1 (1) : 1", "1 1, 1 1 (0.5) : 1"), "(0.5)", "weight"},
       {true, Replace(gfis, "1 1, 1 1 (1) : 1", "1 1, 1 1 (1) : 2"), "(1) : 2", "OR"},
