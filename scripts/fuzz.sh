@@ -13,7 +13,7 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${FASSMC_FUZZ_BUILD_DIR:-$root/build-fuzz}
 jobs=${FASSMC_JOBS:-$(nproc)}
-all=(scenario tuning validation study identify robot gain_set trajectory csv_log)
+all=(scenario tuning validation study identify robot gain_set trajectory csv_log fuzzy_snapshot fis fll)
 case "${1:-}" in
   -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
 esac
@@ -57,6 +57,9 @@ seeds() {
     gain_set) echo "$s/gain_set/* $s/json/*" ;;
     trajectory) echo "$e/identification/heldout_trajectory.json $s/trajectory/* $s/json/*" ;;
     csv_log) echo "$s/csv_log/*" ;;
+    fuzzy_snapshot) echo "$s/fuzzy_snapshot/* $s/json/*" ;;
+    fis) echo "$s/fis/*" ;;
+    fll) echo "$s/fll/*" ;;
   esac
 }
 
@@ -69,6 +72,7 @@ for t in "${targets[@]}"; do
   for f in $(seeds "$t"); do cp "$f" "$corpus/$(basename "$(dirname "$f")")_$(basename "$f")"; done
   dict="$root/tests/fuzz/json.dict"
   [[ $t == csv_log ]] && dict="$root/tests/fuzz/csv.dict"
+  [[ $t == fis || $t == fll ]] && dict="$root/tests/fuzz/fuzzy.dict"
   echo "fuzz: $t for $seconds s (log: $log)"
   status=0
   ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "io/fuzzy_files.h"
 #include "io/identification_io.h"
 #include "io/scenario.h"
 #include "io/study_config.h"
@@ -70,6 +71,19 @@ void Read(const std::string& path) {
   } else if (target == "trajectory") {
     Scenario sc = Paper();
     ApplyTrajectoryFile(path, false, &sc);
+  } else if (target == "fuzzy_snapshot") {
+    ReadFuzzySnapshot(path);
+  } else if (target == "fis" || target == "fll") {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    std::string text;
+    char buf[4096];
+    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
+    std::fclose(f);
+    if (target == "fis") {
+      ParseFis(text, path);
+    } else {
+      ParseFll(text, path);
+    }
   } else if (target == "csv_log") {
     ReadRecording(path, 3);
     ReadRecording(path, 3, &LoggerFormat());
