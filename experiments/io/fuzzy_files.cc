@@ -721,13 +721,15 @@ FuzzySnapshot ParseFis(const std::string& text, const std::string& file) {
             double x;
             if (!ParseNumber(w, &x) || x != std::floor(x)) rb.Fail(line, "expected membership numbers, got \"" + w + "\"");
             if (x < 0) rb.Fail(line, "a negated membership (" + w + ") is not representable");
+            const size_t i = out->size();
+            if (i >= vars.size()) {
+              rb.Fail(line, "expected " + std::to_string(vars.size()) + " numbers before and after the comma, got more");
+            }
+            if (x > static_cast<double>(vars[i].terms.size())) rb.Fail(line, vars[i].name + " has no membership " + w);
             out->push_back(static_cast<int>(x));
           }
           if (out->size() != vars.size()) {
             rb.Fail(line, "expected " + std::to_string(vars.size()) + " numbers before and after the comma, got " + std::to_string(out->size()));
-          }
-          for (size_t i = 0; i < out->size(); ++i) {
-            if ((*out)[i] > static_cast<int>(vars[i].terms.size())) rb.Fail(line, vars[i].name + " has no membership " + std::to_string((*out)[i]));
           }
         };
         if (static_cast<int>(rb.inputs.size()) != num_inputs || static_cast<int>(rb.outputs.size()) != num_outputs) {

@@ -129,6 +129,7 @@ TEST(FuzzyFilesTest, WhatTheSystemCannotBeIsRefusedNamingTheLine) {
       {true, Replace(gfis, "1 1, 1 1 (1) : 1", "-1 1, 1 1 (1) : 1"), "-1 1, 1 1", "negated"},
       {true, Replace(gfis, "1 1, 1 1 (1) : 1", "1 2, 1 1 (1) : 1"), "1 2, 2 2 (1) : 1", "same antecedent"},
       {true, Replace(gfis, "MF2='m2':'gaussmf'", "MF2='m2':'gbellmf'"), "'gbellmf'", "gaussmf"},
+      {true, Replace(gfis, "1 1, 1 1 (1) : 1", "1 1e65, 1 1 (1) : 1"), "1 1e65", "no membership"},  // found by fuzzing
       {false, Replace(fll, "conjunction: AlgebraicProduct", "conjunction: Minimum"), "conjunction: Minimum", "AlgebraicProduct"},
       {false, Replace(fll, "activation: General", "activation: Highest 3"), "activation: Highest", "General"},
       {false, Replace(fll, "defuzzifier: WeightedAverage TakagiSugeno", "defuzzifier: Centroid 100"), "defuzzifier: Centroid", "WeightedAverage"},
