@@ -37,10 +37,13 @@ void FuzzyOptions::Resolve(int num_inputs) {
     for (int i = 0; i < num_inputs; ++i) {
       std::vector<double> w(count);
       for (int j = 0; j < count; ++j) {
-        // The spacing to the nearest neighbour: neighbouring sets cross at about 0.6.
+        // Gaussians: the spacing to the nearest neighbour (neighbouring sets
+        // cross at about 0.6). Triangles: to the farther one, so that
+        // neighbours always overlap however uneven the centres (equal on an
+        // even grid).
         const double left = j > 0 ? centers[i][j] - centers[i][j - 1] : centers[i][1] - centers[i][0];
         const double right = j + 1 < count ? centers[i][j + 1] - centers[i][j] : left;
-        w[j] = std::min(left, right);
+        w[j] = membership == MembershipType::kGaussian ? std::min(left, right) : std::max(left, right);
       }
       widths.push_back(w);
     }
@@ -53,6 +56,19 @@ void FuzzyOptions::Resolve(int num_inputs) {
     if (static_cast<int>(widths[i].size()) != count) {
       throw FieldError("widths[" + std::to_string(i) + "]",
                        "expected " + std::to_string(count) + " widths, got " + std::to_string(widths[i].size()));
+    }
+  }
+  if (membership == MembershipType::kTriangular) {
+    // Neighbouring triangles must overlap: in a gap no set holds the input
+    // and the normalized memberships would be 0 / 0.
+    for (int i = 0; i < num_inputs; ++i) {
+      for (int j = 0; j + 1 < count; ++j) {
+        if (!(widths[i][j] + widths[i][j + 1] > centers[i][j + 1] - centers[i][j])) {
+          throw FieldError("widths[" + std::to_string(i) + "][" + std::to_string(j) + "]",
+                           "triangles " + std::to_string(j) + " and " + std::to_string(j + 1) +
+                               " leave a gap: their widths must add up to more than the distance of their centres");
+        }
+      }
     }
   }
   if (!initial_weights.empty()) {

@@ -59,7 +59,7 @@ struct FuzzyOptions {
   int count = 5;                            // memberships per input
   double range = 0.5;                       // default centres evenly on [-range, range]
   std::vector<std::vector<double>> centers; // per input, `count` increasing values; empty: from range
-  std::vector<std::vector<double>> widths;  // per input; empty: the centre spacing
+  std::vector<std::vector<double>> widths;  // per input; empty: the centre spacing (see Resolve)
   // W(0): one row per rule (NumRules), one weight per output; empty: zero
   // (the paper's W(0) = 0).
   std::vector<std::vector<double>> initial_weights;
@@ -70,6 +70,10 @@ struct FuzzyOptions {
 
   // Fills default centres and widths for `num_inputs` inputs and checks
   // them; throws FieldError ("widths[1][2]", "expected a positive width, got 0").
+  // A default width is the spacing to the nearer neighbouring centre for a
+  // Gaussian, to the farther one for a triangle. Triangles whose widths do
+  // not reach each other (w_j + w_j+1 <= c_j+1 - c_j) are refused: between
+  // them no set would hold the input.
   void Resolve(int num_inputs);
   // Rules of one output's system: count^num_inputs on a grid, count per joint.
   int NumRules(int num_inputs) const;

@@ -122,5 +122,22 @@ TEST(FuzzySystemTest, BadOptionsNameTheKey) {
   EXPECT_EQ(error(o).first, "count");
 }
 
+// Triangles that do not reach each other leave inputs in no set (0 / 0).
+TEST(FuzzySystemTest, TrianglesWithAGapAreRefused) {
+  FuzzyOptions opt;
+  opt.membership = MembershipType::kTriangular;
+  opt.count = 3;
+  opt.centers = {{-0.5, 0.0, 0.5}};
+  opt.widths = {{0.5, 0.2, 0.5}};
+  opt.Resolve(1);  // 0.5 + 0.2 > 0.5: they overlap
+  opt.widths = {{0.5, 0.2, 0.2}};
+  try {
+    opt.Resolve(1);
+    ADD_FAILURE() << "a gap between the second and third triangles was accepted";
+  } catch (const FieldError& e) {
+    EXPECT_EQ(e.field(), "widths[0][1]");
+  }
+}
+
 }  // namespace
 }  // namespace fassmc
