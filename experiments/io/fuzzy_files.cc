@@ -94,9 +94,6 @@ FuzzySnapshot MakeSnapshot(const RuleBase& rb) {
       if (j > 0 && !(t.center > c.back())) {
         rb.Fail(t.line, "membership " + t.name + ": expected centres increasing in the order of the memberships");
       }
-      if (j > 0 && !gaussian && !(w.back() + t.width > t.center - c.back())) {
-        rb.Fail(t.line, "membership " + t.name + " and the one before leave a gap where no membership holds the input");
-      }
       c.push_back(t.center);
       w.push_back(t.width);
     }

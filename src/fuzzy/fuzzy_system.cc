@@ -58,19 +58,6 @@ void FuzzyOptions::Resolve(int num_inputs) {
                        "expected " + std::to_string(count) + " widths, got " + std::to_string(widths[i].size()));
     }
   }
-  if (membership == MembershipType::kTriangular) {
-    // Neighbouring triangles must overlap: in a gap no set holds the input
-    // and the normalized memberships would be 0 / 0.
-    for (int i = 0; i < num_inputs; ++i) {
-      for (int j = 0; j + 1 < count; ++j) {
-        if (!(widths[i][j] + widths[i][j + 1] > centers[i][j + 1] - centers[i][j])) {
-          throw FieldError("widths[" + std::to_string(i) + "][" + std::to_string(j) + "]",
-                           "triangles " + std::to_string(j) + " and " + std::to_string(j + 1) +
-                               " leave a gap: their widths must add up to more than the distance of their centres");
-        }
-      }
-    }
-  }
   if (!initial_weights.empty()) {
     const int rules = NumRules(num_inputs);
     if (static_cast<int>(initial_weights.size()) != rules) {

@@ -71,9 +71,9 @@ struct FuzzyOptions {
   // Fills default centres and widths for `num_inputs` inputs and checks
   // them; throws FieldError ("widths[1][2]", "expected a positive width, got 0").
   // A default width is the spacing to the nearer neighbouring centre for a
-  // Gaussian, to the farther one for a triangle. Triangles whose widths do
-  // not reach each other (w_j + w_j+1 <= c_j+1 - c_j) are refused: between
-  // them no set would hold the input.
+  // Gaussian, to the farther one for a triangle (so that default triangles
+  // always overlap; where given widths leave a gap, w_j + w_j+1 <= c_j+1 -
+  // c_j, no set holds the input and the basis there is 0 / 0).
   void Resolve(int num_inputs);
   // Rules of one output's system: count^num_inputs on a grid, count per joint.
   int NumRules(int num_inputs) const;

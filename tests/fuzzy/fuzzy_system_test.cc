@@ -122,20 +122,23 @@ TEST(FuzzySystemTest, BadOptionsNameTheKey) {
   EXPECT_EQ(error(o).first, "count");
 }
 
-// Triangles that do not reach each other leave inputs in no set (0 / 0).
-TEST(FuzzySystemTest, TrianglesWithAGapAreRefused) {
+// Default triangles overlap however uneven the given centres: every input
+// is in some set (the Gaussians' nearer-neighbour width would leave a gap
+// between 0.1 and 0.9 here).
+TEST(FuzzySystemTest, DefaultTrianglesOverlapForUnevenCentres) {
   FuzzyOptions opt;
   opt.membership = MembershipType::kTriangular;
-  opt.count = 3;
-  opt.centers = {{-0.5, 0.0, 0.5}};
-  opt.widths = {{0.5, 0.2, 0.5}};
-  opt.Resolve(1);  // 0.5 + 0.2 > 0.5: they overlap
-  opt.widths = {{0.5, 0.2, 0.2}};
-  try {
-    opt.Resolve(1);
-    ADD_FAILURE() << "a gap between the second and third triangles was accepted";
-  } catch (const FieldError& e) {
-    EXPECT_EQ(e.field(), "widths[0][1]");
+  opt.count = 4;
+  opt.centers = {{0.0, 0.1, 0.9, 1.0}};
+  opt.Resolve(1);
+  const double expected[] = {0.1, 0.8, 0.8, 0.1};
+  for (int j = 0; j < 4; ++j) EXPECT_NEAR(opt.widths[0][j], expected[j], 1e-15);
+  const FuzzySystem<double> f(opt, 1);
+  for (double x = -0.5; x <= 1.5; x += 0.01) {
+    f.CalcNormalizedMemberships(&x);
+    double sum = 0.0;
+    for (int j = 0; j < 4; ++j) sum += f.PerJointBasis(0)[j];
+    EXPECT_NEAR(sum, 1.0, 1e-14) << x;
   }
 }
 

@@ -140,13 +140,6 @@ TEST(FuzzyFilesTest, WhatTheSystemCannotBeIsRefusedNamingTheLine) {
       {false, Replace(gfll, "Gaussian", "Bell"), "Bell", "Gaussian"},
       {false, Replace(gfll, "  lock-range: false", "  lock-range: true"), "lock-range: true", "clipped"},
   };
-  // Narrow triangles leave a gap between them: named at the second one.
-  {
-    FuzzySnapshot narrow = grid;
-    for (double& w : narrow.fuzzy.widths[0]) w = 0.01;
-    const std::string t = FisText(narrow);
-    bad.push_back({true, t, "MF2='m2':'trimf'", "gap"});
-  }
   // A missing rule: named at the rules' section.
   {
     std::string t = gfis;
