@@ -271,6 +271,25 @@ std::string Shoulder(TermShape side, double center, double width, Term* t) {
   return "";
 }
 
+// A trapezoid a b c d with an infinite corner is a shoulder: [-inf b c d] is
+// 1 up to c whatever b (the limit of the rising side as its foot goes to
+// -inf), [a b c inf] 1 from b on.
+std::string TrapezoidShoulder(const std::vector<double>& p, Term* t) {
+  if (p[0] == -INFINITY && p[1] <= p[2] && std::isfinite(p[2]) && std::isfinite(p[3])) {
+    return Shoulder(TermShape::kLeftShoulder, p[2], p[3] - p[2], t);
+  }
+  if (p[3] == INFINITY && p[1] <= p[2] && std::isfinite(p[0]) && std::isfinite(p[1])) {
+    return Shoulder(TermShape::kRightShoulder, p[1], p[1] - p[0], t);
+  }
+  return "expected a shoulder, [-inf c-w c c+w] or [c-w c c+w inf]";
+}
+
+// fuzzylite's ramp, start end: 0 at start, 1 at end and beyond.
+std::string RampShoulder(const std::vector<double>& p, Term* t) {
+  if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || p[0] == p[1]) return "expected two different finite ends";
+  return Shoulder(p[0] > p[1] ? TermShape::kLeftShoulder : TermShape::kRightShoulder, p[1], std::abs(p[0] - p[1]), t);
+}
+
 // A term `name TYPE p...` of a format's `kinds`, or of its constant output
 // type `constant` (outputs). `height` allows one more parameter, the
 // term's height, which must then be 1.
@@ -356,21 +375,13 @@ Term FisTerm(const RuleBase& rb, int line, const std::string& value, bool output
     rb.Fail(line, "expected 'name':'type',[parameters], got " + value);
   }
   const std::string name = value.substr(1, colon - 1), type = value.substr(colon + 3, comma - colon - 3);
-  // gaussmf [w c]; trimf [a b c]; trapmf with an infinite corner is a
-  // shoulder: [-inf b c d] is 1 up to c whatever b (the limit of the rising
-  // side as its foot goes to -inf), [a b c inf] 1 from b on.
+  // gaussmf [w c]; trimf [a b c]; trapmf with an infinite corner; and the
+  // rampmf [start end] that fuzzylite writes into the .fis files it converts.
   static const std::vector<TermKind> kinds = {
       {"gaussmf", 2, [](const std::vector<double>& p, Term* t) { return Gaussian(p[1], p[0], t); }},
       {"trimf", 3, [](const std::vector<double>& p, Term* t) { return Triangle(p[0], p[1], p[2], t); }},
-      {"trapmf", 4, [](const std::vector<double>& p, Term* t) {
-         if (p[0] == -INFINITY && p[1] <= p[2] && std::isfinite(p[2]) && std::isfinite(p[3])) {
-           return Shoulder(TermShape::kLeftShoulder, p[2], p[3] - p[2], t);
-         }
-         if (p[3] == INFINITY && p[1] <= p[2] && std::isfinite(p[0]) && std::isfinite(p[1])) {
-           return Shoulder(TermShape::kRightShoulder, p[1], p[1] - p[0], t);
-         }
-         return std::string("expected a shoulder, [-inf c-w c c+w] or [c-w c c+w inf]");
-       }}};
+      {"trapmf", 4, TrapezoidShoulder},
+      {"rampmf", 2, RampShoulder}};
   return MakeTerm(rb, line, name, type, FisNumbers(rb, line, value.substr(comma + 2), "the parameters of " + name),
                   output, false, kinds, "constant");
 }
@@ -396,14 +407,13 @@ Term FllTerm(const RuleBase& rb, int line, const std::string& value, bool output
     if (!ParseNumber(w[k], &x)) rb.Fail(line, w[1] + " " + w[0] + ": expected a number, got \"" + w[k] + "\"");
     p.push_back(x);
   }
-  // Gaussian c w; Triangle a b c; Ramp start end (0 at start, 1 at end and beyond).
+  // Gaussian c w; Triangle a b c; Ramp start end; and the Trapezoid with an
+  // infinite corner that fuzzylite writes for a .fis file's shoulders.
   static const std::vector<TermKind> kinds = {
       {"Gaussian", 2, [](const std::vector<double>& p, Term* t) { return Gaussian(p[0], p[1], t); }},
       {"Triangle", 3, [](const std::vector<double>& p, Term* t) { return Triangle(p[0], p[1], p[2], t); }},
-      {"Ramp", 2, [](const std::vector<double>& p, Term* t) {
-         if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || p[0] == p[1]) return std::string("expected two different finite ends");
-         return Shoulder(p[0] > p[1] ? TermShape::kLeftShoulder : TermShape::kRightShoulder, p[1], std::abs(p[0] - p[1]), t);
-       }}};
+      {"Ramp", 2, RampShoulder},
+      {"Trapezoid", 4, TrapezoidShoulder}};
   return MakeTerm(rb, line, w[0], w[1], p, output, true, kinds, "Constant");
 }
 
@@ -586,8 +596,8 @@ std::string FllText(const FuzzySnapshot& s) {
          "  lock-previous: false\n";
     for (int k = 0; k < rules; ++k) o << "  term: r" << k + 1 << " Constant " << Text(s.W[k][i]) << "\n";
   }
-  o << "RuleBlock: rules\n  enabled: true\n  conjunction: " << (grid && n > 1 ? "AlgebraicProduct" : "none")
-    << "\n  disjunction: none\n  implication: none\n  activation: General\n";
+  o << "RuleBlock: rules\n  enabled: true\n  conjunction: AlgebraicProduct\n  disjunction: none\n  implication: none\n"
+       "  activation: General\n";
   if (grid) {
     for (int k = 0; k < rules; ++k) {
       const std::vector<int> a = GridIndices(k, n, m);
@@ -616,6 +626,8 @@ FuzzySnapshot ParseFis(const std::string& text, const std::string& file) {
   int* var_mfs = nullptr;
   bool output = false;
   std::map<std::string, int> system_seen;
+  std::string and_method = "min";  // MATLAB's default
+  int and_line = 0;
   for (size_t li = 0; li < lines.size(); ++li) {
     const int line = static_cast<int>(li) + 1;
     const std::string l = Trim(lines[li]);
@@ -672,13 +684,12 @@ FuzzySnapshot ParseFis(const std::string& text, const std::string& file) {
         } else if (key == "NumRules") {
           num_rules = FisCount(rb, line, value, key, 1, 20000 * 12);
         } else if (key == "AndMethod") {
-          require("AndMethod", "prod", "rules are products of their memberships");
+          and_method = FisString(rb, line, value);  // checked once the rules say whether they use it
+          and_line = line;
         } else if (key == "OrMethod") {
           FisString(rb, line, value);  // no rule may use OR
-        } else if (key == "ImpMethod") {
-          require("ImpMethod", "prod", "a Sugeno system's implication");
-        } else if (key == "AggMethod") {
-          require("AggMethod", "sum", "a Sugeno system's aggregation");
+        } else if (key == "ImpMethod" || key == "AggMethod") {
+          FisString(rb, line, value);  // a weighted average of constants uses neither
         } else if (key == "DefuzzMethod") {
           require("DefuzzMethod", "wtaver", "the weighted average of the rules' constants");
         } else {
@@ -760,6 +771,12 @@ FuzzySnapshot ParseFis(const std::string& text, const std::string& file) {
     const int want = out ? num_mfs_out[v - rb.inputs.size()] : num_mfs_in[v];
     if (static_cast<int>(x.terms.size()) != want) {
       rb.Fail(x.line, x.name + ": NumMFs says " + std::to_string(want) + ", the section has " + std::to_string(x.terms.size()));
+    }
+  }
+  for (const Rule& r : rb.rules) {
+    if (std::count_if(r.antecedent.begin(), r.antecedent.end(), [](int k) { return k != 0; }) > 1 && and_method != "prod") {
+      rb.Fail(and_line ? and_line : r.line, "AndMethod: expected 'prod' (rules are products of their memberships), got '" +
+                                                and_method + "'");
     }
   }
   if (num_rules >= 0 && static_cast<int>(rb.rules.size()) != num_rules) {

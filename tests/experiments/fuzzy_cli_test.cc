@@ -163,7 +163,7 @@ TEST_F(FuzzyCliTest, BadFuzzyFilesExit2WithOneLineNamingTheLine) {
   const std::string fll = Write("b.fll", "Engine: x\nInputVariable: s1\n  enabled: true\n  term: a Sigmoid 0 1\n");
   r = Run("fuzzy-eval --fis " + Quote(fll) + " --in " + Quote(in));
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find(fll + ": line 4: membership a: expected one of Gaussian, Triangle, Ramp, got Sigmoid"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(fll + ": line 4: membership a: expected one of Gaussian, Triangle, Ramp, Trapezoid, got Sigmoid"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
   r = Run("fuzzy-eval --fis " + Quote(Write("x.txt", "")) + " --in " + Quote(in));
   EXPECT_EQ(r.status, 2);

@@ -80,5 +80,36 @@ TEST(FuzzyliteReferenceTest, ExportedFilesEvaluateToTheProjectsOutputs) {
   }
 }
 
+// What fuzzylite writes when it converts the files (its .fll of our .fis,
+// its .fis of our .fll, 17 decimals) reads back to the same system.
+TEST(FuzzyliteReferenceTest, FilesFuzzyliteWritesReadBack) {
+  unsigned seed = 41;
+  const int decimals = fl::fuzzylite::decimals();
+  fl::fuzzylite::setDecimals(17);
+  for (const FuzzyCase& c : kFuzzyCases) {
+    const FuzzySnapshot s = RandomFuzzySnapshot(c.structure, c.membership, c.n, c.m, seed++);
+    SCOPED_TRACE(std::string(FuzzyStructureName(c.structure)) + " " + MembershipName(c.membership));
+    std::unique_ptr<fl::Engine> from_fis(fl::FisImporter().fromString(FisText(s)));
+    std::unique_ptr<fl::Engine> from_fll(fl::FllImporter().fromString(FllText(s)));
+    const FuzzySnapshot a = ParseFll(fl::FllExporter().toString(from_fis.get()), "converted.fll");
+    const FuzzySnapshot b = ParseFis(fl::FisExporter().toString(from_fll.get()), "converted.fis");
+    const FuzzyEvaluator original(s), ea(a), eb(b);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> x(-2.0, 2.0);
+    std::vector<double> in(s.inputs), u(s.inputs), ua(s.inputs), ub(s.inputs);
+    for (int k = 0; k < 200; ++k) {
+      for (double& v : in) v = x(rng);
+      original.Evaluate(in.data(), u.data());
+      ea.Evaluate(in.data(), ua.data());
+      eb.Evaluate(in.data(), ub.data());
+      for (int i = 0; i < s.inputs; ++i) {
+        EXPECT_NEAR(ua[i], u[i], 1e-12);
+        EXPECT_NEAR(ub[i], u[i], 1e-12);
+      }
+    }
+  }
+  fl::fuzzylite::setDecimals(decimals);
+}
+
 }  // namespace
 }  // namespace fassmc
