@@ -4,6 +4,7 @@
 #include <ceres/jet.h>
 
 #include <random>
+#include <string>
 #include <vector>
 
 #include "models/active_joint_model.h"
@@ -40,7 +41,12 @@ std::vector<WorkspaceSample<Mech>> SampleWorkspace(const ActiveJointModel<Mech>&
     s.X = Mech::HomePose();
     s.X[0] += radius * u(rng);
     s.X[1] += radius * u(rng);
-    for (int j = 2; j < Mech::kNumTask; ++j) s.X[j] += 0.4 * u(rng);
+    // A third coordinate: the platform angle phi by up to 0.4 rad, a height z
+    // by up to `radius` (the Delta's workspace around its home pose).
+    for (int j = 2; j < Mech::kNumTask; ++j) {
+      const bool angle = std::string(Mech::TaskNames()[j]) == "phi";
+      s.X[j] += (angle ? 0.4 : radius) * u(rng);
+    }
     if (!model.InverseKinematics(s.X, &s.theta)) continue;
     typename ActiveJointModel<Mech>::Pose q;
     model.CalcPose(s.theta, s.X, &q);

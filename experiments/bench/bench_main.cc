@@ -51,6 +51,7 @@ void BM_ForwardDynamics(benchmark::State& state) {
 }
 BENCHMARK_TEMPLATE(BM_ForwardDynamics, ThreeRrr);
 BENCHMARK_TEMPLATE(BM_ForwardDynamics, FiveBar);
+BENCHMARK_TEMPLATE(BM_ForwardDynamics, Delta);
 
 void BM_ForwardDynamicsAtPose(benchmark::State& state) {
   using Mech = ThreeRrr<double>;

@@ -83,16 +83,22 @@ RobotParams<double> ReadRobot(JsonReader r) {
     r.Fail("type", "unknown mechanism \"" + type + "\" (expected " + QuotedList(names) + ")");
   }
   RobotParams<double> p;
-  int n = 0;
+  int n = 0, space_dim = 0;
   DispatchMechanism(type, [&](auto tag) {
     using Mech = typename decltype(tag)::template Of<double>;
     p = Mech::DefaultParams();
     n = Mech::kNumActive;
+    space_dim = Mech::kSpaceDim;
   });
   ReadFields(r, &p);
   r.Checked("", [&] {
     CheckFields(&p, FieldContext{n, 0});  // single numbers repeated per chain
     ValidateRobotParams(p, n);
+    // One gravity component per dimension of the mechanism's space.
+    if (static_cast<int>(p.gravity.size()) != space_dim) {
+      throw FieldError("gravity", "expected " + std::to_string(space_dim) + " numbers for a " + type +
+                                      " (one per dimension of its space), got " + std::to_string(p.gravity.size()));
+    }
   });
   return p;
 }

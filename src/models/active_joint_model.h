@@ -12,6 +12,7 @@
 // immutable and safe to share between threads.
 #pragma once
 
+#include <cassert>
 #include <cmath>
 #include <memory>
 #include <type_traits>
@@ -63,10 +64,11 @@ class ActiveJointModel {
   };
 
   // The two singularity measures (spec 1, issue "Kinematics"): `inverse` is
-  // min_i |sin(psi_i - theta_i)|, zero when a chain is stretched or folded
-  // (J_theta singular, type I); `direct` is n / (|J_x|_F |J_x^-1|_F), the
-  // inverse Frobenius condition number of J_x scaled into (0, 1], zero at a
-  // direct-kinematic (type II) singularity.
+  // min_i |sin_rel_i| = min_i |J_theta_i| / l1, for the dyads
+  // |sin(psi_i - theta_i)|, zero when a chain is stretched or folded, for the
+  // Delta |u_i . t_i| (delta.md 2) (J_theta singular, type I); `direct` is
+  // n / (|J_x|_F |J_x^-1|_F), the inverse Frobenius condition number of J_x
+  // scaled into (0, 1], zero at a direct-kinematic (type II) singularity.
   struct Singularity {
     T inverse;
     T direct;
@@ -292,10 +294,14 @@ class ActiveJointModel {
     return T(0.5) * dtheta.dot(CalcMassMatrix(q) * dtheta);
   }
 
-  // V = -g . sum_b m_b com_b (zero for a horizontal install).
+  // V = -g . sum_b m_b com_b (zero for a horizontal install), in the
+  // mechanism's space (kSpaceDim components: planar or spatial).
   T CalcPotentialEnergy(const Pose& q) const {
+    using Point = Vec<T, Mech::kSpaceDim>;
+    assert(params().gravity.size() == Mech::kSpaceDim);
+    const Point g = Eigen::Map<const Point>(params().gravity.data());
     T v = T(0);
-    for (const auto& b : mech_.CalcBodies(q)) v -= b.mass * params().gravity.dot(b.com);
+    for (const auto& b : mech_.CalcBodies(q)) v -= b.mass * g.dot(b.com);
     return v;
   }
 

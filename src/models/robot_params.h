@@ -1,8 +1,9 @@
-// The physical description of a planar parallel manipulator, with the names of
+// The physical description of a parallel manipulator, with the names of
 // spec section 1 (`R_b, alpha_deg, l1, l2, r_p, m1, r1, I1, m2, r2, I2, m_p,
-// I_p, b_v, f_c, v_s, gravity`). One struct serves every mechanism made of RR
-// dyads; a mechanism ignores what it has no body for (the five-bar has no
-// platform inertia I_p and no platform radius r_p).
+// I_p, b_v, f_c, v_s, gravity`). One struct serves every mechanism, planar
+// (RR dyads) or spatial (the Delta, delta.md 1); a mechanism ignores what it
+// has no body for (the five-bar has no platform inertia I_p and no platform
+// radius r_p, the Delta's platform only translates and has no I_p).
 #pragma once
 
 #include <string>
@@ -29,8 +30,11 @@ struct RobotParams {
   T m_p = T(0.5), I_p = T(0.005);
   // Active-joint friction, paper eq. 6: F = b_v theta' + f_c tanh(theta' / v_s).
   T b_v = T(0), f_c = T(0), v_s = T(0.01);
-  // Gravity acceleration in the plane of motion [m/s^2]; zero for a horizontal install.
-  Vec2<T> gravity = Vec2<T>::Zero();
+  // Gravity acceleration [m/s^2], one component per dimension of the
+  // mechanism's space (Mech::kSpaceDim): (g_x, g_y) in the plane of motion of
+  // a planar robot, zero for a horizontal install; (g_x, g_y, g_z) for a
+  // spatial one.
+  std::vector<T> gravity{T(0), T(0)};
 
   int num_chains() const { return static_cast<int>(alpha_deg.size()); }
 
@@ -58,7 +62,8 @@ struct RobotParams {
     a->Visit(FASSMC_FIELD(b_v, "viscous friction at the active joints [N m s/rad]").NonNegative("viscous friction [N m s/rad]"));
     a->Visit(FASSMC_FIELD(f_c, "Coulomb friction at the active joints [N m]").NonNegative("Coulomb friction [N m]"));
     a->Visit(FASSMC_FIELD(v_s, "velocity scale of the tanh friction model [rad/s]").Positive("Stribeck velocity [rad/s]"));
-    a->Visit(FASSMC_FIELD(gravity, "gravity acceleration in the plane of motion [m/s^2]").Finite("two finite numbers [m/s^2]"));
+    a->Visit(FASSMC_FIELD(gravity, "gravity acceleration [m/s^2]: (g_x, g_y) in the plane of motion of a planar robot, (g_x, g_y, g_z) for a spatial one")
+                 .Finite("a finite acceleration [m/s^2]"));
   }
 
   // The same parameters in another scalar type (double to a Jet, say).

@@ -28,6 +28,7 @@
 #pragma once
 
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <type_traits>
 #include <vector>
@@ -59,6 +60,7 @@ class RrDyadMechanism {
   static constexpr int kNumOpen = 2 * kNumActive + kNumTask;
   static constexpr int kPassiveOffset = kNumActive;
   static constexpr int kTaskOffset = 2 * kNumActive;
+  static constexpr int kSpaceDim = 2;  // planar: points and gravity in (x, y)
   static constexpr const char* kName = Platform::kName;
 
   using VecA = Vec<T, kNumActive>;
@@ -148,6 +150,8 @@ class RrDyadMechanism {
   static const char* const* TaskNames() { return Platform::TaskNames(); }
 
   explicit RrDyadMechanism(const RobotParams<T>& p) : p_(p) {
+    assert(p.gravity.size() == kSpaceDim);
+    g_ = Vec2<T>(p.gravity[0], p.gravity[1]);
     const T deg = T(M_PI / 180.0);
     for (int i = 0; i < kNumActive; ++i) {
       A_[i] = p.R_b * UnitVector(T(p.alpha_deg[i] * deg));
@@ -347,8 +351,8 @@ class RrDyadMechanism {
     VecO G;
     for (int i = 0; i < kNumActive; ++i) {
       const Vec2<T> n_theta(-q.e_theta[i].y(), q.e_theta[i].x());  // de(theta)/dtheta
-      G[i] = -g1 * p_.gravity.dot(n_theta);
-      G[kPassiveOffset + i] = -g2 * p_.gravity.dot(q.n[i]);
+      G[i] = -g1 * g_.dot(n_theta);
+      G[kPassiveOffset + i] = -g2 * g_.dot(q.n[i]);
     }
     G.template tail<kNumTask>() = G_P_;
     return G;
@@ -449,6 +453,7 @@ class RrDyadMechanism {
   std::array<T, kNumActive> sigma_;
   T inv_l2_;
   T l1_sq_minus_l2_sq_, inv_2l1_;  // the law of cosines of inverse kinematics
+  Vec2<T> g_;         // gravity in the plane
   T m11_, m22_, h_;   // dyad inertia constants
   MatXX M_P_;         // platform mass matrix in X
   VecX G_P_;          // platform gravity in X

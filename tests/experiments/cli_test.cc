@@ -171,6 +171,7 @@ TEST_F(CliTest, BadScenariosExitTwoNamingTheField) {
       {[](J& j) { j["robot"]["l2"] = 0.0; }, {"robot.l2", "positive length"}},
       {[](J& j) { j["robot"]["type"] = "stewart"; }, {"robot.type", "unknown mechanism"}},
       {[](J& j) { j["robot"]["alpha_deg"] = {90, 210}; }, {"robot.alpha_deg", "expected 3"}},
+      {[](J& j) { j["robot"]["gravity"] = {0, 0, -9.81}; }, {"robot.gravity", "expected 2 numbers for a 3rrr"}},
       {[](J& j) { j["plant"]["mass_scale"] = -2; }, {"plant.mass_scale", "positive"}},
       {[](J& j) { j["plant"]["m_p"] = 0; }, {"plant.m_p", "positive mass"}},
       {[](J& j) { j["plant"]["disturbance"]["amplitude"] = {0.1, 0.1}; }, {"plant.disturbance.amplitude", "expected 3"}},
@@ -264,6 +265,35 @@ TEST_F(CliTest, AFiveBarScenarioRuns) {
   EXPECT_NEAR(log.rows.back()[log.Column("x")], 0.05, 2e-3);
 }
 
+// The Delta runs through the same command: a horizontal circle about its
+// home pose, from the spec's initial offset, under gravity along -z; its
+// gravity has three components, and two are refused naming the key.
+TEST_F(CliTest, ADeltaScenarioRuns) {
+  const std::string file = Write("delta.json", R"({
+    "robot": {"type": "delta"},
+    "trajectory": {"type": "circle", "center": [0, 0, -0.8], "radius": 0.05, "period": 2.0},
+    "sim": {"duration": 1.0},
+    "controller": {"type": "computed_torque", "kp": 400, "kd": 40}
+  })");
+  const std::string out = (dir_ / "delta").string();
+  const Outcome o = Run("simulate --config '" + file + "' --out '" + out + "' --no-figures");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const CsvTable log = ReadCsv(out + "/log.csv");
+  ASSERT_TRUE(log.HasColumn("z"));
+  EXPECT_FALSE(log.HasColumn("phi"));
+  const auto& last = log.rows.back();
+  for (const char* c : {"x", "y", "z"}) {
+    EXPECT_NEAR(last[log.Column(c)], last[log.Column(std::string(c) + "_d")], 1e-4) << c;
+  }
+  const nlohmann::json config = nlohmann::json::parse(std::ifstream(out + "/config.json"));
+  EXPECT_EQ(config["robot"]["gravity"], nlohmann::json({0.0, 0.0, -9.81}));
+  const std::string planar = Write("delta_planar_gravity.json", R"({
+    "robot": {"type": "delta", "gravity": [0, -9.81]},
+    "controller": {"type": "computed_torque"}
+  })");
+  ExpectBadInput("simulate --config '" + planar + "' --out '" + (dir_ / "delta2").string() + "'", planar,
+                 {"robot.gravity", "expected 3 numbers for a delta"});
+}
 
 // The paper comparison: every controller stays stable on the paper scenario,
 // and compare writes one log per controller, the metrics keyed by name, the

@@ -113,7 +113,8 @@ TEST(IdentifyTest, GravityMakesTheFirstMomentsIdentifiable) {
   // In a vertical plane G_a adds the first moment of the active link with
   // what the passive link hangs at B: rank 7.
   RobotParams<double> nominal = kNominal, truth = kTrue;
-  nominal.gravity = truth.gravity = Vec2<double>(0.0, -9.81);
+  nominal.gravity = {0.0, -9.81};
+  truth.gravity = nominal.gravity;
   const Recording rec = Record<Mech>(nominal, truth, TestTrajectory(0), 6.0);
   const IdentifyResult r = Identify(nominal, rec, IdentifyOptions{});
   EXPECT_EQ(r.before.rank, 7);

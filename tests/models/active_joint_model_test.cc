@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -33,6 +34,19 @@ class BrokenThreeRrr : public ThreeRrr<T> {
   }
 };
 
+// The same bug in the Delta: its dPsi/dt (the closure's quadratic term,
+// which carries the forearms' relative motion) 10 % off.
+template <typename T>
+class BrokenDelta : public Delta<T> {
+ public:
+  using Delta<T>::Delta;
+  typename Delta<T>::VecO CalcQuadraticAcceleration(const typename Delta<T>::Pose& q,
+                                                    const typename Delta<T>::VecA& v,
+                                                    const typename Delta<T>::VecA& w) const {
+    return T(0.9) * Delta<T>::CalcQuadraticAcceleration(q, v, w);
+  }
+};
+
 template <class Tag>
 class ModelTest : public ::testing::Test {
  public:
@@ -46,26 +60,43 @@ class ModelTest : public ::testing::Test {
   using VecA = Vec<double, kN>;
   using VecX = Vec<double, kNX>;
 
+  // Horizontal, or with gravity along the last axis: -y for a planar
+  // mechanism (a vertical-plane install), -z for a spatial one.
   static RobotParams<double> Params(bool gravity = false) {
     RobotParams<double> p = Mech::DefaultParams();
-    if (gravity) p.gravity = Vec2<double>(0.0, -9.81);
+    std::fill(p.gravity.begin(), p.gravity.end(), 0.0);
+    if (gravity) p.gravity.back() = -9.81;
     return p;
   }
 };
 
-using Mechanisms = ::testing::Types<MechanismTag<ThreeRrr>, MechanismTag<FiveBar>, MechanismTag<BrokenThreeRrr>>;
+using Mechanisms = ::testing::Types<MechanismTag<ThreeRrr>, MechanismTag<FiveBar>, MechanismTag<BrokenThreeRrr>,
+                                    MechanismTag<Delta>, MechanismTag<BrokenDelta>>;
 class MechanismNamer {
  public:
   template <typename Tag>
   static std::string GetName(int) {
     if (std::is_same_v<Tag, MechanismTag<BrokenThreeRrr>>) return "BrokenThreeRrr";
+    if (std::is_same_v<Tag, MechanismTag<BrokenDelta>>) return "BrokenDelta";
+    if (Tag::kName == std::string("delta")) return "Delta";
     return Tag::kName == std::string("3rrr") ? "ThreeRrr" : "FiveBar";
   }
 };
 TYPED_TEST_SUITE(ModelTest, Mechanisms, MechanismNamer);
 
 template <class Tag>
-constexpr bool kBroken = std::is_same_v<Tag, MechanismTag<BrokenThreeRrr>>;
+constexpr bool kBroken =
+    std::is_same_v<Tag, MechanismTag<BrokenThreeRrr>> || std::is_same_v<Tag, MechanismTag<BrokenDelta>>;
+
+// The rate of a body's orientation from central differences: the angle's for
+// a planar body, the unit axis's for a spatial one (1/2 inertia rate^2 is its
+// rotational energy either way).
+double OrientationRate(const BodyFrame<double>& plus, const BodyFrame<double>& minus, double h) {
+  return (plus.angle - minus.angle) / (2 * h);
+}
+double OrientationRate(const SpatialBodyFrame<double>& plus, const SpatialBodyFrame<double>& minus, double h) {
+  return (plus.axis - minus.axis).norm() / (2 * h);
+}
 
 // The pose's Jet version: theta(t) = theta + theta' t as Jets, X by Jet FK from the double X.
 template <class JetModel, class VecA, class VecX>
@@ -224,8 +255,8 @@ TYPED_TEST(ModelTest, KineticEnergyEqualsTheBodiesKineticEnergy) {
     const auto plus = bodies(h), minus = bodies(-h);
     double T_bodies = 0.0;
     for (size_t b = 0; b < plus.size(); ++b) {
-      const Vec2<double> vel = (plus[b].com - minus[b].com) / (2 * h);
-      const double w = (plus[b].angle - minus[b].angle) / (2 * h);
+      const auto vel = ((plus[b].com - minus[b].com) / (2 * h)).eval();
+      const double w = OrientationRate(plus[b], minus[b], h);
       T_bodies += 0.5 * plus[b].mass * vel.squaredNorm() + 0.5 * plus[b].inertia * w * w;
     }
     typename TF::Model::Pose q;

@@ -101,7 +101,7 @@ TYPED_TEST(SimTest, WorkOfHeldTorquesEqualsTheChangeOfEnergy) {
   constexpr int kN = Mech::kNumActive;
   for (bool gravity : {false, true}) {
     RobotParams<double> p = Mech::DefaultParams();
-    if (gravity) p.gravity = Vec2<double>(0.0, -9.81);
+    if (gravity) p.gravity = {0.0, -9.81};
     const ActiveJointModel<Mech> model(p);
     ComputedTorqueOptions ct;
     ct.kp.assign(kN, 400.0);

@@ -47,7 +47,7 @@ struct FiveBarPlatform {
   static void PlatformBody(const RobotParams<T>& p, Mat<T, 2, 2>* M, Vec<T, 2>* G) {
     M->setZero();
     (*M)(0, 0) = (*M)(1, 1) = p.m_p;
-    *G = -p.m_p * p.gravity;
+    *G = -p.m_p * Vec2<T>(p.gravity[0], p.gravity[1]);
   }
 };
 

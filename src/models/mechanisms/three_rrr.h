@@ -36,7 +36,7 @@ struct ThreeRrrPlatform {
     M->setZero();
     (*M)(0, 0) = (*M)(1, 1) = p.m_p;
     (*M)(2, 2) = p.I_p;
-    *G << -p.m_p * p.gravity.x(), -p.m_p * p.gravity.y(), T(0);
+    *G << -p.m_p * p.gravity[0], -p.m_p * p.gravity[1], T(0);
   }
 };
 
