@@ -17,6 +17,8 @@ template <typename T, int R, int C>
 using Mat = Eigen::Matrix<T, R, C>;
 template <typename T>
 using Vec2 = Eigen::Matrix<T, 2, 1>;
+template <typename T>
+using Vec3 = Eigen::Matrix<T, 3, 1>;
 
 // Unit vector e(a) = (cos a, sin a) and its normal n(a) = (-sin a, cos a).
 template <typename T>

@@ -12,7 +12,6 @@
 // immutable and safe to share between threads.
 #pragma once
 
-#include <cassert>
 #include <cmath>
 #include <memory>
 #include <type_traits>
@@ -297,9 +296,7 @@ class ActiveJointModel {
   // V = -g . sum_b m_b com_b (zero for a horizontal install), in the
   // mechanism's space (kSpaceDim components: planar or spatial).
   T CalcPotentialEnergy(const Pose& q) const {
-    using Point = Vec<T, Mech::kSpaceDim>;
-    assert(params().gravity.size() == Mech::kSpaceDim);
-    const Point g = Eigen::Map<const Point>(params().gravity.data());
+    const Vec<T, Mech::kSpaceDim> g = GravityVector<Mech::kSpaceDim>(params());
     T v = T(0);
     for (const auto& b : mech_.CalcBodies(q)) v -= b.mass * g.dot(b.com);
     return v;

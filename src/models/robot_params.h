@@ -81,6 +81,20 @@ struct RobotParams {
 // Throws FieldError, e.g. field "m1", "expected a positive mass [kg], got -1".
 void ValidateRobotParams(const RobotParams<double>& p, int num_chains);
 
+// The gravity of `p` as a vector of the mechanism's space, kDim components
+// (Mech::kSpaceDim). Throws FieldError, field "gravity", when `p.gravity`
+// has another number of components (a planar robot's 2 for a Delta, say).
+template <int kDim, typename T>
+Vec<T, kDim> GravityVector(const RobotParams<T>& p) {
+  if (static_cast<int>(p.gravity.size()) != kDim) {
+    throw FieldError("gravity", "expected " + std::to_string(kDim) + " numbers for a " + p.type + ", got " +
+                                    std::to_string(p.gravity.size()));
+  }
+  Vec<T, kDim> g;
+  for (int k = 0; k < kDim; ++k) g[k] = p.gravity[k];
+  return g;
+}
+
 // Names of the inertial and friction parameters, in the order of the spec.
 const std::vector<std::string>& DynamicParamNames();
 

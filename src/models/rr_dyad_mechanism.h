@@ -28,7 +28,6 @@
 #pragma once
 
 #include <array>
-#include <cassert>
 #include <cmath>
 #include <type_traits>
 #include <vector>
@@ -150,8 +149,7 @@ class RrDyadMechanism {
   static const char* const* TaskNames() { return Platform::TaskNames(); }
 
   explicit RrDyadMechanism(const RobotParams<T>& p) : p_(p) {
-    assert(p.gravity.size() == kSpaceDim);
-    g_ = Vec2<T>(p.gravity[0], p.gravity[1]);
+    g_ = GravityVector<kSpaceDim>(p);  // throws FieldError for another count
     const T deg = T(M_PI / 180.0);
     for (int i = 0; i < kNumActive; ++i) {
       A_[i] = p.R_b * UnitVector(T(p.alpha_deg[i] * deg));

@@ -386,6 +386,23 @@ TYPED_TEST(ModelTest, JetValuesEqualDoubleValues) {
   }
 }
 
+// A gravity of the wrong dimension (a planar robot's two components for the
+// Delta, three for the 3-RRR) is refused naming the field, never read past
+// its end.
+TEST(RobotParamsTest, GravityHasOneComponentPerDimensionOfTheSpace) {
+  RobotParams<double> planar_gravity = Delta<double>::DefaultParams();
+  planar_gravity.gravity = {0.0, -9.81};
+  try {
+    ActiveJointModel<Delta<double>> model(planar_gravity);
+    ADD_FAILURE() << "a 2-component gravity was accepted for the Delta";
+  } catch (const FieldError& e) {
+    EXPECT_EQ(e.field(), "gravity");
+  }
+  RobotParams<double> spatial_gravity = ThreeRrr<double>::DefaultParams();
+  spatial_gravity.gravity = {0.0, 0.0, -9.81};
+  EXPECT_THROW(ActiveJointModel<ThreeRrr<double>>{spatial_gravity}, FieldError);
+}
+
 TEST(SingularityTest, MeasuresVanishAtTheSingularities) {
   using Model = ActiveJointModel<ThreeRrr<double>>;
   Model model(ThreeRrr<double>::DefaultParams());

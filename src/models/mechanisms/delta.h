@@ -25,7 +25,6 @@
 #pragma once
 
 #include <array>
-#include <cassert>
 #include <cmath>
 #include <type_traits>
 #include <vector>
@@ -35,9 +34,6 @@
 #include "models/robot_params.h"
 
 namespace fassmc {
-
-template <typename T>
-using Vec3 = Eigen::Matrix<T, 3, 1>;
 
 // A rigid body of a spatial mechanism at one configuration, for checks that
 // need the bodies themselves: its centre of mass and a unit vector along the
@@ -159,10 +155,10 @@ class Delta {
     return names;
   }
 
+  // Throws FieldError (field "gravity") unless p.gravity has three components.
   explicit Delta(const RobotParams<T>& p) : p_(p) {
     using std::cos;
     using std::sin;
-    assert(p.gravity.size() == kSpaceDim);
     const T deg = T(M_PI / 180.0);
     for (int i = 0; i < kNumActive; ++i) {
       const T alpha = T(p.alpha_deg[i] * deg);
@@ -171,7 +167,7 @@ class Delta {
       offset_[i] = (p.r_p - p.R_b) * u_dir_[i];  // C_i - A_i = P + offset_i
       sigma_[i] = T(double(p.sigma[i]));
     }
-    g_ = Vec3<T>(p.gravity[0], p.gravity[1], p.gravity[2]);
+    g_ = GravityVector<kSpaceDim>(p);  // throws FieldError for another count
     inv_l2_ = T(1) / p.l2;
     l1_sq_minus_l2_sq_ = p.l1 * p.l1 - p.l2 * p.l2;
     inv_2l1_ = T(1) / (T(2) * p.l1);
