@@ -3,6 +3,22 @@
 #include <sstream>
 
 namespace fassmc {
+namespace {
+
+// Weights W (or W(0)) as rows: `rules` rows of `n` weights, one per output.
+void CheckWeightRows(const std::string& key, const std::vector<std::vector<double>>& w, int rules, int n) {
+  if (static_cast<int>(w.size()) != rules) {
+    throw FieldError(key, "expected " + std::to_string(rules) + " rows (one per rule), got " + std::to_string(w.size()));
+  }
+  for (int k = 0; k < rules; ++k) {
+    if (static_cast<int>(w[k].size()) != n) {
+      throw FieldError(key + "[" + std::to_string(k) + "]", "expected " + std::to_string(n) +
+                                                                " weights (one per output), got " + std::to_string(w[k].size()));
+    }
+  }
+}
+
+}  // namespace
 
 void FuzzyOptions::Resolve(int num_inputs) {
   CheckFields(this, FieldContext{});
@@ -58,20 +74,7 @@ void FuzzyOptions::Resolve(int num_inputs) {
                        "expected " + std::to_string(count) + " widths, got " + std::to_string(widths[i].size()));
     }
   }
-  if (!initial_weights.empty()) {
-    const int rules = NumRules(num_inputs);
-    if (static_cast<int>(initial_weights.size()) != rules) {
-      throw FieldError("initial_weights", "expected " + std::to_string(rules) + " rows (one per rule), got " +
-                                              std::to_string(initial_weights.size()));
-    }
-    for (int k = 0; k < rules; ++k) {
-      if (static_cast<int>(initial_weights[k].size()) != num_inputs) {
-        throw FieldError("initial_weights[" + std::to_string(k) + "]",
-                         "expected " + std::to_string(num_inputs) + " weights (one per joint), got " +
-                             std::to_string(initial_weights[k].size()));
-      }
-    }
-  }
+  if (!initial_weights.empty()) CheckWeightRows("initial_weights", initial_weights, NumRules(num_inputs), num_inputs);
   CheckFields(this, FieldContext{});  // the default widths too
 }
 
@@ -87,16 +90,7 @@ void FuzzySnapshot::Resolve() {
   fuzzy.import.clear();
   fuzzy.initial_weights.clear();
   fuzzy.Resolve(inputs);
-  const int rules = num_rules();
-  if (static_cast<int>(W.size()) != rules) {
-    throw FieldError("W", "expected " + std::to_string(rules) + " rows (one per rule), got " + std::to_string(W.size()));
-  }
-  for (int k = 0; k < rules; ++k) {
-    if (static_cast<int>(W[k].size()) != inputs) {
-      throw FieldError("W[" + std::to_string(k) + "]", "expected " + std::to_string(inputs) +
-                                                           " weights (one per output), got " + std::to_string(W[k].size()));
-    }
-  }
+  CheckWeightRows("W", W, num_rules(), inputs);
 }
 
 }  // namespace fassmc
