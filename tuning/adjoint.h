@@ -33,6 +33,7 @@
 
 #include "tuning/cost.h"
 #include "tuning/reverse.h"
+#include "tuning/reverse_fuzzy.h"
 
 namespace fassmc::tuning {
 

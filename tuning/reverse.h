@@ -41,10 +41,29 @@ class Tape {
     capacity_ = static_cast<int>(records_.size());
     Clear();
   }
+  // A block of the computation whose vector-Jacobian product is written by
+  // hand (where its structure makes that far cheaper than its records would
+  // be): its outputs are the records [begin, end), made as inputs are, and
+  // the sweep, on reaching them, calls vjp once with the adjoint, the block's
+  // numbers (data, index: where AddExternal was told they start in
+  // external_data() and external_index()) and a factor its products are
+  // scaled by (1 but for fault injection). vjp reads the outputs' adjoints,
+  // adds their share to the inputs' and leaves the outputs' entries zero.
+  using Vjp = void (*)(double* adjoint, const double* data, const int* index, double scale);
+  std::vector<double>& external_data() { return data_; }
+  std::vector<int>& external_index() { return index_; }
+  void AddExternal(int begin, int end, Vjp vjp, size_t data, size_t index) {
+    assert(begin >= 1 && begin <= end && end == size_ && (externals_.empty() || externals_.back().end <= begin));
+    externals_.push_back({begin, end, vjp, data, index, 1.0});
+  }
+
   // Forgets every record; only record 0 (the sink constants point to) stays.
   void Clear() {
     records_[0] = {0, 0, 0.0, 0.0};
     size_ = 1;
+    externals_.clear();
+    data_.clear();
+    index_.clear();
   }
   int size() const { return size_; }
   FASSMC_AD_INLINE int Push(int a, double da, int b, double db) {
@@ -59,9 +78,20 @@ class Tape {
       records_[i].da *= factor;
       records_[i].db *= factor;
     }
+    for (External& e : externals_) {
+      if (e.begin >= begin && e.end <= end) e.scale *= factor;
+    }
   }
   // A new independent variable (no parents).
   int NewInput() { return Push(0, 0.0, 0, 0.0); }
+  // `count` new ones, consecutive: the first's index.
+  int NewInputs(int count) {
+    while (size_ + count > capacity_) Grow();
+    const int first = size_;
+    for (int k = 0; k < count; ++k) records_[size_ + k] = {0, 0, 0.0, 0.0};
+    size_ += count;
+    return first;
+  }
 
   // The reverse sweep: on entry (*adjoint)[i] holds the seed of record i
   // (at least size() entries); on return, the derivative of the seeded
@@ -71,8 +101,30 @@ class Tape {
   void Sweep(std::vector<double>* adjoint) const {
     assert(static_cast<int>(adjoint->size()) >= size());
     double* adj = adjoint->data();
+    // The records above each hand-written block, then the block, from the last.
+    int top = size_ - 1;
+    for (auto e = externals_.rbegin(); e != externals_.rend(); ++e) {
+      SweepRecords(adj, e->end, top);
+      e->vjp(adj, data_.data() + e->data, index_.data() + e->index, e->scale);
+      top = e->begin - 1;
+    }
+    SweepRecords(adj, 1, top);
+  }
+
+  // The tape operations of this thread are recorded on (set by TapeScope).
+  static Tape*& Active() { return active_; }
+
+ private:
+  struct External {
+    int begin, end;
+    Vjp vjp;
+    size_t data, index;
+    double scale;
+  };
+  // Records hi down to lo.
+  void SweepRecords(double* adj, int lo, int hi) const {
     const Record* r = records_.data();
-    for (int i = size_ - 1; i > 0; --i) {
+    for (int i = hi; i >= lo; --i) {
       const double g = adj[i];
       if (r[i].a == 0 && r[i].b == 0) continue;  // an input keeps its derivative
       adj[i] = 0.0;
@@ -80,11 +132,6 @@ class Tape {
       adj[r[i].b] += r[i].db * g;
     }
   }
-
-  // The tape operations of this thread are recorded on (set by TapeScope).
-  static Tape*& Active() { return active_; }
-
- private:
   __attribute__((noinline)) void Grow() {
     records_.resize(2 * records_.size());
     capacity_ = static_cast<int>(records_.size());
@@ -93,6 +140,9 @@ class Tape {
   inline static thread_local Tape* active_ = nullptr;
   std::vector<Record> records_;
   int size_ = 1, capacity_ = 0;
+  std::vector<External> externals_;
+  std::vector<double> data_;
+  std::vector<int> index_;
 };
 
 // Makes `tape` this thread's active tape for the scope's lifetime.
@@ -115,6 +165,12 @@ class Var {
   static Var Input(double v) {
     Var x(v);
     x.i_ = Tape::Active()->NewInput();
+    return x;
+  }
+  // The variable of record `index` (from Tape::NewInputs), of value v.
+  static Var OfRecord(double v, int index) {
+    Var x(v);
+    x.i_ = index;
     return x;
   }
   double value() const { return v_; }

@@ -238,21 +238,16 @@ class SlidingModeController final : public Controller<Mech> {
         break;
       case SlidingModeKind::kFassmc: {
         // tau_fuzzy = W^T Phi(s*) (eq. 11, 21); then W' = -eta Phi s*^T (eq. 28).
-        // Column by column (a dot product and an axpy) rather than matrix
-        // products: no temporary for the outer product, vectorized for
-        // double, and for a scalar with derivatives one operation per element.
+        // Both column by column (a dot product and an axpy, no temporary for
+        // the outer product), as two functions a scalar with derivatives may
+        // differentiate by hand (fuzzy/fuzzy_system.h).
         const T h = in.dt;
         VecA tau_fuzzy;
-        fuzzy_.CalcOutputs(s_star_.data(), W_, phi_.data(), tau_fuzzy.data());
+        int stride = 0;
+        const T* basis = fuzzy_.CalcBases(s_star_.data(), phi_.data(), &stride);
+        FuzzyWeightedOutputs(basis, stride, W_, tau_fuzzy.data());
         *tau += tau_fuzzy;
-        const bool grid = fuzzy_.structure() == FuzzyStructure::kGrid;
-        const T step = g.eta * h;
-        const int rules = fuzzy_.num_rules();
-        for (int i = 0; i < kN; ++i) {
-          const Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, 1>> phi(
-              grid ? phi_.data() : fuzzy_.PerJointBasis(i), rules);
-          W_.col(i) -= (step * s_star_[i]) * phi;
-        }
+        FuzzyAdaptWeights(basis, stride, s_star_.data(), T(g.eta * h), &W_);
         // Leakage (sigma-modification), decided by the gain, so a sigma set
         // through gains() acts whatever the option was. At sigma = 0 the scale
         // is skipped (it would be exactly 1), and with it the derivative with

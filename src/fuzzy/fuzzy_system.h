@@ -124,6 +124,32 @@ struct FuzzySnapshot {
 inline const char* MembershipName(MembershipType t) { return EnumName(t); }
 inline const char* FuzzyStructureName(FuzzyStructure s) { return EnumName(s); }
 
+// The fuzzy system's two operations on its weights, both linear in W
+// (num_rules rows, one column per output; output i's basis phi_i is
+// basis + i * stride, see FuzzySystem::CalcBases):
+//   y_i = W_i^T phi_i (eq. 11),   W_i -= step s_i phi_i (eq. 28, one Euler step).
+// Called unqualified, so a scalar with derivatives may overload them (found
+// by argument-dependent lookup) and differentiate them by hand, as tuning's
+// reverse mode does: their structure makes that far cheaper than recording
+// each product.
+template <typename T, int N>
+void FuzzyWeightedOutputs(const T* basis, int stride, const Eigen::Matrix<T, Eigen::Dynamic, N>& W, T* y) {
+  const Eigen::Index rules = W.rows();
+  for (Eigen::Index i = 0; i < W.cols(); ++i) {
+    const Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, 1>> phi(basis + i * stride, rules);
+    y[i] = W.col(i).dot(phi);
+  }
+}
+template <typename T, int N>
+void FuzzyAdaptWeights(const T* basis, int stride, const T* s, const T& step,
+                       Eigen::Matrix<T, Eigen::Dynamic, N>* W) {
+  const Eigen::Index rules = W->rows();
+  for (Eigen::Index i = 0; i < W->cols(); ++i) {
+    const Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, 1>> phi(basis + i * stride, rules);
+    W->col(i) -= (step * s[i]) * phi;
+  }
+}
+
 template <typename T>
 class FuzzySystem {
  public:
@@ -228,18 +254,26 @@ class FuzzySystem {
   // rows, num_inputs() columns): on a grid every output shares the basis,
   // which `phi` (num_rules() values) holds after the call; per joint,
   // output i is input i's own system, whose basis is PerJointBasis(i).
-  template <class MatW>
-  void CalcOutputs(const T* x, const MatW& W, T* phi, T* y) const {
-    const bool grid = opt_.structure == FuzzyStructure::kGrid;
-    if (grid) {
+  template <int N>
+  void CalcOutputs(const T* x, const Eigen::Matrix<T, Eigen::Dynamic, N>& W, T* phi, T* y) const {
+    int stride = 0;
+    const T* basis = CalcBases(x, phi, &stride);
+    FuzzyWeightedOutputs(basis, stride, W, y);
+  }
+
+  // The bases of every output at x: output i's is basis + i * stride (the
+  // returned pointer and *stride), on a grid `phi` itself (num_rules()
+  // values, filled here) for every output (stride 0), per joint each
+  // joint's own (stride count()).
+  const T* CalcBases(const T* x, T* phi, int* stride) const {
+    if (opt_.structure == FuzzyStructure::kGrid) {
       CalcBasis(x, phi);
-    } else {
-      CalcNormalizedMemberships(x);
+      *stride = 0;
+      return phi;
     }
-    for (int i = 0; i < n_; ++i) {
-      const Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, 1>> basis(grid ? phi : PerJointBasis(i), num_rules_);
-      y[i] = W.col(i).dot(basis);
-    }
+    CalcNormalizedMemberships(x);
+    *stride = m_;
+    return nu_.data();
   }
 
   // The same grid basis rule by rule, straight from eq. 10, for checks.

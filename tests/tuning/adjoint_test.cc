@@ -109,6 +109,34 @@ TEST(AdjointTest, EqualsForwardModeWithNoiseATorqueLimitAndSubsteps) {
             kForwardTolerance);
 }
 
+// fassmc's other fuzzy systems: per-joint triangular memberships (the
+// weights' hand-written blocks with one basis per column), with leakage and
+// a projection bound that acts (both recorded on the tape as usual).
+TEST(AdjointTest, EqualsForwardModeWithPerJointTriangularMembershipsLeakageAndAProjection) {
+  TuningJob job = Job("fassmc");
+  job.scenarios.resize(1);
+  job.scenarios[0].sim.duration = 2.0;
+  FuzzyOptions& f = job.base.controller.sliding_mode.fuzzy;
+  f.structure = FuzzyStructure::kPerJoint;
+  f.membership = MembershipType::kTriangular;
+  f.count = 7;
+  f.centers.clear();
+  f.widths.clear();
+  job.base.controller.sliding_mode.leakage = 0.05;
+  job.base.controller.sliding_mode.w_max = 2.0;
+  job.base.controller.Resolve(3);
+  const Problem p = MakeProblem(job);
+  EXPECT_EQ(p.dimension(), 41 - 30 + 2 * 21);  // gains, then 21 centres and 21 widths per joint systems
+  // The bound acts: without it the run differs.
+  TuningJob unbounded = job;
+  unbounded.base.controller.sliding_mode.w_max = 0.0;
+  std::string why;
+  const double cost = p.Cost(tuning::StartVector(p.tunables()), &why);
+  EXPECT_NE(cost, MakeProblem(unbounded).Cost(tuning::StartVector(p.tunables()), &why));
+  const std::vector<double> adjoint = Gradient(p, GradientMethod::kAdjoint);
+  EXPECT_LT(MaxRelative(adjoint, Gradient(p, GradientMethod::kForward)), kForwardTolerance);
+}
+
 // The other mechanism: the five-bar (a point platform, 2 joints), fassmc.
 TEST(AdjointTest, EqualsForwardModeOnTheFiveBar) {
   using FiveBarProblem = tuning::TuningProblem<MechanismTag<FiveBar>>;

@@ -3,7 +3,9 @@
 // mixed in; a composite through Eigen (a 3x3 inverse, products, norms) gives
 // the Jet gradient in one sweep; seeds combine linearly; constants and
 // structural zeros and ones leave no record; a scope restores the tape before
-// it; scaling a range of partials changes exactly that range's share.
+// it; scaling a range of partials changes exactly that range's share; the
+// fuzzy weights' hand-written blocks give the Jet gradient on a grid and per
+// joint, with constants mixed in, and scale with their range.
 #include <gtest/gtest.h>
 
 #include <ceres/jet.h>
@@ -13,7 +15,9 @@
 #include <vector>
 
 #include "common/eigen_types.h"
+#include "fuzzy/fuzzy_system.h"
 #include "tuning/reverse.h"
+#include "tuning/reverse_fuzzy.h"
 
 namespace fassmc {
 namespace {
@@ -173,6 +177,78 @@ TEST(ReverseTest, ScalingARangeOfPartialsScalesItsShareOnly) {
   adj[z.index()] = 1.0;
   tape.Sweep(&adj);
   EXPECT_NEAR(adj[x.index()], 2.0 * 3.0 + std::cos(1.5), 1e-15);
+}
+
+// One sample of the fuzzy weights as the controller makes it, y = W^T phi
+// then W -= step s phi^T, and a scalar of both outputs: x holds the basis
+// values, s, step and W (column-major) in that order. Column 1 of W is made
+// of constants (as a W(0) given in a file would be on the first sample).
+template <typename T>
+T WeightsSample(const std::vector<T>& x, int rules, int stride, int n) {
+  const int nb = stride == 0 ? rules : stride * (n - 1) + rules;
+  std::vector<T> basis(x.begin(), x.begin() + nb), s(x.begin() + nb, x.begin() + nb + n);
+  const T step = x[nb + n];
+  Eigen::Matrix<T, Eigen::Dynamic, 3> W(rules, n);
+  for (int k = 0; k < rules * n; ++k) W.data()[k] = x[nb + n + 1 + k];
+  for (int r = 0; r < rules; ++r) W(r, 1) = T(0.1 * r - 0.2);
+  T y[3];
+  FuzzyWeightedOutputs(basis.data(), stride, W, y);
+  FuzzyAdaptWeights(basis.data(), stride, s.data(), step, &W);
+  using std::sin;
+  T r = sin(y[0]) + y[1] * y[2];
+  for (int k = 0; k < W.size(); ++k) r += T(0.3 + 0.1 * k) * W.data()[k] * W.data()[k];
+  return r;
+}
+
+TEST(ReverseTest, TheFuzzyWeightBlocksGiveTheJetGradient) {
+  const int rules = 4, n = 3;
+  for (const int stride : {0, rules}) {
+    const int nb = stride == 0 ? rules : stride * (n - 1) + rules;
+    const int size = nb + n + 1 + rules * n;
+    std::vector<double> x0(size);
+    for (int k = 0; k < size; ++k) x0[k] = 0.3 * std::sin(1.7 * k + 0.4) + (k == nb + n ? 0.5 : 0.0);
+    Tape tape;
+    TapeScope scope(&tape);
+    std::vector<Var> x;
+    for (double v : x0) x.push_back(Var::Input(v));
+    const int before = tape.size();
+    const Var r = WeightsSample(x, rules, stride, n);
+    // Two blocks, not a record per product.
+    EXPECT_LT(tape.size() - before, n + rules * n + 3 * rules * n + 10);
+    std::vector<double> adj(tape.size(), 0.0);
+    adj[r.index()] = 1.0;
+    tape.Sweep(&adj);
+    using JetN = ceres::Jet<double, 40>;
+    ASSERT_LE(size, 40);
+    std::vector<JetN> xj;
+    for (int k = 0; k < size; ++k) xj.emplace_back(x0[k], k);
+    const JetN rj = WeightsSample(xj, rules, stride, n);
+    EXPECT_NEAR(r.value(), rj.a, 1e-14 * std::abs(rj.a));
+    for (int k = 0; k < size; ++k) {
+      EXPECT_NEAR(adj[x[k].index()], rj.v[k], 1e-13 * (1 + std::abs(rj.v[k]))) << "stride " << stride << ", input " << k;
+    }
+    // Every other entry is left zero, as after any sweep.
+    for (int i = before; i < tape.size(); ++i) EXPECT_EQ(adj[i], 0.0) << i;
+  }
+}
+
+TEST(ReverseTest, ScalingARangeScalesAHandWrittenBlockInsideIt) {
+  Tape tape;
+  TapeScope scope(&tape);
+  std::vector<Var> phi{Var::Input(0.25), Var::Input(0.75)};
+  Eigen::Matrix<Var, Eigen::Dynamic, 1> W(2, 1);
+  W << Var::Input(2.0), Var::Input(-1.0);
+  const int begin = tape.size();
+  Var y;
+  FuzzyWeightedOutputs(phi.data(), 0, W, &y);  // y = 0.5 - 0.75
+  const int end = tape.size();
+  const Var z = y * y;
+  tape.ScalePartials(begin, end, 3.0);
+  std::vector<double> adj(tape.size(), 0.0);
+  adj[z.index()] = 1.0;
+  tape.Sweep(&adj);
+  EXPECT_NEAR(adj[W(0).index()], 3.0 * 2 * y.value() * 0.25, 1e-15);
+  EXPECT_NEAR(adj[phi[1].index()], 3.0 * 2 * y.value() * -1.0, 1e-15);
 }
 
 TEST(ReverseTest, ValueOfAndConstantStripDerivatives) {
