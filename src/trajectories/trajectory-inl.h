@@ -60,6 +60,23 @@ TaskReference<T> EvalTrajectory(const TrajectoryOptions& opt, const T& t) {
       }
       break;
     }
+    case TrajectoryType::kWaypoints: {
+      // The segments' displacements, each scaled by its own smoothstep.
+      for (int j = 0; j < n; ++j) r.X[j] = T(opt.points[0][j]);
+      double t0 = opt.start_time;
+      for (size_t k = 0; k + 1 < opt.points.size(); ++k) {
+        T s, ds, dds;
+        internal::Smoothstep(t, t0, opt.durations[k], &s, &ds, &dds);
+        for (int j = 0; j < n; ++j) {
+          const T d = T(opt.points[k + 1][j] - opt.points[k][j]);
+          r.X[j] += d * s;
+          r.dX[j] += d * ds;
+          r.ddX[j] += d * dds;
+        }
+        t0 += opt.durations[k] - opt.blend;
+      }
+      break;
+    }
     case TrajectoryType::kSines: {
       // The sum of components S(t) and its derivatives, in closed form.
       TaskReference<T> sum;

@@ -1,9 +1,11 @@
 // Task-space reference trajectories (spec 3): the paper's circle, a quintic
-// point-to-point move, and a sum of sines for excitation. Each gives the pose
+// point-to-point move, rest-to-rest quintics through waypoints (the Delta's
+// pick-and-place cycle, optionally blended), and a sum of sines for excitation. Each gives the pose
 // X_d(t) and its exact first and second derivatives, in closed form; joint
 // references follow by exact inverse kinematics (ActiveJointModel).
-// Task coordinates are (x, y[, phi]) in [m, m, rad]; the trajectory has as
-// many as the mechanism (num_task).
+// Task coordinates are (x, y[, phi]) in [m, m, rad] for the planar robots and
+// (x, y, z) [m] for the Delta; the trajectory has as many as the mechanism
+// (num_task). The circle moves the first two (horizontal for the Delta).
 #pragma once
 
 #include <string>
@@ -14,12 +16,15 @@
 
 namespace fassmc {
 
-enum class TrajectoryType { kCircle, kQuintic, kSines };
+enum class TrajectoryType { kCircle, kQuintic, kWaypoints, kSines };
 template <>
 struct EnumTable<TrajectoryType> {
   static constexpr const char* kNoun = "trajectory";
-  static constexpr std::array<std::pair<TrajectoryType, const char*>, 3> kEntries{
-      {{TrajectoryType::kCircle, "circle"}, {TrajectoryType::kQuintic, "quintic"}, {TrajectoryType::kSines, "sines"}}};
+  static constexpr std::array<std::pair<TrajectoryType, const char*>, 4> kEntries{
+      {{TrajectoryType::kCircle, "circle"},
+       {TrajectoryType::kQuintic, "quintic"},
+       {TrajectoryType::kWaypoints, "waypoints"},
+       {TrajectoryType::kSines, "sines"}}};
 };
 
 // One sinusoid of a sum of sines: X_j += amplitude_j sin(2 pi f t + phase_j).
@@ -49,6 +54,16 @@ struct TrajectoryOptions {
   std::vector<double> start, end;
   double start_time = 0.0;
   double move_time = 2.0;
+  // waypoints: from points[0] through each next point, segment k a
+  // rest-to-rest quintic of durations[k] seconds, the first from
+  // `start_time`; holds the last point afterwards. With `blend` > 0 each
+  // segment starts that long before the previous one ends (the two
+  // displacements add), so the path no longer stops at the inner points:
+  //   X(t) = points[0] + sum_k (points[k+1] - points[k]) s((t - t_k) / durations[k]),
+  //   t_k = start_time + sum_{j<k} (durations[j] - blend).
+  std::vector<std::vector<double>> points;
+  std::vector<double> durations;
+  double blend = 0.0;
   // sines: X = center + s(t) sum of components, faded in over `ramp_time`
   // [s] by the quintic smoothstep s = 10u^3 - 15u^4 + 6u^5, u = clamp(t / ramp_time,
   // 0, 1), so that X(0) = center and dX(0) = ddX(0) = 0; 0 means no fade-in (s = 1).
@@ -57,11 +72,13 @@ struct TrajectoryOptions {
 
   // Throws FieldError (e.g. field "radius", "expected a positive radius [m], got -1").
   void Validate() const;
+  void ValidateWaypoints() const;
 
   // The fields of the selected `type` only.
   template <class Archive>
   void Serialize(Archive* a) {
-    a->Visit(FASSMC_FIELD(type, "circle, quintic (point to point) or sines (excitation)").Discriminator());
+    a->Visit(FASSMC_FIELD(type, "circle, quintic (point to point), waypoints (rest-to-rest quintics through points) "
+                                "or sines (excitation)").Discriminator());
     switch (type) {
       case TrajectoryType::kCircle:
         a->Visit(FASSMC_FIELD(center, "(x_c, y_c[, phi_d]) [m, m, rad]; default: the mechanism's home pose").PerTask());
@@ -74,6 +91,14 @@ struct TrajectoryOptions {
         a->Visit(FASSMC_FIELD(end, "the final pose, held after the move").PerTask().Required());
         a->Visit(FASSMC_FIELD(start_time, "when the move starts [s]").NonNegative("time [s]"));
         a->Visit(FASSMC_FIELD(move_time, "how long the move takes [s]").Positive("time [s]"));
+        break;
+      case TrajectoryType::kWaypoints:
+        a->Visit(FASSMC_FIELD(points, "the poses, the first the start: one number per task coordinate each").Required());
+        a->Visit(FASSMC_FIELD(durations, "each segment's time [s] (one per segment; one number: every segment)")
+                     .Positive("time [s]").Required());
+        a->Visit(FASSMC_FIELD(start_time, "when the first segment starts [s]").NonNegative("time [s]"));
+        a->Visit(FASSMC_FIELD(blend, "how long each segment overlaps the one before [s]; 0: rest at every point")
+                     .NonNegative("time [s] (0: rest-to-rest)"));
         break;
       case TrajectoryType::kSines:
         a->Visit(FASSMC_FIELD(center, "the pose the sines are added to; default: the mechanism's home pose").PerTask());

@@ -1,6 +1,8 @@
 // Trajectories: the closed-form derivatives equal Jet derivatives of the
-// pose (first) and central differences of the velocity (second); bad options
-// are rejected with the field's name.
+// pose (first) and central differences of the velocity (second); the
+// waypoints rest at every point (the Delta's pick-and-place cycle) or, blended,
+// pass the inner points without stopping; bad options are rejected with the
+// field's name.
 #include <gtest/gtest.h>
 
 #include <ceres/jet.h>
@@ -10,6 +12,19 @@
 
 namespace fassmc {
 namespace {
+
+// The Delta's pick-and-place cycle (delta.md 3): up 25 mm, across 305 mm,
+// down, and back; 0.3, 0.6, 0.3 s per leg, 2.4 s in all without a blend.
+TrajectoryOptions PickAndPlace(double blend, double start_time = 0.0) {
+  TrajectoryOptions w;
+  w.type = TrajectoryType::kWaypoints;
+  const double x = 0.1525, z = -0.80, up = 0.025;
+  w.points = {{-x, 0, z}, {-x, 0, z + up}, {x, 0, z + up}, {x, 0, z}, {x, 0, z + up}, {-x, 0, z + up}, {-x, 0, z}};
+  w.durations = {0.3, 0.6, 0.3, 0.3, 0.6, 0.3};
+  w.blend = blend;
+  w.start_time = start_time;
+  return w;
+}
 
 std::vector<TrajectoryOptions> AllTypes() {
   std::vector<TrajectoryOptions> out;
@@ -34,6 +49,9 @@ std::vector<TrajectoryOptions> AllTypes() {
   ramped.center = {0.01, -0.02, 0.05};
   ramped.ramp_time = 1.2;
   out.push_back(ramped);
+  // Started after t = 0 (differences across the start would see its jerk).
+  out.push_back(PickAndPlace(0.0, 0.05));
+  out.push_back(PickAndPlace(0.15, 0.05));
   return out;
 }
 
@@ -109,6 +127,38 @@ TEST(TrajectoryTest, SinesFadeInFromRestAtTheCentre) {
   }
 }
 
+TEST(TrajectoryTest, WaypointsRestAtEveryPointAndBlendedOnlyAtTheEnds) {
+  const TrajectoryOptions w = PickAndPlace(0.0);
+  const double ends[] = {0.0, 0.3, 0.9, 1.2, 1.5, 2.1, 2.4};
+  for (int k = 0; k < 7; ++k) {
+    const auto r = EvalTrajectory(w, ends[k]);
+    for (int j = 0; j < 3; ++j) {
+      // (Zero up to the rounding of the summed segment times.)
+      EXPECT_NEAR(r.X[j], w.points[k][j], 1e-15) << k;
+      EXPECT_NEAR(r.dX[j], 0.0, 1e-13) << k;
+      EXPECT_NEAR(r.ddX[j], 0.0, 1e-12) << k;
+    }
+  }
+  // Halfway across: the quintic's peak speed 15/8 of the mean, 305 mm in 0.6 s.
+  EXPECT_NEAR(EvalTrajectory(w, 0.6).dX[0], 15.0 / 8.0 * 0.305 / 0.6, 1e-12);
+  EXPECT_NEAR(EvalTrajectory(w, 3.0).X[0], -0.1525, 1e-15);  // holds the last point
+  // Blended: the same points at the ends, 5 x 0.15 s sooner, and moving at
+  // the inner points (the lift and the move across overlap).
+  const TrajectoryOptions b = PickAndPlace(0.15);
+  const auto end = EvalTrajectory(b, 2.4 - 5 * 0.15);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(end.X[j], w.points[0][j], 1e-15);
+    EXPECT_NEAR(end.dX[j], 0.0, 1e-13);
+  }
+  EXPECT_GT(EvalTrajectory(b, 0.3 - 0.15).dX.norm(), 0.1);
+  // Within the box the points span: no overshoot in height.
+  for (double t = 0.0; t < 1.65; t += 0.01) {
+    const auto r = EvalTrajectory(b, t);
+    EXPECT_LE(r.X[2], -0.775 + 1e-15);
+    EXPECT_GE(r.X[2], -0.80 - 1e-15);
+  }
+}
+
 TEST(TrajectoryTest, BadOptionsNameTheirField) {
   auto message = [](TrajectoryOptions o) {
     try {
@@ -133,6 +183,21 @@ TEST(TrajectoryTest, BadOptionsNameTheirField) {
   s = AllTypes()[3];
   s.ramp_time = -0.5;
   EXPECT_EQ(message(s).rfind("ramp_time:", 0), 0u) << message(s);
+  TrajectoryOptions w = PickAndPlace(0.0);
+  w.points[2] = {0.1, 0.0};
+  EXPECT_EQ(message(w).rfind("points[2]:", 0), 0u) << message(w);
+  w = PickAndPlace(0.0);
+  w.durations.pop_back();
+  EXPECT_EQ(message(w).rfind("durations:", 0), 0u) << message(w);
+  w = PickAndPlace(0.0);
+  w.durations[1] = -0.6;
+  EXPECT_EQ(message(w).rfind("durations[1]:", 0), 0u) << message(w);
+  w = PickAndPlace(0.3);  // as long as a lift: the next segment would start with it
+  EXPECT_EQ(message(w).rfind("blend:", 0), 0u) << message(w);
+  w = PickAndPlace(0.0);
+  w.points.resize(1);
+  w.durations.clear();
+  EXPECT_EQ(message(w).rfind("durations:", 0), 0u) << message(w);  // no segment, no duration: missing
 }
 
 }  // namespace
