@@ -96,6 +96,7 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
     RunFileOptions files_opt;
     files_opt.log = out + "/" + controllers[i].name + "/log.csv";
     files_opt.with_measurements = sc.plant.noise.active();
+    files_opt.with_payload = !sc.plant.payload_events.empty();
     if (figures) files_opt.figure_data = plot_dir + "/" + controllers[i].name + ".dat";
     files_opt.control_rate_hz = sc.sim.control_rate_hz;
     files_opt.fuzzy_dir = out + "/" + controllers[i].name;

@@ -77,6 +77,7 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
   RunFileOptions files_opt;
   files_opt.log = out + "/log.csv";
   files_opt.with_measurements = sc.plant.noise.active();
+  files_opt.with_payload = !sc.plant.payload_events.empty();
   files_opt.recording = out + "/recording.csv";
   files_opt.recording_options = sc.recording;
   files_opt.control_rate_hz = sc.sim.control_rate_hz;

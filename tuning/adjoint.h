@@ -158,7 +158,9 @@ class Adjoint {
           const TuningScenario& sc, const CostOptions& cost, const AdjointOptions& opt)
       : base_(base), tunables_(tunables), sc_(sc), cost_(cost), opt_(opt),
         model_(robot), plant_(sc.plant_params), model_v_(robot.Cast<Var>()),
-        plant_v_(sc.plant_params.Cast<Var>()) {
+        plant_v_(sc.plant_params.Cast<Var>()),
+        phases_(plant_, sc.plant.payload_events, 1.0 / sc.sim.control_rate_hz),
+        phases_v_(plant_v_, sc.plant.payload_events, 1.0 / sc.sim.control_rate_hz) {
     sim_ = sc.sim;
     sim_.keep_samples = false;
     sim_.controller_log = false;
@@ -188,6 +190,8 @@ class Adjoint {
   SimOptions sim_;
   const ActiveJointModel<MechD> model_, plant_;
   const ActiveJointModel<MechV> model_v_, plant_v_;
+  const PlantPhases<MechD> phases_;    // the plant with each payload event's mass
+  const PlantPhases<MechV> phases_v_;
   ReferenceSamples<MechD> ref_;
   Layout layout_;
   int num_ = 0;
@@ -205,7 +209,7 @@ class Adjoint {
 template <class Tag>
 SimStatus Adjoint<Tag>::Periods(int k0, int k1, ForwardRun<MechD>* f, std::vector<double>* rows,
                                 std::vector<ForwardRun<MechD>>* checkpoints, int m, std::string* message) const {
-  const LoopInputs<MechD> in{plant_, sc_.plant, ref_, sim_};
+  const LoopInputs<MechD> in{plant_, sc_.plant, ref_, sim_, sc_.plant.payload_events.empty() ? nullptr : &phases_};
   LoopState<MechD>& ws = f->ws;
   for (int k = k0; k < k1; ++k) {
     ws.k = k;
@@ -262,7 +266,7 @@ void Adjoint<Tag>::Replay(int k, const double* row, std::vector<double>* lambda,
   begin[4] = tape_.size();
   const bool last = k == num_;
   if (!last) {
-    Advance(plant_v_, sc_.plant.disturbance, sim_, &ws);
+    Advance(phases_v_.At(k), sc_.plant.disturbance, sim_, &ws);
     SaveSample(L, ws, *controller_v_, *acc_v_, out_.data());  // the cost carries this sample's torque
   }
   begin[5] = tape_.size();

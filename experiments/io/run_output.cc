@@ -56,12 +56,20 @@ nlohmann::json MetricsToJson(const TrackingMetrics& m) {
   j["chattering_index"] = m.chattering_index;
   j["peak_torque_nm"] = m.peak_torque;
   if (m.final_W_norm >= 0) j["final_W_norm"] = m.final_W_norm;
+  if (!m.payload_changes.empty()) {
+    nlohmann::json changes = nlohmann::json::array();
+    for (const auto& c : m.payload_changes) changes.push_back({{"t", c.t}, {"mass", c.mass}});
+    j["payload_changes"] = changes;
+  }
   j["units"] = {{"joint_error_rad", "rad"}, {"task_error", "x, y in m; phi in rad"}, {"planar_error_m", "m"},
                 {"sync_error_rms_rad", "rad, eps_i = e_i - e_(i+1) with c_i = 1"},
                 {"settling_time_s", "s until the planar error stays below settling_band_m (null: never)"},
                 {"control_energy", "N^2 m^2 s, integral of |tau|^2"},
                 {"chattering_index", "N m / s, total variation of tau per second, summed over joints"},
                 {"peak_torque_nm", "N m"}};
+  if (!m.payload_changes.empty()) {
+    j["units"]["payload_changes"] = "t in s (the first sample that carries it), mass in kg (what the plant carries at P)";
+  }
   j["samples"] = m.num_samples;
   j["duration_s"] = m.duration;
   return j;

@@ -112,6 +112,7 @@ class StreamedFile {
 struct RunFileOptions {
   std::string log;              // log.csv: every sample's state, references, torque, controller state
   bool with_measurements = false;  // log the measured theta, dtheta too (plant.noise active)
+  bool with_payload = false;       // log the payload carried (plant.payload_events given)
   std::string recording;        // recording.csv, as `recording_options` says
   RecordingOptions recording_options;
   double control_rate_hz = 1000.0;
@@ -204,8 +205,8 @@ class RunFiles {
   }
 
   // Column names: t, theta, dtheta, tau, X, X_d, theta_d, dtheta_d,
-  // ddtheta_d, the singularity measures, [theta_meas, dtheta_meas,] then the
-  // controller's own.
+  // ddtheta_d, the singularity measures, [theta_meas, dtheta_meas,]
+  // [payload,] then the controller's own.
   std::vector<std::string> LogHeader(const std::vector<std::string>& controller_state_names) const {
     std::vector<std::string> h{"t"};
     auto joints = [&](const std::string& prefix) {
@@ -225,6 +226,7 @@ class RunFiles {
       joints("theta_meas");
       joints("dtheta_meas");
     }
+    if (opt_.with_payload) h.push_back("payload");
     for (const auto& name : controller_state_names) h.push_back(name);
     return h;
   }
@@ -257,6 +259,7 @@ class RunFiles {
       add(s.theta_meas);
       add(s.dtheta_meas);
     }
+    if (opt_.with_payload) row_.push_back(s.payload);
     row_.insert(row_.end(), s.controller_state.begin(), s.controller_state.end());
     AppendCsvRow(row_.data(), row_.size(), &log_->text());
     log_->Flush();

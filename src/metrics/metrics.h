@@ -43,6 +43,11 @@ struct TrackingMetrics {
   double chattering_index = 0.0;       // [N m / s]
   double peak_torque = 0.0;            // [N m]
   double final_W_norm = -1.0;          // -1: the controller has no W
+  struct PayloadChange {
+    double t;                          // the first sample that carries it [s]
+    double mass;                       // [kg]
+  };
+  std::vector<PayloadChange> payload_changes;  // when the plant's payload changed (payload events)
   int num_samples = 0;
   double duration = 0.0;               // of the samples [s]
 };
@@ -86,6 +91,8 @@ class MetricsAccumulator {
     }
     m_.peak_torque = std::max(m_.peak_torque, s.tau.cwiseAbs().maxCoeff());
     prev_tau_ = s.tau;
+    if (s.payload != (num_ ? prev_payload_ : 0.0)) m_.payload_changes.push_back({s.t, s.payload});
+    prev_payload_ = s.payload;
     t_last_ = s.t;
     if (weight_norm_index_ >= 0 && weight_norm_index_ < static_cast<int>(s.controller_state.size())) {
       final_W_ = s.controller_state[weight_norm_index_];
@@ -123,7 +130,7 @@ class MetricsAccumulator {
   int weight_norm_index_;
   TrackingMetrics m_;
   size_t num_ = 0;
-  double t0_ = 0.0, h_ = 0.0, t_last_ = 0.0;
+  double t0_ = 0.0, h_ = 0.0, t_last_ = 0.0, prev_payload_ = 0.0;
   std::array<Series, kN> joint_;
   std::array<Series, kNX> task_;
   Series planar_, planar_after_;

@@ -17,7 +17,7 @@ namespace fassmc {
 
 template <class Mech>
 struct CvodeIntegrator<Mech>::Impl {
-  const ActiveJointModel<Mech>& plant;
+  const ActiveJointModel<Mech>* plant;
   DisturbanceOptions disturbance;
   VecA tau = VecA::Zero();
   std::string last_error;
@@ -30,7 +30,7 @@ struct CvodeIntegrator<Mech>::Impl {
   SUNNonlinearSolver NLS = nullptr;
   void* mem = nullptr;
 
-  Impl(const ActiveJointModel<Mech>& p, const DisturbanceOptions& d) : plant(p), disturbance(d) {}
+  Impl(const ActiveJointModel<Mech>& p, const DisturbanceOptions& d) : plant(&p), disturbance(d) {}
 
   ~Impl() {
     if (mem) CVodeFree(&mem);
@@ -56,9 +56,10 @@ struct CvodeIntegrator<Mech>::Impl {
       dX[j] = yy[kNX + j];
     }
     typename ActiveJointModel<Mech>::Pose q;
-    if (!self->plant.PoseAtTask(X, nullptr, &q)) return 1;
+    const ActiveJointModel<Mech>& plant = *self->plant;
+    if (!plant.PoseAtTask(X, nullptr, &q)) return 1;
     const VecX ddX = internal::PlantTaskAcceleration(
-        self->plant, q, self->plant.JointVelocity(q, dX),
+        plant, q, plant.JointVelocity(q, dX),
         internal::NetTorque<Mech>(self->disturbance, double(t), self->tau));
     for (int j = 0; j < kNX; ++j) {
       yd[j] = dX[j];
@@ -109,8 +110,8 @@ template <class Mech>
 bool CvodeIntegrator<Mech>::Advance(double t0, double t1, const VecA& tau, VecA* theta,
                                     VecA* dtheta, Pose* pose, std::string* message) {
   Impl& m = *impl_;
-  m.plant.CompletePsi(pose);
-  const VecX dX = m.plant.TaskVelocity(*pose, *dtheta);
+  m.plant->CompletePsi(pose);
+  const VecX dX = m.plant->TaskVelocity(*pose, *dtheta);
   sunrealtype* yy = N_VGetArrayPointer(m.y);
   for (int j = 0; j < kNX; ++j) {
     yy[j] = pose->X[j];
@@ -140,14 +141,19 @@ bool CvodeIntegrator<Mech>::Advance(double t0, double t1, const VecA& tau, VecA*
   }
   int chain = -1;
   Pose q;
-  if (!m.plant.PoseAtTask(X_new, theta, &q, &chain, /*with_psi=*/false)) {
+  if (!m.plant->PoseAtTask(X_new, theta, &q, &chain, /*with_psi=*/false)) {
     *message = "CVODE: chain " + std::to_string(chain + 1) + " cannot reach the pose at the step's end";
     return false;
   }
   *theta = q.theta;
-  *dtheta = m.plant.JointVelocity(q, dX_new);
+  *dtheta = m.plant->JointVelocity(q, dX_new);
   *pose = q;
   return true;
+}
+
+template <class Mech>
+void CvodeIntegrator<Mech>::SetPlant(const ActiveJointModel<Mech>& plant) {
+  impl_->plant = &plant;
 }
 
 template <class Mech>

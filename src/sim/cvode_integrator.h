@@ -40,6 +40,9 @@ class CvodeIntegrator {
                std::string* message);
 
   long num_rhs_evaluations() const;
+  // The plant the next Advance integrates (a payload changes it between
+  // samples; each Advance restarts CVODE anyway).
+  void SetPlant(const ActiveJointModel<Mech>& plant);
 
  private:
   struct Impl;

@@ -138,6 +138,7 @@ bool Advance(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
   // CVODE over [t_k, t_{k+1}].
   if constexpr (std::is_same_v<T, double>) {
     if (ws->cvode) {
+      ws->cvode->SetPlant(plant);
       ws->step_ok = ws->cvode->Advance(k * h, (k + 1) * h, ws->tau, &ws->theta, &ws->dtheta, &ws->q, &ws->step_error);
       return ws->step_ok;
     }
@@ -192,6 +193,7 @@ template <class Mech>
 void SampleAndControl(const LoopInputs<Mech>& in, Controller<Mech>* controller, LoopState<Mech>* ws) {
   DrawNoise(in.plant_opt.noise, ws);
   Measure(in.plant, in.ref, in.plant_opt.noise, ws);
+  ws->sample.payload = in.PayloadAt(ws->k);
   Control(controller, ws);
   HoldAndLimit(in.plant_opt.torque_limit, ws);
 }
@@ -202,7 +204,7 @@ SimStatus StepToNext(const LoopInputs<Mech>& in, LoopState<Mech>* ws, std::strin
   SimStatus status = CheckSingularity(*ws, in.opt, message);
   if (status != SimStatus::kOk) return status;
   // Zero-order hold over [t_k, t_k+1].
-  Advance(in.plant, in.plant_opt.disturbance, in.opt, ws);
+  Advance(in.PlantAt(ws->k), in.plant_opt.disturbance, in.opt, ws);
   return CheckHealth(*ws, in.opt, message);
 }
 

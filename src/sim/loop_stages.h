@@ -25,10 +25,12 @@
 // This header is part of sim/simulator.h; including either gives both.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "sim/cvode_integrator.h"
 #include "sim/simulator.h"
@@ -127,6 +129,47 @@ bool Advance(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
 template <class Mech>
 SimStatus CheckHealth(const LoopState<Mech>& ws, const SimOptions& opt, std::string* message);
 
+// The plant's dynamics over a run with payload events (plant_opt.payload_events):
+// the plant as given, then, from the first sample at or after each event's
+// time, the same plant with the event's mass added to m_p. Only the dynamics
+// change (a payload at P leaves the kinematics as they were).
+template <class Mech>
+class PlantPhases {
+ public:
+  using T = typename Mech::Scalar;
+  // h: the control period [s].
+  PlantPhases(const ActiveJointModel<Mech>& plant, const std::vector<PayloadEvent>& events, double h)
+      : plant_(plant) {
+    for (const PayloadEvent& e : events) {
+      RobotParams<T> p = plant.params();
+      p.m_p += T(e.mass);
+      first_.push_back(static_cast<int>(std::ceil(e.t / h - 1e-9)));
+      mass_.push_back(e.mass);
+      models_.emplace_back(p);
+    }
+  }
+  // The plant over the period that starts at sample k, and the payload it carries.
+  const ActiveJointModel<Mech>& At(int k) const {
+    const int phase = Phase(k);
+    return phase < 0 ? plant_ : models_[phase];
+  }
+  double PayloadAt(int k) const {
+    const int phase = Phase(k);
+    return phase < 0 ? 0.0 : mass_[phase];
+  }
+
+ private:
+  int Phase(int k) const {
+    int phase = static_cast<int>(first_.size()) - 1;
+    while (phase >= 0 && k < first_[phase]) --phase;
+    return phase;
+  }
+  const ActiveJointModel<Mech>& plant_;
+  std::vector<int> first_;  // each event's first sample
+  std::vector<double> mass_;
+  std::vector<ActiveJointModel<Mech>> models_;
+};
+
 // The fixed inputs of a run's periods.
 template <class Mech>
 struct LoopInputs {
@@ -134,6 +177,10 @@ struct LoopInputs {
   const PlantOptions& plant_opt;
   const ReferenceSamples<Mech>& ref;
   const SimOptions& opt;
+  const PlantPhases<Mech>* phases = nullptr;  // with payload events; null: `plant` throughout
+
+  const ActiveJointModel<Mech>& PlantAt(int k) const { return phases ? phases->At(k) : plant; }
+  double PayloadAt(int k) const { return phases ? phases->PayloadAt(k) : 0.0; }
 };
 
 // Sample k: DrawNoise, Measure, Control, HoldAndLimit.

@@ -1,5 +1,7 @@
 #include "sim/plant.h"
 
+#include <string>
+
 
 namespace fassmc {
 void DisturbanceOptions::Validate(int n) const {
@@ -10,6 +12,17 @@ void DisturbanceOptions::Validate(int n) const {
 void PlantOptions::Validate(int n) const {
   PlantOptions copy = *this;
   CheckFields(&copy, FieldContext{n, 0});
+  CheckPayloadEvents();
+}
+
+void PlantOptions::CheckPayloadEvents() const {
+  for (size_t k = 1; k < payload_events.size(); ++k) {
+    if (!(payload_events[k].t > payload_events[k - 1].t)) {
+      throw FieldError("payload_events[" + std::to_string(k) + "].t",
+                       "expected a time after the previous event's (" + std::to_string(payload_events[k - 1].t) +
+                           " s), got " + std::to_string(payload_events[k].t));
+    }
+  }
 }
 
 RobotParams<double> MakePlantParams(const RobotParams<double>& robot, const PlantOptions& plant) {

@@ -65,6 +65,20 @@ struct NoiseOptions {
   }
 };
 
+// From time t on, the plant carries `mass` at the platform point P, on top
+// of its own m_p (a gripper's payload; the controller's model does not know
+// it). It takes effect at the first control sample at or after t.
+struct PayloadEvent {
+  double t = 0.0;     // [s]
+  double mass = 0.0;  // [kg], 0: nothing carried
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(t, "from this time on [s]").NonNegative("time [s]").Required());
+    a->Visit(FASSMC_FIELD(mass, "the payload carried at P [kg] (0: none)").NonNegative("mass [kg]").Required());
+  }
+};
+
 struct PlantOptions {
   // Robot fields the plant has other values of, applied first (e.g. {"m_p", 0.8}).
   std::map<std::string, double> overrides;
@@ -73,10 +87,15 @@ struct PlantOptions {
   DisturbanceOptions disturbance;
   NoiseOptions noise;
   double torque_limit = 0.0;    // |tau_i| <= limit [N m]; 0: no limit
+  std::vector<PayloadEvent> payload_events;  // in increasing time
 
   void Validate(int num_joints) const;  // throws FieldError
   // Repeats single per-joint numbers to `num_joints`, then validates.
-  void Resolve(int num_joints) { CheckFields(this, FieldContext{num_joints, 0}); }
+  void Resolve(int num_joints) {
+    CheckFields(this, FieldContext{num_joints, 0});
+    CheckPayloadEvents();
+  }
+  void CheckPayloadEvents() const;  // times increasing; throws FieldError
 
   template <class Archive>
   void Serialize(Archive* a) {
@@ -87,6 +106,8 @@ struct PlantOptions {
     a->Visit(FASSMC_FIELD(torque_limit, "|tau_i| <= limit [N m]; 0: no limit").NonNegative("torque [N m] (0: none)"));
     a->Visit(FASSMC_FIELD(disturbance, "d(t) = offset + amplitude sin(2 pi f t + phase), beside friction"));
     a->Visit(FASSMC_FIELD(noise, "Gaussian noise on what the controller measures"));
+    a->Visit(FASSMC_FIELD(payload_events, "[{t, mass}] in increasing time: from t on the plant carries `mass` at P "
+                                          "(from the first sample at or after t; the model does not know it)"));
   }
 };
 

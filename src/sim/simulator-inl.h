@@ -174,7 +174,8 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
 
   // One control period per sample (the stages of sim/loop_stages.h).
   ws.log_controller = opt.controller_log;
-  const LoopInputs<Mech> in{plant, plant_opt, ref, opt};
+  const PlantPhases<Mech> phases(plant, plant_opt.payload_events, 1.0 / opt.control_rate_hz);
+  const LoopInputs<Mech> in{plant, plant_opt, ref, opt, plant_opt.payload_events.empty() ? nullptr : &phases};
   for (ws.k = 0; ws.k <= num; ++ws.k) {
     SampleAndControl(in, controller, &ws);
     if (observer) observer(ws.sample);

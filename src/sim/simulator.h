@@ -137,6 +137,7 @@ struct SimSample {
   Vec<T, kN> theta_d, dtheta_d, ddtheta_d;
   Vec<T, kNX> X, X_d;
   T sing_inverse, sing_direct;            // singularity measures of the plant
+  double payload = 0.0;                   // the mass the plant carries at P from this sample on [kg]
   std::vector<T> controller_state;
 };
 

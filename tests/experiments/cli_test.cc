@@ -295,6 +295,48 @@ TEST_F(CliTest, ADeltaScenarioRuns) {
                  {"robot.gravity", "expected 3 numbers for a delta"});
 }
 
+// The Delta's pick-and-place cycle (waypoints) with the spec's payload
+// picked at the end of the first down move and dropped at the end of the
+// return: the log carries the payload, the metrics say when it changed, and
+// events out of order are refused naming the event.
+TEST_F(CliTest, ADeltaPicksAndPlacesAPayload) {
+  const std::string file = Write("delta_pick.json", R"({
+    "robot": {"type": "delta"},
+    "plant": {"payload_events": [{"t": 1.2, "mass": 0.5}, {"t": 2.4, "mass": 0}]},
+    "trajectory": {"type": "waypoints",
+                   "points": [[-0.1525, 0, -0.8], [-0.1525, 0, -0.775], [0.1525, 0, -0.775], [0.1525, 0, -0.8],
+                              [0.1525, 0, -0.775], [-0.1525, 0, -0.775], [-0.1525, 0, -0.8]],
+                   "durations": [0.3, 0.6, 0.3, 0.3, 0.6, 0.3]},
+    "sim": {"duration": 2.5, "initial_offset": [0, 0, 0]},
+    "controller": {"type": "computed_torque", "kp": 400, "kd": 40}
+  })");
+  const std::string out = (dir_ / "delta_pick").string();
+  const Outcome o = Run("simulate --config '" + file + "' --out '" + out + "' --no-figures");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const CsvTable log = ReadCsv(out + "/log.csv");
+  ASSERT_TRUE(log.HasColumn("payload"));
+  EXPECT_EQ(log.rows[1199][log.Column("payload")], 0.0);
+  EXPECT_EQ(log.rows[1200][log.Column("payload")], 0.5);
+  EXPECT_EQ(log.rows[2400][log.Column("payload")], 0.0);
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(out + "/metrics.json"));
+  ASSERT_EQ(m["payload_changes"].size(), 2u);
+  EXPECT_NEAR(m["payload_changes"][0]["t"].get<double>(), 1.2, 1e-12);
+  EXPECT_EQ(m["payload_changes"][0]["mass"].get<double>(), 0.5);
+  EXPECT_NEAR(m["payload_changes"][1]["t"].get<double>(), 2.4, 1e-12);
+  // The model does not know the payload: the tracking error grows while it is carried.
+  auto height_error = [&](int row) {
+    return std::abs(log.rows[row][log.Column("z")] - log.rows[row][log.Column("z_d")]);
+  };
+  EXPECT_GT(height_error(1500), 10 * height_error(1100));
+  const std::string bad = Write("delta_pick_bad.json", R"({
+    "robot": {"type": "delta"},
+    "plant": {"payload_events": [{"t": 1.2, "mass": 0.5}, {"t": 0.4, "mass": 0}]},
+    "controller": {"type": "computed_torque"}
+  })");
+  ExpectBadInput("simulate --config '" + bad + "' --out '" + (dir_ / "delta_pick_bad").string() + "'", bad,
+                 {"plant.payload_events[1].t", "expected a time after the previous event's"});
+}
+
 // The paper comparison: every controller stays stable on the paper scenario,
 // and compare writes one log per controller, the metrics keyed by name, the
 // summary table and the figures.

@@ -1,7 +1,8 @@
 // The sampled-data simulator: energy conservation under CVODE, the work of
 // zero-order-hold torques equals the change of energy, RK4 agrees with CVODE
 // on the paper scenario, runs stop cleanly at singularities and keep their
-// log, and derivatives flow through the whole RK4 loop.
+// log, derivatives flow through the whole RK4 loop, and a payload event
+// changes the plant from its first sample on, as a heavier platform would.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -323,6 +324,77 @@ TEST(SimulatorTest, DerivativesFlowThroughTheRk4Loop) {
     EXPECT_NEAR(run.samples.back().theta[i].v[0], fd[i], 1e-6 * std::max(1e-3, std::abs(fd[i])));
   }
   EXPECT_GT(std::abs(fd[0]) + std::abs(fd[1]) + std::abs(fd[2]), 1e-6) << "the mass must matter";
+}
+
+// A payload event is the plant's platform mass from the first sample at or
+// after its time: before it the run is the run without it, bit for bit; from
+// t = 0 it is the run of a plant whose m_p carries the mass; between samples
+// it waits for the next one; the metrics and samples say when. With RK4 and
+// CVODE, on every mechanism's shape (the five-bar's point platform too).
+template <class Mech>
+void CheckPayloadEvents(IntegratorType integrator) {
+  const RobotParams<double> robot = Mech::DefaultParams();
+  const ActiveJointModel<Mech> model(robot);
+  ComputedTorqueOptions ct;
+  ct.kp.assign(Mech::kNumActive, 400);
+  ct.kd.assign(Mech::kNumActive, 40);
+  SimOptions opt;
+  opt.duration = 0.6;
+  opt.integrator = integrator;
+  PlantOptions none;
+  const ActiveJointModel<Mech> plant(robot);
+  auto run = [&](const PlantOptions& p, const ActiveJointModel<Mech>& pl) {
+    ComputedTorqueController<Mech> controller(model, ct);
+    auto r = Simulate(pl, p, model, &controller, Circle(Home<Mech>()), opt);
+    EXPECT_TRUE(r.ok()) << r.message;
+    return r;
+  };
+  const auto plain = run(none, plant);
+  PlantOptions events;
+  events.payload_events = {{0.2004, 0.5}, {0.4, 0.0}};  // the first waits for t = 0.201
+  const auto loaded = run(events, plant);
+  ASSERT_EQ(plain.samples.size(), loaded.samples.size());
+  for (size_t k = 0; k < plain.samples.size(); ++k) {
+    const double t = plain.samples[k].t;
+    const double expect = (k >= 201 && k < 400) ? 0.5 : 0.0;
+    EXPECT_EQ(loaded.samples[k].payload, expect) << "t = " << t;
+    if (k <= 201) EXPECT_EQ(loaded.samples[k].theta, plain.samples[k].theta) << "t = " << t;
+  }
+  EXPECT_NE(loaded.samples[300].theta, plain.samples[300].theta);
+  const TrackingMetrics m = CalcTrackingMetrics(loaded);
+  ASSERT_EQ(m.payload_changes.size(), 2u);
+  EXPECT_NEAR(m.payload_changes[0].t, 0.201, 1e-12);
+  EXPECT_EQ(m.payload_changes[0].mass, 0.5);
+  EXPECT_NEAR(m.payload_changes[1].t, 0.4, 1e-12);
+  EXPECT_EQ(m.payload_changes[1].mass, 0.0);
+  EXPECT_TRUE(CalcTrackingMetrics(plain).payload_changes.empty());
+  // From t = 0: the plant with the heavier platform.
+  PlantOptions at_start;
+  at_start.payload_events = {{0.0, 0.5}};
+  RobotParams<double> heavy = robot;
+  heavy.m_p += 0.5;
+  const auto a = run(at_start, plant), b = run(none, ActiveJointModel<Mech>(heavy));
+  for (size_t k = 0; k < a.samples.size(); ++k) EXPECT_EQ(a.samples[k].theta, b.samples[k].theta) << k;
+}
+
+TEST(SimulatorTest, PayloadEventsChangeThePlantFromTheirSampleOn) {
+  CheckPayloadEvents<ThreeRrr<double>>(IntegratorType::kRk4);
+  CheckPayloadEvents<ThreeRrr<double>>(IntegratorType::kCvode);
+  CheckPayloadEvents<FiveBar<double>>(IntegratorType::kRk4);
+  CheckPayloadEvents<Delta<double>>(IntegratorType::kRk4);
+}
+
+TEST(SimulatorTest, PayloadEventsOutOfOrderAreBadInput) {
+  PlantOptions p;
+  p.payload_events = {{0.5, 0.2}, {0.5, 0.0}};
+  try {
+    p.Validate(3);
+    FAIL() << "accepted";
+  } catch (const FieldError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("payload_events[1].t:", 0), 0u) << e.what();
+  }
+  p.payload_events = {{0.5, -0.2}};
+  EXPECT_THROW(p.Validate(3), FieldError);
 }
 
 TEST(SimulatorTest, TheFiveBarTracksACircleThroughTheSameLoop) {

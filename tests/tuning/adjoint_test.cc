@@ -137,6 +137,21 @@ TEST(AdjointTest, EqualsForwardModeWithPerJointTriangularMembershipsLeakageAndAP
   EXPECT_LT(MaxRelative(adjoint, Gradient(p, GradientMethod::kForward)), kForwardTolerance);
 }
 
+// A payload picked and dropped: each period's step uses the plant of its sample.
+TEST(AdjointTest, EqualsForwardModeWithPayloadEvents) {
+  TuningJob job = Job("smc_bl");
+  job.scenarios.resize(1);
+  job.scenarios[0].sim.duration = 2.0;
+  job.scenarios[0].plant.payload_events = {{0.5, 0.4}, {1.5, 0.0}};
+  const Problem p = MakeProblem(job);
+  std::string why;
+  TuningJob plain = job;
+  plain.scenarios[0].plant.payload_events.clear();
+  EXPECT_NE(p.Cost(tuning::StartVector(p.tunables()), &why), MakeProblem(plain).Cost(tuning::StartVector(p.tunables()), &why));
+  EXPECT_LT(MaxRelative(Gradient(p, GradientMethod::kAdjoint), Gradient(p, GradientMethod::kForward)),
+            kForwardTolerance);
+}
+
 // The other mechanism: the five-bar (a point platform, 2 joints), fassmc.
 TEST(AdjointTest, EqualsForwardModeOnTheFiveBar) {
   using FiveBarProblem = tuning::TuningProblem<MechanismTag<FiveBar>>;
