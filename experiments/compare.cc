@@ -57,16 +57,20 @@ std::string Summary(const Scenario& sc, const std::vector<ControllerRun>& runs) 
   md << "Plant: masses x" << sc.plant.mass_scale << ", inertias x" << sc.plant.inertia_scale
      << "; integrator " << IntegratorName(sc.sim.integrator) << ", " << sc.sim.control_rate_hz
      << " Hz zero-order hold, " << sc.sim.duration << " s.\n\n";
-  md << "| controller | planar RMS [mm] | planar max [mm] | planar RMS after 1 s [mm] | X RMS [mm] | Y RMS [mm] | "
-        "sync RMS [mrad] | settling to 1 mm [s] | energy [N^2 m^2 s] | chattering [N m/s] | peak tau [N m] | "
+  // The position error is planar for the planar robots, in space (x, y, z) for the Delta.
+  const bool spatial = !runs.empty() && runs[0].metrics.space_dim == 3;
+  const std::string pos = spatial ? "position" : "planar";
+  md << "| controller | " << pos << " RMS [mm] | " << pos << " max [mm] | " << pos << " RMS after 1 s [mm] | X RMS [mm] | Y RMS [mm] | "
+     << (spatial ? "Z RMS [mm] | " : "")
+     << "sync RMS [mrad] | settling to 1 mm [s] | energy [N^2 m^2 s] | chattering [N m/s] | peak tau [N m] | "
         "final W norm |\n";
-  md << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  md << "| --- | --- | --- | --- | --- | --- | " << (spatial ? "--- | " : "") << "--- | --- | --- | --- | --- | --- |\n";
   for (const ControllerRun& r : runs) {
     const TrackingMetrics& m = r.metrics;
     md << "| " << r.name << (r.status == SimStatus::kOk ? "" : " (stopped: " + std::string(SimStatusName(r.status)) + ")")
        << " | " << Mm(m.planar.rms) << " | " << Mm(m.planar.max) << " | " << Mm(m.planar_after.rms) << " | "
        << Mm(m.task[0].rms) << " | "
-       << Mm(m.task[1].rms) << " | " << Num(1e3 * m.sync_rms, "%.3f") << " | "
+       << Mm(m.task[1].rms) << " | " << (spatial ? Mm(m.task[2].rms) + " | " : "") << Num(1e3 * m.sync_rms, "%.3f") << " | "
        << (m.settling_time >= 0 ? Num(m.settling_time, "%.3f") : std::string("never")) << " | "
        << Num(m.control_energy) << " | " << Num(m.chattering_index) << " | " << Num(m.peak_torque) << " | "
        << (m.final_W_norm >= 0 ? Num(m.final_W_norm) : std::string("-")) << " |\n";
@@ -78,7 +82,7 @@ std::string Summary(const Scenario& sc, const std::vector<ControllerRun>& runs) 
   for (const ControllerRun& r : runs) {
     if (r.status == SimStatus::kOk && (!best || r.metrics.planar.rms < best->metrics.planar.rms)) best = &r;
   }
-  if (best) md << "- Lowest RMS planar error: **" << best->name << "** (" << Mm(best->metrics.planar.rms) << " mm).\n";
+  if (best) md << "- Lowest RMS " << pos << " error: **" << best->name << "** (" << Mm(best->metrics.planar.rms) << " mm).\n";
   if (by.count("fassmc")) {
     const ControllerRun& f = *by["fassmc"];
     for (const std::string other : {"smc", "sync_smc", "smc_bl", "computed_torque"}) {
@@ -91,7 +95,7 @@ std::string Summary(const Scenario& sc, const std::vector<ControllerRun>& runs) 
         if (r > 2) return Num(r, "%.1f") + " times larger";
         return r < 1 ? "smaller by " + Num(100 * (1 - r), "%.0f") + " %" : "larger by " + Num(100 * (r - 1), "%.0f") + " %";
       };
-      md << "- fassmc against " << other << ": RMS planar error " << Mm(f.metrics.planar.rms) << " mm vs "
+      md << "- fassmc against " << other << ": RMS " << pos << " error " << Mm(f.metrics.planar.rms) << " mm vs "
          << Mm(o.metrics.planar.rms) << " mm (fassmc's is " << verdict(ratio) << "); after 1 s " << Mm(f.metrics.planar_after.rms)
          << " mm vs " << Mm(o.metrics.planar_after.rms) << " mm (" << verdict(late) << "); sync error "
          << Num(1e3 * f.metrics.sync_rms, "%.3f") << " vs " << Num(1e3 * o.metrics.sync_rms, "%.3f") << " mrad.\n";

@@ -48,6 +48,12 @@ inline FigureSpec Figure(const std::string& dir, const std::string& base, const 
   return {body + extra + "\n", dir + "/" + base, 900, 600};
 }
 
+inline std::string ReplaceFirst(std::string s, const std::string& from, const std::string& to) {
+  const size_t at = s.find(from);
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
 inline std::string Mm(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.3f", 1e3 * v);
@@ -125,7 +131,8 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
     m["model"] = controllers[i].model_source;
     (*metrics)[name] = m;
     if (!quiet) {
-      std::printf("  %-16s planar RMS %7.3f mm  max %7.3f mm  chattering %9.3g N m/s  (%.0f ms)%s\n", name.c_str(),
+      std::printf("  %-16s %s RMS %7.3f mm  max %7.3f mm  chattering %9.3g N m/s  (%.0f ms)%s\n", name.c_str(),
+                  r.metrics.space_dim == 3 ? "position" : "planar",
                   1e3 * r.metrics.planar.rms, 1e3 * r.metrics.planar.max, r.metrics.chattering_index, 1e3 * wall,
                   ok ? "" : ("  STOPPED: " + messages[i]).c_str());
     }
@@ -152,6 +159,22 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
     figs.push_back(Figure(out, "x_error", "Tracking error in X", "t [s]", "x - x_d [mm]", runs, "1:6", "", false));
     figs.push_back(Figure(out, "y_error", "Tracking error in Y", "t [s]", "y - y_d [mm]", runs, "1:7", "", false));
     figs.push_back(Figure(out, "torque1", "Torque of active joint 1 (chattering)", "t [s]", "tau1 [N m]", runs, "1:8", "", false));
+    if constexpr (Mech::kSpaceDim == 3) {
+      // The other projections of the path in space (not to scale: a lift is
+      // small beside a move across), and the error in height.
+      const int z = 9 + kN;
+      const std::string run0 = GnuplotQuote(plot_dir + "/" + runs[0].name + ".dat");
+      auto dashed = [&](const std::string& cols) {
+        return ", " + run0 + " using " + cols + " with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'";
+      };
+      figs[0].body = ReplaceFirst(figs[0].body, "Platform path", "Platform path seen from above (x, y)");
+      figs.push_back(Figure(out, "xz", "Platform path seen from the side (x, z)", "x [m]", "z [m]", runs,
+                            "2:" + std::to_string(z), dashed("4:" + std::to_string(z + 1)), false));
+      figs.push_back(Figure(out, "yz", "Platform path seen from the front (y, z)", "y [m]", "z [m]", runs,
+                            "3:" + std::to_string(z), dashed("5:" + std::to_string(z + 1)), false));
+      figs.push_back(Figure(out, "z_error", "Tracking error in Z", "t [s]", "z - z_d [mm]", runs,
+                            "1:" + std::to_string(z + 2), "", false));
+    }
     if (!RenderFigures(figs, &error)) std::cerr << "fassmc: warning: " << error << "\n";
     std::filesystem::remove_all(plot_dir);
   }

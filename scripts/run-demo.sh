@@ -12,8 +12,10 @@
 #      recorded on a plant that differs from the nominal robot (clean and with
 #      sensor noise), the robot identified from each and checked on a held-out
 #      log, then FASSMC tuned on the identified robot and on the nominal one
-#      and both validated on the true plant.
-# About four minutes on two cores.
+#      and both validated on the true plant;
+#   4. the Delta's pick-and-place cycle with a payload its model does not
+#      know, every controller with reasoned gains (runs/delta/).
+# Under a minute on two cores once built.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 out=${1:-$root/runs}
@@ -26,3 +28,5 @@ echo
 "$root/experiments/tuning/run.sh" "$build" "$out/tuning"
 echo
 "$root/experiments/identification/run.sh" "$build" "$out/identification"
+echo
+"$build/fassmc" compare --config "$root/experiments/delta/delta.json" --out "$out/delta"

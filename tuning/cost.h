@@ -2,7 +2,7 @@
 // scalar so that one code path gives the cost (double) and its exact gradient
 // (Jets through the whole sampled-data RK4 loop). Per scenario s, over its
 // control samples t_k with period h and duration D:
-//   J_s = w_e (1/D) sum_k (1 + w_t t_k) |e_k|^2 h          e: planar error [mm] or joint errors [mrad]
+//   J_s = w_e (1/D) sum_k (1 + w_t t_k) |e_k|^2 h          e: P's position error [mm] (x, y[, z]) or joint errors [mrad]
 //       + w_u (1/D) sum_k |tau_k|^2 h                         control energy per second [N^2 m^2]
 //       + w_c (1/D) sum_k sum_i (sqrt(dtau^2 + eps^2) - eps)  smooth total variation per second [N m/s]
 // and the scenarios are combined as their mean or a smooth worst case,
@@ -57,7 +57,8 @@ struct CostOptions {
 
   template <class Archive>
   void Serialize(Archive* a) {
-    a->Visit(FASSMC_FIELD(error, "planar: the platform's position error [mm]; joint: the joint errors [mrad]"));
+    a->Visit(FASSMC_FIELD(error, "planar: the platform's position error [mm] (x, y; x, y, z for a spatial robot); "
+                                 "joint: the joint errors [mrad]"));
     a->Visit(FASSMC_FIELD(weight_error, "w_e, weight of the squared error").NonNegative("weight"));
     a->Visit(FASSMC_FIELD(time_weight, "w_t in (1 + w_t t), an ITAE-like weighting [1/s]").NonNegative("weight"));
     a->Visit(FASSMC_FIELD(weight_energy, "w_u, weight of the control energy per second").NonNegative("weight"));
@@ -91,8 +92,12 @@ class CostAccumulator {
     if (c_.error == CostError::kJoint) {
       e2 = T(1e6) * (s.theta - s.theta_d).squaredNorm();
     } else {
-      const T ex = s.X[0] - s.X_d[0], ey = s.X[1] - s.X_d[1];
-      e2 = T(1e6) * (ex * ex + ey * ey);
+      // The position coordinates: x, y, and z for a spatial robot.
+      for (int j = 0; j < Mech::kSpaceDim; ++j) {
+        const T ej = s.X[j] - s.X_d[j];
+        e2 += ej * ej;
+      }
+      e2 = T(1e6) * e2;
     }
     error_ += (T(1) + T(c_.time_weight) * s.t) * e2 * T(h_);
     if (have_prev_) {

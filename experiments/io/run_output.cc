@@ -61,7 +61,10 @@ nlohmann::json MetricsToJson(const TrackingMetrics& m) {
     for (const auto& c : m.payload_changes) changes.push_back({{"t", c.t}, {"mass", c.mass}});
     j["payload_changes"] = changes;
   }
-  j["units"] = {{"joint_error_rad", "rad"}, {"task_error", "x, y in m; phi in rad"}, {"planar_error_m", "m"},
+  const bool spatial = m.space_dim == 3;
+  j["units"] = {{"joint_error_rad", "rad"},
+                {"task_error", spatial ? "x, y, z in m" : "x, y in m; phi in rad"},
+                {"planar_error_m", spatial ? "m, the position error of P in space (x, y, z)" : "m"},
                 {"sync_error_rms_rad", "rad, eps_i = e_i - e_(i+1) with c_i = 1"},
                 {"settling_time_s", "s until the planar error stays below settling_band_m (null: never)"},
                 {"control_energy", "N^2 m^2 s, integral of |tau|^2"},

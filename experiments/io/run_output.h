@@ -116,7 +116,8 @@ struct RunFileOptions {
   std::string recording;        // recording.csv, as `recording_options` says
   RecordingOptions recording_options;
   double control_rate_hz = 1000.0;
-  std::string figure_data;      // t, x, y, x_d, y_d, x - x_d [mm], y - y_d [mm], tau1, e_i [mrad] (7 digits)
+  std::string figure_data;      // t, x, y, x_d, y_d, x - x_d [mm], y - y_d [mm], tau1, e_i [mrad], and for a
+                                // spatial robot z, z_d, z - z_d [mm] (7 digits)
   // A FASSMC run's fuzzy system goes into this folder: fuzzy_final.json at
   // the end, fuzzy_t<time>.json at the first sample at or after each of
   // `fuzzy_snapshots` (the weights after that sample's update).
@@ -336,6 +337,12 @@ class RunFiles {
     for (int i = 0; i < kN; ++i) {
       std::snprintf(buf, sizeof buf, "%.7g ", 1e3 * (s.theta[i] - s.theta_d[i]));
       out += buf;
+    }
+    if constexpr (Mech::kSpaceDim == 3) {  // the height: z, z_d, z - z_d [mm]
+      for (double x : {s.X[2], s.X_d[2], 1e3 * (s.X[2] - s.X_d[2])}) {
+        std::snprintf(buf, sizeof buf, "%.7g ", x);
+        out += buf;
+      }
     }
     out += "\n";
     figure_data_->Flush();

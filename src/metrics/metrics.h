@@ -1,6 +1,8 @@
 // Metrics of a run, in SI units: RMS and maximum of each joint error
 // e_i = theta_i - theta_d_i [rad], of each task-coordinate error X - X_d
-// [m, rad], and of the planar position error |(x, y) - (x_d, y_d)| [m] (also
+// [m, rad], and of the position error of the platform point P,
+// |(x, y) - (x_d, y_d)| for the planar robots and |(x, y, z) - (x_d, y_d, z_d)|
+// for the Delta (called "planar" in names and files either way) [m] (also
 // from t = 1 s on, past the transient of the paper's initial offset); the
 // RMS synchronization error (eps_i = e_i - e_{i+1}, cyclic, with every c_i = 1
 // so that controllers compare on one scale) [rad]; the settling time of the
@@ -33,7 +35,8 @@ struct TrackingMetrics {
   std::vector<ErrorStats> joint;       // [rad]
   std::vector<std::string> task_names;
   std::vector<ErrorStats> task;        // x, y [m]; phi [rad]
-  ErrorStats planar;                   // [m]
+  int space_dim = 2;                   // the position coordinates: x, y (planar) or x, y, z (the Delta)
+  ErrorStats planar;                   // |P - P_d| over them [m] ("planar" for the planar robots' sake)
   ErrorStats planar_after;             // the planar error from t = after_time on [m]
   double after_time = 1.0;             // [s], past the transient of the initial offset
   double sync_rms = 0.0;               // [rad]
@@ -65,6 +68,16 @@ class MetricsAccumulator {
   explicit MetricsAccumulator(int weight_norm_index = -1) : weight_norm_index_(weight_norm_index) {
     for (int i = 0; i < kN; ++i) m_.joint_names.push_back("theta" + std::to_string(i + 1));
     for (int j = 0; j < kNX; ++j) m_.task_names.push_back(Mech::TaskNames()[j]);
+    m_.space_dim = Mech::kSpaceDim;
+  }
+
+  // |P - P_d| over the position coordinates (the first kSpaceDim of X).
+  static double PositionError(const SimSample<Mech>& s) {
+    if constexpr (Mech::kSpaceDim == 2) {
+      return std::hypot(s.X[0] - s.X_d[0], s.X[1] - s.X_d[1]);
+    } else {
+      return std::hypot(s.X[0] - s.X_d[0], s.X[1] - s.X_d[1], s.X[2] - s.X_d[2]);
+    }
   }
 
   void Add(const SimSample<Mech>& s) {
@@ -72,7 +85,7 @@ class MetricsAccumulator {
     if (num_ == 1) h_ = s.t - t0_;
     for (int i = 0; i < kN; ++i) joint_[i].Add(s.theta[i] - s.theta_d[i]);
     for (int j = 0; j < kNX; ++j) task_[j].Add(s.X[j] - s.X_d[j]);
-    const double e = std::hypot(s.X[0] - s.X_d[0], s.X[1] - s.X_d[1]);
+    const double e = PositionError(s);
     planar_.Add(e);
     if (s.t - t0_ >= m_.after_time) planar_after_.Add(e);
     // Settling: the first sample after the last one outside the band.

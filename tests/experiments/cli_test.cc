@@ -337,6 +337,35 @@ TEST_F(CliTest, ADeltaPicksAndPlacesAPayload) {
                  {"plant.payload_events[1].t", "expected a time after the previous event's"});
 }
 
+// The Delta's comparison (experiments/delta/delta.json, in the demo): every
+// controller runs the two pick-and-place cycles with the unknown payload to
+// the end, the sliding-mode ones within a few millimetres in space; the
+// metrics say when the payload changed, the summary speaks of the position
+// error with its Z column, and the figures include the side views.
+TEST_F(CliTest, CompareRunsEveryControllerOnTheDeltasPickAndPlace) {
+  const std::string out = (dir_ / "delta_cmp").string();
+  const Outcome o = Run("compare --config '" + std::string(FASSMC_SOURCE_DIR) + "/experiments/delta/delta.json' --out '" + out + "'");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(out + "/metrics.json"));
+  for (const std::string name : {"smc", "smc_bl", "sync_smc", "fassmc", "computed_torque"}) {
+    const auto& c = m["controllers"][name];
+    EXPECT_EQ(c["status"], "ok") << name;
+    ASSERT_EQ(c["payload_changes"].size(), 4u) << name;
+    EXPECT_NEAR(c["payload_changes"][2]["t"].get<double>(), 3.6, 1e-12);
+    EXPECT_EQ(c["payload_changes"][2]["mass"].get<double>(), 0.5);
+    if (name != "computed_torque") EXPECT_LT(c["planar_error_m"]["rms"].get<double>(), 3e-3) << name;
+  }
+  // The model-based baseline does not know the payload: centimetres low while it is carried.
+  EXPECT_GT(m["controllers"]["computed_torque"]["planar_error_m"]["max"].get<double>(), 0.02);
+  std::ifstream summary(out + "/summary.md");
+  const std::string text((std::istreambuf_iterator<char>(summary)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("position RMS [mm]"), std::string::npos);
+  EXPECT_NE(text.find("Z RMS [mm]"), std::string::npos);
+  if (!FindGnuplotForTest().empty()) {
+    for (const char* f : {"xy", "xz", "yz", "z_error"}) EXPECT_TRUE(std::filesystem::exists(out + "/" + f + ".png")) << f;
+  }
+}
+
 // The paper comparison: every controller stays stable on the paper scenario,
 // and compare writes one log per controller, the metrics keyed by name, the
 // summary table and the figures.

@@ -25,6 +25,7 @@ KINDS = ["scenario", "tuning", "validation", "study", "identify", "robot", "gain
 SHIPPED = {
     "experiments/paper/paper.json": "scenario",
     "experiments/five_bar/five_bar.json": "scenario",
+    "experiments/delta/delta.json": "scenario",
     "experiments/identification/record.json": "scenario",
     "experiments/identification/record_noisy.json": "scenario",
     "experiments/identification/record_robot.json": "scenario",
