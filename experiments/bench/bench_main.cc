@@ -122,6 +122,30 @@ void BM_PaperRunCvode(benchmark::State& state) { PaperRun(state, IntegratorType:
 BENCHMARK(BM_PaperRunRk4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperRunCvode)->Unit(benchmark::kMillisecond);
 
+// One 2.4 s pick-and-place cycle of the Delta (experiments/delta/delta.json:
+// the payload picked and dropped, the spec's uncertainty) with FASSMC (125
+// rules) at 1 kHz, RK4 and CVODE.
+void DeltaCycle(benchmark::State& state, IntegratorType integrator) {
+  using Mech = Delta<double>;
+  Scenario sc = ReadScenario(std::string(FASSMC_SOURCE_DIR) + "/experiments/delta/delta.json");
+  sc.sim.duration = 2.4;
+  sc.sim.integrator = integrator;
+  const ActiveJointModel<Mech> model(sc.robot);
+  const ActiveJointModel<Mech> plant(MakePlantParams(sc.robot, sc.plant));
+  auto controller = MakeController<Mech>(sc.Find("fassmc"), model);
+  for (auto _ : state) {
+    auto run = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
+    if (!run.ok()) state.SkipWithError(run.message.c_str());
+    benchmark::DoNotOptimize(run.samples.back().theta);
+  }
+  state.counters["realtime_factor"] =
+      benchmark::Counter(sc.sim.duration * state.iterations(), benchmark::Counter::kIsRate);
+}
+void BM_DeltaCycleFassmcRk4(benchmark::State& state) { DeltaCycle(state, IntegratorType::kRk4); }
+void BM_DeltaCycleFassmcCvode(benchmark::State& state) { DeltaCycle(state, IntegratorType::kCvode); }
+BENCHMARK(BM_DeltaCycleFassmcRk4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DeltaCycleFassmcCvode)->Unit(benchmark::kMillisecond);
+
 // One FASSMC control step (the model's FK, M_a, C_a, G_a, the fuzzy basis,
 // W^T Phi and the adaptation), with 3, 5 or 7 memberships per input: 27, 125
 // or 343 rules.
