@@ -101,48 +101,47 @@ void BM_Rk4Step(benchmark::State& state) {
 }
 BENCHMARK(BM_Rk4Step);
 
-void PaperRun(benchmark::State& state, IntegratorType integrator) {
-  using Mech = ThreeRrr<double>;
-  Scenario sc = PaperScenario();
+// One run of scenario sc's controller `name` per iteration, with `integrator`;
+// the counter is the real-time factor, simulated seconds per wall second.
+template <class Mech>
+void ScenarioRun(benchmark::State& state, Scenario sc, const std::string& name, IntegratorType integrator) {
   sc.sim.integrator = integrator;
   const ActiveJointModel<Mech> model(sc.robot);
   const ActiveJointModel<Mech> plant(MakePlantParams(sc.robot, sc.plant));
-  auto controller = MakeController<Mech>(sc.Find("computed_torque"), model);
+  auto controller = MakeController<Mech>(sc.Find(name), model);
   for (auto _ : state) {
     auto run = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
     if (!run.ok()) state.SkipWithError(run.message.c_str());
     benchmark::DoNotOptimize(run.samples.back().theta);
   }
-  // Real-time factor: simulated seconds per wall second.
   state.counters["realtime_factor"] =
       benchmark::Counter(sc.sim.duration * state.iterations(), benchmark::Counter::kIsRate);
 }
-void BM_PaperRunRk4(benchmark::State& state) { PaperRun(state, IntegratorType::kRk4); }
-void BM_PaperRunCvode(benchmark::State& state) { PaperRun(state, IntegratorType::kCvode); }
+
+// The 7 s paper run with computed torque.
+void BM_PaperRunRk4(benchmark::State& state) {
+  ScenarioRun<ThreeRrr<double>>(state, PaperScenario(), "computed_torque", IntegratorType::kRk4);
+}
+void BM_PaperRunCvode(benchmark::State& state) {
+  ScenarioRun<ThreeRrr<double>>(state, PaperScenario(), "computed_torque", IntegratorType::kCvode);
+}
 BENCHMARK(BM_PaperRunRk4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperRunCvode)->Unit(benchmark::kMillisecond);
 
 // One 2.4 s pick-and-place cycle of the Delta (experiments/delta/delta.json:
 // the payload picked and dropped, the spec's uncertainty) with FASSMC (125
-// rules) at 1 kHz, RK4 and CVODE.
-void DeltaCycle(benchmark::State& state, IntegratorType integrator) {
-  using Mech = Delta<double>;
+// rules) at 1 kHz.
+Scenario DeltaCycle() {
   Scenario sc = ReadScenario(std::string(FASSMC_SOURCE_DIR) + "/experiments/delta/delta.json");
   sc.sim.duration = 2.4;
-  sc.sim.integrator = integrator;
-  const ActiveJointModel<Mech> model(sc.robot);
-  const ActiveJointModel<Mech> plant(MakePlantParams(sc.robot, sc.plant));
-  auto controller = MakeController<Mech>(sc.Find("fassmc"), model);
-  for (auto _ : state) {
-    auto run = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
-    if (!run.ok()) state.SkipWithError(run.message.c_str());
-    benchmark::DoNotOptimize(run.samples.back().theta);
-  }
-  state.counters["realtime_factor"] =
-      benchmark::Counter(sc.sim.duration * state.iterations(), benchmark::Counter::kIsRate);
+  return sc;
 }
-void BM_DeltaCycleFassmcRk4(benchmark::State& state) { DeltaCycle(state, IntegratorType::kRk4); }
-void BM_DeltaCycleFassmcCvode(benchmark::State& state) { DeltaCycle(state, IntegratorType::kCvode); }
+void BM_DeltaCycleFassmcRk4(benchmark::State& state) {
+  ScenarioRun<Delta<double>>(state, DeltaCycle(), "fassmc", IntegratorType::kRk4);
+}
+void BM_DeltaCycleFassmcCvode(benchmark::State& state) {
+  ScenarioRun<Delta<double>>(state, DeltaCycle(), "fassmc", IntegratorType::kCvode);
+}
 BENCHMARK(BM_DeltaCycleFassmcRk4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DeltaCycleFassmcCvode)->Unit(benchmark::kMillisecond);
 

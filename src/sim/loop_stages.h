@@ -13,7 +13,8 @@
 //   CheckSingularity  the plant at t_k too close to a singularity: stop,
 //                 keeping the sample (before crossing it)
 //   Advance       (theta, theta') from t_k to t_{k+1} under the held torque,
-//                 RK4 substeps or CVODE             -> theta, dtheta, q
+//                 RK4 substeps or CVODE, on the plant of sample k (with
+//                 payload events, PlantPhases)      -> theta, dtheta, q
 //   CheckHealth   the step failed, the state is not finite, or a joint is
 //                 faster than sim.max_speed: stop
 //
