@@ -138,13 +138,16 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
   }
   md << "\n";
   int status = 0;
+  // P's position error: planar for the planar robots, in space for the Delta.
+  const std::string pos = Mech::kSpaceDim == 3 ? "position" : "planar";
   std::map<std::string, std::vector<double>> rms_by_controller;
   for (const auto& [name, sc] : scenarios) {
     if (!args.quiet) std::printf("scenario %s\n", name.c_str());
     if (Interrupted()) break;
     const auto runs = RunControllers<Mech>(sc, controllers, out + "/" + name, args.out + "/" + name, args.figures,
                                            args.quiet, args.threads, &metrics["scenarios"][name]);
-    md << "## " << name << "\n\n| controller | planar RMS [mm] | planar max [mm] | planar RMS after 1 s [mm] | "
+    md << "## " << name << "\n\n| controller | " << pos << " RMS [mm] | " << pos << " max [mm] | " << pos
+       << " RMS after 1 s [mm] | "
           "settling to 1 mm [s] | chattering [N m/s] | peak tau [N m] | energy [N^2 m^2 s] |\n"
           "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for (const auto& r : runs) {
@@ -169,7 +172,7 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
     md << "## Monte Carlo over the plant (" << mc.samples << " plants of scenario " << scenarios.front().first
        << ": masses +-" << 100 * mc.mass_spread << " %, inertias +-" << 100 * mc.inertia_spread
        << " %, friction +-" << 100 * mc.friction_spread << " %, seed " << mc.seed << ")\n\n"
-       << "| controller | planar RMS mean [mm] | 95th percentile [mm] | max [mm] | chattering mean [N m/s] | failed runs |\n"
+       << "| controller | " << pos << " RMS mean [mm] | 95th percentile [mm] | max [mm] | chattering mean [N m/s] | failed runs |\n"
        << "| --- | --- | --- | --- | --- | --- |\n";
     for (size_t c = 0; c < controllers.size(); ++c) {
       const auto& s = stats[c];
@@ -202,7 +205,7 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
   std::string best;
   double best_v = 1e300;
   for (const auto& [name, v] : rms_by_controller) {
-    md << "- " << name << ": mean RMS planar error over the scenarios " << Mm(Mean(v)) << " mm.\n";
+    md << "- " << name << ": mean RMS " << pos << " error over the scenarios " << Mm(Mean(v)) << " mm.\n";
     if (Mean(v) < best_v) {
       best_v = Mean(v);
       best = name;
