@@ -272,6 +272,33 @@ TEST_F(TuningCliTest, ValidateRunsGainSetsWithCvodeAndMonteCarlo) {
   EXPECT_FALSE(fs::exists(out + "2"));
 }
 
+// The Delta's job (experiments/delta/tuning/) runs as shipped, cut short:
+// FASSMC tuned with adjoint gradients on the pick-and-place cycle with its
+// payload lowers the cost, and its gain set validates on the held-out cycle
+// with CVODE, the payload changes reported.
+TEST_F(TuningCliTest, TheDeltasJobTunesAndValidates) {
+  const std::string cfg = With("experiments/delta/tuning/fassmc.json", [](json& j) { j["tuning"]["maxeval"] = 3; },
+                               "delta_fassmc.json");
+  const std::string gains = (dir_ / "delta_fassmc_gains.json").string();
+  ASSERT_EQ(Run("tune --config '" + cfg + "' --out '" + gains + "' --quiet").status, 0);
+  const json g = json::parse(std::ifstream(gains));
+  EXPECT_EQ(g["robot"]["type"], "delta");
+  EXPECT_LT(g["cost_end"].get<double>(), g["cost_start"].get<double>());
+  EXPECT_EQ(g["provenance"]["gradient"], "adjoint");
+  const std::string val = With("experiments/delta/tuning/validate.json", [](json& j) {
+    j["validation"]["scenarios"] = {{{"name", "pick_and_place"}}};
+    j["validation"]["monte_carlo"]["samples"] = 0;
+  }, "delta_validate.json");
+  const std::string out = (dir_ / "delta_val").string();
+  const Outcome o = Run("validate --config '" + val + "' --gains '" + gains + "' --out '" + out + "' --quiet");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json m = json::parse(std::ifstream(out + "/metrics.json"));
+  const json& run = m["scenarios"]["pick_and_place"]["fassmc"];
+  EXPECT_EQ(run["status"], "ok");
+  EXPECT_EQ(run["payload_changes"].size(), 4u);
+  EXPECT_LT(run["planar_error_m"]["rms"].get<double>(), 3e-3);
+}
+
 // --robot on tune and gradcheck replaces the robot the cost is computed on:
 // the base and every tuning scenario's plant.
 TEST_F(TuningCliTest, ARobotFileReplacesTheTuningJobsRobot) {
