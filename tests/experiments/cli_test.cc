@@ -67,6 +67,35 @@ class CliTest : public testing::CliFixture {
     for (const auto& n : needles) EXPECT_NE(o.err.find(n), std::string::npos) << "'" << n << "' in: " << o.err;
   }
 
+  // `dynamics` gives the library's inverse dynamics at states of poses around
+  // the home pose: the 3-RRR's, and the Delta's (in space, under gravity).
+  template <class Mech>
+  CsvTable CheckDynamicsAgainstTheLibrary(const std::string& type, const std::string& name) {
+    const ActiveJointModel<Mech> model(Mech::DefaultParams());
+    std::ostringstream csv;
+    csv << "theta1,theta2,theta3,dtheta1,dtheta2,dtheta3,ddtheta1,ddtheta2,ddtheta3\n";
+    std::vector<Vec<double, 3>> expected;
+    for (int k = 0; k < 5; ++k) {
+      const Vec<double, 3> X = Mech::HomePose() + Vec<double, 3>(0.02 * k, -0.01 * k, 0.03 * k);
+      Vec<double, 3> th, dth(0.1 * k, -0.2, 0.3), ddth(1.0, -0.5 * k, 0.25);
+      EXPECT_TRUE(model.InverseKinematics(X, &th));
+      typename ActiveJointModel<Mech>::Pose q;
+      model.CalcPose(th, X, &q);
+      expected.push_back(model.CalcInverseDynamics(q, dth, ddth));
+      csv << FormatExact(th[0]) << "," << FormatExact(th[1]) << "," << FormatExact(th[2]) << ","
+          << dth[0] << "," << dth[1] << "," << dth[2] << "," << ddth[0] << "," << ddth[1] << "," << ddth[2] << "\n";
+    }
+    const std::string in = Write(name + "_states.csv", csv.str());
+    const std::string robot = Write(name + "_robot.json", "{\"type\": \"" + type + "\"}");
+    const std::string out = Path(name + "_tau.csv");
+    EXPECT_EQ(Run("dynamics --robot '" + robot + "' --in '" + in + "' --out '" + out + "'").status, 0);
+    const CsvTable tau = ReadCsv(out);
+    EXPECT_EQ(tau.rows.size(), 5u);
+    for (size_t k = 0; k < std::min<size_t>(5, tau.rows.size()); ++k)
+      for (int i = 0; i < 3; ++i) EXPECT_NEAR(tau.rows[k][i], expected[k][i], 1e-12) << type;
+    return tau;
+  }
+
 };
 
 TEST_F(CliTest, EverySubcommandHasHelp) {
@@ -128,32 +157,13 @@ TEST_F(CliTest, SimulateWritesTheLogMetricsAndResolvedConfig) {
 }
 
 TEST_F(CliTest, DynamicsAgreesWithTheLibrary) {
-  using Mech = ThreeRrr<double>;
-  const ActiveJointModel<Mech> model(Mech::DefaultParams());
-  std::ostringstream csv;
-  csv << "theta1,theta2,theta3,dtheta1,dtheta2,dtheta3,ddtheta1,ddtheta2,ddtheta3\n";
-  std::vector<Vec<double, 3>> expected;
-  for (int k = 0; k < 5; ++k) {
-    const Vec<double, 3> X(0.02 * k, -0.01 * k, 0.03 * k);
-    Vec<double, 3> th, dth(0.1 * k, -0.2, 0.3), ddth(1.0, -0.5 * k, 0.25);
-    ASSERT_TRUE(model.InverseKinematics(X, &th));
-    ActiveJointModel<Mech>::Pose q;
-    model.CalcPose(th, X, &q);
-    expected.push_back(model.CalcInverseDynamics(q, dth, ddth));
-    csv << FormatExact(th[0]) << "," << FormatExact(th[1]) << "," << FormatExact(th[2]) << ","
-        << dth[0] << "," << dth[1] << "," << dth[2] << "," << ddth[0] << "," << ddth[1] << "," << ddth[2] << "\n";
-  }
-  const std::string in = Write("states.csv", csv.str());
-  const std::string robot = Write("robot.json", "{\"type\": \"3rrr\"}");
-  const std::string out = (dir_ / "tau.csv").string();
-  ASSERT_EQ(Run("dynamics --robot '" + robot + "' --in '" + in + "' --out '" + out + "'").status, 0);
-  const CsvTable tau = ReadCsv(out);
-  ASSERT_EQ(tau.rows.size(), 5u);
-  for (int k = 0; k < 5; ++k)
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(tau.rows[k][i], expected[k][i], 1e-12);
+  CheckDynamicsAgainstTheLibrary<ThreeRrr<double>>("3rrr", "rrr");
+  // The Delta's torques carry its weight (about 0.94 N m per arm at home).
+  const CsvTable delta = CheckDynamicsAgainstTheLibrary<Delta<double>>("delta", "delta");
+  EXPECT_GT(std::abs(delta.rows[0][0]), 0.5);
   // A scenario file serves as the robot too, and without --out the torques go to stdout.
   const Outcome o = Run("dynamics --robot '" + std::string(FASSMC_SOURCE_DIR) +
-                        "/experiments/paper/paper.json' --in '" + in + "'");
+                        "/experiments/paper/paper.json' --in '" + Path("rrr_states.csv") + "'");
   EXPECT_EQ(o.status, 0) << o.err;
   EXPECT_EQ(o.out.rfind("tau1,tau2,tau3\n", 0), 0u);
 }
@@ -353,7 +363,9 @@ TEST_F(CliTest, CompareRunsEveryControllerOnTheDeltasPickAndPlace) {
     ASSERT_EQ(c["payload_changes"].size(), 4u) << name;
     EXPECT_NEAR(c["payload_changes"][2]["t"].get<double>(), 3.6, 1e-12);
     EXPECT_EQ(c["payload_changes"][2]["mass"].get<double>(), 0.5);
-    if (name != "computed_torque") EXPECT_LT(c["planar_error_m"]["rms"].get<double>(), 3e-3) << name;
+    if (name != "computed_torque") {
+      EXPECT_LT(c["planar_error_m"]["rms"].get<double>(), 3e-3) << name;
+    }
   }
   // The model-based baseline does not know the payload: centimetres low while it is carried.
   EXPECT_GT(m["controllers"]["computed_torque"]["planar_error_m"]["max"].get<double>(), 0.02);

@@ -358,7 +358,9 @@ void CheckPayloadEvents(IntegratorType integrator) {
     const double t = plain.samples[k].t;
     const double expect = (k >= 201 && k < 400) ? 0.5 : 0.0;
     EXPECT_EQ(loaded.samples[k].payload, expect) << "t = " << t;
-    if (k <= 201) EXPECT_EQ(loaded.samples[k].theta, plain.samples[k].theta) << "t = " << t;
+    if (k <= 201) {
+      EXPECT_EQ(loaded.samples[k].theta, plain.samples[k].theta) << "t = " << t;
+    }
   }
   EXPECT_NE(loaded.samples[300].theta, plain.samples[300].theta);
   const TrackingMetrics m = CalcTrackingMetrics(loaded);
