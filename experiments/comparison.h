@@ -48,11 +48,9 @@ inline FigureSpec Figure(const std::string& dir, const std::string& base, const 
   return {body + extra + "\n", dir + "/" + base, 900, 600};
 }
 
-inline std::string ReplaceFirst(std::string s, const std::string& from, const std::string& to) {
-  const size_t at = s.find(from);
-  if (at != std::string::npos) s.replace(at, from.size(), to);
-  return s;
-}
+// What the position error of P is called: planar for the planar robots, in
+// space (x, y, z) for a spatial one such as the Delta.
+inline const char* PositionWord(int space_dim) { return space_dim == 3 ? "position" : "planar"; }
 
 inline std::string Mm(double v) {
   char b[32];
@@ -132,7 +130,7 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
     (*metrics)[name] = m;
     if (!quiet) {
       std::printf("  %-16s %s RMS %7.3f mm  max %7.3f mm  chattering %9.3g N m/s  (%.0f ms)%s\n", name.c_str(),
-                  r.metrics.space_dim == 3 ? "position" : "planar",
+                  PositionWord(r.metrics.space_dim),
                   1e3 * r.metrics.planar.rms, 1e3 * r.metrics.planar.max, r.metrics.chattering_index, 1e3 * wall,
                   ok ? "" : ("  STOPPED: " + messages[i]).c_str());
     }
@@ -148,7 +146,8 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
     const std::string desired = ", " + GnuplotQuote(plot_dir + "/" + runs[0].name + ".dat") +
                                 " using 4:5 with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'";
     std::vector<FigureSpec> figs;
-    figs.push_back(Figure(out, "xy", "Platform path", "x [m]", "y [m]", runs, "2:3", desired, true));
+    figs.push_back(Figure(out, "xy", Mech::kSpaceDim == 3 ? "Platform path seen from above (x, y)" : "Platform path",
+                          "x [m]", "y [m]", runs, "2:3", desired, true));
     figs.back().width = 800;
     figs.back().height = 700;
     for (int j = 0; j < kN; ++j) {
@@ -167,7 +166,6 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
       auto dashed = [&](const std::string& cols) {
         return ", " + run0 + " using " + cols + " with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'";
       };
-      figs[0].body = ReplaceFirst(figs[0].body, "Platform path", "Platform path seen from above (x, y)");
       figs.push_back(Figure(out, "xz", "Platform path seen from the side (x, z)", "x [m]", "z [m]", runs,
                             "2:" + std::to_string(z), dashed("4:" + std::to_string(z + 1)), false));
       figs.push_back(Figure(out, "yz", "Platform path seen from the front (y, z)", "y [m]", "z [m]", runs,

@@ -139,7 +139,7 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
   md << "\n";
   int status = 0;
   // P's position error: planar for the planar robots, in space for the Delta.
-  const std::string pos = Mech::kSpaceDim == 3 ? "position" : "planar";
+  const std::string pos = PositionWord(Mech::kSpaceDim);
   std::map<std::string, std::vector<double>> rms_by_controller;
   for (const auto& [name, sc] : scenarios) {
     if (!args.quiet) std::printf("scenario %s\n", name.c_str());
