@@ -28,7 +28,7 @@ SlidingModeOptions Gains(SlidingModeKind kind, int n = 3) {
   return o;
 }
 
-PlantOptions PaperPlant() {
+PlantOptions UncertainPlant() {
   PlantOptions p;
   p.mass_scale = 1.2;
   p.inertia_scale = 1.2;
@@ -37,7 +37,7 @@ PlantOptions PaperPlant() {
   return p;
 }
 
-TrajectoryOptions Circle(const std::vector<double>& home) {
+TrajectoryOptions CircleAbout(const std::vector<double>& home) {
   TrajectoryOptions t;
   ResolveTrajectory(home, &t);
   return t;
@@ -45,7 +45,7 @@ TrajectoryOptions Circle(const std::vector<double>& home) {
 
 TEST(SlidingModeTest, SyncSmcWithoutCouplingGivesExactlySmcTorques) {
   const RobotParams<double> robot = Mech::DefaultParams();
-  const PlantOptions plant_opt = PaperPlant();
+  const PlantOptions plant_opt = UncertainPlant();
   const Model model(robot), plant(MakePlantParams(robot, plant_opt));
   SlidingModeOptions sync = Gains(SlidingModeKind::kSyncSmc);
   sync.mu = 0.0;
@@ -53,14 +53,14 @@ TEST(SlidingModeTest, SyncSmcWithoutCouplingGivesExactlySmcTorques) {
   SlidingModeController<Mech> a(model, Gains(SlidingModeKind::kSmc)), b(model, sync);
   SimOptions opt;
   opt.duration = 2.0;
-  const auto ra = Simulate(plant, plant_opt, model, &a, Circle({0, 0, 0}), opt);
-  const auto rb = Simulate(plant, plant_opt, model, &b, Circle({0, 0, 0}), opt);
+  const auto ra = Simulate(plant, plant_opt, model, &a, CircleAbout({0, 0, 0}), opt);
+  const auto rb = Simulate(plant, plant_opt, model, &b, CircleAbout({0, 0, 0}), opt);
   ASSERT_TRUE(ra.ok() && rb.ok());
   ASSERT_EQ(ra.samples.size(), rb.samples.size());
   for (size_t k = 0; k < ra.samples.size(); ++k) ASSERT_EQ(ra.samples[k].tau, rb.samples[k].tau) << "sample " << k;
   // And the coupling does change them (the check could fail).
   SlidingModeController<Mech> c(model, Gains(SlidingModeKind::kSyncSmc));
-  const auto rc = Simulate(plant, plant_opt, model, &c, Circle({0, 0, 0}), opt);
+  const auto rc = Simulate(plant, plant_opt, model, &c, CircleAbout({0, 0, 0}), opt);
   EXPECT_NE(rc.samples[500].tau, ra.samples[500].tau);
 }
 
@@ -77,7 +77,7 @@ LyapunovTrace Lyapunov(double eta_sign) {
   SimOptions sim;
   sim.duration = 3.0;
   sim.integrator = IntegratorType::kCvode;
-  const auto run = Simulate(model, PlantOptions(), model, &ctrl, Circle({0, 0, 0}), sim);
+  const auto run = Simulate(model, PlantOptions(), model, &ctrl, CircleAbout({0, 0, 0}), sim);
   EXPECT_TRUE(run.ok()) << run.message;
   const auto& names = run.controller_state_names;
   const int w_col = static_cast<int>(std::find(names.begin(), names.end(), "W_norm") - names.begin());
@@ -119,7 +119,7 @@ TEST(SlidingModeTest, AdaptationReducesTheErrorUnderAConstantMatchedDisturbance)
     SlidingModeOptions opt = Gains(SlidingModeKind::kFassmc);
     opt.eta = eta;
     SlidingModeController<Mech> ctrl(model, opt);
-    const auto run = Simulate(model, p, model, &ctrl, Circle({0, 0, 0}), SimOptions());
+    const auto run = Simulate(model, p, model, &ctrl, CircleAbout({0, 0, 0}), SimOptions());
     EXPECT_TRUE(run.ok()) << run.message;
     double sum = 0.0;
     int count = 0;
@@ -145,7 +145,7 @@ TEST(SlidingModeTest, EveryControllerRunsTheFiveBar) {
   for (SlidingModeKind kind : {SlidingModeKind::kSmc, SlidingModeKind::kSmcBoundaryLayer,
                                SlidingModeKind::kSyncSmc, SlidingModeKind::kFassmc}) {
     SlidingModeController<Five> ctrl(model, Gains(kind, 2));
-    const auto run = Simulate(plant, p, model, &ctrl, Circle({0.0, 0.35}), SimOptions());
+    const auto run = Simulate(plant, p, model, &ctrl, CircleAbout({0.0, 0.35}), SimOptions());
     ASSERT_TRUE(run.ok()) << SlidingModeKindName(kind) << ": " << run.message;
     const TrackingMetrics m = CalcTrackingMetrics(run);
     EXPECT_LT(m.planar.rms, 5e-3) << SlidingModeKindName(kind);
@@ -193,10 +193,10 @@ namespace {
 TEST(SlidingModeTest, GainDerivativesFlowThroughTheClosedLoop) {
   using JetMech = ThreeRrr<testing::Jet1>;
   const RobotParams<double> robot = Mech::DefaultParams();
-  const PlantOptions plant_opt = PaperPlant();
+  const PlantOptions plant_opt = UncertainPlant();
   SimOptions sim;
   sim.duration = 1.0;
-  const TrajectoryOptions traj = Circle({0, 0, 0});
+  const TrajectoryOptions traj = CircleAbout({0, 0, 0});
   for (SlidingModeKind kind : {SlidingModeKind::kSmcBoundaryLayer, SlidingModeKind::kFassmc}) {
     const SlidingModeOptions opt = Gains(kind);
     // Sum of squared planar errors over the run, as a function of Lambda_1 and eta.
@@ -249,7 +249,7 @@ TEST(SlidingModeTest, LeakageAndProjectionBoundTheWeights) {
     opt.leakage = leakage;
     opt.w_max = w_max;
     SlidingModeController<Mech> ctrl(model, opt);
-    const auto run = Simulate(model, p, model, &ctrl, Circle({0, 0, 0}), SimOptions());
+    const auto run = Simulate(model, p, model, &ctrl, CircleAbout({0, 0, 0}), SimOptions());
     EXPECT_TRUE(run.ok()) << run.message;
     const size_t col = run.controller_state_names.size() - 1;
     EXPECT_EQ(run.controller_state_names[col], "W_norm");
@@ -279,9 +279,9 @@ TEST(SlidingModeTest, LeakageSetThroughTheGainsActs) {
   leaky_option.leakage = 2.0;
   SlidingModeController<Mech> a(model, plain), b(model, plain), c(model, leaky_option);
   b.gains().leakage = 2.0;
-  const auto ra = Simulate(model, p, model, &a, Circle({0, 0, 0}), sim);
-  const auto rb = Simulate(model, p, model, &b, Circle({0, 0, 0}), sim);
-  const auto rc = Simulate(model, p, model, &c, Circle({0, 0, 0}), sim);
+  const auto ra = Simulate(model, p, model, &a, CircleAbout({0, 0, 0}), sim);
+  const auto rb = Simulate(model, p, model, &b, CircleAbout({0, 0, 0}), sim);
+  const auto rc = Simulate(model, p, model, &c, CircleAbout({0, 0, 0}), sim);
   ASSERT_TRUE(ra.ok() && rb.ok() && rc.ok());
   ASSERT_EQ(rb.samples.size(), rc.samples.size());
   for (size_t k = 0; k < rb.samples.size(); ++k) {

@@ -65,7 +65,7 @@ class RobotLogTest : public testing::CliFixture {
   using CliFixture::Run;
 };
 
-double RelErr(double a, double b) { return std::abs(a - b) / std::abs(b); }
+using fassmc::testing::RelErr;
 
 // The RMS of each current column of a logger's file.
 std::vector<double> RmsOfCurrents(const std::string& csv, int joints) {

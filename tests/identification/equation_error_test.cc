@@ -12,6 +12,8 @@
 namespace fassmc::identification {
 namespace {
 
+using fassmc::testing::kNominal;
+using fassmc::testing::kTrue;
 using fassmc::testing::Record;
 using fassmc::testing::TestTrajectory;
 using fassmc::testing::TruePlant;
@@ -19,8 +21,6 @@ using internal::kNumParams;
 using internal::ParamVector;
 using Mech = ThreeRrr<double>;
 
-const RobotParams<double> kNominal = Mech::DefaultParams();
-const RobotParams<double> kTrue = TruePlant(kNominal);
 
 // The problem's residuals and, if J is given, its Jacobian (dense) at the
 // parameter block's current values.

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "identification/identification_fixture.h"
 #include "identification/identify.h"
 #include "identification/internal.h"
 #include "models/mechanisms/three_rrr.h"
@@ -15,9 +16,9 @@
 namespace fassmc::identification {
 namespace {
 
+using fassmc::testing::RelErr;
 using internal::ParamIndex;
 
-double RelErr(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 // Orthonormal columns, n x m, from a seeded random matrix.
 Eigen::MatrixXd RandomOrthonormal(int n, int m, unsigned seed) {

@@ -3,6 +3,7 @@
 // nominal model along a sum of sines, sampled at 1 kHz.
 #pragma once
 
+#include <cmath>
 #include <random>
 
 #include "controllers/controller_factory.h"
@@ -21,6 +22,12 @@ inline RobotParams<double> TruePlant(const RobotParams<double>& nominal) {
   p.b_v = 0.05; p.f_c = 0.03;
   return p;
 }
+
+// The nominal 3-RRR and that plant.
+inline const RobotParams<double> kNominal = ThreeRrr<double>::DefaultParams();
+inline const RobotParams<double> kTrue = TruePlant(kNominal);
+
+inline double RelErr(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 // Sums of sines about the home pose; `variant` 0 excites, 1 is held out.
 inline TrajectoryOptions TestTrajectory(int variant, int num_task = 3) {

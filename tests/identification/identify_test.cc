@@ -11,6 +11,9 @@
 namespace fassmc::identification {
 namespace {
 
+using fassmc::testing::kNominal;
+using fassmc::testing::kTrue;
+using fassmc::testing::RelErr;
 using fassmc::testing::LumpedOf;
 using fassmc::testing::NoiseLevels;
 using fassmc::testing::Record;
@@ -18,10 +21,7 @@ using fassmc::testing::TestTrajectory;
 using fassmc::testing::TruePlant;
 using Mech = ThreeRrr<double>;
 
-const RobotParams<double> kNominal = Mech::DefaultParams();
-const RobotParams<double> kTrue = TruePlant(kNominal);
 
-double RelErr(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 const ParameterResult& Param(const IdentifyResult& r, const std::string& name) {
   for (const auto& p : r.params) {

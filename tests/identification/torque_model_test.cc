@@ -14,6 +14,8 @@
 namespace fassmc::identification {
 namespace {
 
+using fassmc::testing::kNominal;
+using fassmc::testing::kTrue;
 using fassmc::testing::Record;
 using fassmc::testing::TestTrajectory;
 using fassmc::testing::TruePlant;
@@ -21,8 +23,6 @@ using internal::kNumParams;
 using internal::ParamVector;
 using Mech = ThreeRrr<double>;
 
-const RobotParams<double> kNominal = Mech::DefaultParams();
-const RobotParams<double> kTrue = TruePlant(kNominal);
 
 template <typename T>
 void ExpectMembersFollowTheNames() {

@@ -22,13 +22,13 @@ namespace {
 using Problem = tuning::TuningProblem<MechanismTag<ThreeRrr>>;
 using tuning::GradientMethod;
 
-TuningJob Job(const std::string& name) {
+TuningJob EveryTunableJob(const std::string& name) {
   TuningJob job = ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/tuning/" + name + ".json");
   job.groups = tuning::TunableGroups(job.base.controller.name());  // every tunable
   return job;
 }
 
-Problem MakeProblem(const TuningJob& job, tuning::GradientOptions g = {}) {
+Problem MakeAdjointProblem(const TuningJob& job, tuning::GradientOptions g = {}) {
   return Problem(job.base.robot, job.base.controller, tuning::MakeTunables(job.base.controller, job.groups, job.bounds),
                  job.scenarios, job.cost, 0, g);
 }
@@ -62,9 +62,9 @@ constexpr double kCentralTolerance = 1e-6;
 // differences for the same are in tuning_test: the adjoint is the default).
 TEST(AdjointTest, EqualsForwardModeOnThePaperScenario) {
   for (const std::string name : {"fassmc", "smc_bl"}) {
-    TuningJob job = Job(name);
+    TuningJob job = EveryTunableJob(name);
     job.scenarios.resize(1);
-    const Problem p = MakeProblem(job);
+    const Problem p = MakeAdjointProblem(job);
     EXPECT_EQ(p.dimension(), name == "fassmc" ? 41 : 12);
     const std::vector<double> adjoint = Gradient(p, GradientMethod::kAdjoint);
     const std::vector<double> forward = Gradient(p, GradientMethod::kForward);
@@ -75,11 +75,11 @@ TEST(AdjointTest, EqualsForwardModeOnThePaperScenario) {
 // Two scenarios (the paper plant and the payload) combined by the smooth
 // worst case: the aggregate's weights enter the gradient too.
 TEST(AdjointTest, EqualsForwardModeAndCentralDifferencesOnTheSmoothWorstCase) {
-  TuningJob job = Job("fassmc");
+  TuningJob job = EveryTunableJob("fassmc");
   ASSERT_EQ(job.scenarios.size(), 2u);
   job.cost.aggregate = tuning::CostAggregate::kLogSumExp;
   job.cost.temperature = 0.5;
-  const Problem p = MakeProblem(job);
+  const Problem p = MakeAdjointProblem(job);
   const std::vector<double> adjoint = Gradient(p, GradientMethod::kAdjoint);
   EXPECT_LT(MaxRelative(adjoint, Gradient(p, GradientMethod::kForward)), kForwardTolerance);
   const auto central = tuning::CalcCentralDifferences(
@@ -95,7 +95,7 @@ TEST(AdjointTest, EqualsForwardModeAndCentralDifferencesOnTheSmoothWorstCase) {
 // stored draws), a torque limit that clips (zero derivative where it does),
 // two RK4 substeps per period.
 TEST(AdjointTest, EqualsForwardModeWithNoiseATorqueLimitAndSubsteps) {
-  TuningJob job = Job("smc_bl");
+  TuningJob job = EveryTunableJob("smc_bl");
   job.scenarios.resize(1);
   tuning::TuningScenario& sc = job.scenarios[0];
   sc.sim.duration = 2.0;
@@ -104,7 +104,7 @@ TEST(AdjointTest, EqualsForwardModeWithNoiseATorqueLimitAndSubsteps) {
   sc.plant.noise.dtheta_std = 1e-3;
   sc.plant.noise.seed = 3;
   sc.plant.torque_limit = 20.0;  // below smc_bl's first peaks (about 45 N m)
-  const Problem p = MakeProblem(job);
+  const Problem p = MakeAdjointProblem(job);
   EXPECT_LT(MaxRelative(Gradient(p, GradientMethod::kAdjoint), Gradient(p, GradientMethod::kForward)),
             kForwardTolerance);
 }
@@ -113,7 +113,7 @@ TEST(AdjointTest, EqualsForwardModeWithNoiseATorqueLimitAndSubsteps) {
 // weights' hand-written blocks with one basis per column), with leakage and
 // a projection bound that acts (both recorded on the tape as usual).
 TEST(AdjointTest, EqualsForwardModeWithPerJointTriangularMembershipsLeakageAndAProjection) {
-  TuningJob job = Job("fassmc");
+  TuningJob job = EveryTunableJob("fassmc");
   job.scenarios.resize(1);
   job.scenarios[0].sim.duration = 2.0;
   FuzzyOptions& f = job.base.controller.sliding_mode.fuzzy;
@@ -125,29 +125,29 @@ TEST(AdjointTest, EqualsForwardModeWithPerJointTriangularMembershipsLeakageAndAP
   job.base.controller.sliding_mode.leakage = 0.05;
   job.base.controller.sliding_mode.w_max = 2.0;
   job.base.controller.Resolve(3);
-  const Problem p = MakeProblem(job);
+  const Problem p = MakeAdjointProblem(job);
   EXPECT_EQ(p.dimension(), 41 - 30 + 2 * 21);  // gains, then 21 centres and 21 widths per joint systems
   // The bound acts: without it the run differs.
   TuningJob unbounded = job;
   unbounded.base.controller.sliding_mode.w_max = 0.0;
   std::string why;
   const double cost = p.Cost(tuning::StartVector(p.tunables()), &why);
-  EXPECT_NE(cost, MakeProblem(unbounded).Cost(tuning::StartVector(p.tunables()), &why));
+  EXPECT_NE(cost, MakeAdjointProblem(unbounded).Cost(tuning::StartVector(p.tunables()), &why));
   const std::vector<double> adjoint = Gradient(p, GradientMethod::kAdjoint);
   EXPECT_LT(MaxRelative(adjoint, Gradient(p, GradientMethod::kForward)), kForwardTolerance);
 }
 
 // A payload picked and dropped: each period's step uses the plant of its sample.
 TEST(AdjointTest, EqualsForwardModeWithPayloadEvents) {
-  TuningJob job = Job("smc_bl");
+  TuningJob job = EveryTunableJob("smc_bl");
   job.scenarios.resize(1);
   job.scenarios[0].sim.duration = 2.0;
   job.scenarios[0].plant.payload_events = {{0.5, 0.4}, {1.5, 0.0}};
-  const Problem p = MakeProblem(job);
+  const Problem p = MakeAdjointProblem(job);
   std::string why;
   TuningJob plain = job;
   plain.scenarios[0].plant.payload_events.clear();
-  EXPECT_NE(p.Cost(tuning::StartVector(p.tunables()), &why), MakeProblem(plain).Cost(tuning::StartVector(p.tunables()), &why));
+  EXPECT_NE(p.Cost(tuning::StartVector(p.tunables()), &why), MakeAdjointProblem(plain).Cost(tuning::StartVector(p.tunables()), &why));
   EXPECT_LT(MaxRelative(Gradient(p, GradientMethod::kAdjoint), Gradient(p, GradientMethod::kForward)),
             kForwardTolerance);
 }
@@ -174,13 +174,13 @@ TEST(AdjointTest, EqualsForwardModeOnTheFiveBar) {
 // Under a memory bound the sweep recomputes segments from checkpoints: the
 // same gradient to the last bit, and it kept no more than the bound.
 TEST(AdjointTest, CheckpointingKeepsWithinTheBoundAndChangesNothing) {
-  TuningJob job = Job("smc_bl");
+  TuningJob job = EveryTunableJob("smc_bl");
   job.scenarios.resize(1);
   tuning::AdjointStats all, bounded;
-  const std::vector<double> whole = Gradient(MakeProblem(job), GradientMethod::kAdjoint, &all);
+  const std::vector<double> whole = Gradient(MakeAdjointProblem(job), GradientMethod::kAdjoint, &all);
   tuning::GradientOptions g;
   g.max_memory_mb = 0.5;
-  const std::vector<double> segmented = Gradient(MakeProblem(job, g), GradientMethod::kAdjoint, &bounded);
+  const std::vector<double> segmented = Gradient(MakeAdjointProblem(job, g), GradientMethod::kAdjoint, &bounded);
   EXPECT_EQ(all.segments, 1);
   EXPECT_GT(bounded.segments, 1);
   EXPECT_EQ(all.samples, 7001);
@@ -191,10 +191,10 @@ TEST(AdjointTest, CheckpointingKeepsWithinTheBoundAndChangesNothing) {
 
 // The 7 s FASSMC paper run with 125 rules keeps under 50 MB.
 TEST(AdjointTest, ThePaperRunWith125RulesKeepsUnder50MB) {
-  TuningJob job = Job("fassmc");
+  TuningJob job = EveryTunableJob("fassmc");
   job.scenarios.resize(1);
   tuning::AdjointStats stats;
-  Gradient(MakeProblem(job), GradientMethod::kAdjoint, &stats);
+  Gradient(MakeAdjointProblem(job), GradientMethod::kAdjoint, &stats);
   EXPECT_EQ(stats.segments, 1);
   EXPECT_LT(stats.stored_bytes, 50.0 * 1024 * 1024);
   // z_k: theta, dtheta, X, the previous torque and its flag, the integrals,
@@ -207,13 +207,13 @@ TEST(AdjointTest, ThePaperRunWith125RulesKeepsUnder50MB) {
 // measures, which the cost never reads, and HoldAndLimit records nothing
 // within the limit: they have no derivative to get wrong here.)
 TEST(AdjointTest, AWrongStageDerivativeFailsTheCheck) {
-  TuningJob job = Job("smc_bl");
+  TuningJob job = EveryTunableJob("smc_bl");
   job.scenarios.resize(1);
-  const std::vector<double> forward = Gradient(MakeProblem(job), GradientMethod::kForward);
+  const std::vector<double> forward = Gradient(MakeAdjointProblem(job), GradientMethod::kForward);
   for (const auto stage : {tuning::AdjointStage::kControl, tuning::AdjointStage::kCost, tuning::AdjointStage::kAdvance}) {
     tuning::GradientOptions g;
     g.fault = {stage, 1.001};
-    const std::vector<double> wrong = Gradient(MakeProblem(job, g), GradientMethod::kAdjoint);
+    const std::vector<double> wrong = Gradient(MakeAdjointProblem(job, g), GradientMethod::kAdjoint);
     EXPECT_GT(MaxRelative(wrong, forward), 1e3 * kForwardTolerance) << static_cast<int>(stage);
   }
 }
