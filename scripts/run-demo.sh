@@ -14,7 +14,10 @@
 #      log, then FASSMC tuned on the identified robot and on the nominal one
 #      and both validated on the true plant;
 #   4. the Delta's pick-and-place cycle with a payload its model does not
-#      know, every controller with reasoned gains (runs/delta/).
+#      know, every controller with reasoned gains (runs/delta/);
+#   5. identification on the Delta (runs/delta/identification/): a log of a
+#      Delta whose every parameter is moved, clean and noisy, identified with
+#      every parameter free, against the closed forms of what it determines.
 # Under a minute on two cores once built.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -30,3 +33,5 @@ echo
 "$root/experiments/identification/run.sh" "$build" "$out/identification"
 echo
 "$build/fassmc" compare --config "$root/experiments/delta/delta.json" --out "$out/delta"
+echo
+"$root/experiments/delta/identification/run.sh" "$build" "$out/delta/identification"

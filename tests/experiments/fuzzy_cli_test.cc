@@ -40,6 +40,8 @@ class FuzzyCliTest : public testing::CliFixture {
     ADD_FAILURE() << "no row at t = " << t;
     return NAN;
   }
+  // The snapshot's .fis and .fll files evaluate as the project's own system.
+  void ExpectExportsEvaluateAsTheSnapshot(const std::string& dir, const std::string& snapshot);
   static double Norm(const FuzzySnapshot& s) {
     double sum = 0.0;
     for (const auto& row : s.W) {
@@ -82,6 +84,35 @@ TEST_F(FuzzyCliTest, CompareWritesASnapshotForFassmcOnly) {
 
 // The snapshot through both formats and back gives the torques the project's
 // own system gives, on inputs inside and outside the centres.
+void FuzzyCliTest::ExpectExportsEvaluateAsTheSnapshot(const std::string& dir, const std::string& snapshot) {
+  const FuzzySnapshot s = ReadFuzzySnapshot(snapshot);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> x(-1.5, 1.5);  // centres on [-0.5, 0.5]
+  std::string csv = "s1,s2,s3\n";
+  std::vector<std::vector<double>> inputs(200, std::vector<double>(3));
+  for (auto& row : inputs) {
+    for (double& v : row) v = x(rng);
+    csv += FormatExact(row[0]) + "," + FormatExact(row[1]) + "," + FormatExact(row[2]) + "\n";
+  }
+  const std::string in = Write("in.csv", csv);
+  const FuzzyEvaluator eval(s);
+  for (const char* ext : {".fis", ".fll"}) {
+    const std::string file = dir + "/f" + ext, out = dir + "/u" + ext + ".csv";
+    auto r = Run("export-fuzzy --in " + Quote(snapshot) + " --out " + Quote(file) + " --quiet");
+    ASSERT_EQ(r.status, 0) << r.err;
+    r = Run("fuzzy-eval --fis " + Quote(file) + " --in " + Quote(in) + " --out " + Quote(out) + " --quiet");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const CsvTable u = ReadCsv(out);
+    ASSERT_EQ(u.rows.size(), inputs.size());
+    ASSERT_EQ(u.header, (std::vector<std::string>{"u1", "u2", "u3"}));
+    for (size_t k = 0; k < inputs.size(); ++k) {
+      double expected[3];
+      eval.Evaluate(inputs[k].data(), expected);
+      for (int i = 0; i < 3; ++i) EXPECT_NEAR(u.rows[k][i], expected[i], 1e-12);
+    }
+  }
+}
+
 TEST_F(FuzzyCliTest, ExportedFilesEvaluateToTheSnapshotsTorques) {
   for (const char* structure : {"grid", "per_joint"}) {
     SCOPED_TRACE(structure);
@@ -91,34 +122,18 @@ TEST_F(FuzzyCliTest, ExportedFilesEvaluateToTheSnapshotsTorques) {
       j["controller"]["fuzzy"]["membership"] = "triangular";
     }, std::string(structure) + ".json");
     ASSERT_EQ(Run("simulate --config " + Quote(config) + " --out " + Quote(dir) + " --no-figures --quiet").status, 0);
-    const std::string snapshot = dir + "/fuzzy_final.json";
-    const FuzzySnapshot s = ReadFuzzySnapshot(snapshot);
-    std::mt19937 rng(2);
-    std::uniform_real_distribution<double> x(-1.5, 1.5);  // centres on [-0.5, 0.5]
-    std::string csv = "s1,s2,s3\n";
-    std::vector<std::vector<double>> inputs(200, std::vector<double>(3));
-    for (auto& row : inputs) {
-      for (double& v : row) v = x(rng);
-      csv += FormatExact(row[0]) + "," + FormatExact(row[1]) + "," + FormatExact(row[2]) + "\n";
-    }
-    const std::string in = Write("in.csv", csv);
-    const FuzzyEvaluator eval(s);
-    for (const char* ext : {".fis", ".fll"}) {
-      const std::string file = dir + "/f" + ext, out = dir + "/u" + ext + ".csv";
-      auto r = Run("export-fuzzy --in " + Quote(snapshot) + " --out " + Quote(file) + " --quiet");
-      ASSERT_EQ(r.status, 0) << r.err;
-      r = Run("fuzzy-eval --fis " + Quote(file) + " --in " + Quote(in) + " --out " + Quote(out) + " --quiet");
-      ASSERT_EQ(r.status, 0) << r.err;
-      const CsvTable u = ReadCsv(out);
-      ASSERT_EQ(u.rows.size(), inputs.size());
-      ASSERT_EQ(u.header, (std::vector<std::string>{"u1", "u2", "u3"}));
-      for (size_t k = 0; k < inputs.size(); ++k) {
-        double expected[3];
-        eval.Evaluate(inputs[k].data(), expected);
-        for (int i = 0; i < 3; ++i) EXPECT_NEAR(u.rows[k][i], expected[i], 1e-12);
-      }
-    }
+    ExpectExportsEvaluateAsTheSnapshot(dir, dir + "/fuzzy_final.json");
   }
+}
+
+// The Delta's FASSMC, after a payload change, exports the same way.
+TEST_F(FuzzyCliTest, TheDeltasFuzzySystemExportsToo) {
+  const std::string dir = Path("delta");
+  const auto r = Run("simulate --config " + Quote(Src("experiments/delta/delta.json")) +
+                     " --controller fassmc --duration 1.5 --out " + Quote(dir) + " --no-figures --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_GT(Norm(ReadFuzzySnapshot(dir + "/fuzzy_final.json")), 0.0) << "the system must have adapted";
+  ExpectExportsEvaluateAsTheSnapshot(dir, dir + "/fuzzy_final.json");
 }
 
 // With eta = 0 nothing adapts, so W stays the imported W(0) throughout.

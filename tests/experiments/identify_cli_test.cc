@@ -279,6 +279,28 @@ TEST_F(IdentifyCliTest, ExciteWritesATrajectorySimulateFollows) {
   EXPECT_FALSE(fs::exists(Path("bad.json")));
 }
 
+// The Delta through excite, simulate and identify: the design is no worse
+// than its start, and the log it makes determines six combinations (four
+// inertial, b_v and f_c) of the ten parameters.
+TEST_F(IdentifyCliTest, TheDeltaIsExcitedRecordedAndIdentifiedToRankSix) {
+  const std::string record = Src("experiments/delta/identification/record.json"), traj = Path("delta.json");
+  Outcome o = Run("excite --robot " + Quote(record) + " --out " + Quote(traj) + " --max-evaluations 60 --quiet");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json t = json::parse(std::ifstream(traj));
+  EXPECT_EQ(t.at("trajectory").at("components").at(0).at("amplitude").size(), 3u);
+  EXPECT_LE(t.at("design").at("condition_number").get<double>(),
+            t["design"].at("initial_condition_number").get<double>());
+  o = Run("simulate --config " + Quote(record) + " --trajectory " + Quote(traj) + " --duration 6 --out " +
+          Quote(Path("rec")) + " --no-figures --quiet");
+  ASSERT_EQ(o.status, 0) << o.err;
+  o = Run("identify --robot " + Quote(record) + " --log " + Quote(Path("rec/recording.csv")) + " --out " +
+          Quote(Path("id.json")) + " --no-figures --quiet");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json id = json::parse(std::ifstream(Path("id.json")));
+  EXPECT_EQ(id.at("identifiability").at("at_initial_guess").at("rank"), 6);
+  EXPECT_EQ(id["identifiability"]["at_initial_guess"].at("free").size(), 10u);
+}
+
 TEST_F(IdentifyCliTest, IdentifyAndExciteHaveHelp) {
   const Outcome o = Run("identify --help");
   EXPECT_EQ(o.status, 0);

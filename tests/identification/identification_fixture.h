@@ -8,6 +8,7 @@
 
 #include "controllers/controller_factory.h"
 #include "identification/recording.h"
+#include "models/mechanisms/delta.h"
 #include "models/registry.h"
 #include "sim/simulator.h"
 
@@ -110,6 +111,44 @@ inline Lumped LumpedOf(const RobotParams<double>& p) {
   const double a = p.m2 * (1 - lambda) * (1 - lambda) + i2, b = p.m2 * lambda * (1 - lambda) - i2,
                c = p.m2 * lambda * lambda + i2;
   return {p.I1 + p.m1 * p.r1 * p.r1 + a * p.l1 * p.l1, b, p.m_p + 3 * c, p.I_p + 3 * c * p.r_p * p.r_p};
+}
+
+// The nominal Delta with every dynamic parameter moved, and friction (I_p
+// too, which a platform that only translates never shows).
+inline RobotParams<double> TrueDelta() {
+  RobotParams<double> p = Delta<double>::DefaultParams();
+  p.m1 = 0.41; p.r1 = 0.135; p.I1 = 0.0052;
+  p.m2 = 0.095; p.r2 = 0.37; p.I2 = 0.0050;
+  p.m_p = 0.26; p.I_p = 0.0004;
+  p.b_v = 0.04; p.f_c = 0.03;
+  return p;
+}
+
+// Sums of sines in space about the Delta's home pose; `variant` 0 excites,
+// 1 is held out.
+inline TrajectoryOptions DeltaTrajectory(int variant) {
+  TrajectoryOptions t = TestTrajectory(variant, 3);
+  const double z_amp[3] = {0.04, 0.02, 0.01};
+  for (int k = 0; k < 3; ++k) t.components[k].amplitude[2] = z_amp[k];
+  return t;
+}
+
+// The four inertial combinations a Delta's torques determine under gravity
+// (README, "Identification"): with lambda = r2 / l2 the forearm's energy is
+// 1/2 a |v_B|^2 + b v_B.v_C + 1/2 c |v_C|^2 (a, b, c as for the 3-RRR) and
+// its weight hangs (1 - lambda) at B and lambda at C. v_C = P' in every
+// chain, so a lumps into the arm, c into the platform's moving mass
+// m_p + 3c; gravity adds the arm's first moment with (1 - lambda) m2 l1 and
+// the platform's weight m_p + 3 m2 lambda. As m_p + 3c = m_p + 3 m2 lambda
+// - 3b, the moving mass follows from the weight and b: four, not five.
+struct DeltaLumped {
+  double arm_inertia, arm_moment, platform_weight, coupling;
+};
+inline DeltaLumped DeltaLumpedOf(const RobotParams<double>& p) {
+  const double lambda = p.r2 / p.l2, i2 = p.I2 / (p.l2 * p.l2);
+  return {p.I1 + p.m1 * p.r1 * p.r1 + p.l1 * p.l1 * (p.m2 * (1 - lambda) * (1 - lambda) + i2),
+          p.m1 * p.r1 + p.m2 * (1 - lambda) * p.l1, p.m_p + 3 * p.m2 * lambda,
+          p.m2 * lambda * (1 - lambda) - i2};
 }
 
 }  // namespace fassmc::testing

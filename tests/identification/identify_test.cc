@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "identification_fixture.h"
+#include "models/mechanisms/delta.h"
 #include "models/mechanisms/three_rrr.h"
 
 namespace fassmc::identification {
@@ -118,6 +119,45 @@ TEST(IdentifyTest, GravityMakesTheFirstMomentsIdentifiable) {
   const Recording rec = Record<Mech>(nominal, truth, TestTrajectory(0), 6.0);
   const IdentifyResult r = Identify(nominal, rec, IdentifyOptions{});
   EXPECT_EQ(r.before.rank, 7);
+}
+
+// The Delta: every parameter free from the nominal robot, on a log whose
+// every parameter is moved. Rank 6 (four inertial combinations, b_v, f_c),
+// each recovered to 0.1 % on a clean log and 2 % on a noisy one.
+void ExpectDeltaCombinations(const IdentifyResult& r, double tolerance) {
+  const RobotParams<double> truth = testing::TrueDelta();
+  EXPECT_EQ(r.before.rank, 6);
+  EXPECT_EQ(Param(r, "I_p").status, ParamStatus::kNotIdentifiable);
+  const auto got = testing::DeltaLumpedOf(r.robot), want = testing::DeltaLumpedOf(truth);
+  EXPECT_LT(RelErr(got.arm_inertia, want.arm_inertia), tolerance) << got.arm_inertia << " against " << want.arm_inertia;
+  EXPECT_LT(RelErr(got.arm_moment, want.arm_moment), tolerance) << got.arm_moment << " against " << want.arm_moment;
+  EXPECT_LT(RelErr(got.platform_weight, want.platform_weight), tolerance)
+      << got.platform_weight << " against " << want.platform_weight;
+  EXPECT_LT(RelErr(got.coupling, want.coupling), tolerance) << got.coupling << " against " << want.coupling;
+  EXPECT_LT(RelErr(Param(r, "b_v").value, truth.b_v), tolerance);
+  EXPECT_LT(RelErr(Param(r, "f_c").value, truth.f_c), tolerance);
+  // The check can fail: the nominal robot is off in every combination.
+  const auto nominal = testing::DeltaLumpedOf(Delta<double>::DefaultParams());
+  EXPECT_GT(RelErr(nominal.arm_inertia, want.arm_inertia), 5 * tolerance);
+  EXPECT_GT(RelErr(nominal.coupling, want.coupling), 5 * tolerance);
+}
+
+TEST(IdentifyTest, DeltaLogWithEveryParameterMovedGivesRankSixAndItsCombinations) {
+  const RobotParams<double> nominal = Delta<double>::DefaultParams();
+  const Recording rec = Record<Delta<double>>(nominal, testing::TrueDelta(), testing::DeltaTrajectory(0), 8.0);
+  const IdentifyResult r = Identify(nominal, rec, IdentifyOptions{});
+  EXPECT_EQ(r.termination, Termination::kConverged) << r.termination_message;
+  ExpectDeltaCombinations(r, 1e-3);
+  EXPECT_NO_THROW(ValidateRobotParams(r.robot, 3));
+}
+
+TEST(IdentifyTest, NoisyDeltaLogRecoversItsCombinationsTo2Percent) {
+  const RobotParams<double> nominal = Delta<double>::DefaultParams();
+  const Recording rec = Record<Delta<double>>(nominal, testing::TrueDelta(), testing::DeltaTrajectory(0), 12.0,
+                                              NoiseLevels{2e-4, 2e-3, 5e-3}, 13);
+  IdentifyOptions opt;
+  opt.preprocess.state_cutoff_hz = 20 * opt.preprocess.cutoff_hz;
+  ExpectDeltaCombinations(Identify(nominal, rec, opt), 0.02);
 }
 
 TEST(IdentifyTest, NoisyLogRecoversTo2PercentAndPredictsAHeldOutLogNearTheNoiseFloor) {
