@@ -12,15 +12,7 @@ out=${2:?output directory}
 fassmc="$build/fassmc"
 mkdir -p "$out"
 
-echo "== excitation design (Delta)"
-"$fassmc" excite --robot "$here/record.json" --out "$out/excite.json" --max-evaluations 800 --quiet
-grep -E '"(condition_number|initial_condition_number|evaluations|seconds)"' "$out/excite.json" | sed 's/^ */  /'
-
-echo "== recordings (12 s excitation, 8 s held out; clean and noisy)"
-for kind in record record_noisy; do
-  "$fassmc" simulate --config "$here/$kind.json" --trajectory "$out/excite.json" --out "$out/$kind/excite" --no-figures --quiet
-  "$fassmc" simulate --config "$here/$kind.json" --trajectory "$here/heldout_trajectory.json" --out "$out/$kind/heldout" --no-figures --quiet
-done
+"$here/../../identification/record.sh" "$here" "$build" "$out"
 
 echo "== identification, every parameter free, from the nominal robot"
 "$fassmc" identify --robot "$here/record.json" --log "$out/record/excite/recording.csv" \
