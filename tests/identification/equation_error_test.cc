@@ -21,7 +21,6 @@ using internal::kNumParams;
 using internal::ParamVector;
 using Mech = ThreeRrr<double>;
 
-
 // The problem's residuals and, if J is given, its Jacobian (dense) at the
 // parameter block's current values.
 void EvaluateProblem(ceres::Problem* problem, Eigen::VectorXd* r, Eigen::MatrixXd* J) {

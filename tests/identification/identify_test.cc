@@ -22,8 +22,6 @@ using fassmc::testing::TestTrajectory;
 using fassmc::testing::TruePlant;
 using Mech = ThreeRrr<double>;
 
-
-
 const ParameterResult& Param(const IdentifyResult& r, const std::string& name) {
   for (const auto& p : r.params) {
     if (p.name == name) return p;

@@ -23,7 +23,6 @@ using internal::kNumParams;
 using internal::ParamVector;
 using Mech = ThreeRrr<double>;
 
-
 template <typename T>
 void ExpectMembersFollowTheNames() {
   RobotParams<T> robot;
