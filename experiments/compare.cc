@@ -58,8 +58,9 @@ std::string Summary(const Scenario& sc, const std::vector<ControllerRun>& runs) 
      << "; integrator " << IntegratorName(sc.sim.integrator) << ", " << sc.sim.control_rate_hz
      << " Hz zero-order hold, " << sc.sim.duration << " s.\n\n";
   // The position error is planar for the planar robots, in space (x, y, z) for the Delta.
-  const bool spatial = !runs.empty() && runs[0].metrics.space_dim == 3;
-  const std::string pos = PositionWord(spatial ? 3 : 2);
+  const int space_dim = runs.empty() ? 2 : runs[0].metrics.space_dim;
+  const bool spatial = space_dim == 3;
+  const std::string pos = PositionWord(space_dim);
   md << "| controller | " << pos << " RMS [mm] | " << pos << " max [mm] | " << pos << " RMS after 1 s [mm] | X RMS [mm] | Y RMS [mm] | "
      << (spatial ? "Z RMS [mm] | " : "")
      << "sync RMS [mrad] | settling to 1 mm [s] | energy [N^2 m^2 s] | chattering [N m/s] | peak tau [N m] | "

@@ -95,7 +95,6 @@ class CliTest : public testing::CliFixture {
       for (int i = 0; i < 3; ++i) EXPECT_NEAR(tau.rows[k][i], expected[k][i], 1e-12) << type;
     return tau;
   }
-
 };
 
 TEST_F(CliTest, EverySubcommandHasHelp) {
