@@ -52,7 +52,12 @@ include(GNUInstallDirs)
 add_subdirectory(src)
 add_subdirectory(tuning)
 add_subdirectory(identification)
-add_subdirectory(experiments)
+add_subdirectory(io)
+add_subdirectory(app)
+if(FASSMC_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED CONFIG)
+  add_subdirectory(bench)
+endif()
 # The installable package (cmake --install; see cmake/install.cmake).
 include(cmake/install.cmake)
 

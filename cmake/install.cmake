@@ -20,7 +20,7 @@ install(EXPORT fassmcTargets NAMESPACE fassmc:: DESTINATION ${FASSMC_INSTALL_CMA
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/fassmcConfig.cmake.in
   ${PROJECT_BINARY_DIR}/fassmcConfig.cmake INSTALL_DESTINATION ${FASSMC_INSTALL_CMAKEDIR})
 # Before 1.0 a minor release may change the interface: 0.1.x satisfies a
-# request for 0.1, not one for 0.2 (README, "Choices where the specification is silent").
+# request for 0.1, not one for 0.2 (docs/choices.md).
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/fassmcConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/fassmcConfig.cmake ${PROJECT_BINARY_DIR}/fassmcConfigVersion.cmake

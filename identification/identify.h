@@ -1,5 +1,5 @@
 // Identification of a robot's dynamic parameters (m1, r1, I1, m2, r2, I2,
-// m_p, I_p, b_v, f_c; spec 6) from a recorded trajectory, with Ceres:
+// m_p, I_p, b_v, f_c; docs/model.md#identifiable-parameters) from a recorded trajectory, with Ceres:
 //
 // - equation error: least squares on the torque residual
 //   tau_measured - tau_model(theta, theta', theta''; p), the model being the

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs the main jobs on the paper's
-# scenario (spec section 3), writing to runs/ (or the directory given as the
+# scenario (docs/model.md#the-papers-scenario), writing to runs/ (or the directory given as the
 # first argument):
 #   1. the comparison of smc, smc_bl, sync_smc, FASSMC and computed torque with
 #      reasoned default gains (runs/paper/), printing its summary table;
@@ -28,9 +28,9 @@ build=${FASSMC_BUILD_DIR:-$root/build}
 echo
 "$build/fassmc" compare --config "$root/experiments/paper/paper.json" --out "$out/paper"
 echo
-"$root/experiments/tuning/run.sh" "$build" "$out/tuning"
+"$root/experiments/paper/tuning/run.sh" "$build" "$out/tuning"
 echo
-"$root/experiments/identification/run.sh" "$build" "$out/identification"
+"$root/experiments/paper/identification/run.sh" "$build" "$out/identification"
 echo
 "$build/fassmc" compare --config "$root/experiments/delta/delta.json" --out "$out/delta"
 echo

@@ -28,7 +28,7 @@ target_compile_definitions(core_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE
 fassmc_add_test(tuning_test
   tuning/tunables_test.cc tuning/search_test.cc tuning/reverse_test.cc tuning/gradcheck_test.cc
   tuning/tuning_test.cc tuning/adjoint_test.cc)
-target_link_libraries(tuning_test PRIVATE fassmc_experiments)
+target_link_libraries(tuning_test PRIVATE fassmc_io)
 target_compile_definitions(tuning_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 fassmc_add_test(identification_test
@@ -37,20 +37,23 @@ fassmc_add_test(identification_test
   identification/identifiability_test.cc identification/report_test.cc)
 target_link_libraries(identification_test PRIVATE fassmc_identification)
 
-# The experiments library in process: checksums, fronts, fuzzy files.
-fassmc_add_test(experiments_test experiments/io/sha256_test.cc experiments/front_test.cc
-  experiments/io/fuzzy_files_test.cc)
-target_link_libraries(experiments_test PRIVATE fassmc_experiments)
+# The file-format library in process: the archive, checksums, fuzzy files.
+fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc)
+target_link_libraries(io_test PRIVATE fassmc_io)
 
-# The tests that run the fassmc binary (tests/experiments/cli_fixture.h).
+# The job system in process: fronts, dominance, the schedule.
+fassmc_add_test(jobs_test app/jobs/front_test.cc)
+target_link_libraries(jobs_test PRIVATE fassmc_jobs)
+
+# The tests that run the fassmc binary (tests/app/cli_fixture.h).
 # They start it and read its files: nothing in them needs the optimizer,
 # which would take 40 % of their build time.
 fassmc_add_test(cli_test
-  experiments/cli_test.cc experiments/tuning_cli_test.cc experiments/identify_cli_test.cc
-  experiments/hardening_test.cc experiments/robot_log_test.cc experiments/outputs_test.cc
-  experiments/fuzzy_cli_test.cc experiments/study_test.cc)
+  app/cli_test.cc app/tuning_cli_test.cc app/identify_cli_test.cc
+  app/hardening_test.cc app/robot_log_test.cc app/outputs_test.cc
+  app/fuzzy_cli_test.cc app/study_test.cc)
 add_dependencies(cli_test fassmc)
-target_link_libraries(cli_test PRIVATE fassmc_experiments fassmc_identification nlohmann_json::nlohmann_json)
+target_link_libraries(cli_test PRIVATE fassmc_io nlohmann_json::nlohmann_json)
 target_compile_options(cli_test PRIVATE -O0)
 target_compile_definitions(cli_test PRIVATE
   FASSMC_BINARY="$<TARGET_FILE:fassmc>"
@@ -75,6 +78,15 @@ add_test(NAME schema_test
           $<TARGET_FILE:fassmc> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/schema_work)
 set_tests_properties(schema_test PROPERTIES TIMEOUT 300)
 
+# The docs (docs/README.md): every relative link and anchor of README.md and
+# docs/ resolves, every docs/ page a source comment cites exists, every flag
+# the docs show is in its command's --help; and the checker finds a broken
+# link, a missing anchor and an unknown flag in a tree made to have them.
+add_test(NAME docs_test
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py $<TARGET_FILE:fassmc> ${PROJECT_SOURCE_DIR})
+add_test(NAME docs_checker_self_test
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py --self-test)
+
 # The exported .fis and .fll files in fuzzylite, when it is installed
 # (scripts/install-deps.sh installs it).
 find_package(PkgConfig QUIET)
@@ -82,8 +94,8 @@ if(PkgConfig_FOUND)
   pkg_check_modules(FUZZYLITE QUIET IMPORTED_TARGET fuzzylite)
 endif()
 if(FUZZYLITE_FOUND)
-  fassmc_add_test(fuzzylite_reference_test experiments/io/fuzzylite_reference_test.cc)
-  target_link_libraries(fuzzylite_reference_test PRIVATE fassmc_experiments PkgConfig::FUZZYLITE)
+  fassmc_add_test(fuzzylite_reference_test io/fuzzylite_reference_test.cc)
+  target_link_libraries(fuzzylite_reference_test PRIVATE fassmc_io PkgConfig::FUZZYLITE)
 else()
   message(STATUS "fassmc: fuzzylite not found; the check of exported fuzzy systems in it is not built")
 endif()

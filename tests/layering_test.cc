@@ -1,8 +1,12 @@
-// The dependency rule: the core (src/) includes nothing of tuning/,
-// identification/ or experiments/; tuning/ and identification/ use the core
-// only, never each other or experiments/; core headers name no third-party
-// solver or JSON type and include no solver or JSON header. A negative
-// control shows each pattern catches the lines it is meant to.
+// The dependency rule (docs/layout.md): the core (src/) includes nothing
+// above it; tuning/ and identification/ use the core only, never each other;
+// the file formats (io/) include nothing of the application (app/); in the
+// application, jobs/ includes nothing of workflows/, commands/ or cli/,
+// workflows/ nothing of commands/ or cli/, and no command includes another
+// (only the declarations of commands/commands.h); experiments/ holds data and
+// scripts, no C++. Core headers name no third-party solver or JSON type and
+// include no solver or JSON header. Negative controls show each pattern
+// catches the lines it is meant to.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -83,13 +87,60 @@ int ExpectNoLineMatches(const std::string& dir, const std::regex& forbidden, boo
   return files;
 }
 
-TEST(LayeringTest, CoreIncludesNothingAboveIt) {
-  EXPECT_GT(ExpectNoLineMatches("/src", std::regex(R"(#include\s+["<](tuning|identification|experiments)/)")), 10);
-}
+// What each layer may not include, by the include's path.
+const std::regex kAboveCore(R"(#include\s+["<](tuning|identification|io|app|experiments)/)");
+const std::regex kAboveTuning(R"(#include\s+["<](identification|io|app)/)");
+const std::regex kAboveIdentification(R"(#include\s+["<](tuning|io|app)/)");
+const std::regex kAboveIo(R"(#include\s+["<]app/)");
+const std::regex kAboveJobs(R"(#include\s+["<](io|app/(workflows|commands|cli))/)");
+const std::regex kAboveWorkflows(R"(#include\s+["<]app/(commands|cli)/)");
+// A command includes the commands' declarations, never another command.
+const std::regex kAnotherCommand(R"(#include\s+["<](app/commands/(?!commands\.h")|app/cli/))");
+
+TEST(LayeringTest, CoreIncludesNothingAboveIt) { EXPECT_GT(ExpectNoLineMatches("/src", kAboveCore), 10); }
 
 TEST(LayeringTest, LibrariesUseTheCoreOnly) {
-  EXPECT_GT(ExpectNoLineMatches("/tuning", std::regex(R"(#include\s+["<](identification|experiments)/)")), 3);
-  EXPECT_GT(ExpectNoLineMatches("/identification", std::regex(R"(#include\s+["<](tuning|experiments)/)")), 3);
+  EXPECT_GT(ExpectNoLineMatches("/tuning", kAboveTuning), 3);
+  EXPECT_GT(ExpectNoLineMatches("/identification", kAboveIdentification), 3);
+}
+
+TEST(LayeringTest, FileFormatsIncludeNothingOfTheApplication) {
+  EXPECT_GT(ExpectNoLineMatches("/io", kAboveIo), 10);
+}
+
+TEST(LayeringTest, ApplicationLayersPointDownward) {
+  EXPECT_GT(ExpectNoLineMatches("/app/jobs", kAboveJobs), 3);
+  EXPECT_GT(ExpectNoLineMatches("/app/workflows", kAboveWorkflows), 2);
+  EXPECT_GT(ExpectNoLineMatches("/app/commands", kAnotherCommand), 8);
+}
+
+TEST(LayeringTest, ExperimentsHoldNoCode) {
+  for (const auto& entry : fs::recursive_directory_iterator(std::string(FASSMC_SOURCE_DIR) + "/experiments")) {
+    const std::string ext = entry.path().extension().string();
+    EXPECT_FALSE(ext == ".cc" || ext == ".h" || ext == ".cpp" || ext == ".hpp") << entry.path();
+  }
+}
+
+// Negative control of the layer patterns: an include that points the wrong
+// way matches, the allowed ones do not.
+TEST(LayeringTest, TheLayerPatternsCatchUpwardIncludes) {
+  EXPECT_TRUE(CodeMatches("#include \"io/scenario.h\"", kAboveCore));
+  EXPECT_TRUE(CodeMatches("#include \"app/jobs/front.h\"", kAboveCore));
+  EXPECT_TRUE(CodeMatches("#include \"io/files.h\"", kAboveTuning));
+  EXPECT_TRUE(CodeMatches("#include \"tuning/cost.h\"", kAboveIdentification));
+  EXPECT_TRUE(CodeMatches("#include \"app/workflows/comparison.h\"", kAboveIo));
+  EXPECT_TRUE(CodeMatches("#include \"app/commands/commands.h\"", kAboveJobs));
+  EXPECT_TRUE(CodeMatches("#include \"io/files.h\"", kAboveJobs));
+  EXPECT_TRUE(CodeMatches("#include \"app/commands/commands.h\"", kAboveWorkflows));
+  EXPECT_TRUE(CodeMatches("#include \"app/commands/tune.cc\"", kAnotherCommand));
+  EXPECT_TRUE(CodeMatches("#include \"app/commands/study_plan.h\"", kAnotherCommand));
+  EXPECT_TRUE(CodeMatches("#include \"app/cli/flags.h\"", kAnotherCommand));
+  EXPECT_FALSE(CodeMatches("#include \"app/commands/commands.h\"", kAnotherCommand));
+  EXPECT_FALSE(CodeMatches("#include \"app/workflows/tune_run.h\"", kAnotherCommand));
+  EXPECT_FALSE(CodeMatches("#include \"app/jobs/scheduler.h\"", kAboveWorkflows));
+  EXPECT_FALSE(CodeMatches("#include \"io/json_archive.h\"", kAboveIo));
+  EXPECT_FALSE(CodeMatches("#include \"sim/simulator.h\"", kAboveCore));
+  EXPECT_FALSE(CodeMatches("// docs: app/commands/tune.cc runs it", kAnotherCommand));
 }
 
 TEST(LayeringTest, CoreHeadersNameNoThirdPartySolverOrJsonTypes) {
@@ -148,6 +199,12 @@ TEST(LayeringTest, TheScanReportsAnOffendingHeader) {
   const std::vector<std::string> includes = OffendingLines(dir, kThirdPartyIncludes, /*headers_only=*/true, &files);
   ASSERT_EQ(includes.size(), 1u);
   EXPECT_NE(includes[0].find("bad.h:4: "), std::string::npos) << includes[0];
+  // A file-format source that includes a workflow, found in any file.
+  fs::create_directories(dir / "io");
+  std::ofstream(dir / "io" / "upward.cc") << "#include \"io/files.h\"\n#include \"app/workflows/comparison.h\"\n";
+  const std::vector<std::string> upward = OffendingLines(dir / "io", kAboveIo, /*headers_only=*/false, &files);
+  ASSERT_EQ(upward.size(), 1u);
+  EXPECT_NE(upward[0].find("upward.cc:2: "), std::string::npos) << upward[0];
   fs::remove_all(dir);
 }
 

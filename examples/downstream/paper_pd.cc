@@ -1,5 +1,5 @@
 // A controller written outside fassmc, against its controller interface, run
-// on the paper's scenario (spec section 3, experiments/paper/paper.json): the
+// on the paper's scenario (docs/model.md#the-papers-scenario, experiments/paper/paper.json): the
 // 3-RRR tracks a 0.1 m circle in 7 s from 1 cm off, its plant 20 % heavier
 // than the controller's model, with friction and a 0.05 N m sinusoidal
 // disturbance, under 1 kHz zero-order-hold control. Prints one line of

@@ -15,7 +15,7 @@ void SlidingModeOptions::Resolve(int n) {
   if (synchronized()) {
     if (c.empty()) c.assign(n, 1.0);
   } else {
-    // The classic controllers have the synchronization switched off (spec 4).
+    // The classic controllers have the synchronization switched off (docs/controllers.md#corrections-to-the-paper).
     NotFor("mu", mu != 0.0, kind);
     NotFor("c", !c.empty() && c != std::vector<double>(n, 1.0), kind);
     mu = 0.0;

@@ -1,4 +1,5 @@
-// The paper's controllers (section 3, with the corrections of spec 4), for n
+// The paper's controllers (section 3, with the corrections of
+// docs/controllers.md#corrections-to-the-paper), for n
 // active joints, each on the controller's own model M_a, C_a, G_a:
 //
 //   e_i = theta_i - theta_d_i                                          (eq. 12)
@@ -17,7 +18,7 @@
 //             W' = -eta Phi(s*) s*^T - sigma W, W(0) = 0 (or given)             (eq. 28)
 //
 // F is the model's friction, zero for the nominal robot (so the formulas are
-// the spec's); it is there so that an identified friction model is used.
+// the paper's); it is there so that an identified friction model is used.
 // The integral of the synchronization errors and W are integrated at the
 // control rate (explicit Euler over one sample), after the torque of the
 // sample has been computed from their current values. sign() has no
@@ -48,7 +49,7 @@ struct EnumTable<SlidingModeKind> {
 };
 inline const char* SlidingModeKindName(SlidingModeKind k) { return EnumName(k); }
 
-// Gains in the spec's names; vectors have one entry per active joint.
+// Gains in the names of docs/controllers.md; vectors have one entry per active joint.
 struct SlidingModeOptions {
   SlidingModeKind kind = SlidingModeKind::kFassmc;
   std::vector<double> Lambda;          // a_i > 0 [N m s/rad]
@@ -208,7 +209,7 @@ class SlidingModeController final : public Controller<Mech> {
       coupling[i] = eps[i] - eps[prev];
       dcoupling[i] = deps[i] - deps[prev];
     }
-    // Cross-coupling error (spec 4, corrected eq. 17) and the reference velocity.
+    // Cross-coupling error (corrected eq. 17, docs/controllers.md#corrections-to-the-paper) and the reference velocity.
     VecA dtheta_r, ddtheta_r;
     for (int i = 0; i < kN; ++i) {
       const T xi = g.c[i] * e[i] + g.mu * sync_integral_[i];

@@ -1,4 +1,4 @@
-// The fuzzy logic system of the paper (eq. 7-11, spec 4): singleton
+// The fuzzy logic system of the paper (eq. 7-11, docs/controllers.md#corrections-to-the-paper): singleton
 // fuzzifier, product inference, centre-average defuzzifier, with adaptive
 // output weights W (M rules x m outputs):
 //   y = W^T Phi(x),  Phi_k(x) = prod_i mu_ik(x_i) / sum_l prod_i mu_il(x_i).

@@ -1,5 +1,5 @@
 // The dynamics of a parallel manipulator in active-joint space, assembled by
-// the paper's method (eq. 1-5, spec 2): the open-chain model M_O, C_O, G_O of
+// the paper's method (eq. 1-5, docs/model.md#dynamics-in-active-joint-space): the open-chain model M_O, C_O, G_O of
 // the virtually cut mechanism and the loop-constraint Jacobian
 // Psi = d theta_O / d theta_a give
 //   M_a = Psi^T M_O Psi,  C_a = Psi^T M_O dPsi/dt + Psi^T C_O Psi,
@@ -62,10 +62,10 @@ class ActiveJointModel {
     VecO h;      // H(theta', theta'): the open-chain acceleration the closure forces at theta'' = 0
   };
 
-  // The two singularity measures (spec 1, issue "Kinematics"): `inverse` is
+  // The two singularity measures (docs/model.md#geometry-of-the-3-rrr): `inverse` is
   // min_i |sin_rel_i| = min_i |J_theta_i| / l1, for the dyads
   // |sin(psi_i - theta_i)|, zero when a chain is stretched or folded, for the
-  // Delta |u_i . t_i| (delta.md 2) (J_theta singular, type I); `direct` is
+  // Delta |u_i . t_i| (docs/delta.md#dynamics) (J_theta singular, type I); `direct` is
   // n / (|J_x|_F |J_x^-1|_F), the inverse Frobenius condition number of J_x
   // scaled into (0, 1], zero at a direct-kinematic (type II) singularity.
   struct Singularity {

@@ -1,7 +1,7 @@
 // The physical description of a parallel manipulator, with the names of
-// spec section 1 (`R_b, alpha_deg, l1, l2, r_p, m1, r1, I1, m2, r2, I2, m_p,
+// docs/model.md#geometry-of-the-3-rrr (`R_b, alpha_deg, l1, l2, r_p, m1, r1, I1, m2, r2, I2, m_p,
 // I_p, b_v, f_c, v_s, gravity`). One struct serves every mechanism, planar
-// (RR dyads) or spatial (the Delta, delta.md 1); a mechanism ignores what it
+// (RR dyads) or spatial (the Delta, docs/delta.md#geometry); a mechanism ignores what it
 // has no body for (the five-bar has no platform inertia I_p and no platform
 // radius r_p, the Delta's platform only translates and has no I_p).
 #pragma once
@@ -20,7 +20,7 @@ struct RobotParams {
   // Geometry [m, deg].
   T R_b = T(0.8);                       // radius of the base circle through A_i
   std::vector<T> alpha_deg{T(90), T(210), T(330)};  // angle of A_i (and of C_i on the platform)
-  std::vector<int> sigma{1, 1, 1};      // working mode of each chain, +1 or -1 (spec 1)
+  std::vector<int> sigma{1, 1, 1};      // working mode of each chain, +1 or -1 (docs/model.md#geometry-of-the-3-rrr)
   T l1 = T(0.4);                        // active link length A_i B_i
   T l2 = T(0.6);                        // passive link length B_i C_i
   T r_p = T(0.2);                       // platform radius P C_i
@@ -95,7 +95,7 @@ Vec<T, kDim> GravityVector(const RobotParams<T>& p) {
   return g;
 }
 
-// Names of the inertial and friction parameters, in the order of the spec.
+// Names of the inertial and friction parameters, in the order of docs/model.md.
 const std::vector<std::string>& DynamicParamNames();
 
 }  // namespace fassmc
@@ -116,7 +116,7 @@ struct ScalarFieldFinder {
 };
 }  // namespace internal
 
-// The scalar fields of RobotParams by their spec name (R_b, l1, ..., v_s),
+// The scalar fields of RobotParams by their documented name (R_b, l1, ..., v_s),
 // for plant overrides; nullptr if no such field.
 template <typename T>
 T* FindScalarField(RobotParams<T>* p, const std::string& name) {
@@ -125,7 +125,7 @@ T* FindScalarField(RobotParams<T>* p, const std::string& name) {
   return finder.found;
 }
 
-// Names accepted by FindScalarField, in the spec's order.
+// Names accepted by FindScalarField, in the documented order.
 const std::vector<std::string>& ScalarFieldNames();
 
 }  // namespace fassmc

@@ -168,7 +168,7 @@ class RrDyadMechanism {
   const RobotParams<T>& params() const { return p_; }
   const Vec2<T>& base_joint(int i) const { return A_[i]; }
 
-  // Closed-form inverse kinematics (spec 1): theta_i = gamma_i + sigma_i acos(...).
+  // Closed-form inverse kinematics (docs/model.md#geometry-of-the-3-rrr): theta_i = gamma_i + sigma_i acos(...).
   // Returns false, with *chain set to the first chain that cannot reach, when
   // |C_i - A_i| lies outside [|l1 - l2|, l1 + l2].
   bool CalcInverseKinematics(const VecX& X, VecA* theta, int* chain = nullptr) const {

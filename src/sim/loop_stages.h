@@ -67,7 +67,7 @@ struct LoopState {
   std::string step_error;                   // why it did not ("" when the plant's FK failed)
 };
 
-// The plant at rest at X_d(0) + offset (spec 3: sim.initial_offset, by
+// The plant at rest at X_d(0) + offset (docs/model.md#the-papers-scenario: sim.initial_offset, by
 // default (+0.01 m, -0.01 m)), by the plant's own inverse kinematics; sets
 // ws->h, theta, dtheta = 0 and q. kUnreachable with *message when the pose is
 // out of reach, kOk otherwise.

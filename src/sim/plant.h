@@ -1,5 +1,5 @@
 // The true plant of a simulation and how it differs from the controller's
-// model (spec 3): other parameter values (masses and inertias scaled, any
+// model (docs/model.md#the-papers-scenario): other parameter values (masses and inertias scaled, any
 // field overridden, friction), a disturbance d(t) entering beside friction,
 //   M_a theta'' + C_a theta' + G_a + F_a + d(t) = tau,
 // optional measurement noise, and an optional torque limit.

@@ -42,7 +42,7 @@ struct EnumTable<CvodeIteration> {
       {{CvodeIteration::kFixedPoint, "fixed_point"}, {CvodeIteration::kNewton, "newton"}}};
 };
 
-// The spec's initial offset of the platform from X_d(0) (spec 3:
+// The paper's initial offset of the platform from X_d(0) (docs/model.md#the-papers-scenario:
 // (+0.01 m, -0.01 m), zero in any further coordinate), coordinate j.
 inline double SpecInitialOffset(int j) { return j == 0 ? 0.01 : j == 1 ? -0.01 : 0.0; }
 
@@ -55,8 +55,8 @@ struct SimOptions {
   double cvode_atol = 1e-12;
   CvodeIteration cvode_iteration = CvodeIteration::kFixedPoint;
   double cvode_first_step = 1e-8;        // of the control period, after each restart; 0: CVODE's estimate
-  // Task-space offset of the initial pose from X_d(0), at rest (spec 3:
-  // (+0.01 m, -0.01 m)); empty means the spec's, truncated to the task size.
+  // Task-space offset of the initial pose from X_d(0), at rest (docs/model.md#the-papers-scenario:
+  // (+0.01 m, -0.01 m)); empty means the paper's, truncated to the task size.
   std::vector<double> initial_offset;
   double singularity_threshold = 1e-3;   // stop when a measure falls below
   double max_speed = 100.0;              // [rad/s]; faster is divergence
@@ -71,7 +71,7 @@ struct SimOptions {
   const std::atomic<bool>* stop = nullptr;
 
   void Validate() const;                 // throws FieldError
-  // Fills the spec's initial offset for `num_task` coordinates when it is
+  // Fills the paper's initial offset for `num_task` coordinates when it is
   // empty, and validates (initial_offset must then have num_task entries).
   void Resolve(int num_task);
   int num_samples() const;               // control periods in `duration`

@@ -1,4 +1,4 @@
-// Task-space reference trajectories (spec 3): the paper's circle, a quintic
+// Task-space reference trajectories (docs/model.md#the-papers-scenario): the paper's circle, a quintic
 // point-to-point move, rest-to-rest quintics through waypoints (the Delta's
 // pick-and-place cycle, optionally blended), and a sum of sines for excitation. Each gives the pose
 // X_d(t) and its exact first and second derivatives, in closed form; joint

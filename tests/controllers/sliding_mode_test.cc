@@ -1,5 +1,5 @@
 // The sliding-mode family: sync_smc without coupling is smc, torque for
-// torque; the Lyapunov function of spec 4 does not increase along a FASSMC
+// torque; the Lyapunov function of docs/controllers.md#corrections-to-the-paper does not increase along a FASSMC
 // run on an exact model (allowing for sampling), and does with the adaptation
 // sign flipped; adaptation reduces the error under a constant matched
 // disturbance; every controller runs the five-bar.

@@ -4,6 +4,6 @@ foreach(target scenario tuning validation study identify robot gain_set trajecto
   add_executable(fuzz_${target} fuzz_readers.cc)
   target_compile_definitions(fuzz_${target} PRIVATE FASSMC_FUZZ_TARGET="${target}"
                              FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(fuzz_${target} PRIVATE fassmc_experiments)
+  target_link_libraries(fuzz_${target} PRIVATE fassmc_io)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

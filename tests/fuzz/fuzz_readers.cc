@@ -44,7 +44,7 @@ const Scenario& Paper() {
 // The `log` section of the shipped logger-file config: CSVs read through a format.
 const identification::LogFormat& LoggerFormat() {
   static const identification::LogFormat f = [] {
-    auto opt = ReadIdentifyConfig(std::string(FASSMC_SOURCE_DIR) + "/experiments/identification/identify_robot.json");
+    auto opt = ReadIdentifyConfig(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/identification/identify_robot.json");
     opt.log->Validate(3);
     return *opt.log;
   }();

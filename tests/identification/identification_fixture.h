@@ -134,7 +134,7 @@ inline TrajectoryOptions DeltaTrajectory(int variant) {
 }
 
 // The four inertial combinations a Delta's torques determine under gravity
-// (README, "Identification"): with lambda = r2 / l2 the forearm's energy is
+// (docs/delta.md#identification): with lambda = r2 / l2 the forearm's energy is
 // 1/2 a |v_B|^2 + b v_B.v_C + 1/2 c |v_C|^2 (a, b, c as for the 3-RRR) and
 // its weight hangs (1 - lambda) at B and lambda at C. v_C = P' in every
 // chain, so a lumps into the arm, c into the platform's moving mass

@@ -1,4 +1,4 @@
-// Physical properties of the active-joint model (spec 2), for every mechanism:
+// Physical properties of the active-joint model (docs/model.md#dynamics-in-active-joint-space), for every mechanism:
 // M_a symmetric positive definite; dM_a/dt - 2 C_a skew-symmetric; Psi and
 // dPsi/dt equal to derivatives of the loop closure; the power balance
 // dT/dt = tau . theta'; kinetic energy equal to the bodies' own; IK and FK

@@ -35,23 +35,23 @@ SHIPPED = {
     "experiments/delta/identification/record_noisy.json": "scenario",
     "experiments/delta/identification/heldout_trajectory.json": "trajectory",
     "experiments/delta/identification/identify_noisy.json": "identify",
-    "experiments/identification/record.json": "scenario",
-    "experiments/identification/record_noisy.json": "scenario",
-    "experiments/identification/record_robot.json": "scenario",
-    "experiments/identification/compare_models.json": "scenario",
-    "experiments/identification/heldout_trajectory.json": "trajectory",
-    "experiments/identification/identify_noisy.json": "identify",
-    "experiments/identification/identify_robot.json": "identify",
-    "experiments/identification/identify_output_error.json": "identify",
-    "experiments/identification/tune_fassmc.json": "tuning",
-    "experiments/identification/validate.json": "validation",
-    "experiments/tuning/smc.json": "tuning",
-    "experiments/tuning/smc_bl.json": "tuning",
-    "experiments/tuning/sync_smc.json": "tuning",
-    "experiments/tuning/fassmc.json": "tuning",
-    "experiments/tuning/validate.json": "validation",
+    "experiments/paper/identification/record.json": "scenario",
+    "experiments/paper/identification/record_noisy.json": "scenario",
+    "experiments/paper/identification/record_robot.json": "scenario",
+    "experiments/paper/identification/compare_models.json": "scenario",
+    "experiments/paper/identification/heldout_trajectory.json": "trajectory",
+    "experiments/paper/identification/identify_noisy.json": "identify",
+    "experiments/paper/identification/identify_robot.json": "identify",
+    "experiments/paper/identification/identify_output_error.json": "identify",
+    "experiments/paper/identification/tune_fassmc.json": "tuning",
+    "experiments/paper/identification/validate.json": "validation",
+    "experiments/paper/tuning/smc.json": "tuning",
+    "experiments/paper/tuning/smc_bl.json": "tuning",
+    "experiments/paper/tuning/sync_smc.json": "tuning",
+    "experiments/paper/tuning/fassmc.json": "tuning",
+    "experiments/paper/tuning/validate.json": "validation",
     "tests/regression/smc_bl_short.json": "tuning",
-    "experiments/study/default.json": "study",
+    "experiments/paper/study/default.json": "study",
     "tests/regression/study_short.json": "study",
 }
 
@@ -118,7 +118,7 @@ run("excite", "--robot", paper, "--out", excite, "--max-evaluations", "20", "--q
 with open(excite) as f:
     e = errors("trajectory", json.load(f))
 check(not e, "excite's trajectory is a valid trajectory file" + ("" if not e else f": {e[0]}"))
-run("simulate", "--config", os.path.join(source, "experiments/identification/record.json"), "--trajectory", excite,
+run("simulate", "--config", os.path.join(source, "experiments/paper/identification/record.json"), "--trajectory", excite,
     "--duration", "3", "--out", os.path.join(work, "rec"), "--no-figures", "--quiet")
 robot = os.path.join(work, "robot.json")
 run("identify", "--robot", paper, "--log", os.path.join(work, "rec/recording.csv"), "--out",

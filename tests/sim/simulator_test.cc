@@ -34,7 +34,7 @@ class ConstantTorque final : public Controller<Mech> {
   Vec<T, Mech::kNumActive> tau_;
 };
 
-// The spec's paper scenario (section 3).
+// The paper's scenario (docs/model.md#the-papers-scenario).
 PlantOptions PaperPlant() {
   PlantOptions p;
   p.mass_scale = 1.2;

@@ -13,7 +13,7 @@
 namespace fassmc {
 namespace {
 
-// The Delta's pick-and-place cycle (delta.md 3): up 25 mm, across 305 mm,
+// The Delta's pick-and-place cycle (docs/delta.md#tasks): up 25 mm, across 305 mm,
 // down, and back; 0.3, 0.6, 0.3 s per leg, 2.4 s in all without a blend.
 TrajectoryOptions PickAndPlace(double blend, double start_time = 0.0) {
   TrajectoryOptions w;

@@ -23,7 +23,7 @@ using Problem = tuning::TuningProblem<MechanismTag<ThreeRrr>>;
 using tuning::GradientMethod;
 
 TuningJob EveryTunableJob(const std::string& name) {
-  TuningJob job = ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/tuning/" + name + ".json");
+  TuningJob job = ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/tuning/" + name + ".json");
   job.groups = tuning::TunableGroups(job.base.controller.name());  // every tunable
   return job;
 }

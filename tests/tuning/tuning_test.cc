@@ -21,7 +21,7 @@ Problem MakeProblem(const TuningJob& job) {
 }
 
 TuningJob Job(const std::string& name) {
-  return ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/tuning/" + name + ".json");
+  return ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/tuning/" + name + ".json");
 }
 
 // The exact gradient at the starting gains (the run must succeed).

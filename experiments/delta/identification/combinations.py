@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The Delta's determined combinations (README, "Identification"), true and
+"""The Delta's determined combinations (docs/delta.md#identification), true and
 identified, from the recording scenario (its plant block is the truth, over
 the identified robot's geometry) and pairs of ID.json and identified robot.
 

@@ -3,7 +3,7 @@
 # whose every dynamic parameter differs from the nominal robot (clean and
 # with sensor noise), identify the robot from the nominal guess with every
 # parameter free, predict a held-out log, and compare what the data
-# determines with the truth (the closed forms are in the README).
+# determines with the truth (the closed forms are in docs/delta.md).
 # Usage: experiments/delta/identification/run.sh BUILD_DIR OUT_DIR
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -12,7 +12,7 @@ out=${2:?output directory}
 fassmc="$build/fassmc"
 mkdir -p "$out"
 
-"$here/../../identification/record.sh" "$here" "$build" "$out"
+"$here/../../../scripts/record-identification.sh" "$here" "$build" "$out"
 
 echo "== identification, every parameter free, from the nominal robot"
 "$fassmc" identify --robot "$here/record.json" --log "$out/record/excite/recording.csv" \

@@ -1,14 +1,14 @@
-// The Delta robot (Clavel), delta.md: three rotary actuators on a fixed base,
+// The Delta robot (Clavel), docs/delta.md: three rotary actuators on a fixed base,
 // three parallelogram forearms, a platform that only translates. Chain i has
 // its actuator axis through A_i = R_b u_i, u_i = (cos alpha_i, sin alpha_i, 0),
 // horizontal and perpendicular to u_i; the upper arm's angle theta_i below the
 // base plane gives the elbow
 //   B_i = A_i + l1 e_i,   e_i = cos theta_i u_i - sin theta_i e_z,
 // and the forearm (both rods together) joins B_i to C_i = P + r_p u_i, where
-// X = P = (x, y, z) is the platform centre (delta.md 1). Loop closure of chain
+// X = P = (x, y, z) is the platform centre (docs/delta.md#geometry). Loop closure of chain
 // i: |C_i(X) - B_i(theta_i)|^2 = l2^2.
 //
-// Open-chain coordinates (delta.md 2): the forearm carries energy only
+// Open-chain coordinates (docs/delta.md#dynamics): the forearm carries energy only
 // through the velocities of its ends, so the virtually cut mechanism needs no
 // passive angles: theta_O = (theta_1..3, X) and Psi = [I; J_x^-1 J_theta].
 // With lambda = r2 / l2 and t_i = de_i/dtheta_i = -sin theta_i u_i - cos theta_i e_z,
@@ -39,7 +39,7 @@ namespace fassmc {
 // need the bodies themselves: its centre of mass and a unit vector along the
 // body, whose rate gives the rotational energy 1/2 inertia |axis'|^2 (a body
 // that turns about one axis across `axis`, or a slender one whose spin about
-// `axis` carries no energy, as the Delta's forearms, delta.md 2).
+// `axis` carries no energy, as the Delta's forearms, docs/delta.md#dynamics).
 template <typename T>
 struct SpatialBodyFrame {
   Vec3<T> com;    // centre of mass [m]
@@ -76,7 +76,7 @@ class Delta {
     std::array<Vec3<T>, kNumActive> B, C, e, t, u;  // elbows, platform joints, arm e_i, t_i = de_i/dtheta_i,
                                                     // u_i = (C_i - B_i) / |C_i - B_i|
     VecA inv_r;       // 1 / |C_i - B_i|
-    VecA sin_rel;     // u_i . t_i = J_theta_i / l1: zero at an inverse singularity (delta.md 2)
+    VecA sin_rel;     // u_i . t_i = J_theta_i / l1: zero at an inverse singularity (docs/delta.md#dynamics)
     VecA cos_rel;     // u_i . e_i
     VecA residual;    // loop closure Phi_i = (|C_i - B_i|^2 - l2^2) / (2 l2), zero when closed
     MatXX J_closure_inv;  // (dPhi/dX)^-1, for Newton
@@ -129,7 +129,7 @@ class Delta {
     }
   };
 
-  // The defaults of delta.md 1: R_b = 0.20 m, chains at 0, 120, 240 deg,
+  // The defaults of docs/delta.md#geometry: R_b = 0.20 m, chains at 0, 120, 240 deg,
   // l1 = 0.35 m, l2 = 0.80 m, r_p = 0.05 m, uniform-rod forearms, gravity
   // along -z, every chain elbows out (sigma = -1, assumed).
   static RobotParams<double> DefaultParams() {
@@ -148,7 +148,7 @@ class Delta {
     p.gravity = {0.0, 0.0, -9.81};
     return p;
   }
-  // Home pose (delta.md 1, assumed): P = (0, 0, -0.80), theta_i = 25.4 deg.
+  // Home pose (docs/delta.md#geometry, assumed): P = (0, 0, -0.80), theta_i = 25.4 deg.
   static Vec<double, 3> HomePose() { return Vec<double, 3>(0.0, 0.0, -0.80); }
   static const char* const* TaskNames() {
     static const char* const names[] = {"x", "y", "z"};
@@ -187,7 +187,7 @@ class Delta {
   const RobotParams<T>& params() const { return p_; }
   const Vec3<T>& base_joint(int i) const { return A_[i]; }
 
-  // Closed-form inverse kinematics (delta.md 1): with d = C_i - A_i,
+  // Closed-form inverse kinematics (docs/delta.md#geometry): with d = C_i - A_i,
   // p = d . u_i, h = d . e_z, K = (|d|^2 + l1^2 - l2^2) / (2 l1),
   // theta_i = -atan2(h, p) + sigma_i acos(K / hypot(p, h)). False, with
   // *chain the first chain that cannot reach, when |K| > hypot(p, h) (or X
@@ -274,7 +274,7 @@ class Delta {
     q->Psi.template bottomRows<kNumTask>() = q->J_x_inv * q->J_theta.asDiagonal();
   }
 
-  // No passive coordinates (delta.md 2).
+  // No passive coordinates (docs/delta.md#dynamics).
   VecPassive CalcPassiveAngles(const Pose&) const { return VecPassive(); }
 
   // H(v, w) = dPsi[v] w, from the twice-differentiated closure

@@ -1,8 +1,8 @@
-// The 3-RRR planar parallel manipulator of the paper (spec section 1): three
+// The 3-RRR planar parallel manipulator of the paper (docs/model.md#geometry-of-the-3-rrr): three
 // RR dyads from base joints A_i = R_b (cos alpha_i, sin alpha_i) to platform
 // joints C_i = P + r_p (cos(phi + alpha_i), sin(phi + alpha_i)); task pose
 // X = (x, y, phi) of the platform centre P, which is also its centre of mass
-// (assumed, spec 1).
+// (assumed, docs/model.md#geometry-of-the-3-rrr).
 #pragma once
 
 #include "models/rr_dyad_mechanism.h"
@@ -15,7 +15,7 @@ struct ThreeRrrPlatform {
   static constexpr const char* kName = "3rrr";
 
   static RobotParams<double> DefaultParams() {
-    RobotParams<double> p;  // the struct's defaults are the spec's paper-3rrr
+    RobotParams<double> p;  // the struct's defaults are paper-3rrr (docs/model.md)
     p.type = kName;
     return p;
   }

@@ -1,0 +1,23 @@
+# fassmc_io: the file formats (docs/layout.md). The archive that reads,
+# writes and describes declared structs as JSON; the sections of every
+# config file; CSV; atomic files and output folders; figures (gnuplot);
+# SHA-256; fuzzy systems as snapshots, .fis and .fll. It sits on the core,
+# tuning and identification (it declares their files) and includes nothing
+# of the application.
+add_library(fassmc_io
+  config_error.cc
+  json_archive.cc
+  schema.cc
+  scenario.cc
+  csv.cc
+  files.cc
+  figures.cc
+  run_output.cc
+  sha256.cc
+  tuning_config.cc
+  identification_io.cc
+  study_config.cc
+  fuzzy_files.cc
+)
+target_include_directories(fassmc_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fassmc_io PUBLIC fassmc_core fassmc_tuning fassmc_identification nlohmann_json::nlohmann_json)

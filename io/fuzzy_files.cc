@@ -1,0 +1,938 @@
+#include "io/fuzzy_files.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "io/csv.h"
+#include "io/files.h"
+
+namespace fassmc {
+namespace {
+
+constexpr std::uintmax_t kMaxFuzzyFileBytes = std::uintmax_t{64} << 20;
+
+// ---------------------------------------------------------------------------
+// What both readers produce: the variables, their terms and the rules as the
+// file states them, each with its line; one function (MakeSnapshot) then
+// decides whether the project's fuzzy system can be that.
+
+enum class TermShape { kGaussian, kTriangle, kLeftShoulder, kRightShoulder, kConstant };
+
+struct Term {
+  std::string name;
+  TermShape shape = TermShape::kConstant;
+  double center = 0.0, width = 0.0;  // memberships
+  double value = 0.0;                // constant outputs
+  int line = 0;
+};
+
+struct Variable {
+  std::string name;
+  std::vector<Term> terms;
+  int line = 0;
+};
+
+struct Rule {
+  std::vector<int> antecedent;  // per input: term index from 1, 0 none
+  std::vector<int> consequent;  // per output: term index from 1, 0 none
+  int line = 0;
+};
+
+struct RuleBase {
+  std::string file;
+  std::vector<Variable> inputs, outputs;
+  std::vector<Rule> rules;
+  int rules_line = 0;  // where the rules begin
+
+  [[noreturn]] void Fail(int line, const std::string& message) const {
+    throw ConfigError(file, line > 0 ? "line " + std::to_string(line) : "", message);
+  }
+};
+
+std::string Text(double x) { return FormatExact(x); }
+
+// The rule base as the project's fuzzy system (ConfigError naming the line otherwise).
+FuzzySnapshot MakeSnapshot(const RuleBase& rb) {
+  const int n = static_cast<int>(rb.inputs.size());
+  if (n < 1 || n > 12) rb.Fail(0, "expected 1 to 12 inputs, got " + std::to_string(n));
+  if (static_cast<int>(rb.outputs.size()) != n) {
+    rb.Fail(0, "expected one output per input (" + std::to_string(n) + "), got " + std::to_string(rb.outputs.size()) +
+                   " (the outputs are the joints' torques, the inputs their sliding variables)");
+  }
+  FuzzySnapshot s;
+  s.inputs = n;
+  const int m = static_cast<int>(rb.inputs[0].terms.size());
+  if (m < 2 || m > 15) rb.Fail(rb.inputs[0].line, "expected 2 to 15 memberships per input, got " + std::to_string(m));
+  const bool gaussian = rb.inputs[0].terms[0].shape == TermShape::kGaussian;
+  s.fuzzy.membership = gaussian ? MembershipType::kGaussian : MembershipType::kTriangular;
+  s.fuzzy.count = m;
+  for (const Variable& v : rb.inputs) {
+    if (static_cast<int>(v.terms.size()) != m) {
+      rb.Fail(v.line, "input " + v.name + " has " + std::to_string(v.terms.size()) + " memberships, input " +
+                          rb.inputs[0].name + " " + std::to_string(m) + " (every input has as many)");
+    }
+    std::vector<double> c, w;
+    for (int j = 0; j < m; ++j) {
+      const Term& t = v.terms[j];
+      TermShape expected = TermShape::kGaussian;
+      const char* what = "a Gaussian, as the first input's first membership";
+      if (!gaussian) {
+        expected = j == 0 ? TermShape::kLeftShoulder : j == m - 1 ? TermShape::kRightShoulder : TermShape::kTriangle;
+        what = j == 0       ? "a left shoulder (1 below its centre, then linear down to 0)"
+               : j == m - 1 ? "a right shoulder (linear up to 1 at its centre, 1 above)"
+                            : "a symmetric triangle (triangular memberships have shoulders at both ends)";
+      }
+      if (t.shape != expected) rb.Fail(t.line, std::string("membership ") + t.name + ": expected " + what);
+      if (!(t.width > 0) || !std::isfinite(t.width) || !std::isfinite(t.center)) {
+        rb.Fail(t.line, "membership " + t.name + ": expected a finite centre and a positive width");
+      }
+      if (j > 0 && !(t.center > c.back())) {
+        rb.Fail(t.line, "membership " + t.name + ": expected centres increasing in the order of the memberships");
+      }
+      c.push_back(t.center);
+      w.push_back(t.width);
+    }
+    s.fuzzy.centers.push_back(c);
+    s.fuzzy.widths.push_back(w);
+  }
+  for (const Variable& v : rb.outputs) {
+    for (const Term& t : v.terms) {
+      if (t.shape != TermShape::kConstant) rb.Fail(t.line, "output term " + t.name + ": expected a constant");
+    }
+  }
+  // The structure from the rules: every input in each (grid), or one (per joint).
+  if (rb.rules.empty()) rb.Fail(rb.rules_line, "no rules");
+  auto used = [](const std::vector<int>& v) { return static_cast<int>(std::count_if(v.begin(), v.end(), [](int k) { return k != 0; })); };
+  const bool grid = n == 1 || used(rb.rules[0].antecedent) != 1;
+  s.fuzzy.structure = grid ? FuzzyStructure::kGrid : FuzzyStructure::kPerJoint;
+  if (grid && std::pow(double(m), n) > 20000) rb.Fail(rb.inputs[0].line, "a grid of more than 20000 rules");
+  const int rules = s.fuzzy.NumRules(n);
+  s.W.assign(rules, std::vector<double>(n, 0.0));
+  std::vector<std::vector<int>> seen(rules, std::vector<int>(n, 0));  // the line that set W(k, i)
+  for (const Rule& r : rb.rules) {
+    const int a = used(r.antecedent);
+    if (grid && a != n) {
+      rb.Fail(r.line, "expected every input in the rule, as in the first rule (a grid of " + std::to_string(rules) +
+                          " rules)");
+    }
+    if (!grid && a != 1) rb.Fail(r.line, "expected one input in the rule, as in the first rule (one system per joint)");
+    if (grid) {
+      int k = 0;
+      for (int i = 0; i < n; ++i) k = k * m + (r.antecedent[i] - 1);
+      for (int o = 0; o < n; ++o) {
+        if (r.consequent[o] == 0) rb.Fail(r.line, "the rule gives no value to output " + rb.outputs[o].name);
+        if (seen[k][o]) rb.Fail(r.line, "the same antecedent as the rule of line " + std::to_string(seen[k][o]));
+        s.W[k][o] = rb.outputs[o].terms[r.consequent[o] - 1].value;
+        seen[k][o] = r.line;
+      }
+    } else {
+      int i = 0;
+      while (r.antecedent[i] == 0) ++i;
+      const int j = r.antecedent[i] - 1;
+      for (int o = 0; o < n; ++o) {
+        if (o != i && r.consequent[o] != 0) {
+          rb.Fail(r.line, "a per-joint rule on input " + rb.inputs[i].name + " gives a value to output " +
+                              rb.outputs[o].name + " (only to output " + rb.outputs[i].name + ")");
+        }
+      }
+      if (r.consequent[i] == 0) rb.Fail(r.line, "the rule gives no value to output " + rb.outputs[i].name);
+      if (seen[j][i]) rb.Fail(r.line, "the same antecedent as the rule of line " + std::to_string(seen[j][i]));
+      s.W[j][i] = rb.outputs[i].terms[r.consequent[i] - 1].value;
+      seen[j][i] = r.line;
+    }
+  }
+  for (int k = 0; k < rules; ++k) {
+    for (int o = 0; o < n; ++o) {
+      if (seen[k][o]) continue;
+      std::string which;
+      if (grid) {
+        int rest = k;
+        std::vector<int> idx(n);
+        for (int i = n - 1; i >= 0; --i) {
+          idx[i] = rest % m;
+          rest /= m;
+        }
+        for (int i = 0; i < n; ++i) which += (i ? " and " : "") + rb.inputs[i].name + " is " + rb.inputs[i].terms[idx[i]].name;
+      } else {
+        which = rb.inputs[o].name + " is " + rb.inputs[o].terms[k].name;
+      }
+      rb.Fail(rb.rules_line, "no rule for \"" + which + "\" (every combination needs one)");
+    }
+  }
+  CheckedAt(rb.file, "", [&] { s.Resolve(); });
+  return s;
+}
+
+// ---------------------------------------------------------------------------
+// Writing.
+
+double InputMargin(const FuzzySnapshot& s, int i) {
+  const auto& c = s.fuzzy.centers[i];
+  return c.back() - c.front();
+}
+
+std::pair<double, double> OutputRange(const FuzzySnapshot& s, int o) {
+  double lo = s.W[0][o], hi = s.W[0][o];
+  for (const auto& row : s.W) {
+    lo = std::min(lo, row[o]);
+    hi = std::max(hi, row[o]);
+  }
+  if (!(hi > lo)) {
+    lo -= 1.0;
+    hi += 1.0;
+  }
+  return {lo, hi};
+}
+
+// Rule k's membership of every input (grid), from 1.
+std::vector<int> GridIndices(int k, int n, int m) {
+  std::vector<int> idx(n);
+  for (int i = n - 1; i >= 0; --i) {
+    idx[i] = k % m + 1;
+    k /= m;
+  }
+  return idx;
+}
+
+// ---------------------------------------------------------------------------
+// Reading, shared by both formats.
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) lines.push_back(line);
+  return lines;
+}
+
+// A number as the formats write it (also Inf, -Inf); false otherwise.
+bool ParseNumber(std::string t, double* x) {
+  t = Trim(t);
+  std::string lower = t;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char ch) { return std::tolower(ch); });
+  if (lower == "inf" || lower == "+inf") {
+    *x = INFINITY;
+    return true;
+  }
+  if (lower == "-inf") {
+    *x = -INFINITY;
+    return true;
+  }
+  if (t.empty()) return false;
+  char* end = nullptr;
+  *x = std::strtod(t.c_str(), &end);
+  return end == t.c_str() + t.size() && std::isfinite(*x);
+}
+
+std::vector<std::string> Words(const std::string& s) {
+  std::istringstream in(s);
+  std::vector<std::string> w;
+  std::string x;
+  while (in >> x) w.push_back(x);
+  return w;
+}
+
+// A membership shape of a format: its name there, its number of
+// parameters, and how they make one of the project's memberships (an empty
+// string) or why they do not.
+struct TermKind {
+  const char* type;
+  size_t params;
+  std::string (*make)(const std::vector<double>& p, Term* t);
+};
+
+std::string Gaussian(double center, double width, Term* t) {
+  t->shape = TermShape::kGaussian;
+  t->center = center;
+  t->width = width;
+  return "";
+}
+
+// Corners a, b, c: only a symmetric triangle is the project's.
+std::string Triangle(double a, double b, double c, Term* t) {
+  if (!(std::abs((b - a) - (c - b)) <= 1e-9 * (std::abs(a) + std::abs(b) + std::abs(c)))) {
+    return "expected a symmetric triangle, corners c - w, c, c + w";
+  }
+  t->shape = TermShape::kTriangle;
+  t->center = b;
+  t->width = 0.5 * (c - a);
+  return "";
+}
+
+std::string Shoulder(TermShape side, double center, double width, Term* t) {
+  t->shape = side;
+  t->center = center;
+  t->width = width;
+  return "";
+}
+
+// A trapezoid a b c d with an infinite corner is a shoulder: [-inf b c d] is
+// 1 up to c whatever b (the limit of the rising side as its foot goes to
+// -inf), [a b c inf] 1 from b on.
+std::string TrapezoidShoulder(const std::vector<double>& p, Term* t) {
+  if (p[0] == -INFINITY && p[1] <= p[2] && std::isfinite(p[2]) && std::isfinite(p[3])) {
+    return Shoulder(TermShape::kLeftShoulder, p[2], p[3] - p[2], t);
+  }
+  if (p[3] == INFINITY && p[1] <= p[2] && std::isfinite(p[0]) && std::isfinite(p[1])) {
+    return Shoulder(TermShape::kRightShoulder, p[1], p[1] - p[0], t);
+  }
+  return "expected a shoulder, [-inf c-w c c+w] or [c-w c c+w inf]";
+}
+
+// fuzzylite's ramp, start end: 0 at start, 1 at end and beyond.
+std::string RampShoulder(const std::vector<double>& p, Term* t) {
+  if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || p[0] == p[1]) return "expected two different finite ends";
+  return Shoulder(p[0] > p[1] ? TermShape::kLeftShoulder : TermShape::kRightShoulder, p[1], std::abs(p[0] - p[1]), t);
+}
+
+// A term `name TYPE p...` of a format's `kinds`, or of its constant output
+// type `constant` (outputs). `height` allows one more parameter, the
+// term's height, which must then be 1.
+Term MakeTerm(const RuleBase& rb, int line, const std::string& name, const std::string& type, std::vector<double> p,
+              bool output, bool height, const std::vector<TermKind>& kinds, const std::string& constant) {
+  auto need = [&](size_t k) {
+    if (height && p.size() == k + 1 && p[k] == 1.0) p.pop_back();
+    if (p.size() != k) {
+      rb.Fail(line, type + " " + name + ": expected " + std::to_string(k) + " parameters" + (height ? " (height 1)" : "") +
+                        ", got " + std::to_string(p.size()));
+    }
+  };
+  Term t;
+  t.line = line;
+  t.name = name;
+  if (output) {
+    if (type != constant) {
+      rb.Fail(line, "output term " + name + ": expected a " + constant + " (a Takagi-Sugeno system of order 0), got " + type);
+    }
+    need(1);
+    if (!std::isfinite(p[0])) rb.Fail(line, "output term " + name + ": expected a finite constant");
+    t.value = p[0];
+    return t;
+  }
+  std::string names;
+  for (const TermKind& k : kinds) {
+    names += (names.empty() ? "" : ", ") + std::string(k.type);
+    if (type != k.type) continue;
+    need(k.params);
+    const std::string why = k.make(p, &t);
+    if (!why.empty()) rb.Fail(line, type + " " + name + ": " + why);
+    return t;
+  }
+  rb.Fail(line, "membership " + name + ": expected one of " + names + ", got " + type);
+}
+
+// ---------------------------------------------------------------------------
+// .fis
+
+// Key=Value of a .fis line; false when it has no '='.
+bool FisKeyValue(const std::string& line, std::string* key, std::string* value) {
+  const size_t eq = line.find('=');
+  if (eq == std::string::npos) return false;
+  *key = Trim(line.substr(0, eq));
+  *value = Trim(line.substr(eq + 1));
+  return true;
+}
+
+std::string FisString(const RuleBase& rb, int line, const std::string& value) {
+  if (value.size() < 2 || value.front() != '\'' || value.back() != '\'') {
+    rb.Fail(line, "expected a quoted text ('...'), got " + value);
+  }
+  return value.substr(1, value.size() - 2);
+}
+
+std::vector<double> FisNumbers(const RuleBase& rb, int line, const std::string& value, const std::string& what) {
+  std::string v = Trim(value);
+  if (v.size() < 2 || v.front() != '[' || v.back() != ']') rb.Fail(line, "expected [numbers] for " + what + ", got " + value);
+  std::vector<double> out;
+  std::string body = v.substr(1, v.size() - 2);
+  std::replace(body.begin(), body.end(), ',', ' ');
+  for (const std::string& w : Words(body)) {
+    double x;
+    if (!ParseNumber(w, &x)) rb.Fail(line, what + ": expected a number, got \"" + w + "\"");
+    out.push_back(x);
+  }
+  return out;
+}
+
+int FisCount(const RuleBase& rb, int line, const std::string& value, const std::string& key, int lo, int hi) {
+  double x;
+  if (!ParseNumber(value, &x) || x != std::floor(x) || x < lo || x > hi) {
+    rb.Fail(line, key + ": expected an integer from " + std::to_string(lo) + " to " + std::to_string(hi) + ", got " + value);
+  }
+  return static_cast<int>(x);
+}
+
+// MFk='name':'type',[params]
+Term FisTerm(const RuleBase& rb, int line, const std::string& value, bool output) {
+  const size_t colon = value.find("':'");
+  const size_t comma = value.find("',", colon == std::string::npos ? 0 : colon + 3);
+  if (value.empty() || value[0] != '\'' || colon == std::string::npos || comma == std::string::npos) {
+    rb.Fail(line, "expected 'name':'type',[parameters], got " + value);
+  }
+  const std::string name = value.substr(1, colon - 1), type = value.substr(colon + 3, comma - colon - 3);
+  // gaussmf [w c]; trimf [a b c]; trapmf with an infinite corner; and the
+  // rampmf [start end] that fuzzylite writes into the .fis files it converts.
+  static const std::vector<TermKind> kinds = {
+      {"gaussmf", 2, [](const std::vector<double>& p, Term* t) { return Gaussian(p[1], p[0], t); }},
+      {"trimf", 3, [](const std::vector<double>& p, Term* t) { return Triangle(p[0], p[1], p[2], t); }},
+      {"trapmf", 4, TrapezoidShoulder},
+      {"rampmf", 2, RampShoulder}};
+  return MakeTerm(rb, line, name, type, FisNumbers(rb, line, value.substr(comma + 2), "the parameters of " + name),
+                  output, false, kinds, "constant");
+}
+
+// ---------------------------------------------------------------------------
+// .fll
+
+// "key: value" of a .fll line (after its indentation); false without ':'.
+bool FllKeyValue(const std::string& line, std::string* key, std::string* value) {
+  const size_t colon = line.find(':');
+  if (colon == std::string::npos) return false;
+  *key = Trim(line.substr(0, colon));
+  *value = Trim(line.substr(colon + 1));
+  return true;
+}
+
+Term FllTerm(const RuleBase& rb, int line, const std::string& value, bool output) {
+  const std::vector<std::string> w = Words(value);
+  if (w.size() < 2) rb.Fail(line, "expected term: NAME TYPE parameters, got " + value);
+  std::vector<double> p;
+  for (size_t k = 2; k < w.size(); ++k) {
+    double x;
+    if (!ParseNumber(w[k], &x)) rb.Fail(line, w[1] + " " + w[0] + ": expected a number, got \"" + w[k] + "\"");
+    p.push_back(x);
+  }
+  // Gaussian c w; Triangle a b c; Ramp start end; and the Trapezoid with an
+  // infinite corner that fuzzylite writes for a .fis file's shoulders.
+  static const std::vector<TermKind> kinds = {
+      {"Gaussian", 2, [](const std::vector<double>& p, Term* t) { return Gaussian(p[0], p[1], t); }},
+      {"Triangle", 3, [](const std::vector<double>& p, Term* t) { return Triangle(p[0], p[1], p[2], t); }},
+      {"Ramp", 2, RampShoulder},
+      {"Trapezoid", 4, TrapezoidShoulder}};
+  return MakeTerm(rb, line, w[0], w[1], p, output, true, kinds, "Constant");
+}
+
+int FindByName(const std::vector<Variable>& vars, const std::string& name) {
+  for (size_t i = 0; i < vars.size(); ++i) {
+    if (vars[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+int FindTerm(const Variable& v, const std::string& name) {
+  for (size_t j = 0; j < v.terms.size(); ++j) {
+    if (v.terms[j].name == name) return static_cast<int>(j) + 1;
+  }
+  return 0;
+}
+
+// rule: if A is a and B is b then U is u and V is v [with 1]
+Rule FllRule(const RuleBase& rb, int line, const std::string& text) {
+  const std::vector<std::string> w = Words(text);
+  Rule r;
+  r.line = line;
+  r.antecedent.assign(rb.inputs.size(), 0);
+  r.consequent.assign(rb.outputs.size(), 0);
+  if (w.empty() || w[0] != "if") rb.Fail(line, "expected a rule \"if ... then ...\"");
+  size_t k = 1;
+  bool then = false;
+  for (;;) {
+    // VARIABLE is TERM
+    if (k + 2 >= w.size()) {
+      rb.Fail(line, "expected \"VARIABLE is TERM\" after \"" + w[k - 1] + "\"");
+    }
+    const std::string& var = w[k];
+    if (w[k + 1] != "is") rb.Fail(line, "expected \"" + var + " is TERM\", got \"" + var + " " + w[k + 1] + "\"");
+    const std::string& term = w[k + 2];
+    if (term == "very" || term == "somewhat" || term == "seldom" || term == "extremely" || term == "not" || term == "any") {
+      rb.Fail(line, "the hedge \"" + term + "\" is not representable (memberships are used as they are)");
+    }
+    if (!then) {
+      const int i = FindByName(rb.inputs, var);
+      if (i < 0) rb.Fail(line, "no input variable " + var);
+      const int j = FindTerm(rb.inputs[i], term);
+      if (j == 0) rb.Fail(line, "input " + var + " has no term " + term);
+      if (r.antecedent[i]) rb.Fail(line, "input " + var + " appears twice in the rule");
+      r.antecedent[i] = j;
+    } else {
+      const int o = FindByName(rb.outputs, var);
+      if (o < 0) rb.Fail(line, "no output variable " + var);
+      const int j = FindTerm(rb.outputs[o], term);
+      if (j == 0) rb.Fail(line, "output " + var + " has no term " + term);
+      if (r.consequent[o]) rb.Fail(line, "output " + var + " appears twice in the rule");
+      r.consequent[o] = j;
+    }
+    k += 3;
+    if (k == w.size()) break;
+    const std::string& joint = w[k];
+    if (joint == "with" && then) {
+      double weight;
+      if (k + 2 != w.size() || !ParseNumber(w[k + 1], &weight) || weight != 1.0) {
+        rb.Fail(line, "expected rule weight 1 (\"with 1.0\"), got \"" + text.substr(text.find("with")) + "\"");
+      }
+      break;
+    }
+    if (joint == "or") rb.Fail(line, "\"or\" is not representable (rules are products of their memberships)");
+    if (joint == "then" && !then) {
+      then = true;
+    } else if (joint != "and") {
+      rb.Fail(line, "expected \"and\", \"then\" or \"with\", got \"" + joint + "\"");
+    }
+    ++k;
+  }
+  if (!then) rb.Fail(line, "expected \"then\" in the rule");
+  return r;
+}
+
+}  // namespace
+
+std::string FuzzySnapshotFileName(double t) {
+  char b[64];
+  std::snprintf(b, sizeof b, "fuzzy_t%.9g.json", t);
+  return b;
+}
+
+void WriteFuzzySnapshot(const FuzzySnapshot& s, const std::string& path) {
+  WriteFileAtomic(path, WriteFields(s).dump(2) + "\n");
+}
+
+FuzzySnapshot ReadFuzzySnapshot(const std::string& path) {
+  const JsonFile f = ReadJsonFile(path);
+  FuzzySnapshot s;
+  ReadFields(JsonReader(f.json, path, ""), &s);
+  CheckedAt(path, "", [&] { s.Resolve(); });
+  return s;
+}
+
+std::string FisText(const FuzzySnapshot& s) {
+  const int n = s.inputs, m = s.fuzzy.count, rules = s.num_rules();
+  const bool grid = s.fuzzy.structure == FuzzyStructure::kGrid;
+  std::ostringstream o;
+  o << "[System]\nName='" << s.controller << "'\nType='sugeno'\nVersion=2.0\nNumInputs=" << n << "\nNumOutputs=" << n
+    << "\nNumRules=" << (grid ? rules : n * m)
+    << "\nAndMethod='prod'\nOrMethod='probor'\nImpMethod='prod'\nAggMethod='sum'\nDefuzzMethod='wtaver'\n";
+  for (int i = 0; i < n; ++i) {
+    const auto& c = s.fuzzy.centers[i];
+    const auto& w = s.fuzzy.widths[i];
+    const double margin = InputMargin(s, i);
+    o << "\n[Input" << i + 1 << "]\nName='s" << i + 1 << "'\nRange=[" << Text(c.front() - margin) << " "
+      << Text(c.back() + margin) << "]\nNumMFs=" << m << "\n";
+    for (int j = 0; j < m; ++j) {
+      o << "MF" << j + 1 << "='m" << j + 1 << "':";
+      if (s.fuzzy.membership == MembershipType::kGaussian) {
+        o << "'gaussmf',[" << Text(w[j]) << " " << Text(c[j]) << "]\n";
+      } else if (j == 0) {
+        o << "'trapmf',[-inf " << Text(c[j] - w[j]) << " " << Text(c[j]) << " " << Text(c[j] + w[j]) << "]\n";
+      } else if (j == m - 1) {
+        o << "'trapmf',[" << Text(c[j] - w[j]) << " " << Text(c[j]) << " " << Text(c[j] + w[j]) << " inf]\n";
+      } else {
+        o << "'trimf',[" << Text(c[j] - w[j]) << " " << Text(c[j]) << " " << Text(c[j] + w[j]) << "]\n";
+      }
+    }
+  }
+  // One constant per rule and output: W(k, i) is term k of output i.
+  for (int i = 0; i < n; ++i) {
+    const auto [lo, hi] = OutputRange(s, i);
+    o << "\n[Output" << i + 1 << "]\nName='u" << i + 1 << "'\nRange=[" << Text(lo) << " " << Text(hi) << "]\nNumMFs="
+      << rules << "\n";
+    for (int k = 0; k < rules; ++k) o << "MF" << k + 1 << "='r" << k + 1 << "':'constant',[" << Text(s.W[k][i]) << "]\n";
+  }
+  o << "\n[Rules]\n";
+  auto row = [&](const std::vector<int>& a, const std::vector<int>& c) {
+    for (int i = 0; i < n; ++i) o << (i ? " " : "") << a[i];
+    o << ",";
+    for (int i = 0; i < n; ++i) o << " " << c[i];
+    o << " (1) : 1\n";
+  };
+  if (grid) {
+    for (int k = 0; k < rules; ++k) row(GridIndices(k, n, m), std::vector<int>(n, k + 1));
+  } else {
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < m; ++j) {
+        std::vector<int> a(n, 0), c(n, 0);
+        a[i] = j + 1;
+        c[i] = j + 1;
+        row(a, c);
+      }
+    }
+  }
+  return o.str();
+}
+
+std::string FllText(const FuzzySnapshot& s) {
+  const int n = s.inputs, m = s.fuzzy.count, rules = s.num_rules();
+  const bool grid = s.fuzzy.structure == FuzzyStructure::kGrid;
+  std::ostringstream o;
+  o << "Engine: " << s.controller << "\n  description: the fuzzy system of " << s.controller << " at t = " << Text(s.t)
+    << " s: inputs s* [rad/s], outputs the fuzzy torques [N m]\n";
+  for (int i = 0; i < n; ++i) {
+    const auto& c = s.fuzzy.centers[i];
+    const auto& w = s.fuzzy.widths[i];
+    const double margin = InputMargin(s, i);
+    o << "InputVariable: s" << i + 1 << "\n  enabled: true\n  range: " << Text(c.front() - margin) << " "
+      << Text(c.back() + margin) << "\n  lock-range: false\n";
+    for (int j = 0; j < m; ++j) {
+      o << "  term: m" << j + 1 << " ";
+      if (s.fuzzy.membership == MembershipType::kGaussian) {
+        o << "Gaussian " << Text(c[j]) << " " << Text(w[j]) << "\n";
+      } else if (j == 0) {
+        o << "Ramp " << Text(c[j] + w[j]) << " " << Text(c[j]) << "\n";
+      } else if (j == m - 1) {
+        o << "Ramp " << Text(c[j] - w[j]) << " " << Text(c[j]) << "\n";
+      } else {
+        o << "Triangle " << Text(c[j] - w[j]) << " " << Text(c[j]) << " " << Text(c[j] + w[j]) << "\n";
+      }
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const auto [lo, hi] = OutputRange(s, i);
+    o << "OutputVariable: u" << i + 1 << "\n  enabled: true\n  range: " << Text(lo) << " " << Text(hi)
+      << "\n  lock-range: false\n  aggregation: none\n  defuzzifier: WeightedAverage TakagiSugeno\n  default: nan\n"
+         "  lock-previous: false\n";
+    for (int k = 0; k < rules; ++k) o << "  term: r" << k + 1 << " Constant " << Text(s.W[k][i]) << "\n";
+  }
+  o << "RuleBlock: rules\n  enabled: true\n  conjunction: AlgebraicProduct\n  disjunction: none\n  implication: none\n"
+       "  activation: General\n";
+  if (grid) {
+    for (int k = 0; k < rules; ++k) {
+      const std::vector<int> a = GridIndices(k, n, m);
+      o << "  rule: if";
+      for (int i = 0; i < n; ++i) o << (i ? " and" : "") << " s" << i + 1 << " is m" << a[i];
+      o << " then";
+      for (int i = 0; i < n; ++i) o << (i ? " and" : "") << " u" << i + 1 << " is r" << k + 1;
+      o << "\n";
+    }
+  } else {
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < m; ++j) o << "  rule: if s" << i + 1 << " is m" << j + 1 << " then u" << i + 1 << " is r" << j + 1 << "\n";
+    }
+  }
+  return o.str();
+}
+
+FuzzySnapshot ParseFis(const std::string& text, const std::string& file) {
+  RuleBase rb;
+  rb.file = file;
+  const std::vector<std::string> lines = Lines(text);
+  enum class Section { kNone, kSystem, kInput, kOutput, kRules } section = Section::kNone;
+  int num_inputs = -1, num_outputs = -1, num_rules = -1;
+  std::vector<int> num_mfs_in, num_mfs_out;
+  Variable* var = nullptr;
+  int* var_mfs = nullptr;
+  bool output = false;
+  std::map<std::string, int> system_seen;
+  std::string and_method = "min";  // MATLAB's default
+  int and_line = 0;
+  for (size_t li = 0; li < lines.size(); ++li) {
+    const int line = static_cast<int>(li) + 1;
+    const std::string l = Trim(lines[li]);
+    if (l.empty() || l[0] == '%' || l[0] == '#') continue;
+    if (l.front() == '[' && l.back() == ']' && l.find('=') == std::string::npos) {
+      const std::string name = l.substr(1, l.size() - 2);
+      if (name == "System") {
+        section = Section::kSystem;
+      } else if (name == "Rules") {
+        section = Section::kRules;
+        rb.rules_line = line;
+      } else if (name.rfind("Input", 0) == 0 || name.rfind("Output", 0) == 0) {
+        output = name[0] == 'O';
+        if (num_inputs < 0) rb.Fail(line, "expected [System] with NumInputs and NumOutputs first");
+        auto& vars = output ? rb.outputs : rb.inputs;
+        const int expected = static_cast<int>(vars.size()) + 1;
+        if (name != std::string(output ? "Output" : "Input") + std::to_string(expected)) {
+          rb.Fail(line, "expected [" + std::string(output ? "Output" : "Input") + std::to_string(expected) + "], got [" + name + "]");
+        }
+        if (expected > (output ? num_outputs : num_inputs)) rb.Fail(line, "more sections than NumInputs or NumOutputs say");
+        vars.push_back(Variable{});
+        var = &vars.back();
+        var->line = line;
+        var->name = name;
+        (output ? num_mfs_out : num_mfs_in).push_back(-1);
+        var_mfs = &(output ? num_mfs_out : num_mfs_in).back();
+        section = output ? Section::kOutput : Section::kInput;
+      } else {
+        rb.Fail(line, "unknown section [" + name + "] (expected System, InputK, OutputK or Rules)");
+      }
+      continue;
+    }
+    std::string key, value;
+    switch (section) {
+      case Section::kNone:
+        rb.Fail(line, "expected [System] first");
+      case Section::kSystem: {
+        if (!FisKeyValue(l, &key, &value)) rb.Fail(line, "expected Key=Value");
+        if (system_seen.count(key)) rb.Fail(line, key + " given twice (first on line " + std::to_string(system_seen[key]) + ")");
+        system_seen[key] = line;
+        auto require = [&](const char* what, const std::string& expected, const std::string& why) {
+          const std::string v = FisString(rb, line, value);
+          if (v != expected) rb.Fail(line, std::string(what) + ": expected '" + expected + "' (" + why + "), got '" + v + "'");
+        };
+        if (key == "Name") {
+          FisString(rb, line, value);
+        } else if (key == "Version") {
+        } else if (key == "Type") {
+          require("Type", "sugeno", "a Takagi-Sugeno system; Mamdani outputs are not representable");
+        } else if (key == "NumInputs") {
+          num_inputs = FisCount(rb, line, value, key, 1, 12);
+        } else if (key == "NumOutputs") {
+          num_outputs = FisCount(rb, line, value, key, 1, 12);
+        } else if (key == "NumRules") {
+          num_rules = FisCount(rb, line, value, key, 1, 20000 * 12);
+        } else if (key == "AndMethod") {
+          and_method = FisString(rb, line, value);  // checked once the rules say whether they use it
+          and_line = line;
+        } else if (key == "OrMethod") {
+          FisString(rb, line, value);  // no rule may use OR
+        } else if (key == "ImpMethod" || key == "AggMethod") {
+          FisString(rb, line, value);  // a weighted average of constants uses neither
+        } else if (key == "DefuzzMethod") {
+          require("DefuzzMethod", "wtaver", "the weighted average of the rules' constants");
+        } else {
+          rb.Fail(line, "unknown key " + key + " in [System]");
+        }
+        break;
+      }
+      case Section::kInput:
+      case Section::kOutput: {
+        if (!FisKeyValue(l, &key, &value)) rb.Fail(line, "expected Key=Value");
+        if (key == "Name") {
+          var->name = FisString(rb, line, value);
+        } else if (key == "Range") {
+          const std::vector<double> r = FisNumbers(rb, line, value, "Range");
+          if (r.size() != 2 || !(r[0] <= r[1])) rb.Fail(line, "Range: expected [low high]");
+        } else if (key == "NumMFs") {
+          *var_mfs = FisCount(rb, line, value, key, 1, 20000);
+        } else if (key.rfind("MF", 0) == 0) {
+          if (*var_mfs < 0) rb.Fail(line, "expected NumMFs before the memberships");
+          const std::string expected = "MF" + std::to_string(var->terms.size() + 1);
+          if (key != expected) rb.Fail(line, "expected " + expected + ", got " + key);
+          if (static_cast<int>(var->terms.size()) >= *var_mfs) rb.Fail(line, "more memberships than NumMFs");
+          var->terms.push_back(FisTerm(rb, line, value, output));
+        } else {
+          rb.Fail(line, "unknown key " + key + " in [" + std::string(output ? "Output" : "Input") + "]");
+        }
+        break;
+      }
+      case Section::kRules: {
+        // i1 ... in, o1 ... om (weight) : connection
+        const size_t comma = l.find(','), open = l.find('('), close = l.find(')'), colon = l.find(':');
+        if (comma == std::string::npos || open == std::string::npos || close == std::string::npos ||
+            colon == std::string::npos || !(comma < open && open < close && close < colon)) {
+          rb.Fail(line, "expected a rule \"inputs, outputs (weight) : connection\"");
+        }
+        Rule r;
+        r.line = line;
+        auto indices = [&](const std::string& part, const std::vector<Variable>& vars, std::vector<int>* out) {
+          for (const std::string& w : Words(part)) {
+            double x;
+            if (!ParseNumber(w, &x) || x != std::floor(x)) rb.Fail(line, "expected membership numbers, got \"" + w + "\"");
+            if (x < 0) rb.Fail(line, "a negated membership (" + w + ") is not representable");
+            const size_t i = out->size();
+            if (i >= vars.size()) {
+              rb.Fail(line, "expected " + std::to_string(vars.size()) + " numbers before and after the comma, got more");
+            }
+            if (x > static_cast<double>(vars[i].terms.size())) rb.Fail(line, vars[i].name + " has no membership " + w);
+            out->push_back(static_cast<int>(x));
+          }
+          if (out->size() != vars.size()) {
+            rb.Fail(line, "expected " + std::to_string(vars.size()) + " numbers before and after the comma, got " + std::to_string(out->size()));
+          }
+        };
+        if (static_cast<int>(rb.inputs.size()) != num_inputs || static_cast<int>(rb.outputs.size()) != num_outputs) {
+          rb.Fail(line, "expected every [InputK] and [OutputK] section before the rules");
+        }
+        indices(l.substr(0, comma), rb.inputs, &r.antecedent);
+        indices(l.substr(comma + 1, open - comma - 1), rb.outputs, &r.consequent);
+        double weight, connection;
+        if (!ParseNumber(l.substr(open + 1, close - open - 1), &weight) || weight != 1.0) {
+          rb.Fail(line, "expected rule weight (1), got (" + l.substr(open + 1, close - open - 1) + ")");
+        }
+        if (!ParseNumber(l.substr(colon + 1), &connection) || connection != 1.0) {
+          rb.Fail(line, "expected connection 1 (AND); OR rules are not representable");
+        }
+        rb.rules.push_back(r);
+        break;
+      }
+    }
+  }
+  if (num_inputs < 0 || num_outputs < 0) rb.Fail(0, "expected [System] with NumInputs and NumOutputs");
+  if (static_cast<int>(rb.inputs.size()) != num_inputs || static_cast<int>(rb.outputs.size()) != num_outputs) {
+    rb.Fail(0, "NumInputs and NumOutputs say " + std::to_string(num_inputs) + " and " + std::to_string(num_outputs) +
+                   ", the file has " + std::to_string(rb.inputs.size()) + " and " + std::to_string(rb.outputs.size()));
+  }
+  for (size_t v = 0; v < rb.inputs.size() + rb.outputs.size(); ++v) {
+    const bool out = v >= rb.inputs.size();
+    const Variable& x = out ? rb.outputs[v - rb.inputs.size()] : rb.inputs[v];
+    const int want = out ? num_mfs_out[v - rb.inputs.size()] : num_mfs_in[v];
+    if (static_cast<int>(x.terms.size()) != want) {
+      rb.Fail(x.line, x.name + ": NumMFs says " + std::to_string(want) + ", the section has " + std::to_string(x.terms.size()));
+    }
+  }
+  for (const Rule& r : rb.rules) {
+    if (std::count_if(r.antecedent.begin(), r.antecedent.end(), [](int k) { return k != 0; }) > 1 && and_method != "prod") {
+      rb.Fail(and_line ? and_line : r.line, "AndMethod: expected 'prod' (rules are products of their memberships), got '" +
+                                                and_method + "'");
+    }
+  }
+  if (num_rules >= 0 && static_cast<int>(rb.rules.size()) != num_rules) {
+    rb.Fail(rb.rules_line, "NumRules says " + std::to_string(num_rules) + ", the file has " + std::to_string(rb.rules.size()));
+  }
+  return MakeSnapshot(rb);
+}
+
+FuzzySnapshot ParseFll(const std::string& text, const std::string& file) {
+  RuleBase rb;
+  rb.file = file;
+  const std::vector<std::string> lines = Lines(text);
+  enum class Section { kNone, kEngine, kInput, kOutput, kRules } section = Section::kNone;
+  Variable* var = nullptr;
+  std::string conjunction = "none";  // of the current rule block
+  int conjunction_line = 0;
+  std::vector<std::pair<int, std::string>> rule_lines, rule_conjunctions;
+  for (size_t li = 0; li < lines.size(); ++li) {
+    const int line = static_cast<int>(li) + 1;
+    const std::string l = Trim(lines[li]);
+    if (l.empty() || l[0] == '#') continue;
+    std::string key, value;
+    if (!FllKeyValue(l, &key, &value)) rb.Fail(line, "expected \"key: value\"");
+    if (key == "Engine") {
+      section = Section::kEngine;
+    } else if (key == "InputVariable" || key == "OutputVariable") {
+      if (!rule_lines.empty()) rb.Fail(line, "variables after the rules");
+      const bool out = key[0] == 'O';
+      auto& vars = out ? rb.outputs : rb.inputs;
+      if (value.empty() || value.find_first_of(" \t") != std::string::npos) rb.Fail(line, "expected a variable name");
+      if (FindByName(rb.inputs, value) >= 0 || FindByName(rb.outputs, value) >= 0) rb.Fail(line, "a second variable " + value);
+      vars.push_back(Variable{value, {}, line});
+      var = &vars.back();
+      section = out ? Section::kOutput : Section::kInput;
+    } else if (key == "RuleBlock") {
+      section = Section::kRules;
+      if (rb.rules_line == 0) rb.rules_line = line;
+      conjunction = "none";
+      conjunction_line = line;
+    } else if (section == Section::kNone) {
+      rb.Fail(line, "expected Engine, InputVariable, OutputVariable or RuleBlock, got " + key);
+    } else if (key == "description" || key == "enabled" || key == "range" || key == "lock-range" ||
+               key == "aggregation" || key == "default" || key == "lock-previous" || key == "lock-valid" ||
+               key == "defuzzifier" || key == "conjunction" || key == "disjunction" || key == "implication" ||
+               key == "activation" || key == "term" || key == "rule") {
+      const bool in_var = section == Section::kInput || section == Section::kOutput;
+      const bool out = section == Section::kOutput;
+      if (key == "description") {
+      } else if (key == "enabled") {
+        if (section == Section::kEngine || value != "true") {
+          rb.Fail(line, "expected \"enabled: true\" of a variable or rule block (a disabled part is not representable)");
+        }
+      } else if (key == "range") {
+        if (!in_var) rb.Fail(line, "range outside a variable");
+        const std::vector<std::string> w = Words(value);
+        double a, b;
+        if (w.size() != 2 || !ParseNumber(w[0], &a) || !ParseNumber(w[1], &b)) rb.Fail(line, "range: expected two numbers");
+      } else if (key == "lock-range" || key == "lock-valid") {
+        if (!in_var || value != "false") {
+          rb.Fail(line, key + ": expected false (values clipped to the range are not representable)");
+        }
+      } else if (key == "aggregation" || key == "default" || key == "lock-previous") {
+        // Not used by a weighted average of constants over firing rules.
+        if (!out) rb.Fail(line, key + " outside an output variable");
+      } else if (key == "defuzzifier") {
+        const std::vector<std::string> w = Words(value);
+        if (!out || w.empty() || w[0] != "WeightedAverage" || (w.size() == 2 && w[1] != "TakagiSugeno" && w[1] != "Automatic") ||
+            w.size() > 2) {
+          rb.Fail(line, "defuzzifier: expected WeightedAverage (TakagiSugeno), got " + value);
+        }
+      } else if (key == "conjunction") {
+        if (section != Section::kRules) rb.Fail(line, "conjunction outside a RuleBlock");
+        conjunction = value;
+        conjunction_line = line;
+        if (value != "AlgebraicProduct" && value != "none") {
+          rb.Fail(line, "conjunction: expected AlgebraicProduct (rules are products of their memberships), got " + value);
+        }
+      } else if (key == "disjunction" || key == "implication") {
+        if (section != Section::kRules) rb.Fail(line, key + " outside a RuleBlock");
+      } else if (key == "activation") {
+        if (section != Section::kRules) rb.Fail(line, "activation outside a RuleBlock");
+        if (value != "General") rb.Fail(line, "activation: expected General (every rule fires), got " + value);
+      } else if (key == "term") {
+        if (!in_var) rb.Fail(line, "term outside a variable");
+        const Term t = FllTerm(rb, line, value, out);
+        if (FindTerm(*var, t.name)) rb.Fail(line, "a second term " + t.name + " of " + var->name);
+        var->terms.push_back(t);
+      } else if (key == "rule") {
+        if (section != Section::kRules) rb.Fail(line, "rule outside a RuleBlock");
+        rule_lines.push_back({line, value});
+        rule_conjunctions.push_back({conjunction_line, conjunction});
+      }
+    } else {
+      rb.Fail(line, "unknown key " + key);
+    }
+  }
+  if (rb.inputs.empty()) rb.Fail(0, "no InputVariable");
+  for (size_t k = 0; k < rule_lines.size(); ++k) {
+    rb.rules.push_back(FllRule(rb, rule_lines[k].first, rule_lines[k].second));
+    const std::vector<int>& a = rb.rules.back().antecedent;
+    if (std::count_if(a.begin(), a.end(), [](int j) { return j != 0; }) > 1 && rule_conjunctions[k].second != "AlgebraicProduct") {
+      rb.Fail(rule_conjunctions[k].first, "conjunction: expected AlgebraicProduct for the rules with \"and\" (line " +
+                                              std::to_string(rule_lines[k].first) + "), got " + rule_conjunctions[k].second);
+    }
+  }
+  return MakeSnapshot(rb);
+}
+
+FuzzyFileFormat FuzzyFileFormatOf(const std::string& flag, const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".fis") return FuzzyFileFormat::kFis;
+  if (ext == ".fll") return FuzzyFileFormat::kFll;
+  throw ConfigError(flag + ": expected a .fis or .fll file, got " + (path.empty() ? "nothing" : "\"" + path + "\""));
+}
+
+FuzzySnapshot ReadFuzzyFile(const std::string& flag, const std::string& path) {
+  const FuzzyFileFormat format = FuzzyFileFormatOf(flag, path);
+  const std::string text = ReadTextFile(path, "fuzzy system file", kMaxFuzzyFileBytes);
+  return format == FuzzyFileFormat::kFis ? ParseFis(text, path) : ParseFll(text, path);
+}
+
+FuzzyEvaluator::FuzzyEvaluator(const FuzzySnapshot& s)
+    : system_(s.fuzzy, s.inputs), W_(s.num_rules(), s.inputs), phi_(s.num_rules()) {
+  for (int k = 0; k < s.num_rules(); ++k) {
+    for (int i = 0; i < s.inputs; ++i) W_(k, i) = s.W[k][i];
+  }
+}
+
+void FuzzyEvaluator::Evaluate(const double* s, double* u) const { system_.CalcOutputs(s, W_, phi_.data(), u); }
+
+void ApplyFuzzyImport(const std::string& base_file, const std::string& at, const nlohmann::json& given,
+                      int num_joints, FuzzyOptions* fuzzy) {
+  if (fuzzy->import.empty()) return;
+  for (const char* key : {"membership", "structure", "count", "range", "centers", "widths", "initial_weights"}) {
+    if (given.is_object() && given.contains(key)) {
+      throw ConfigError(base_file, FieldError::JoinPath(at, key), "given beside `import`, which sets it");
+    }
+  }
+  std::filesystem::path path(fuzzy->import);
+  if (path.is_relative()) path = std::filesystem::path(base_file).parent_path() / path;
+  FuzzySnapshot s;
+  try {
+    s = ReadFuzzyFile(FieldError::JoinPath(at, "import"), path.string());
+  } catch (const ConfigError& e) {
+    throw ConfigError(base_file, FieldError::JoinPath(at, "import"), e.what());
+  }
+  if (s.inputs != num_joints) {
+    throw ConfigError(base_file, FieldError::JoinPath(at, "import"),
+                      path.string() + " has " + std::to_string(s.inputs) + " inputs, the robot " +
+                          std::to_string(num_joints) + " joints");
+  }
+  FuzzyOptions f = s.fuzzy;
+  f.inputs = fuzzy->inputs;
+  f.initial_weights = s.W;
+  f.import.clear();
+  *fuzzy = f;
+}
+
+}  // namespace fassmc
