@@ -56,114 +56,179 @@ struct RuleBase {
 
 std::string Text(double x) { return FormatExact(x); }
 
-// The rule base as the project's fuzzy system (ConfigError naming the line otherwise).
-FuzzySnapshot MakeSnapshot(const RuleBase& rb) {
+// How many inputs a rule's antecedent names (its nonzero entries).
+int InputsInRule(const std::vector<int>& antecedent) {
+  return static_cast<int>(std::count_if(antecedent.begin(), antecedent.end(), [](int k) { return k != 0; }));
+}
+
+// Rule k's membership of every input (grid), from 1.
+std::vector<int> GridIndices(int k, int n, int m) {
+  std::vector<int> idx(n);
+  for (int i = n - 1; i >= 0; --i) {
+    idx[i] = k % m + 1;
+    k /= m;
+  }
+  return idx;
+}
+
+// The number of inputs, 1 to 12, with one output per input.
+int CheckVariableCounts(const RuleBase& rb) {
   const int n = static_cast<int>(rb.inputs.size());
   if (n < 1 || n > 12) rb.Fail(0, "expected 1 to 12 inputs, got " + std::to_string(n));
   if (static_cast<int>(rb.outputs.size()) != n) {
     rb.Fail(0, "expected one output per input (" + std::to_string(n) + "), got " + std::to_string(rb.outputs.size()) +
                    " (the outputs are the joints' torques, the inputs their sliding variables)");
   }
-  FuzzySnapshot s;
-  s.inputs = n;
+  return n;
+}
+
+// The shape membership j of m must have, and in *what how a message says it:
+// Gaussians throughout, or triangles between a left and a right shoulder.
+TermShape ExpectedShape(bool gaussian, int j, int m, const char** what) {
+  if (gaussian) {
+    *what = "a Gaussian, as the first input's first membership";
+    return TermShape::kGaussian;
+  }
+  *what = j == 0       ? "a left shoulder (1 below its centre, then linear down to 0)"
+          : j == m - 1 ? "a right shoulder (linear up to 1 at its centre, 1 above)"
+                       : "a symmetric triangle (triangular memberships have shoulders at both ends)";
+  return j == 0 ? TermShape::kLeftShoulder : j == m - 1 ? TermShape::kRightShoulder : TermShape::kTriangle;
+}
+
+// Input v's m memberships, each of the expected shape, with a finite centre,
+// a positive width and centres increasing, appended to s's centres and widths.
+void AddInputMemberships(const RuleBase& rb, const Variable& v, FuzzySnapshot* s) {
+  const int m = s->fuzzy.count;
+  const bool gaussian = s->fuzzy.membership == MembershipType::kGaussian;
+  if (static_cast<int>(v.terms.size()) != m) {
+    rb.Fail(v.line, "input " + v.name + " has " + std::to_string(v.terms.size()) + " memberships, input " +
+                        rb.inputs[0].name + " " + std::to_string(m) + " (every input has as many)");
+  }
+  std::vector<double> c, w;
+  for (int j = 0; j < m; ++j) {
+    const Term& t = v.terms[j];
+    const char* what = nullptr;
+    if (t.shape != ExpectedShape(gaussian, j, m, &what)) rb.Fail(t.line, std::string("membership ") + t.name + ": expected " + what);
+    if (!(t.width > 0) || !std::isfinite(t.width) || !std::isfinite(t.center)) {
+      rb.Fail(t.line, "membership " + t.name + ": expected a finite centre and a positive width");
+    }
+    if (j > 0 && !(t.center > c.back())) {
+      rb.Fail(t.line, "membership " + t.name + ": expected centres increasing in the order of the memberships");
+    }
+    c.push_back(t.center);
+    w.push_back(t.width);
+  }
+  s->fuzzy.centers.push_back(c);
+  s->fuzzy.widths.push_back(w);
+}
+
+// The memberships of every input: 2 to 15, as many and of the same kind as
+// the first input's (its first membership says Gaussian or triangular).
+void ReadMemberships(const RuleBase& rb, FuzzySnapshot* s) {
   const int m = static_cast<int>(rb.inputs[0].terms.size());
   if (m < 2 || m > 15) rb.Fail(rb.inputs[0].line, "expected 2 to 15 memberships per input, got " + std::to_string(m));
   const bool gaussian = rb.inputs[0].terms[0].shape == TermShape::kGaussian;
-  s.fuzzy.membership = gaussian ? MembershipType::kGaussian : MembershipType::kTriangular;
-  s.fuzzy.count = m;
-  for (const Variable& v : rb.inputs) {
-    if (static_cast<int>(v.terms.size()) != m) {
-      rb.Fail(v.line, "input " + v.name + " has " + std::to_string(v.terms.size()) + " memberships, input " +
-                          rb.inputs[0].name + " " + std::to_string(m) + " (every input has as many)");
-    }
-    std::vector<double> c, w;
-    for (int j = 0; j < m; ++j) {
-      const Term& t = v.terms[j];
-      TermShape expected = TermShape::kGaussian;
-      const char* what = "a Gaussian, as the first input's first membership";
-      if (!gaussian) {
-        expected = j == 0 ? TermShape::kLeftShoulder : j == m - 1 ? TermShape::kRightShoulder : TermShape::kTriangle;
-        what = j == 0       ? "a left shoulder (1 below its centre, then linear down to 0)"
-               : j == m - 1 ? "a right shoulder (linear up to 1 at its centre, 1 above)"
-                            : "a symmetric triangle (triangular memberships have shoulders at both ends)";
-      }
-      if (t.shape != expected) rb.Fail(t.line, std::string("membership ") + t.name + ": expected " + what);
-      if (!(t.width > 0) || !std::isfinite(t.width) || !std::isfinite(t.center)) {
-        rb.Fail(t.line, "membership " + t.name + ": expected a finite centre and a positive width");
-      }
-      if (j > 0 && !(t.center > c.back())) {
-        rb.Fail(t.line, "membership " + t.name + ": expected centres increasing in the order of the memberships");
-      }
-      c.push_back(t.center);
-      w.push_back(t.width);
-    }
-    s.fuzzy.centers.push_back(c);
-    s.fuzzy.widths.push_back(w);
-  }
+  s->fuzzy.membership = gaussian ? MembershipType::kGaussian : MembershipType::kTriangular;
+  s->fuzzy.count = m;
+  for (const Variable& v : rb.inputs) AddInputMemberships(rb, v, s);
+}
+
+// Every output term a constant (Takagi-Sugeno of order 0).
+void CheckConstantOutputs(const RuleBase& rb) {
   for (const Variable& v : rb.outputs) {
     for (const Term& t : v.terms) {
       if (t.shape != TermShape::kConstant) rb.Fail(t.line, "output term " + t.name + ": expected a constant");
     }
   }
-  // The structure from the rules: every input in each (grid), or one (per joint).
+}
+
+// The structure from the first rule: every input in it (grid, at most 20000
+// rules), or one (per joint).
+void ReadStructure(const RuleBase& rb, FuzzySnapshot* s) {
   if (rb.rules.empty()) rb.Fail(rb.rules_line, "no rules");
-  auto used = [](const std::vector<int>& v) { return static_cast<int>(std::count_if(v.begin(), v.end(), [](int k) { return k != 0; })); };
-  const bool grid = n == 1 || used(rb.rules[0].antecedent) != 1;
-  s.fuzzy.structure = grid ? FuzzyStructure::kGrid : FuzzyStructure::kPerJoint;
+  const int n = s->inputs, m = s->fuzzy.count;
+  const bool grid = n == 1 || InputsInRule(rb.rules[0].antecedent) != 1;
+  s->fuzzy.structure = grid ? FuzzyStructure::kGrid : FuzzyStructure::kPerJoint;
   if (grid && std::pow(double(m), n) > 20000) rb.Fail(rb.inputs[0].line, "a grid of more than 20000 rules");
-  const int rules = s.fuzzy.NumRules(n);
-  s.W.assign(rules, std::vector<double>(n, 0.0));
+}
+
+// W(k, o) from rule r's consequent for output o; seen(k, o), the line that
+// set it, makes a second rule of the same antecedent an error.
+void SetWeight(const RuleBase& rb, const Rule& r, int k, int o, FuzzySnapshot* s, std::vector<std::vector<int>>* seen) {
+  if (r.consequent[o] == 0) rb.Fail(r.line, "the rule gives no value to output " + rb.outputs[o].name);
+  if ((*seen)[k][o]) rb.Fail(r.line, "the same antecedent as the rule of line " + std::to_string((*seen)[k][o]));
+  s->W[k][o] = rb.outputs[o].terms[r.consequent[o] - 1].value;
+  (*seen)[k][o] = r.line;
+}
+
+// A grid rule: every input in it, a value for every output, in the row of
+// its combination of memberships.
+void SetGridRule(const RuleBase& rb, const Rule& r, FuzzySnapshot* s, std::vector<std::vector<int>>* seen) {
+  const int n = s->inputs, m = s->fuzzy.count;
+  if (InputsInRule(r.antecedent) != n) {
+    rb.Fail(r.line, "expected every input in the rule, as in the first rule (a grid of " + std::to_string(s->num_rules()) +
+                        " rules)");
+  }
+  int k = 0;
+  for (int i = 0; i < n; ++i) k = k * m + (r.antecedent[i] - 1);
+  for (int o = 0; o < n; ++o) SetWeight(rb, r, k, o, s, seen);
+}
+
+// A per-joint rule: one input i in it, a value for output i only, in the row
+// of input i's membership.
+void SetPerJointRule(const RuleBase& rb, const Rule& r, FuzzySnapshot* s, std::vector<std::vector<int>>* seen) {
+  const int n = s->inputs;
+  if (InputsInRule(r.antecedent) != 1) rb.Fail(r.line, "expected one input in the rule, as in the first rule (one system per joint)");
+  int i = 0;
+  while (r.antecedent[i] == 0) ++i;
+  for (int o = 0; o < n; ++o) {
+    if (o != i && r.consequent[o] != 0) {
+      rb.Fail(r.line, "a per-joint rule on input " + rb.inputs[i].name + " gives a value to output " +
+                          rb.outputs[o].name + " (only to output " + rb.outputs[i].name + ")");
+    }
+  }
+  SetWeight(rb, r, r.antecedent[i] - 1, i, s, seen);
+}
+
+// The words of the combination that rule k of output o stands for:
+// "s1 is m1 and s2 is m3" (grid), "s2 is m3" (per joint).
+std::string RuleCombination(const RuleBase& rb, const FuzzySnapshot& s, int k, int o) {
+  if (s.fuzzy.structure != FuzzyStructure::kGrid) return rb.inputs[o].name + " is " + rb.inputs[o].terms[k].name;
+  const std::vector<int> idx = GridIndices(k, s.inputs, s.fuzzy.count);
+  std::string which;
+  for (int i = 0; i < s.inputs; ++i) which += (i ? " and " : "") + rb.inputs[i].name + " is " + rb.inputs[i].terms[idx[i] - 1].name;
+  return which;
+}
+
+// W from the rules, each checked against the structure; every entry must be
+// set by one rule.
+void ReadWeights(const RuleBase& rb, FuzzySnapshot* s) {
+  const int n = s->inputs, rules = s->num_rules();
+  const bool grid = s->fuzzy.structure == FuzzyStructure::kGrid;
+  s->W.assign(rules, std::vector<double>(n, 0.0));
   std::vector<std::vector<int>> seen(rules, std::vector<int>(n, 0));  // the line that set W(k, i)
   for (const Rule& r : rb.rules) {
-    const int a = used(r.antecedent);
-    if (grid && a != n) {
-      rb.Fail(r.line, "expected every input in the rule, as in the first rule (a grid of " + std::to_string(rules) +
-                          " rules)");
-    }
-    if (!grid && a != 1) rb.Fail(r.line, "expected one input in the rule, as in the first rule (one system per joint)");
     if (grid) {
-      int k = 0;
-      for (int i = 0; i < n; ++i) k = k * m + (r.antecedent[i] - 1);
-      for (int o = 0; o < n; ++o) {
-        if (r.consequent[o] == 0) rb.Fail(r.line, "the rule gives no value to output " + rb.outputs[o].name);
-        if (seen[k][o]) rb.Fail(r.line, "the same antecedent as the rule of line " + std::to_string(seen[k][o]));
-        s.W[k][o] = rb.outputs[o].terms[r.consequent[o] - 1].value;
-        seen[k][o] = r.line;
-      }
+      SetGridRule(rb, r, s, &seen);
     } else {
-      int i = 0;
-      while (r.antecedent[i] == 0) ++i;
-      const int j = r.antecedent[i] - 1;
-      for (int o = 0; o < n; ++o) {
-        if (o != i && r.consequent[o] != 0) {
-          rb.Fail(r.line, "a per-joint rule on input " + rb.inputs[i].name + " gives a value to output " +
-                              rb.outputs[o].name + " (only to output " + rb.outputs[i].name + ")");
-        }
-      }
-      if (r.consequent[i] == 0) rb.Fail(r.line, "the rule gives no value to output " + rb.outputs[i].name);
-      if (seen[j][i]) rb.Fail(r.line, "the same antecedent as the rule of line " + std::to_string(seen[j][i]));
-      s.W[j][i] = rb.outputs[i].terms[r.consequent[i] - 1].value;
-      seen[j][i] = r.line;
+      SetPerJointRule(rb, r, s, &seen);
     }
   }
   for (int k = 0; k < rules; ++k) {
     for (int o = 0; o < n; ++o) {
-      if (seen[k][o]) continue;
-      std::string which;
-      if (grid) {
-        int rest = k;
-        std::vector<int> idx(n);
-        for (int i = n - 1; i >= 0; --i) {
-          idx[i] = rest % m;
-          rest /= m;
-        }
-        for (int i = 0; i < n; ++i) which += (i ? " and " : "") + rb.inputs[i].name + " is " + rb.inputs[i].terms[idx[i]].name;
-      } else {
-        which = rb.inputs[o].name + " is " + rb.inputs[o].terms[k].name;
-      }
-      rb.Fail(rb.rules_line, "no rule for \"" + which + "\" (every combination needs one)");
+      if (!seen[k][o]) rb.Fail(rb.rules_line, "no rule for \"" + RuleCombination(rb, *s, k, o) + "\" (every combination needs one)");
     }
   }
+}
+
+// The rule base as the project's fuzzy system (ConfigError naming the line otherwise).
+FuzzySnapshot MakeSnapshot(const RuleBase& rb) {
+  FuzzySnapshot s;
+  s.inputs = CheckVariableCounts(rb);
+  ReadMemberships(rb, &s);
+  CheckConstantOutputs(rb);
+  ReadStructure(rb, &s);
+  ReadWeights(rb, &s);
   CheckedAt(rb.file, "", [&] { s.Resolve(); });
   return s;
 }
@@ -187,16 +252,6 @@ std::pair<double, double> OutputRange(const FuzzySnapshot& s, int o) {
     hi += 1.0;
   }
   return {lo, hi};
-}
-
-// Rule k's membership of every input (grid), from 1.
-std::vector<int> GridIndices(int k, int n, int m) {
-  std::vector<int> idx(n);
-  for (int i = n - 1; i >= 0; --i) {
-    idx[i] = k % m + 1;
-    k /= m;
-  }
-  return idx;
 }
 
 // ---------------------------------------------------------------------------
@@ -774,7 +829,7 @@ FuzzySnapshot ParseFis(const std::string& text, const std::string& file) {
     }
   }
   for (const Rule& r : rb.rules) {
-    if (std::count_if(r.antecedent.begin(), r.antecedent.end(), [](int k) { return k != 0; }) > 1 && and_method != "prod") {
+    if (InputsInRule(r.antecedent) > 1 && and_method != "prod") {
       rb.Fail(and_line ? and_line : r.line, "AndMethod: expected 'prod' (rules are products of their memberships), got '" +
                                                 and_method + "'");
     }
@@ -877,7 +932,7 @@ FuzzySnapshot ParseFll(const std::string& text, const std::string& file) {
   for (size_t k = 0; k < rule_lines.size(); ++k) {
     rb.rules.push_back(FllRule(rb, rule_lines[k].first, rule_lines[k].second));
     const std::vector<int>& a = rb.rules.back().antecedent;
-    if (std::count_if(a.begin(), a.end(), [](int j) { return j != 0; }) > 1 && rule_conjunctions[k].second != "AlgebraicProduct") {
+    if (InputsInRule(a) > 1 && rule_conjunctions[k].second != "AlgebraicProduct") {
       rb.Fail(rule_conjunctions[k].first, "conjunction: expected AlgebraicProduct for the rules with \"and\" (line " +
                                               std::to_string(rule_lines[k].first) + "), got " + rule_conjunctions[k].second);
     }
