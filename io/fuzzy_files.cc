@@ -265,6 +265,18 @@ std::vector<std::string> Lines(const std::string& text) {
   return lines;
 }
 
+// Calls f(line, l) for every line l of `text` (trimmed, numbered from 1) that
+// is neither blank nor a comment, one that begins with a character of `comments`.
+template <class F>
+void ForEachLine(const std::string& text, const std::string& comments, F&& f) {
+  const std::vector<std::string> lines = Lines(text);
+  for (size_t li = 0; li < lines.size(); ++li) {
+    const std::string l = Trim(lines[li]);
+    if (l.empty() || comments.find(l[0]) != std::string::npos) continue;
+    f(static_cast<int>(li) + 1, l);
+  }
+}
+
 // A number as the formats write it (also Inf, -Inf); false otherwise.
 bool ParseNumber(std::string t, double* x) {
   t = Trim(t);
@@ -439,6 +451,215 @@ Term FisTerm(const RuleBase& rb, int line, const std::string& value, bool output
       {"rampmf", 2, RampShoulder}};
   return MakeTerm(rb, line, name, type, FisNumbers(rb, line, value.substr(comma + 2), "the parameters of " + name),
                   output, false, kinds, "constant");
+}
+
+// What a .fis parse carries from line to line: the rule base so far, the
+// section it is in, the counts [System] declares, and the AndMethod (checked
+// once the rules say whether they use it).
+struct FisParse {
+  RuleBase rb;
+  enum class Section { kNone, kSystem, kInput, kOutput, kRules } section = Section::kNone;
+  int num_inputs = -1, num_outputs = -1, num_rules = -1;
+  std::vector<int> num_mfs_in, num_mfs_out;
+  Variable* var = nullptr;  // the [InputK] or [OutputK] being read
+  int* var_mfs = nullptr;   // its NumMFs, -1 until given
+  bool output = false;      // whether it is an output
+  std::map<std::string, int> system_seen;  // the [System] keys, with their lines
+  std::string and_method = "min";          // MATLAB's default
+  int and_line = 0;
+};
+
+// [InputK] or [OutputK]: the next variable of its kind, once [System] has
+// said how many there are.
+void BeginFisVariable(FisParse* p, int line, const std::string& name) {
+  RuleBase& rb = p->rb;
+  p->output = name[0] == 'O';
+  const bool output = p->output;
+  if (p->num_inputs < 0) rb.Fail(line, "expected [System] with NumInputs and NumOutputs first");
+  auto& vars = output ? rb.outputs : rb.inputs;
+  const int expected = static_cast<int>(vars.size()) + 1;
+  if (name != std::string(output ? "Output" : "Input") + std::to_string(expected)) {
+    rb.Fail(line, "expected [" + std::string(output ? "Output" : "Input") + std::to_string(expected) + "], got [" + name + "]");
+  }
+  if (expected > (output ? p->num_outputs : p->num_inputs)) rb.Fail(line, "more sections than NumInputs or NumOutputs say");
+  vars.push_back(Variable{});
+  p->var = &vars.back();
+  p->var->line = line;
+  p->var->name = name;
+  (output ? p->num_mfs_out : p->num_mfs_in).push_back(-1);
+  p->var_mfs = &(output ? p->num_mfs_out : p->num_mfs_in).back();
+  p->section = output ? FisParse::Section::kOutput : FisParse::Section::kInput;
+}
+
+// A section header [name]: System, InputK, OutputK or Rules.
+void BeginFisSection(FisParse* p, int line, const std::string& name) {
+  if (name == "System") {
+    p->section = FisParse::Section::kSystem;
+  } else if (name == "Rules") {
+    p->section = FisParse::Section::kRules;
+    p->rb.rules_line = line;
+  } else if (name.rfind("Input", 0) == 0 || name.rfind("Output", 0) == 0) {
+    BeginFisVariable(p, line, name);
+  } else {
+    p->rb.Fail(line, "unknown section [" + name + "] (expected System, InputK, OutputK or Rules)");
+  }
+}
+
+// A quoted value that must be `expected` ('sugeno', 'wtaver'); `why` says
+// what else would mean.
+void RequireFisString(const RuleBase& rb, int line, const std::string& value, const char* what,
+                      const std::string& expected, const std::string& why) {
+  const std::string v = FisString(rb, line, value);
+  if (v != expected) rb.Fail(line, std::string(what) + ": expected '" + expected + "' (" + why + "), got '" + v + "'");
+}
+
+// A Key=Value line of [System], each key at most once.
+void ReadFisSystemLine(FisParse* p, int line, const std::string& l) {
+  const RuleBase& rb = p->rb;
+  std::string key, value;
+  if (!FisKeyValue(l, &key, &value)) rb.Fail(line, "expected Key=Value");
+  if (p->system_seen.count(key)) rb.Fail(line, key + " given twice (first on line " + std::to_string(p->system_seen[key]) + ")");
+  p->system_seen[key] = line;
+  if (key == "Name") {
+    FisString(rb, line, value);
+  } else if (key == "Version") {
+  } else if (key == "Type") {
+    RequireFisString(rb, line, value, "Type", "sugeno", "a Takagi-Sugeno system; Mamdani outputs are not representable");
+  } else if (key == "NumInputs") {
+    p->num_inputs = FisCount(rb, line, value, key, 1, 12);
+  } else if (key == "NumOutputs") {
+    p->num_outputs = FisCount(rb, line, value, key, 1, 12);
+  } else if (key == "NumRules") {
+    p->num_rules = FisCount(rb, line, value, key, 1, 20000 * 12);
+  } else if (key == "AndMethod") {
+    p->and_method = FisString(rb, line, value);  // checked once the rules say whether they use it
+    p->and_line = line;
+  } else if (key == "OrMethod") {
+    FisString(rb, line, value);  // no rule may use OR
+  } else if (key == "ImpMethod" || key == "AggMethod") {
+    FisString(rb, line, value);  // a weighted average of constants uses neither
+  } else if (key == "DefuzzMethod") {
+    RequireFisString(rb, line, value, "DefuzzMethod", "wtaver", "the weighted average of the rules' constants");
+  } else {
+    rb.Fail(line, "unknown key " + key + " in [System]");
+  }
+}
+
+// A Key=Value line of [InputK] or [OutputK]: its name, range, NumMFs and
+// memberships MF1, MF2, ... in order.
+void ReadFisVariableLine(FisParse* p, int line, const std::string& l) {
+  const RuleBase& rb = p->rb;
+  Variable* var = p->var;
+  std::string key, value;
+  if (!FisKeyValue(l, &key, &value)) rb.Fail(line, "expected Key=Value");
+  if (key == "Name") {
+    var->name = FisString(rb, line, value);
+  } else if (key == "Range") {
+    const std::vector<double> r = FisNumbers(rb, line, value, "Range");
+    if (r.size() != 2 || !(r[0] <= r[1])) rb.Fail(line, "Range: expected [low high]");
+  } else if (key == "NumMFs") {
+    *p->var_mfs = FisCount(rb, line, value, key, 1, 20000);
+  } else if (key.rfind("MF", 0) == 0) {
+    if (*p->var_mfs < 0) rb.Fail(line, "expected NumMFs before the memberships");
+    const std::string expected = "MF" + std::to_string(var->terms.size() + 1);
+    if (key != expected) rb.Fail(line, "expected " + expected + ", got " + key);
+    if (static_cast<int>(var->terms.size()) >= *p->var_mfs) rb.Fail(line, "more memberships than NumMFs");
+    var->terms.push_back(FisTerm(rb, line, value, p->output));
+  } else {
+    rb.Fail(line, "unknown key " + key + " in [" + std::string(p->output ? "Output" : "Input") + "]");
+  }
+}
+
+// One side of a rule line: a membership number from 1 (0 none) for each of
+// `vars`, appended to *out.
+void ReadFisRuleIndices(const RuleBase& rb, int line, const std::string& part, const std::vector<Variable>& vars,
+                        std::vector<int>* out) {
+  for (const std::string& w : Words(part)) {
+    double x;
+    if (!ParseNumber(w, &x) || x != std::floor(x)) rb.Fail(line, "expected membership numbers, got \"" + w + "\"");
+    if (x < 0) rb.Fail(line, "a negated membership (" + w + ") is not representable");
+    const size_t i = out->size();
+    if (i >= vars.size()) {
+      rb.Fail(line, "expected " + std::to_string(vars.size()) + " numbers before and after the comma, got more");
+    }
+    if (x > static_cast<double>(vars[i].terms.size())) rb.Fail(line, vars[i].name + " has no membership " + w);
+    out->push_back(static_cast<int>(x));
+  }
+  if (out->size() != vars.size()) {
+    rb.Fail(line, "expected " + std::to_string(vars.size()) + " numbers before and after the comma, got " + std::to_string(out->size()));
+  }
+}
+
+// A line of [Rules], "i1 ... in, o1 ... om (weight) : connection", after
+// every variable's section; weight and connection (AND) must be 1.
+Rule ReadFisRule(const FisParse& p, int line, const std::string& l) {
+  const RuleBase& rb = p.rb;
+  const size_t comma = l.find(','), open = l.find('('), close = l.find(')'), colon = l.find(':');
+  if (comma == std::string::npos || open == std::string::npos || close == std::string::npos ||
+      colon == std::string::npos || !(comma < open && open < close && close < colon)) {
+    rb.Fail(line, "expected a rule \"inputs, outputs (weight) : connection\"");
+  }
+  Rule r;
+  r.line = line;
+  if (static_cast<int>(rb.inputs.size()) != p.num_inputs || static_cast<int>(rb.outputs.size()) != p.num_outputs) {
+    rb.Fail(line, "expected every [InputK] and [OutputK] section before the rules");
+  }
+  ReadFisRuleIndices(rb, line, l.substr(0, comma), rb.inputs, &r.antecedent);
+  ReadFisRuleIndices(rb, line, l.substr(comma + 1, open - comma - 1), rb.outputs, &r.consequent);
+  double weight, connection;
+  if (!ParseNumber(l.substr(open + 1, close - open - 1), &weight) || weight != 1.0) {
+    rb.Fail(line, "expected rule weight (1), got (" + l.substr(open + 1, close - open - 1) + ")");
+  }
+  if (!ParseNumber(l.substr(colon + 1), &connection) || connection != 1.0) {
+    rb.Fail(line, "expected connection 1 (AND); OR rules are not representable");
+  }
+  return r;
+}
+
+// A line that is not a section header, read by the section it is in.
+void ReadFisLine(FisParse* p, int line, const std::string& l) {
+  switch (p->section) {
+    case FisParse::Section::kNone:
+      p->rb.Fail(line, "expected [System] first");
+    case FisParse::Section::kSystem:
+      ReadFisSystemLine(p, line, l);
+      break;
+    case FisParse::Section::kInput:
+    case FisParse::Section::kOutput:
+      ReadFisVariableLine(p, line, l);
+      break;
+    case FisParse::Section::kRules:
+      p->rb.rules.push_back(ReadFisRule(*p, line, l));
+      break;
+  }
+}
+
+// After the last line: the sections, memberships and rules the counts of
+// [System] and of each variable declare, and the AndMethod the rules need.
+void CheckFisCounts(const FisParse& p) {
+  const RuleBase& rb = p.rb;
+  if (p.num_inputs < 0 || p.num_outputs < 0) rb.Fail(0, "expected [System] with NumInputs and NumOutputs");
+  if (static_cast<int>(rb.inputs.size()) != p.num_inputs || static_cast<int>(rb.outputs.size()) != p.num_outputs) {
+    rb.Fail(0, "NumInputs and NumOutputs say " + std::to_string(p.num_inputs) + " and " + std::to_string(p.num_outputs) +
+                   ", the file has " + std::to_string(rb.inputs.size()) + " and " + std::to_string(rb.outputs.size()));
+  }
+  for (size_t v = 0; v < rb.inputs.size() + rb.outputs.size(); ++v) {
+    const bool out = v >= rb.inputs.size();
+    const Variable& x = out ? rb.outputs[v - rb.inputs.size()] : rb.inputs[v];
+    const int want = out ? p.num_mfs_out[v - rb.inputs.size()] : p.num_mfs_in[v];
+    if (static_cast<int>(x.terms.size()) != want) {
+      rb.Fail(x.line, x.name + ": NumMFs says " + std::to_string(want) + ", the section has " + std::to_string(x.terms.size()));
+    }
+  }
+  for (const Rule& r : rb.rules) {
+    if (InputsInRule(r.antecedent) > 1 && p.and_method != "prod") {
+      rb.Fail(p.and_line ? p.and_line : r.line, "AndMethod: expected 'prod' (rules are products of their memberships), got '" +
+                                                    p.and_method + "'");
+    }
+  }
+  if (p.num_rules >= 0 && static_cast<int>(rb.rules.size()) != p.num_rules) {
+    rb.Fail(rb.rules_line, "NumRules says " + std::to_string(p.num_rules) + ", the file has " + std::to_string(rb.rules.size()));
+  }
 }
 
 // ---------------------------------------------------------------------------
@@ -671,173 +892,17 @@ std::string FllText(const FuzzySnapshot& s) {
 }
 
 FuzzySnapshot ParseFis(const std::string& text, const std::string& file) {
-  RuleBase rb;
-  rb.file = file;
-  const std::vector<std::string> lines = Lines(text);
-  enum class Section { kNone, kSystem, kInput, kOutput, kRules } section = Section::kNone;
-  int num_inputs = -1, num_outputs = -1, num_rules = -1;
-  std::vector<int> num_mfs_in, num_mfs_out;
-  Variable* var = nullptr;
-  int* var_mfs = nullptr;
-  bool output = false;
-  std::map<std::string, int> system_seen;
-  std::string and_method = "min";  // MATLAB's default
-  int and_line = 0;
-  for (size_t li = 0; li < lines.size(); ++li) {
-    const int line = static_cast<int>(li) + 1;
-    const std::string l = Trim(lines[li]);
-    if (l.empty() || l[0] == '%' || l[0] == '#') continue;
+  FisParse p;
+  p.rb.file = file;
+  ForEachLine(text, "%#", [&](int line, const std::string& l) {
     if (l.front() == '[' && l.back() == ']' && l.find('=') == std::string::npos) {
-      const std::string name = l.substr(1, l.size() - 2);
-      if (name == "System") {
-        section = Section::kSystem;
-      } else if (name == "Rules") {
-        section = Section::kRules;
-        rb.rules_line = line;
-      } else if (name.rfind("Input", 0) == 0 || name.rfind("Output", 0) == 0) {
-        output = name[0] == 'O';
-        if (num_inputs < 0) rb.Fail(line, "expected [System] with NumInputs and NumOutputs first");
-        auto& vars = output ? rb.outputs : rb.inputs;
-        const int expected = static_cast<int>(vars.size()) + 1;
-        if (name != std::string(output ? "Output" : "Input") + std::to_string(expected)) {
-          rb.Fail(line, "expected [" + std::string(output ? "Output" : "Input") + std::to_string(expected) + "], got [" + name + "]");
-        }
-        if (expected > (output ? num_outputs : num_inputs)) rb.Fail(line, "more sections than NumInputs or NumOutputs say");
-        vars.push_back(Variable{});
-        var = &vars.back();
-        var->line = line;
-        var->name = name;
-        (output ? num_mfs_out : num_mfs_in).push_back(-1);
-        var_mfs = &(output ? num_mfs_out : num_mfs_in).back();
-        section = output ? Section::kOutput : Section::kInput;
-      } else {
-        rb.Fail(line, "unknown section [" + name + "] (expected System, InputK, OutputK or Rules)");
-      }
-      continue;
+      BeginFisSection(&p, line, l.substr(1, l.size() - 2));
+    } else {
+      ReadFisLine(&p, line, l);
     }
-    std::string key, value;
-    switch (section) {
-      case Section::kNone:
-        rb.Fail(line, "expected [System] first");
-      case Section::kSystem: {
-        if (!FisKeyValue(l, &key, &value)) rb.Fail(line, "expected Key=Value");
-        if (system_seen.count(key)) rb.Fail(line, key + " given twice (first on line " + std::to_string(system_seen[key]) + ")");
-        system_seen[key] = line;
-        auto require = [&](const char* what, const std::string& expected, const std::string& why) {
-          const std::string v = FisString(rb, line, value);
-          if (v != expected) rb.Fail(line, std::string(what) + ": expected '" + expected + "' (" + why + "), got '" + v + "'");
-        };
-        if (key == "Name") {
-          FisString(rb, line, value);
-        } else if (key == "Version") {
-        } else if (key == "Type") {
-          require("Type", "sugeno", "a Takagi-Sugeno system; Mamdani outputs are not representable");
-        } else if (key == "NumInputs") {
-          num_inputs = FisCount(rb, line, value, key, 1, 12);
-        } else if (key == "NumOutputs") {
-          num_outputs = FisCount(rb, line, value, key, 1, 12);
-        } else if (key == "NumRules") {
-          num_rules = FisCount(rb, line, value, key, 1, 20000 * 12);
-        } else if (key == "AndMethod") {
-          and_method = FisString(rb, line, value);  // checked once the rules say whether they use it
-          and_line = line;
-        } else if (key == "OrMethod") {
-          FisString(rb, line, value);  // no rule may use OR
-        } else if (key == "ImpMethod" || key == "AggMethod") {
-          FisString(rb, line, value);  // a weighted average of constants uses neither
-        } else if (key == "DefuzzMethod") {
-          require("DefuzzMethod", "wtaver", "the weighted average of the rules' constants");
-        } else {
-          rb.Fail(line, "unknown key " + key + " in [System]");
-        }
-        break;
-      }
-      case Section::kInput:
-      case Section::kOutput: {
-        if (!FisKeyValue(l, &key, &value)) rb.Fail(line, "expected Key=Value");
-        if (key == "Name") {
-          var->name = FisString(rb, line, value);
-        } else if (key == "Range") {
-          const std::vector<double> r = FisNumbers(rb, line, value, "Range");
-          if (r.size() != 2 || !(r[0] <= r[1])) rb.Fail(line, "Range: expected [low high]");
-        } else if (key == "NumMFs") {
-          *var_mfs = FisCount(rb, line, value, key, 1, 20000);
-        } else if (key.rfind("MF", 0) == 0) {
-          if (*var_mfs < 0) rb.Fail(line, "expected NumMFs before the memberships");
-          const std::string expected = "MF" + std::to_string(var->terms.size() + 1);
-          if (key != expected) rb.Fail(line, "expected " + expected + ", got " + key);
-          if (static_cast<int>(var->terms.size()) >= *var_mfs) rb.Fail(line, "more memberships than NumMFs");
-          var->terms.push_back(FisTerm(rb, line, value, output));
-        } else {
-          rb.Fail(line, "unknown key " + key + " in [" + std::string(output ? "Output" : "Input") + "]");
-        }
-        break;
-      }
-      case Section::kRules: {
-        // i1 ... in, o1 ... om (weight) : connection
-        const size_t comma = l.find(','), open = l.find('('), close = l.find(')'), colon = l.find(':');
-        if (comma == std::string::npos || open == std::string::npos || close == std::string::npos ||
-            colon == std::string::npos || !(comma < open && open < close && close < colon)) {
-          rb.Fail(line, "expected a rule \"inputs, outputs (weight) : connection\"");
-        }
-        Rule r;
-        r.line = line;
-        auto indices = [&](const std::string& part, const std::vector<Variable>& vars, std::vector<int>* out) {
-          for (const std::string& w : Words(part)) {
-            double x;
-            if (!ParseNumber(w, &x) || x != std::floor(x)) rb.Fail(line, "expected membership numbers, got \"" + w + "\"");
-            if (x < 0) rb.Fail(line, "a negated membership (" + w + ") is not representable");
-            const size_t i = out->size();
-            if (i >= vars.size()) {
-              rb.Fail(line, "expected " + std::to_string(vars.size()) + " numbers before and after the comma, got more");
-            }
-            if (x > static_cast<double>(vars[i].terms.size())) rb.Fail(line, vars[i].name + " has no membership " + w);
-            out->push_back(static_cast<int>(x));
-          }
-          if (out->size() != vars.size()) {
-            rb.Fail(line, "expected " + std::to_string(vars.size()) + " numbers before and after the comma, got " + std::to_string(out->size()));
-          }
-        };
-        if (static_cast<int>(rb.inputs.size()) != num_inputs || static_cast<int>(rb.outputs.size()) != num_outputs) {
-          rb.Fail(line, "expected every [InputK] and [OutputK] section before the rules");
-        }
-        indices(l.substr(0, comma), rb.inputs, &r.antecedent);
-        indices(l.substr(comma + 1, open - comma - 1), rb.outputs, &r.consequent);
-        double weight, connection;
-        if (!ParseNumber(l.substr(open + 1, close - open - 1), &weight) || weight != 1.0) {
-          rb.Fail(line, "expected rule weight (1), got (" + l.substr(open + 1, close - open - 1) + ")");
-        }
-        if (!ParseNumber(l.substr(colon + 1), &connection) || connection != 1.0) {
-          rb.Fail(line, "expected connection 1 (AND); OR rules are not representable");
-        }
-        rb.rules.push_back(r);
-        break;
-      }
-    }
-  }
-  if (num_inputs < 0 || num_outputs < 0) rb.Fail(0, "expected [System] with NumInputs and NumOutputs");
-  if (static_cast<int>(rb.inputs.size()) != num_inputs || static_cast<int>(rb.outputs.size()) != num_outputs) {
-    rb.Fail(0, "NumInputs and NumOutputs say " + std::to_string(num_inputs) + " and " + std::to_string(num_outputs) +
-                   ", the file has " + std::to_string(rb.inputs.size()) + " and " + std::to_string(rb.outputs.size()));
-  }
-  for (size_t v = 0; v < rb.inputs.size() + rb.outputs.size(); ++v) {
-    const bool out = v >= rb.inputs.size();
-    const Variable& x = out ? rb.outputs[v - rb.inputs.size()] : rb.inputs[v];
-    const int want = out ? num_mfs_out[v - rb.inputs.size()] : num_mfs_in[v];
-    if (static_cast<int>(x.terms.size()) != want) {
-      rb.Fail(x.line, x.name + ": NumMFs says " + std::to_string(want) + ", the section has " + std::to_string(x.terms.size()));
-    }
-  }
-  for (const Rule& r : rb.rules) {
-    if (InputsInRule(r.antecedent) > 1 && and_method != "prod") {
-      rb.Fail(and_line ? and_line : r.line, "AndMethod: expected 'prod' (rules are products of their memberships), got '" +
-                                                and_method + "'");
-    }
-  }
-  if (num_rules >= 0 && static_cast<int>(rb.rules.size()) != num_rules) {
-    rb.Fail(rb.rules_line, "NumRules says " + std::to_string(num_rules) + ", the file has " + std::to_string(rb.rules.size()));
-  }
-  return MakeSnapshot(rb);
+  });
+  CheckFisCounts(p);
+  return MakeSnapshot(p.rb);
 }
 
 FuzzySnapshot ParseFll(const std::string& text, const std::string& file) {
