@@ -765,6 +765,148 @@ Rule FllRule(const RuleBase& rb, int line, const std::string& text) {
   return r;
 }
 
+// What a .fll parse carries from line to line: the rule base so far, the part
+// it is in, and the rules as written with the conjunction of their block
+// (read once every variable is known).
+struct FllParse {
+  RuleBase rb;
+  enum class Section { kNone, kEngine, kInput, kOutput, kRules } section = Section::kNone;
+  Variable* var = nullptr;           // the variable being read
+  std::string conjunction = "none";  // of the current rule block
+  int conjunction_line = 0;
+  std::vector<std::pair<int, std::string>> rule_lines, rule_conjunctions;
+};
+
+// InputVariable: NAME or OutputVariable: NAME, a new name before the rules.
+void BeginFllVariable(FllParse* p, int line, const std::string& key, const std::string& value) {
+  RuleBase& rb = p->rb;
+  if (!p->rule_lines.empty()) rb.Fail(line, "variables after the rules");
+  const bool out = key[0] == 'O';
+  auto& vars = out ? rb.outputs : rb.inputs;
+  if (value.empty() || value.find_first_of(" \t") != std::string::npos) rb.Fail(line, "expected a variable name");
+  if (FindByName(rb.inputs, value) >= 0 || FindByName(rb.outputs, value) >= 0) rb.Fail(line, "a second variable " + value);
+  vars.push_back(Variable{value, {}, line});
+  p->var = &vars.back();
+  p->section = out ? FllParse::Section::kOutput : FllParse::Section::kInput;
+}
+
+// RuleBlock: a new block of rules, its conjunction "none" until given.
+void BeginFllRuleBlock(FllParse* p, int line) {
+  p->section = FllParse::Section::kRules;
+  if (p->rb.rules_line == 0) p->rb.rules_line = line;
+  p->conjunction = "none";
+  p->conjunction_line = line;
+}
+
+// A key any part may have: description (ignored) and enabled (true, but in
+// the Engine). False for another key.
+bool ReadFllPartKey(const FllParse& p, int line, const std::string& key, const std::string& value) {
+  if (key == "description") {
+  } else if (key == "enabled") {
+    if (p.section == FllParse::Section::kEngine || value != "true") {
+      p.rb.Fail(line, "expected \"enabled: true\" of a variable or rule block (a disabled part is not representable)");
+    }
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// A key of a variable: its range, locks, an output's aggregation, default and
+// defuzzifier, and its terms. False for another key.
+bool ReadFllVariableKey(FllParse* p, int line, const std::string& key, const std::string& value) {
+  const RuleBase& rb = p->rb;
+  const bool in_var = p->section == FllParse::Section::kInput || p->section == FllParse::Section::kOutput;
+  const bool out = p->section == FllParse::Section::kOutput;
+  if (key == "range") {
+    if (!in_var) rb.Fail(line, "range outside a variable");
+    const std::vector<std::string> w = Words(value);
+    double a, b;
+    if (w.size() != 2 || !ParseNumber(w[0], &a) || !ParseNumber(w[1], &b)) rb.Fail(line, "range: expected two numbers");
+  } else if (key == "lock-range" || key == "lock-valid") {
+    if (!in_var || value != "false") {
+      rb.Fail(line, key + ": expected false (values clipped to the range are not representable)");
+    }
+  } else if (key == "aggregation" || key == "default" || key == "lock-previous") {
+    // Not used by a weighted average of constants over firing rules.
+    if (!out) rb.Fail(line, key + " outside an output variable");
+  } else if (key == "defuzzifier") {
+    const std::vector<std::string> w = Words(value);
+    if (!out || w.empty() || w[0] != "WeightedAverage" || (w.size() == 2 && w[1] != "TakagiSugeno" && w[1] != "Automatic") ||
+        w.size() > 2) {
+      rb.Fail(line, "defuzzifier: expected WeightedAverage (TakagiSugeno), got " + value);
+    }
+  } else if (key == "term") {
+    if (!in_var) rb.Fail(line, "term outside a variable");
+    const Term t = FllTerm(rb, line, value, out);
+    if (FindTerm(*p->var, t.name)) rb.Fail(line, "a second term " + t.name + " of " + p->var->name);
+    p->var->terms.push_back(t);
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// A key of a rule block: its conjunction (AlgebraicProduct or none),
+// disjunction, implication, activation (General) and rules, kept with the
+// block's conjunction. False for another key.
+bool ReadFllRuleBlockKey(FllParse* p, int line, const std::string& key, const std::string& value) {
+  const RuleBase& rb = p->rb;
+  const bool in_rules = p->section == FllParse::Section::kRules;
+  if (key == "conjunction") {
+    if (!in_rules) rb.Fail(line, "conjunction outside a RuleBlock");
+    p->conjunction = value;
+    p->conjunction_line = line;
+    if (value != "AlgebraicProduct" && value != "none") {
+      rb.Fail(line, "conjunction: expected AlgebraicProduct (rules are products of their memberships), got " + value);
+    }
+  } else if (key == "disjunction" || key == "implication") {
+    if (!in_rules) rb.Fail(line, key + " outside a RuleBlock");
+  } else if (key == "activation") {
+    if (!in_rules) rb.Fail(line, "activation outside a RuleBlock");
+    if (value != "General") rb.Fail(line, "activation: expected General (every rule fires), got " + value);
+  } else if (key == "rule") {
+    if (!in_rules) rb.Fail(line, "rule outside a RuleBlock");
+    p->rule_lines.push_back({line, value});
+    p->rule_conjunctions.push_back({p->conjunction_line, p->conjunction});
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// A "key: value" line: a part that begins (Engine, a variable, a rule block)
+// or a key of the part it is in.
+void ReadFllLine(FllParse* p, int line, const std::string& l) {
+  std::string key, value;
+  if (!FllKeyValue(l, &key, &value)) p->rb.Fail(line, "expected \"key: value\"");
+  if (key == "Engine") {
+    p->section = FllParse::Section::kEngine;
+  } else if (key == "InputVariable" || key == "OutputVariable") {
+    BeginFllVariable(p, line, key, value);
+  } else if (key == "RuleBlock") {
+    BeginFllRuleBlock(p, line);
+  } else if (p->section == FllParse::Section::kNone) {
+    p->rb.Fail(line, "expected Engine, InputVariable, OutputVariable or RuleBlock, got " + key);
+  } else if (!ReadFllPartKey(*p, line, key, value) && !ReadFllVariableKey(p, line, key, value) &&
+             !ReadFllRuleBlockKey(p, line, key, value)) {
+    p->rb.Fail(line, "unknown key " + key);
+  }
+}
+
+// The rules as written, now that every variable is known; one with "and"
+// needs its block's conjunction to be AlgebraicProduct.
+void ReadFllRules(FllParse* p) {
+  RuleBase& rb = p->rb;
+  for (size_t k = 0; k < p->rule_lines.size(); ++k) {
+    rb.rules.push_back(FllRule(rb, p->rule_lines[k].first, p->rule_lines[k].second));
+    if (InputsInRule(rb.rules.back().antecedent) > 1 && p->rule_conjunctions[k].second != "AlgebraicProduct") {
+      rb.Fail(p->rule_conjunctions[k].first, "conjunction: expected AlgebraicProduct for the rules with \"and\" (line " +
+                                                 std::to_string(p->rule_lines[k].first) + "), got " + p->rule_conjunctions[k].second);
+    }
+  }
+}
+
 }  // namespace
 
 std::string FuzzySnapshotFileName(double t) {
@@ -906,103 +1048,12 @@ FuzzySnapshot ParseFis(const std::string& text, const std::string& file) {
 }
 
 FuzzySnapshot ParseFll(const std::string& text, const std::string& file) {
-  RuleBase rb;
-  rb.file = file;
-  const std::vector<std::string> lines = Lines(text);
-  enum class Section { kNone, kEngine, kInput, kOutput, kRules } section = Section::kNone;
-  Variable* var = nullptr;
-  std::string conjunction = "none";  // of the current rule block
-  int conjunction_line = 0;
-  std::vector<std::pair<int, std::string>> rule_lines, rule_conjunctions;
-  for (size_t li = 0; li < lines.size(); ++li) {
-    const int line = static_cast<int>(li) + 1;
-    const std::string l = Trim(lines[li]);
-    if (l.empty() || l[0] == '#') continue;
-    std::string key, value;
-    if (!FllKeyValue(l, &key, &value)) rb.Fail(line, "expected \"key: value\"");
-    if (key == "Engine") {
-      section = Section::kEngine;
-    } else if (key == "InputVariable" || key == "OutputVariable") {
-      if (!rule_lines.empty()) rb.Fail(line, "variables after the rules");
-      const bool out = key[0] == 'O';
-      auto& vars = out ? rb.outputs : rb.inputs;
-      if (value.empty() || value.find_first_of(" \t") != std::string::npos) rb.Fail(line, "expected a variable name");
-      if (FindByName(rb.inputs, value) >= 0 || FindByName(rb.outputs, value) >= 0) rb.Fail(line, "a second variable " + value);
-      vars.push_back(Variable{value, {}, line});
-      var = &vars.back();
-      section = out ? Section::kOutput : Section::kInput;
-    } else if (key == "RuleBlock") {
-      section = Section::kRules;
-      if (rb.rules_line == 0) rb.rules_line = line;
-      conjunction = "none";
-      conjunction_line = line;
-    } else if (section == Section::kNone) {
-      rb.Fail(line, "expected Engine, InputVariable, OutputVariable or RuleBlock, got " + key);
-    } else if (key == "description" || key == "enabled" || key == "range" || key == "lock-range" ||
-               key == "aggregation" || key == "default" || key == "lock-previous" || key == "lock-valid" ||
-               key == "defuzzifier" || key == "conjunction" || key == "disjunction" || key == "implication" ||
-               key == "activation" || key == "term" || key == "rule") {
-      const bool in_var = section == Section::kInput || section == Section::kOutput;
-      const bool out = section == Section::kOutput;
-      if (key == "description") {
-      } else if (key == "enabled") {
-        if (section == Section::kEngine || value != "true") {
-          rb.Fail(line, "expected \"enabled: true\" of a variable or rule block (a disabled part is not representable)");
-        }
-      } else if (key == "range") {
-        if (!in_var) rb.Fail(line, "range outside a variable");
-        const std::vector<std::string> w = Words(value);
-        double a, b;
-        if (w.size() != 2 || !ParseNumber(w[0], &a) || !ParseNumber(w[1], &b)) rb.Fail(line, "range: expected two numbers");
-      } else if (key == "lock-range" || key == "lock-valid") {
-        if (!in_var || value != "false") {
-          rb.Fail(line, key + ": expected false (values clipped to the range are not representable)");
-        }
-      } else if (key == "aggregation" || key == "default" || key == "lock-previous") {
-        // Not used by a weighted average of constants over firing rules.
-        if (!out) rb.Fail(line, key + " outside an output variable");
-      } else if (key == "defuzzifier") {
-        const std::vector<std::string> w = Words(value);
-        if (!out || w.empty() || w[0] != "WeightedAverage" || (w.size() == 2 && w[1] != "TakagiSugeno" && w[1] != "Automatic") ||
-            w.size() > 2) {
-          rb.Fail(line, "defuzzifier: expected WeightedAverage (TakagiSugeno), got " + value);
-        }
-      } else if (key == "conjunction") {
-        if (section != Section::kRules) rb.Fail(line, "conjunction outside a RuleBlock");
-        conjunction = value;
-        conjunction_line = line;
-        if (value != "AlgebraicProduct" && value != "none") {
-          rb.Fail(line, "conjunction: expected AlgebraicProduct (rules are products of their memberships), got " + value);
-        }
-      } else if (key == "disjunction" || key == "implication") {
-        if (section != Section::kRules) rb.Fail(line, key + " outside a RuleBlock");
-      } else if (key == "activation") {
-        if (section != Section::kRules) rb.Fail(line, "activation outside a RuleBlock");
-        if (value != "General") rb.Fail(line, "activation: expected General (every rule fires), got " + value);
-      } else if (key == "term") {
-        if (!in_var) rb.Fail(line, "term outside a variable");
-        const Term t = FllTerm(rb, line, value, out);
-        if (FindTerm(*var, t.name)) rb.Fail(line, "a second term " + t.name + " of " + var->name);
-        var->terms.push_back(t);
-      } else if (key == "rule") {
-        if (section != Section::kRules) rb.Fail(line, "rule outside a RuleBlock");
-        rule_lines.push_back({line, value});
-        rule_conjunctions.push_back({conjunction_line, conjunction});
-      }
-    } else {
-      rb.Fail(line, "unknown key " + key);
-    }
-  }
-  if (rb.inputs.empty()) rb.Fail(0, "no InputVariable");
-  for (size_t k = 0; k < rule_lines.size(); ++k) {
-    rb.rules.push_back(FllRule(rb, rule_lines[k].first, rule_lines[k].second));
-    const std::vector<int>& a = rb.rules.back().antecedent;
-    if (InputsInRule(a) > 1 && rule_conjunctions[k].second != "AlgebraicProduct") {
-      rb.Fail(rule_conjunctions[k].first, "conjunction: expected AlgebraicProduct for the rules with \"and\" (line " +
-                                              std::to_string(rule_lines[k].first) + "), got " + rule_conjunctions[k].second);
-    }
-  }
-  return MakeSnapshot(rb);
+  FllParse p;
+  p.rb.file = file;
+  ForEachLine(text, "#", [&](int line, const std::string& l) { ReadFllLine(&p, line, l); });
+  if (p.rb.inputs.empty()) p.rb.Fail(0, "no InputVariable");
+  ReadFllRules(&p);
+  return MakeSnapshot(p.rb);
 }
 
 FuzzyFileFormat FuzzyFileFormatOf(const std::string& flag, const std::string& path) {
