@@ -44,6 +44,130 @@ void RejectStudyOwnKeys(const JsonFile& f, const std::string& weight) {
   }
 }
 
+// The `study` section as declared (but `controllers`, read on its own),
+// each field checked.
+StudySection ReadStudySection(JsonReader* st) {
+  StudySection section;
+  section.Serialize(st);
+  st->Accept("controllers");
+  st->Finish();
+  st->Checked("", [&] { CheckFields(&section, FieldContext{}); });
+  return section;
+}
+
+// The sweep's grid checked: `to` at least `from`, equal for one point and
+// different for more.
+void CheckSweep(const JsonReader& st, const StudySweep& sw) {
+  if (sw.to < sw.from) st.Fail("sweep.to", "expected at least sweep.from (" + FormatExact(sw.from) + ")");
+  if (sw.points == 1 && sw.to != sw.from) st.Fail("sweep.points", "one point needs sweep.from equal to sweep.to; give 2 or more");
+  if (sw.points > 1 && sw.to == sw.from) st.Fail("sweep.to", "equals sweep.from: a grid of " + std::to_string(sw.points) + " equal weights");
+}
+
+// The grid: `points` weights log-spaced from `from` to `to`, the last one
+// `to` exactly.
+std::vector<double> SweepWeights(const StudySweep& sw) {
+  std::vector<double> weights;
+  for (int k = 0; k < sw.points; ++k) {
+    const double f = sw.points == 1 ? 0.0 : static_cast<double>(k) / (sw.points - 1);
+    weights.push_back(k == sw.points - 1 ? sw.to : sw.from * std::pow(sw.to / sw.from, f));
+  }
+  return weights;
+}
+
+// Each budget of the study named once, by a folder-safe word without '-',
+// and bounding the evaluations, the time or both.
+void CheckBudgets(const JsonReader& st, const Study& s) {
+  for (size_t b = 0; b < s.budgets.size(); ++b) {
+    const StudyBudget& bu = s.budgets[b];
+    const std::string at = "budgets[" + std::to_string(b) + "]";
+    const std::string why = FolderNameProblem(bu.name);
+    if (!why.empty()) st.Fail(at + ".name", why);
+    if (bu.name.find('-') != std::string::npos) st.Fail(at + ".name", "may not hold '-' (it separates a point's budget from its number)");
+    if (s.BudgetIndex(bu.name) != static_cast<int>(b)) st.Fail(at + ".name", "\"" + bu.name + "\" names an earlier budget too");
+    if (bu.evaluations == 0 && bu.seconds == 0) {
+      st.Fail(at, "a budget of 0: give evaluations, seconds or both (the tuning stops at the first reached)");
+    }
+  }
+}
+
+// study.controllers: an object whose keys are controller types, each an object.
+void CheckControllerKeys(const JsonReader& all) {
+  if (!all.json().is_object()) all.Fail("", "expected an object keyed by controller type (smc, smc_bl, sync_smc, fassmc)");
+  for (const auto& [key, value] : all.json().items()) {
+    bool known = false;
+    for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) known = known || key == name;
+    if (!known) all.Fail(key, "unknown controller (expected smc, smc_bl, sync_smc or fassmc)");
+    if (!value.is_object()) all.Fail(key, "expected an object: the starting gains (and optionally algorithm)");
+  }
+}
+
+// The file's JSON without its `study` section, which the jobs derived from
+// it do not read.
+nlohmann::json WithoutStudy(const JsonFile& file) {
+  nlohmann::json derived = file.json;
+  derived.erase("study");
+  return derived;
+}
+
+// Controller `name` of study.controllers as a tuning job of the file with
+// that controller (its algorithm and local_algorithm moved into `tuning`);
+// an error names the key where the user wrote it.
+StudyController ReadStudyController(const JsonFile& file, const JsonReader& all, ControllerKind kind, const char* name,
+                                    const std::string& robot_file) {
+  const std::string at = "study.controllers." + std::string(name);
+  if (kind == ControllerKind::kComputedTorque) {
+    throw ConfigError(file.path, at, "computed_torque has no tunable gains, so no weight of the cost can move it");
+  }
+  nlohmann::json entry = all.json().at(name);
+  if (entry.contains("type") && entry.at("type") != name) {
+    throw ConfigError(file.path, at + ".type", std::string("must be \"") + name + "\" here, or left out");
+  }
+  entry["type"] = name;
+  nlohmann::json derived = WithoutStudy(file);
+  nlohmann::json& tuning = derived["tuning"];
+  for (const char* key : {"algorithm", "local_algorithm"}) {
+    if (entry.contains(key)) {
+      tuning[key] = entry.at(key);
+      entry.erase(key);
+    }
+  }
+  derived["controller"] = entry;
+  JsonFile one{file.path, file.text, derived};
+  StudyController c;
+  c.name = name;
+  c.job = Relocated("controller", at, [&] {
+    return Relocated("tuning.algorithm", at + ".algorithm", [&] {
+      return Relocated("tuning.local_algorithm", at + ".local_algorithm", [&] { return ReadTuningJob(one, robot_file); });
+    });
+  });
+  return c;
+}
+
+// The controllers, in the table's order; each a tuning job of the file with
+// that controller, and the tuning section free of what the study sets.
+std::vector<StudyController> ReadStudyControllers(const JsonFile& file, JsonReader* st, const std::string& weight,
+                                                  const std::string& robot_file) {
+  RejectStudyOwnKeys(file, weight);
+  if (!file.json.at("study").contains("controllers")) st->Fail("controllers", "expected the controllers to compare");
+  JsonReader all = st->Child("controllers");
+  CheckControllerKeys(all);
+  std::vector<StudyController> controllers;
+  for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) {
+    if (all.Has(name)) controllers.push_back(ReadStudyController(file, all, kind, name, robot_file));
+  }
+  if (controllers.empty()) all.Fail("", "expected at least one controller");
+  return controllers;
+}
+
+// The validation: the file's scenario with study.validation as its `validation`.
+ValidationJob ReadStudyValidation(const JsonFile& file, const std::string& robot_file) {
+  nlohmann::json derived = WithoutStudy(file);
+  derived.erase("tuning");
+  if (file.json.at("study").contains("validation")) derived["validation"] = file.json.at("study").at("validation");
+  return Relocated("validation", "study.validation",
+                   [&] { return ReadValidationJob(JsonFile{file.path, file.text, derived}, robot_file); });
+}
+
 }  // namespace
 
 const std::vector<std::string>& StudySweep::SweptWeights() {
@@ -84,89 +208,21 @@ Study ReadStudy(const std::string& path, const std::string& robot_file) {
   s.robot_file = robot_file;
   s.sha256 = Sha256Hex(robot_file.empty() ? file.text : file.text + ReadJsonFile(robot_file).text);
 
+  // The study's own settings: the sweep and its grid, the starts, the seed
+  // and the budgets (30 evaluations, and 5 s of one core, when none are given).
   JsonReader st(file.json.at("study"), path, "study");
-  StudySection section;
-  section.Serialize(&st);
-  st.Accept("controllers");
-  st.Finish();
-  st.Checked("", [&] { CheckFields(&section, FieldContext{}); });
-  const StudySweep& sw = section.sweep;
-  if (sw.to < sw.from) st.Fail("sweep.to", "expected at least sweep.from (" + FormatExact(sw.from) + ")");
-  if (sw.points == 1 && sw.to != sw.from) st.Fail("sweep.points", "one point needs sweep.from equal to sweep.to; give 2 or more");
-  if (sw.points > 1 && sw.to == sw.from) st.Fail("sweep.to", "equals sweep.from: a grid of " + std::to_string(sw.points) + " equal weights");
-  s.sweep = sw;
-  for (int k = 0; k < sw.points; ++k) {
-    const double f = sw.points == 1 ? 0.0 : static_cast<double>(k) / (sw.points - 1);
-    s.weights.push_back(k == sw.points - 1 ? sw.to : sw.from * std::pow(sw.to / sw.from, f));
-  }
+  const StudySection section = ReadStudySection(&st);
+  CheckSweep(st, section.sweep);
+  s.sweep = section.sweep;
+  s.weights = SweepWeights(section.sweep);
   s.starts = section.starts;
   s.seed = section.seed;
   s.budgets = section.budgets;
   if (s.budgets.empty()) s.budgets = {{"evaluations", 30, 0.0}, {"time", 0, 5.0}};
-  for (size_t b = 0; b < s.budgets.size(); ++b) {
-    const StudyBudget& bu = s.budgets[b];
-    const std::string at = "budgets[" + std::to_string(b) + "]";
-    const std::string why = FolderNameProblem(bu.name);
-    if (!why.empty()) st.Fail(at + ".name", why);
-    if (bu.name.find('-') != std::string::npos) st.Fail(at + ".name", "may not hold '-' (it separates a point's budget from its number)");
-    if (s.BudgetIndex(bu.name) != static_cast<int>(b)) st.Fail(at + ".name", "\"" + bu.name + "\" names an earlier budget too");
-    if (bu.evaluations == 0 && bu.seconds == 0) {
-      st.Fail(at, "a budget of 0: give evaluations, seconds or both (the tuning stops at the first reached)");
-    }
-  }
+  CheckBudgets(st, s);
 
-  // The controllers, in the table's order; each a tuning job of the file
-  // with that controller.
-  RejectStudyOwnKeys(file, sw.weight);
-  if (!file.json.at("study").contains("controllers")) st.Fail("controllers", "expected the controllers to compare");
-  JsonReader all = st.Child("controllers");
-  if (!all.json().is_object()) all.Fail("", "expected an object keyed by controller type (smc, smc_bl, sync_smc, fassmc)");
-  for (const auto& [key, value] : all.json().items()) {
-    bool known = false;
-    for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) known = known || key == name;
-    if (!known) all.Fail(key, "unknown controller (expected smc, smc_bl, sync_smc or fassmc)");
-    if (!value.is_object()) all.Fail(key, "expected an object: the starting gains (and optionally algorithm)");
-  }
-  for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) {
-    if (!all.Has(name)) continue;
-    const std::string at = "study.controllers." + std::string(name);
-    if (kind == ControllerKind::kComputedTorque) {
-      throw ConfigError(path, at, "computed_torque has no tunable gains, so no weight of the cost can move it");
-    }
-    nlohmann::json entry = all.json().at(name);
-    if (entry.contains("type") && entry.at("type") != name) {
-      throw ConfigError(path, at + ".type", std::string("must be \"") + name + "\" here, or left out");
-    }
-    entry["type"] = name;
-    nlohmann::json derived = file.json;
-    derived.erase("study");
-    nlohmann::json& tuning = derived["tuning"];
-    for (const char* key : {"algorithm", "local_algorithm"}) {
-      if (entry.contains(key)) {
-        tuning[key] = entry.at(key);
-        entry.erase(key);
-      }
-    }
-    derived["controller"] = entry;
-    JsonFile one{path, file.text, derived};
-    StudyController c;
-    c.name = name;
-    c.job = Relocated("controller", at, [&] {
-      return Relocated("tuning.algorithm", at + ".algorithm", [&] {
-        return Relocated("tuning.local_algorithm", at + ".local_algorithm", [&] { return ReadTuningJob(one, robot_file); });
-      });
-    });
-    s.controllers.push_back(std::move(c));
-  }
-  if (s.controllers.empty()) all.Fail("", "expected at least one controller");
-
-  // The validation: the file's scenario with study.validation as its `validation`.
-  nlohmann::json derived = file.json;
-  derived.erase("study");
-  derived.erase("tuning");
-  if (file.json.at("study").contains("validation")) derived["validation"] = file.json.at("study").at("validation");
-  s.validation = Relocated("validation", "study.validation",
-                           [&] { return ReadValidationJob(JsonFile{path, file.text, derived}, robot_file); });
+  s.controllers = ReadStudyControllers(file, &st, s.sweep.weight, robot_file);
+  s.validation = ReadStudyValidation(file, robot_file);
   return s;
 }
 
