@@ -8,6 +8,9 @@
 namespace fassmc {
 namespace {
 
+// The JSON Schema draft every schema follows.
+constexpr const char* kSchemaDraft = "https://json-schema.org/draft/2020-12/schema";
+
 // One branch per mechanism, each with that mechanism's defaults.
 nlohmann::json RobotSchema() {
   nlohmann::json branches = nlohmann::json::array();
@@ -44,7 +47,7 @@ nlohmann::json ScenarioSchema(const char* title, const char* section, const nloh
   }
   props["controllers"] = controllers;
   for (const char* other : {"tuning", "validation"}) props[other] = {{"type", "object"}};
-  nlohmann::json schema = {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
+  nlohmann::json schema = {{"$schema", kSchemaDraft},
                            {"title", title},
                            {"type", "object"},
                            {"properties", props},
@@ -60,7 +63,7 @@ nlohmann::json GainSetSchema() {
   SchemaWriter w;
   int num_joints = 0;
   w.Visit(MakeField("num_joints", &num_joints, "joints of the robot the gains are for").Within(1, 64, false, false, ""));
-  return {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
+  return {{"$schema", kSchemaDraft},
           {"title", "fassmc gain set (written by fassmc tune)"},
           {"type", "object"},
           {"required", {"fassmc_gain_set", "robot", "controller"}},
@@ -84,7 +87,7 @@ nlohmann::json TrajectorySchema() {
                                   {"required", {"trajectory"}},
                                   {"properties", {{"trajectory", SchemaOf(TrajectoryOptions())}, {"duration", duration}}},
                                   {"additionalProperties", true}};
-  return {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
+  return {{"$schema", kSchemaDraft},
           {"title", "fassmc trajectory (for --trajectory)"},
           {"oneOf", {bare, wrapped}}};
 }
@@ -100,8 +103,45 @@ void AllowSchemaKey(nlohmann::json* s) {
   }
 }
 
+// A schema as a file of its own: the draft it follows and its title.
+nlohmann::json Titled(nlohmann::json s, const char* title) {
+  s["$schema"] = kSchemaDraft;
+  s["title"] = title;
+  return s;
+}
+
+// The study's controllers keyed by type (but computed_torque, which has no
+// gains to tune), each with its starting gains and its algorithms.
+nlohmann::json StudyControllersSchema() {
+  nlohmann::json controllers = {{"type", "object"}, {"additionalProperties", false}, {"minProperties", 1},
+                                {"description", "the controllers to compare, by type: starting gains and algorithm"}};
+  const nlohmann::json algorithm = SchemaOf(TuningSection())["properties"]["algorithm"];
+  for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) {
+    if (kind == ControllerKind::kComputedTorque) continue;
+    nlohmann::json c = VariantSchema(ControllerOptions(), kind, false);
+    c["properties"]["algorithm"] = algorithm;
+    c["properties"]["local_algorithm"] = SchemaOf(TuningSection())["properties"]["local_algorithm"];
+    controllers["properties"][name] = c;
+  }
+  return controllers;
+}
+
+// The study file: a scenario with the tuning section without what the study
+// sets itself, and the study section with its controllers.
+nlohmann::json StudySchema() {
+  nlohmann::json tuning = SchemaOf(TuningSection());
+  for (const char* key : {"algorithm", "local_algorithm", "maxeval", "maxtime", "seed"}) tuning["properties"].erase(key);
+  nlohmann::json study = SchemaOf(StudySection());
+  study["properties"]["controllers"] = StudyControllersSchema();
+  study["required"] = {"controllers"};
+  nlohmann::json s = ScenarioSchema("fassmc trade-off study", "study", study);
+  s["properties"]["tuning"] = tuning;
+  s["required"].push_back("tuning");
+  for (const char* key : {"controller", "controllers", "validation"}) s["properties"].erase(key);
+  return s;
+}
+
 nlohmann::json SchemaOfKind(const std::string& name) {
-  const std::string draft = "https://json-schema.org/draft/2020-12/schema";
   if (name == "scenario") return ScenarioSchema("fassmc scenario", nullptr, {});
   if (name == "tuning") {
     nlohmann::json s = ScenarioSchema("fassmc tuning job", "tuning", SchemaOf(TuningSection()));
@@ -115,48 +155,16 @@ nlohmann::json SchemaOfKind(const std::string& name) {
     }
     return s;
   }
-  if (name == "study") {
-    // The tuning section without what the study sets itself, and the
-    // controllers keyed by type, each with its gains and its algorithm.
-    nlohmann::json tuning = SchemaOf(TuningSection());
-    for (const char* key : {"algorithm", "local_algorithm", "maxeval", "maxtime", "seed"}) tuning["properties"].erase(key);
-    nlohmann::json study = SchemaOf(StudySection());
-    nlohmann::json controllers = {{"type", "object"}, {"additionalProperties", false}, {"minProperties", 1},
-                                  {"description", "the controllers to compare, by type: starting gains and algorithm"}};
-    const nlohmann::json algorithm = SchemaOf(TuningSection())["properties"]["algorithm"];
-    for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) {
-      if (kind == ControllerKind::kComputedTorque) continue;
-      nlohmann::json c = VariantSchema(ControllerOptions(), kind, false);
-      c["properties"]["algorithm"] = algorithm;
-      c["properties"]["local_algorithm"] = SchemaOf(TuningSection())["properties"]["local_algorithm"];
-      controllers["properties"][name] = c;
-    }
-    study["properties"]["controllers"] = controllers;
-    study["required"] = {"controllers"};
-    nlohmann::json s = ScenarioSchema("fassmc trade-off study", "study", study);
-    s["properties"]["tuning"] = tuning;
-    s["required"].push_back("tuning");
-    for (const char* key : {"controller", "controllers", "validation"}) s["properties"].erase(key);
-    return s;
-  }
+  if (name == "study") return StudySchema();
   if (name == "identify") {
     nlohmann::json s = SchemaOf(identification::IdentifyOptions());
     s["properties"]["description"] = {{"type", "string"}};
-    s["$schema"] = draft;
-    s["title"] = "fassmc identification settings (identify --config)";
-    return s;
+    return Titled(s, "fassmc identification settings (identify --config)");
   }
-  if (name == "robot") {
-    nlohmann::json s = RobotSchema();
-    s["$schema"] = draft;
-    s["title"] = "fassmc robot (a bare robot object, as --robot and identify --out-robot use)";
-    return s;
-  }
+  if (name == "robot") return Titled(RobotSchema(), "fassmc robot (a bare robot object, as --robot and identify --out-robot use)");
   if (name == "fuzzy-snapshot") {
-    nlohmann::json s = SchemaOf(FuzzySnapshot());
-    s["$schema"] = draft;
-    s["title"] = "fassmc fuzzy system snapshot (fuzzy_final.json, fuzzy_t<time>.json; export-fuzzy --in)";
-    return s;
+    return Titled(SchemaOf(FuzzySnapshot()),
+                  "fassmc fuzzy system snapshot (fuzzy_final.json, fuzzy_t<time>.json; export-fuzzy --in)");
   }
   if (name == "gain-set") return GainSetSchema();
   if (name == "trajectory") return TrajectorySchema();
