@@ -131,6 +131,21 @@ double JsonReader::Number(const nlohmann::json& v, const std::string& key) const
   return d;
 }
 
+// An int: an integer JSON number within int's range.
+int JsonReader::Integer(const nlohmann::json& v, const std::string& key) const {
+  Expect(v.is_number_integer(), v, key, "an integer");
+  // Beyond int it would wrap: 4294967301 is not 5.
+  const bool fits = v.is_number_unsigned() ? v.get<std::uint64_t>() <= 2147483647ull
+                                           : v.get<std::int64_t>() >= -2147483648ll && v.get<std::int64_t>() <= 2147483647ll;
+  if (!fits) Fail(key, "expected an integer from -2147483648 to 2147483647, got " + v.dump());
+  return v.get<int>();
+}
+
+// The complaint of a value of the wrong JSON type.
+void JsonReader::Expect(bool ok, const nlohmann::json& v, const std::string& key, const char* what) const {
+  if (!ok) Fail(key, std::string("expected ") + what + ", got " + JsonTypeName(v));
+}
+
 nlohmann::json SchemaWriter::Object(const std::string& description) const {
   nlohmann::json s{{"type", "object"}, {"properties", properties_}, {"additionalProperties", false}};
   if (!required_.empty()) s["required"] = required_;

@@ -78,9 +78,29 @@ class JsonReader {
   const std::string& path() const { return path_; }
 
  private:
+  // A field's value `v` at `key` into *out, by the field's type; `f` is the
+  // field (or, for an element, one made for it).
   template <typename V, typename Meta>
   void Read(const nlohmann::json& v, const std::string& key, const Meta& f, V* out) const;
+  // The steps of Read for one kind of value each: a number, an int, an
+  // unsigned, an enum by name, a list (a number where it broadcasts), an
+  // optional (null: not given), an array of sections, and a map.
   double Number(const nlohmann::json& v, const std::string& key) const;
+  int Integer(const nlohmann::json& v, const std::string& key) const;
+  template <typename V>
+  void ReadUnsigned(const nlohmann::json& v, const std::string& key, V* out) const;
+  template <typename V>
+  void ReadEnum(const nlohmann::json& v, const std::string& key, V* out) const;
+  template <typename V, typename Meta>
+  void ReadList(const nlohmann::json& v, const std::string& key, const Meta& f, V* out) const;
+  template <typename V, typename Meta>
+  void ReadOptional(const nlohmann::json& v, const std::string& key, const Meta& f, V* out) const;
+  template <typename V>
+  void ReadSections(const nlohmann::json& v, const std::string& key, V* out) const;
+  template <typename V, typename Meta>
+  void ReadMap(const nlohmann::json& v, const std::string& key, const Meta& f, V* out) const;
+  // Fails at `key` with "expected WHAT, got TYPE" unless `ok`.
+  void Expect(bool ok, const nlohmann::json& v, const std::string& key, const char* what) const;
 
   nlohmann::json j_;
   std::string file_, path_;
@@ -275,94 +295,125 @@ void JsonReader::Group(const char* name, const char*, F&& body) {
   sub.Finish();
 }
 
+// unsigned or std::uint64_t: a non-negative integer, within 32 bits for unsigned.
+template <typename V>
+void JsonReader::ReadUnsigned(const nlohmann::json& v, const std::string& key, V* out) const {
+  Expect(v.is_number_integer(), v, key, "a non-negative integer");
+  if (!v.is_number_unsigned() && v.get<long long>() < 0) Fail(key, "expected a non-negative integer");
+  if (std::is_same_v<V, unsigned> && v.get<std::uint64_t>() > 4294967295ull) {
+    Fail(key, "expected an integer from 0 to 4294967295, got " + v.dump());
+  }
+  *out = v.get<V>();
+}
+
+// An enum: one of its names.
+template <typename V>
+void JsonReader::ReadEnum(const nlohmann::json& v, const std::string& key, V* out) const {
+  Expect(v.is_string(), v, key, "a string");
+  if (!EnumFromName(v.get<std::string>(), out)) {
+    Fail(key, std::string("unknown ") + EnumTable<V>::kNoun + " \"" + v.get<std::string>() + "\" (expected " +
+                  QuotedList(EnumNames<V>()) + ")");
+  }
+}
+
+// A vector of numbers, integers, strings or rows of numbers: an array, each
+// element read as a field of its own; a lone number where the field broadcasts.
+template <typename V, typename Meta>
+void JsonReader::ReadList(const nlohmann::json& v, const std::string& key, const Meta& f, V* out) const {
+  using E = typename V::value_type;
+  if constexpr (std::is_same_v<V, std::vector<double>>) {
+    if (v.is_number() && f.broadcast) {
+      *out = {Number(v, key)};
+      return;
+    }
+  }
+  Expect(v.is_array(), v, key, f.broadcast ? "a number or an array of numbers" : "an array");
+  out->clear();
+  for (size_t i = 0; i < v.size(); ++i) {
+    E e{};
+    Read(v[i], key + "[" + std::to_string(i) + "]", Field<E>{f.name, nullptr, f.doc}, &e);
+    out->push_back(e);
+  }
+}
+
+// An optional: null for none, otherwise its value.
+template <typename V, typename Meta>
+void JsonReader::ReadOptional(const nlohmann::json& v, const std::string& key, const Meta& f, V* out) const {
+  if (v.is_null()) {  // null: not given
+    out->reset();
+    return;
+  }
+  out->emplace();
+  Read(v, key, Field<typename V::value_type>{f.name, nullptr, f.doc}, &**out);
+}
+
+// A vector of declared structs: an array of objects, each read strictly.
+template <typename V>
+void JsonReader::ReadSections(const nlohmann::json& v, const std::string& key, V* out) const {
+  Expect(v.is_array(), v, key, "an array of objects");
+  out->assign(v.size(), typename V::value_type{});
+  for (size_t i = 0; i < v.size(); ++i) {
+    const std::string at = key + "[" + std::to_string(i) + "]";
+    if (!v[i].is_object()) Fail(at, "expected an object, got " + JsonTypeName(v[i]));
+    ReadFields(JsonReader(v[i], file_, Where(at)), &(*out)[i]);
+  }
+}
+
+// A map by name: an object whose keys are among the field's names (when it
+// has them), each value read as a field of its own.
+template <typename V, typename Meta>
+void JsonReader::ReadMap(const nlohmann::json& v, const std::string& key, const Meta& f, V* out) const {
+  Expect(v.is_object(), v, key, "an object");
+  out->clear();
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    const std::string at = key + "." + it.key();
+    if (f.names && std::find(f.names->begin(), f.names->end(), it.key()) == f.names->end()) {
+      Fail(at, std::string("unknown ") + f.noun + " (expected one of " + QuotedList(*f.names) + ")");
+    }
+    typename V::mapped_type e{};
+    Read(it.value(), at, Field<typename V::mapped_type>{f.name, nullptr, f.doc}, &e);
+    (*out)[it.key()] = e;
+  }
+}
+
+// One value by its type: simple ones here, the others through their step.
 template <typename V, typename Meta>
 void JsonReader::Read(const nlohmann::json& v, const std::string& key, const Meta& f, V* out) const {
-  auto expect = [&](bool ok, const char* what) {
-    if (!ok) Fail(key, std::string("expected ") + what + ", got " + JsonTypeName(v));
-  };
   if constexpr (std::is_same_v<V, double>) {
     *out = Number(v, key);
   } else if constexpr (std::is_same_v<V, int>) {
-    expect(v.is_number_integer(), "an integer");
-    // Beyond int it would wrap: 4294967301 is not 5.
-    const bool fits = v.is_number_unsigned() ? v.get<std::uint64_t>() <= 2147483647ull
-                                             : v.get<std::int64_t>() >= -2147483648ll && v.get<std::int64_t>() <= 2147483647ll;
-    if (!fits) Fail(key, "expected an integer from -2147483648 to 2147483647, got " + v.dump());
-    *out = v.get<int>();
+    *out = Integer(v, key);
   } else if constexpr (std::is_same_v<V, unsigned> || std::is_same_v<V, std::uint64_t>) {
-    expect(v.is_number_integer(), "a non-negative integer");
-    if (!v.is_number_unsigned() && v.get<long long>() < 0) Fail(key, "expected a non-negative integer");
-    if (std::is_same_v<V, unsigned> && v.get<std::uint64_t>() > 4294967295ull) {
-      Fail(key, "expected an integer from 0 to 4294967295, got " + v.dump());
-    }
-    *out = v.get<V>();
+    ReadUnsigned(v, key, out);
   } else if constexpr (std::is_same_v<V, bool>) {
-    expect(v.is_boolean(), "true or false");
+    Expect(v.is_boolean(), v, key, "true or false");
     *out = v.get<bool>();
   } else if constexpr (std::is_same_v<V, std::string>) {
-    expect(v.is_string(), "a string");
+    Expect(v.is_string(), v, key, "a string");
     *out = v.get<std::string>();
   } else if constexpr (HasEnumTable<V>::value) {
-    expect(v.is_string(), "a string");
-    if (!EnumFromName(v.get<std::string>(), out)) {
-      Fail(key, std::string("unknown ") + EnumTable<V>::kNoun + " \"" + v.get<std::string>() + "\" (expected " +
-                    QuotedList(EnumNames<V>()) + ")");
-    }
+    ReadEnum(v, key, out);
   } else if constexpr (std::is_same_v<V, std::vector<double>> || std::is_same_v<V, std::vector<int>> ||
                        std::is_same_v<V, std::vector<std::string>> ||
                        std::is_same_v<V, std::vector<std::vector<double>>>) {
-    using E = typename V::value_type;
-    if constexpr (std::is_same_v<V, std::vector<double>>) {
-      if (v.is_number() && f.broadcast) {
-        *out = {Number(v, key)};
-        return;
-      }
-    }
-    expect(v.is_array(), f.broadcast ? "a number or an array of numbers" : "an array");
-    out->clear();
-    for (size_t i = 0; i < v.size(); ++i) {
-      E e{};
-      Read(v[i], key + "[" + std::to_string(i) + "]", Field<E>{f.name, nullptr, f.doc}, &e);
-      out->push_back(e);
-    }
+    ReadList(v, key, f, out);
   } else if constexpr (IsOptional<V>::value) {
-    if (v.is_null()) {  // null: not given
-      out->reset();
-      return;
-    }
-    out->emplace();
-    Read(v, key, Field<typename V::value_type>{f.name, nullptr, f.doc}, &**out);
+    ReadOptional(v, key, f, out);
   } else if constexpr (IsSerializable<V>::value) {
-    expect(v.is_object(), "an object");
+    Expect(v.is_object(), v, key, "an object");
     *out = V{};  // a section given replaces the default (or inherited) one whole
     ReadFields(JsonReader(v, file_, Where(key)), out);
   } else if constexpr (IsSerializableVector<V>::value) {
-    expect(v.is_array(), "an array of objects");
-    out->assign(v.size(), typename V::value_type{});
-    for (size_t i = 0; i < v.size(); ++i) {
-      const std::string at = key + "[" + std::to_string(i) + "]";
-      if (!v[i].is_object()) Fail(at, "expected an object, got " + JsonTypeName(v[i]));
-      ReadFields(JsonReader(v[i], file_, Where(at)), &(*out)[i]);
-    }
+    ReadSections(v, key, out);
   } else if constexpr (std::is_same_v<V, Vec2<double>>) {
-    expect(v.is_array() && v.size() == 2, "2 numbers");
+    Expect(v.is_array() && v.size() == 2, v, key, "2 numbers");
     *out = Vec2<double>(Number(v[0], key + "[0]"), Number(v[1], key + "[1]"));
   } else if constexpr (std::is_same_v<V, std::pair<double, double>>) {
-    expect(v.is_array() && v.size() == 2, "[lower, upper]");
+    Expect(v.is_array() && v.size() == 2, v, key, "[lower, upper]");
     *out = {Number(v[0], key + "[0]"), Number(v[1], key + "[1]")};
   } else if constexpr (std::is_same_v<V, std::map<std::string, double>> ||
                        std::is_same_v<V, std::map<std::string, std::pair<double, double>>>) {
-    expect(v.is_object(), "an object");
-    out->clear();
-    for (auto it = v.begin(); it != v.end(); ++it) {
-      const std::string at = key + "." + it.key();
-      if (f.names && std::find(f.names->begin(), f.names->end(), it.key()) == f.names->end()) {
-        Fail(at, std::string("unknown ") + f.noun + " (expected one of " + QuotedList(*f.names) + ")");
-      }
-      typename V::mapped_type e{};
-      Read(it.value(), at, Field<typename V::mapped_type>{f.name, nullptr, f.doc}, &e);
-      (*out)[it.key()] = e;
-    }
+    ReadMap(v, key, f, out);
   } else {
     static_assert(sizeof(V) == 0, "no JSON binding for this field type");
   }
