@@ -355,13 +355,97 @@ std::vector<RegularSegment> RegularSegments(const Recording& rec, double gap_fac
   return out;
 }
 
+namespace {
+
+// What a segment on a constant step needs before it is prepared: its rate,
+// the samples trimmed at each end, and its least number of samples,
+// max(MinimumSamples, 2 trim + 3) + 2 cut with cut the positions-only span
+// of the angles' filter, ceil(3 rate / f_pos) (as PrepareRegular's).
+struct SegmentNeeds {
+  double rate;
+  int trim;
+  int samples;
+};
+SegmentNeeds CalcSegmentNeeds(const Recording& part, const PreprocessOptions& opt, double h) {
+  const int m = part.num_samples();
+  const double rate = m > 1 ? 1.0 / part.period() : 1.0 / h;
+  const int trim = opt.trim_s >= 0 ? static_cast<int>(std::lround(opt.trim_s * rate))
+                                   : (opt.cutoff_hz > 0 ? static_cast<int>(std::lround(rate / opt.cutoff_hz)) : 1);
+  const double pc = part.has_velocity() ? 0.0 : PositionCutoff(opt, rate);
+  const int cut = pc > 0 ? static_cast<int>(std::ceil(3.0 * rate / pc)) : 0;  // as PrepareRegular's
+  const int need = std::max(MinimumSamples(opt, rate), 2 * trim + 3) + 2 * cut;
+  return {rate, trim, need};
+}
+
+// Why a segment of m samples is too short for the preprocessing (`several`:
+// the log has more than one segment).
+std::string DescribeShortSegment(int m, const SegmentNeeds& need, const PreprocessOptions& opt, bool several) {
+  std::ostringstream s;
+  s << (several ? "a segment of the log has " : "the log has ") << m << " samples (" << (m - 1) / need.rate
+    << " s), fewer than the " << need.samples << " the preprocessing needs";
+  if (opt.cutoff_hz > 0) {
+    s << " (the " << opt.cutoff_hz << " Hz zero-phase filter spans " << static_cast<int>(std::ceil(3.0 * need.rate / opt.cutoff_hz))
+      << " samples, and " << need.trim << " are trimmed at each end)";
+  }
+  return s.str();
+}
+
+// The prepared segments one after the other, copied once (one segment:
+// moved): the first's filter, step and description, the states, torques,
+// stamps and lines of all, and their fitted rows offset by where each
+// segment begins. `total`: the samples of all.
+PreparedData JoinSegments(std::vector<PreparedData>* pieces, int total) {
+  if (pieces->size() == 1) return std::move((*pieces)[0]);
+  PreparedData d = (*pieces)[0];
+  const int joints = (*pieces)[0].theta.cols();
+  for (Eigen::MatrixXd* m : {&d.theta, &d.dtheta, &d.ddtheta, &d.tau_filtered}) m->resize(total, joints);
+  d.t.clear();
+  d.lines.clear();
+  d.rows.clear();
+  int begin = 0;
+  for (const PreparedData& piece : *pieces) {
+    const int m = piece.num_samples();
+    for (int r : piece.rows) d.rows.push_back(r + begin);
+    d.t.insert(d.t.end(), piece.t.begin(), piece.t.end());
+    d.lines.insert(d.lines.end(), piece.lines.begin(), piece.lines.end());
+    d.theta.middleRows(begin, m) = piece.theta;
+    d.dtheta.middleRows(begin, m) = piece.dtheta;
+    d.ddtheta.middleRows(begin, m) = piece.ddtheta;
+    d.tau_filtered.middleRows(begin, m) = piece.tau_filtered;
+    begin += m;
+  }
+  return d;
+}
+
+// The time stamps in words, for a log with gaps, several segments or
+// resampled stamps: the nominal step h, the gaps (splitting or bridged),
+// the segments used and those resampled.
+std::string DescribeTime(const PreparedData& d, double h, int num_segments) {
+  int used = 0, resampled = 0, splits = 0;
+  for (const LogSegment& g : d.segments) {
+    used += g.samples > 0;
+    resampled += g.resampled && g.samples > 0;
+  }
+  for (const TimeGap& g : d.gaps) splits += g.split;
+  std::ostringstream s;
+  s << "; time: nominal step " << h << " s, " << d.gaps.size() << " gaps (" << splits << " splitting the log, "
+    << d.gaps.size() - splits << " bridged), " << used << " of " << num_segments << " segments used, " << resampled
+    << " resampled from their time stamps";
+  return s.str();
+}
+
+}  // namespace
+
+// The driver: the log's regular segments (RegularSegments), each long
+// enough one prepared on its own (PrepareRegular), the others listed
+// unused, then the pieces joined and the time stamps described.
 PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt) {
   opt.Validate();
   const double h = rec.median_step();
-  PreparedData d;
   std::vector<TimeGap> gaps;
   std::vector<RegularSegment> parts = RegularSegments(rec, opt.gap_factor, &gaps);
   std::string first_error;
+  std::vector<LogSegment> segments;
   std::vector<PreparedData> pieces;
   int total = 0;
   const int num_segments = static_cast<int>(parts.size());
@@ -369,72 +453,24 @@ PreparedData Prepare(const Recording& rec, const PreprocessOptions& opt) {
     LogSegment seg = parts[g].info;
     const Recording& part = parts[g].rec;
     const int m = part.num_samples();
-    const double rate = m > 1 ? 1.0 / part.period() : 1.0 / h;
-    const int trim = opt.trim_s >= 0 ? static_cast<int>(std::lround(opt.trim_s * rate))
-                                     : (opt.cutoff_hz > 0 ? static_cast<int>(std::lround(rate / opt.cutoff_hz)) : 1);
-    const double pc = part.has_velocity() ? 0.0 : PositionCutoff(opt, rate);
-    const int cut = pc > 0 ? static_cast<int>(std::ceil(3.0 * rate / pc)) : 0;  // as PrepareRegular's
-    const int need = std::max(MinimumSamples(opt, rate), 2 * trim + 3) + 2 * cut;
-    if (m < need) {
-      if (first_error.empty()) {
-        std::ostringstream s;
-        s << (num_segments > 1 ? "a segment of the log has " : "the log has ") << m << " samples ("
-          << (m - 1) / rate << " s), fewer than the " << need << " the preprocessing needs";
-        if (opt.cutoff_hz > 0) {
-          s << " (the " << opt.cutoff_hz << " Hz zero-phase filter spans " << static_cast<int>(std::ceil(3.0 * rate / opt.cutoff_hz))
-            << " samples, and " << trim << " are trimmed at each end)";
-        }
-        first_error = s.str();
-      }
-      d.segments.push_back(seg);
+    const SegmentNeeds need = CalcSegmentNeeds(part, opt, h);
+    if (m < need.samples) {
+      // Too short: listed, not used; the first one's shortfall is the error when none is long enough.
+      if (first_error.empty()) first_error = DescribeShortSegment(m, need, opt, num_segments > 1);
+      segments.push_back(seg);
       continue;
     }
     pieces.push_back(PrepareRegular(part, opt, seg.resampled));
     seg.begin = total;
     seg.samples = pieces.back().num_samples();
     total += seg.samples;
-    d.segments.push_back(seg);
+    segments.push_back(seg);
   }
   if (pieces.empty()) throw RecordingError("t", 0, first_error);
-  // The usable segments one after the other, copied once.
-  std::vector<LogSegment> segments = std::move(d.segments);
-  if (pieces.size() == 1) {
-    d = std::move(pieces[0]);
-  } else {
-    d = pieces[0];
-    const int joints = pieces[0].theta.cols();
-    for (Eigen::MatrixXd* m : {&d.theta, &d.dtheta, &d.ddtheta, &d.tau_filtered}) m->resize(total, joints);
-    d.t.clear();
-    d.lines.clear();
-    d.rows.clear();
-    int begin = 0;
-    for (const PreparedData& piece : pieces) {
-      const int m = piece.num_samples();
-      for (int r : piece.rows) d.rows.push_back(r + begin);
-      d.t.insert(d.t.end(), piece.t.begin(), piece.t.end());
-      d.lines.insert(d.lines.end(), piece.lines.begin(), piece.lines.end());
-      d.theta.middleRows(begin, m) = piece.theta;
-      d.dtheta.middleRows(begin, m) = piece.dtheta;
-      d.ddtheta.middleRows(begin, m) = piece.ddtheta;
-      d.tau_filtered.middleRows(begin, m) = piece.tau_filtered;
-      begin += m;
-    }
-  }
+  PreparedData d = JoinSegments(&pieces, total);
   d.segments = std::move(segments);
   d.gaps = std::move(gaps);
-  if (num_segments > 1 || !d.gaps.empty() || d.segments[0].resampled) {
-    int used = 0, resampled = 0, splits = 0;
-    for (const LogSegment& g : d.segments) {
-      used += g.samples > 0;
-      resampled += g.resampled && g.samples > 0;
-    }
-    for (const TimeGap& g : d.gaps) splits += g.split;
-    std::ostringstream s;
-    s << "; time: nominal step " << h << " s, " << d.gaps.size() << " gaps (" << splits << " splitting the log, "
-      << d.gaps.size() - splits << " bridged), " << used << " of " << num_segments << " segments used, " << resampled
-      << " resampled from their time stamps";
-    d.description += s.str();
-  }
+  if (num_segments > 1 || !d.gaps.empty() || d.segments[0].resampled) d.description += DescribeTime(d, h, num_segments);
   return d;
 }
 

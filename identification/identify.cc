@@ -127,12 +127,10 @@ void ReportSolution(const Fitter& fit, const internal::Selection& sel, const int
   internal::AddFitWarnings(res);
 }
 
-}  // namespace
-
-IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt,
-                        const std::function<void(int, double)>& progress, const std::atomic<bool>* interrupt,
-                        const Recording* payload) {
-  const auto start = std::chrono::steady_clock::now();
+// The checks before any work: the options, the log and, with drive gains,
+// the method (equation error only) and the payload log. Throws FieldError
+// or RecordingError.
+void ValidateInputs(const Recording& rec, const IdentifyOptions& opt, const Recording* payload) {
   opt.Validate();
   ValidateRecording(rec);
   if (opt.drive_gains) {
@@ -142,23 +140,23 @@ IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, 
     if (!payload) throw FieldError("drive_gains.payload_log", "drive gains need the payload log");
     ValidateRecording(*payload);
   }
-  IdentifyResult res;
-  res.method = opt.method;
-  // The prepared log and the model's filtered torques on it.
-  const internal::ModelData data = [&] {
-    try {
-      return internal::MakeData(robot, rec, opt.preprocess);
-    } catch (const RecordingError&) {
-      throw;  // the log's fault, with its column and row
-    } catch (const FieldError& e) {
-      throw e.Within("filter");  // a preprocessing setting: `filter` in IdentifyOptions
-    }
-  }();
-  res.preprocessing = data.prepared.description;
-  res.segments = data.prepared.segments;
-  res.gaps = data.prepared.gaps;
-  res.nominal_step = data.prepared.step;
-  internal::FilteredModel fm(robot, data, internal::NumThreads(opt));
+}
+
+// The prepared log and the model's filtered torques on it (MakeData); a
+// preprocessing setting's error is named within `filter`.
+internal::ModelData PrepareData(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt) {
+  try {
+    return internal::MakeData(robot, rec, opt.preprocess);
+  } catch (const RecordingError&) {
+    throw;  // the log's fault, with its column and row
+  } catch (const FieldError& e) {
+    throw e.Within("filter");  // a preprocessing setting: `filter` in IdentifyOptions
+  }
+}
+
+// An equation-error fit with standard errors needs at least 10 residuals
+// per free parameter; throws FieldError (filter.decimation) otherwise.
+void CheckResidualCount(const internal::FilteredModel& fm, const IdentifyOptions& opt) {
   const int free_count = static_cast<int>(internal::FreeParameters(opt).size());
   if (opt.method == Method::kEquationError && fm.num_residuals() < 10 * free_count) {
     throw FieldError("filter.decimation",
@@ -166,6 +164,54 @@ IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, 
                          std::to_string(fm.num_residuals()) + " residuals), fewer than the " +
                          std::to_string(10 * free_count) + " (10 per free parameter) a fit with standard errors needs");
   }
+}
+
+// Identifiability at the initial guess p0 decides which parameters are
+// fitted: *sel, the base of the free parameters' columns of
+// d tau_model / d p = -J0 (AnalyzeIdentifiability), with r0 and J0 the
+// residual and its Jacobian at p0 (*J0 kept for the fit). They also tell
+// which of them would leave their bounds (ReselectByStep). Returns the
+// solver's setup, with the priors' scale when there are priors. Throws
+// RecordingError when the log determines none of the parameters.
+internal::SolveSetup SelectParameters(const Fitter& fit, const std::atomic<bool>* interrupt, internal::Selection* sel,
+                                      Eigen::MatrixXd* J0, std::vector<std::string>* warnings) {
+  const IdentifyOptions& opt = fit.opt;
+  sel->free = internal::FreeParameters(opt);
+  Eigen::VectorXd r0;
+  fit.fm.Evaluate(internal::GetDynamicParams(fit.robot).data(), &r0, J0);
+  sel->analysis = AnalyzeIdentifiability(-*J0, sel->free, opt.priority, opt.rank_tolerance);
+  if (sel->analysis.base.empty()) {
+    // Nothing reaches the torques: a robot that never moved (no velocity, no
+    // acceleration) or a log of constant angles.
+    throw RecordingError("theta", 0, "the log determines none of the free parameters (their torque columns are all zero): "
+                                     "the robot does not move in it; record an excitation (fassmc excite)");
+  }
+  internal::SolveSetup setup = internal::MakeSolveSetup(fit.robot, opt, sel->analysis.base, interrupt);
+  if (!setup.priors.empty()) setup.prior_scale = fit.ResidualScale(setup);
+  internal::ReselectByStep(*J0, r0, opt, sel, &setup, warnings);
+  return setup;
+}
+
+}  // namespace
+
+// The driver: the checks, the prepared data and the model on it (with the
+// payload log's, for drive gains), the choice of what to fit, the fit, and
+// the report at its solution.
+IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt,
+                        const std::function<void(int, double)>& progress, const std::atomic<bool>* interrupt,
+                        const Recording* payload) {
+  const auto start = std::chrono::steady_clock::now();
+  ValidateInputs(rec, opt, payload);
+  IdentifyResult res;
+  res.method = opt.method;
+  // The prepared log and the model's filtered torques on it.
+  const internal::ModelData data = PrepareData(robot, rec, opt);
+  res.preprocessing = data.prepared.description;
+  res.segments = data.prepared.segments;
+  res.gaps = data.prepared.gaps;
+  res.nominal_step = data.prepared.step;
+  internal::FilteredModel fm(robot, data, internal::NumThreads(opt));
+  CheckResidualCount(fm, opt);
   internal::ModelData payload_data;
   if (opt.drive_gains) {
     payload_data = internal::MakeData(robot, *payload, opt.preprocess);
@@ -173,24 +219,10 @@ IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, 
   }
   const Fitter fit{robot, rec, fm, opt};
 
-  // Identifiability at the initial guess decides which parameters are
-  // fitted. The residual r0 and its Jacobian J0 there also tell which of
-  // them would leave their bounds.
+  // What is fitted, from the identifiability at the initial guess.
   internal::Selection sel;
-  sel.free = internal::FreeParameters(opt);
-  Eigen::VectorXd r0;
   Eigen::MatrixXd J0;
-  fm.Evaluate(internal::GetDynamicParams(robot).data(), &r0, &J0);
-  sel.analysis = AnalyzeIdentifiability(-J0, sel.free, opt.priority, opt.rank_tolerance);
-  if (sel.analysis.base.empty()) {
-    // Nothing reaches the torques: a robot that never moved (no velocity, no
-    // acceleration) or a log of constant angles.
-    throw RecordingError("theta", 0, "the log determines none of the free parameters (their torque columns are all zero): "
-                                     "the robot does not move in it; record an excitation (fassmc excite)");
-  }
-  internal::SolveSetup setup = internal::MakeSolveSetup(robot, opt, sel.analysis.base, interrupt);
-  if (!setup.priors.empty()) setup.prior_scale = fit.ResidualScale(setup);
-  internal::ReselectByStep(J0, r0, opt, &sel, &setup, &res.warnings);
+  internal::SolveSetup setup = SelectParameters(fit, interrupt, &sel, &J0, &res.warnings);
 
   // The fit, and the report at its solution.
   ParamVector p;

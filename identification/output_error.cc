@@ -23,6 +23,7 @@ template <class Tag>
 struct WindowResidual {
   using Mech = typename Tag::template Of<double>;
   static constexpr int kN = Mech::kNumActive, kNX = Mech::kNumTask;
+  using State = std::array<double, 2 * kN>;  // a window's initial (theta, theta')
   const RobotParams<double>* robot;
   const Recording* rec;
   int begin, end;            // integrates from sample `begin` to sample `end`
@@ -76,12 +77,79 @@ struct WindowResidual {
   }
 };
 
+// The shooting windows [b, e] of a segment of n > w samples: w samples
+// each from the first; a remainder shorter than w / 2 is absorbed by the
+// last window, a longer one is a window of its own.
+std::vector<std::pair<int, int>> ShootingWindows(int n, int w) {
+  std::vector<std::pair<int, int>> windows;
+  for (int b = 0; b + w <= n - 1; b += w) windows.push_back({b, b + w});
+  if (windows.back().second < n - 1) {
+    if (n - 1 - windows.back().second < w / 2) windows.back().second = n - 1;
+    else windows.push_back({windows.back().second, n - 1});
+  }
+  return windows;
+}
+
+// The initial states (theta, theta') of the windows' starts and of the
+// segment's end, from the measurements there; without measured velocities
+// theta'_s = (theta_{s+1} - theta_{s-1}) / (t_{s+1} - t_{s-1}), one-sided
+// at the segment's ends.
+template <class Tag>
+void InitialStates(const Recording& rec, const std::vector<std::pair<int, int>>& windows, bool angles_only,
+                   std::vector<typename WindowResidual<Tag>::State>* x0) {
+  constexpr int kN = WindowResidual<Tag>::kN;
+  const int n = rec.num_samples();
+  auto velocity = [&](int s, int i) {
+    if (!angles_only) return rec.dtheta(s, i);
+    const int a = std::max(0, s - 1), c = std::min(n - 1, s + 1);
+    return (rec.theta(c, i) - rec.theta(a, i)) / (rec.t[c] - rec.t[a]);
+  };
+  x0->resize(windows.size() + 1);
+  for (size_t k = 0; k <= windows.size(); ++k) {
+    const int s = k < windows.size() ? windows[k].first : windows.back().second;
+    for (int i = 0; i < kN; ++i) {
+      (*x0)[k][i] = rec.theta(s, i);
+      (*x0)[k][kN + i] = velocity(s, i);
+    }
+  }
+}
+
+// One segment of the log with windows of w samples (ShootingWindows): their
+// initial states into *x0 (InitialStates), then per window a residual block
+// on p, its initial state and the next one (WindowResidual: the window's RK4
+// run against the log, and the continuity with the next state, weighted
+// sqrt(continuity_weight), 0 for the last window). The state after the last
+// window only closes its residual and is held constant. Returns the number
+// of windows.
+template <class Tag>
+int AddSegment(const RobotParams<double>& robot, const ActiveJointModel<typename Tag::template Of<double>>& model,
+               const Recording& rec, int w, const IdentifyOptions& opt, bool angles_only, ParamVector* p,
+               std::vector<typename WindowResidual<Tag>::State>* x0, ceres::Problem* problem) {
+  using Functor = WindowResidual<Tag>;
+  constexpr int kS = 2 * Functor::kN;
+  const Eigen::MatrixXd X = SolvePoses(model, rec.theta, rec.lines);
+  const std::vector<std::pair<int, int>> windows = ShootingWindows(rec.num_samples(), w);
+  InitialStates<Tag>(rec, windows, angles_only, x0);
+  for (size_t k = 0; k < windows.size(); ++k) {
+    const auto [b, e] = windows[k];
+    const bool last = k + 1 == windows.size();
+    auto* f = new Functor{&robot, &rec, b, e, X.row(b).transpose(), 1.0 / opt.theta_std, 1.0 / opt.dtheta_std,
+                          last ? 0.0 : std::sqrt(opt.continuity_weight), angles_only};
+    auto* cost = new ceres::AutoDiffCostFunction<Functor, ceres::DYNAMIC, kNumParams, kS, kS>(
+        f, Functor::NumResiduals(b, e, angles_only));
+    ceres::LossFunction* loss = MakeLoss(opt.loss, opt.loss_scale);
+    problem->AddResidualBlock(cost, loss, p->data(), (*x0)[k].data(), (*x0)[k + 1].data());
+  }
+  problem->SetParameterBlockConstant(x0->back().data());
+  return static_cast<int>(windows.size());
+}
+
+// The driver: the log's regular segments, their windows' residual blocks
+// (AddSegment), the solve, and the covariance of p.
 template <class Tag>
 void Fit(const RobotParams<double>& robot, const Recording& log, const IdentifyOptions& opt, const SolveSetup& setup,
          ParamVector* p, SolveReport* report, const std::function<void(int, double)>& progress) {
   using Mech = typename Tag::template Of<double>;
-  using Functor = WindowResidual<Tag>;
-  constexpr int kN = Mech::kNumActive, kS = 2 * kN;
   // Identify() has checked the joint count and the filter's length (MakeData).
   // The log's stretches between gaps, each on a constant step (a logger's
   // jittered stamps resampled); windows never cross a gap.
@@ -95,7 +163,7 @@ void Fit(const RobotParams<double>& robot, const Recording& log, const IdentifyO
   AddParameterBlock(setup, p->data(), &problem);
   // Per segment its windows [b, e] (the last absorbs a short remainder) and
   // the initial states of their starts and of the segment's end.
-  std::vector<std::vector<std::array<double, kS>>> states(segments.size());
+  std::vector<std::vector<typename WindowResidual<Tag>::State>> states(segments.size());
   report->num_windows = 0;
   int longest = 0;
   for (size_t g = 0; g < segments.size(); ++g) {
@@ -104,42 +172,7 @@ void Fit(const RobotParams<double>& robot, const Recording& log, const IdentifyO
     longest = std::max(longest, n);
     const int w = std::max(2, static_cast<int>(std::lround(opt.window_s / rec.period())));
     if (n < w + 1) continue;  // shorter than a window: not fitted
-    const Eigen::MatrixXd X = SolvePoses(model, rec.theta, rec.lines);
-    std::vector<std::pair<int, int>> windows;
-    for (int b = 0; b + w <= n - 1; b += w) windows.push_back({b, b + w});
-    if (windows.back().second < n - 1) {
-      if (n - 1 - windows.back().second < w / 2) windows.back().second = n - 1;
-      else windows.push_back({windows.back().second, n - 1});
-    }
-    report->num_windows += static_cast<int>(windows.size());
-    // Initial states from the measurements at the window starts (velocities
-    // by central differences of the angles when the log has none).
-    auto velocity = [&](int s, int i) {
-      if (!angles_only) return rec.dtheta(s, i);
-      const int a = std::max(0, s - 1), c = std::min(n - 1, s + 1);
-      return (rec.theta(c, i) - rec.theta(a, i)) / (rec.t[c] - rec.t[a]);
-    };
-    std::vector<std::array<double, kS>>& x0 = states[g];
-    x0.resize(windows.size() + 1);
-    for (size_t k = 0; k <= windows.size(); ++k) {
-      const int s = k < windows.size() ? windows[k].first : windows.back().second;
-      for (int i = 0; i < kN; ++i) {
-        x0[k][i] = rec.theta(s, i);
-        x0[k][kN + i] = velocity(s, i);
-      }
-    }
-    for (size_t k = 0; k < windows.size(); ++k) {
-      const auto [b, e] = windows[k];
-      const bool last = k + 1 == windows.size();
-      auto* f = new Functor{&robot, &rec, b, e, X.row(b).transpose(), 1.0 / opt.theta_std, 1.0 / opt.dtheta_std,
-                            last ? 0.0 : std::sqrt(opt.continuity_weight), angles_only};
-      auto* cost = new ceres::AutoDiffCostFunction<Functor, ceres::DYNAMIC, kNumParams, kS, kS>(
-          f, Functor::NumResiduals(b, e, angles_only));
-      ceres::LossFunction* loss = MakeLoss(opt.loss, opt.loss_scale);
-      problem.AddResidualBlock(cost, loss, p->data(), x0[k].data(), x0[k + 1].data());
-    }
-    // The state after a segment's last window only closes its last residual (weight 0).
-    problem.SetParameterBlockConstant(x0.back().data());
+    report->num_windows += AddSegment<Tag>(robot, model, rec, w, opt, angles_only, p, &states[g], &problem);
   }
   if (report->num_windows == 0) {
     const int w = std::max(2, static_cast<int>(std::lround(opt.window_s / log.median_step())));

@@ -182,6 +182,29 @@ class Adjoint {
   // on entry, lambda_k on return) and the gradient's share of sample k.
   void Replay(int k, const double* row, std::vector<double>* lambda, std::vector<double>* grad);
 
+  // The stages of Run, in its order.
+  // The references at every sample (ref_) and num_, as Simulate's; runs of
+  // another integrator than rk4 are refused (kIntegratorFailed).
+  SimStatus CalcRunReferences(std::string* message);
+  // z_0's run before InitialState: a controller with the tunables at
+  // `values`, reset, a fresh loop workspace and cost.
+  ForwardRun<MechD> StartForward(const std::vector<double>& values) const;
+  // The double run from `start` over every sample under `plan`: J_s into *J,
+  // and the rows of the first segment (one segment: every sample) or the
+  // checkpoints. kOk, or why the run stopped.
+  SimStatus Forward(const ForwardRun<MechD>& start, const CheckpointPlan& plan, std::vector<double>* rows,
+                    std::vector<ForwardRun<MechD>>* checkpoints, double* J, std::string* message) const;
+  // The backward sweep from lambda_{num+1} = 0, segment by segment from the
+  // last (more than one: each recomputed from its checkpoint into *rows),
+  // sample by sample from the last (Replay):
+  //   lambda_k = dL_k/dz_k + (dF_k/dz_k)^T lambda_{k+1},
+  //   dJ_s/dp += dL_k/dp + (dF_k/dp)^T lambda_{k+1}.
+  void Sweep(const CheckpointPlan& plan, const std::vector<ForwardRun<MechD>>& checkpoints, std::vector<double>* rows,
+             std::vector<double>* grad);
+  // What Run returns for a failed run: the failure cost, with the reason
+  // (the scenario's name, then `why`) and a zero gradient.
+  double Fail(const std::string& why, std::vector<double>* grad, std::string* reason) const;
+
   const ControllerOptions& base_;
   const std::vector<Tunable>& tunables_;
   const TuningScenario& sc_;
@@ -316,72 +339,111 @@ void Adjoint<Tag>::PrepareReplay(int samples) {
 }
 
 template <class Tag>
-double Adjoint<Tag>::Run(const std::vector<double>& values, std::vector<double>* grad, std::string* reason,
-                         AdjointStats* stats) {
-  grad->assign(values.size(), 0.0);
-  values_ = values;
-  auto fail = [&](const std::string& why) {
-    *reason = sc_.name + ": " + why;
-    grad->assign(values.size(), 0.0);
-    return cost_.failure_cost;
-  };
-  // The double run's set-up, as Simulate's.
-  std::string message;
-  SimStatus status = CalcReferences(model_, sc_.trajectory, sim_, &ref_, &message);
-  if (status != SimStatus::kOk) return fail(SimStatusName(status) + std::string(" (") + message + ")");
+SimStatus Adjoint<Tag>::CalcRunReferences(std::string* message) {
+  const SimStatus status = CalcReferences(model_, sc_.trajectory, sim_, &ref_, message);
+  if (status != SimStatus::kOk) return status;
   if (sim_.integrator != IntegratorType::kRk4) {
-    return fail(std::string(SimStatusName(SimStatus::kIntegratorFailed)) +
-                " (sim.integrator: the adjoint differentiates rk4 runs only)");
+    *message = "sim.integrator: the adjoint differentiates rk4 runs only";
+    return SimStatus::kIntegratorFailed;
   }
   num_ = sim_.num_samples();
+  return SimStatus::kOk;
+}
+
+template <class Tag>
+ForwardRun<typename Adjoint<Tag>::MechD> Adjoint<Tag>::StartForward(const std::vector<double>& values) const {
   SlidingModeController<MechD> controller(model_, base_.sliding_mode);
   ApplyTunables(tunables_, values, &controller);
   controller.Reset();
   ForwardRun<MechD> start{LoopState<MechD>(sc_.plant.noise.seed), controller,
                           CostAccumulator<MechD>(cost_, 1.0 / sim_.control_rate_hz, sim_.duration)};
   start.ws.log_controller = false;
+  return start;
+}
+
+template <class Tag>
+SimStatus Adjoint<Tag>::Forward(const ForwardRun<MechD>& start, const CheckpointPlan& plan, std::vector<double>* rows,
+                                std::vector<ForwardRun<MechD>>* checkpoints, double* J, std::string* message) const {
+  const int samples = num_ + 1;
+  rows->resize(static_cast<size_t>(plan.m) * layout_.size());
+  ForwardRun<MechD> f = start;
+  const SimStatus status = plan.segments == 1 ? Periods(0, samples, &f, rows, nullptr, plan.m, message)
+                                              : Periods(0, samples, &f, nullptr, checkpoints, plan.m, message);
+  if (status == SimStatus::kOk) *J = f.acc.Value();
+  return status;
+}
+
+template <class Tag>
+void Adjoint<Tag>::Sweep(const CheckpointPlan& plan, const std::vector<ForwardRun<MechD>>& checkpoints,
+                         std::vector<double>* rows, std::vector<double>* grad) {
+  const int samples = num_ + 1, m = plan.m, segments = plan.segments;
+  PrepareReplay(samples);
+  ad::TapeScope scope(&tape_);
+  std::string message;  // a recomputed segment repeats a part of the forward run, which succeeded
+  std::vector<double> lambda(layout_.state(), 0.0);
+  for (int s = segments - 1; s >= 0; --s) {
+    const int k0 = s * m, k1 = std::min(samples, k0 + m);
+    if (segments > 1) {
+      ForwardRun<MechD> g = checkpoints[s];
+      Periods(k0, k1, &g, rows, nullptr, m, &message);
+    }
+    for (int k = k1 - 1; k >= k0; --k) {
+      Replay(k, rows->data() + static_cast<size_t>(k - k0) * layout_.size(), &lambda, grad);
+    }
+  }
+}
+
+template <class Tag>
+double Adjoint<Tag>::Fail(const std::string& why, std::vector<double>* grad, std::string* reason) const {
+  *reason = sc_.name + ": " + why;
+  grad->assign(values_.size(), 0.0);
+  return cost_.failure_cost;
+}
+
+// A failed run's status and message, as the reason reads them.
+inline std::string StatusReason(SimStatus status, const std::string& message) {
+  return SimStatusName(status) + std::string(" (") + message + ")";
+}
+
+// The driver: the set-up and z_0, the memory plan, the forward run (J_s),
+// then the backward sweep (dJ_s/dp).
+template <class Tag>
+double Adjoint<Tag>::Run(const std::vector<double>& values, std::vector<double>* grad, std::string* reason,
+                         AdjointStats* stats) {
+  grad->assign(values.size(), 0.0);
+  values_ = values;
+  // The double run's set-up, as Simulate's: the references, then the
+  // controller at `values` and the initial state z_0.
+  std::string message;
+  SimStatus status = CalcRunReferences(&message);
+  if (status != SimStatus::kOk) return Fail(StatusReason(status, message), grad, reason);
+  ForwardRun<MechD> start = StartForward(values);
   status = InitialState(plant_, ref_, sim_, &start.ws, &message);
-  if (status != SimStatus::kOk) return fail(SimStatusName(status) + std::string(" (") + message + ")");
-  layout_.controller = controller.StateSize();
+  if (status != SimStatus::kOk) return Fail(StatusReason(status, message), grad, reason);
+  layout_.controller = start.controller.StateSize();
 
   // Keep every sample when they fit, else checkpoints every m samples.
   const int samples = num_ + 1;
   const double row_bytes = 8.0 * layout_.size();
   const CheckpointPlan plan = PlanCheckpoints(samples, row_bytes, sizeof(ForwardRun<MechD>) + 16.0 * layout_.controller,
                                               opt_.max_memory_mb * 1024.0 * 1024.0);
-  const int m = plan.m, segments = plan.segments;
   if (plan.stored > opt_.max_memory_mb * 1024.0 * 1024.0) {
-    return fail("tuning.max_memory_mb = " + std::to_string(opt_.max_memory_mb) + " is too small for " +
-                std::to_string(samples) + " samples (at least " + std::to_string(plan.stored / 1048576.0) + " MB)");
+    return Fail("tuning.max_memory_mb = " + std::to_string(opt_.max_memory_mb) + " is too small for " +
+                    std::to_string(samples) + " samples (at least " + std::to_string(plan.stored / 1048576.0) + " MB)",
+                grad, reason);
   }
-  if (stats) *stats = {samples, layout_.size(), row_bytes, plan.stored, segments};
+  if (stats) *stats = {samples, layout_.size(), row_bytes, plan.stored, plan.segments};
 
   // The forward run: J_s, and what the sweep needs.
   std::vector<double> rows;
   std::vector<ForwardRun<MechD>> checkpoints;
-  rows.resize(static_cast<size_t>(m) * layout_.size());
-  ForwardRun<MechD> f = start;
-  status = segments == 1 ? Periods(0, samples, &f, &rows, nullptr, m, &message)
-                         : Periods(0, samples, &f, nullptr, &checkpoints, m, &message);
-  if (status != SimStatus::kOk) return fail(SimStatusName(status) + std::string(" (") + message + ")");
-  const double J = f.acc.Value();
-  if (!std::isfinite(J)) return fail("non-finite cost");
+  double J = 0.0;
+  status = Forward(start, plan, &rows, &checkpoints, &J, &message);
+  if (status != SimStatus::kOk) return Fail(StatusReason(status, message), grad, reason);
+  if (!std::isfinite(J)) return Fail("non-finite cost", grad, reason);
 
-  PrepareReplay(samples);
-  ad::TapeScope scope(&tape_);
-
-  // The sweep, segment by segment from the last (one segment: the rows kept).
-  std::vector<double> lambda(layout_.state(), 0.0);
-  for (int s = segments - 1; s >= 0; --s) {
-    const int k0 = s * m, k1 = std::min(samples, k0 + m);
-    if (segments > 1) {
-      ForwardRun<MechD> g = checkpoints[s];
-      Periods(k0, k1, &g, &rows, nullptr, m, &message);
-    }
-    for (int k = k1 - 1; k >= k0; --k) {
-      Replay(k, rows.data() + static_cast<size_t>(k - k0) * layout_.size(), &lambda, grad);
-    }
-  }
+  // The sweep, from the last sample to the first: dJ_s/dp into *grad.
+  Sweep(plan, checkpoints, &rows, grad);
   return J;
 }
 

@@ -191,76 +191,38 @@ class SlidingModeController final : public Controller<Mech> {
     if (opt_.kind == SlidingModeKind::kFassmc) v->push_back(sqrt(W_.squaredNorm()));
   }
 
+  // The torque of one sample, as a short driver over the stages below: the
+  // coupled errors and the reference velocity (eq. 12, 16, corrected 17),
+  // s* = theta' - theta_r', the model's equivalent control and linear
+  // sliding term (eq. 19-21), the kind's robust term (sign, sat, or the fuzzy
+  // term with the adaptation of W, eq. 21, 28), then the integral of the
+  // synchronization errors over the sample.
   bool Compute(const ControlInput<Mech>& in, VecA* tau) override {
-    using std::sqrt;
-    const Gains& g = gains_;
     // Errors, synchronization errors (eq. 12, 16) and their rates.
     const VecA e = in.theta - in.theta_d;
     const VecA de = in.dtheta - in.dtheta_d;
-    VecA eps, deps;
-    for (int i = 0; i < kN; ++i) {
-      const int next = (i + 1) % kN;
-      eps[i] = g.c[i] * e[i] - g.c[next] * e[next];
-      deps[i] = g.c[i] * de[i] - g.c[next] * de[next];
-    }
     VecA coupling, dcoupling;  // eps_i - eps_{i-1} and its rate
-    for (int i = 0; i < kN; ++i) {
-      const int prev = (i + kN - 1) % kN;
-      coupling[i] = eps[i] - eps[prev];
-      dcoupling[i] = deps[i] - deps[prev];
-    }
-    // Cross-coupling error (corrected eq. 17, docs/controllers.md#corrections-to-the-paper) and the reference velocity.
+    CalcCoupling(e, de, &coupling, &dcoupling);
+    // Cross-coupling error (corrected eq. 17) and the reference velocity.
     VecA dtheta_r, ddtheta_r;
-    for (int i = 0; i < kN; ++i) {
-      const T xi = g.c[i] * e[i] + g.mu * sync_integral_[i];
-      const T dxi = g.c[i] * de[i] + g.mu * coupling[i];
-      dtheta_r[i] = in.dtheta_d[i] - (g.mu * coupling[i] + g.Gamma[i] * xi) / g.c[i];
-      ddtheta_r[i] = in.ddtheta_d[i] - (g.mu * dcoupling[i] + g.Gamma[i] * dxi) / g.c[i];
-    }
+    CalcReference(in, e, de, coupling, dcoupling, &dtheta_r, &ddtheta_r);
     s_star_ = in.dtheta - dtheta_r;
 
     // The model at the measured configuration (its own forward kinematics).
     if (!pose_.Update(model_, in.theta, in.X_d, &this->error_)) return false;
-    const typename Model::Pose& q = pose_.pose();
-    const MatAA M = model_.CalcMassMatrix(q);
-    const VecA C_dr = model_.CalcCoriolisTimes(q, in.dtheta, dtheta_r);
-    const VecA G = model_.CalcGravity(q);
-    const VecA F = model_.CalcFriction(in.dtheta);
-    // Equivalent control and the linear sliding term (eq. 19-21).
-    *tau = M * ddtheta_r + C_dr + G + F - g.Lambda.cwiseProduct(s_star_);
+    CalcEquivalentControl(in, dtheta_r, ddtheta_r, tau);
 
     switch (opt_.kind) {
       case SlidingModeKind::kSmc:
       case SlidingModeKind::kSyncSmc:
-        for (int i = 0; i < kN; ++i) (*tau)[i] -= g.K[i] * Sign(s_star_[i]);
+        AddSwitching(tau);
         break;
       case SlidingModeKind::kSmcBoundaryLayer:
-        for (int i = 0; i < kN; ++i) (*tau)[i] -= g.K[i] * Saturate(s_star_[i] / g.boundary_layer[i]);
+        AddBoundaryLayer(tau);
         break;
-      case SlidingModeKind::kFassmc: {
-        // tau_fuzzy = W^T Phi(s*) (eq. 11, 21); then W' = -eta Phi s*^T (eq. 28).
-        // Both column by column (a dot product and an axpy, no temporary for
-        // the outer product), as two functions a scalar with derivatives may
-        // differentiate by hand (fuzzy/fuzzy_system.h).
-        const T h = in.dt;
-        VecA tau_fuzzy;
-        int stride = 0;
-        const T* basis = fuzzy_.CalcBases(s_star_.data(), phi_.data(), &stride);
-        FuzzyWeightedOutputs(basis, stride, W_, tau_fuzzy.data());
-        *tau += tau_fuzzy;
-        FuzzyAdaptWeights(basis, stride, s_star_.data(), T(g.eta * h), &W_);
-        // Leakage (sigma-modification), decided by the gain, so a sigma set
-        // through gains() acts whatever the option was. At sigma = 0 the scale
-        // is skipped (it would be exactly 1), and with it the derivative with
-        // respect to sigma there: sigma is not a tunable. Then the projection
-        // onto |W|_F <= w_max (a setting, not a gain).
-        if (g.leakage != T(0)) W_ *= T(1) - g.leakage * h;
-        if (opt_.w_max > 0) {
-          const T norm = sqrt(W_.squaredNorm());
-          if (norm > T(opt_.w_max)) W_ *= T(opt_.w_max) / norm;
-        }
+      case SlidingModeKind::kFassmc:
+        AddFuzzyAndAdapt(in.dt, tau);
         break;
-      }
     }
     // Integral of the synchronization errors, at the control rate.
     sync_integral_ += in.dt * coupling;
@@ -271,6 +233,91 @@ class SlidingModeController final : public Controller<Mech> {
   using MatAA = Mat<T, kN, kN>;
   static T Sign(const T& s) { return s > T(0) ? T(1) : (s < T(0) ? T(-1) : T(0)); }
   static T Saturate(const T& s) { return s > T(1) ? T(1) : (s < T(-1) ? T(-1) : s); }
+
+  // The synchronization errors eps_i = c_i e_i - c_{i+1} e_{i+1} (eq. 16,
+  // c_{n+1} = c_1) and, in *coupling, eps_i - eps_{i-1} (eps_0 = eps_n), with
+  // the same of the rates e' in *dcoupling.
+  void CalcCoupling(const VecA& e, const VecA& de, VecA* coupling, VecA* dcoupling) const {
+    const Gains& g = gains_;
+    VecA eps, deps;
+    for (int i = 0; i < kN; ++i) {
+      const int next = (i + 1) % kN;
+      eps[i] = g.c[i] * e[i] - g.c[next] * e[next];
+      deps[i] = g.c[i] * de[i] - g.c[next] * de[next];
+    }
+    for (int i = 0; i < kN; ++i) {
+      const int prev = (i + kN - 1) % kN;
+      (*coupling)[i] = eps[i] - eps[prev];
+      (*dcoupling)[i] = deps[i] - deps[prev];
+    }
+  }
+
+  // The cross-coupling error xi_i = c_i e_i + mu int (eps_i - eps_{i-1}) dt
+  // (corrected eq. 17, docs/controllers.md#corrections-to-the-paper), its
+  // rate, and the reference velocity and acceleration
+  //   theta_r_i' = theta_d_i' - (mu (eps_i - eps_{i-1}) + lambda_i xi_i) / c_i,
+  //   theta_r_i'' = theta_d_i'' - (mu (eps_i' - eps_{i-1}') + lambda_i xi_i') / c_i.
+  void CalcReference(const ControlInput<Mech>& in, const VecA& e, const VecA& de, const VecA& coupling,
+                     const VecA& dcoupling, VecA* dtheta_r, VecA* ddtheta_r) const {
+    const Gains& g = gains_;
+    for (int i = 0; i < kN; ++i) {
+      const T xi = g.c[i] * e[i] + g.mu * sync_integral_[i];
+      const T dxi = g.c[i] * de[i] + g.mu * coupling[i];
+      (*dtheta_r)[i] = in.dtheta_d[i] - (g.mu * coupling[i] + g.Gamma[i] * xi) / g.c[i];
+      (*ddtheta_r)[i] = in.ddtheta_d[i] - (g.mu * dcoupling[i] + g.Gamma[i] * dxi) / g.c[i];
+    }
+  }
+
+  // Equivalent control and the linear sliding term (eq. 19-21) on the
+  // controller's model at the pose just updated:
+  //   tau = M theta_r'' + C(theta, theta') theta_r' + G + F(theta') - Lambda s*.
+  void CalcEquivalentControl(const ControlInput<Mech>& in, const VecA& dtheta_r, const VecA& ddtheta_r,
+                             VecA* tau) const {
+    const typename Model::Pose& q = pose_.pose();
+    const MatAA M = model_.CalcMassMatrix(q);
+    const VecA C_dr = model_.CalcCoriolisTimes(q, in.dtheta, dtheta_r);
+    const VecA G = model_.CalcGravity(q);
+    const VecA F = model_.CalcFriction(in.dtheta);
+    *tau = M * ddtheta_r + C_dr + G + F - gains_.Lambda.cwiseProduct(s_star_);
+  }
+
+  // smc, sync_smc: tau_i -= k_i sign(s*_i).
+  void AddSwitching(VecA* tau) const {
+    for (int i = 0; i < kN; ++i) (*tau)[i] -= gains_.K[i] * Sign(s_star_[i]);
+  }
+
+  // smc_bl: tau_i -= k_i sat(s*_i / phi_i), the boundary layer's continuous switching.
+  void AddBoundaryLayer(VecA* tau) const {
+    for (int i = 0; i < kN; ++i) (*tau)[i] -= gains_.K[i] * Saturate(s_star_[i] / gains_.boundary_layer[i]);
+  }
+
+  // fassmc: tau += W^T Phi(s*) (eq. 11, 21), then one explicit Euler step of
+  // W' = -eta Phi s*^T - sigma W (eq. 28) over the sample h, and the
+  // projection onto |W|_F <= w_max.
+  void AddFuzzyAndAdapt(const T& dt, VecA* tau) {
+    using std::sqrt;
+    const Gains& g = gains_;
+    // Both column by column (a dot product and an axpy, no temporary for
+    // the outer product), as two functions a scalar with derivatives may
+    // differentiate by hand (fuzzy/fuzzy_system.h).
+    const T h = dt;
+    VecA tau_fuzzy;
+    int stride = 0;
+    const T* basis = fuzzy_.CalcBases(s_star_.data(), phi_.data(), &stride);
+    FuzzyWeightedOutputs(basis, stride, W_, tau_fuzzy.data());
+    *tau += tau_fuzzy;
+    FuzzyAdaptWeights(basis, stride, s_star_.data(), T(g.eta * h), &W_);
+    // Leakage (sigma-modification), decided by the gain, so a sigma set
+    // through gains() acts whatever the option was. At sigma = 0 the scale
+    // is skipped (it would be exactly 1), and with it the derivative with
+    // respect to sigma there: sigma is not a tunable. Then the projection
+    // onto |W|_F <= w_max (a setting, not a gain).
+    if (g.leakage != T(0)) W_ *= T(1) - g.leakage * h;
+    if (opt_.w_max > 0) {
+      const T norm = sqrt(W_.squaredNorm());
+      if (norm > T(opt_.w_max)) W_ *= T(opt_.w_max) / norm;
+    }
+  }
 
   const Model& model_;
   SlidingModeOptions opt_;
