@@ -41,8 +41,8 @@ target_link_libraries(identification_test PRIVATE fassmc_identification)
 fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc)
 target_link_libraries(io_test PRIVATE fassmc_io)
 
-# The job system in process: fronts, dominance, the schedule.
-fassmc_add_test(jobs_test app/jobs/front_test.cc)
+# The job system in process: fronts, dominance, the schedule, the reporter.
+fassmc_add_test(jobs_test app/jobs/front_test.cc app/jobs/progress_test.cc)
 target_link_libraries(jobs_test PRIVATE fassmc_jobs)
 
 # The tests that run the fassmc binary (tests/app/cli_fixture.h).

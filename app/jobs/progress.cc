@@ -43,46 +43,54 @@ Reporter::Reporter(const std::string& command, bool quiet)
 
 Reporter::~Reporter() { EndProgress(); }
 
-void Reporter::Line(bool to_stdout, const std::string& text) const {
+void Reporter::Line(bool to_stdout, bool prefixed, const std::string& text) const {
   if (live_) {
     std::fputc('\n', stderr);
     live_ = false;
   }
   std::FILE* f = to_stdout ? stdout : stderr;
-  std::fprintf(f, "%s%s\n", prefix_.c_str(), text.c_str());
+  std::fprintf(f, "%s%s\n", prefixed ? prefix_.c_str() : "", text.c_str());
   std::fflush(f);
 }
 
-void Reporter::Emit(bool to_stdout, bool always, const char* lead, const char* format, va_list args) const {
+void Reporter::Emit(bool to_stdout, bool always, bool prefixed, const char* lead, const char* format,
+                    va_list args) const {
   if (quiet_ && !always) return;
-  Line(to_stdout, lead + VFormat(format, args));
+  Line(to_stdout, prefixed, lead + VFormat(format, args));
 }
 
 void Reporter::Result(const char* format, ...) const {
   va_list args;
   va_start(args, format);
-  Emit(true, false, "", format, args);
+  Emit(true, false, true, "", format, args);
+  va_end(args);
+}
+
+void Reporter::Text(const char* format, ...) const {
+  va_list args;
+  va_start(args, format);
+  Emit(true, false, false, "", format, args);
   va_end(args);
 }
 
 void Reporter::Note(const char* format, ...) const {
   va_list args;
   va_start(args, format);
-  Emit(false, false, "", format, args);
+  Emit(false, false, true, "", format, args);
   va_end(args);
 }
 
 void Reporter::Warning(const char* format, ...) const {
   va_list args;
   va_start(args, format);
-  Emit(false, true, "warning: ", format, args);
+  Emit(false, true, true, "warning: ", format, args);
   va_end(args);
 }
 
 void Reporter::Error(const char* format, ...) const {
   va_list args;
   va_start(args, format);
-  Emit(false, true, "", format, args);
+  Emit(false, true, true, "", format, args);
   va_end(args);
 }
 

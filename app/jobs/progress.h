@@ -30,6 +30,7 @@ class Reporter {
 
   // printf-formatted; each ends the line itself.
   void Result(const char* format, ...) const __attribute__((format(printf, 2, 3)));   // stdout, not quiet
+  void Text(const char* format, ...) const __attribute__((format(printf, 2, 3)));     // stdout, no prefix, not quiet
   void Note(const char* format, ...) const __attribute__((format(printf, 2, 3)));     // stderr, not quiet
   void Warning(const char* format, ...) const __attribute__((format(printf, 2, 3)));  // stderr "warning: ", always
   void Error(const char* format, ...) const __attribute__((format(printf, 2, 3)));    // stderr, always
@@ -41,8 +42,8 @@ class Reporter {
   void EndProgress();
 
  private:
-  void Line(bool to_stdout, const std::string& text) const;
-  void Emit(bool to_stdout, bool always, const char* lead, const char* format, va_list args) const;
+  void Line(bool to_stdout, bool prefixed, const std::string& text) const;
+  void Emit(bool to_stdout, bool always, bool prefixed, const char* lead, const char* format, va_list args) const;
 
   std::string prefix_;
   bool quiet_;
