@@ -26,6 +26,7 @@
 #include "io/figures.h"
 #include "io/files.h"
 #include "io/study_config.h"
+#include "app/jobs/cluster_scope.h"
 #include "app/jobs/scheduler.h"
 #include "app/workflows/tune_run.h"
 #include "app/workflows/validation.h"
@@ -648,55 +649,46 @@ Calibration Calibrate(const Study& s, bool quiet) {
 }  // namespace
 
 int RunStudy(const StudyArgs& args) {
-  std::unique_ptr<Cluster> cluster = JoinCluster();
+  ClusterScope scope;
   const Study s = ReadStudy(args.config, args.robot);
   const Shard shard = ParseShard(args.shard);
   Plan plan = MakePlan(s, shard);
-  if (!cluster->coordinator()) {
-    // A worker rank: wait for the coordinator's word, then serve jobs.
-    if (!cluster->Start(false)) return 0;
-    JobHooks hooks;
-    hooks.run = [&](const std::string& request) {
-      const json r = RunJob(s, json::parse(request), InterruptFlag());
-      return r.is_null() ? std::string() : r.dump();
-    };
-    cluster->Run(plan.graph, hooks, 1, InterruptFlag());
-    return 0;
-  }
+  const auto run_job = [&](const std::string& request) {
+    const json r = RunJob(s, json::parse(request), InterruptFlag());
+    return r.is_null() ? std::string() : r.dump();
+  };
+  // A worker rank: wait for the coordinator's word, then serve jobs.
+  if (scope.ServeIfWorker(plan.graph, run_job, InterruptFlag())) return 0;
+  Cluster* cluster = &scope.cluster();
   const std::string dir = args.out;
   Records rec(plan.graph.size());
   Calibration cal;
-  try {
-    if (cluster->mpi() && shard.n > 1) throw ConfigError("--shard: a shard runs on one process; not under mpirun");
-    if (fs::exists(dir) && !fs::is_directory(dir)) throw ConfigError("--out: " + dir + " is a file, not a folder");
-    for (const FlagPath& in : std::vector<FlagPath>{{"--config", args.config}, {"--robot", args.robot},
-                                                    {"--calibration", args.calibration}}) {
-      if (in.path.empty()) continue;
-      if (SamePath(in.path, dir)) throw ConfigError("--out: " + dir + " is also " + in.flag);
+  if (cluster->mpi() && shard.n > 1) throw ConfigError("--shard: a shard runs on one process; not under mpirun");
+  if (fs::exists(dir) && !fs::is_directory(dir)) throw ConfigError("--out: " + dir + " is a file, not a folder");
+  for (const FlagPath& in : std::vector<FlagPath>{{"--config", args.config}, {"--robot", args.robot},
+                                                  {"--calibration", args.calibration}}) {
+    if (in.path.empty()) continue;
+    if (SamePath(in.path, dir)) throw ConfigError("--out: " + dir + " is also " + in.flag);
+  }
+  if (args.resume) {
+    const std::string meta = dir + "/study.json";
+    if (!fs::exists(meta)) throw ConfigError("--resume: " + dir + " holds no study (no study.json)");
+    const JsonFile m = ReadJsonFile(meta);
+    JsonReader top(m.json, meta, "");
+    if (m.json.value("study_sha256", "") != s.sha256) {
+      top.Fail("study_sha256", "the folder is a study of another file (or the file or --robot changed since)");
     }
-    if (args.resume) {
-      const std::string meta = dir + "/study.json";
-      if (!fs::exists(meta)) throw ConfigError("--resume: " + dir + " holds no study (no study.json)");
-      const JsonFile m = ReadJsonFile(meta);
-      JsonReader top(m.json, meta, "");
-      if (m.json.value("study_sha256", "") != s.sha256) {
-        top.Fail("study_sha256", "the folder is a study of another file (or the file or --robot changed since)");
-      }
-      if (m.json.value("shard", json::object()) != StudyMeta(s, shard).at("shard")) {
-        top.Fail("shard", "the folder is of another --shard");
-      }
-      LoadRecords(dir, s, plan, &rec);
-    } else if (!DirIsEmpty(dir)) {
-      throw ConfigError("--out: " + dir + " is not empty; give --resume to continue the study in it, or a new folder");
+    if (m.json.value("shard", json::object()) != StudyMeta(s, shard).at("shard")) {
+      top.Fail("shard", "the folder is of another --shard");
     }
-    if (!args.calibration.empty()) {
-      cal = ReadCalibration(args.calibration, s);
-    } else if (args.resume && fs::exists(dir + "/calibration.json")) {
-      cal = ReadCalibration(dir + "/calibration.json", s);
-    }
-  } catch (...) {
-    cluster->Start(false);
-    throw;
+    LoadRecords(dir, s, plan, &rec);
+  } else if (!DirIsEmpty(dir)) {
+    throw ConfigError("--out: " + dir + " is not empty; give --resume to continue the study in it, or a new folder");
+  }
+  if (!args.calibration.empty()) {
+    cal = ReadCalibration(args.calibration, s);
+  } else if (args.resume && fs::exists(dir + "/calibration.json")) {
+    cal = ReadCalibration(dir + "/calibration.json", s);
   }
   WriteStudyInputs(dir, s, s.robot_file, shard);
   // The time budgets become numbers of evaluations, measured once, so that
@@ -718,14 +710,11 @@ int RunStudy(const StudyArgs& args) {
                  shard.n > 1 ? (" (shard " + args.shard + ")").c_str() : "", to_run, workers,
                  cluster->mpi() ? (workers == 1 ? "MPI rank" : "MPI ranks") : (workers == 1 ? "thread" : "threads"));
   }
-  cluster->Start(true);
+  scope.Go();
 
   JobHooks hooks;
   hooks.request = [&](int job) { return Request(s, cal, plan, rec, job).dump(); };
-  hooks.run = [&](const std::string& request) {
-    const json r = RunJob(s, json::parse(request), InterruptFlag());
-    return r.is_null() ? std::string() : r.dump();
-  };
+  hooks.run = run_job;
   int done = 0;
   hooks.finished = [&](int job, const std::string& result, double seconds, int worker) {
     if (result.empty()) return;

@@ -17,6 +17,7 @@
 #include "io/run_output.h"
 #include "io/tuning_config.h"
 #include "metrics/metrics.h"
+#include "app/jobs/cluster_scope.h"
 #include "app/jobs/scheduler.h"
 #include "app/workflows/tune_run.h"
 #include "models/registry.h"
@@ -281,37 +282,27 @@ int TuneStarts(const TuningJob& job, const TuneArgs& args, Cluster* cluster) {
 int RunTune(const TuneArgs& args) {
   // Under mpirun, the starts of a multistart job go to the ranks; rank 0
   // coordinates and writes.
-  std::unique_ptr<Cluster> cluster = JoinCluster();
+  ClusterScope scope;
   const TuningJob job = ReadTuningJob(args.config, args.robot);
-  if (!cluster->coordinator()) {
-    if (!cluster->Start(false)) return 0;
-    JobHooks hooks;
-    hooks.run = [&](const std::string& request) { return RunStart(job, std::stoi(request)); };
-    cluster->Run(JobGraph{}, hooks, 1, InterruptFlag());
-    return 0;
+  const auto run_start = [&](const std::string& request) { return RunStart(job, std::stoi(request)); };
+  if (scope.ServeIfWorker(JobGraph{}, run_start, InterruptFlag())) return 0;
+  // Before the search: a gain set that cannot be written would throw its result away.
+  const std::vector<FlagPath> inputs{{"--config", args.config}, {"--robot", args.robot}, {"--resume", args.resume}};
+  CheckOutputFile({"--out", args.out}, inputs);
+  CheckOutputFile({"--progress", args.progress}, inputs);
+  CheckOutputFile({"--out (its checkpoint)", CheckpointPath(args.out)}, {{"--config", args.config}, {"--robot", args.robot}});
+  if (!args.progress.empty() && SamePath(args.progress, args.out)) {
+    throw ConfigError("--progress: " + args.progress + " is also --out");
   }
-  try {
-    // Before the search: a gain set that cannot be written would throw its result away.
-    const std::vector<FlagPath> inputs{{"--config", args.config}, {"--robot", args.robot}, {"--resume", args.resume}};
-    CheckOutputFile({"--out", args.out}, inputs);
-    CheckOutputFile({"--progress", args.progress}, inputs);
-    CheckOutputFile({"--out (its checkpoint)", CheckpointPath(args.out)}, {{"--config", args.config}, {"--robot", args.robot}});
-    if (!args.progress.empty() && SamePath(args.progress, args.out)) {
-      throw ConfigError("--progress: " + args.progress + " is also --out");
-    }
-    if (job.starts > 1 && !args.progress.empty()) {
-      throw ConfigError("--progress: one line per evaluation is for a single search; this job has tuning.starts " +
-                        std::to_string(job.starts));
-    }
-  } catch (...) {
-    cluster->Start(false);
-    throw;
+  if (job.starts > 1 && !args.progress.empty()) {
+    throw ConfigError("--progress: one line per evaluation is for a single search; this job has tuning.starts " +
+                      std::to_string(job.starts));
   }
   if (job.starts > 1) {
-    cluster->Start(true);
-    return TuneStarts(job, args, cluster.get());
+    scope.Go();
+    return TuneStarts(job, args, &scope.cluster());
   }
-  cluster->Start(false);  // one search: the other ranks have nothing to do
+  scope.NoJobs();  // one search: the other ranks have nothing to do
   int status = 0;
   DispatchMechanism(job.base.robot.type, [&](auto tag) { status = Tune<decltype(tag)>(job, args); });
   return status;

@@ -12,6 +12,7 @@
 #include "app/workflows/comparison.h"
 #include "app/jobs/interrupt.h"
 #include "io/tuning_config.h"
+#include "app/jobs/cluster_scope.h"
 #include "app/jobs/scheduler.h"
 #include "app/workflows/validation.h"
 
@@ -140,7 +141,7 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
 int RunValidate(const ValidateArgs& args) {
   // Under mpirun, the Monte Carlo's runs are spread over the ranks; rank 0
   // runs the scenarios and writes everything.
-  std::unique_ptr<Cluster> cluster = JoinCluster();
+  ClusterScope scope;
   const ValidationJob job = ReadValidationJob(args.config, args.robot);
   const Scenario& base = job.base;
   auto scenarios = job.scenarios;
@@ -176,28 +177,21 @@ int RunValidate(const ValidateArgs& args) {
   }
   std::vector<FlagPath> inputs{{"--config", args.config}, {"--robot", args.robot}};
   for (const std::string& g : args.gains) inputs.push_back({"--gains", g});
-  if (!cluster->coordinator()) {
-    if (!cluster->Start(false)) return 0;
+  const bool worker = scope.ServeIfWorker([&](Cluster& cluster) {
     DispatchMechanism(base.robot.type, [&](auto tag) {
       const MonteCarloJobs<typename decltype(tag)::template Of<double>> jobs(scenarios.front().second, controllers, mc);
       JobHooks hooks;
       hooks.run = [&](const std::string& request) { return jobs.Run(request); };
-      cluster->Run(jobs.Graph(), hooks, 1, InterruptFlag());
+      cluster.Run(jobs.Graph(), hooks, 1, InterruptFlag());
     });
-    return 0;
-  }
-  std::unique_ptr<OutputDir> dir;
-  try {
-    dir = std::make_unique<OutputDir>(FlagPath{"--out", args.out}, inputs);
-  } catch (...) {
-    cluster->Start(false);
-    throw;
-  }
-  cluster->Start(true);
+  });
+  if (worker) return 0;
+  const auto dir = std::make_unique<OutputDir>(FlagPath{"--out", args.out}, inputs);
+  scope.Go();
   int status = 0;
   DispatchMechanism(base.robot.type, [&](auto tag) {
     status = Validate<typename decltype(tag)::template Of<double>>(scenarios, controllers, mc, args, dir.get(),
-                                                                   cluster.get());
+                                                                   &scope.cluster());
   });
   return status;
 }
