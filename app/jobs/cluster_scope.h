@@ -1,5 +1,5 @@
 // The coordinator/worker handshake every command that spreads jobs over
-// MPI ranks goes through (tune, validate, study; docs/workflows/studies.md):
+// MPI ranks goes through (tune, validate, study; docs/studies.md, "Under MPI"):
 //
 //   ClusterScope scope;
 //   if (scope.ServeIfWorker(graph, run)) return 0;  // ranks above 0
