@@ -6,6 +6,7 @@
 # of the application.
 add_library(fassmc_io
   config_error.cc
+  config_file.cc
   json_archive.cc
   schema.cc
   scenario.cc

@@ -2,6 +2,7 @@
 
 #include <cctype>
 
+#include "io/config_file.h"
 #include "io/csv.h"
 
 namespace fassmc {
@@ -105,7 +106,7 @@ Recording ReadRecording(const std::string& path, int num_joints, const identific
 }
 
 IdentifyOptions ReadIdentifyConfig(const std::string& path) {
-  JsonReader top(ReadJsonFile(path).json, path, "");
+  JsonReader top(ReadConfigFile(path).json, path, "");
   top.Accept("description");
   IdentifyOptions o;
   ReadFields(top, &o);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "io/config_file.h"
 #include "io/files.h"
 #include "io/fuzzy_files.h"
 #include "models/registry.h"
@@ -166,7 +167,7 @@ Scenario ReadScenario(const JsonFile& file, const RobotOverride* robot, bool con
 
 Scenario ReadScenario(const std::string& path, const std::string& robot_file) {
   const std::optional<RobotOverride> robot = ReadRobotOverride(robot_file);
-  return ReadScenario(ReadJsonFile(path), robot ? &*robot : nullptr);
+  return ReadScenario(ReadConfigFile(path), robot ? &*robot : nullptr);
 }
 
 Scenario ApplyVariant(const Scenario& base, const ScenarioSections& variant, const std::string& at) {

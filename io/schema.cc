@@ -59,6 +59,34 @@ nlohmann::json ScenarioSchema(const char* title, const char* section, const nloh
   return schema;
 }
 
+// A merge patch of a section (docs/formats.md, "Overrides"): every field
+// may be left out or null (the base's value, or the default), and a
+// trajectory's branch need not be named.
+nlohmann::json PatchSchema(nlohmann::json s) {
+  s.erase("required");
+  if (s.contains("oneOf")) {
+    s["anyOf"] = s["oneOf"];
+    s.erase("oneOf");
+  }
+  if (s.contains("anyOf")) {
+    for (auto& b : s["anyOf"]) b = PatchSchema(b);
+  }
+  if (s.contains("properties")) {
+    for (auto& [key, p] : s["properties"].items()) {
+      if (p.contains("properties") || p.contains("oneOf")) p = PatchSchema(p);
+      p = {{"anyOf", {p, {{"type", "null"}}}}, {"description", p.value("description", "")}};
+    }
+  }
+  return s;
+}
+
+// A tuning or validation section whose scenarios are patches of the base's sections.
+nlohmann::json WithPatchScenarios(nlohmann::json section) {
+  nlohmann::json& variant = section["properties"]["scenarios"]["items"]["properties"];
+  for (const char* key : {"plant", "trajectory", "sim"}) variant[key] = PatchSchema(variant[key]);
+  return section;
+}
+
 nlohmann::json GainSetSchema() {
   SchemaWriter w;
   int num_joints = 0;
@@ -129,9 +157,10 @@ nlohmann::json StudyControllersSchema() {
 // The study file: a scenario with the tuning section without what the study
 // sets itself, and the study section with its controllers.
 nlohmann::json StudySchema() {
-  nlohmann::json tuning = SchemaOf(TuningSection());
+  nlohmann::json tuning = WithPatchScenarios(SchemaOf(TuningSection()));
   for (const char* key : {"algorithm", "local_algorithm", "maxeval", "maxtime", "seed"}) tuning["properties"].erase(key);
   nlohmann::json study = SchemaOf(StudySection());
+  study["properties"]["validation"] = WithPatchScenarios(study["properties"]["validation"]);
   study["properties"]["controllers"] = StudyControllersSchema();
   study["required"] = {"controllers"};
   nlohmann::json s = ScenarioSchema("fassmc trade-off study", "study", study);
@@ -144,12 +173,12 @@ nlohmann::json StudySchema() {
 nlohmann::json SchemaOfKind(const std::string& name) {
   if (name == "scenario") return ScenarioSchema("fassmc scenario", nullptr, {});
   if (name == "tuning") {
-    nlohmann::json s = ScenarioSchema("fassmc tuning job", "tuning", SchemaOf(TuningSection()));
+    nlohmann::json s = ScenarioSchema("fassmc tuning job", "tuning", WithPatchScenarios(SchemaOf(TuningSection())));
     s["required"].push_back("controller");
     return s;
   }
   if (name == "validation") {
-    nlohmann::json s = ScenarioSchema("fassmc validation job", "validation", SchemaOf(ValidationSection()));
+    nlohmann::json s = ScenarioSchema("fassmc validation job", "validation", WithPatchScenarios(SchemaOf(ValidationSection())));
     for (const char* key : {"controller", "controllers"}) {
       s["properties"][key] = {{"description", "not read: the gain sets bring the controllers"}};
     }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "io/config_file.h"
 #include "io/files.h"
 #include "io/sha256.h"
 
@@ -197,7 +198,7 @@ int Study::BudgetIndex(const std::string& name) const {
 }
 
 Study ReadStudy(const std::string& path, const std::string& robot_file) {
-  const JsonFile file = ReadJsonFile(path);
+  const JsonFile file = ReadConfigFile(path);
   if (!file.json.is_object()) throw ConfigError(path, "", "expected a JSON object");
   if (!file.json.contains("study")) {
     throw ConfigError(path, "study", "expected the study settings (controllers, sweep, starts, budgets, validation)");

@@ -1,6 +1,7 @@
 #include "io/tuning_config.h"
 
 #include "common/version.h"
+#include "io/config_file.h"
 #include "io/files.h"
 #include "io/sha256.h"
 
@@ -30,7 +31,7 @@ std::vector<std::pair<std::string, Scenario>> Variants(const Scenario& base, con
 }  // namespace
 
 TuningJob ReadTuningJob(const std::string& path, const std::string& robot_file) {
-  return ReadTuningJob(ReadJsonFile(path), robot_file);
+  return ReadTuningJob(ReadConfigFile(path), robot_file);
 }
 
 TuningJob ReadTuningJob(const JsonFile& file, const std::string& robot_file) {
@@ -78,7 +79,7 @@ TuningJob ReadTuningJob(const JsonFile& file, const std::string& robot_file) {
 }
 
 ValidationJob ReadValidationJob(const std::string& path, const std::string& robot_file) {
-  return ReadValidationJob(ReadJsonFile(path), robot_file);
+  return ReadValidationJob(ReadConfigFile(path), robot_file);
 }
 
 ValidationJob ReadValidationJob(const JsonFile& file, const std::string& robot_file) {

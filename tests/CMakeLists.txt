@@ -37,8 +37,9 @@ fassmc_add_test(identification_test
   identification/identifiability_test.cc identification/report_test.cc)
 target_link_libraries(identification_test PRIVATE fassmc_identification)
 
-# The file-format library in process: the archive, checksums, fuzzy files.
-fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc)
+# The file-format library in process: the archive, config overrides,
+# checksums, fuzzy files.
+fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc io/json_archive_test.cc io/config_file_test.cc)
 target_link_libraries(io_test PRIVATE fassmc_io)
 
 # The job system in process: fronts, dominance, the schedule, the reporter.
@@ -84,6 +85,17 @@ set_tests_properties(schema_test PROPERTIES TIMEOUT 300)
 # link, a missing anchor and an unknown flag in a tree made to have them.
 add_test(NAME docs_test
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py $<TARGET_FILE:fassmc> ${PROJECT_SOURCE_DIR})
+# The pages of docs/ generated from the binary (the file kinds from their
+# declarations, each command's --help) are what the generator writes now.
+add_test(NAME docs_generated_test
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/generate-docs.py $<TARGET_FILE:fassmc> ${PROJECT_SOURCE_DIR}
+          --check)
+# No function of the libraries and the application longer than a screen.
+add_test(NAME long_functions_test
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/long-functions.py)
+set_tests_properties(long_functions_test PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME long_functions_self_test
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/long-functions.py --self-test)
 add_test(NAME docs_checker_self_test
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py --self-test)
 

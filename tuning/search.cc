@@ -1,10 +1,11 @@
 #include "tuning/search.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+
+#include "common/stopwatch.h"
 
 namespace fassmc::tuning {
 
@@ -53,7 +54,7 @@ SearchResult Search(const Objective& f, const std::vector<double>& x0, const std
   // Every completed evaluation: the first cost, improvements with their time, progress.
   SearchResult r;
   r.cost_best = std::numeric_limits<double>::infinity();
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   bool replaying = replay && !replay->evaluations.empty();
   auto objective = [&](const std::vector<double>& x, std::vector<double>* grad) {
     double J, elapsed;
@@ -70,7 +71,7 @@ SearchResult Search(const Objective& f, const std::vector<double>& x0, const std
       replaying = r.replayed < static_cast<int>(replay->evaluations.size());
     } else {
       J = f(x, grad);
-      elapsed = recorded + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      elapsed = recorded + watch.Seconds();
     }
     ++r.evaluations;
     if (r.evaluations == 1) r.cost_start = J;
@@ -83,7 +84,7 @@ SearchResult Search(const Objective& f, const std::vector<double>& x0, const std
     return J;
   };
   const MinimizeResult out = NloptMinimize(objective, x0, lower, upper, m, interrupt);
-  r.wall_time = recorded + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.wall_time = recorded + watch.Seconds();
   r.x_best = out.x_best;
   r.message = out.message;
   r.stop_reason = out.stop_reason;

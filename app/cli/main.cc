@@ -16,6 +16,7 @@
 #include "common/parallel.h"
 #include "common/version.h"
 #include "io/config_error.h"
+#include "io/config_file.h"
 
 namespace fassmc {
 namespace {
@@ -43,6 +44,26 @@ void AddThreads(CLI::App* c, int* threads, const std::string& help = kThreadsHel
 void AddQuiet(CLI::App* c, bool* quiet, const std::string& help = kQuietHelp) { c->add_flag("--quiet", *quiet, help); }
 void AddNoFigures(CLI::App* c, bool* figures, const std::string& help = "skip the gnuplot figures") {
   c->add_flag("--no-figures", [figures](std::int64_t) { *figures = false; }, help);
+}
+// --config FILE, and --set PATH=VALUE beside it (docs/formats.md,
+// "Overrides"): the assignments reach the readers once the line is parsed.
+struct ConfigFlags {
+  const std::string* config = nullptr;
+  std::vector<std::string> set;
+};
+ConfigFlags& ParsedConfigFlags() {
+  static ConfigFlags flags;  // one subcommand runs per process
+  return flags;
+}
+void AddConfig(CLI::App* c, std::string* config, const std::string& help, bool required = true) {
+  CLI::Option* o = c->add_option("--config", *config, help);
+  if (required) o->required();
+  auto set = std::make_shared<std::vector<std::string>>();
+  c->add_option("--set", *set,
+                "PATH=VALUE: change one field of --config (plant.m_p=0.5, trajectory.type=circle, "
+                "tuning.scenarios[1].sim.duration=4; VALUE is JSON or a string; null restores the default); "
+                "repeatable");
+  c->parse_complete_callback([config, set] { ParsedConfigFlags() = {config, *set}; });
 }
 // A run's scenario overridden from the command line: robot, trajectory,
 // integrator, duration.
@@ -76,7 +97,7 @@ Command AddSimulate(CLI::App* app) {
       "Run one closed-loop simulation of a scenario; writes DIR/log.csv, DIR/metrics.json, "
       "DIR/config.json and the figures DIR/xy.{png,svg}, DIR/errors.{png,svg}",
       RunSimulate, [](CLI::App* c, SimulateArgs* a) {
-        c->add_option("--config", a->config, "scenario JSON (robot, plant, trajectory, sim, controller)")->required();
+        AddConfig(c, &a->config, "scenario JSON (robot, plant, trajectory, sim, controller)");
         AddOut(c, &a->out, "output directory (created if missing)");
         c->add_option("--controller", a->controller,
                       "the controller to run, by name, when the scenario lists several (`controllers`)");
@@ -93,7 +114,7 @@ Command AddCompare(CLI::App* app) {
       "Run every controller of a scenario on the same plant and trajectory; writes DIR/<controller>/log.csv, "
       "DIR/metrics.json, DIR/summary.md and the figures (path, joint errors, X and Y errors, torque)",
       RunCompare, [](CLI::App* c, CompareArgs* a) {
-        c->add_option("--config", a->config, "scenario JSON with a `controllers` object")->required();
+        AddConfig(c, &a->config, "scenario JSON with a `controllers` object");
         AddOut(c, &a->out, "output directory (created if missing)");
         c->add_option("--controllers", a->controllers, "comma-separated subset, e.g. smc,fassmc");
         c->add_option("--gains", a->gains, "gain sets (fassmc tune) replacing the scenario's controllers of their type");
@@ -111,7 +132,7 @@ Command AddTune(CLI::App* app) {
       "automatic differentiation where the algorithm uses them); writes a JSON gain set. Ctrl-C stops the "
       "search and still writes the best gains so far",
       RunTune, [](CLI::App* c, TuneArgs* a) {
-        c->add_option("--config", a->config, "tuning JSON: a scenario, `controller` and `tuning`")->required();
+        AddConfig(c, &a->config, "tuning JSON: a scenario, `controller` and `tuning`");
         AddOut(c, &a->out, "the gain set to write (JSON)");
         AddRobot(c, &a->robot);
         c->add_option("--resume", a->resume,
@@ -132,7 +153,7 @@ Command AddGradcheck(CLI::App* app) {
       "Compare, for every tunable, the tuning cost's gradient (tuning.gradient: adjoint by default) "
       "with forward-mode automatic differentiation and central differences, each timed on one thread",
       RunGradcheck, [](CLI::App* c, GradcheckArgs* a) {
-        c->add_option("--config", a->config, "tuning JSON")->required();
+        AddConfig(c, &a->config, "tuning JSON");
         AddOut(c, &a->out, "also write the table as JSON", /*required=*/false);
         AddRobot(c, &a->robot);
       });
@@ -144,7 +165,7 @@ Command AddValidate(CLI::App* app) {
       "Every gain set on every validation scenario with CVODE, plus a seeded Monte Carlo over the plant; "
       "writes DIR/metrics.json, DIR/summary.md and per-scenario logs and figures",
       RunValidate, [](CLI::App* c, ValidateArgs* a) {
-        c->add_option("--config", a->config, "validation JSON: a scenario and `validation`")->required();
+        AddConfig(c, &a->config, "validation JSON: a scenario and `validation`");
         c->add_option("--gains", a->gains, "gain sets written by fassmc tune")->required();
         AddOut(c, &a->out, "output directory");
         AddRobot(c, &a->robot);
@@ -162,8 +183,7 @@ Command AddStudy(CLI::App* app) {
       "DIR/summary.md, DIR/fronts.{png,svg}, DIR/scaling.json and DIR/gains/<controller>/<point>.json. Under "
       "mpirun, the jobs are spread over the ranks. Ctrl-C keeps every finished job (continue with --resume)",
       RunStudy, [](CLI::App* c, StudyArgs* a) {
-        c->add_option("--config", a->config, "study JSON: a tuning file without `controller`, plus `study`")
-            ->required();
+        AddConfig(c, &a->config, "study JSON: a tuning file without `controller`, plus `study`");
         AddOut(c, &a->out, "the study folder (new or empty; with --resume, the stopped study's)");
         AddRobot(c, &a->robot);
         c->add_flag("--resume", a->resume, "continue the study in --out: finished jobs are kept, the rest run");
@@ -214,9 +234,10 @@ Command AddIdentify(CLI::App* app) {
         c->add_option("--robot", a->robot, "robot JSON (bare robot or scenario): the geometry and the initial guess")
             ->required();
         c->add_option("--log", a->log, "CSV log with t, theta1..n, dtheta1..n, tau1..n [, ddtheta1..n]")->required();
-        c->add_option("--config", a->config,
-                      "identification JSON (method, free, bounds, prior_std, loss, filter, log, output_error); "
-                      "default: every parameter free, equation error");
+        AddConfig(c, &a->config,
+                  "identification JSON (method, free, bounds, prior_std, loss, filter, log, output_error); "
+                  "default: every parameter free, equation error",
+                  /*required=*/false);
         c->add_option("--validate", a->validate, "a second log whose torques the identified robot must predict");
         AddOut(c, &a->out, "the identification result (JSON)");
         c->add_option("--out-robot", a->out_robot,
@@ -274,10 +295,11 @@ Command AddFuzzyEval(CLI::App* app) {
 Command AddSchema(CLI::App* app) {
   return Declare<SchemaArgs>(
       app, "schema",
-      "Print the JSON Schema (draft 2020-12) of a file kind, for editors and validators: scenario, tuning, "
-      "validation, study, identify, robot, gain-set, trajectory or fuzzy-snapshot",
+      "Print the JSON Schema (draft 2020-12) of a file kind fassmc reads or writes, for editors and "
+      "validators (--list names them)",
       RunSchema, [](CLI::App* c, SchemaArgs* a) {
-        c->add_option("name", a->name, "the file kind")->required();
+        CLI::Option* list = c->add_flag("--list", a->list, "print the file kinds, one per line");
+        c->add_option("name", a->name, "the file kind")->excludes(list);
         AddOut(c, &a->out, "write it to this file instead of standard output", /*required=*/false);
       });
 }
@@ -298,6 +320,11 @@ int RunParsed(const std::vector<Command>& commands) {
   // From here a signal stops the command's work, which then writes what it has.
   const InterruptScope interrupt;
   try {
+    const ConfigFlags& config = ParsedConfigFlags();
+    if (config.config) {
+      if (config.config->empty() && !config.set.empty()) throw ConfigError("--set: needs --config");
+      SetConfigAssignments(*config.config, config.set);
+    }
     for (const Command& c : commands) {
       if (*c.app) return c.run();
     }

@@ -139,7 +139,8 @@ struct FuzzyEvalArgs {
 int RunFuzzyEval(const FuzzyEvalArgs& args);
 
 struct SchemaArgs {
-  std::string name;            // scenario, tuning, validation, study, identify, robot, gain-set, trajectory, fuzzy-snapshot
+  std::string name;            // a file kind of SchemaNames() (io/schema.h)
+  bool list = false;           // --list: print the kinds instead
   std::string out;             // empty: standard output
 };
 int RunSchema(const SchemaArgs& args);

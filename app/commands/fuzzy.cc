@@ -1,10 +1,10 @@
 // fassmc export-fuzzy and fuzzy-eval: a FASSMC run's fuzzy system as a
 // .fis or .fll file, and such a file evaluated by the project's own fuzzy
 // system (io/fuzzy_files.h has the formats).
-#include <cstdio>
 #include <iostream>
 
 #include "app/commands/commands.h"
+#include "app/jobs/progress.h"
 #include "io/csv.h"
 #include "io/files.h"
 #include "io/fuzzy_files.h"
@@ -16,12 +16,11 @@ int RunExportFuzzy(const ExportFuzzyArgs& args) {
   CheckOutputFile({"--out", args.out}, {{"--in", args.in}});
   const FuzzySnapshot s = ReadFuzzySnapshot(args.in);
   WriteFileAtomic(args.out, format == FuzzyFileFormat::kFis ? FisText(s) : FllText(s));
-  if (!args.quiet) {
-    std::printf("fassmc export-fuzzy: %s at t = %g s: %d inputs, %d %s memberships each, %d rules (%s); wrote %s\n",
-                s.controller.c_str(), s.t, s.inputs, s.fuzzy.count, MembershipName(s.fuzzy.membership),
-                s.fuzzy.structure == FuzzyStructure::kGrid ? s.num_rules() : s.num_rules() * s.inputs,
-                FuzzyStructureName(s.fuzzy.structure), args.out.c_str());
-  }
+  Reporter("export-fuzzy", args.quiet)
+      .Result("%s at t = %g s: %d inputs, %d %s memberships each, %d rules (%s); wrote %s", s.controller.c_str(), s.t,
+              s.inputs, s.fuzzy.count, MembershipName(s.fuzzy.membership),
+              s.fuzzy.structure == FuzzyStructure::kGrid ? s.num_rules() : s.num_rules() * s.inputs,
+              FuzzyStructureName(s.fuzzy.structure), args.out.c_str());
   return 0;
 }
 
@@ -47,11 +46,9 @@ int RunFuzzyEval(const FuzzyEvalArgs& args) {
     std::cout << text;
   } else {
     WriteFileAtomic(args.out, text);
-    if (!args.quiet) {
-      std::printf("fassmc fuzzy-eval: %zu rows through %s (%d inputs, %s, %s); wrote %s\n", rows.size(),
-                  args.fis.c_str(), s.inputs, MembershipName(s.fuzzy.membership),
-                  FuzzyStructureName(s.fuzzy.structure), args.out.c_str());
-    }
+    Reporter("fuzzy-eval", args.quiet)
+        .Result("%zu rows through %s (%d inputs, %s, %s); wrote %s", rows.size(), args.fis.c_str(), s.inputs,
+                MembershipName(s.fuzzy.membership), FuzzyStructureName(s.fuzzy.structure), args.out.c_str());
   }
   return 0;
 }
