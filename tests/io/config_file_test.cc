@@ -20,7 +20,7 @@ const nlohmann::json kBase = nlohmann::json::parse(R"({
             "payload_events": [{"t": 1.0, "mass": 0.5}, {"t": 2.0, "mass": 0.0}]},
   "trajectory": {"type": "circle", "radius": 0.1, "period": 7.0},
   "sim": {"integrator": "cvode", "duration": 7.0},
-  "controllers": {"smc": {}}
+  "controllers": {"smc": {"Lambda": 10, "Gamma": 5, "K": 1}}
 })");
 
 std::string ErrorOf(const std::function<void()>& f) {
