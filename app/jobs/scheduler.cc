@@ -4,9 +4,9 @@
 #include <condition_variable>
 #include <exception>
 #include <mutex>
-#include <thread>
 
 #include "common/parallel.h"
+#include "common/stopwatch.h"
 #include "app/jobs/scheduler_internal.h"
 
 namespace fassmc {
@@ -42,14 +42,11 @@ int JobsToRun(const JobGraph& g) {
   return n;
 }
 
-double Seconds(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 int Cluster::Workers(int threads) const { return threads > 0 ? threads : DefaultThreads(); }
 
+// The local workers: ThreadsFor(threads, jobs) threads of the one pool
+// (common/parallel.h), each taking the ready job of highest priority.
 JobsOutcome Cluster::Run(const JobGraph& g, const JobHooks& hooks, int threads, const std::atomic<bool>* interrupt) {
-  if (threads <= 0) threads = DefaultThreads();
   std::mutex mu;
   std::condition_variable cv;
   ReadySet ready(g);
@@ -57,34 +54,37 @@ JobsOutcome Cluster::Run(const JobGraph& g, const JobHooks& hooks, int threads, 
   int running = 0;
   std::exception_ptr error;
   auto stopped = [&] { return (interrupt && interrupt->load()) || error; };
-  auto work = [&] {
+  // One job, taken under the lock and run without it; its result recorded under it again.
+  auto run_one = [&](std::unique_lock<std::mutex>& lock) {
+    const int job = ready.Take();
+    const std::string request = hooks.request(job);
+    ++running;
+    lock.unlock();
+    const Stopwatch watch;
+    std::string result;
+    std::exception_ptr failed;
+    try {
+      result = hooks.run(request);
+    } catch (...) {
+      failed = std::current_exception();
+    }
+    const double seconds = watch.Seconds();
+    lock.lock();
+    --running;
+    if (failed) {
+      if (!error) error = failed;
+    } else {
+      ready.Finished(job, !result.empty());
+      if (!result.empty()) ++out.finished;
+      hooks.finished(job, result, seconds, 0);
+    }
+    cv.notify_all();
+  };
+  auto work = [&](int /*worker*/) {
     std::unique_lock<std::mutex> lock(mu);
-    for (;;) {
-      if (stopped()) break;
+    while (!stopped()) {
       if (!ready.Empty()) {
-        const int job = ready.Take();
-        const std::string request = hooks.request(job);
-        ++running;
-        lock.unlock();
-        const auto t0 = std::chrono::steady_clock::now();
-        std::string result;
-        std::exception_ptr failed;
-        try {
-          result = hooks.run(request);
-        } catch (...) {
-          failed = std::current_exception();
-        }
-        const double seconds = Seconds(t0);
-        lock.lock();
-        --running;
-        if (failed) {
-          if (!error) error = failed;
-        } else {
-          ready.Finished(job, !result.empty());
-          if (!result.empty()) ++out.finished;
-          hooks.finished(job, result, seconds, 0);
-        }
-        cv.notify_all();
+        run_one(lock);
         continue;
       }
       if (running == 0) break;  // nothing runs, so nothing can become ready
@@ -93,10 +93,7 @@ JobsOutcome Cluster::Run(const JobGraph& g, const JobHooks& hooks, int threads, 
     cv.notify_all();
   };
   const int n = JobsToRun(g);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(threads, std::max(n, 1)); ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+  RunOnThreads(ThreadsFor(threads, n), work);
   if (error) std::rethrow_exception(error);
   out.interrupted = interrupt && interrupt->load();
   out.unfinished = n - out.finished;

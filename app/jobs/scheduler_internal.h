@@ -1,7 +1,6 @@
 // What the local and the MPI schedulers share: the set of ready jobs.
 #pragma once
 
-#include <chrono>
 #include <set>
 #include <utility>
 #include <vector>
@@ -28,6 +27,5 @@ class ReadySet {
 };
 
 int JobsToRun(const JobGraph& g);
-double Seconds(std::chrono::steady_clock::time_point t0);
 
 }  // namespace fassmc

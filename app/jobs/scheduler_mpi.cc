@@ -15,6 +15,8 @@
 
 #include "app/jobs/scheduler.h"
 #include "app/jobs/scheduler_internal.h"
+#include "common/parallel.h"
+#include "common/stopwatch.h"
 
 namespace fassmc {
 namespace {
@@ -54,6 +56,159 @@ Answered Parse(const std::string& s) {
   if (s.empty() || nl == std::string::npos) throw std::runtime_error("a malformed answer from an MPI rank");
   return {s[0], std::atof(s.substr(1, nl - 1).c_str()), s.substr(nl + 1)};
 }
+
+// Rank 0's side of one Run: it hands the ready jobs to the free ranks, its
+// own worker among them, and gathers their answers as they come.
+// Runs one request with `hooks`, timed: its result, or the message of what it threw.
+Answered RunJob(const JobHooks& hooks, const std::string& request) {
+  const Stopwatch watch;
+  Answered a{'R', 0.0, ""};
+  try {
+    a.body = hooks.run(request);
+  } catch (const std::exception& e) {
+    a = {'E', 0.0, e.what()};
+  }
+  a.seconds = watch.Seconds();
+  return a;
+}
+
+class Coordination {
+ public:
+  Coordination(const JobGraph& g, const JobHooks& hooks, const std::atomic<bool>* interrupt, int ranks)
+      : ready_(g), hooks_(hooks), interrupt_(interrupt), busy_(ranks, -1) {}
+
+  // Until every job has finished or, once stopped, the running ones have
+  // answered (or had 30 s to). Two threads of the one pool
+  // (common/parallel.h): the calling one coordinates, and is the only one to
+  // call MPI; the other is rank 0's worker.
+  void Run() {
+    RunOnThreads(2, [&](int worker) {
+      if (worker == 1) return Work();
+      struct QuitOnExit {
+        std::atomic<bool>* quit;
+        ~QuitOnExit() { *quit = true; }
+      } quit{&local_quit_};
+      Coordinate();
+    });
+  }
+
+  // Whether a rank (or rank 0's worker) still runs a job; which one each runs.
+  bool Running() const {
+    for (int b : busy_) {
+      if (b >= 0) return true;
+    }
+    return false;
+  }
+  const std::vector<int>& busy() const { return busy_; }
+  // The first error a worker answered with; empty if none.
+  const std::string& first_error() const { return first_error_; }
+  int finished() const { return finished_; }
+
+ private:
+  bool Stopped() const { return (interrupt_ && interrupt_->load()) || !first_error_.empty(); }
+
+  void Coordinate() {
+    std::optional<Stopwatch> since_stop;
+    for (;;) {
+      bool progress = false;
+      if (!Stopped()) {
+        progress = HandOut();
+      } else if (!since_stop) {
+        since_stop.emplace();
+      }
+      progress = GatherRank() || progress;
+      progress = GatherLocal() || progress;
+      if (!Running() && (ready_.Empty() || Stopped())) break;
+      // Stopped: the running jobs have 30 s to stop too (a rank that never
+      // answers is lost; the job is reported as not finished).
+      if (since_stop && since_stop->Seconds() > 30.0) break;
+      if (!progress) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+
+  // Gives every free rank the ready job of highest priority; whether any was given.
+  bool HandOut() {
+    bool given = false;
+    for (int r = 0; r < static_cast<int>(busy_.size()) && !ready_.Empty(); ++r) {
+      if (busy_[r] >= 0) continue;
+      const int job = ready_.Take();
+      busy_[r] = job;
+      const std::string request = hooks_.request(job);
+      if (r == 0) {
+        std::lock_guard<std::mutex> lock(mu_);
+        local_request_ = request;
+      } else {
+        Send(request, r, kTagJob);
+      }
+      given = true;
+    }
+    return given;
+  }
+
+  // One answer of a rank above 0, if one has come.
+  bool GatherRank() {
+    int flag = 0;
+    MPI_Status status;
+    MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &status);
+    if (flag) Handle(status.MPI_SOURCE, Parse(Receive(status)));
+    return flag != 0;
+  }
+
+  // The answer of rank 0's worker, if it has come.
+  bool GatherLocal() {
+    std::optional<Answered> a;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      a.swap(local_answer_);
+    }
+    if (a) Handle(0, *a);
+    return a.has_value();
+  }
+
+  void Handle(int rank, const Answered& a) {
+    const int job = busy_[rank];
+    busy_[rank] = -1;
+    if (a.kind == 'E') {
+      if (first_error_.empty()) first_error_ = a.body;
+      return;
+    }
+    ready_.Finished(job, !a.body.empty());
+    if (!a.body.empty()) ++finished_;
+    hooks_.finished(job, a.body, a.seconds, rank);
+  }
+
+  // Rank 0's worker: runs what it is given until told to quit.
+  void Work() {
+    for (;;) {
+      std::string request;
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        if (!local_request_) {
+          lock.unlock();
+          if (local_quit_) return;
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+          continue;
+        }
+        request = *local_request_;
+        local_request_.reset();
+      }
+      const Answered a = RunJob(hooks_, request);
+      std::lock_guard<std::mutex> lock(mu_);
+      local_answer_ = a;
+    }
+  }
+
+  ReadySet ready_;
+  const JobHooks& hooks_;
+  const std::atomic<bool>* interrupt_;
+  std::vector<int> busy_;  // the job each rank runs; rank 0: its worker thread
+  std::string first_error_;
+  int finished_ = 0;
+  std::mutex mu_;  // guards the two below, between the coordinator and rank 0's worker
+  std::optional<std::string> local_request_;
+  std::optional<Answered> local_answer_;
+  std::atomic<bool> local_quit_{false};
+};
 
 class MpiCluster : public Cluster {
  public:
@@ -114,130 +269,27 @@ class MpiCluster : public Cluster {
       }
       const std::string request = Receive(status);
       if (status.MPI_TAG == kTagStop) break;
-      const auto t0 = std::chrono::steady_clock::now();
-      std::string answer;
-      try {
-        const std::string result = hooks.run(request);
-        answer = Answer('R', Seconds(t0), result);
-        if (!result.empty()) ++out.finished;
-      } catch (const std::exception& e) {
-        answer = Answer('E', Seconds(t0), e.what());
-      }
+      const Answered a = RunJob(hooks, request);
+      if (a.kind == 'R' && !a.body.empty()) ++out.finished;
+      const std::string answer = Answer(a.kind, a.seconds, a.body);
       Send(answer, 0, kTagResult);
     }
     return out;
   }
 
   JobsOutcome Coordinate(const JobGraph& g, const JobHooks& hooks, const std::atomic<bool>* interrupt) {
-    ReadySet ready(g);
-    JobsOutcome out;
-    const int n = JobsToRun(g);
-    std::vector<int> busy(size_, -1);  // the job each rank runs; rank 0: its worker thread
-    std::string first_error;
-    auto stopped = [&] { return (interrupt && interrupt->load()) || !first_error.empty(); };
-    auto handle = [&](int rank, const Answered& a) {
-      const int job = busy[rank];
-      busy[rank] = -1;
-      if (a.kind == 'E') {
-        if (first_error.empty()) first_error = a.body;
-        return;
-      }
-      ready.Finished(job, !a.body.empty());
-      if (!a.body.empty()) ++out.finished;
-      hooks.finished(job, a.body, a.seconds, rank);
-    };
-    // Rank 0's own worker: a thread that runs what it is given.
-    std::mutex mu;
-    std::optional<std::string> local_request;
-    std::optional<Answered> local_answer;
-    std::atomic<bool> local_quit{false};
-    std::thread local([&] {
-      for (;;) {
-        std::string request;
-        {
-          std::unique_lock<std::mutex> lock(mu);
-          if (!local_request) {
-            lock.unlock();
-            if (local_quit) return;
-            std::this_thread::sleep_for(std::chrono::milliseconds(1));
-            continue;
-          }
-          request = *local_request;
-          local_request.reset();
-        }
-        const auto t0 = std::chrono::steady_clock::now();
-        Answered a{'R', 0.0, ""};
-        try {
-          a.body = hooks.run(request);
-        } catch (const std::exception& e) {
-          a = {'E', 0.0, e.what()};
-        }
-        a.seconds = Seconds(t0);
-        std::lock_guard<std::mutex> lock(mu);
-        local_answer = a;
-      }
-    });
-    auto running = [&] {
-      for (int b : busy) {
-        if (b >= 0) return true;
-      }
-      return false;
-    };
-    std::optional<std::chrono::steady_clock::time_point> stop_time;
-    for (;;) {
-      bool progress = false;
-      if (!stopped()) {
-        for (int r = 0; r < size_ && !ready.Empty(); ++r) {
-          if (busy[r] >= 0) continue;
-          const int job = ready.Take();
-          busy[r] = job;
-          const std::string request = hooks.request(job);
-          if (r == 0) {
-            std::lock_guard<std::mutex> lock(mu);
-            local_request = request;
-          } else {
-            Send(request, r, kTagJob);
-          }
-          progress = true;
-        }
-      } else if (!stop_time) {
-        stop_time = std::chrono::steady_clock::now();
-      }
-      int flag = 0;
-      MPI_Status status;
-      MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &status);
-      if (flag) {
-        const int source = status.MPI_SOURCE;
-        handle(source, Parse(Receive(status)));
-        progress = true;
-      }
-      {
-        std::optional<Answered> a;
-        {
-          std::lock_guard<std::mutex> lock(mu);
-          a.swap(local_answer);
-        }
-        if (a) {
-          handle(0, *a);
-          progress = true;
-        }
-      }
-      if (!running() && (ready.Empty() || stopped())) break;
-      // Stopped: the running jobs have 30 s to stop too (a rank that never
-      // answers is lost; the job is reported as not finished).
-      if (stop_time && Seconds(*stop_time) > 30.0) break;
-      if (!progress) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    local_quit = true;
-    local.join();
-    clean_ = !running();
+    Coordination c(g, hooks, interrupt, size_);
+    c.Run();
+    clean_ = !c.Running();
     for (int r = 1; r < size_; ++r) {
-      if (busy[r] < 0) Send("", r, kTagStop);
+      if (c.busy()[r] < 0) Send("", r, kTagStop);
     }
     serving_ = false;
-    if (!first_error.empty()) throw std::runtime_error(first_error);
+    if (!c.first_error().empty()) throw std::runtime_error(c.first_error());
+    JobsOutcome out;
+    out.finished = c.finished();
     out.interrupted = interrupt && interrupt->load();
-    out.unfinished = n - out.finished;
+    out.unfinished = JobsToRun(g) - out.finished;
     return out;
   }
 
