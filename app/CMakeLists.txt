@@ -20,7 +20,7 @@ else()
   message(STATUS "fassmc: built without MPI; a study runs on local threads")
 endif()
 
-add_library(fassmc_workflows workflows/validation.cc workflows/tune_run.cc)
+add_library(fassmc_workflows workflows/validation.cc workflows/tune_run.cc workflows/comparison.cc)
 target_link_libraries(fassmc_workflows PUBLIC fassmc_io fassmc_jobs)
 
 add_library(fassmc_commands

@@ -1,9 +1,8 @@
 // fassmc compare: every controller of a scenario on the same plant,
 // trajectory and integrator; per-controller logs, one metrics file, a summary
 // table that says what the numbers show, and figures like the paper's 3-7.
-#include <chrono>
+#include <algorithm>
 #include <cstdio>
-#include <iostream>
 #include <map>
 #include <sstream>
 
@@ -11,6 +10,8 @@
 #include "app/workflows/comparison.h"
 #include "controllers/controller_factory.h"
 #include "app/jobs/interrupt.h"
+#include "app/jobs/progress.h"
+#include "common/stopwatch.h"
 #include "io/files.h"
 #include "io/run_output.h"
 #include "io/scenario.h"
@@ -50,7 +51,108 @@ std::vector<ControllerOptions> Select(const Scenario& sc, const std::string& fil
   return out;
 }
 
-// The summary table and what it shows, in words computed from the numbers.
+// The table of every run: one column per metric, each with its leader.
+SummaryTable MetricsTable(const std::vector<ControllerRun>& runs, int space_dim) {
+  const bool spatial = space_dim == 3;
+  const std::string pos = PositionWord(space_dim);
+  std::vector<std::string> rows, names;
+  for (const ControllerRun& r : runs) {
+    rows.push_back(r.name + (r.status == SimStatus::kOk ? "" : " (stopped: " + std::string(SimStatusName(r.status)) + ")"));
+    names.push_back(r.name);
+  }
+  SummaryTable table(rows, names);
+  // A column of metric `of`, ranked among the runs that finished (and, with `counts`, where it holds).
+  auto column = [&](const std::string& heading, auto&& of, auto&& text, auto&& counts) {
+    std::vector<std::string> cells;
+    std::vector<double> ranked;
+    for (const ControllerRun& r : runs) {
+      const double v = of(r.metrics);
+      cells.push_back(text(v));
+      ranked.push_back(RankedIf(r.status == SimStatus::kOk && counts(v), v));
+    }
+    table.Add(heading, cells, ranked);
+  };
+  const auto mm = [](double v) { return Mm(v); };
+  const auto num = [](double v) { return Num(v); };
+  const auto always = [](double) { return true; };
+  const auto given = [](double v) { return v >= 0; };
+  column(pos + " RMS [mm]", [](const TrackingMetrics& m) { return m.planar.rms; }, mm, always);
+  column(pos + " max [mm]", [](const TrackingMetrics& m) { return m.planar.max; }, mm, always);
+  column(pos + " RMS after 1 s [mm]", [](const TrackingMetrics& m) { return m.planar_after.rms; }, mm, always);
+  const char* axes[] = {"X", "Y", "Z"};
+  for (int k = 0; k < (spatial ? 3 : 2); ++k) {
+    column(std::string(axes[k]) + " RMS [mm]", [k](const TrackingMetrics& m) { return m.task[k].rms; }, mm, always);
+  }
+  column("sync RMS [mrad]", [](const TrackingMetrics& m) { return 1e3 * m.sync_rms; },
+         [](double v) { return Num(v, "%.3f"); }, always);
+  column("settling to 1 mm [s]", [](const TrackingMetrics& m) { return m.settling_time; },
+         [](double v) { return v >= 0 ? Num(v, "%.3f") : std::string("never"); }, given);
+  column("energy [N^2 m^2 s]", [](const TrackingMetrics& m) { return m.control_energy; }, num, always);
+  column("chattering [N m/s]", [](const TrackingMetrics& m) { return m.chattering_index; }, num, always);
+  column("peak tau [N m]", [](const TrackingMetrics& m) { return m.peak_torque; }, num, always);
+  column("final W norm", [](const TrackingMetrics& m) { return m.final_W_norm; },
+         [](double v) { return v >= 0 ? Num(v) : std::string("-"); }, given);
+  return table;
+}
+
+// "3.2 times smaller", "larger by 12 %": the ratio r of two errors in words.
+std::string Verdict(double r) {
+  if (r < 0.5) return Num(1 / r, "%.1f") + " times smaller";
+  if (r > 2) return Num(r, "%.1f") + " times larger";
+  return r < 1 ? "smaller by " + Num(100 * (1 - r), "%.0f") + " %" : "larger by " + Num(100 * (r - 1), "%.0f") + " %";
+}
+
+// FASSMC against each other controller, the paper's claim, and its chattering.
+void FassmcFindings(const std::map<std::string, const ControllerRun*>& by, const std::string& pos, std::ostringstream& md) {
+  const TrackingMetrics& f = by.at("fassmc")->metrics;
+  for (const std::string other : {"smc", "sync_smc", "smc_bl", "computed_torque"}) {
+    if (!by.count(other)) continue;
+    const TrackingMetrics& o = by.at(other)->metrics;
+    md << "- fassmc against " << other << ": RMS " << pos << " error " << Mm(f.planar.rms) << " mm vs "
+       << Mm(o.planar.rms) << " mm (fassmc's is " << Verdict(f.planar.rms / o.planar.rms) << "); after 1 s "
+       << Mm(f.planar_after.rms) << " mm vs " << Mm(o.planar_after.rms) << " mm ("
+       << Verdict(f.planar_after.rms / o.planar_after.rms) << "); sync error " << Num(1e3 * f.sync_rms, "%.3f") << " vs "
+       << Num(1e3 * o.sync_rms, "%.3f") << " mrad.\n";
+  }
+  bool beats_paper = true;
+  for (const std::string other : {"smc", "sync_smc"}) {
+    if (by.count(other)) beats_paper = beats_paper && f.planar.rms < by.at(other)->metrics.planar.rms;
+  }
+  md << "- The paper's claim (FASSMC tracks better than SMC and synchronized SMC) "
+     << (beats_paper ? "holds" : "does **not** hold") << " here with these reasoned, untuned gains.\n";
+  if (by.count("smc")) {
+    const double cs = by.at("smc")->metrics.chattering_index, cf = f.chattering_index;
+    const double ratio = cs / std::max(cf, 1e-12);
+    md << "- Chattering (total variation of the torque per second): smc " << Num(cs) << " N m/s, fassmc " << Num(cf)
+       << " N m/s, a factor " << Num(ratio, "%.1f") << ". "
+       << (ratio > 3 ? "FASSMC removes the chattering of the sign term, as the paper describes."
+                     : "The difference the paper describes does **not** show here.")
+       << "\n";
+  }
+}
+
+// What the numbers show, in words computed from them: the leader over the
+// whole run and after the first transient (they may differ), then FASSMC
+// against the others.
+void Findings(const std::vector<ControllerRun>& runs, const SummaryTable& table, const std::string& pos,
+              std::ostringstream& md) {
+  md << "\n## What the numbers show\n\n";
+  std::map<std::string, const ControllerRun*> by;
+  for (const ControllerRun& r : runs) by[r.name] = &r;
+  const int whole = table.Leader(0), late = table.Leader(2);  // the RMS columns: whole run, after 1 s
+  if (whole >= 0) {
+    md << "- Lowest RMS " << pos << " error: **" << runs[whole].name << "** (" << Mm(runs[whole].metrics.planar.rms)
+       << " mm).\n";
+  }
+  if (whole >= 0 && late >= 0 && whole != late) {
+    md << "- After 1 s the lowest RMS " << pos << " error is **" << runs[late].name << "**'s ("
+       << Mm(runs[late].metrics.planar_after.rms) << " mm), not **" << runs[whole].name
+       << "**'s: the first transient decides the leader of the whole run.\n";
+  }
+  if (by.count("fassmc")) FassmcFindings(by, pos, md);
+}
+
+// The summary table, its leaders, and what it shows.
 std::string Summary(const Scenario& sc, const std::vector<ControllerRun>& runs) {
   std::ostringstream md;
   md << "# Controller comparison\n\n" << sc.description << "\n\n";
@@ -59,85 +161,37 @@ std::string Summary(const Scenario& sc, const std::vector<ControllerRun>& runs) 
      << " Hz zero-order hold, " << sc.sim.duration << " s.\n\n";
   // The position error is planar for the planar robots, in space (x, y, z) for the Delta.
   const int space_dim = runs.empty() ? 2 : runs[0].metrics.space_dim;
-  const bool spatial = space_dim == 3;
   const std::string pos = PositionWord(space_dim);
-  md << "| controller | " << pos << " RMS [mm] | " << pos << " max [mm] | " << pos << " RMS after 1 s [mm] | X RMS [mm] | Y RMS [mm] | "
-     << (spatial ? "Z RMS [mm] | " : "")
-     << "sync RMS [mrad] | settling to 1 mm [s] | energy [N^2 m^2 s] | chattering [N m/s] | peak tau [N m] | "
-        "final W norm |\n";
-  md << "| --- | --- | --- | --- | --- | --- | " << (spatial ? "--- | " : "") << "--- | --- | --- | --- | --- | --- |\n";
-  for (const ControllerRun& r : runs) {
-    const TrackingMetrics& m = r.metrics;
-    md << "| " << r.name << (r.status == SimStatus::kOk ? "" : " (stopped: " + std::string(SimStatusName(r.status)) + ")")
-       << " | " << Mm(m.planar.rms) << " | " << Mm(m.planar.max) << " | " << Mm(m.planar_after.rms) << " | "
-       << Mm(m.task[0].rms) << " | "
-       << Mm(m.task[1].rms) << " | " << (spatial ? Mm(m.task[2].rms) + " | " : "") << Num(1e3 * m.sync_rms, "%.3f") << " | "
-       << (m.settling_time >= 0 ? Num(m.settling_time, "%.3f") : std::string("never")) << " | "
-       << Num(m.control_energy) << " | " << Num(m.chattering_index) << " | " << Num(m.peak_torque) << " | "
-       << (m.final_W_norm >= 0 ? Num(m.final_W_norm) : std::string("-")) << " |\n";
-  }
-  md << "\n## What the numbers show\n\n";
-  std::map<std::string, const ControllerRun*> by;
-  for (const ControllerRun& r : runs) by[r.name] = &r;
-  const ControllerRun* best = nullptr;
-  for (const ControllerRun& r : runs) {
-    if (r.status == SimStatus::kOk && (!best || r.metrics.planar.rms < best->metrics.planar.rms)) best = &r;
-  }
-  if (best) md << "- Lowest RMS " << pos << " error: **" << best->name << "** (" << Mm(best->metrics.planar.rms) << " mm).\n";
-  if (by.count("fassmc")) {
-    const ControllerRun& f = *by["fassmc"];
-    for (const std::string other : {"smc", "sync_smc", "smc_bl", "computed_torque"}) {
-      if (!by.count(other)) continue;
-      const ControllerRun& o = *by[other];
-      const double ratio = f.metrics.planar.rms / o.metrics.planar.rms;
-      const double late = f.metrics.planar_after.rms / o.metrics.planar_after.rms;
-      auto verdict = [](double r) {
-        if (r < 0.5) return Num(1 / r, "%.1f") + " times smaller";
-        if (r > 2) return Num(r, "%.1f") + " times larger";
-        return r < 1 ? "smaller by " + Num(100 * (1 - r), "%.0f") + " %" : "larger by " + Num(100 * (r - 1), "%.0f") + " %";
-      };
-      md << "- fassmc against " << other << ": RMS " << pos << " error " << Mm(f.metrics.planar.rms) << " mm vs "
-         << Mm(o.metrics.planar.rms) << " mm (fassmc's is " << verdict(ratio) << "); after 1 s " << Mm(f.metrics.planar_after.rms)
-         << " mm vs " << Mm(o.metrics.planar_after.rms) << " mm (" << verdict(late) << "); sync error "
-         << Num(1e3 * f.metrics.sync_rms, "%.3f") << " vs " << Num(1e3 * o.metrics.sync_rms, "%.3f") << " mrad.\n";
-    }
-    bool beats_paper = true;
-    for (const std::string other : {"smc", "sync_smc"}) {
-      if (by.count(other)) beats_paper = beats_paper && f.metrics.planar.rms < by[other]->metrics.planar.rms;
-    }
-    md << "- The paper's claim (FASSMC tracks better than SMC and synchronized SMC) "
-       << (beats_paper ? "holds" : "does **not** hold") << " here with these reasoned, untuned gains.\n";
-    if (by.count("smc")) {
-      const double cs = by["smc"]->metrics.chattering_index, cf = f.metrics.chattering_index;
-      const double ratio = cs / std::max(cf, 1e-12);
-      md << "- Chattering (total variation of the torque per second): smc " << Num(cs) << " N m/s, fassmc "
-         << Num(cf) << " N m/s, a factor " << Num(ratio, "%.1f") << ". "
-         << (ratio > 3 ? "FASSMC removes the chattering of the sign term, as the paper describes."
-                       : "The difference the paper describes does **not** show here.")
-         << "\n";
-    }
-  }
+  const SummaryTable table = MetricsTable(runs, space_dim);
+  md << table.Markdown("controller");
+  md << table.Leaders();
+  Findings(runs, table, pos, md);
   md << "\nGains are the scenario file's (their reasoning is in each controller's `note`) unless a gain set "
         "was given with --gains.\n";
   return md.str();
 }
 
-template <class Mech>
-int RunAll(const Scenario& sc, const std::vector<ControllerSetup>& controllers, const CompareArgs& args,
-           OutputDir* dir) {
-  const auto start = std::chrono::steady_clock::now();
-  const std::string& out = dir->path();
-  nlohmann::json metrics;
-  const std::vector<ControllerRun> runs = RunControllers<Mech>(sc, controllers, out, args.out, args.figures, args.quiet,
-                                                               args.threads, &metrics["controllers"]);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  AddRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall, &metrics);
-  WriteFileAtomic(out + "/metrics.json", metrics.dump(2) + "\n");
+// The resolved scenario, with the controllers that ran.
+void WriteResolvedConfig(const Scenario& sc, const std::vector<ControllerSetup>& controllers, const std::string& out) {
   Scenario resolved = sc;
   resolved.controllers.clear();
   for (const ControllerSetup& c : controllers) resolved.controllers.push_back(c.controller);
   resolved.has_controller = false;
   WriteFileAtomic(out + "/config.json", ScenarioToJson(resolved).dump(2) + "\n");
+}
+
+template <class Mech>
+int RunAll(const Scenario& sc, const std::vector<ControllerSetup>& controllers, const CompareArgs& args,
+           const Reporter& reporter, OutputDir* dir) {
+  const Stopwatch watch;
+  const std::string& out = dir->path();
+  nlohmann::json metrics;
+  const std::vector<ControllerRun> runs = RunControllers<Mech>(sc, controllers, out, args.out, args.figures, reporter,
+                                                               args.threads, &metrics["controllers"]);
+  const double wall = watch.Seconds();
+  AddRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall, &metrics);
+  WriteFileAtomic(out + "/metrics.json", metrics.dump(2) + "\n");
+  WriteResolvedConfig(sc, controllers, out);
   const std::string summary = Summary(sc, runs);
   WriteFileAtomic(out + "/summary.md", summary);
   dir->Commit();
@@ -147,15 +201,14 @@ int RunAll(const Scenario& sc, const std::vector<ControllerSetup>& controllers, 
     status = r.status == SimStatus::kOk ? status : 1;
     interrupted = interrupted || r.status == SimStatus::kInterrupted;
   }
-  if (!args.quiet) {
-    std::printf("\n%s\nwrote %s/{metrics.json,summary.md,config.json}, one log per controller%s (%.2f s)\n",
-                summary.c_str(), args.out.c_str(), args.figures ? " and the figures" : "", wall);
-  }
+  reporter.Text("\n%s", summary.c_str());
+  reporter.Text("wrote %s/{metrics.json,summary.md,config.json}, one log per controller%s (%.2f s)", args.out.c_str(),
+                args.figures ? " and the figures" : "", wall);
   if (interrupted) {
-    std::cerr << "fassmc compare: interrupted; " << args.out << " holds the runs up to that point\n";
+    reporter.Error("interrupted; %s holds the runs up to that point", args.out.c_str());
     return 130;
   }
-  if (status) std::cerr << "fassmc compare: some runs stopped early; their logs are kept up to that point\n";
+  if (status) reporter.Error("some runs stopped early; their logs are kept up to that point");
   return status;
 }
 
@@ -198,17 +251,16 @@ int RunCompare(const CompareArgs& args) {
     for (const GainSet& g : gain_sets) from = g.controller.type == c.type ? &g : from;
     controllers.push_back(MakeControllerSetup(sc, c, from));
   }
-  if (!args.quiet) {
-    std::printf("fassmc compare: %zu controllers on %s (%s, %.3g s)\n", controllers.size(), sc.file.c_str(),
-                IntegratorName(sc.sim.integrator), sc.sim.duration);
-  }
+  const Reporter reporter("compare", args.quiet);
+  reporter.Result("%zu controllers on %s (%s, %.3g s)", controllers.size(), sc.file.c_str(),
+                  IntegratorName(sc.sim.integrator), sc.sim.duration);
   sc.sim.stop = InterruptFlag();
   std::vector<FlagPath> inputs{{"--config", args.config}, {"--robot", args.robot}, {"--trajectory", args.trajectory}};
   for (const std::string& g : args.gains) inputs.push_back({"--gains", g});
   OutputDir dir({"--out", args.out}, inputs);
   int status = 0;
   DispatchMechanism(sc.robot.type, [&](auto tag) {
-    status = RunAll<typename decltype(tag)::template Of<double>>(sc, controllers, args, &dir);
+    status = RunAll<typename decltype(tag)::template Of<double>>(sc, controllers, args, reporter, &dir);
   });
   return status;
 }

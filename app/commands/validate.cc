@@ -3,18 +3,18 @@
 // parameters; metrics, a summary table and the comparison's figures.
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <memory>
-#include <random>
 #include <sstream>
 
 #include "app/commands/commands.h"
-#include "common/parallel.h"
-#include "app/workflows/comparison.h"
-#include "app/jobs/interrupt.h"
-#include "io/tuning_config.h"
 #include "app/jobs/cluster_scope.h"
+#include "app/jobs/interrupt.h"
+#include "app/jobs/progress.h"
 #include "app/jobs/scheduler.h"
+#include "app/workflows/comparison.h"
 #include "app/workflows/validation.h"
+#include "io/tuning_config.h"
 
 namespace fassmc {
 namespace {
@@ -25,134 +25,219 @@ double Percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
 }
 
+double MaxOf(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
+
 double Mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
   return v.empty() ? 0.0 : s / v.size();
 }
 
-template <class Mech>
-int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, const std::vector<ControllerSetup>& controllers,
-             const MonteCarloOptions& mc, const ValidateArgs& args, OutputDir* dir, Cluster* cluster) {
-  const std::string& out = dir->path();
-  bool interrupted = false;
-  nlohmann::json metrics;
+// What a validation gathers as it goes: the summary, the metrics, and how it ended.
+struct Validation {
   std::ostringstream md;
-  md << "# Validation\n\nEvery gain set on every validation scenario, simulated with CVODE.\n\n";
-  // Which model each controller computes with: its gain set's, or the scenario's robot.
-  for (const ControllerSetup& c : controllers) {
-    md << "- " << c.name << ": model " << c.model_source << "\n";
-    metrics["models"][c.name] = c.model_source;
-  }
-  md << "\n";
+  nlohmann::json metrics;
   int status = 0;
+  bool interrupted = false;
+  std::map<std::string, std::vector<double>> rms_by_controller;  // over the scenarios
+};
+
+// Which model each controller computes with: its gain set's, or the scenario's robot.
+void ModelsSection(const std::vector<ControllerSetup>& controllers, Validation* v) {
+  v->md << "# Validation\n\nEvery gain set on every validation scenario, simulated with CVODE.\n\n";
+  for (const ControllerSetup& c : controllers) {
+    v->md << "- " << c.name << ": model " << c.model_source << "\n";
+    v->metrics["models"][c.name] = c.model_source;
+  }
+  v->md << "\n";
+}
+
+// The table of one scenario's runs, one column per metric, each with its leader.
+SummaryTable ScenarioTable(const std::vector<ControllerRun>& runs, const std::string& pos) {
+  std::vector<std::string> rows, names;
+  for (const ControllerRun& r : runs) {
+    rows.push_back(r.name + (r.status == SimStatus::kOk ? "" : " (stopped)"));
+    names.push_back(r.name);
+  }
+  SummaryTable table(rows, names);
+  auto column = [&](const std::string& heading, auto&& of, auto&& text, bool only_given) {
+    std::vector<std::string> cells;
+    std::vector<double> ranked;
+    for (const ControllerRun& r : runs) {
+      const double x = of(r.metrics);
+      cells.push_back(text(x));
+      ranked.push_back(RankedIf(r.status == SimStatus::kOk && (!only_given || x >= 0), x));
+    }
+    table.Add(heading, cells, ranked);
+  };
+  const auto mm = [](double x) { return Mm(x); };
+  const auto num = [](double x) { return Num(x); };
+  column(pos + " RMS [mm]", [](const TrackingMetrics& m) { return m.planar.rms; }, mm, false);
+  column(pos + " max [mm]", [](const TrackingMetrics& m) { return m.planar.max; }, mm, false);
+  column(pos + " RMS after 1 s [mm]", [](const TrackingMetrics& m) { return m.planar_after.rms; }, mm, false);
+  column("settling to 1 mm [s]", [](const TrackingMetrics& m) { return m.settling_time; },
+         [](double x) { return x >= 0 ? Num(x, "%.3f") : std::string("never"); }, true);
+  column("chattering [N m/s]", [](const TrackingMetrics& m) { return m.chattering_index; }, num, false);
+  column("peak tau [N m]", [](const TrackingMetrics& m) { return m.peak_torque; }, num, false);
+  column("energy [N^2 m^2 s]", [](const TrackingMetrics& m) { return m.control_energy; }, num, false);
+  return table;
+}
+
+// Every controller on every validation scenario (figures and logs under
+// OUT/<scenario>), a table and its leaders for each.
+template <class Mech>
+void ScenarioSections(const std::vector<std::pair<std::string, Scenario>>& scenarios,
+                      const std::vector<ControllerSetup>& controllers, const ValidateArgs& args,
+                      const std::string& out, const Reporter& reporter, Validation* v) {
   // P's position error: planar for the planar robots, in space for the Delta.
   const std::string pos = PositionWord(Mech::kSpaceDim);
-  std::map<std::string, std::vector<double>> rms_by_controller;
   for (const auto& [name, sc] : scenarios) {
-    if (!args.quiet) std::printf("scenario %s\n", name.c_str());
+    reporter.Text("scenario %s", name.c_str());
     if (Interrupted()) break;
     const auto runs = RunControllers<Mech>(sc, controllers, out + "/" + name, args.out + "/" + name, args.figures,
-                                           args.quiet, args.threads, &metrics["scenarios"][name]);
-    md << "## " << name << "\n\n| controller | " << pos << " RMS [mm] | " << pos << " max [mm] | " << pos
-       << " RMS after 1 s [mm] | "
-          "settling to 1 mm [s] | chattering [N m/s] | peak tau [N m] | energy [N^2 m^2 s] |\n"
-          "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+                                           reporter, args.threads, &v->metrics["scenarios"][name]);
+    const SummaryTable table = ScenarioTable(runs, pos);
+    v->md << "## " << name << "\n\n" << table.Markdown("controller") << table.Leaders();
     for (const auto& r : runs) {
-      const TrackingMetrics& m = r.metrics;
-      md << "| " << r.name << (r.status == SimStatus::kOk ? "" : " (stopped)") << " | " << Mm(m.planar.rms) << " | "
-         << Mm(m.planar.max) << " | " << Mm(m.planar_after.rms) << " | "
-         << (m.settling_time >= 0 ? Num(m.settling_time, "%.3f") : std::string("never")) << " | "
-         << Num(m.chattering_index) << " | " << Num(m.peak_torque) << " | " << Num(m.control_energy) << " |\n";
-      if (r.status != SimStatus::kOk) status = 1;
-      interrupted = interrupted || r.status == SimStatus::kInterrupted;
-      rms_by_controller[r.name].push_back(m.planar.rms);
+      if (r.status != SimStatus::kOk) v->status = 1;
+      v->interrupted = v->interrupted || r.status == SimStatus::kInterrupted;
+      v->rms_by_controller[r.name].push_back(r.metrics.planar.rms);
     }
-    md << "\n";
+    v->md << "\n";
   }
-  const MonteCarloJobs<Mech> jobs(scenarios.front().second, controllers, mc);
-  if (mc.samples > 0 && !Interrupted()) {
-    if (!args.quiet) {
-      std::printf("Monte Carlo: %d plants%s\n", mc.samples,
-                  cluster->mpi() ? (" on " + std::to_string(cluster->size()) + " MPI ranks").c_str() : "");
+}
+
+// The Monte Carlo's table: one row per controller, each column with its leader.
+SummaryTable MonteCarloTable(const std::vector<ControllerSetup>& controllers, const std::vector<MonteCarloStats>& stats,
+                             const std::string& pos) {
+  std::vector<std::string> names;
+  for (const ControllerSetup& c : controllers) names.push_back(c.name);
+  SummaryTable table(names, names);
+  // A column over the runs that finished: of(s) for a controller with some, not ranked without.
+  auto column = [&](const std::string& heading, auto&& of, auto&& text) {
+    std::vector<std::string> cells;
+    std::vector<double> ranked;
+    for (const MonteCarloStats& s : stats) {
+      const double x = of(s);
+      cells.push_back(text(x));
+      ranked.push_back(RankedIf(!s.planar_rms.empty(), x));
     }
-    const auto stats = MonteCarlo<Mech>(jobs, controllers, mc, args.threads, cluster);
-    md << "## Monte Carlo over the plant (" << mc.samples << " plants of scenario " << scenarios.front().first
-       << ": masses +-" << 100 * mc.mass_spread << " %, inertias +-" << 100 * mc.inertia_spread
-       << " %, friction +-" << 100 * mc.friction_spread << " %, seed " << mc.seed << ")\n\n"
-       << "| controller | " << pos << " RMS mean [mm] | 95th percentile [mm] | max [mm] | chattering mean [N m/s] | failed runs |\n"
-       << "| --- | --- | --- | --- | --- | --- |\n";
-    for (size_t c = 0; c < controllers.size(); ++c) {
-      const auto& s = stats[c];
-      const double mx = s.planar_rms.empty() ? 0.0 : *std::max_element(s.planar_rms.begin(), s.planar_rms.end());
-      md << "| " << controllers[c].name << " | " << Mm(Mean(s.planar_rms)) << " | " << Mm(Percentile(s.planar_rms, 0.95))
-         << " | " << Mm(mx) << " | " << Num(Mean(s.chattering)) << " | " << s.failures
-         << (s.interrupted ? " (" + std::to_string(s.interrupted) + " not run: interrupted)" : std::string()) << " |\n";
-      interrupted = interrupted || s.interrupted > 0;
-      metrics["monte_carlo"][controllers[c].name] = {{"planar_rms_mean_m", Mean(s.planar_rms)},
-                                                     {"planar_rms_p95_m", Percentile(s.planar_rms, 0.95)},
-                                                     {"planar_rms_max_m", mx},
-                                                     {"chattering_mean", Mean(s.chattering)},
-                                                     {"failures", s.failures},
-                                                     {"interrupted", s.interrupted},
-                                                     {"samples", mc.samples}};
-      if (s.failures) {
-        status = 1;
-        std::fprintf(stderr, "fassmc validate: %d of %d Monte Carlo plants stopped the runs of %s (%s/summary.md)\n",
-                     s.failures, mc.samples, controllers[c].name.c_str(), args.out.c_str());
-      }
-    }
-    metrics["monte_carlo_settings"] = {{"samples", mc.samples}, {"seed", mc.seed}, {"mass_spread", mc.mass_spread},
-                                       {"inertia_spread", mc.inertia_spread}, {"friction_spread", mc.friction_spread}};
-    md << "\n";
-  } else {
-    cluster->Run(JobGraph{}, JobHooks{}, 1, InterruptFlag());  // MPI ranks waiting for jobs: none come
+    table.Add(heading, cells, ranked);
+  };
+  const auto mm = [](double x) { return Mm(x); };
+  column(pos + " RMS mean [mm]", [](const MonteCarloStats& s) { return Mean(s.planar_rms); }, mm);
+  column("95th percentile [mm]", [](const MonteCarloStats& s) { return Percentile(s.planar_rms, 0.95); }, mm);
+  column("max [mm]", [](const MonteCarloStats& s) { return MaxOf(s.planar_rms); }, mm);
+  column("chattering mean [N m/s]", [](const MonteCarloStats& s) { return Mean(s.chattering); },
+         [](double x) { return Num(x); });
+  std::vector<std::string> cells;
+  std::vector<double> failures;
+  for (const MonteCarloStats& s : stats) {
+    cells.push_back(std::to_string(s.failures) +
+                    (s.interrupted ? " (" + std::to_string(s.interrupted) + " not run: interrupted)" : std::string()));
+    failures.push_back(s.failures);
   }
-  // What it shows: the mean RMS planar error over the validation scenarios.
-  md << "## What the numbers show\n\n";
+  table.Add("failed runs", cells, failures);
+  return table;
+}
+
+// The Monte Carlo's numbers of each controller in metrics.json, and a line
+// on stderr for one whose runs some plants stopped.
+void MonteCarloMetrics(const std::vector<ControllerSetup>& controllers, const std::vector<MonteCarloStats>& stats,
+                       const MonteCarloOptions& mc, const ValidateArgs& args, const Reporter& reporter, Validation* v) {
+  for (size_t c = 0; c < controllers.size(); ++c) {
+    const MonteCarloStats& s = stats[c];
+    v->interrupted = v->interrupted || s.interrupted > 0;
+    v->metrics["monte_carlo"][controllers[c].name] = {{"planar_rms_mean_m", Mean(s.planar_rms)},
+                                                      {"planar_rms_p95_m", Percentile(s.planar_rms, 0.95)},
+                                                      {"planar_rms_max_m", MaxOf(s.planar_rms)},
+                                                      {"chattering_mean", Mean(s.chattering)},
+                                                      {"failures", s.failures},
+                                                      {"interrupted", s.interrupted},
+                                                      {"samples", mc.samples}};
+    if (s.failures) {
+      v->status = 1;
+      reporter.Error("%d of %d Monte Carlo plants stopped the runs of %s (%s/summary.md)", s.failures, mc.samples,
+                     controllers[c].name.c_str(), args.out.c_str());
+    }
+  }
+  v->metrics["monte_carlo_settings"] = {{"samples", mc.samples}, {"seed", mc.seed}, {"mass_spread", mc.mass_spread},
+                                        {"inertia_spread", mc.inertia_spread}, {"friction_spread", mc.friction_spread}};
+}
+
+// The Monte Carlo over the first scenario's plant, on the cluster's workers.
+template <class Mech>
+void MonteCarloSection(const std::pair<std::string, Scenario>& first, const std::vector<ControllerSetup>& controllers,
+                       const MonteCarloOptions& mc, const ValidateArgs& args, const Reporter& reporter, Cluster* cluster,
+                       Validation* v) {
+  const MonteCarloJobs<Mech> jobs(first.second, controllers, mc);
+  reporter.Text("Monte Carlo: %d plants%s", mc.samples,
+                cluster->mpi() ? (" on " + std::to_string(cluster->size()) + " MPI ranks").c_str() : "");
+  const auto stats = MonteCarlo<Mech>(jobs, controllers, mc, args.threads, cluster);
+  v->md << "## Monte Carlo over the plant (" << mc.samples << " plants of scenario " << first.first
+        << ": masses +-" << 100 * mc.mass_spread << " %, inertias +-" << 100 * mc.inertia_spread
+        << " %, friction +-" << 100 * mc.friction_spread << " %, seed " << mc.seed << ")\n\n";
+  const SummaryTable table = MonteCarloTable(controllers, stats, PositionWord(Mech::kSpaceDim));
+  v->md << table.Markdown("controller") << table.Leaders();
+  MonteCarloMetrics(controllers, stats, mc, args, reporter, v);
+  v->md << "\n";
+}
+
+// What it shows: the mean RMS error of each controller over the validation scenarios, and the lowest.
+void Findings(const std::string& pos, Validation* v) {
+  v->md << "## What the numbers show\n\n";
   std::string best;
   double best_v = 1e300;
-  for (const auto& [name, v] : rms_by_controller) {
-    md << "- " << name << ": mean RMS " << pos << " error over the scenarios " << Mm(Mean(v)) << " mm.\n";
-    if (Mean(v) < best_v) {
-      best_v = Mean(v);
+  for (const auto& [name, rms] : v->rms_by_controller) {
+    v->md << "- " << name << ": mean RMS " << pos << " error over the scenarios " << Mm(Mean(rms)) << " mm.\n";
+    if (Mean(rms) < best_v) {
+      best_v = Mean(rms);
       best = name;
     }
   }
-  md << "- Lowest: **" << best << "**.\n";
-  AddRunInfo(scenarios.front().second.robot.type, "cvode", 0.0, &metrics);
-  metrics.erase("wall_time_s");
-  interrupted = interrupted || Interrupted();
-  if (interrupted) md << "\n**Interrupted**: the runs a signal stopped are marked; the rest did not run.\n";
-  metrics["interrupted"] = interrupted;
-  WriteFileAtomic(out + "/metrics.json", metrics.dump(2) + "\n");
-  WriteFileAtomic(out + "/summary.md", md.str());
-  dir->Commit();
-  if (!args.quiet) std::printf("\n%s\nwrote %s/{metrics.json,summary.md} and one folder per scenario\n", md.str().c_str(), args.out.c_str());
-  if (interrupted) {
-    std::fprintf(stderr, "fassmc validate: interrupted; %s holds what ran (summary.md says which)\n", args.out.c_str());
-    return 130;
-  }
-  return status;
+  v->md << "- Lowest: **" << best << "**.\n";
 }
 
-}  // namespace
+template <class Mech>
+int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, const std::vector<ControllerSetup>& controllers,
+             const MonteCarloOptions& mc, const ValidateArgs& args, OutputDir* dir, Cluster* cluster) {
+  const Reporter reporter("validate", args.quiet);
+  const std::string& out = dir->path();
+  Validation v;
+  ModelsSection(controllers, &v);
+  ScenarioSections<Mech>(scenarios, controllers, args, out, reporter, &v);
+  if (mc.samples > 0 && !Interrupted()) {
+    MonteCarloSection<Mech>(scenarios.front(), controllers, mc, args, reporter, cluster, &v);
+  } else {
+    cluster->Run(JobGraph{}, JobHooks{}, 1, InterruptFlag());  // MPI ranks waiting for jobs: none come
+  }
+  Findings(PositionWord(Mech::kSpaceDim), &v);
+  AddRunInfo(scenarios.front().second.robot.type, "cvode", 0.0, &v.metrics);
+  v.metrics.erase("wall_time_s");
+  v.interrupted = v.interrupted || Interrupted();
+  if (v.interrupted) v.md << "\n**Interrupted**: the runs a signal stopped are marked; the rest did not run.\n";
+  v.metrics["interrupted"] = v.interrupted;
+  WriteFileAtomic(out + "/metrics.json", v.metrics.dump(2) + "\n");
+  WriteFileAtomic(out + "/summary.md", v.md.str());
+  dir->Commit();
+  reporter.Text("\n%s", v.md.str().c_str());
+  reporter.Text("wrote %s/{metrics.json,summary.md} and one folder per scenario", args.out.c_str());
+  if (v.interrupted) {
+    reporter.Error("interrupted; %s holds what ran (summary.md says which)", args.out.c_str());
+    return 130;
+  }
+  return v.status;
+}
 
-int RunValidate(const ValidateArgs& args) {
-  // Under mpirun, the Monte Carlo's runs are spread over the ranks; rank 0
-  // runs the scenarios and writes everything.
-  ClusterScope scope;
-  const ValidationJob job = ReadValidationJob(args.config, args.robot);
-  const Scenario& base = job.base;
-  auto scenarios = job.scenarios;
-  for (auto& [name, sc] : scenarios) sc.sim.stop = InterruptFlag();
-  const MonteCarloOptions& mc = job.monte_carlo;
-  if (args.gains.empty()) throw ConfigError("--gains: expected one or more gain sets");
-  // Gain sets are named by their controller; two of one controller (tuned on
-  // different models, say) by their file names instead.
+// The controllers of the gain sets, each with its gain set's model. They are
+// named by their controller; two of one controller (tuned on different
+// models, say) by their file names instead. Throws ConfigError for names
+// that clash or cannot name a folder.
+std::vector<ControllerSetup> GainSetControllers(const std::vector<std::string>& files, const Scenario& base) {
+  if (files.empty()) throw ConfigError("--gains: expected one or more gain sets");
   std::vector<ControllerSetup> controllers;
   std::vector<std::string> stems;
-  for (const std::string& f : args.gains) {
+  for (const std::string& f : files) {
     const GainSet g = ReadGainSet(f, base);
     controllers.push_back(MakeControllerSetup(base, g.controller, &g));
     stems.push_back(std::filesystem::path(f).stem().string());
@@ -166,15 +251,30 @@ int RunValidate(const ValidateArgs& args) {
   for (size_t i = 0; i < controllers.size(); ++i) {
     for (size_t j = 0; j < i; ++j) {
       if (controllers[i].name == controllers[j].name) {
-        throw ConfigError("--gains: two gain sets named " + controllers[i].name + " (" + args.gains[j] + ", " +
-                          args.gains[i] + "); give them different file names");
+        throw ConfigError("--gains: two gain sets named " + controllers[i].name + " (" + files[j] + ", " + files[i] +
+                          "); give them different file names");
       }
     }
   }
-  for (const ControllerSetup& c : controllers) {
-    const std::string why = FolderNameProblem(c.name);
-    if (!why.empty()) throw ConfigError("--gains: the gain set " + c.name + " names a folder: " + why);
+  for (size_t i = 0; i < controllers.size(); ++i) {
+    const std::string why = FolderNameProblem(controllers[i].name);
+    if (!why.empty()) throw ConfigError("--gains: the gain set " + controllers[i].name + " names a folder: " + why);
   }
+  return controllers;
+}
+
+}  // namespace
+
+int RunValidate(const ValidateArgs& args) {
+  // Under mpirun, the Monte Carlo's runs are spread over the ranks; rank 0
+  // runs the scenarios and writes everything.
+  ClusterScope scope;
+  const ValidationJob job = ReadValidationJob(args.config, args.robot);
+  const Scenario& base = job.base;
+  auto scenarios = job.scenarios;
+  for (auto& [name, sc] : scenarios) sc.sim.stop = InterruptFlag();
+  const MonteCarloOptions& mc = job.monte_carlo;
+  const std::vector<ControllerSetup> controllers = GainSetControllers(args.gains, base);
   std::vector<FlagPath> inputs{{"--config", args.config}, {"--robot", args.robot}};
   for (const std::string& g : args.gains) inputs.push_back({"--gains", g});
   const bool worker = scope.ServeIfWorker([&](Cluster& cluster) {

@@ -3,14 +3,15 @@
 // paper's Figures 3-7 over all of them.
 #pragma once
 
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "app/jobs/progress.h"
 #include "common/parallel.h"
+#include "common/stopwatch.h"
 #include "controllers/controller_factory.h"
 #include "io/figures.h"
 #include "io/files.h"
@@ -25,9 +26,9 @@ namespace fassmc {
 struct ControllerRun {
   std::string name;
   TrackingMetrics metrics;
-  SimStatus status;
+  SimStatus status = SimStatus::kOk;
   std::string message;
-  double wall;
+  double wall = 0.0;  // [s]
 };
 
 inline const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
@@ -63,20 +64,56 @@ inline std::string Num(double v, const char* fmt = "%.3g") {
   return b;
 }
 
-// Runs every controller on `sc` (on at most `threads` threads, <= 0: every
-// core; a run is a pure function of its inputs), each on its own model (ControllerSetup) and all on the scenario's
-// plant, writes OUT/<controller>/log.csv and, with `figures`, the figures
-// into OUT; metrics of each go to (*metrics)[name], with the model's source.
-// Messages call OUT `shown` (OUT is a staging folder). ConfigError when the
-// scenario's reference is out of reach of a model.
+// A summary table: one row per controller, one column per metric, and the
+// leader of every column, the row with the lowest value among those ranked
+// (docs/comparison.md, "The summary"). Table and leaders come from the same
+// columns, so no metric is printed without its leader.
+class SummaryTable {
+ public:
+  // `rows`: each row's label as printed (a controller's name, with its marks);
+  // `names`: the name a leader line gives it.
+  SummaryTable(std::vector<std::string> rows, std::vector<std::string> names)
+      : rows_(std::move(rows)), names_(std::move(names)) {}
+  // One column: its heading, each row's cell as printed, and the value each
+  // row is ranked by (NaN: not ranked, as a run that stopped or "never").
+  void Add(const std::string& heading, std::vector<std::string> cells, std::vector<double> ranked);
+  // The markdown table, its first column headed `first`.
+  std::string Markdown(const std::string& first) const;
+  // A blank line, a lead-in, then one line per column: "- Lowest HEADING:
+  // **name** (cell)." ("none" when no row is ranked).
+  std::string Leaders() const;
+  // The leader's row of column `k` (-1: none).
+  int Leader(size_t k) const;
+
+ private:
+  struct Column {
+    std::string heading;
+    std::vector<std::string> cells;
+    std::vector<double> ranked;
+  };
+  std::vector<std::string> rows_, names_;
+  std::vector<Column> columns_;
+};
+
+// The value a run is ranked by: v when the run finished, NaN otherwise.
+double RankedIf(bool ok, double v);
+
+// The per-controller files of a run in OUT (docs/comparison.md, "Outputs").
+RunFileOptions ControllerFiles(const Scenario& sc, const std::string& out, const std::string& name, bool figures);
+
+// The entry of one run in metrics.json: its metrics, status, wall time and model.
+nlohmann::json RunMetricsJson(const ControllerRun& r, const std::string& model_source);
+
+// Tells the user how one run went: its line of numbers and, when it stopped,
+// an error naming the run (also under --quiet; its log is kept).
+void ReportRun(const ControllerRun& r, const std::string& shown, const Reporter& reporter);
+
+// The models the controllers compute with, one per controller (their
+// ControllerSetup's); ConfigError when the scenario's reference is out of
+// reach of one.
 template <class Mech>
-std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<ControllerSetup>& controllers,
-                                          const std::string& out, const std::string& shown, bool figures, bool quiet,
-                                          int threads, nlohmann::json* metrics) {
-  constexpr int kN = Mech::kNumActive;
-  using Model = ActiveJointModel<Mech>;
-  const Model plant(MakePlantParams(sc.robot, sc.plant));
-  std::vector<Model> models;
+std::vector<ActiveJointModel<Mech>> ControllerModels(const Scenario& sc, const std::vector<ControllerSetup>& controllers) {
+  std::vector<ActiveJointModel<Mech>> models;
   models.reserve(controllers.size());
   for (const ControllerSetup& c : controllers) {
     models.emplace_back(c.model);
@@ -87,95 +124,87 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
       throw ConfigError(sc.TrajectorySource() + ": " + why + of);
     }
   }
-  // Each run streams its log (and figure data) as it goes; nothing is held.
+  return models;
+}
+
+// One controller's run on the scenario's plant, streaming its log (and
+// figure data) into OUT as it goes; nothing is held.
+template <class Mech>
+ControllerRun RunController(const Scenario& sc, const ActiveJointModel<Mech>& plant, const ControllerSetup& setup,
+                            const ActiveJointModel<Mech>& model, const std::string& out, bool figures) {
+  auto controller = MakeController<Mech>(setup.controller, model);
+  RunFiles<Mech> files(ControllerFiles(sc, out, setup.name, figures), *controller);
+  SimOptions sim = sc.sim;
+  sim.keep_samples = false;
+  const Stopwatch watch;
+  const SimResult<Mech> result = Simulate<Mech>(plant, sc.plant, model, controller.get(), sc.trajectory, sim,
+                                                [&](const SimSample<Mech>& s) { files.Add(s); });
+  const double wall = watch.Seconds();
+  return ControllerRun{setup.name, files.Finish(), result.status, result.message, wall};
+}
+
+// The comparison's figures (the paper's Figures 3-7) over every run, from
+// the figure data in OUT/.plot, which goes afterwards; a figure that cannot
+// be drawn is a warning.
+template <class Mech>
+void WriteComparisonFigures(const std::string& out, const std::vector<ControllerRun>& runs, const Reporter& reporter) {
   const std::string plot_dir = out + "/.plot";
+  const std::string run0 = GnuplotQuote(plot_dir + "/" + runs[0].name + ".dat");
+  auto desired = [&](const std::string& cols) {
+    return ", " + run0 + " using " + cols + " with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'";
+  };
+  std::vector<FigureSpec> figs;
+  figs.push_back(Figure(out, "xy", Mech::kSpaceDim == 3 ? "Platform path seen from above (x, y)" : "Platform path",
+                        "x [m]", "y [m]", runs, "2:3", desired("4:5"), true));
+  figs.back().width = 800;
+  figs.back().height = 700;
+  for (int j = 0; j < Mech::kNumActive; ++j) {
+    figs.push_back(Figure(out, "joint" + std::to_string(j + 1) + "_error",
+                          "Tracking error of active joint " + std::to_string(j + 1), "t [s]", "theta - theta_d [mrad]",
+                          runs, "1:" + std::to_string(9 + j), "", false));
+  }
+  figs.push_back(Figure(out, "x_error", "Tracking error in X", "t [s]", "x - x_d [mm]", runs, "1:6", "", false));
+  figs.push_back(Figure(out, "y_error", "Tracking error in Y", "t [s]", "y - y_d [mm]", runs, "1:7", "", false));
+  figs.push_back(Figure(out, "torque1", "Torque of active joint 1 (chattering)", "t [s]", "tau1 [N m]", runs, "1:8", "", false));
+  if constexpr (Mech::kSpaceDim == 3) {
+    // The other projections of the path in space (not to scale: a lift is
+    // small beside a move across), and the error in height.
+    const int z = 9 + Mech::kNumActive;
+    figs.push_back(Figure(out, "xz", "Platform path seen from the side (x, z)", "x [m]", "z [m]", runs,
+                          "2:" + std::to_string(z), desired("4:" + std::to_string(z + 1)), false));
+    figs.push_back(Figure(out, "yz", "Platform path seen from the front (y, z)", "y [m]", "z [m]", runs,
+                          "3:" + std::to_string(z), desired("5:" + std::to_string(z + 1)), false));
+    figs.push_back(Figure(out, "z_error", "Tracking error in Z", "t [s]", "z - z_d [mm]", runs,
+                          "1:" + std::to_string(z + 2), "", false));
+  }
+  std::string error;
+  if (!RenderFigures(figs, &error)) reporter.Warning("%s", error.c_str());
+  std::filesystem::remove_all(plot_dir);
+}
+
+// Runs every controller on `sc` (on at most `threads` threads, <= 0: every
+// core; a run is a pure function of its inputs), each on its own model (ControllerSetup) and all on the scenario's
+// plant, writes OUT/<controller>/log.csv and, with `figures`, the figures
+// into OUT; metrics of each go to (*metrics)[name], with the model's source.
+// Messages call OUT `shown` (OUT is a staging folder). ConfigError when the
+// scenario's reference is out of reach of a model.
+template <class Mech>
+std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<ControllerSetup>& controllers,
+                                          const std::string& out, const std::string& shown, bool figures,
+                                          const Reporter& reporter, int threads, nlohmann::json* metrics) {
+  const ActiveJointModel<Mech> plant(MakePlantParams(sc.robot, sc.plant));
+  const std::vector<ActiveJointModel<Mech>> models = ControllerModels<Mech>(sc, controllers);
   for (const ControllerSetup& c : controllers) MakeDirectories(out + "/" + c.name);
-  if (figures) MakeDirectories(plot_dir);
-  std::vector<SimStatus> status(controllers.size());
-  std::vector<std::string> messages(controllers.size());
-  std::vector<TrackingMetrics> tracked(controllers.size());
-  std::vector<double> walls(controllers.size());
+  if (figures) MakeDirectories(out + "/.plot");
+  std::vector<ControllerRun> runs(controllers.size());
   ParallelFor(static_cast<int>(controllers.size()), threads, [&](int i) {
-    auto controller = MakeController<Mech>(controllers[i].controller, models[i]);
-    RunFileOptions files_opt;
-    files_opt.log = out + "/" + controllers[i].name + "/log.csv";
-    files_opt.with_measurements = sc.plant.noise.active();
-    files_opt.with_payload = !sc.plant.payload_events.empty();
-    if (figures) files_opt.figure_data = plot_dir + "/" + controllers[i].name + ".dat";
-    files_opt.control_rate_hz = sc.sim.control_rate_hz;
-    files_opt.fuzzy_dir = out + "/" + controllers[i].name;
-    files_opt.fuzzy_snapshots = sc.sim.fuzzy_snapshots;
-    RunFiles<Mech> files(files_opt, *controller);
-    SimOptions sim = sc.sim;
-    sim.keep_samples = false;
-    const auto t0 = std::chrono::steady_clock::now();
-    const SimResult<Mech> result = Simulate<Mech>(plant, sc.plant, models[i], controller.get(), sc.trajectory, sim,
-                                            [&](const SimSample<Mech>& s) { files.Add(s); });
-    walls[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    tracked[i] = files.Finish();
-    status[i] = result.status;
-    messages[i] = result.message;
+    runs[i] = RunController<Mech>(sc, plant, controllers[i], models[i], out, figures);
   });
-  std::vector<ControllerRun> runs;
   for (size_t i = 0; i < controllers.size(); ++i) {
-    const double wall = walls[i];
-    const std::string& name = controllers[i].name;
-    const bool ok = status[i] == SimStatus::kOk;
-    ControllerRun r{name, tracked[i], status[i], messages[i], wall};
-    nlohmann::json m = MetricsToJson(r.metrics);
-    m["status"] = SimStatusName(status[i]);
-    if (!ok) m["message"] = messages[i];
-    m["wall_time_s"] = wall;
-    m["model"] = controllers[i].model_source;
-    (*metrics)[name] = m;
-    if (!quiet) {
-      std::printf("  %-16s %s RMS %7.3f mm  max %7.3f mm  chattering %9.3g N m/s  (%.0f ms)%s\n", name.c_str(),
-                  PositionWord(r.metrics.space_dim),
-                  1e3 * r.metrics.planar.rms, 1e3 * r.metrics.planar.max, r.metrics.chattering_index, 1e3 * wall,
-                  ok ? "" : ("  STOPPED: " + messages[i]).c_str());
-    }
-    if (!ok) {
-      // An error, so also under --quiet: which run, and when and why (the
-      // message says when); its log is kept.
-      std::fprintf(stderr, "fassmc: %s/%s: the run stopped: %s\n", shown.c_str(), name.c_str(), messages[i].c_str());
-    }
-    runs.push_back(r);
+    (*metrics)[runs[i].name] = RunMetricsJson(runs[i], controllers[i].model_source);
+    ReportRun(runs[i], shown, reporter);
   }
-  if (figures) {
-    std::string error;
-    const std::string desired = ", " + GnuplotQuote(plot_dir + "/" + runs[0].name + ".dat") +
-                                " using 4:5 with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'";
-    std::vector<FigureSpec> figs;
-    figs.push_back(Figure(out, "xy", Mech::kSpaceDim == 3 ? "Platform path seen from above (x, y)" : "Platform path",
-                          "x [m]", "y [m]", runs, "2:3", desired, true));
-    figs.back().width = 800;
-    figs.back().height = 700;
-    for (int j = 0; j < kN; ++j) {
-      figs.push_back(Figure(out, "joint" + std::to_string(j + 1) + "_error",
-                            "Tracking error of active joint " + std::to_string(j + 1), "t [s]", "theta - theta_d [mrad]",
-                            runs, "1:" + std::to_string(9 + j), "", false));
-    }
-    figs.push_back(Figure(out, "x_error", "Tracking error in X", "t [s]", "x - x_d [mm]", runs, "1:6", "", false));
-    figs.push_back(Figure(out, "y_error", "Tracking error in Y", "t [s]", "y - y_d [mm]", runs, "1:7", "", false));
-    figs.push_back(Figure(out, "torque1", "Torque of active joint 1 (chattering)", "t [s]", "tau1 [N m]", runs, "1:8", "", false));
-    if constexpr (Mech::kSpaceDim == 3) {
-      // The other projections of the path in space (not to scale: a lift is
-      // small beside a move across), and the error in height.
-      const int z = 9 + kN;
-      const std::string run0 = GnuplotQuote(plot_dir + "/" + runs[0].name + ".dat");
-      auto dashed = [&](const std::string& cols) {
-        return ", " + run0 + " using " + cols + " with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'";
-      };
-      figs.push_back(Figure(out, "xz", "Platform path seen from the side (x, z)", "x [m]", "z [m]", runs,
-                            "2:" + std::to_string(z), dashed("4:" + std::to_string(z + 1)), false));
-      figs.push_back(Figure(out, "yz", "Platform path seen from the front (y, z)", "y [m]", "z [m]", runs,
-                            "3:" + std::to_string(z), dashed("5:" + std::to_string(z + 1)), false));
-      figs.push_back(Figure(out, "z_error", "Tracking error in Z", "t [s]", "z - z_d [mm]", runs,
-                            "1:" + std::to_string(z + 2), "", false));
-    }
-    if (!RenderFigures(figs, &error)) std::cerr << "fassmc: warning: " << error << "\n";
-    std::filesystem::remove_all(plot_dir);
-  }
+  if (figures) WriteComparisonFigures<Mech>(out, runs, reporter);
   return runs;
 }
 

@@ -13,6 +13,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <functional>
+#include <iterator>
+#include <limits>
+#include <map>
 #include <regex>
 #include <sstream>
 
@@ -662,6 +665,135 @@ TEST_F(CliTest, AGainSetsModelIsTheControllersModel) {
   // A model of another mechanism is refused.
   ExpectBadInput("simulate --config '" + paper + "' --gains '" + wrong + "' --out '" + (dir_ / "w").string() + "'", wrong,
                  {"model.type", "five_bar"});
+}
+
+}  // namespace
+}  // namespace fassmc
+
+namespace fassmc {
+namespace {
+
+// A markdown table of a summary: its headings, its rows, and the text after
+// it up to the next table.
+struct SummaryTableText {
+  std::vector<std::string> headings;
+  std::vector<std::vector<std::string>> rows;
+  std::string after;
+};
+
+std::vector<std::string> SummaryCells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream in(line.substr(1));
+  std::string cell;
+  while (std::getline(in, cell, '|')) {
+    const size_t a = cell.find_first_not_of(' '), b = cell.find_last_not_of(' ');
+    if (a != std::string::npos) cells.push_back(cell.substr(a, b - a + 1));
+  }
+  return cells;
+}
+
+std::vector<SummaryTableText> SummaryTables(const std::string& md) {
+  std::vector<SummaryTableText> tables;
+  std::stringstream in(md);
+  std::string line;
+  bool in_table = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("| --- ", 0) == 0) continue;
+    if (line.rfind("| ", 0) == 0) {
+      if (!in_table) {
+        tables.push_back({});
+        tables.back().headings = SummaryCells(line);
+        in_table = true;
+      } else {
+        tables.back().rows.push_back(SummaryCells(line));
+      }
+      continue;
+    }
+    in_table = false;
+    if (line.rfind("#", 0) == 0) continue;
+    if (!tables.empty()) tables.back().after += line + "\n";
+  }
+  return tables;
+}
+
+// Every metric a summary's tables print has its leader named under the
+// table, and the leader is a row with the lowest number in that column
+// among the rows that finished. Returns the leader of each column, by table.
+std::vector<std::map<std::string, std::string>> ExpectLeaders(const std::string& md) {
+  std::vector<std::map<std::string, std::string>> leaders;
+  for (const SummaryTableText& t : SummaryTables(md)) {
+    leaders.emplace_back();
+    EXPECT_FALSE(t.rows.empty());
+    for (size_t k = 1; k < t.headings.size(); ++k) {
+      const std::regex line("- Lowest " + std::regex_replace(t.headings[k], std::regex(R"([\[\]\^().*+?])"), R"(\$&)") +
+                            R"(: \*\*([^*]+)\*\* \(([^)]*)\)\.)");
+      std::smatch m;
+      if (!std::regex_search(t.after, m, line)) {
+        ADD_FAILURE() << "no leader for \"" << t.headings[k] << "\" in:\n" << t.after;
+        continue;
+      }
+      leaders.back()[t.headings[k]] = m[1];
+      double lowest = std::numeric_limits<double>::infinity(), of_leader = std::nan("");
+      for (const auto& row : t.rows) {
+        if (row[0].find("(stopped") != std::string::npos) continue;
+        char* end = nullptr;
+        const double v = std::strtod(row[k].c_str(), &end);
+        if (end == row[k].c_str()) continue;  // "never", "-": not ranked
+        lowest = std::min(lowest, v);
+        if (row[0] == m[1].str()) of_leader = v;
+      }
+      EXPECT_EQ(of_leader, lowest) << t.headings[k] << ": " << m[1] << " is not the lowest";
+    }
+  }
+  return leaders;
+}
+
+class LeadersTest : public testing::CliFixture {};
+
+// The comparison's summary names the leader of every column it prints, in
+// summary.md and on stdout alike; the whole run and the time after 1 s have
+// a leader each, and when they differ the summary says so.
+TEST_F(LeadersTest, CompareNamesTheLeaderOfEveryMetric) {
+  const std::string out = Path("cmp");
+  const Outcome o = Run("compare --config '" + Src("experiments/paper/paper.json") + "' --out '" + out +
+                        "' --duration 1.5 --no-figures --threads 2");
+  ASSERT_EQ(o.status, 0) << o.err;
+  std::ifstream in(out + "/summary.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto leaders = ExpectLeaders(md);
+  ASSERT_EQ(leaders.size(), 1u);
+  EXPECT_EQ(leaders[0].size(), 11u) << "every metric of the table";
+  EXPECT_NE(o.out.find(md), std::string::npos) << "stdout carries the summary with its leaders";
+  const std::string whole = leaders[0].at("planar RMS [mm]"), late = leaders[0].at("planar RMS after 1 s [mm]");
+  EXPECT_EQ(md.find("- After 1 s the lowest RMS planar error is") != std::string::npos, whole != late)
+      << whole << " / " << late;
+}
+
+// validate names the leader of every column of each scenario's table and
+// of the Monte Carlo's.
+TEST_F(LeadersTest, ValidateNamesTheLeaderOfEveryMetric) {
+  std::ifstream seed(Src("tests/fuzz/seeds/gain_set/smc_bl.json"));
+  nlohmann::json g = nlohmann::json::parse(seed);
+  const std::string a = Write("firm.json", g.dump());
+  for (auto& k : g["controller"]["K"]) k = 3 * k.get<double>();
+  const std::string b = Write("stiff.json", g.dump());
+  std::ifstream vin(Src("experiments/paper/tuning/validate.json"));
+  nlohmann::json v = nlohmann::json::parse(vin);
+  v["sim"]["duration"] = 1.5;
+  v["validation"]["scenarios"] = {{{"name", "paper"}}, {{"name", "heavy"}, {"plant", {{"mass_scale", 1.5}}}}};
+  v["validation"]["monte_carlo"]["samples"] = 2;
+  const std::string cfg = Write("v.json", v.dump());
+  const std::string out = Path("val");
+  const Outcome o = Run("validate --config '" + cfg + "' --gains '" + a + "' '" + b + "' --out '" + out +
+                        "' --no-figures --threads 2");
+  ASSERT_EQ(o.status, 0) << o.err;
+  std::ifstream in(out + "/summary.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto leaders = ExpectLeaders(md);
+  ASSERT_EQ(leaders.size(), 3u) << "two scenarios and the Monte Carlo";
+  EXPECT_EQ(leaders[0].size(), 7u);
+  EXPECT_EQ(leaders[2].size(), 5u);
+  EXPECT_NE(o.out.find(md), std::string::npos) << "stdout carries the summary with its leaders";
 }
 
 }  // namespace

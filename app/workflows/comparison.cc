@@ -1,0 +1,82 @@
+// The parts of a comparison that do not depend on the mechanism: the
+// summary table with its leaders, the per-run files and messages
+// (docs/comparison.md).
+#include "app/workflows/comparison.h"
+
+#include <cmath>
+#include <limits>
+
+namespace fassmc {
+
+void SummaryTable::Add(const std::string& heading, std::vector<std::string> cells, std::vector<double> ranked) {
+  columns_.push_back({heading, std::move(cells), std::move(ranked)});
+}
+
+std::string SummaryTable::Markdown(const std::string& first) const {
+  std::string md = "| " + first + " |";
+  for (const Column& c : columns_) md += " " + c.heading + " |";
+  md += "\n| --- |";
+  for (size_t k = 0; k < columns_.size(); ++k) md += " --- |";
+  md += "\n";
+  for (size_t r = 0; r < rows_.size(); ++r) {
+    md += "| " + rows_[r] + " |";
+    for (const Column& c : columns_) md += " " + c.cells[r] + " |";
+    md += "\n";
+  }
+  return md;
+}
+
+int SummaryTable::Leader(size_t k) const {
+  const Column& c = columns_[k];
+  int best = -1;
+  for (size_t r = 0; r < c.ranked.size(); ++r) {
+    if (std::isnan(c.ranked[r])) continue;
+    if (best < 0 || c.ranked[r] < c.ranked[best]) best = static_cast<int>(r);
+  }
+  return best;
+}
+
+std::string SummaryTable::Leaders() const {
+  std::string md = "\nThe leader of each column (the lowest value among the rows ranked):\n\n";
+  for (size_t k = 0; k < columns_.size(); ++k) {
+    const int best = Leader(k);
+    md += "- Lowest " + columns_[k].heading + ": " +
+          (best < 0 ? std::string("none (no run ranked)") : "**" + names_[best] + "** (" + columns_[k].cells[best] + ")") +
+          ".\n";
+  }
+  return md;
+}
+
+double RankedIf(bool ok, double v) { return ok ? v : std::numeric_limits<double>::quiet_NaN(); }
+
+RunFileOptions ControllerFiles(const Scenario& sc, const std::string& out, const std::string& name, bool figures) {
+  RunFileOptions files;
+  files.log = out + "/" + name + "/log.csv";
+  files.with_measurements = sc.plant.noise.active();
+  files.with_payload = !sc.plant.payload_events.empty();
+  if (figures) files.figure_data = out + "/.plot/" + name + ".dat";
+  files.control_rate_hz = sc.sim.control_rate_hz;
+  files.fuzzy_dir = out + "/" + name;
+  files.fuzzy_snapshots = sc.sim.fuzzy_snapshots;
+  return files;
+}
+
+nlohmann::json RunMetricsJson(const ControllerRun& r, const std::string& model_source) {
+  nlohmann::json m = MetricsToJson(r.metrics);
+  m["status"] = SimStatusName(r.status);
+  if (r.status != SimStatus::kOk) m["message"] = r.message;
+  m["wall_time_s"] = r.wall;
+  m["model"] = model_source;
+  return m;
+}
+
+void ReportRun(const ControllerRun& r, const std::string& shown, const Reporter& reporter) {
+  const bool ok = r.status == SimStatus::kOk;
+  reporter.Text("  %-16s %s RMS %7.3f mm  max %7.3f mm  chattering %9.3g N m/s  (%.0f ms)%s", r.name.c_str(),
+                PositionWord(r.metrics.space_dim), 1e3 * r.metrics.planar.rms, 1e3 * r.metrics.planar.max,
+                r.metrics.chattering_index, 1e3 * r.wall, ok ? "" : ("  STOPPED: " + r.message).c_str());
+  // An error, so also under --quiet: which run, and when and why (the message says when).
+  if (!ok) reporter.Error("%s/%s: the run stopped: %s", shown.c_str(), r.name.c_str(), r.message.c_str());
+}
+
+}  // namespace fassmc
