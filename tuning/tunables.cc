@@ -8,24 +8,51 @@
 namespace fassmc::tuning {
 namespace {
 
-// The groups a controller type can tune, in the order of its tunables.
-std::vector<TunableGroup> GroupsOf(const std::string& type) {
-  using G = TunableGroup;
-  ControllerKind kind = ControllerKind::kComputedTorque;
-  EnumFromName(type, &kind);
-  switch (kind) {
-    case ControllerKind::kSmc: return {G::kLambda, G::kGamma, G::kK};
-    case ControllerKind::kSyncSmc: return {G::kLambda, G::kGamma, G::kK, G::kMu, G::kC};
-    case ControllerKind::kSmcBoundaryLayer: return {G::kLambda, G::kGamma, G::kK, G::kBoundaryLayer};
-    case ControllerKind::kFassmc: return {G::kLambda, G::kGamma, G::kMu, G::kC, G::kEta, G::kCenters, G::kWidths};
-    case ControllerKind::kComputedTorque: return {};
+// The names of the fields a declaration gives, nested ones too (the fuzzy
+// system's), in order.
+struct FieldNames {
+  std::vector<std::string> names;
+  template <typename V>
+  void Visit(const Field<V>& f) {
+    names.push_back(f.name);
+    if constexpr (IsSerializable<V>::value) f.value->Serialize(this);
   }
-  return {};
+  template <typename F>
+  void Group(const char* name, const char*, F&& body) {
+    names.push_back(name);
+    body(this);
+  }
+};
+
+// What a line of SlidingModeOptions::VisitTunables says, without where it lives.
+struct Mark {
+  std::string name;
+  bool by_default;
+};
+
+// The lines a controller type can tune, in the order of its tunables: those
+// whose field the type's options declare. Each with its line's index.
+std::vector<std::pair<int, Mark>> MarksOf(const std::string& type) {
+  SlidingModeOptions options;
+  if (!EnumFromName(type, &options.kind)) return {};
+  FieldNames declared;
+  options.Serialize(&declared);
+  std::vector<std::pair<int, Mark>> marks;
+  int line = 0;
+  SlidingModeOptions::VisitTunables([&](const auto& mark) {
+    const auto& n = declared.names;
+    if (std::find(n.begin(), n.end(), mark.name) != n.end()) marks.push_back({line, Mark{mark.name, mark.by_default}});
+    ++line;
+  });
+  return marks;
 }
 
-std::vector<std::string> Names(const std::vector<TunableGroup>& groups) {
+// The names of `marks`, or of those a job tunes by default.
+std::vector<std::string> Names(const std::vector<std::pair<int, Mark>>& marks, bool defaults_only) {
   std::vector<std::string> names;
-  for (TunableGroup g : groups) names.push_back(TunableGroupName(g));
+  for (const auto& [line, mark] : marks) {
+    if (mark.by_default || !defaults_only) names.push_back(mark.name);
+  }
   return names;
 }
 
@@ -33,23 +60,24 @@ bool Contains(const std::vector<std::string>& v, const std::string& x) {
   return std::find(v.begin(), v.end(), x) != v.end();
 }
 
-// The groups of `names`, checked against the controller's; throws naming the first unknown one.
-std::vector<TunableGroup> ResolveGroups(const ControllerOptions& c, const std::vector<std::string>& names) {
-  const std::vector<std::string> allowed = TunableGroups(c.name());
-  if (allowed.empty()) {
+// The lines of `names` in SlidingModeOptions::VisitTunables, checked
+// against the controller's; throws naming the first unknown one.
+std::vector<int> ResolveGroups(const ControllerOptions& c, const std::vector<std::string>& names) {
+  const std::vector<std::pair<int, Mark>> marks = MarksOf(c.name());
+  if (marks.empty()) {
     throw FieldError("type", std::string(c.name()) + " has no tunable gains (tune smc, smc_bl, sync_smc or fassmc)");
   }
-  std::vector<TunableGroup> groups;
+  std::vector<int> lines;
   for (const auto& g : names) {
-    TunableGroup group;
-    if (!Contains(allowed, g) || !ParseTunableGroup(g, &group)) {
+    const auto found = std::find_if(marks.begin(), marks.end(), [&](const auto& m) { return m.second.name == g; });
+    if (found == marks.end()) {
       std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      for (const auto& a : Names(marks, false)) list += (list.empty() ? "" : ", ") + a;
       throw FieldError("tunables", "unknown tunable \"" + g + "\" for " + c.name() + " (expected some of: " + list + ")");
     }
-    groups.push_back(group);
+    lines.push_back(found->first);
   }
-  return groups;
+  return lines;
 }
 
 void CheckBounds(const std::vector<std::string>& groups, const std::vector<GroupBounds>& bounds) {
@@ -63,16 +91,17 @@ void CheckBounds(const std::vector<std::string>& groups, const std::vector<Group
   }
 }
 
-// One tunable, its default bounds [lo, hi] overridden by the group's in `bounds`.
-Tunable MakeTunable(TunableGroup group, int i, int j, double value, bool log_space, double lo, double hi,
-                    const std::vector<GroupBounds>& bounds) {
-  const std::string name = TunableGroupName(group);
+// One tunable: entry (i, j) of the group `name` (line `mark`), named as
+// its range says, its default bounds [lo, hi] overridden by the group's in `bounds`.
+Tunable MakeTunable(const std::string& name, int mark, TunableRange range, int i, int j, double value, bool log_space,
+                    double lo, double hi, const std::vector<GroupBounds>& bounds) {
   Tunable t;
-  t.group = group;
+  t.group = name;
+  t.mark = mark;
   t.i = i;
   t.j = j;
-  t.name = group == TunableGroup::kMu || group == TunableGroup::kEta ? name
-           : (group == TunableGroup::kCenters || group == TunableGroup::kWidths)
+  t.name = range == TunableRange::kRate ? name
+           : (range == TunableRange::kCentres || range == TunableRange::kWidths)
                ? name + "[" + std::to_string(i) + "][" + std::to_string(j) + "]"
                : name + "[" + std::to_string(i) + "]";
   t.log_space = log_space;
@@ -90,72 +119,56 @@ Tunable MakeTunable(TunableGroup group, int i, int j, double value, bool log_spa
 }
 
 // The tunables of one fuzzy group: centres within 0.45 of their spacing, widths within a factor 5.
-void AddFuzzy(const FuzzyOptions& f, TunableGroup group, int n, const std::vector<GroupBounds>& bounds,
-              std::vector<Tunable>* out) {
+void AddFuzzy(const FuzzyOptions& f, const std::string& name, int mark, TunableRange range, int n,
+              const std::vector<GroupBounds>& bounds, std::vector<Tunable>* out) {
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < f.count; ++j) {
       const auto& cs = f.centers[i];
       const double spacing = j + 1 < f.count ? cs[j + 1] - cs[j] : cs[j] - cs[j - 1];
       const double left = j > 0 ? cs[j] - cs[j - 1] : spacing;
       const double half = 0.45 * std::min(left, spacing);
-      if (group == TunableGroup::kCenters) {
-        out->push_back(MakeTunable(group, i, j, cs[j], false, cs[j] - half, cs[j] + half, bounds));
+      if (range == TunableRange::kCentres) {
+        out->push_back(MakeTunable(name, mark, range, i, j, cs[j], false, cs[j] - half, cs[j] + half, bounds));
       } else {
-        out->push_back(MakeTunable(group, i, j, f.widths[i][j], true, f.widths[i][j] / 5, f.widths[i][j] * 5, bounds));
+        out->push_back(MakeTunable(name, mark, range, i, j, f.widths[i][j], true, f.widths[i][j] / 5,
+                                   f.widths[i][j] * 5, bounds));
       }
     }
   }
+}
+
+// The tunables of line `line` of SlidingModeOptions::VisitTunables, by its range.
+void AddGroup(const SlidingModeOptions& s, int line, const std::vector<GroupBounds>& bounds, std::vector<Tunable>* out) {
+  const int n = static_cast<int>(s.Lambda.size());
+  WithMark(line, [&](const auto& mark) {
+    using M = std::decay_t<decltype(mark)>;
+    if constexpr (M::kFuzzy) {
+      AddFuzzy(s.fuzzy, mark.name, line, M::kRange, n, bounds, out);
+    } else if constexpr (M::kRange == TunableRange::kRate) {
+      // Searched in log space: from a positive start.
+      const double v = std::max(mark.at(s), 1e-3);
+      out->push_back(MakeTunable(mark.name, line, M::kRange, 0, 0, v, true, v / 20, v * 20, bounds));
+    } else {
+      const std::vector<double>& v = mark.at(s);
+      for (int i = 0; i < n; ++i) {
+        out->push_back(MakeTunable(mark.name, line, M::kRange, i, 0, v[i], true, v[i] / 20, v[i] * 20, bounds));
+      }
+    }
+  });
 }
 
 }  // namespace
 
-std::vector<std::string> TunableGroups(const std::string& type) { return Names(GroupsOf(type)); }
+std::vector<std::string> TunableGroups(const std::string& type) { return Names(MarksOf(type), false); }
 
-std::vector<std::string> DefaultTunableGroups(const std::string& type) {
-  std::vector<TunableGroup> g = GroupsOf(type);
-  // c_i scale xi and s*: a common factor changes nothing but the units, so
-  // the default leaves them; widths follow the centres' spacing by default.
-  g.erase(std::remove_if(g.begin(), g.end(),
-                         [](TunableGroup x) { return x == TunableGroup::kC || x == TunableGroup::kWidths; }),
-          g.end());
-  return Names(g);
-}
+std::vector<std::string> DefaultTunableGroups(const std::string& type) { return Names(MarksOf(type), true); }
 
 std::vector<Tunable> MakeTunables(const ControllerOptions& c, const std::vector<std::string>& groups,
                                   const std::vector<GroupBounds>& bounds) {
-  const std::vector<TunableGroup> resolved = ResolveGroups(c, groups);
+  const std::vector<int> lines = ResolveGroups(c, groups);
   CheckBounds(groups, bounds);
-  const SlidingModeOptions& s = c.sliding_mode;
   std::vector<Tunable> out;
-  const int n = static_cast<int>(s.Lambda.size());
-  for (TunableGroup g : resolved) {
-    switch (g) {
-      case TunableGroup::kLambda:
-      case TunableGroup::kGamma:
-      case TunableGroup::kK:
-      case TunableGroup::kBoundaryLayer:
-      case TunableGroup::kC: {
-        const std::vector<double>& v = g == TunableGroup::kLambda ? s.Lambda
-                                       : g == TunableGroup::kGamma ? s.Gamma
-                                       : g == TunableGroup::kK     ? s.K
-                                       : g == TunableGroup::kBoundaryLayer ? s.boundary_layer
-                                                                           : s.c;
-        for (int i = 0; i < n; ++i) out.push_back(MakeTunable(g, i, 0, v[i], true, v[i] / 20, v[i] * 20, bounds));
-        break;
-      }
-      case TunableGroup::kMu:
-      case TunableGroup::kEta: {
-        // Searched in log space: from a positive start.
-        const double v = std::max(g == TunableGroup::kMu ? s.mu : s.eta, 1e-3);
-        out.push_back(MakeTunable(g, 0, 0, v, true, v / 20, v * 20, bounds));
-        break;
-      }
-      case TunableGroup::kCenters:
-      case TunableGroup::kWidths:
-        AddFuzzy(s.fuzzy, g, n, bounds, &out);
-        break;
-    }
-  }
+  for (int line : lines) AddGroup(c.sliding_mode, line, bounds, &out);
   return out;
 }
 
@@ -178,14 +191,7 @@ ControllerOptions WithValues(const ControllerOptions& c, const std::vector<Tunab
                              const std::vector<double>& values) {
   ControllerOptions out = c;
   SlidingModeOptions& s = out.sliding_mode;
-  for (size_t k = 0; k < tunables.size(); ++k) {
-    const Tunable& t = tunables[k];
-    if (IsFuzzyGroup(t)) {
-      (t.group == TunableGroup::kCenters ? s.fuzzy.centers : s.fuzzy.widths)[t.i][t.j] = values[k];
-    } else {
-      GainSlot(s, t) = values[k];
-    }
-  }
+  for (size_t k = 0; k < tunables.size(); ++k) TunableEntry<double>(s, s.fuzzy, tunables[k]) = values[k];
   return out;
 }
 

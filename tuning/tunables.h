@@ -7,37 +7,19 @@
 
 #include <cassert>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "controllers/controller_factory.h"
 
 namespace fassmc::tuning {
 
-// The groups of tunables: one per gain vector or scalar of
-// SlidingModeOptions, and the fuzzy centres and widths.
-enum class TunableGroup { kLambda, kGamma, kK, kBoundaryLayer, kC, kMu, kEta, kCenters, kWidths };
-
-}  // namespace fassmc::tuning
-
-// The group's name in tuning files and tunable names.
-template <>
-struct fassmc::EnumTable<fassmc::tuning::TunableGroup> {
-  using G = fassmc::tuning::TunableGroup;
-  static constexpr const char* kNoun = "tunable";
-  static constexpr std::array<std::pair<G, const char*>, 9> kEntries{
-      {{G::kLambda, "Lambda"}, {G::kGamma, "Gamma"}, {G::kK, "K"}, {G::kBoundaryLayer, "boundary_layer"}, {G::kC, "c"},
-       {G::kMu, "mu"}, {G::kEta, "eta"}, {G::kCenters, "centers"}, {G::kWidths, "widths"}}};
-};
-
-namespace fassmc::tuning {
-
-inline const char* TunableGroupName(TunableGroup g) { return EnumName(g); }
-// The group of a name; false (and *g unchanged) for an unknown one.
-inline bool ParseTunableGroup(const std::string& name, TunableGroup* g) { return EnumFromName(name, g); }
-
+// One scalar a tuning job moves: an entry of a gain, or of the fuzzy centres
+// or widths, of a line of SlidingModeOptions::VisitTunables.
 struct Tunable {
   std::string name;    // e.g. "Lambda[0]"
-  TunableGroup group = TunableGroup::kLambda;
+  std::string group;   // the field it is an entry of: "Lambda", "centers"
+  int mark = 0;        // that field's line in SlidingModeOptions::VisitTunables
   int i = 0, j = 0;    // indices within the group
   bool log_space = true;
   double lower = 0.0, upper = 0.0;  // bounds on the value (not on x)
@@ -72,28 +54,41 @@ T TunableValue(const Tunable& t, const T& x) {
   return t.log_space ? exp(x) : x;
 }
 
-// The gain a tunable of group Lambda, Gamma, K, boundary_layer, c, mu or eta
-// names, in any gain storage with those members: SlidingModeGains<T, N> (the
-// controller's, in T) or SlidingModeOptions (the settings, in double).
-template <class Gains>
-auto& GainSlot(Gains& g, const Tunable& t) {
-  switch (t.group) {
-    case TunableGroup::kLambda: return g.Lambda[t.i];
-    case TunableGroup::kGamma: return g.Gamma[t.i];
-    case TunableGroup::kK: return g.K[t.i];
-    case TunableGroup::kBoundaryLayer: return g.boundary_layer[t.i];
-    case TunableGroup::kC: return g.c[t.i];
-    case TunableGroup::kMu: return g.mu;
-    case TunableGroup::kEta:
-    case TunableGroup::kCenters:
-    case TunableGroup::kWidths: break;
-  }
-  assert(t.group == TunableGroup::kEta);
-  return g.eta;
+// Calls f(mark) with the TunableMark of line `k` of SlidingModeOptions::VisitTunables.
+template <class F>
+void WithMark(int k, F&& f) {
+  int line = 0;
+  SlidingModeOptions::VisitTunables([&](const auto& mark) {
+    if (line++ == k) f(mark);
+  });
 }
 
-inline bool IsFuzzyGroup(const Tunable& t) {
-  return t.group == TunableGroup::kCenters || t.group == TunableGroup::kWidths;
+// Entry (i, j) of the fuzzy centres or widths: of the settings (one row per
+// input), or of a fuzzy system (rows of count() entries, one after another).
+inline double& FuzzyEntry(std::vector<std::vector<double>>& v, int i, int j, const FuzzyOptions&) { return v[i][j]; }
+template <typename T>
+T& FuzzyEntry(std::vector<T>& v, int i, int j, const FuzzySystem<T>& f) {
+  return v[i * f.count() + j];
+}
+
+// Where tunable t lives: in `gains` (SlidingModeGains<T, N>, the
+// controller's, or SlidingModeOptions, the settings) for a gain, in `fuzzy`
+// (FuzzySystem<T>, or FuzzyOptions) for the centres and widths.
+template <typename Scalar, class Gains, class Fuzzy>
+Scalar& TunableEntry(Gains& gains, Fuzzy& fuzzy, const Tunable& t) {
+  Scalar* entry = nullptr;
+  WithMark(t.mark, [&](const auto& mark) {
+    using Mark = std::decay_t<decltype(mark)>;
+    if constexpr (Mark::kFuzzy) {
+      entry = &FuzzyEntry(mark.at(fuzzy), t.i, t.j, fuzzy);
+    } else if constexpr (Mark::kRange == TunableRange::kRate) {
+      entry = &mark.at(gains);
+    } else {
+      entry = &mark.at(gains)[t.i];
+    }
+  });
+  assert(entry);
+  return *entry;
 }
 
 // Writes values (one per tunable) into a controller's gains and fuzzy system.
@@ -101,13 +96,7 @@ template <class Mech>
 void ApplyTunables(const std::vector<Tunable>& tunables, const std::vector<typename Mech::Scalar>& values,
                    SlidingModeController<Mech>* c) {
   for (size_t k = 0; k < tunables.size(); ++k) {
-    const Tunable& t = tunables[k];
-    if (IsFuzzyGroup(t)) {
-      auto& params = t.group == TunableGroup::kCenters ? c->fuzzy().centers() : c->fuzzy().widths();
-      params[t.i * c->fuzzy().count() + t.j] = values[k];
-    } else {
-      GainSlot(c->gains(), t) = values[k];
-    }
+    TunableEntry<typename Mech::Scalar>(c->gains(), c->fuzzy(), tunables[k]) = values[k];
   }
 }
 

@@ -28,6 +28,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "common/fields.h"
@@ -48,6 +49,47 @@ struct EnumTable<SlidingModeKind> {
        {SlidingModeKind::kFassmc, "fassmc"}}};
 };
 inline const char* SlidingModeKindName(SlidingModeKind k) { return EnumName(k); }
+
+// How a tunable's default bounds and start follow from its resolved value
+// (docs/tuning.md, "The tuning file"); every one but the centres is
+// searched in log space.
+enum class TunableRange {
+  kGain,     // a per-joint gain v_i: [v_i / 20, 20 v_i]
+  kRate,     // a scalar, from max(v, 1e-3): [v / 20, 20 v]
+  kCentres,  // fuzzy centres: within 0.45 of the spacing to the nearer neighbour (they stay ordered); linear
+  kWidths,   // fuzzy widths w: [w / 5, 5 w]
+};
+
+// A gain a tuning job may move, as SlidingModeOptions::VisitTunables marks
+// it: its field's name, its range, whether a job moves it when its file
+// lists no tunables, and where it lives. at(g) is, for a gain, the member of
+// that name of SlidingModeOptions (double) or SlidingModeGains<T, N> (the
+// controller's, in T); for the centres and widths, the member of
+// FuzzyOptions or the accessor of FuzzySystem<T>.
+template <TunableRange R, class At>
+struct TunableMark {
+  static constexpr TunableRange kRange = R;
+  static constexpr bool kFuzzy = R == TunableRange::kCentres || R == TunableRange::kWidths;
+  const char* name;
+  bool by_default;
+  At at;
+};
+template <TunableRange R, class At>
+TunableMark<R, At> MarkTunable(const char* name, bool by_default, At at) {
+  return {name, by_default, at};
+}
+
+#define FASSMC_TUNABLE_GAIN(member, range, by_default)                                          \
+  ::fassmc::MarkTunable<::fassmc::TunableRange::range>(#member, by_default,                     \
+                                                       [](auto& g) -> auto& { return g.member; })
+#define FASSMC_TUNABLE_FUZZY(member, range, by_default)                                          \
+  ::fassmc::MarkTunable<::fassmc::TunableRange::range>(#member, by_default, [](auto& f) -> auto& { \
+    if constexpr (std::is_same_v<std::decay_t<decltype(f)>, ::fassmc::FuzzyOptions>) {            \
+      return f.member;                                                                             \
+    } else {                                                                                       \
+      return f.member();                                                                           \
+    }                                                                                              \
+  })
 
 // Gains in the names of docs/controllers.md; vectors have one entry per active joint.
 struct SlidingModeOptions {
@@ -92,12 +134,54 @@ struct SlidingModeOptions {
       a->Visit(FASSMC_FIELD(fuzzy, "the fuzzy system whose output weights W adapt"));
     }
   }
+
+  // The tunable gains (docs/tuning.md, "The tuning file"), one line each,
+  // in the order their tunables take: visit(mark) for each (TunableMark). A controller kind
+  // tunes those whose field its Serialize above declares; adding a tunable
+  // is one line here (and its member in SlidingModeGains, for a gain).
+  template <class Visit>
+  static void VisitTunables(Visit&& visit) {
+    visit(FASSMC_TUNABLE_GAIN(Lambda, kGain, true));
+    visit(FASSMC_TUNABLE_GAIN(Gamma, kGain, true));
+    visit(FASSMC_TUNABLE_GAIN(K, kGain, true));
+    visit(FASSMC_TUNABLE_GAIN(boundary_layer, kGain, true));
+    visit(FASSMC_TUNABLE_GAIN(mu, kRate, true));
+    // c_i scale xi and s*: a common factor changes nothing but the units, so
+    // a job leaves them unless its file lists them.
+    visit(FASSMC_TUNABLE_GAIN(c, kGain, false));
+    visit(FASSMC_TUNABLE_GAIN(eta, kRate, true));
+    visit(FASSMC_TUNABLE_FUZZY(centers, kCentres, true));
+    // Widths follow the centres' spacing unless listed.
+    visit(FASSMC_TUNABLE_FUZZY(widths, kWidths, false));
+  }
 };
 
+// Copies every gain VisitTunables marks from the options into `gains` (a
+// SlidingModeGains<T, N>); a per-joint gain the kind has not (empty) keeps
+// its value in `gains`.
+template <class Gains>
+void CopyTunableGains(const SlidingModeOptions& opt, Gains* gains) {
+  SlidingModeOptions::VisitTunables([&](const auto& mark) {
+    using Mark = std::decay_t<decltype(mark)>;
+    if constexpr (Mark::kRange == TunableRange::kRate) {
+      mark.at(*gains) = typename Gains::Scalar(mark.at(opt));
+    } else if constexpr (Mark::kRange == TunableRange::kGain) {
+      const std::vector<double>& v = mark.at(opt);
+      for (int i = 0; i < static_cast<int>(v.size()) && i < Gains::kN; ++i) mark.at(*gains)[i] = typename Gains::Scalar(v[i]);
+    }
+  });
+}
+
 // The gains as the scalar T (what tuning differentiates).
+// The gains as the scalar T (what tuning differentiates); K and the
+// boundary layer of a kind without them are 0 and 1 (never used).
 template <typename T, int N>
 struct SlidingModeGains {
-  Vec<T, N> Lambda, Gamma, K, boundary_layer, c;
+  using Scalar = T;
+  static constexpr int kN = N;
+  Vec<T, N> Lambda, Gamma, c;
+  Vec<T, N> K = Vec<T, N>::Constant(T(0.0));
+  Vec<T, N> boundary_layer = Vec<T, N>::Constant(T(1.0));
   T mu, eta, leakage;
 };
 
@@ -113,15 +197,7 @@ class SlidingModeController final : public Controller<Mech> {
   // `opt` must have been resolved for kN joints.
   SlidingModeController(const Model& model, const SlidingModeOptions& opt)
       : model_(model), opt_(opt) {
-    for (int i = 0; i < kN; ++i) {
-      gains_.Lambda[i] = T(opt.Lambda[i]);
-      gains_.Gamma[i] = T(opt.Gamma[i]);
-      gains_.K[i] = T(opt.K.empty() ? 0.0 : opt.K[i]);
-      gains_.boundary_layer[i] = T(opt.boundary_layer.empty() ? 1.0 : opt.boundary_layer[i]);
-      gains_.c[i] = T(opt.c[i]);
-    }
-    gains_.mu = T(opt.mu);
-    gains_.eta = T(opt.eta);
+    CopyTunableGains(opt, &gains_);
     gains_.leakage = T(opt.leakage);
     if (opt.kind == SlidingModeKind::kFassmc) {
       fuzzy_ = FuzzySystem<T>(opt.fuzzy, kN);

@@ -1,10 +1,13 @@
 // The tunables of a controller: each type's groups and default selection,
-// the group names and the enum agree, bounds override the defaults, x <->
+// the declaration beside the options' Serialize marks exactly the tunables
+// made, bounds override the defaults, x <->
 // value round-trips through log space, ApplyTunables and WithValues write
 // every group into its own slot, and bad selections fail naming the key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <set>
 #include <stdexcept>
 
 #include "models/registry.h"
@@ -55,20 +58,38 @@ TEST(TunablesTest, EachControllerHasItsGroupsAndDefaults) {
   EXPECT_EQ(DefaultTunableGroups("fassmc"), (Strings{"Lambda", "Gamma", "mu", "eta", "centers"}));
 }
 
-TEST(TunablesTest, GroupNamesAndTheEnumAgree) {
-  const TunableGroup all[] = {TunableGroup::kLambda, TunableGroup::kGamma, TunableGroup::kK,
-                              TunableGroup::kBoundaryLayer, TunableGroup::kC, TunableGroup::kMu,
-                              TunableGroup::kEta, TunableGroup::kCenters, TunableGroup::kWidths};
-  for (TunableGroup g : all) {
-    TunableGroup parsed = TunableGroup::kWidths == g ? TunableGroup::kLambda : TunableGroup::kWidths;
-    ASSERT_TRUE(ParseTunableGroup(TunableGroupName(g), &parsed)) << TunableGroupName(g);
-    EXPECT_EQ(parsed, g) << TunableGroupName(g);
+// The declaration beside SlidingModeOptions::Serialize is the one list:
+// every line it marks is made by some controller, each controller's
+// tunables come in its order, group by group, each entry pointing back at
+// its line, and the defaults are the lines marked so.
+TEST(TunablesTest, TheDeclarationMarksExactlyTheTunablesMakeTunablesMakes) {
+  Strings marked, by_default;
+  SlidingModeOptions::VisitTunables([&](const auto& mark) {
+    marked.push_back(mark.name);
+    if (mark.by_default) by_default.push_back(mark.name);
+  });
+  EXPECT_EQ(marked, (Strings{"Lambda", "Gamma", "K", "boundary_layer", "mu", "c", "eta", "centers", "widths"}));
+  std::set<std::string> made;
+  for (const std::string type : {"smc", "smc_bl", "sync_smc", "fassmc"}) {
+    const std::vector<Tunable> t = MakeTunables(Options(type), TunableGroups(type), {});
+    Strings groups, defaults;
+    int line = -1;
+    for (const Tunable& x : t) {
+      ASSERT_GE(x.mark, 0);
+      ASSERT_LT(x.mark, static_cast<int>(marked.size()));
+      EXPECT_EQ(marked[x.mark], x.group) << type << " " << x.name;
+      EXPECT_GE(x.mark, line) << type << ": " << x.name << " out of the declaration's order";
+      if (groups.empty() || groups.back() != x.group) groups.push_back(x.group);
+      line = x.mark;
+      made.insert(x.group);
+    }
+    EXPECT_EQ(groups, TunableGroups(type)) << type;
+    for (const std::string& g : groups) {
+      if (std::find(by_default.begin(), by_default.end(), g) != by_default.end()) defaults.push_back(g);
+    }
+    EXPECT_EQ(DefaultTunableGroups(type), defaults) << type;
   }
-  EXPECT_STREQ(TunableGroupName(TunableGroup::kBoundaryLayer), "boundary_layer");
-  TunableGroup g = TunableGroup::kMu;
-  EXPECT_FALSE(ParseTunableGroup("lambda", &g));
-  EXPECT_FALSE(ParseTunableGroup("leakage", &g));
-  EXPECT_EQ(g, TunableGroup::kMu) << "unchanged by a failed parse";
+  EXPECT_EQ(made, std::set<std::string>(marked.begin(), marked.end())) << "a marked line no controller tunes";
 }
 
 TEST(TunablesTest, EveryGroupGivesItsNamedTunablesWithDefaultBounds) {
@@ -76,7 +97,7 @@ TEST(TunablesTest, EveryGroupGivesItsNamedTunablesWithDefaultBounds) {
   const std::vector<Tunable> t = MakeTunables(c, TunableGroups("fassmc"), {});
   ASSERT_EQ(t.size(), 3u + 3u + 1u + 3u + 1u + 15u + 15u);
   EXPECT_EQ(t[0].name, "Lambda[0]");
-  EXPECT_EQ(t[0].group, TunableGroup::kLambda);
+  EXPECT_EQ(t[0].group, "Lambda");
   EXPECT_DOUBLE_EQ(t[0].lower, 5.0 / 20);
   EXPECT_DOUBLE_EQ(t[0].upper, 5.0 * 20);
   EXPECT_EQ(t[5].name, "Gamma[2]");
@@ -86,7 +107,7 @@ TEST(TunablesTest, EveryGroupGivesItsNamedTunablesWithDefaultBounds) {
   EXPECT_EQ(t[10].name, "eta");
   EXPECT_DOUBLE_EQ(t[10].upper, 200.0 * 20);
   EXPECT_EQ(t[11 + 5 + 3].name, "centers[1][3]");
-  EXPECT_EQ(t[11 + 5 + 3].group, TunableGroup::kCenters);
+  EXPECT_EQ(t[11 + 5 + 3].group, "centers");
   EXPECT_FALSE(t[11].log_space) << "centres may be negative";
   EXPECT_EQ(t[26 + 14].name, "widths[2][4]");
   EXPECT_TRUE(t[26].log_space);
@@ -152,20 +173,19 @@ TEST(TunablesTest, ApplyTunablesWritesEveryGroupIntoItsSlot) {
     for (size_t k = 0; k < t.size(); ++k) {
       const int i = t[k].i, j = t[k].j;
       double in_controller = 0.0, in_options = 0.0;
-      switch (t[k].group) {
-        case TunableGroup::kLambda: in_controller = g.Lambda[i], in_options = s.Lambda[i]; break;
-        case TunableGroup::kGamma: in_controller = g.Gamma[i], in_options = s.Gamma[i]; break;
-        case TunableGroup::kK: in_controller = g.K[i], in_options = s.K[i]; break;
-        case TunableGroup::kBoundaryLayer: in_controller = g.boundary_layer[i], in_options = s.boundary_layer[i]; break;
-        case TunableGroup::kC: in_controller = g.c[i], in_options = s.c[i]; break;
-        case TunableGroup::kMu: in_controller = g.mu, in_options = s.mu; break;
-        case TunableGroup::kEta: in_controller = g.eta, in_options = s.eta; break;
-        case TunableGroup::kCenters:
-          in_controller = ctrl.fuzzy().centers()[i * ctrl.fuzzy().count() + j], in_options = s.fuzzy.centers[i][j];
-          break;
-        case TunableGroup::kWidths:
-          in_controller = ctrl.fuzzy().widths()[i * ctrl.fuzzy().count() + j], in_options = s.fuzzy.widths[i][j];
-          break;
+      const std::string& group = t[k].group;
+      if (group == "Lambda") in_controller = g.Lambda[i], in_options = s.Lambda[i];
+      if (group == "Gamma") in_controller = g.Gamma[i], in_options = s.Gamma[i];
+      if (group == "K") in_controller = g.K[i], in_options = s.K[i];
+      if (group == "boundary_layer") in_controller = g.boundary_layer[i], in_options = s.boundary_layer[i];
+      if (group == "c") in_controller = g.c[i], in_options = s.c[i];
+      if (group == "mu") in_controller = g.mu, in_options = s.mu;
+      if (group == "eta") in_controller = g.eta, in_options = s.eta;
+      if (group == "centers") {
+        in_controller = ctrl.fuzzy().centers()[i * ctrl.fuzzy().count() + j], in_options = s.fuzzy.centers[i][j];
+      }
+      if (group == "widths") {
+        in_controller = ctrl.fuzzy().widths()[i * ctrl.fuzzy().count() + j], in_options = s.fuzzy.widths[i][j];
       }
       EXPECT_EQ(in_controller, v[k]) << type << " " << t[k].name;
       EXPECT_EQ(in_options, v[k]) << type << " " << t[k].name;
