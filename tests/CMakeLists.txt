@@ -42,7 +42,7 @@ fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc)
 target_link_libraries(io_test PRIVATE fassmc_io)
 
 # The job system in process: fronts, dominance, the schedule, the reporter.
-fassmc_add_test(jobs_test app/jobs/front_test.cc app/jobs/progress_test.cc)
+fassmc_add_test(jobs_test app/jobs/front_test.cc app/jobs/progress_test.cc app/jobs/scheduler_test.cc)
 target_link_libraries(jobs_test PRIVATE fassmc_jobs)
 
 # The tests that run the fassmc binary (tests/app/cli_fixture.h).
