@@ -61,37 +61,23 @@ SummaryTable MetricsTable(const std::vector<ControllerRun>& runs, int space_dim)
     names.push_back(r.name);
   }
   SummaryTable table(rows, names);
-  // A column of metric `of`, ranked among the runs that finished (and, with `counts`, where it holds).
-  auto column = [&](const std::string& heading, auto&& of, auto&& text, auto&& counts) {
-    std::vector<std::string> cells;
-    std::vector<double> ranked;
-    for (const ControllerRun& r : runs) {
-      const double v = of(r.metrics);
-      cells.push_back(text(v));
-      ranked.push_back(RankedIf(r.status == SimStatus::kOk && counts(v), v));
-    }
-    table.Add(heading, cells, ranked);
-  };
-  const auto mm = [](double v) { return Mm(v); };
+  using M = const TrackingMetrics&;
   const auto num = [](double v) { return Num(v); };
-  const auto always = [](double) { return true; };
-  const auto given = [](double v) { return v >= 0; };
-  column(pos + " RMS [mm]", [](const TrackingMetrics& m) { return m.planar.rms; }, mm, always);
-  column(pos + " max [mm]", [](const TrackingMetrics& m) { return m.planar.max; }, mm, always);
-  column(pos + " RMS after 1 s [mm]", [](const TrackingMetrics& m) { return m.planar_after.rms; }, mm, always);
+  AddMetricColumn(&table, runs, pos + " RMS [mm]", [](M m) { return m.planar.rms; }, Mm);
+  AddMetricColumn(&table, runs, pos + " max [mm]", [](M m) { return m.planar.max; }, Mm);
+  AddMetricColumn(&table, runs, pos + " RMS after 1 s [mm]", [](M m) { return m.planar_after.rms; }, Mm);
   const char* axes[] = {"X", "Y", "Z"};
   for (int k = 0; k < (spatial ? 3 : 2); ++k) {
-    column(std::string(axes[k]) + " RMS [mm]", [k](const TrackingMetrics& m) { return m.task[k].rms; }, mm, always);
+    AddMetricColumn(&table, runs, std::string(axes[k]) + " RMS [mm]", [k](M m) { return m.task[k].rms; }, Mm);
   }
-  column("sync RMS [mrad]", [](const TrackingMetrics& m) { return 1e3 * m.sync_rms; },
-         [](double v) { return Num(v, "%.3f"); }, always);
-  column("settling to 1 mm [s]", [](const TrackingMetrics& m) { return m.settling_time; },
-         [](double v) { return v >= 0 ? Num(v, "%.3f") : std::string("never"); }, given);
-  column("energy [N^2 m^2 s]", [](const TrackingMetrics& m) { return m.control_energy; }, num, always);
-  column("chattering [N m/s]", [](const TrackingMetrics& m) { return m.chattering_index; }, num, always);
-  column("peak tau [N m]", [](const TrackingMetrics& m) { return m.peak_torque; }, num, always);
-  column("final W norm", [](const TrackingMetrics& m) { return m.final_W_norm; },
-         [](double v) { return v >= 0 ? Num(v) : std::string("-"); }, given);
+  AddMetricColumn(&table, runs, "sync RMS [mrad]", [](M m) { return 1e3 * m.sync_rms; },
+                  [](double v) { return Num(v, "%.3f"); });
+  AddMetricColumn(&table, runs, "settling to 1 mm [s]", [](M m) { return m.settling_time; }, SettlingText, true);
+  AddMetricColumn(&table, runs, "energy [N^2 m^2 s]", [](M m) { return m.control_energy; }, num);
+  AddMetricColumn(&table, runs, "chattering [N m/s]", [](M m) { return m.chattering_index; }, num);
+  AddMetricColumn(&table, runs, "peak tau [N m]", [](M m) { return m.peak_torque; }, num);
+  AddMetricColumn(&table, runs, "final W norm", [](M m) { return m.final_W_norm; },
+                  [](double v) { return v >= 0 ? Num(v) : std::string("-"); }, true);
   return table;
 }
 

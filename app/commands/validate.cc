@@ -60,26 +60,15 @@ SummaryTable ScenarioTable(const std::vector<ControllerRun>& runs, const std::st
     names.push_back(r.name);
   }
   SummaryTable table(rows, names);
-  auto column = [&](const std::string& heading, auto&& of, auto&& text, bool only_given) {
-    std::vector<std::string> cells;
-    std::vector<double> ranked;
-    for (const ControllerRun& r : runs) {
-      const double x = of(r.metrics);
-      cells.push_back(text(x));
-      ranked.push_back(RankedIf(r.status == SimStatus::kOk && (!only_given || x >= 0), x));
-    }
-    table.Add(heading, cells, ranked);
-  };
-  const auto mm = [](double x) { return Mm(x); };
+  using M = const TrackingMetrics&;
   const auto num = [](double x) { return Num(x); };
-  column(pos + " RMS [mm]", [](const TrackingMetrics& m) { return m.planar.rms; }, mm, false);
-  column(pos + " max [mm]", [](const TrackingMetrics& m) { return m.planar.max; }, mm, false);
-  column(pos + " RMS after 1 s [mm]", [](const TrackingMetrics& m) { return m.planar_after.rms; }, mm, false);
-  column("settling to 1 mm [s]", [](const TrackingMetrics& m) { return m.settling_time; },
-         [](double x) { return x >= 0 ? Num(x, "%.3f") : std::string("never"); }, true);
-  column("chattering [N m/s]", [](const TrackingMetrics& m) { return m.chattering_index; }, num, false);
-  column("peak tau [N m]", [](const TrackingMetrics& m) { return m.peak_torque; }, num, false);
-  column("energy [N^2 m^2 s]", [](const TrackingMetrics& m) { return m.control_energy; }, num, false);
+  AddMetricColumn(&table, runs, pos + " RMS [mm]", [](M m) { return m.planar.rms; }, Mm);
+  AddMetricColumn(&table, runs, pos + " max [mm]", [](M m) { return m.planar.max; }, Mm);
+  AddMetricColumn(&table, runs, pos + " RMS after 1 s [mm]", [](M m) { return m.planar_after.rms; }, Mm);
+  AddMetricColumn(&table, runs, "settling to 1 mm [s]", [](M m) { return m.settling_time; }, SettlingText, true);
+  AddMetricColumn(&table, runs, "chattering [N m/s]", [](M m) { return m.chattering_index; }, num);
+  AddMetricColumn(&table, runs, "peak tau [N m]", [](M m) { return m.peak_torque; }, num);
+  AddMetricColumn(&table, runs, "energy [N^2 m^2 s]", [](M m) { return m.control_energy; }, num);
   return table;
 }
 
@@ -113,23 +102,14 @@ SummaryTable MonteCarloTable(const std::vector<ControllerSetup>& controllers, co
   std::vector<std::string> names;
   for (const ControllerSetup& c : controllers) names.push_back(c.name);
   SummaryTable table(names, names);
-  // A column over the runs that finished: of(s) for a controller with some, not ranked without.
-  auto column = [&](const std::string& heading, auto&& of, auto&& text) {
-    std::vector<std::string> cells;
-    std::vector<double> ranked;
-    for (const MonteCarloStats& s : stats) {
-      const double x = of(s);
-      cells.push_back(text(x));
-      ranked.push_back(RankedIf(!s.planar_rms.empty(), x));
-    }
-    table.Add(heading, cells, ranked);
-  };
-  const auto mm = [](double x) { return Mm(x); };
-  column(pos + " RMS mean [mm]", [](const MonteCarloStats& s) { return Mean(s.planar_rms); }, mm);
-  column("95th percentile [mm]", [](const MonteCarloStats& s) { return Percentile(s.planar_rms, 0.95); }, mm);
-  column("max [mm]", [](const MonteCarloStats& s) { return MaxOf(s.planar_rms); }, mm);
-  column("chattering mean [N m/s]", [](const MonteCarloStats& s) { return Mean(s.chattering); },
-         [](double x) { return Num(x); });
+  // Each column over the controllers with runs that finished; the failures over all.
+  using S = const MonteCarloStats&;
+  const auto some = [](S s, double) { return !s.planar_rms.empty(); };
+  AddColumn(&table, stats, pos + " RMS mean [mm]", [](S s) { return Mean(s.planar_rms); }, Mm, some);
+  AddColumn(&table, stats, "95th percentile [mm]", [](S s) { return Percentile(s.planar_rms, 0.95); }, Mm, some);
+  AddColumn(&table, stats, "max [mm]", [](S s) { return MaxOf(s.planar_rms); }, Mm, some);
+  AddColumn(&table, stats, "chattering mean [N m/s]", [](S s) { return Mean(s.chattering); },
+            [](double x) { return Num(x); }, some);
   std::vector<std::string> cells;
   std::vector<double> failures;
   for (const MonteCarloStats& s : stats) {

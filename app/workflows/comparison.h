@@ -95,8 +95,35 @@ class SummaryTable {
   std::vector<Column> columns_;
 };
 
-// The value a run is ranked by: v when the run finished, NaN otherwise.
+// The value a row is ranked by: v when `ok`, NaN (not ranked) otherwise.
 double RankedIf(bool ok, double v);
+
+// Adds the column `heading` over `items` to `table`: each item's cell
+// text(of(item)), ranked where ranked(item, value) holds.
+template <class Item, class Of, class Text, class Ranked>
+void AddColumn(SummaryTable* table, const std::vector<Item>& items, const std::string& heading, Of&& of, Text&& text,
+               Ranked&& ranked) {
+  std::vector<std::string> cells;
+  std::vector<double> values;
+  for (const Item& item : items) {
+    const double v = of(item);
+    cells.push_back(text(v));
+    values.push_back(RankedIf(ranked(item, v), v));
+  }
+  table->Add(heading, std::move(cells), std::move(values));
+}
+
+// A column of one metric of the runs, ranked among those that finished
+// (with `only_given`, where it is >= 0: a settling time or a weight norm there is).
+template <class Of, class Text>
+void AddMetricColumn(SummaryTable* table, const std::vector<ControllerRun>& runs, const std::string& heading, Of&& of,
+                     Text&& text, bool only_given = false) {
+  AddColumn(table, runs, heading, [&](const ControllerRun& r) { return of(r.metrics); }, text,
+            [&](const ControllerRun& r, double v) { return r.status == SimStatus::kOk && (!only_given || v >= 0); });
+}
+
+// A settling time as the tables print it: seconds, or "never".
+inline std::string SettlingText(double t) { return t >= 0 ? Num(t, "%.3f") : std::string("never"); }
 
 // The per-controller files of a run in OUT (docs/comparison.md, "Outputs").
 RunFileOptions ControllerFiles(const Scenario& sc, const std::string& out, const std::string& name, bool figures);
