@@ -2,7 +2,6 @@
 // trajectory and integrator; per-controller logs, one metrics file, a summary
 // table that says what the numbers show, and figures like the paper's 3-7.
 #include <algorithm>
-#include <cstdio>
 #include <map>
 #include <sstream>
 
@@ -89,31 +88,32 @@ std::string Verdict(double r) {
 }
 
 // FASSMC against each other controller, the paper's claim, and its chattering.
-void FassmcFindings(const std::map<std::string, const ControllerRun*>& by, const std::string& pos, std::ostringstream& md) {
+void FassmcFindings(const std::map<std::string, const ControllerRun*>& by, const std::string& pos,
+                    std::ostringstream* md) {
   const TrackingMetrics& f = by.at("fassmc")->metrics;
   for (const std::string other : {"smc", "sync_smc", "smc_bl", "computed_torque"}) {
     if (!by.count(other)) continue;
     const TrackingMetrics& o = by.at(other)->metrics;
-    md << "- fassmc against " << other << ": RMS " << pos << " error " << Mm(f.planar.rms) << " mm vs "
-       << Mm(o.planar.rms) << " mm (fassmc's is " << Verdict(f.planar.rms / o.planar.rms) << "); after 1 s "
-       << Mm(f.planar_after.rms) << " mm vs " << Mm(o.planar_after.rms) << " mm ("
-       << Verdict(f.planar_after.rms / o.planar_after.rms) << "); sync error " << Num(1e3 * f.sync_rms, "%.3f") << " vs "
-       << Num(1e3 * o.sync_rms, "%.3f") << " mrad.\n";
+    *md << "- fassmc against " << other << ": RMS " << pos << " error " << Mm(f.planar.rms) << " mm vs "
+        << Mm(o.planar.rms) << " mm (fassmc's is " << Verdict(f.planar.rms / o.planar.rms) << "); after 1 s "
+        << Mm(f.planar_after.rms) << " mm vs " << Mm(o.planar_after.rms) << " mm ("
+        << Verdict(f.planar_after.rms / o.planar_after.rms) << "); sync error " << Num(1e3 * f.sync_rms, "%.3f") << " vs "
+        << Num(1e3 * o.sync_rms, "%.3f") << " mrad.\n";
   }
   bool beats_paper = true;
   for (const std::string other : {"smc", "sync_smc"}) {
     if (by.count(other)) beats_paper = beats_paper && f.planar.rms < by.at(other)->metrics.planar.rms;
   }
-  md << "- The paper's claim (FASSMC tracks better than SMC and synchronized SMC) "
-     << (beats_paper ? "holds" : "does **not** hold") << " here with these reasoned, untuned gains.\n";
+  *md << "- The paper's claim (FASSMC tracks better than SMC and synchronized SMC) "
+      << (beats_paper ? "holds" : "does **not** hold") << " here with these reasoned, untuned gains.\n";
   if (by.count("smc")) {
     const double cs = by.at("smc")->metrics.chattering_index, cf = f.chattering_index;
     const double ratio = cs / std::max(cf, 1e-12);
-    md << "- Chattering (total variation of the torque per second): smc " << Num(cs) << " N m/s, fassmc " << Num(cf)
-       << " N m/s, a factor " << Num(ratio, "%.1f") << ". "
-       << (ratio > 3 ? "FASSMC removes the chattering of the sign term, as the paper describes."
-                     : "The difference the paper describes does **not** show here.")
-       << "\n";
+    *md << "- Chattering (total variation of the torque per second): smc " << Num(cs) << " N m/s, fassmc " << Num(cf)
+        << " N m/s, a factor " << Num(ratio, "%.1f") << ". "
+        << (ratio > 3 ? "FASSMC removes the chattering of the sign term, as the paper describes."
+                      : "The difference the paper describes does **not** show here.")
+        << "\n";
   }
 }
 
@@ -121,19 +121,19 @@ void FassmcFindings(const std::map<std::string, const ControllerRun*>& by, const
 // whole run and after the first transient (they may differ), then FASSMC
 // against the others.
 void Findings(const std::vector<ControllerRun>& runs, const SummaryTable& table, const std::string& pos,
-              std::ostringstream& md) {
-  md << "\n## What the numbers show\n\n";
+              std::ostringstream* md) {
+  *md << "\n## What the numbers show\n\n";
   std::map<std::string, const ControllerRun*> by;
   for (const ControllerRun& r : runs) by[r.name] = &r;
   const int whole = table.Leader(0), late = table.Leader(2);  // the RMS columns: whole run, after 1 s
   if (whole >= 0) {
-    md << "- Lowest RMS " << pos << " error: **" << runs[whole].name << "** (" << Mm(runs[whole].metrics.planar.rms)
-       << " mm).\n";
+    *md << "- Lowest RMS " << pos << " error: **" << runs[whole].name << "** (" << Mm(runs[whole].metrics.planar.rms)
+        << " mm).\n";
   }
   if (whole >= 0 && late >= 0 && whole != late) {
-    md << "- After 1 s the lowest RMS " << pos << " error is **" << runs[late].name << "**'s ("
-       << Mm(runs[late].metrics.planar_after.rms) << " mm), not **" << runs[whole].name
-       << "**'s: the first transient decides the leader of the whole run.\n";
+    *md << "- After 1 s the lowest RMS " << pos << " error is **" << runs[late].name << "**'s ("
+        << Mm(runs[late].metrics.planar_after.rms) << " mm), not **" << runs[whole].name
+        << "**'s: the first transient decides the leader of the whole run.\n";
   }
   if (by.count("fassmc")) FassmcFindings(by, pos, md);
 }
@@ -151,7 +151,7 @@ std::string Summary(const Scenario& sc, const std::vector<ControllerRun>& runs) 
   const SummaryTable table = MetricsTable(runs, space_dim);
   md << table.Markdown("controller");
   md << table.Leaders();
-  Findings(runs, table, pos, md);
+  Findings(runs, table, pos, &md);
   md << "\nGains are the scenario file's (their reasoning is in each controller's `note`) unless a gain set "
         "was given with --gains.\n";
   return md.str();
