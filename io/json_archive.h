@@ -414,6 +414,8 @@ void JsonReader::Read(const nlohmann::json& v, const std::string& key, const Met
   } else if constexpr (std::is_same_v<V, std::map<std::string, double>> ||
                        std::is_same_v<V, std::map<std::string, std::pair<double, double>>>) {
     ReadMap(v, key, f, out);
+  } else if constexpr (std::is_same_v<V, nlohmann::json>) {
+    *out = v;  // a document another declaration describes, kept as it is
   } else {
     static_assert(sizeof(V) == 0, "no JSON binding for this field type");
   }
@@ -467,6 +469,8 @@ nlohmann::json SchemaOfValue(const V& v, const Field<V>* f) {
     if constexpr (std::is_same_v<V, std::map<std::string, double>>) s["additionalProperties"] = NumberSchema<double>("number", l);
     if (f && f->names) s["propertyNames"] = {{"enum", *f->names}};
     return s;
+  } else if constexpr (std::is_same_v<V, nlohmann::json>) {
+    return nlohmann::json::object();  // any JSON
   } else {
     static_assert(sizeof(V) == 0, "no schema for this field type");
   }

@@ -59,25 +59,6 @@ nlohmann::json ScenarioSchema(const char* title, const char* section, const nloh
   return schema;
 }
 
-nlohmann::json GainSetSchema() {
-  SchemaWriter w;
-  int num_joints = 0;
-  w.Visit(MakeField("num_joints", &num_joints, "joints of the robot the gains are for").Within(1, 64, false, false, ""));
-  return {{"$schema", kSchemaDraft},
-          {"title", "fassmc gain set (written by fassmc tune)"},
-          {"type", "object"},
-          {"required", {"fassmc_gain_set", "robot", "controller"}},
-          {"properties",
-           {{"fassmc_gain_set", {{"const", 1}}},
-            {"robot",
-             {{"type", "object"},
-              {"properties", {{"type", {{"enum", MechanismNames()}}}, {"num_joints", w.properties()["num_joints"]}}},
-              {"required", {"type", "num_joints"}}}},
-            {"model", RobotSchema()},
-            {"controller", SchemaOf(ControllerOptions())}}},
-          {"additionalProperties", true}};
-}
-
 nlohmann::json TrajectorySchema() {
   nlohmann::json bare = SchemaOf(TrajectoryOptions());
   const nlohmann::json duration = {{"type", "number"}, {"exclusiveMinimum", 0},
@@ -108,6 +89,31 @@ nlohmann::json Titled(nlohmann::json s, const char* title) {
   s["$schema"] = kSchemaDraft;
   s["title"] = title;
   return s;
+}
+
+// A declaration's schema, but a robot model (a gain set's `model`): one
+// branch per mechanism, as a robot file's.
+struct ModelAsRobot {
+  SchemaWriter w;
+  template <typename V>
+  void Visit(const Field<V>& f) {
+    w.Visit(f);
+    if constexpr (std::is_same_v<V, std::optional<RobotParams<double>>>) {
+      w.properties()[f.name] = RobotSchema();
+      w.properties()[f.name]["description"] = f.doc;
+    }
+  }
+  template <typename F>
+  void Group(const char* name, const char* doc, F&& body) {
+    w.Group(name, doc, body);
+  }
+};
+
+nlohmann::json GainSetSchema() {
+  ModelAsRobot m;
+  GainSetFile g;
+  g.Serialize(&m);
+  return Titled(m.w.Object(), "fassmc gain set (written by fassmc tune)");
 }
 
 // The study's controllers keyed by type (but computed_torque, which has no
@@ -167,6 +173,14 @@ nlohmann::json SchemaOfKind(const std::string& name) {
                   "fassmc fuzzy system snapshot (fuzzy_final.json, fuzzy_t<time>.json; export-fuzzy --in)");
   }
   if (name == "gain-set") return GainSetSchema();
+  if (name == "tune-checkpoint") {
+    return Titled(SchemaOf(TuneCheckpoint()), "fassmc tune checkpoint (OUT.checkpoint.json; tune --resume)");
+  }
+  if (name == "tune-progress") return Titled(SchemaOf(TuneProgressLine()), "fassmc tune --progress (one line of it)");
+  if (name == "tune-starts-checkpoint") {
+    return Titled(SchemaOf(TuneStartsCheckpoint()),
+                  "fassmc multistart tune checkpoint (OUT.checkpoint.json with tuning.starts > 1; tune --resume)");
+  }
   if (name == "trajectory") return TrajectorySchema();
   throw ConfigError("schema: unknown file kind \"" + name + "\" (expected " + QuotedList(SchemaNames()) + ")");
 }
@@ -175,7 +189,8 @@ nlohmann::json SchemaOfKind(const std::string& name) {
 
 const std::vector<std::string>& SchemaNames() {
   static const std::vector<std::string> names{"scenario", "tuning", "validation", "study", "identify",
-                                              "robot", "gain-set", "trajectory", "fuzzy-snapshot"};
+                                              "robot", "gain-set", "trajectory", "fuzzy-snapshot",
+                                              "tune-checkpoint", "tune-starts-checkpoint", "tune-progress"};
   return names;
 }
 

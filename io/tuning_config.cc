@@ -3,6 +3,7 @@
 #include "common/version.h"
 #include "io/files.h"
 #include "io/sha256.h"
+#include "io/study_config.h"
 
 namespace fassmc {
 namespace {
@@ -98,128 +99,266 @@ ValidationJob ReadValidationJob(const JsonFile& file, const std::string& robot_f
   return job;
 }
 
+const std::vector<std::string>& SweptWeightNames() { return StudySweep::SweptWeights(); }
+
+namespace {
+
+// The declared name of `member`, a field of `s` (for messages that name it).
+struct FieldNameFinder {
+  const void* member;
+  const char* name = "";
+  template <typename V>
+  void Visit(const Field<V>& f) {
+    if (f.value == member) name = f.name;
+  }
+  template <typename F>
+  void Group(const char*, const char*, F&&) {}
+};
+template <typename S, typename V>
+std::string NameOf(S* s, const V* member) {
+  FieldNameFinder finder{member};
+  s->Serialize(&finder);
+  return finder.name;
+}
+
+// Reads gain sets and the files that hold them (a start's result, a
+// multistart's checkpoint) as declared, but the controller through
+// ReadController (fuzzy files, per-joint sizes) and the model through
+// ReadRobot (the mechanism's defaults), as a scenario's are read.
+class GainSetReader {
+ public:
+  explicit GainSetReader(JsonReader r) : r_(std::move(r)) {}
+
+  template <typename V>
+  void Visit(const Field<V>& f) {
+    if constexpr (std::is_same_v<V, ControllerOptions>) {
+      Need(f);
+      *f.value = ReadController(r_.Child(f.name), num_joints_);
+    } else if constexpr (std::is_same_v<V, std::optional<RobotParams<double>>>) {
+      if (r_.Has(f.name)) *f.value = ReadRobot(r_.Child(f.name));
+      r_.Accept(f.name);
+    } else if constexpr (std::is_same_v<V, GainSetFile>) {
+      Need(f);
+      *f.value = ReadAll<GainSetFile>(r_.Child(f.name));
+    } else if constexpr (std::is_same_v<V, std::vector<TuningStart>>) {
+      r_.Accept(f.name);
+      if (!r_.Has(f.name)) return;
+      const nlohmann::json& all = r_.json().at(f.name);
+      if (!all.is_array()) r_.Fail(f.name, "expected an array of objects, got " + JsonTypeName(all));
+      f.value->clear();
+      for (size_t i = 0; i < all.size(); ++i) {
+        const std::string at = f.name + ("[" + std::to_string(i) + "]");
+        if (!all[i].is_object()) r_.Fail(at, "expected an object, got " + JsonTypeName(all[i]));
+        f.value->push_back(ReadAll<TuningStart>(JsonReader(all[i], r_.file(), r_.Where(at))));
+      }
+    } else {
+      r_.Visit(f);
+      if constexpr (std::is_same_v<V, GainSetRobot>) num_joints_ = f.value->num_joints;
+    }
+  }
+  template <typename F>
+  void Group(const char* name, const char* doc, F&& body) {
+    r_.Group(name, doc, body);
+  }
+
+  // Every declared field of S from r, unknown keys rejected.
+  template <typename S>
+  static S ReadAll(JsonReader r) {
+    GainSetReader reader(std::move(r));
+    S s;
+    s.Serialize(&reader);
+    reader.r_.Finish();
+    return s;
+  }
+
+ private:
+  template <typename V>
+  void Need(const Field<V>& f) {
+    if (f.required && !r_.Has(f.name)) r_.Fail(f.name, "missing: it has no default");
+  }
+
+  JsonReader r_;
+  int num_joints_ = 0;
+};
+
+// A gain set's robot and model against the scenario's: the same mechanism
+// and joint count; FieldError naming the key otherwise.
+void CheckGainSetRobot(GainSetFile* g, const Scenario& scenario) {
+  const RobotParams<double>& robot = scenario.robot;
+  WithinField(NameOf(g, &g->robot), [&] {
+    if (g->robot.type != robot.type) {
+      throw FieldError(NameOf(&g->robot, &g->robot.type),
+                       "the gains are for a " + g->robot.type + ", the scenario's robot is a " + robot.type);
+    }
+    if (g->robot.num_joints != robot.num_chains()) {
+      throw FieldError(NameOf(&g->robot, &g->robot.num_joints),
+                       "the gains are for " + std::to_string(g->robot.num_joints) + " joints, the robot has " +
+                           std::to_string(robot.num_chains()));
+    }
+  });
+  if (!g->model) return;
+  // The robot the controller was tuned on: the same mechanism and joints.
+  WithinField(NameOf(g, &g->model), [&] {
+    if (g->model->type != robot.type) {
+      throw FieldError(NameOf(&*g->model, &g->model->type),
+                       "the gains' model is a " + g->model->type + ", the scenario's robot is a " + robot.type);
+    }
+    if (g->model->num_chains() != robot.num_chains()) {
+      throw FieldError("", "the gains' model has " + std::to_string(g->model->num_chains()) + " joints, the robot has " +
+                               std::to_string(robot.num_chains()));
+    }
+  });
+}
+
+// A file's top level, with the format's marker field `marker` of `prototype`
+// (fassmc_gain_set, fassmc_tune_checkpoint, fassmc_tune_starts) present.
+template <typename S>
+JsonReader MarkedTop(const JsonFile& file, S* prototype, const int* marker, const char* what) {
+  JsonReader top(file.json, file.path, "");
+  const std::string key = NameOf(prototype, marker);
+  if (!file.json.is_object() || !top.Has(key)) top.Fail(key, std::string("missing: not ") + what);
+  return top;
+}
+
+// The point at which the search first came within 1 % of the best cost it found.
+std::optional<SearchMoment> WithinOnePercent(const tuning::SearchResult& r) {
+  for (const auto& h : r.history) {
+    if (h[2] <= r.cost_best * 1.01) return SearchMoment{h[0], h[1]};
+  }
+  return std::nullopt;
+}
+
+// The tuning file, the version that tuned and how the gradients were had.
+GainSetProvenance MakeProvenance(const TuningJob& job, const TuneOutcome& o) {
+  GainSetProvenance p;
+  p.config = job.file;
+  p.config_sha256 = Sha256Hex(job.config_text);
+  p.fassmc_version = kVersion;
+  p.git_commit = kGitCommit;
+  p.seed = job.search.seed;
+  p.robot_file = job.robot_file;
+  // How the gradients were had, and what one cost, in cost evaluations (both timed in the search).
+  p.gradient = o.gradient ? EnumName(job.gradient.method) : "none";
+  if (o.gradient) p.gradient_cost_evaluations = o.gradient_cost_evaluations;
+  return p;
+}
+
+}  // namespace
+
 GainSet ReadGainSet(const std::string& path, const Scenario& scenario) {
   const JsonFile file = ReadJsonFile(path);
-  JsonReader top(file.json, path, "");
-  if (!top.Has("fassmc_gain_set")) top.Fail("fassmc_gain_set", "missing: not a gain set written by fassmc tune");
-  GainSet g;
-  g.file = path;
-  JsonReader robot = top.Child("robot");
-  robot.Visit(MakeField("type", &g.robot_type, ""));
-  robot.Visit(MakeField("num_joints", &g.num_joints, ""));
-  if (g.robot_type != scenario.robot.type) {
-    robot.Fail("type", "the gains are for a " + g.robot_type + ", the scenario's robot is a " + scenario.robot.type);
+  GainSetFile g;
+  const JsonReader top = MarkedTop(file, &g, &g.fassmc_gain_set, "a gain set written by fassmc tune");
+  g = GainSetReader::ReadAll<GainSetFile>(top);
+  top.Checked("", [&] { CheckGainSetRobot(&g, scenario); });
+  GainSet out;
+  out.file = path;
+  out.robot_type = g.robot.type;
+  out.num_joints = g.robot.num_joints;
+  out.controller = g.controller;
+  out.has_model = g.model.has_value();
+  if (g.model) out.model = *g.model;
+  return out;
+}
+
+GainSetFile MakeGainSet(const TuningJob& job, const TuneOutcome& o) {
+  const tuning::SearchResult& r = o.search;
+  GainSetFile g;
+  g.robot = {job.base.robot.type, job.base.robot.num_chains()};
+  // The full robot the controller was tuned on: the model it runs on when loaded.
+  g.model = job.base.robot;
+  g.controller = o.tuned;
+  g.cost_start = r.cost_start;
+  g.cost_end = r.cost_best;
+  g.scenarios = o.scenarios;
+  for (size_t k = 0; k < o.tunables.size(); ++k) {
+    const tuning::Tunable& t = o.tunables[k];
+    g.tunables.push_back({t.name, t.value, o.best[k], t.lower, t.upper, t.log_space});
   }
-  if (g.num_joints != scenario.robot.num_chains()) {
-    robot.Fail("num_joints", "the gains are for " + std::to_string(g.num_joints) + " joints, the robot has " +
-                                 std::to_string(scenario.robot.num_chains()));
-  }
-  if (!top.Has("controller")) top.Fail("controller", "missing");
-  g.controller = ReadController(top.Child("controller"), g.num_joints);
-  // The robot the controller was tuned on: the same mechanism and joints.
-  if (top.Has("model")) {
-    JsonReader model = top.Child("model");
-    g.model = ReadRobot(model);
-    g.has_model = true;
-    if (g.model.type != scenario.robot.type) {
-      model.Fail("type", "the gains' model is a " + g.model.type + ", the scenario's robot is a " + scenario.robot.type);
-    }
-    if (g.model.num_chains() != scenario.robot.num_chains()) {
-      model.Fail("", "the gains' model has " + std::to_string(g.model.num_chains()) + " joints, the robot has " +
-                         std::to_string(scenario.robot.num_chains()));
-    }
-  }
+  g.on_bounds = o.on_bounds;
+  g.algorithm = job.search.algorithm;
+  if (job.search.algorithm == "G_MLSL_LDS") g.local_algorithm = job.search.local_algorithm;
+  g.gradient = o.gradient ? EnumName(job.gradient.method) : "none";
+  g.evaluations = r.evaluations;
+  g.wall_time_s = r.wall_time;
+  g.stop_reason = tuning::SearchStopName(r.stop_reason);
+  g.within_1pct_of_best = WithinOnePercent(r);
+  for (const auto& h : r.history) g.history.push_back(HistoryPoint{{h[0], h[1]}, h[2]});
+  g.last_failed_run = o.last_failed_run;
+  g.cost.options = job.cost;
+  g.provenance = MakeProvenance(job, o);
   return g;
 }
 
-nlohmann::json GainSetToJson(const TuningJob& job, const TuneOutcome& o) {
-  const tuning::SearchResult& r = o.search;
-  nlohmann::json g;
-  g["fassmc_gain_set"] = 1;
-  g["robot"] = {{"type", job.base.robot.type}, {"num_joints", job.base.robot.num_chains()}};
-  // The full robot the controller was tuned on: the model it runs on when loaded.
-  g["model"] = WriteFields(job.base.robot);
-  g["controller"] = WriteFields(o.tuned);
-  g["cost_start"] = r.cost_start;
-  g["cost_end"] = r.cost_best;
-  g["scenarios"] = o.scenarios;
-  nlohmann::json tj = nlohmann::json::array();
-  for (size_t k = 0; k < o.tunables.size(); ++k) {
-    const tuning::Tunable& t = o.tunables[k];
-    tj.push_back({{"name", t.name}, {"start", t.value}, {"end", o.best[k]}, {"lower", t.lower}, {"upper", t.upper},
-                  {"log_space", t.log_space}});
-  }
-  g["tunables"] = tj;
-  g["algorithm"] = job.search.algorithm;
-  if (job.search.algorithm == "G_MLSL_LDS") g["local_algorithm"] = job.search.local_algorithm;
-  g["gradient"] = o.gradient ? EnumName(job.gradient.method) : "none";
-  g["evaluations"] = r.evaluations;
-  g["wall_time_s"] = r.wall_time;
-  g["stop_reason"] = tuning::SearchStopName(r.stop_reason);
-  // When the search first came within 1 % of the best cost it found.
-  for (const auto& h : r.history) {
-    if (h[2] <= r.cost_best * 1.01) {
-      g["within_1pct_of_best"] = {{"evaluation", h[0]}, {"wall_time_s", h[1]}};
-      break;
-    }
-  }
-  nlohmann::json hist = nlohmann::json::array();
-  for (const auto& h : r.history) hist.push_back({{"evaluation", h[0]}, {"wall_time_s", h[1]}, {"best_cost", h[2]}});
-  g["history"] = hist;
-  if (!o.last_failed_run.empty()) g["last_failed_run"] = o.last_failed_run;
-  const nlohmann::json cost = WriteFields(job.cost);
-  for (const char* key : {"error", "weight_error", "time_weight", "weight_energy", "weight_chattering", "aggregate"}) {
-    g["cost"][key] = cost.at(key);
-  }
-  g["provenance"] = {{"config", job.file}, {"config_sha256", Sha256Hex(job.config_text)},
-                     {"fassmc_version", kVersion}, {"git_commit", kGitCommit}, {"seed", job.search.seed}};
-  if (!job.robot_file.empty()) g["provenance"]["robot_file"] = job.robot_file;
-  // How the gradients were had, and what one cost, in cost evaluations (both timed in the search).
-  g["provenance"]["gradient"] = o.gradient ? EnumName(job.gradient.method) : "none";
-  if (o.gradient) g["provenance"]["gradient_cost_evaluations"] = o.gradient_cost_evaluations;
-  return g;
+TuningStart ReadTuningStart(const nlohmann::json& j, const std::string& file, const std::string& path) {
+  const JsonReader r(j, file, path);
+  if (!j.is_object()) r.Fail("", "expected an object, got " + JsonTypeName(j));
+  return GainSetReader::ReadAll<TuningStart>(r);
 }
 
 TuneCheckpoint NewCheckpoint(const TuningJob& job, const std::vector<tuning::Tunable>& tunables) {
   TuneCheckpoint c;
-  c.config_sha256 = Sha256Hex(job.config_text);
-  if (!job.robot_file.empty()) c.robot_sha256 = Sha256Hex(ReadJsonFile(job.robot_file).text);
+  c.digests.config_sha256 = Sha256Hex(job.config_text);
+  if (!job.robot_file.empty()) c.digests.robot_sha256 = Sha256Hex(ReadJsonFile(job.robot_file).text);
   c.algorithm = job.search.algorithm == "G_MLSL_LDS" ? "G_MLSL_LDS/" + job.search.local_algorithm : job.search.algorithm;
   for (const tuning::Tunable& t : tunables) c.tunables.push_back(t.name);
   return c;
 }
 
-void CheckCheckpointDigests(const JsonReader& top, const std::string& config_sha256, const std::string& robot_sha256,
-                            const TuneCheckpoint& expected) {
-  if (config_sha256 != expected.config_sha256) {
-    top.Fail("config_sha256", "the checkpoint is of another tuning file (or the file changed since)");
+namespace {
+
+// A checkpoint's digests against those of `expected`'s job (both kinds of
+// checkpoint: one search's, and a multistart's); ConfigError naming the key.
+void CheckDigests(const JsonReader& top, JobDigests read, const TuneCheckpoint& expected) {
+  if (read.config_sha256 != expected.digests.config_sha256) {
+    top.Fail(NameOf(&read, &read.config_sha256), "the checkpoint is of another tuning file (or the file changed since)");
   }
-  if (robot_sha256 != expected.robot_sha256) {
-    top.Fail("robot_sha256", "the checkpoint was written with another --robot (or none)");
+  if (read.robot_sha256 != expected.digests.robot_sha256) {
+    top.Fail(NameOf(&read, &read.robot_sha256), "the checkpoint was written with another --robot (or none)");
   }
 }
 
+}  // namespace
+
 tuning::SearchReplay ReadCheckpoint(const std::string& path, const TuneCheckpoint& expected) {
   const JsonFile file = ReadJsonFile(path);
-  JsonReader top(file.json, path, "");
-  if (!file.json.is_object() || !top.Has("fassmc_tune_checkpoint")) {
-    top.Fail("fassmc_tune_checkpoint", "missing: not a checkpoint written by fassmc tune");
-  }
   TuneCheckpoint c;
+  const JsonReader top = MarkedTop(file, &c, &c.fassmc_tune_checkpoint, "a checkpoint written by fassmc tune");
   ReadFields(top, &c);
-  CheckCheckpointDigests(top, c.config_sha256, c.robot_sha256, expected);
-  if (c.algorithm != expected.algorithm) top.Fail("algorithm", "the checkpoint's is " + c.algorithm + ", the job's " + expected.algorithm);
-  if (c.tunables != expected.tunables) top.Fail("tunables", "the checkpoint's tunables are not the job's");
+  CheckDigests(top, c.digests, expected);
+  if (c.algorithm != expected.algorithm) {
+    top.Fail(NameOf(&c, &c.algorithm), "the checkpoint's is " + c.algorithm + ", the job's " + expected.algorithm);
+  }
+  if (c.tunables != expected.tunables) top.Fail(NameOf(&c, &c.tunables), "the checkpoint's tunables are not the job's");
   tuning::SearchReplay replay;
   const size_t n = expected.tunables.size();
+  const std::string list = NameOf(&c, &c.evaluations);
   for (size_t k = 0; k < c.evaluations.size(); ++k) {
-    const CheckpointEvaluation& e = c.evaluations[k];
-    const std::string at = "evaluations[" + std::to_string(k) + "]";
-    if (e.x.size() != n) top.Fail(at + ".x", "expected " + std::to_string(n) + " numbers, one per tunable");
-    if (!e.gradient.empty() && e.gradient.size() != n) top.Fail(at + ".gradient", "expected " + std::to_string(n) + " numbers");
+    CheckpointEvaluation& e = c.evaluations[k];
+    const std::string at = list + "[" + std::to_string(k) + "].";
+    if (e.x.size() != n) top.Fail(at + NameOf(&e, &e.x), "expected " + std::to_string(n) + " numbers, one per tunable");
+    if (!e.gradient.empty() && e.gradient.size() != n) {
+      top.Fail(at + NameOf(&e, &e.gradient), "expected " + std::to_string(n) + " numbers");
+    }
     replay.evaluations.push_back({e.x, e.cost, e.gradient, e.elapsed_s});
   }
   return replay;
+}
+
+TuneStartsCheckpoint ReadStartsCheckpoint(const std::string& path, const TuneCheckpoint& expected, int starts) {
+  const JsonFile file = ReadJsonFile(path);
+  TuneStartsCheckpoint c;
+  const JsonReader top =
+      MarkedTop(file, &c, &c.fassmc_tune_starts, "the checkpoint of a tune with tuning.starts > 1");
+  c = GainSetReader::ReadAll<TuneStartsCheckpoint>(top);
+  CheckDigests(top, c.digests, expected);
+  for (const TuningStart& r : c.finished) {
+    if (!r.start || *r.start < 0 || *r.start >= starts) {
+      top.Fail(NameOf(&c, &c.finished), "expected the finished starts, each with its number below " +
+                                            std::to_string(starts));
+    }
+  }
+  return c;
 }
 
 ControllerSetup MakeControllerSetup(const Scenario& sc, const ControllerOptions& controller, const GainSet* gains) {

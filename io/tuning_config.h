@@ -7,7 +7,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <array>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -117,8 +120,263 @@ struct ValidationJob {
 ValidationJob ReadValidationJob(const std::string& path, const std::string& robot_file = "");
 ValidationJob ReadValidationJob(const JsonFile& file, const std::string& robot_file = "");
 
-// A gain set: the controller it holds, the robot it is for and, when it has
-// `model`, the full robot the controller was tuned on (its model).
+// ------------------------------------------------------------- gain sets
+// The file a tuning job writes and simulate, compare and validate read
+// (docs/tuning.md, section "The gain set"): one declaration, read, written
+// and described (fassmc schema gain-set) from it.
+
+// The robot a gain set is for: its mechanism and joint count.
+struct GainSetRobot {
+  std::string type;
+  int num_joints = 0;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(type, "the mechanism the gains are for").Required());
+    a->Visit(FASSMC_FIELD(num_joints, "joints of the robot the gains are for")
+                 .Within(1, 64, false, false, "a number of joints from 1 to 64").Required());
+  }
+};
+
+// One tunable of the search: its bounds and its value at the start and the end.
+struct TunableRange {
+  std::string name;
+  double start = 0.0, end = 0.0, lower = 0.0, upper = 0.0;
+  bool log_space = true;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(name, "the tunable (Lambda[0], eta, centers[1][3], ...)"));
+    a->Visit(FASSMC_FIELD(start, "its value at the start of the search"));
+    a->Visit(FASSMC_FIELD(end, "its tuned value"));
+    a->Visit(FASSMC_FIELD(lower, "its lower bound"));
+    a->Visit(FASSMC_FIELD(upper, "its upper bound"));
+    a->Visit(FASSMC_FIELD(log_space, "searched as log(value)"));
+  }
+};
+
+// Which bound a tunable ended on.
+enum class BoundSide { kLower, kUpper };
+template <>
+struct EnumTable<BoundSide> {
+  static constexpr const char* kNoun = "bound";
+  static constexpr std::array<std::pair<BoundSide, const char*>, 2> kEntries{
+      {{BoundSide::kLower, "lower"}, {BoundSide::kUpper, "upper"}}};
+};
+
+// A tunable whose tuned value ended on a bound of the search (within a
+// relative 1e-9, in the search's coordinates): the bound, not the cost,
+// stopped it there (docs/tuning.md, section "Tunables on their bounds").
+struct OnBound {
+  std::string name;
+  BoundSide bound = BoundSide::kLower;
+  double value = 0.0;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(name, "the tunable"));
+    a->Visit(FASSMC_FIELD(bound, "the bound it ended on: lower or upper"));
+    a->Visit(FASSMC_FIELD(value, "its tuned value (the bound's)"));
+  }
+};
+
+// One scenario of the cost: its cost and metrics at the start and the end.
+// The metrics are those of metrics.json (simulate), kept as written.
+struct ScenarioOutcome {
+  std::string name;
+  double cost_before = 0.0, cost_after = 0.0;
+  nlohmann::json metrics_before, metrics_after;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(name, "the scenario"));
+    a->Visit(FASSMC_FIELD(cost_before, "its cost J_s at the starting gains"));
+    a->Visit(FASSMC_FIELD(cost_after, "its cost J_s at the tuned gains"));
+    a->Visit(FASSMC_FIELD(metrics_before, "its metrics at the starting gains (as in metrics.json)"));
+    a->Visit(FASSMC_FIELD(metrics_after, "its metrics at the tuned gains"));
+  }
+};
+
+// A moment of the search: an evaluation and when it finished.
+struct SearchMoment {
+  double evaluation = 0.0;
+  double wall_time_s = 0.0;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(evaluation, "the evaluation's number, from 1"));
+    a->Visit(FASSMC_FIELD(wall_time_s, "when it finished, from the start of the search [s]"));
+  }
+};
+
+// An improvement of the search: when, and the best cost from then on.
+struct HistoryPoint : SearchMoment {
+  double best_cost = 0.0;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    SearchMoment::Serialize(a);
+    a->Visit(FASSMC_FIELD(best_cost, "the best cost so far"));
+  }
+};
+
+// A declaration with some of its fields left out (an archive that passes on
+// every other field to `a`).
+template <class Archive>
+struct WithoutFields {
+  Archive* a;
+  std::vector<const void*> left_out;
+  template <typename V>
+  void Visit(const Field<V>& f) {
+    if (std::find(left_out.begin(), left_out.end(), f.value) == left_out.end()) a->Visit(f);
+  }
+  template <typename F>
+  void Group(const char* name, const char* doc, F&& body) {
+    a->Group(name, doc, body);
+  }
+};
+
+// The cost a gain set was tuned for: tuning.cost but its smoothing, its
+// temperature and its failure cost, which shape the search only.
+struct GainSetCost {
+  tuning::CostOptions options;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    WithoutFields<Archive> shown{a, {&options.chattering_smoothing, &options.temperature, &options.failure_cost}};
+    options.Serialize(&shown);
+  }
+};
+
+// Which of several searches a gain set is: its start, and how many there were.
+struct StartOf {
+  std::optional<int> start, starts;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(start, "the start the gains come from (the best by cost)"));
+    a->Visit(FASSMC_FIELD(starts, "the starts of the job"));
+  }
+};
+
+// The weights a study may sweep (StudySweep::SweptWeights).
+const std::vector<std::string>& SweptWeightNames();
+
+// The point of a study a gain set is (written by study).
+struct StudyPoint {
+  std::string study_sha256, point, budget;
+  std::map<std::string, double> swept;  // the swept weight: its value at the point
+  StartOf of;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(study_sha256, "SHA-256 of the study file"));
+    a->Visit(FASSMC_FIELD(point, "the point's name"));
+    a->Visit(FASSMC_FIELD(budget, "the point's budget"));
+    a->Visit(FASSMC_FIELD(swept, "the swept weight's value at the point").InlineMap().OneOf(SweptWeightNames(), "weight"));
+    of.Serialize(a);
+  }
+};
+
+// Where a gain set comes from.
+struct GainSetProvenance {
+  std::string config, config_sha256, fassmc_version, git_commit;
+  unsigned seed = 1;
+  std::string robot_file;
+  std::string gradient;
+  std::optional<double> gradient_cost_evaluations;
+  std::string resumed_from;
+  std::optional<int> replayed_evaluations;
+  StartOf best;
+  std::optional<int> starts_finished;
+  std::optional<StudyPoint> study;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(config, "the tuning file"));
+    a->Visit(FASSMC_FIELD(config_sha256, "its SHA-256"));
+    a->Visit(FASSMC_FIELD(fassmc_version, "the version of fassmc that tuned"));
+    a->Visit(FASSMC_FIELD(git_commit, "its commit"));
+    a->Visit(FASSMC_FIELD(seed, "tuning.seed"));
+    a->Visit(FASSMC_FIELD(robot_file, "--robot, when it replaced the file's robot"));
+    a->Visit(FASSMC_FIELD(gradient, "how gradients were had: adjoint, forward, central, or none"));
+    a->Visit(FASSMC_FIELD(gradient_cost_evaluations, "one gradient's time over one cost evaluation's, as measured"));
+    a->Visit(FASSMC_FIELD(resumed_from, "the checkpoint a resumed tune continued"));
+    a->Visit(FASSMC_FIELD(replayed_evaluations, "evaluations answered from that checkpoint"));
+    best.Serialize(a);
+    a->Visit(FASSMC_FIELD(starts_finished, "the starts that finished (fewer when interrupted)"));
+    a->Visit(FASSMC_FIELD(study, "the study point the gains are"));
+  }
+};
+
+// How one search of several ended.
+struct StartOutcome {
+  std::optional<int> start;  // absent in a study's job result, which knows its start
+  double cost = 0.0;
+  int evaluations = 0;
+  std::string stop_reason;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(start, "the start's number (0: from the controller's gains)"));
+    a->Visit(FASSMC_FIELD(cost, "the best cost it found"));
+    a->Visit(FASSMC_FIELD(evaluations, "its evaluations"));
+    a->Visit(FASSMC_FIELD(stop_reason, "why it stopped"));
+  }
+};
+
+// The gain set: the tuned controller, the robot and model it was tuned on,
+// costs and metrics before and after, the search's history and provenance.
+// Only fassmc_gain_set, robot and controller are needed to run it.
+struct GainSetFile {
+  int fassmc_gain_set = 1;
+  GainSetRobot robot;
+  std::optional<RobotParams<double>> model;
+  ControllerOptions controller;
+  double cost_start = 0.0, cost_end = 0.0;
+  std::vector<ScenarioOutcome> scenarios;
+  std::vector<TunableRange> tunables;
+  std::vector<OnBound> on_bounds;
+  std::string algorithm, local_algorithm, gradient;
+  int evaluations = 0;
+  double wall_time_s = 0.0;
+  std::string stop_reason;
+  std::optional<SearchMoment> within_1pct_of_best;
+  std::vector<HistoryPoint> history;
+  std::string last_failed_run;
+  GainSetCost cost;
+  GainSetProvenance provenance;
+  std::vector<StartOutcome> starts;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(fassmc_gain_set, "format version").Within(1, 1, false, false, "1").Required());
+    a->Visit(FASSMC_FIELD(robot, "the robot the gains are for").Required());
+    a->Visit(FASSMC_FIELD(model, "the full robot the controller was tuned on: the model it runs on when loaded"));
+    a->Visit(FASSMC_FIELD(controller, "the tuned controller").Required());
+    a->Visit(FASSMC_FIELD(cost_start, "the cost at the starting gains"));
+    a->Visit(FASSMC_FIELD(cost_end, "the cost at the tuned gains"));
+    a->Visit(FASSMC_FIELD(scenarios, "per scenario of the cost: costs and metrics before and after"));
+    a->Visit(FASSMC_FIELD(tunables, "the tunables: bounds, start and end"));
+    a->Visit(FASSMC_FIELD(on_bounds, "the tunables that ended on a bound; absent when none did"));
+    a->Visit(FASSMC_FIELD(algorithm, "the NLopt algorithm"));
+    a->Visit(FASSMC_FIELD(local_algorithm, "G_MLSL_LDS's local algorithm"));
+    a->Visit(FASSMC_FIELD(gradient, "how gradients were had: adjoint, forward, central, or none"));
+    a->Visit(FASSMC_FIELD(evaluations, "the search's evaluations"));
+    a->Visit(FASSMC_FIELD(wall_time_s, "the search's wall time [s]"));
+    a->Visit(FASSMC_FIELD(stop_reason, "why the search stopped"));
+    a->Visit(FASSMC_FIELD(within_1pct_of_best, "when the search first came within 1 % of its best cost"));
+    a->Visit(FASSMC_FIELD(history, "every improvement of the best cost"));
+    a->Visit(FASSMC_FIELD(last_failed_run, "why the last failed run failed, when one did"));
+    a->Visit(FASSMC_FIELD(cost, "the cost the gains were tuned for"));
+    a->Visit(FASSMC_FIELD(provenance, "where the gains come from"));
+    a->Visit(FASSMC_FIELD(starts, "every start of a multistart tune (tuning.starts > 1)"));
+  }
+};
+
+// A gain set as simulate, compare and validate use it: the controller it
+// holds, the robot it is for and, when it has `model`, the full robot the
+// controller was tuned on (its model).
 struct GainSet {
   std::string file;
   std::string robot_type;
@@ -141,13 +399,32 @@ struct TuneOutcome {
   tuning::SearchResult search;
   bool gradient = false;               // the algorithm used gradients
   double gradient_cost_evaluations = 0.0;  // one gradient's time over one cost evaluation's, measured
-  nlohmann::json scenarios;            // per scenario: costs and metrics before and after
+  std::vector<ScenarioOutcome> scenarios;
+  std::vector<OnBound> on_bounds;
   std::string last_failed_run;
 };
 
 // The gain set a tuning job writes: the tuned controller, the robot and
 // model, costs, the search's history and provenance.
-nlohmann::json GainSetToJson(const TuningJob& job, const TuneOutcome& outcome);
+GainSetFile MakeGainSet(const TuningJob& job, const TuneOutcome& outcome);
+
+// One search of several (tune's tuning.starts, a study point's starts), as
+// a job's result: how it ended, the tunables' values and the gain set.
+struct TuningStart : StartOutcome {
+  std::vector<double> values;
+  GainSetFile gain_set;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    StartOutcome::Serialize(a);
+    a->Visit(FASSMC_FIELD(values, "the tunables' tuned values, in the search's order"));
+    a->Visit(FASSMC_FIELD(gain_set, "the start's gain set").Required());
+  }
+};
+
+// A job's result read back (a study's record); ConfigError naming `file`
+// and the key under `path` otherwise.
+TuningStart ReadTuningStart(const nlohmann::json& j, const std::string& file, const std::string& path);
 
 // The checkpoint `tune` keeps beside its gain set: every evaluation so far,
 // so that `tune --resume` replays them and goes on (tuning::SearchReplay),
@@ -167,17 +444,29 @@ struct CheckpointEvaluation {
   }
 };
 
+// What identifies a tuning job in its checkpoints: the digests of its files.
+struct JobDigests {
+  std::string config_sha256, robot_sha256;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(config_sha256, "SHA-256 of the tuning file").Required());
+    a->Visit(FASSMC_FIELD(robot_sha256, "SHA-256 of the --robot file; empty without one"));
+  }
+};
+
+// One search's checkpoint (OUT.checkpoint.json; fassmc schema tune-checkpoint).
 struct TuneCheckpoint {
   int fassmc_tune_checkpoint = 1;
-  std::string config_sha256, robot_sha256, algorithm;
+  JobDigests digests;
+  std::string algorithm;
   std::vector<std::string> tunables;
   std::vector<CheckpointEvaluation> evaluations;
 
   template <class Archive>
   void Serialize(Archive* a) {
     a->Visit(FASSMC_FIELD(fassmc_tune_checkpoint, "format version").Within(1, 1, false, false, "1").Required());
-    a->Visit(FASSMC_FIELD(config_sha256, "SHA-256 of the tuning file").Required());
-    a->Visit(FASSMC_FIELD(robot_sha256, "SHA-256 of the --robot file; empty without one"));
+    digests.Serialize(a);
     a->Visit(FASSMC_FIELD(algorithm, "the NLopt algorithm").Required());
     a->Visit(FASSMC_FIELD(tunables, "the tunables' names, in the search's order").Required());
     a->Visit(FASSMC_FIELD(evaluations, "every evaluation so far, in order"));
@@ -192,10 +481,43 @@ TuneCheckpoint NewCheckpoint(const TuningJob& job, const std::vector<tuning::Tun
 // set of tunables, a point of the wrong size).
 tuning::SearchReplay ReadCheckpoint(const std::string& path, const TuneCheckpoint& expected);
 
-// A checkpoint's digests against those of `expected`'s job (both kinds of
-// checkpoint: one search's, and a multistart's); ConfigError naming the key.
-void CheckCheckpointDigests(const JsonReader& top, const std::string& config_sha256, const std::string& robot_sha256,
-                            const TuneCheckpoint& expected);
+// One line of `tune --progress` (JSON lines, one per evaluation; fassmc
+// schema tune-progress).
+struct TuneProgressLine {
+  int evaluation = 0;
+  double cost = 0.0, best_cost = 0.0, elapsed_s = 0.0;
+  bool replayed = false;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(evaluation, "the evaluation's number, from 1"));
+    a->Visit(FASSMC_FIELD(cost, "its cost"));
+    a->Visit(FASSMC_FIELD(best_cost, "the best cost so far"));
+    a->Visit(FASSMC_FIELD(elapsed_s, "when it finished, from the start of the search [s]"));
+    a->Visit(FASSMC_FIELD(replayed, "answered from the --resume checkpoint, without running"));
+  }
+};
+
+// A multistart's checkpoint (tuning.starts > 1; fassmc schema
+// tune-starts-checkpoint): the starts that finished, each with its gain set.
+struct TuneStartsCheckpoint {
+  int fassmc_tune_starts = 1;
+  JobDigests digests;
+  int starts = 0;
+  std::vector<TuningStart> finished;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(fassmc_tune_starts, "format version").Within(1, 1, false, false, "1").Required());
+    digests.Serialize(a);
+    a->Visit(FASSMC_FIELD(starts, "the job's starts"));
+    a->Visit(FASSMC_FIELD(finished, "the starts that finished, each with its number and gain set"));
+  }
+};
+
+// Reads a multistart's checkpoint and checks it is one of `expected`'s job
+// with `starts` starts; ConfigError naming the file and key otherwise.
+TuneStartsCheckpoint ReadStartsCheckpoint(const std::string& path, const TuneCheckpoint& expected, int starts);
 
 // A controller to run and the robot its model is built from.
 inline constexpr char kScenarioRobot[] = "scenario robot";

@@ -164,17 +164,8 @@ json RunJob(const Study& s, const json& request, const std::atomic<bool>* interr
   const int c = request.at("controller").get<int>(), w = request.at("weight").get<int>();
   const TuningJob job = PointJob(s, c, w, request.at("evaluations").get<int>());
   if (request.at("kind") == "tune") {
-    TuneRunOptions o;
-    o.threads = 1;
-    o.interrupt = interrupt;
-    o.x0 = StartPoint(job, s.seed, request.at("start").get<int>());
-    const TuneRunResult r = RunTuning(job, o);
-    if (r.search.stop_reason == StopReason::kInterrupted) return json();
-    json values = json::array();
-    for (const json& t : r.gain_set.at("tunables")) values.push_back(t.at("end"));
-    return {{"cost", r.search.cost_best}, {"evaluations", r.search.evaluations},
-            {"stop_reason", tuning::SearchStopName(r.search.stop_reason)}, {"values", values},
-            {"gain_set", r.gain_set}};
+    const std::optional<TuningStart> r = RunTuningStart(job, s.seed, request.at("start").get<int>(), interrupt);
+    return r ? WriteFields(*r) : json();
   }
   // The validation of the point's best gain set: every held-out scenario and
   // Monte Carlo plant, with the model it was tuned on (the study's robot).
@@ -237,15 +228,13 @@ void LoadRecords(const std::string& dir, const Study& s, const Plan& plan, Recor
 
 // The best of a point's tunings: the lowest cost, ties to the lower start.
 int BestStart(const Study& s, const Plan& plan, const Records& rec, int point) {
-  int best = -1;
+  std::map<int, double> costs;
   for (int k = 0; k < s.starts; ++k) {
-    const json& r = rec.result[plan.Job(point, k, s.starts)];
-    if (r.is_null()) return -1;
-    if (best < 0 || r.at("cost").get<double>() < rec.result[plan.Job(point, best, s.starts)].at("cost").get<double>()) {
-      best = k;
-    }
+    const int job = plan.Job(point, k, s.starts);
+    if (rec.result[job].is_null()) return -1;
+    costs[k] = ReadTuningStart(rec.result[job], plan.name[job], "result").cost;
   }
-  return best;
+  return fassmc::BestStart(costs);
 }
 
 json Request(const Study& s, const Calibration& cal, const Plan& plan, const Records& rec, int job) {
@@ -268,10 +257,11 @@ json Request(const Study& s, const Calibration& cal, const Plan& plan, const Rec
 json PointGainSet(const Study& s, const Plan& plan, const Records& rec, int point) {
   const Point& p = plan.points[point];
   const int best = BestStart(s, plan, rec, point);
-  json g = rec.result[plan.Job(point, best, s.starts)].at("gain_set");
-  g["provenance"]["study"] = {{"study_sha256", s.sha256}, {"point", p.name}, {"budget", s.budgets[p.budget].name},
-                              {s.sweep.weight, s.weights[p.weight]}, {"start", best}, {"starts", s.starts}};
-  return g;
+  const int job = plan.Job(point, best, s.starts);
+  GainSetFile g = ReadTuningStart(rec.result[job], plan.name[job], "result").gain_set;
+  g.provenance.study = StudyPoint{s.sha256, p.name, s.budgets[p.budget].name, {{s.sweep.weight, s.weights[p.weight]}},
+                                  StartOf{best, s.starts}};
+  return WriteFields(g);
 }
 
 // The record of a finished job, and the gain set of a validated point.

@@ -13,6 +13,7 @@
 #include "common/parallel.h"
 #include "common/stopwatch.h"
 #include "app/jobs/interrupt.h"
+#include "app/jobs/progress.h"
 #include "io/files.h"
 #include "io/run_output.h"
 #include "io/tuning_config.h"
@@ -33,88 +34,107 @@ std::string CheckpointPath(const std::string& out) {
   return (json ? out.substr(0, out.size() - 5) : out) + ".checkpoint.json";
 }
 
-template <class Tag>
+// What a search keeps while it runs: the checkpoint (every evaluation so
+// far, written atomically every few evaluations and at the end, so that even
+// a kill -9 loses little), the --progress lines, and with --resume the
+// evaluations it replays first.
+class SearchRecord {
+ public:
+  SearchRecord(const TuningJob& job, const std::vector<tuning::Tunable>& tunables, const TuneArgs& args)
+      : checkpoint_(NewCheckpoint(job, tunables)), path_(CheckpointPath(args.out)) {
+    if (!args.resume.empty()) replay_ = ReadCheckpoint(args.resume, checkpoint_);
+    if (!args.progress.empty()) progress_.open(args.progress, std::ios::trunc);
+  }
+  const tuning::SearchReplay* replay() const { return &replay_; }
+  const std::string& path() const { return path_; }
+
+  void Add(const tuning::Evaluation& e) {
+    checkpoint_.evaluations.push_back({e.x, e.gradient, e.cost, e.elapsed});
+    best_ = std::min(best_, e.cost);
+    if (progress_.is_open()) {
+      const int n = static_cast<int>(checkpoint_.evaluations.size());
+      const TuneProgressLine line{n, e.cost, best_, e.elapsed, n <= static_cast<int>(replay_.evaluations.size())};
+      progress_ << WriteFields(line).dump() << std::endl;
+    }
+    if (checkpoint_.evaluations.size() - written_ >= 5 || since_write_.Seconds() >= 2.0) Write();
+  }
+  void Write() {
+    WriteFileAtomic(path_, WriteFields(checkpoint_).dump() + "\n");
+    written_ = checkpoint_.evaluations.size();
+    since_write_.Restart();
+  }
+
+ private:
+  TuneCheckpoint checkpoint_;
+  std::string path_;
+  tuning::SearchReplay replay_;
+  std::ofstream progress_;
+  Stopwatch since_write_;
+  size_t written_ = 0;
+  double best_ = std::numeric_limits<double>::infinity();
+};
+
+// The search's live line: evaluations done of tuning.maxeval, the costs, and
+// the time left (the sooner of maxeval at this rate and maxtime).
+void ShowEvaluation(const TuningJob& job, const tuning::SearchProgress& p, Reporter* reporter) {
+  const double left_eval = (job.search.maxeval - p.evaluation) / std::max(p.evaluations_per_second, 1e-9);
+  const double left = std::min(job.search.maxtime - p.elapsed, left_eval);
+  char detail[128];
+  std::snprintf(detail, sizeof detail, "cost %.6g, best %.6g, %.1f eval/s", p.cost, p.best_cost,
+                p.evaluations_per_second);
+  reporter->Progress(p.evaluation, job.search.maxeval, detail, std::max(0.0, left));
+}
+
+// The gain set of one search written, and what the user is told: the bounds
+// reached, the checkpoint kept or removed, the costs.
+int FinishSearch(const TuneArgs& args, const SearchRecord& record, TuneRunResult* run, Reporter* reporter) {
+  const tuning::SearchResult& r = run->search;
+  reporter->EndProgress();
+  if (r.replay_diverged) {
+    reporter->Warning("the search left the checkpoint's path after %d evaluations; it went on from there", r.replayed);
+  }
+  GainSetFile& g = run->gain_set;
+  if (!args.resume.empty()) {
+    g.provenance.resumed_from = args.resume;
+    g.provenance.replayed_evaluations = r.replayed;
+  }
+  WriteFileAtomic(args.out, WriteFields(g).dump(2) + "\n");
+  WarnOnBounds(*reporter, g.on_bounds);
+  // A finished search needs no checkpoint; a stopped one keeps it for --resume.
+  if (r.stop_reason != StopReason::kInterrupted && r.stop_reason != StopReason::kFailed) {
+    std::remove(record.path().c_str());
+  } else {
+    reporter->Note("continue with --resume %s", record.path().c_str());
+  }
+  reporter->Result("cost %.6g -> %.6g (%s after %d evaluations, %.1f s); wrote %s", r.cost_start, r.cost_best,
+                   tuning::SearchStopName(r.stop_reason), r.evaluations, r.wall_time, args.out.c_str());
+  return r.stop_reason == StopReason::kInterrupted ? 130 : 0;
+}
+
+// One search: the job's tunables from the controller's gains, with its
+// checkpoint, its progress and its gain set.
 int Tune(const TuningJob& job, const TuneArgs& args) {
+  Reporter reporter("tune", args.quiet);
   const std::vector<tuning::Tunable> tunables = tuning::MakeTunables(job.base.controller, job.groups, job.bounds);
-  const bool gradient = job.search.NeedsGradient();
-  if (!args.quiet) {
-    const std::string how = gradient ? std::string(EnumName(job.gradient.method)) + " gradients" : "derivative-free";
-    std::fprintf(stderr, "fassmc tune: %s, %zu tunables, %zu scenarios, %s (%s), at most %d evaluations / %.0f s\n",
-                 job.base.controller.name(), tunables.size(), job.scenarios.size(), job.search.algorithm.c_str(),
-                 how.c_str(), job.search.maxeval, job.search.maxtime);
+  const std::string how =
+      job.search.NeedsGradient() ? std::string(EnumName(job.gradient.method)) + " gradients" : "derivative-free";
+  reporter.Note("%s, %zu tunables, %zu scenarios, %s (%s), at most %d evaluations / %.0f s", job.base.controller.name(),
+                tunables.size(), job.scenarios.size(), job.search.algorithm.c_str(), how.c_str(), job.search.maxeval,
+                job.search.maxtime);
+  SearchRecord record(job, tunables, args);
+  if (!args.resume.empty()) {
+    reporter.Note("resuming from %s: %zu evaluations replayed without running", args.resume.c_str(),
+                  record.replay()->evaluations.size());
   }
   TuneRunOptions o;
   o.threads = args.threads;
   o.interrupt = InterruptFlag();  // SIGINT / SIGTERM stop the search; the best gains so far are still written
-  o.progress = [&](const tuning::SearchProgress& p) {
-    if (args.quiet) return;
-    const double left_eval = (job.search.maxeval - p.evaluation) / std::max(p.evaluations_per_second, 1e-9);
-    const double left = std::min(job.search.maxtime - p.elapsed, left_eval);
-    std::fprintf(stderr, "\r  evaluation %4d  cost %.6g  best %.6g  %.1f eval/s  at most %.0f s left   ", p.evaluation,
-                 p.cost, p.best_cost, p.evaluations_per_second, std::max(0.0, left));
-    std::fflush(stderr);
-  };
-  // The checkpoint: every evaluation so far, written atomically every few
-  // evaluations (and at the end), so that even a kill -9 loses little; with
-  // --resume, the recorded evaluations are replayed first.
-  TuneCheckpoint checkpoint = NewCheckpoint(job, tunables);
-  tuning::SearchReplay replay;
-  if (!args.resume.empty()) {
-    replay = ReadCheckpoint(args.resume, checkpoint);
-    if (!args.quiet) {
-      std::fprintf(stderr, "  resuming from %s: %zu evaluations replayed without running\n", args.resume.c_str(),
-                   replay.evaluations.size());
-    }
-  }
-  o.replay = &replay;
-  const std::string checkpoint_path = CheckpointPath(args.out);
-  Stopwatch since_write;
-  size_t written = 0;
-  auto write_checkpoint = [&] {
-    WriteFileAtomic(checkpoint_path, WriteFields(checkpoint).dump() + "\n");
-    written = checkpoint.evaluations.size();
-    since_write.Restart();
-  };
-  std::ofstream progress_file;
-  if (!args.progress.empty()) progress_file.open(args.progress, std::ios::trunc);
-  double best = std::numeric_limits<double>::infinity();
-  o.on_evaluation = [&](const tuning::Evaluation& e) {
-    checkpoint.evaluations.push_back({e.x, e.gradient, e.cost, e.elapsed});
-    best = std::min(best, e.cost);
-    if (progress_file.is_open()) {
-      const bool replayed = checkpoint.evaluations.size() <= replay.evaluations.size();
-      progress_file << nlohmann::json{{"evaluation", checkpoint.evaluations.size()}, {"cost", e.cost},
-                                      {"best_cost", best}, {"elapsed_s", e.elapsed}, {"replayed", replayed}}
-                           .dump()
-                    << std::endl;
-    }
-    if (checkpoint.evaluations.size() - written >= 5 || since_write.Seconds() >= 2.0) write_checkpoint();
-  };
+  o.progress = [&](const tuning::SearchProgress& p) { ShowEvaluation(job, p, &reporter); };
+  o.replay = record.replay();
+  o.on_evaluation = [&](const tuning::Evaluation& e) { record.Add(e); };
   TuneRunResult run = RunTuning(job, o);
-  const tuning::SearchResult& r = run.search;
-  write_checkpoint();
-  if (r.replay_diverged) {
-    std::fprintf(stderr, "fassmc tune: warning: the search left the checkpoint's path after %d evaluations; "
-                         "it went on from there\n", r.replayed);
-  }
-  if (!args.quiet) std::fprintf(stderr, "\n");
-  nlohmann::json& g = run.gain_set;
-  if (!args.resume.empty()) {
-    g["provenance"]["resumed_from"] = args.resume;
-    g["provenance"]["replayed_evaluations"] = r.replayed;
-  }
-  WriteFileAtomic(args.out, g.dump(2) + "\n");
-  // A finished search needs no checkpoint; a stopped one keeps it for --resume.
-  if (r.stop_reason != StopReason::kInterrupted && r.stop_reason != StopReason::kFailed) {
-    std::remove(checkpoint_path.c_str());
-  } else if (!args.quiet) {
-    std::fprintf(stderr, "fassmc tune: continue with --resume %s\n", checkpoint_path.c_str());
-  }
-  if (!args.quiet) {
-    std::printf("fassmc tune: cost %.6g -> %.6g (%s after %d evaluations, %.1f s); wrote %s\n", r.cost_start,
-                r.cost_best, tuning::SearchStopName(r.stop_reason), r.evaluations, r.wall_time, args.out.c_str());
-  }
-  return r.stop_reason == StopReason::kInterrupted ? 130 : 0;
+  record.Write();
+  return FinishSearch(args, record, &run, &reporter);
 }
 
 // gradcheck: the job's gradient (`ad`, by tuning.gradient), forward mode
@@ -180,100 +200,93 @@ int Gradcheck(const TuningJob& job, const GradcheckArgs& args) {
 
 namespace {
 
-// One search of a multistart tune, as a job's result: its cost, evaluations,
-// stop reason and gain set; "" when a signal stopped it.
+// One search of a multistart tune, as a job's result (TuningStart); "" when
+// a signal stopped it.
 std::string RunStart(const TuningJob& job, int start) {
-  TuneRunOptions o;
-  o.threads = 1;
-  o.interrupt = InterruptFlag();
-  o.x0 = StartPoint(job, job.search.seed, start);
-  const TuneRunResult r = RunTuning(job, o);
-  if (r.search.stop_reason == StopReason::kInterrupted) return "";
-  return nlohmann::json{{"cost", r.search.cost_best}, {"evaluations", r.search.evaluations},
-                        {"stop_reason", tuning::SearchStopName(r.search.stop_reason)}, {"gain_set", r.gain_set}}
-      .dump();
+  const std::optional<TuningStart> r = RunTuningStart(job, job.search.seed, start, InterruptFlag());
+  return r ? WriteFields(*r).dump() : "";
+}
+
+// The starts of a multistart tune that finished, by start, and its checkpoint.
+struct FinishedStarts {
+  std::map<int, TuningStart> by_start;
+  JobDigests digests;
+  std::string path;
+
+  void Write(int starts) const {
+    TuneStartsCheckpoint c;
+    c.digests = digests;
+    c.starts = starts;
+    for (const auto& [k, r] : by_start) c.finished.push_back(r);
+    WriteFileAtomic(path, WriteFields(c).dump() + "\n");
+  }
+};
+
+// The finished starts a --resume checkpoint holds (none without one).
+FinishedStarts LoadStarts(const TuningJob& job, const TuneArgs& args) {
+  const TuneCheckpoint id = NewCheckpoint(job, tuning::MakeTunables(job.base.controller, job.groups, job.bounds));
+  FinishedStarts f{{}, id.digests, CheckpointPath(args.out)};
+  if (args.resume.empty()) return f;
+  for (TuningStart& r : ReadStartsCheckpoint(args.resume, id, job.starts).finished) f.by_start[*r.start] = r;
+  return f;
+}
+
+// The gain set of the best start (lowest cost, ties to the lower start),
+// with every start's outcome.
+GainSetFile BestOfStarts(const TuningJob& job, const TuneArgs& args, const FinishedStarts& f) {
+  std::map<int, double> costs;
+  for (const auto& [k, r] : f.by_start) costs[k] = r.cost;
+  const int best = BestStart(costs);
+  GainSetFile gains = f.by_start.at(best).gain_set;
+  for (const auto& [k, r] : f.by_start) gains.starts.push_back(r);
+  gains.provenance.best = {best, job.starts};
+  gains.provenance.starts_finished = static_cast<int>(f.by_start.size());
+  gains.provenance.resumed_from = args.resume;
+  return gains;
 }
 
 // tuning.starts > 1: every search a job on the cluster (local threads, or
 // MPI ranks), each on one thread; the checkpoint keeps the finished ones, so
 // that --resume (even after kill -9) reruns only the others.
 int TuneStarts(const TuningJob& job, const TuneArgs& args, Cluster* cluster) {
-  const std::vector<tuning::Tunable> tunables = tuning::MakeTunables(job.base.controller, job.groups, job.bounds);
-  const TuneCheckpoint id = NewCheckpoint(job, tunables);
-  const std::string checkpoint_path = CheckpointPath(args.out);
-  std::map<int, nlohmann::json> finished;
-  if (!args.resume.empty()) {
-    const JsonFile f = ReadJsonFile(args.resume);
-    JsonReader top(f.json, args.resume, "");
-    if (!f.json.is_object() || !top.Has("fassmc_tune_starts")) {
-      top.Fail("fassmc_tune_starts", "missing: not the checkpoint of a tune with tuning.starts > 1");
-    }
-    CheckCheckpointDigests(top, f.json.value("config_sha256", ""), f.json.value("robot_sha256", ""), id);
-    for (const nlohmann::json& r : f.json.value("finished", nlohmann::json::array())) {
-      const int k = r.value("start", -1);
-      if (k < 0 || k >= job.starts || !r.contains("gain_set")) top.Fail("finished", "expected the finished starts");
-      finished[k] = r;
-    }
-  }
-  auto write_checkpoint = [&] {
-    nlohmann::json c = {{"fassmc_tune_starts", 1}, {"config_sha256", id.config_sha256},
-                        {"robot_sha256", id.robot_sha256}, {"starts", job.starts}, {"finished", nlohmann::json::array()}};
-    for (const auto& [k, r] : finished) c["finished"].push_back(r);
-    WriteFileAtomic(checkpoint_path, c.dump() + "\n");
-  };
-  if (!args.quiet) {
-    std::fprintf(stderr, "fassmc tune: %s, %d starts (%zu finished before) of %s, at most %d evaluations each, on %d %s\n",
-                 job.base.controller.name(), job.starts, finished.size(), job.search.algorithm.c_str(),
-                 job.search.maxeval, cluster->Workers(args.threads), cluster->mpi() ? "MPI ranks" : "threads");
-  }
+  Reporter reporter("tune", args.quiet);
+  FinishedStarts finished = LoadStarts(job, args);
+  reporter.Note("%s, %d starts (%zu finished before) of %s, at most %d evaluations each, on %d %s",
+                job.base.controller.name(), job.starts, finished.by_start.size(), job.search.algorithm.c_str(),
+                job.search.maxeval, cluster->Workers(args.threads), cluster->mpi() ? "MPI ranks" : "threads");
   JobGraph g{std::vector<std::vector<int>>(job.starts), std::vector<int>(job.starts, 0), std::vector<bool>(job.starts)};
-  for (int k = 0; k < job.starts; ++k) g.done[k] = finished.count(k) > 0;
+  for (int k = 0; k < job.starts; ++k) g.done[k] = finished.by_start.count(k) > 0;
   JobHooks hooks;
   hooks.request = [](int k) { return std::to_string(k); };
   hooks.run = [&](const std::string& request) { return RunStart(job, std::stoi(request)); };
-  hooks.finished = [&](int k, const std::string& result, double seconds, int worker) {
+  hooks.finished = [&](int k, const std::string& result, double seconds, int) {
     if (result.empty()) return;
-    nlohmann::json r = nlohmann::json::parse(result);
-    r["start"] = k;
-    finished[k] = r;
-    write_checkpoint();
-    if (!args.quiet) {
-      std::fprintf(stderr, "  start %d: cost %.6g after %d evaluations (%s), %.1f s\n", k, r.at("cost").get<double>(),
-                   r.at("evaluations").get<int>(), r.at("stop_reason").get<std::string>().c_str(), seconds);
-    }
+    TuningStart r = ReadTuningStart(nlohmann::json::parse(result), "start " + std::to_string(k), "");
+    r.start = k;
+    reporter.Note("start %d: cost %.6g after %d evaluations (%s), %.1f s", k, r.cost, r.evaluations,
+                  r.stop_reason.c_str(), seconds);
+    finished.by_start[k] = std::move(r);
+    finished.Write(job.starts);
+    reporter.Progress(finished.by_start.size(), job.starts, "starts finished");
   };
   cluster->Run(g, hooks, args.threads, InterruptFlag());
-  const bool complete = static_cast<int>(finished.size()) == job.starts;
-  if (finished.empty()) {
-    std::fprintf(stderr, "fassmc tune: interrupted before any start finished; nothing written\n");
+  reporter.EndProgress();
+  if (finished.by_start.empty()) {
+    reporter.Error("interrupted before any start finished; nothing written");
     return 130;
   }
-  // The best start (lowest cost, ties to the lower start), with every start's outcome.
-  int best = finished.begin()->first;
-  for (const auto& [k, r] : finished) {
-    if (r.at("cost").get<double>() < finished[best].at("cost").get<double>()) best = k;
-  }
-  nlohmann::json gains = finished[best].at("gain_set");
-  gains["starts"] = nlohmann::json::array();
-  for (const auto& [k, r] : finished) {
-    gains["starts"].push_back({{"start", k}, {"cost", r.at("cost")}, {"evaluations", r.at("evaluations")},
-                               {"stop_reason", r.at("stop_reason")}});
-  }
-  gains["provenance"]["start"] = best;
-  gains["provenance"]["starts"] = job.starts;
-  gains["provenance"]["starts_finished"] = finished.size();
-  if (!args.resume.empty()) gains["provenance"]["resumed_from"] = args.resume;
-  WriteFileAtomic(args.out, gains.dump(2) + "\n");
+  const GainSetFile gains = BestOfStarts(job, args, finished);
+  WriteFileAtomic(args.out, WriteFields(gains).dump(2) + "\n");
+  WarnOnBounds(reporter, gains.on_bounds);
+  const bool complete = static_cast<int>(finished.by_start.size()) == job.starts;
   if (complete) {
-    std::remove(checkpoint_path.c_str());
+    std::remove(finished.path.c_str());
   } else {
-    std::fprintf(stderr, "fassmc tune: interrupted after %zu of %d starts; %s holds the best so far; continue with "
-                         "--resume %s\n", finished.size(), job.starts, args.out.c_str(), checkpoint_path.c_str());
+    reporter.Warning("interrupted after %zu of %d starts; %s holds the best so far; continue with --resume %s",
+                     finished.by_start.size(), job.starts, args.out.c_str(), finished.path.c_str());
   }
-  if (!args.quiet) {
-    std::printf("fassmc tune: best of %zu starts: start %d, cost %.6g; wrote %s\n", finished.size(), best,
-                finished[best].at("cost").get<double>(), args.out.c_str());
-  }
+  reporter.Result("best of %zu starts: start %d, cost %.6g; wrote %s", finished.by_start.size(),
+                  *gains.provenance.best.start, gains.cost_end, args.out.c_str());
   return complete ? 0 : 130;
 }
 
@@ -303,9 +316,7 @@ int RunTune(const TuneArgs& args) {
     return TuneStarts(job, args, &scope.cluster());
   }
   scope.NoJobs();  // one search: the other ranks have nothing to do
-  int status = 0;
-  DispatchMechanism(job.base.robot.type, [&](auto tag) { status = Tune<decltype(tag)>(job, args); });
-  return status;
+  return Tune(job, args);
 }
 
 int RunGradcheck(const GradcheckArgs& args) {

@@ -3,6 +3,7 @@
 #include "app/workflows/tune_run.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <random>
 
@@ -27,29 +28,54 @@ nlohmann::json ScenarioMetrics(const RobotParams<double>& robot, const Controlle
   return m;
 }
 
+// What the search's objective measured besides the cost: the reason of the
+// last failed run, and the time in gradient evaluations and their number.
+struct ObjectiveRecord {
+  std::string last_reason;
+  double gradient_s = 0.0;
+  int gradients = 0;
+};
+
+// The gain set's costs and metrics, before (at x0, the controller `from`)
+// and after (at the search's best), per scenario; and what one gradient
+// cost in cost evaluations.
+template <class Tag>
+void MeasureOutcome(const TuningJob& job, const tuning::TuningProblem<Tag>& problem, const std::vector<double>& x0,
+                    const ControllerOptions& from, const ObjectiveRecord& rec, TuneOutcome* outcome) {
+  using Mech = typename Tag::template Of<double>;
+  std::vector<double> J0, J1;
+  std::string why;
+  const Stopwatch cost_watch;
+  problem.Cost(x0, &why, &J0);
+  const double cost_s = cost_watch.Seconds();
+  if (rec.gradients > 0 && cost_s > 0) outcome->gradient_cost_evaluations = rec.gradient_s / rec.gradients / cost_s;
+  problem.Cost(outcome->search.x_best, &why, &J1);
+  for (size_t s = 0; s < job.scenarios.size(); ++s) {
+    outcome->scenarios.push_back({job.scenarios[s].name, J0[s], J1[s],
+                                  ScenarioMetrics<Mech>(job.base.robot, from, job.scenarios[s]),
+                                  ScenarioMetrics<Mech>(job.base.robot, outcome->tuned, job.scenarios[s])});
+  }
+}
+
 // One search of `job` and its gain set: tune's and every study tuning's.
 template <class Tag>
 TuneRunResult RunTuningOf(const TuningJob& job, const TuneRunOptions& o) {
-  using Mech = typename Tag::template Of<double>;
   const tuning::TuningProblem<Tag> problem = MakeProblem<Tag>(job, o.threads);
   const auto& tunables = problem.tunables();
   const std::vector<double> start = tuning::StartVector(tunables);
   const std::vector<double>& x0 = o.x0.empty() ? start : o.x0;
   std::vector<double> lower, upper;
   tuning::VectorBounds(tunables, &lower, &upper);
-  const bool gradient = job.search.NeedsGradient();
-  std::string last_reason;
-  double gradient_s = 0.0;  // time in gradient evaluations, and their number
-  int gradients = 0;
+  ObjectiveRecord rec;
   auto objective = [&](const std::vector<double>& x, std::vector<double>* grad) {
     std::string why;
     const Stopwatch watch;
     const double J = grad ? problem.CostAndGradient(x, grad, &why) : problem.Cost(x, &why);
     if (grad) {
-      gradient_s += watch.Seconds();
-      ++gradients;
+      rec.gradient_s += watch.Seconds();
+      ++rec.gradients;
     }
-    if (!why.empty()) last_reason = why;
+    if (!why.empty()) rec.last_reason = why;
     return J;
   };
   const tuning::SearchResult r =
@@ -63,25 +89,11 @@ TuneRunResult RunTuningOf(const TuningJob& job, const TuneRunOptions& o) {
   outcome.best = problem.Values(r.x_best);
   outcome.tuned = tuning::WithValues(job.base.controller, tunables, outcome.best);
   outcome.search = r;
-  outcome.gradient = gradient;
-  outcome.last_failed_run = last_reason;
-  outcome.scenarios = nlohmann::json::array();
-  std::vector<double> J0, J1;
-  std::string why;
-  const Stopwatch cost_watch;
-  problem.Cost(x0, &why, &J0);
-  const double cost_s = cost_watch.Seconds();
-  if (gradients > 0 && cost_s > 0) outcome.gradient_cost_evaluations = gradient_s / gradients / cost_s;
-  problem.Cost(r.x_best, &why, &J1);
-  for (size_t s = 0; s < job.scenarios.size(); ++s) {
-    outcome.scenarios.push_back(
-        {{"name", job.scenarios[s].name},
-         {"cost_before", J0[s]},
-         {"cost_after", J1[s]},
-         {"metrics_before", ScenarioMetrics<Mech>(job.base.robot, from, job.scenarios[s])},
-         {"metrics_after", ScenarioMetrics<Mech>(job.base.robot, outcome.tuned, job.scenarios[s])}});
-  }
-  return {r, GainSetToJson(job, outcome)};
+  outcome.gradient = job.search.NeedsGradient();
+  outcome.last_failed_run = rec.last_reason;
+  outcome.on_bounds = FindOnBounds(tunables, r.x_best);
+  MeasureOutcome(job, problem, x0, from, rec, &outcome);
+  return {r, MakeGainSet(job, outcome)};
 }
 
 }  // namespace
@@ -90,6 +102,58 @@ TuneRunResult RunTuning(const TuningJob& job, const TuneRunOptions& options) {
   TuneRunResult r;
   DispatchMechanism(job.base.robot.type, [&](auto tag) { r = RunTuningOf<decltype(tag)>(job, options); });
   return r;
+}
+
+std::optional<TuningStart> RunTuningStart(const TuningJob& job, unsigned seed, int start,
+                                          const std::atomic<bool>* interrupt) {
+  TuneRunOptions o;
+  o.threads = 1;
+  o.interrupt = interrupt;
+  o.x0 = StartPoint(job, seed, start);
+  TuneRunResult r = RunTuning(job, o);
+  if (r.search.stop_reason == StopReason::kInterrupted) return std::nullopt;
+  TuningStart t;
+  t.cost = r.search.cost_best;
+  t.evaluations = r.search.evaluations;
+  t.stop_reason = tuning::SearchStopName(r.search.stop_reason);
+  for (const TunableRange& v : r.gain_set.tunables) t.values.push_back(v.end);
+  t.gain_set = std::move(r.gain_set);
+  return t;
+}
+
+int BestStart(const std::map<int, double>& costs) {
+  int best = -1;
+  for (const auto& [k, cost] : costs) {
+    if (best < 0 || cost < costs.at(best)) best = k;
+  }
+  return best;
+}
+
+std::vector<OnBound> FindOnBounds(const std::vector<tuning::Tunable>& tunables, const std::vector<double>& x) {
+  std::vector<double> lower, upper;
+  tuning::VectorBounds(tunables, &lower, &upper);
+  std::vector<OnBound> out;
+  for (size_t k = 0; k < tunables.size() && k < x.size(); ++k) {
+    const double span = upper[k] - lower[k];
+    const auto near = [&](double bound) { return std::abs(x[k] - bound) <= 1e-9 * std::max(std::abs(bound), span); };
+    const double value = tuning::TunableValue(tunables[k], x[k]);
+    if (near(lower[k])) {
+      out.push_back({tunables[k].name, BoundSide::kLower, value});
+    } else if (near(upper[k])) {
+      out.push_back({tunables[k].name, BoundSide::kUpper, value});
+    }
+  }
+  return out;
+}
+
+void WarnOnBounds(const Reporter& reporter, const std::vector<OnBound>& on_bounds, const std::string& whose) {
+  for (const OnBound& b : on_bounds) {
+    const std::string group = b.name.substr(0, b.name.find('['));
+    reporter.Warning("%s%s ended on its %s bound (%.6g): the bound, not the cost, stopped it; consider widening "
+                     "tuning.bounds.%s",
+                     whose.empty() ? "" : (whose + ": ").c_str(), b.name.c_str(), EnumName(b.bound), b.value,
+                     group.c_str());
+  }
 }
 
 void SearchBounds(const TuningJob& job, std::vector<double>* lower, std::vector<double>* upper,

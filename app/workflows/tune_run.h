@@ -2,12 +2,14 @@
 // as every tuning of a study runs it (one implementation of both).
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include <atomic>
 #include <functional>
+#include <map>
+#include <optional>
+#include <string>
 #include <vector>
 
+#include "app/jobs/progress.h"
 #include "io/tuning_config.h"
 #include "tuning/problem.h"
 #include "tuning/search.h"
@@ -25,7 +27,7 @@ struct TuneRunOptions {
 
 struct TuneRunResult {
   tuning::SearchResult search;
-  nlohmann::json gain_set;               // GainSetToJson, with metrics before and after
+  GainSetFile gain_set;                  // MakeGainSet, with metrics before and after
 };
 
 // The job's tuning problem on `threads` threads (<= 0: every core), as a
@@ -39,6 +41,25 @@ tuning::TuningProblem<Tag> MakeProblem(const TuningJob& job, int threads) {
 
 // Runs the job's search and builds its gain set.
 TuneRunResult RunTuning(const TuningJob& job, const TuneRunOptions& options);
+
+// One search of several (tune's tuning.starts, a study point's starts) on
+// one thread, from StartPoint(job, seed, start); nullopt when `interrupt`
+// stopped it. The result has no `start`: the caller knows it.
+std::optional<TuningStart> RunTuningStart(const TuningJob& job, unsigned seed, int start,
+                                          const std::atomic<bool>* interrupt);
+
+// The best of several starts by their costs (start -> cost): the lowest
+// cost, ties to the lower start; -1 when there are none.
+int BestStart(const std::map<int, double>& costs);
+
+// The tunables whose value at `x` (the search's coordinates) lies on a bound
+// of the search: within 1e-9 of it relative to the larger of |bound| and the
+// bounds' span (docs/tuning.md, section "Tunables on their bounds").
+std::vector<OnBound> FindOnBounds(const std::vector<tuning::Tunable>& tunables, const std::vector<double>& x);
+
+// One warning per tunable on a bound, naming it, the bound and the group's
+// tuning.bounds; `whose` leads each ("" for tune, a study point's name).
+void WarnOnBounds(const Reporter& reporter, const std::vector<OnBound>& on_bounds, const std::string& whose = "");
 
 // The search's coordinates of the job: bounds and the controller's start.
 void SearchBounds(const TuningJob& job, std::vector<double>* lower, std::vector<double>* upper,
