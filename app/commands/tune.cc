@@ -141,6 +141,7 @@ int Tune(const TuningJob& job, const TuneArgs& args) {
 // and central differences at the starting gains, each timed on one thread.
 template <class Tag>
 int Gradcheck(const TuningJob& job, const GradcheckArgs& args) {
+  const Reporter reporter("gradcheck", false);
   const tuning::TuningProblem<Tag> problem = MakeProblem<Tag>(job, 1);
   const auto& tunables = problem.tunables();
   const std::vector<double> x = tuning::StartVector(tunables);
@@ -164,14 +165,14 @@ int Gradcheck(const TuningJob& job, const GradcheckArgs& args) {
   out["cost"] = J;
   out["gradient"] = EnumName(job.gradient.method);
   out["tunables"] = nlohmann::json::array();
-  std::printf("%-16s %16s %16s %16s %10s %10s\n", "tunable", "ad", "forward", "fd", "rel_error", "rel_fwd");
+  reporter.Text("%-16s %16s %16s %16s %10s %10s", "tunable", "ad", "forward", "fd", "rel_error", "rel_fwd");
   double max_rel_forward = 0.0;
   for (size_t k = 0; k < tunables.size(); ++k) {
     const tuning::GradcheckEntry& e = check.entries[k];
     const double rel_forward = tuning::RelativeDifference(grad[k], forward[k]);
     max_rel_forward = std::max(max_rel_forward, rel_forward);
-    std::printf("%-16s %16.9g %16.9g %16.9g %10.3g %10.3g\n", tunables[k].name.c_str(), e.ad, forward[k], e.fd,
-                e.rel_error, rel_forward);
+    reporter.Text("%-16s %16.9g %16.9g %16.9g %10.3g %10.3g", tunables[k].name.c_str(), e.ad, forward[k], e.fd,
+                  e.rel_error, rel_forward);
     out["tunables"].push_back({{"name", tunables[k].name}, {"ad", e.ad}, {"forward", forward[k]}, {"fd", e.fd},
                                {"rel_error", e.rel_error}, {"rel_error_forward", rel_forward},
                                {"abs_error", e.abs_error}, {"log_space", tunables[k].log_space}});
@@ -186,12 +187,12 @@ int Gradcheck(const TuningJob& job, const GradcheckArgs& args) {
     out["adjoint_memory"] = {{"samples", kept.samples}, {"bytes_per_sample", kept.bytes_per_sample},
                              {"stored_bytes", kept.stored_bytes}, {"segments", kept.segments}};
   }
-  std::printf("max relative error %.3g against central differences (under an absolute difference of 1e-9: 0), "
-              "%.3g against forward mode\n",
-              check.max_rel_error, max_rel_forward);
-  std::printf("one thread: cost %.3f s, %s gradient %.3f s (%.1f costs), forward %.3f s (%.1f), central %.3f s (%.1f)\n",
-              cost_s, EnumName(job.gradient.method), gradient_s, gradient_s / cost_s, forward_s, forward_s / cost_s,
-              fd_s, fd_s / cost_s);
+  reporter.Text("max relative error %.3g against central differences (under an absolute difference of 1e-9: 0), "
+                "%.3g against forward mode",
+                check.max_rel_error, max_rel_forward);
+  reporter.Text("one thread: cost %.3f s, %s gradient %.3f s (%.1f costs), forward %.3f s (%.1f), central %.3f s (%.1f)",
+                cost_s, EnumName(job.gradient.method), gradient_s, gradient_s / cost_s, forward_s, forward_s / cost_s,
+                fd_s, fd_s / cost_s);
   if (!args.out.empty()) WriteFileAtomic(args.out, out.dump(2) + "\n");
   return 0;
 }

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -120,6 +121,9 @@ TEST_F(TuningCliTest, ARegressionJobReachesItsGoldenMetrics) {
                    tol["planar_rms"].get<double>());
   ExpectWithinBand("chattering_index", after["chattering_index"].get<double>(), golden["chattering_index"].get<double>(),
                    tol["chattering"].get<double>());
+  // No tunable ended on a bound: no warning, and no on_bounds.
+  EXPECT_FALSE(g.contains("on_bounds"));
+  EXPECT_EQ(o.err.find("bound"), std::string::npos) << o.err;
   // The gain set is complete and loads back: simulate runs it.
   for (const char* k : {"controller", "cost_start", "cost_end", "scenarios", "algorithm", "evaluations", "wall_time_s",
                         "stop_reason", "provenance", "tunables", "model"}) {
@@ -137,6 +141,40 @@ TEST_F(TuningCliTest, ARegressionJobReachesItsGoldenMetrics) {
   EXPECT_EQ(g["provenance"]["config_sha256"].get<std::string>(), Sha256sum(Src("tests/regression/smc_bl_short.json")));
   const Outcome sim = Run("simulate --config '" + Src("experiments/paper/paper.json") + "' --gains '" + out + "' --out '" +
                           (dir_ / "sim").string() + "' --no-figures --quiet");
+  EXPECT_EQ(sim.status, 0) << sim.err;
+}
+
+// A tunable held on a bound of its search is named in a warning (even with
+// --quiet) and in the gain set's on_bounds. The regression job's switching
+// gains K grow from their start of 0.15; an upper bound of 0.15 holds them
+// there, and nothing else.
+TEST_F(TuningCliTest, ATunableEndingOnABoundIsWarnedAboutAndListed) {
+  const std::string cfg = With("tests/regression/smc_bl_short.json",
+                               [](json& j) { j["tuning"]["bounds"]["K"] = {0.0075, 0.15}; }, "tight.json");
+  const std::string out = (dir_ / "tight_gains.json").string();
+  const Outcome o = Run("tune --config '" + cfg + "' --out '" + out + "' --quiet");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json g = json::parse(std::ifstream(out));
+  ASSERT_TRUE(g.contains("on_bounds")) << g.dump(2);
+  std::set<std::string> named;
+  for (const json& b : g["on_bounds"]) {
+    const std::string name = b["name"];
+    named.insert(name);
+    EXPECT_EQ(b["bound"], "upper") << name;
+    EXPECT_NEAR(b["value"].get<double>(), 0.15, 1e-12) << name;
+    EXPECT_NE(o.err.find("warning: " + name + " ended on its upper bound"), std::string::npos) << o.err;
+  }
+  EXPECT_EQ(named, (std::set<std::string>{"K[0]", "K[1]", "K[2]"}));
+  EXPECT_NE(o.err.find("tuning.bounds.K"), std::string::npos) << "the warning says which bounds to widen: " << o.err;
+  // The listed tunables are those whose end is their bound; the others moved freely inside theirs.
+  for (const json& t : g["tunables"]) {
+    const double end = t["end"], lower = t["lower"], upper = t["upper"];
+    EXPECT_EQ(named.count(t["name"]) > 0, std::abs(end - upper) <= 1e-9 * upper) << t.dump();
+    EXPECT_GT(end, lower) << t.dump();
+  }
+  // The gain set with its new field loads back.
+  const Outcome sim = Run("simulate --config '" + Src("experiments/paper/paper.json") + "' --gains '" + out +
+                          "' --duration 0.1 --out '" + (dir_ / "sim").string() + "' --no-figures --quiet");
   EXPECT_EQ(sim.status, 0) << sim.err;
 }
 

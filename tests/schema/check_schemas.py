@@ -13,6 +13,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 
 from jsonschema import Draft202012Validator
 
@@ -20,7 +21,7 @@ fassmc, source, work = sys.argv[1], sys.argv[2], sys.argv[3]
 os.makedirs(work, exist_ok=True)
 
 KINDS = ["scenario", "tuning", "validation", "study", "identify", "robot", "gain-set", "trajectory",
-         "fuzzy-snapshot"]
+         "fuzzy-snapshot", "tune-checkpoint", "tune-starts-checkpoint", "tune-progress"]
 # Each shipped config and the kind of file it is.
 SHIPPED = {
     "experiments/paper/paper.json": "scenario",
@@ -113,6 +114,57 @@ run("tune", "--config", os.path.join(source, "tests/regression/smc_bl_short.json
 with open(gains) as f:
     e = errors("gain-set", json.load(f))
 check(not e, "tune's gain set is a valid gain-set" + ("" if not e else f": {e[0]}"))
+# tune's other files: its --progress lines, a multistart's gain set, and the
+# checkpoints of a search and of a multistart, taken from a tune killed once
+# they hold something.
+short = os.path.join(source, "tests/regression/smc_bl_short.json")
+progress = os.path.join(work, "progress.jsonl")
+run("tune", "--config", short, "--out", os.path.join(work, "gains_p.json"), "--progress", progress, "--quiet")
+with open(progress) as f:
+    e = [m for line in f for m in errors("tune-progress", json.loads(line))]
+check(not e, "tune's --progress lines are valid tune-progress lines" + ("" if not e else f": {e[0]}"))
+with open(short) as f:
+    multi = json.load(f)
+multi["tuning"]["starts"] = 2
+multi["tuning"]["maxeval"] = 4
+multi_file = os.path.join(work, "multi.json")
+with open(multi_file, "w") as f:
+    json.dump(multi, f)
+run("tune", "--config", multi_file, "--out", os.path.join(work, "gains_m.json"), "--threads", "1", "--quiet")
+with open(os.path.join(work, "gains_m.json")) as f:
+    e = errors("gain-set", json.load(f))
+check(not e, "a multistart tune's gain set is a valid gain-set" + ("" if not e else f": {e[0]}"))
+
+
+def killed_checkpoint(config, out, holds):
+    """The checkpoint of a tune killed (SIGKILL) once holds(checkpoint) is true."""
+    checkpoint = out[:-len(".json")] + ".checkpoint.json"
+    p = subprocess.Popen([fassmc, "tune", "--config", config, "--out", out, "--threads", "1", "--quiet"])
+    c = None
+    for _ in range(6000):
+        try:
+            with open(checkpoint) as f:
+                c = json.load(f)
+            if holds(c):
+                break
+        except (OSError, ValueError):
+            pass
+        time.sleep(0.02)
+    p.kill()
+    p.wait()
+    return c
+
+
+multi["tuning"]["starts"] = 4
+multi["tuning"]["maxeval"] = 15
+with open(multi_file, "w") as f:
+    json.dump(multi, f)
+for kind, config, out, holds in [
+        ("tune-checkpoint", short, "k1.json", lambda c: len(c.get("evaluations", [])) >= 5),
+        ("tune-starts-checkpoint", multi_file, "k2.json", lambda c: len(c.get("finished", [])) >= 1)]:
+    c = killed_checkpoint(config, os.path.join(work, out), holds)
+    e = ["no checkpoint was written"] if c is None else errors(kind, c)
+    check(not e, f"a killed tune's checkpoint is a valid {kind}" + ("" if not e else f": {e[0]}"))
 excite = os.path.join(work, "excite.json")
 run("excite", "--robot", paper, "--out", excite, "--max-evaluations", "20", "--quiet")
 with open(excite) as f:
