@@ -121,13 +121,40 @@ std::string NameOf(S* s, const V* member) {
   return finder.name;
 }
 
+// A gain set's robot against the scenario's: the same mechanism and joint
+// count; FieldError naming the key otherwise.
+void CheckRobotFor(GainSetRobot* g, const RobotParams<double>& robot) {
+  if (g->type != robot.type) {
+    throw FieldError(NameOf(g, &g->type), "the gains are for a " + g->type + ", the scenario's robot is a " + robot.type);
+  }
+  if (g->num_joints != robot.num_chains()) {
+    throw FieldError(NameOf(g, &g->num_joints), "the gains are for " + std::to_string(g->num_joints) +
+                                                    " joints, the robot has " + std::to_string(robot.num_chains()));
+  }
+}
+
+// The robot the controller was tuned on against the scenario's: the same
+// mechanism and joints.
+void CheckModelFor(RobotParams<double>* model, const RobotParams<double>& robot) {
+  if (model->type != robot.type) {
+    throw FieldError(NameOf(model, &model->type),
+                     "the gains' model is a " + model->type + ", the scenario's robot is a " + robot.type);
+  }
+  if (model->num_chains() != robot.num_chains()) {
+    throw FieldError("", "the gains' model has " + std::to_string(model->num_chains()) + " joints, the robot has " +
+                             std::to_string(robot.num_chains()));
+  }
+}
+
 // Reads gain sets and the files that hold them (a start's result, a
 // multistart's checkpoint) as declared, but the controller through
 // ReadController (fuzzy files, per-joint sizes) and the model through
-// ReadRobot (the mechanism's defaults), as a scenario's are read.
+// ReadRobot (the mechanism's defaults), as a scenario's are read; with
+// `expected`, the robot and the model checked against it as soon as read.
 class GainSetReader {
  public:
-  explicit GainSetReader(JsonReader r) : r_(std::move(r)) {}
+  explicit GainSetReader(JsonReader r, const RobotParams<double>* expected = nullptr)
+      : r_(std::move(r)), expected_(expected) {}
 
   template <typename V>
   void Visit(const Field<V>& f) {
@@ -137,6 +164,7 @@ class GainSetReader {
     } else if constexpr (std::is_same_v<V, std::optional<RobotParams<double>>>) {
       if (r_.Has(f.name)) *f.value = ReadRobot(r_.Child(f.name));
       r_.Accept(f.name);
+      if (expected_ && *f.value) r_.Checked(f.name, [&] { CheckModelFor(&**f.value, *expected_); });
     } else if constexpr (std::is_same_v<V, GainSetFile>) {
       Need(f);
       *f.value = ReadAll<GainSetFile>(r_.Child(f.name));
@@ -153,7 +181,10 @@ class GainSetReader {
       }
     } else {
       r_.Visit(f);
-      if constexpr (std::is_same_v<V, GainSetRobot>) num_joints_ = f.value->num_joints;
+      if constexpr (std::is_same_v<V, GainSetRobot>) {
+        num_joints_ = f.value->num_joints;
+        if (expected_) r_.Checked(f.name, [&] { CheckRobotFor(f.value, *expected_); });
+      }
     }
   }
   template <typename F>
@@ -163,8 +194,8 @@ class GainSetReader {
 
   // Every declared field of S from r, unknown keys rejected.
   template <typename S>
-  static S ReadAll(JsonReader r) {
-    GainSetReader reader(std::move(r));
+  static S ReadAll(JsonReader r, const RobotParams<double>* expected = nullptr) {
+    GainSetReader reader(std::move(r), expected);
     S s;
     s.Serialize(&reader);
     reader.r_.Finish();
@@ -178,37 +209,9 @@ class GainSetReader {
   }
 
   JsonReader r_;
+  const RobotParams<double>* expected_;
   int num_joints_ = 0;
 };
-
-// A gain set's robot and model against the scenario's: the same mechanism
-// and joint count; FieldError naming the key otherwise.
-void CheckGainSetRobot(GainSetFile* g, const Scenario& scenario) {
-  const RobotParams<double>& robot = scenario.robot;
-  WithinField(NameOf(g, &g->robot), [&] {
-    if (g->robot.type != robot.type) {
-      throw FieldError(NameOf(&g->robot, &g->robot.type),
-                       "the gains are for a " + g->robot.type + ", the scenario's robot is a " + robot.type);
-    }
-    if (g->robot.num_joints != robot.num_chains()) {
-      throw FieldError(NameOf(&g->robot, &g->robot.num_joints),
-                       "the gains are for " + std::to_string(g->robot.num_joints) + " joints, the robot has " +
-                           std::to_string(robot.num_chains()));
-    }
-  });
-  if (!g->model) return;
-  // The robot the controller was tuned on: the same mechanism and joints.
-  WithinField(NameOf(g, &g->model), [&] {
-    if (g->model->type != robot.type) {
-      throw FieldError(NameOf(&*g->model, &g->model->type),
-                       "the gains' model is a " + g->model->type + ", the scenario's robot is a " + robot.type);
-    }
-    if (g->model->num_chains() != robot.num_chains()) {
-      throw FieldError("", "the gains' model has " + std::to_string(g->model->num_chains()) + " joints, the robot has " +
-                               std::to_string(robot.num_chains()));
-    }
-  });
-}
 
 // A file's top level, with the format's marker field `marker` of `prototype`
 // (fassmc_gain_set, fassmc_tune_checkpoint, fassmc_tune_starts) present.
@@ -249,8 +252,7 @@ GainSet ReadGainSet(const std::string& path, const Scenario& scenario) {
   const JsonFile file = ReadJsonFile(path);
   GainSetFile g;
   const JsonReader top = MarkedTop(file, &g, &g.fassmc_gain_set, "a gain set written by fassmc tune");
-  g = GainSetReader::ReadAll<GainSetFile>(top);
-  top.Checked("", [&] { CheckGainSetRobot(&g, scenario); });
+  g = GainSetReader::ReadAll<GainSetFile>(top, &scenario.robot);
   GainSet out;
   out.file = path;
   out.robot_type = g.robot.type;

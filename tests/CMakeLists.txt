@@ -38,8 +38,9 @@ fassmc_add_test(identification_test
 target_link_libraries(identification_test PRIVATE fassmc_identification)
 
 # The file-format library in process: the archive, checksums, fuzzy files.
-fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc)
+fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc io/tuning_config_test.cc)
 target_link_libraries(io_test PRIVATE fassmc_io)
+target_compile_definitions(io_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The job system in process: fronts, dominance, the schedule, the reporter.
 fassmc_add_test(jobs_test app/jobs/front_test.cc app/jobs/progress_test.cc)
