@@ -176,6 +176,7 @@ nlohmann::json SchemaOfKind(const std::string& name) {
   if (name == "tune-checkpoint") {
     return Titled(SchemaOf(TuneCheckpoint()), "fassmc tune checkpoint (OUT.checkpoint.json; tune --resume)");
   }
+  if (name == "gradcheck") return Titled(SchemaOf(GradcheckReport()), "fassmc gradcheck report (gradcheck --out)");
   if (name == "tune-progress") return Titled(SchemaOf(TuneProgressLine()), "fassmc tune --progress (one line of it)");
   if (name == "tune-starts-checkpoint") {
     return Titled(SchemaOf(TuneStartsCheckpoint()),
@@ -190,7 +191,8 @@ nlohmann::json SchemaOfKind(const std::string& name) {
 const std::vector<std::string>& SchemaNames() {
   static const std::vector<std::string> names{"scenario", "tuning", "validation", "study", "identify",
                                               "robot", "gain-set", "trajectory", "fuzzy-snapshot",
-                                              "tune-checkpoint", "tune-starts-checkpoint", "tune-progress"};
+                                              "tune-checkpoint", "tune-starts-checkpoint", "tune-progress",
+                                              "gradcheck"};
   return names;
 }
 

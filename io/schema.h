@@ -11,7 +11,7 @@ namespace fassmc {
 
 // The kinds: scenario, tuning, validation, study, identify, robot, gain-set,
 // trajectory, fuzzy-snapshot, tune-checkpoint, tune-starts-checkpoint,
-// tune-progress.
+// tune-progress, gradcheck.
 const std::vector<std::string>& SchemaNames();
 
 // The schema of one kind; ConfigError for an unknown name.

@@ -519,6 +519,81 @@ struct TuneStartsCheckpoint {
 // with `starts` starts; ConfigError naming the file and key otherwise.
 TuneStartsCheckpoint ReadStartsCheckpoint(const std::string& path, const TuneCheckpoint& expected, int starts);
 
+// ------------------------------------------------------------- gradcheck
+// What `gradcheck --out` writes (fassmc schema gradcheck; docs/tuning.md,
+// section "Gradients").
+
+// One tunable's derivative by each method.
+struct GradcheckRow {
+  std::string name;
+  double ad = 0.0, forward = 0.0, fd = 0.0, rel_error = 0.0, rel_error_forward = 0.0, abs_error = 0.0;
+  bool log_space = true;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(name, "the tunable"));
+    a->Visit(FASSMC_FIELD(ad, "dJ/dx by tuning.gradient's method"));
+    a->Visit(FASSMC_FIELD(forward, "dJ/dx by forward mode (Jets)"));
+    a->Visit(FASSMC_FIELD(fd, "dJ/dx by central differences"));
+    a->Visit(FASSMC_FIELD(rel_error, "ad against fd, relative (0 under an absolute difference of 1e-9)"));
+    a->Visit(FASSMC_FIELD(rel_error_forward, "ad against forward, relative"));
+    a->Visit(FASSMC_FIELD(abs_error, "|ad - fd|"));
+    a->Visit(FASSMC_FIELD(log_space, "x is log(value)"));
+  }
+};
+
+// What each method took on one thread [s].
+struct GradcheckTiming {
+  int threads = 1;
+  double cost_s = 0.0, gradient_s = 0.0, forward_s = 0.0, fd_s = 0.0;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(threads, "threads of the timings"));
+    a->Visit(FASSMC_FIELD(cost_s, "one cost evaluation [s]"));
+    a->Visit(FASSMC_FIELD(gradient_s, "one gradient by tuning.gradient's method [s]"));
+    a->Visit(FASSMC_FIELD(forward_s, "one gradient by forward mode [s]"));
+    a->Visit(FASSMC_FIELD(fd_s, "the central differences [s]"));
+  }
+};
+
+// What the adjoint kept (tuning::AdjointStats).
+struct AdjointMemory {
+  int samples = 0;
+  double bytes_per_sample = 0.0, stored_bytes = 0.0;
+  int segments = 1;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(samples, "control samples of the run"));
+    a->Visit(FASSMC_FIELD(bytes_per_sample, "bytes kept per sample"));
+    a->Visit(FASSMC_FIELD(stored_bytes, "what was kept at most [bytes]"));
+    a->Visit(FASSMC_FIELD(segments, "1: every sample kept; more: checkpointed"));
+  }
+};
+
+struct GradcheckReport {
+  double cost = 0.0;
+  tuning::GradientMethod gradient = tuning::GradientMethod::kAdjoint;
+  std::vector<GradcheckRow> tunables;
+  double max_rel_error = 0.0, max_rel_error_forward = 0.0, fd_step = 0.0, gradient_time_s = 0.0;
+  GradcheckTiming timing;
+  std::optional<AdjointMemory> adjoint_memory;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(cost, "the cost at the starting gains"));
+    a->Visit(FASSMC_FIELD(gradient, "tuning.gradient: the method of `ad`"));
+    a->Visit(FASSMC_FIELD(tunables, "per tunable: the derivative by each method"));
+    a->Visit(FASSMC_FIELD(max_rel_error, "the largest rel_error"));
+    a->Visit(FASSMC_FIELD(max_rel_error_forward, "the largest rel_error_forward"));
+    a->Visit(FASSMC_FIELD(fd_step, "tuning.fd_step"));
+    a->Visit(FASSMC_FIELD(gradient_time_s, "one gradient by tuning.gradient's method [s]"));
+    a->Visit(FASSMC_FIELD(timing, "each method's time on one thread"));
+    a->Visit(FASSMC_FIELD(adjoint_memory, "what the adjoint kept (gradient adjoint)"));
+  }
+};
+
 // A controller to run and the robot its model is built from.
 inline constexpr char kScenarioRobot[] = "scenario robot";
 struct ControllerSetup {

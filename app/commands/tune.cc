@@ -1,23 +1,20 @@
 // fassmc tune and fassmc gradcheck: a tuning job's search with NLopt, and the
 // check of its exact gradient against central differences.
-#include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
-#include <memory>
-#include <iostream>
-#include <random>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "app/commands/commands.h"
-#include "common/parallel.h"
 #include "common/stopwatch.h"
 #include "app/jobs/interrupt.h"
 #include "app/jobs/progress.h"
 #include "io/files.h"
-#include "io/run_output.h"
 #include "io/tuning_config.h"
-#include "metrics/metrics.h"
 #include "app/jobs/cluster_scope.h"
 #include "app/jobs/scheduler.h"
 #include "app/workflows/tune_run.h"
@@ -161,39 +158,33 @@ int Gradcheck(const TuningJob& job, const GradcheckArgs& args) {
   const double fd_s = watch.Lap();
   // Each exact gradient against central differences and against the other.
   const tuning::GradcheckResult check = tuning::CompareGradients(grad, fd);
-  nlohmann::json out;
-  out["cost"] = J;
-  out["gradient"] = EnumName(job.gradient.method);
-  out["tunables"] = nlohmann::json::array();
+  GradcheckReport out;
+  out.cost = J;
+  out.gradient = job.gradient.method;
   reporter.Text("%-16s %16s %16s %16s %10s %10s", "tunable", "ad", "forward", "fd", "rel_error", "rel_fwd");
-  double max_rel_forward = 0.0;
   for (size_t k = 0; k < tunables.size(); ++k) {
     const tuning::GradcheckEntry& e = check.entries[k];
     const double rel_forward = tuning::RelativeDifference(grad[k], forward[k]);
-    max_rel_forward = std::max(max_rel_forward, rel_forward);
+    out.max_rel_error_forward = std::max(out.max_rel_error_forward, rel_forward);
     reporter.Text("%-16s %16.9g %16.9g %16.9g %10.3g %10.3g", tunables[k].name.c_str(), e.ad, forward[k], e.fd,
                   e.rel_error, rel_forward);
-    out["tunables"].push_back({{"name", tunables[k].name}, {"ad", e.ad}, {"forward", forward[k]}, {"fd", e.fd},
-                               {"rel_error", e.rel_error}, {"rel_error_forward", rel_forward},
-                               {"abs_error", e.abs_error}, {"log_space", tunables[k].log_space}});
+    out.tunables.push_back(
+        {tunables[k].name, e.ad, forward[k], e.fd, e.rel_error, rel_forward, e.abs_error, tunables[k].log_space});
   }
-  out["max_rel_error"] = check.max_rel_error;
-  out["max_rel_error_forward"] = max_rel_forward;
-  out["fd_step"] = job.gradient.fd_step;
-  out["gradient_time_s"] = gradient_s;
-  out["timing"] = {{"threads", 1}, {"cost_s", cost_s}, {"gradient_s", gradient_s}, {"forward_s", forward_s},
-                   {"fd_s", fd_s}};
+  out.max_rel_error = check.max_rel_error;
+  out.fd_step = job.gradient.fd_step;
+  out.gradient_time_s = gradient_s;
+  out.timing = {1, cost_s, gradient_s, forward_s, fd_s};
   if (job.gradient.method == tuning::GradientMethod::kAdjoint) {
-    out["adjoint_memory"] = {{"samples", kept.samples}, {"bytes_per_sample", kept.bytes_per_sample},
-                             {"stored_bytes", kept.stored_bytes}, {"segments", kept.segments}};
+    out.adjoint_memory = AdjointMemory{kept.samples, kept.bytes_per_sample, kept.stored_bytes, kept.segments};
   }
   reporter.Text("max relative error %.3g against central differences (under an absolute difference of 1e-9: 0), "
                 "%.3g against forward mode",
-                check.max_rel_error, max_rel_forward);
+                check.max_rel_error, out.max_rel_error_forward);
   reporter.Text("one thread: cost %.3f s, %s gradient %.3f s (%.1f costs), forward %.3f s (%.1f), central %.3f s (%.1f)",
                 cost_s, EnumName(job.gradient.method), gradient_s, gradient_s / cost_s, forward_s, forward_s / cost_s,
                 fd_s, fd_s / cost_s);
-  if (!args.out.empty()) WriteFileAtomic(args.out, out.dump(2) + "\n");
+  if (!args.out.empty()) WriteFileAtomic(args.out, WriteFields(out).dump(2) + "\n");
   return 0;
 }
 

@@ -21,7 +21,7 @@ fassmc, source, work = sys.argv[1], sys.argv[2], sys.argv[3]
 os.makedirs(work, exist_ok=True)
 
 KINDS = ["scenario", "tuning", "validation", "study", "identify", "robot", "gain-set", "trajectory",
-         "fuzzy-snapshot", "tune-checkpoint", "tune-starts-checkpoint", "tune-progress"]
+         "fuzzy-snapshot", "tune-checkpoint", "tune-starts-checkpoint", "tune-progress", "gradcheck"]
 # Each shipped config and the kind of file it is.
 SHIPPED = {
     "experiments/paper/paper.json": "scenario",
@@ -165,6 +165,11 @@ for kind, config, out, holds in [
     c = killed_checkpoint(config, os.path.join(work, out), holds)
     e = ["no checkpoint was written"] if c is None else errors(kind, c)
     check(not e, f"a killed tune's checkpoint is a valid {kind}" + ("" if not e else f": {e[0]}"))
+grad = os.path.join(work, "grad.json")
+run("gradcheck", "--config", short, "--out", grad)
+with open(grad) as f:
+    e = errors("gradcheck", json.load(f))
+check(not e, "gradcheck's report is a valid gradcheck file" + ("" if not e else f": {e[0]}"))
 excite = os.path.join(work, "excite.json")
 run("excite", "--robot", paper, "--out", excite, "--max-evaluations", "20", "--quiet")
 with open(excite) as f:
