@@ -148,11 +148,15 @@ std::vector<OnBound> FindOnBounds(const std::vector<tuning::Tunable>& tunables, 
 
 void WarnOnBounds(const Reporter& reporter, const std::vector<OnBound>& on_bounds, const std::string& whose) {
   for (const OnBound& b : on_bounds) {
+    // The group's bounds are tuning.bounds' to widen, but the centres': theirs
+    // follow their spacing, so that they stay ordered.
     const std::string group = b.name.substr(0, b.name.find('['));
-    reporter.Warning("%s%s ended on its %s bound (%.6g): the bound, not the cost, stopped it; consider widening "
-                     "tuning.bounds.%s",
+    const std::string hint = group == EnumName(tuning::TunableGroup::kCenters)
+                                 ? "a centre keeps within 0.45 of its spacing, so that the centres stay ordered"
+                                 : "consider widening tuning.bounds." + group;
+    reporter.Warning("%s%s ended on its %s bound (%.6g): the bound, not the cost, stopped it; %s",
                      whose.empty() ? "" : (whose + ": ").c_str(), b.name.c_str(), EnumName(b.bound), b.value,
-                     group.c_str());
+                     hint.c_str());
   }
 }
 
