@@ -122,7 +122,7 @@ ValidationJob ReadValidationJob(const JsonFile& file, const std::string& robot_f
 
 // ------------------------------------------------------------- gain sets
 // The file a tuning job writes and simulate, compare and validate read
-// (docs/tuning.md, section "The gain set"): one declaration, read, written
+// (docs/tuning.md, section "The tuning file"): one declaration, read, written
 // and described (fassmc schema gain-set) from it.
 
 // The robot a gain set is for: its mechanism and joint count.
