@@ -1,12 +1,12 @@
 #include "identification/excitation.h"
 
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 
+#include "common/stopwatch.h"
 #include "models/registry.h"
 #include "optim/nlopt_minimize.h"
 
@@ -211,7 +211,7 @@ std::vector<double> SearchDesign(const RobotParams<double>& robot, const std::ve
 ExcitationResult DesignExcitation(const RobotParams<double>& robot, const ExcitationOptions& opt,
                                   const std::function<void(int, double)>& progress,
                                   const std::atomic<bool>* interrupt) {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   ExcitationResult res;
   DispatchMechanism(robot.type, [&](auto tag) {
     using Tag = decltype(tag);
@@ -238,7 +238,7 @@ ExcitationResult DesignExcitation(const RobotParams<double>& robot, const Excita
     res.min_direct = ev.min_direct;
     res.max_joint_speed = ev.max_speed;
   });
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  res.seconds = watch.Seconds();
   return res;
 }
 

@@ -4,10 +4,10 @@
 // by equation error (equation_error.cc) or output error (output_error.cc) on
 // the shared Ceres plumbing (solve.cc), and the report (report.cc).
 #include "common/parallel.h"
+#include "common/stopwatch.h"
 #include "identification/identify.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -200,7 +200,7 @@ internal::SolveSetup SelectParameters(const Fitter& fit, const std::atomic<bool>
 IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt,
                         const std::function<void(int, double)>& progress, const std::atomic<bool>* interrupt,
                         const Recording* payload) {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   ValidateInputs(rec, opt, payload);
   IdentifyResult res;
   res.method = opt.method;
@@ -229,7 +229,7 @@ IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, 
   internal::SolveReport report;
   FitWithinBounds(fit, -J0, progress, &sel, &setup, &p, &report, &res.warnings);
   ReportSolution(fit, sel, setup, p, report, &res);
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  res.seconds = watch.Seconds();
   return res;
 }
 

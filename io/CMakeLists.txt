@@ -13,6 +13,7 @@ add_library(fassmc_io
   files.cc
   figures.cc
   run_output.cc
+  run_record.cc
   sha256.cc
   tuning_config.cc
   identification_io.cc

@@ -14,8 +14,6 @@
 #include <iterator>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
-
 #include "io/json_archive.h"
 
 namespace fs = std::filesystem;
@@ -158,15 +156,19 @@ OutputDir::~OutputDir() {
   fs::remove_all(staging_, ignored);
 }
 
+Manifest ListFiles(const std::string& dir) {
+  Manifest m;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    m.files.push_back({fs::relative(e.path(), dir).generic_string(), e.file_size()});
+  }
+  std::sort(m.files.begin(), m.files.end(), [](const auto& a, const auto& b) { return a.path < b.path; });
+  return m;
+}
+
 void OutputDir::Commit() {
   // The manifest last: every file of the set and its size.
-  nlohmann::json files = nlohmann::json::array();
-  for (const auto& e : fs::recursive_directory_iterator(staging_)) {
-    if (!e.is_regular_file()) continue;
-    files.push_back({{"path", fs::relative(e.path(), staging_).generic_string()}, {"bytes", e.file_size()}});
-  }
-  std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) { return a["path"] < b["path"]; });
-  WriteFileAtomic(staging_ + "/" + kManifest, nlohmann::json{{"files", files}}.dump(2) + "\n");
+  WriteFileAtomic(staging_ + "/" + kManifest, WriteFields(ListFiles(staging_)).dump(2) + "\n");
 
   const std::string& target = target_;
   std::error_code ec;

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "common/fields.h"
+
 namespace fassmc {
 
 // The whole of a file fassmc reads: its bytes, at most `max_bytes`. A
@@ -30,6 +32,29 @@ bool SamePath(const std::string& a, const std::string& b);
 // as a file: it is not a folder, its folder exists or can be created (it is
 // created now) and takes a new file, and it is none of `inputs`.
 void CheckOutputFile(const FlagPath& out, const std::vector<FlagPath>& inputs);
+
+// manifest.json of an output folder: every file of the set and its size.
+struct ManifestEntry {
+  std::string path;
+  std::uint64_t bytes = 0;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(path, "the file, relative to the folder"));
+    a->Visit(FASSMC_FIELD(bytes, "its size [bytes]"));
+  }
+};
+struct Manifest {
+  std::vector<ManifestEntry> files;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(files, "every file of the set but the manifest, by path").Always());
+  }
+};
+
+// The manifest of the files under `dir`, sorted by path.
+Manifest ListFiles(const std::string& dir);
 
 // An output folder written as a whole. The files go into a staging folder
 // beside it (.NAME.tmp.PID); Commit() writes manifest.json (every file and

@@ -1,7 +1,9 @@
 #include "io/identification_io.h"
 
 #include <cctype>
+#include <cmath>
 
+#include "common/version.h"
 #include "io/csv.h"
 
 namespace fassmc {
@@ -113,11 +115,154 @@ IdentifyOptions ReadIdentifyConfig(const std::string& path) {
   return o;
 }
 
-nlohmann::json IdentifyOptionsToJson(const IdentifyOptions& o) {
+IdentifyOptions ResolvedIdentifyOptions(const IdentifyOptions& o) {
   IdentifyOptions used = o;
   if (used.free.empty()) used.free = DynamicParamNames();
   if (used.priority.empty()) used.priority = identification::DefaultPriority();
-  return WriteFields(used);
+  return used;
+}
+
+namespace {
+
+namespace id = identification;
+
+std::optional<double> Defined(double v) { return v >= 0 ? std::optional<double>(v) : std::nullopt; }
+
+IdentifiabilityRecord MakeIdentifiability(const id::Identifiability& a) {
+  IdentifiabilityRecord r;
+  r.free = a.free;
+  r.rank = a.rank;
+  if (std::isfinite(a.condition)) r.condition_number = a.condition;
+  r.singular_values = a.singular_values;
+  r.identified = a.base;
+  r.not_identifiable = a.dependent;
+  return r;
+}
+
+PreprocessingRecord MakePreprocessing(const id::IdentifyResult& res) {
+  PreprocessingRecord r{res.preprocessing, res.nominal_step, {}, {}};
+  for (const id::LogSegment& g : res.segments) {
+    r.segments.push_back({g.t_begin, g.t_end, g.raw_samples, g.samples, g.resampled, g.samples > 0});
+  }
+  for (const id::TimeGap& g : res.gaps) r.gaps.push_back({g.t, g.duration, g.split ? "split" : "bridged"});
+  return r;
+}
+
+LogRecord MakeLog(const id::Recording& rec, const std::string& file, int fitted) {
+  return {file, rec.num_samples(), 1.0 / rec.median_step(), rec.t.back() - rec.t.front(), rec.has_velocity(),
+          rec.has_acceleration(), fitted};
+}
+
+std::map<std::string, ParameterRecord> MakeParameters(const std::vector<id::ParameterResult>& params) {
+  std::map<std::string, ParameterRecord> out;
+  for (const auto& p : params) {
+    ParameterRecord& r = out[p.name];
+    r.value = p.value;
+    r.initial = p.initial;
+    r.std_error = Defined(p.std_error);
+    if (p.std_error >= 0 && p.value != 0) r.relative_std_error = p.std_error / std::abs(p.value);
+    r.status = p.status;
+    r.note = p.note;
+  }
+  return out;
+}
+
+std::vector<BaseParameterRecord> MakeBaseParameters(const std::vector<id::BaseParameter>& base) {
+  std::vector<BaseParameterRecord> out;
+  for (const auto& b : base) {
+    BaseParameterRecord r{b.name, b.Formula(), {}, b.value, Defined(b.std_error)};
+    for (const auto& [n, c] : b.terms) r.terms[n] = c;
+    out.push_back(r);
+  }
+  return out;
+}
+
+DriveGainsRecord MakeDriveGains(const id::IdentifyOptions& opt, const id::IdentifyResult& res,
+                                const std::string& payload_log) {
+  DriveGainsRecord r;
+  r.gains = res.gains;
+  for (double e : res.gain_std_errors) r.std_errors.push_back(Defined(e));
+  r.payload_log = payload_log;
+  r.payload_mass_kg = opt.drive_gains->payload_mass;
+  r.payload_samples_fitted = res.payload_samples;
+  r.scale_fixed_by = res.gain_scale;
+  r.note = "the factor on each joint's torque as the log section reads it "
+           "(true torque constant = gain x the section's scale)";
+  return r;
+}
+
+SolverRecord MakeSolver(const id::IdentifyResult& res) {
+  SolverRecord r{res.iterations, res.initial_cost, res.final_cost, res.termination, res.termination_message,
+                 res.seconds, std::nullopt};
+  if (res.method == id::Method::kOutputError) r.windows = res.num_windows;
+  return r;
+}
+
+}  // namespace
+
+TorqueFitRecord MakeTorqueFitRecord(const id::TorqueFit& f, const std::string& note, const std::string& log) {
+  TorqueFitRecord r;
+  r.rms_error_nm = f.rms_error;
+  r.rms_torque_nm = f.rms_torque;
+  for (size_t i = 0; i < f.rms_error.size(); ++i) {
+    r.share_of_rms_torque.push_back(f.rms_torque[i] > 0 ? f.rms_error[i] / f.rms_torque[i] : 0.0);
+  }
+  r.r_squared = f.r_squared;
+  r.samples = f.num_samples;
+  r.log = log;
+  r.note = note;
+  return r;
+}
+
+IdentificationRecord MakeIdentificationRecord(const IdentifyOptions& opt, const id::IdentifyResult& res,
+                                              const IdentifyInputs& in) {
+  IdentificationRecord r;
+  r.method = res.method;
+  r.settings = ResolvedIdentifyOptions(opt);
+  r.preprocessing = MakePreprocessing(res);
+  r.robot_file = in.robot_file;
+  r.log = MakeLog(*in.log, in.log_file, res.num_samples);
+  r.parameters = MakeParameters(res.params);
+  r.identifiability = {MakeIdentifiability(res.before), MakeIdentifiability(res.after), ""};
+  r.base_parameters = MakeBaseParameters(res.base);
+  if (opt.drive_gains) {
+    r.drive_gains = MakeDriveGains(opt, res, in.payload_log);
+    r.identifiability.drive_gains_scale = res.gain_scale;
+  }
+  r.fit = MakeTorqueFitRecord(res.fit, "filtered torques of the identification log, as fitted (see preprocessing)");
+  r.solver = MakeSolver(res);
+  r.warnings = res.warnings;
+  r.interrupted = res.interrupted;
+  r.fassmc_version = kVersion;
+  r.git_commit = kGitCommit;
+  return r;
+}
+
+ExcitationFile MakeExcitationFile(const id::ExcitationOptions& opt, const id::ExcitationResult& res,
+                                  const std::string& robot_file) {
+  ExcitationFile f;
+  f.description = "Excitation trajectory for identification, designed by fassmc excite: a sum of sines about "
+                  "the home pose minimizing the condition number of the torque Jacobian";
+  f.trajectory = res.trajectory;
+  f.duration = opt.duration;
+  ExcitationDesignRecord& d = f.design;
+  d.condition_number = res.condition;
+  d.initial_condition_number = res.initial_condition;
+  d.identifiable = res.identifiability.base;
+  d.not_identifiable = res.identifiability.dependent;
+  d.rank = res.identifiability.rank;
+  d.min_inverse_singularity = res.min_inverse;
+  d.min_direct_singularity = res.min_direct;
+  d.max_joint_speed_rad_s = res.max_joint_speed;
+  d.evaluations = res.evaluations;
+  d.seconds = res.seconds;
+  d.stop = id::ExcitationStopName(res.stop_reason);
+  d.harmonics = opt.harmonics;
+  d.base_frequency_hz = opt.base_frequency_hz;
+  d.limits = {opt.min_inverse, opt.min_direct, opt.max_joint_speed};
+  f.robot_file = robot_file;
+  f.fassmc_version = kVersion;
+  return f;
 }
 
 }  // namespace fassmc

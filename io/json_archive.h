@@ -114,12 +114,19 @@ void ReadFields(JsonReader r, S* out) {
   r.Finish();
 }
 
+// A vector of optionals (null where a value is not defined), and a map by
+// name of declared structs: kinds only results have.
+template <typename V> struct IsOptionalVector : std::false_type {};
+template <typename E> struct IsOptionalVector<std::vector<std::optional<E>>> : std::true_type {};
+template <typename V> struct IsSectionMap : std::false_type {};
+template <typename S> struct IsSectionMap<std::map<std::string, S>> : IsSerializable<S> {};
+
 // The value of one field as JSON.
 template <typename V>
 nlohmann::json ToJson(const V& v);
 
-// Writes the declared fields; empty strings and empty arrays ("not given")
-// are left out.
+// Writes the declared fields; empty strings, empty arrays and empty optionals
+// ("not given") are left out, but for fields marked Always() (a result's).
 class JsonWriter {
  public:
   template <typename V>
@@ -131,10 +138,10 @@ class JsonWriter {
       }
     }
     if constexpr (std::is_same_v<V, std::string> || IsVector<V>::value) {
-      if (f.value->empty()) return;
+      if (f.value->empty() && !f.always) return;
     }
     if constexpr (IsOptional<V>::value) {
-      if (!f.value->has_value()) return;
+      if (!f.value->has_value() && !f.always) return;
     }
     out[f.name] = ToJson(*f.value);
   }
@@ -167,10 +174,14 @@ nlohmann::json ToJson(const V& v) {
     return EnumName(v);
   } else if constexpr (IsSerializable<V>::value) {
     return WriteFields(v);
-  } else if constexpr (IsSerializableVector<V>::value) {
+  } else if constexpr (IsSerializableVector<V>::value || IsOptionalVector<V>::value) {
     nlohmann::json a = nlohmann::json::array();
-    for (const auto& e : v) a.push_back(WriteFields(e));
+    for (const auto& e : v) a.push_back(ToJson(e));
     return a;
+  } else if constexpr (IsSectionMap<V>::value) {
+    nlohmann::json o = nlohmann::json::object();
+    for (const auto& [k, e] : v) o[k] = WriteFields(e);
+    return o;
   } else if constexpr (std::is_same_v<V, Vec2<double>>) {
     return {v.x(), v.y()};
   } else if constexpr (std::is_same_v<V, std::pair<double, double>>) {
@@ -458,6 +469,15 @@ nlohmann::json SchemaOfValue(const V& v, const Field<V>* f) {
     return SchemaOf(v);
   } else if constexpr (IsSerializableVector<V>::value) {
     return {{"type", "array"}, {"items", SchemaOf(typename V::value_type{})}};
+  } else if constexpr (IsOptionalVector<V>::value) {
+    using E = typename V::value_type::value_type;
+    return {{"type", "array"}, {"items", {{"oneOf", {SchemaOfValue(E{}, static_cast<const Field<E>*>(nullptr)), {{"type", "null"}}}}}}};
+  } else if constexpr (IsSectionMap<V>::value) {
+    nlohmann::json s{{"type", "object"}, {"additionalProperties", SchemaOf(typename V::mapped_type{})}};
+    if (f && f->names) s["propertyNames"] = {{"enum", *f->names}};
+    return s;
+  } else if constexpr (std::is_same_v<V, std::map<std::string, std::string>>) {
+    return {{"type", "object"}, {"additionalProperties", {{"type", "string"}}}};
   } else if constexpr (std::is_same_v<V, Vec2<double>> || std::is_same_v<V, std::pair<double, double>>) {
     return {{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2}, {"maxItems", 2}};
   } else if constexpr (std::is_same_v<V, std::map<std::string, double>> ||

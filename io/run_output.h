@@ -1,6 +1,6 @@
 // A simulation's files, streamed as it runs: the CSV log, the recording
-// (what sensors would record, for identification), the figures' data, the
-// fuzzy system's snapshots (FASSMC), and metrics.json.
+// (what sensors would record, for identification), the figures' data and
+// the fuzzy system's snapshots (FASSMC); the result files are in run_record.h.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -17,6 +17,7 @@
 #include "common/fields.h"
 #include "io/csv.h"
 #include "io/fuzzy_files.h"
+#include "io/run_record.h"
 #include "metrics/metrics.h"
 #include "sim/recording_options.h"
 #include "sim/simulator.h"
@@ -299,14 +300,5 @@ class RunFiles {
   std::uniform_real_distribution<double> uniform_{-0.5, 0.5};
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
-
-// The `log` section of an identify config that reads a "robot" recording.
-nlohmann::json RobotRecordingLogSection(const RecordingOptions& opt, int num_joints);
-
-// {"rms": ..., "max": ...} per joint and task coordinate, and the planar error.
-nlohmann::json MetricsToJson(const TrackingMetrics& m);
-
-// What produced a result: robot, integrator, wall time, version and commit.
-void AddRunInfo(const std::string& robot, const char* integrator, double wall_time, nlohmann::json* j);
 
 }  // namespace fassmc

@@ -1,6 +1,8 @@
 #include "io/schema.h"
 
+#include "io/files.h"
 #include "io/identification_io.h"
+#include "io/run_record.h"
 #include "io/study_config.h"
 #include "io/tuning_config.h"
 #include "models/registry.h"
@@ -167,6 +169,13 @@ nlohmann::json SchemaOfKind(const std::string& name) {
                   "fassmc fuzzy system snapshot (fuzzy_final.json, fuzzy_t<time>.json; export-fuzzy --in)");
   }
   if (name == "gain-set") return GainSetSchema();
+  // What simulate, identify and excite write (io/run_record.h, io/identification_io.h).
+  if (name == "metrics") return Titled(SchemaOf(SimulateMetrics()), "fassmc simulate metrics (metrics.json)");
+  if (name == "manifest") return Titled(SchemaOf(Manifest()), "fassmc output folder manifest (manifest.json)");
+  if (name == "identification") {
+    return Titled(SchemaOf(IdentificationRecord()), "fassmc identification result (identify --out ID.json)");
+  }
+  if (name == "excitation") return Titled(SchemaOf(ExcitationFile()), "fassmc excitation trajectory (excite --out)");
   if (name == "trajectory") return TrajectorySchema();
   throw ConfigError("schema: unknown file kind \"" + name + "\" (expected " + QuotedList(SchemaNames()) + ")");
 }
@@ -175,7 +184,8 @@ nlohmann::json SchemaOfKind(const std::string& name) {
 
 const std::vector<std::string>& SchemaNames() {
   static const std::vector<std::string> names{"scenario", "tuning", "validation", "study", "identify",
-                                              "robot", "gain-set", "trajectory", "fuzzy-snapshot"};
+                                              "robot", "gain-set", "trajectory", "fuzzy-snapshot",
+                                              "metrics", "manifest", "identification", "excitation"};
   return names;
 }
 

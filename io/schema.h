@@ -1,5 +1,6 @@
-// JSON Schemas (draft 2020-12) of the files fassmc reads, made from the same
-// declarations the readers use, for editors and validators.
+// JSON Schemas (draft 2020-12) of the files fassmc reads and writes, made
+// from the same declarations the readers and writers use, for editors and
+// validators.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -10,7 +11,8 @@
 namespace fassmc {
 
 // The kinds: scenario, tuning, validation, study, identify, robot, gain-set,
-// trajectory, fuzzy-snapshot.
+// trajectory, fuzzy-snapshot; and the results metrics, manifest,
+// identification, excitation.
 const std::vector<std::string>& SchemaNames();
 
 // The schema of one kind; ConfigError for an unknown name.

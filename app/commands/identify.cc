@@ -1,16 +1,13 @@
 // fassmc identify: the robot's dynamic parameters from a recorded log, with
 // what the log does and does not determine; and fassmc excite: a trajectory
-// designed to make that log informative.
-#include <algorithm>
-#include <cmath>
+// designed to make that log informative (docs/identification.md).
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
 #include <map>
 
 #include "app/commands/commands.h"
 #include "app/jobs/interrupt.h"
-#include "common/version.h"
+#include "app/jobs/progress.h"
 #include "identification/excitation.h"
 #include "identification/identify.h"
 #include "io/csv.h"
@@ -31,54 +28,105 @@ int NumJoints(const RobotParams<double>& robot) {
   return n;
 }
 
-nlohmann::json FitToJson(const id::TorqueFit& f) {
-  nlohmann::json share = nlohmann::json::array();
-  for (size_t i = 0; i < f.rms_error.size(); ++i) {
-    share.push_back(f.rms_torque[i] > 0 ? f.rms_error[i] / f.rms_torque[i] : 0.0);
-  }
-  return {{"rms_error_nm", f.rms_error},
-          {"rms_torque_nm", f.rms_torque},
-          {"share_of_rms_torque", share},
-          {"r_squared", f.r_squared},
-          {"samples", f.num_samples}};
-}
-
-nlohmann::json IdentifiabilityToJson(const id::Identifiability& a) {
-  return {{"free", a.free},
-          {"rank", a.rank},
-          {"condition_number", std::isfinite(a.condition) ? nlohmann::json(a.condition) : nlohmann::json(nullptr)},
-          {"singular_values", a.singular_values},
-          {"identified", a.base},
-          {"not_identifiable", a.dependent}};
-}
-
-// What the preprocessing did: in words, and the log's segments and gaps.
-nlohmann::json PreprocessingToJson(const id::IdentifyResult& res) {
-  nlohmann::json segments = nlohmann::json::array(), gaps = nlohmann::json::array();
-  for (const id::LogSegment& g : res.segments) {
-    segments.push_back({{"t_begin", g.t_begin},
-                        {"t_end", g.t_end},
-                        {"log_samples", g.raw_samples},
-                        {"samples", g.samples},
-                        {"resampled", g.resampled},
-                        {"used", g.samples > 0}});
-  }
-  for (const id::TimeGap& g : res.gaps) {
-    gaps.push_back({{"t", g.t}, {"duration_s", g.duration}, {"handled", g.split ? "split" : "bridged"}});
-  }
-  return {{"description", res.preprocessing},
-          {"nominal_step_s", res.nominal_step},
-          {"segments", segments},
-          {"gaps", gaps}};
-}
-
 // The directory an output file goes into, created if missing.
 void MakeParentDirectories(const std::string& file) {
   const std::string dir = std::filesystem::path(file).parent_path().string();
   if (!dir.empty()) MakeDirectories(dir);
 }
 
-nlohmann::json Nullable(double v) { return v >= 0 ? nlohmann::json(v) : nlohmann::json(nullptr); }
+// What identify reads, and where it writes: the settings, the log format,
+// the payload log (relative to the config's directory) and the companions'
+// stem (ID.json without ".json").
+struct IdentifySetup {
+  id::IdentifyOptions opt;
+  const id::LogFormat* format = nullptr;
+  std::string payload_path;
+  std::string stem;
+};
+
+IdentifySetup ReadSetup(const IdentifyArgs& args, int joints) {
+  IdentifySetup s;
+  s.opt = args.config.empty() ? id::IdentifyOptions{} : ReadIdentifyConfig(args.config);
+  if (args.threads >= 0) s.opt.threads = args.threads;  // --threads over the config's
+  // The log section's per-joint scales and offsets, for this robot's joints.
+  if (s.opt.log) CheckedAt(args.config, "log", [&] { s.opt.log->Validate(joints); });
+  s.format = s.opt.log ? &*s.opt.log : nullptr;
+  if (s.opt.drive_gains) {
+    s.payload_path = s.opt.drive_gains->payload_log;
+    if (std::filesystem::path(s.payload_path).is_relative()) {
+      s.payload_path = (std::filesystem::path(args.config).parent_path() / s.payload_path).string();
+    }
+  }
+  const std::string& out = args.out;
+  s.stem = out.size() > 5 && out.substr(out.size() - 5) == ".json" ? out.substr(0, out.size() - 5) : out;
+  return s;
+}
+
+// Every output, checked before reading the logs: none is an input, each can be written.
+void CheckOutputs(const IdentifyArgs& args, const IdentifySetup& s) {
+  const std::vector<FlagPath> inputs{{"--robot", args.robot},   {"--log", args.log},
+                                     {"--config", args.config}, {"--validate", args.validate},
+                                     {"drive_gains.payload_log", s.payload_path}};
+  CheckOutputFile({"--out", args.out}, inputs);
+  if (!args.out_robot.empty() && SamePath(args.out_robot, args.out)) {
+    throw ConfigError("--out-robot: " + args.out_robot + " is also --out");
+  }
+  CheckOutputFile({"--out-robot", args.out_robot}, inputs);
+  for (const char* ext : {".fit.csv", ".validation.csv", ".torques.png", ".torques.svg"}) {
+    CheckOutputFile({"--out (beside it, " + s.stem + ext + ")", s.stem + ext}, inputs);
+  }
+}
+
+// The logs: the one fitted, the held-out one (--validate) and the payload log (drive gains).
+struct IdentifyLogs {
+  id::Recording fitted, held_out, payload;
+};
+
+IdentifyLogs ReadLogs(const IdentifyArgs& args, const IdentifySetup& s, int joints) {
+  IdentifyLogs logs;
+  logs.fitted = ReadRecording(args.log, joints, s.format);
+  if (!args.validate.empty()) logs.held_out = ReadRecording(args.validate, joints, s.format);
+  if (s.opt.drive_gains) logs.payload = ReadRecording(s.payload_path, joints, s.format);
+  return logs;
+}
+
+// The fit, each iteration's cost as progress; bad input as a ConfigError
+// naming the file at fault. Ctrl-C stops the solver; what it reached is
+// still returned, marked interrupted.
+id::IdentifyResult Fit(const RobotParams<double>& robot, const IdentifyArgs& args, const IdentifySetup& s,
+                       const IdentifyLogs& logs, Reporter* reporter) {
+  auto progress = [&](int it, double cost) {
+    char detail[64];
+    std::snprintf(detail, sizeof detail, "iteration %d: cost %.6g", it, cost);
+    reporter->Progress(it, s.opt.max_iterations, detail);
+  };
+  try {
+    id::IdentifyResult res =
+        id::Identify(robot, logs.fitted, s.opt, progress, InterruptFlag(), s.opt.drive_gains ? &logs.payload : nullptr);
+    reporter->EndProgress();
+    return res;
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const id::RecordingError& e) {
+    throw LogError(args.log, e, s.format);
+  } catch (const FieldError& e) {
+    throw ConfigError(args.config.empty() ? args.robot : args.config, e.field(), e.message());
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(args.log, "", e.what());
+  }
+}
+
+// The identified robot's torques on the held-out log.
+id::TorqueFit Predict(const id::IdentifyResult& res, const IdentifyArgs& args, const IdentifySetup& s,
+                      const IdentifyLogs& logs) {
+  try {
+    return id::PredictTorques(res.robot, logs.held_out, s.opt.preprocess, s.opt.threads, &res.gains);
+  } catch (const id::RecordingError& e) {
+    throw LogError(args.validate, e, s.format);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(args.validate, "", e.what());
+  }
+}
 
 // The compared torques as CSV: t, then per joint measured and model (N m).
 std::string TorquesCsv(const id::TorqueFit& f) {
@@ -99,265 +147,150 @@ std::string TorquesCsv(const id::TorqueFit& f) {
   return FormatCsv(header, rows);
 }
 
-// One panel per joint and log: measured against model torque, and their difference.
-// True when the figure was drawn.
-bool DrawTorques(const std::vector<std::pair<std::string, std::string>>& csvs, int joints, const std::string& base,
-                 bool quiet) {
-  std::string body = "set datafile separator ','\nset grid\nset key top right noenhanced\nset xlabel 't [s]'\n"
-                     "set multiplot layout " + std::to_string(joints) + "," + std::to_string(csvs.size()) + "\n";
-  for (int i = 0; i < joints; ++i) {
-    for (const auto& [title, csv] : csvs) {
-      const std::string f = GnuplotQuote(csv), m = std::to_string(2 + 2 * i), p = std::to_string(3 + 2 * i);
-      body += "set title '" + title + ", joint " + std::to_string(i + 1) + "' noenhanced\nset ylabel 'tau [N m]'\n"
-              "plot " + f + " skip 1 using 1:" + m + " with lines lw 2 lc rgb '#1f77b4' title 'measured', " + f +
-              " skip 1 using 1:" + p + " with lines dt 2 lw 1.5 lc rgb '#d62728' title 'model', " + f +
-              " skip 1 using 1:(10*($" + m + "-$" + p + ")) with lines lw 1 lc rgb '#2ca02c' title '10 x (measured - model)'\n";
-    }
+// The torques compared, beside ID.json: BASE.fit.csv, BASE.validation.csv,
+// their figure and the identified robot; the files written, for ID.json (a
+// companion an earlier run left and this one does not write is removed).
+std::vector<std::string> WriteCompanions(const IdentifyArgs& args, const IdentifySetup& s, int joints,
+                                         const id::IdentifyResult& res, const id::TorqueFit* validation,
+                                         const Reporter& reporter) {
+  const std::string& stem = s.stem;
+  MakeParentDirectories(args.out);
+  std::vector<TorquePanel> csvs{{"fit on " + args.log, stem + ".fit.csv"}};
+  WriteFileAtomic(stem + ".fit.csv", TorquesCsv(res.fit));
+  if (validation) {
+    csvs.push_back({"prediction of " + args.validate, stem + ".validation.csv"});
+    WriteFileAtomic(stem + ".validation.csv", TorquesCsv(*validation));
+  } else {
+    std::remove((stem + ".validation.csv").c_str());
   }
-  body += "unset multiplot\n";
+  std::vector<std::string> files;
   std::string why;
-  if (!RenderFigures({{body, base + ".torques", 700 * static_cast<int>(csvs.size()), 300 * joints}}, &why)) {
-    std::cerr << "fassmc identify: warning: " << why << "\n";
-    return false;
+  if (args.figures && RenderFigures({TorqueFigure(csvs, joints, stem + ".torques")}, &why)) {
+    files = {stem + ".torques.png", stem + ".torques.svg"};
+    reporter.Text("  figure: %s.torques.{png,svg}", stem.c_str());
+  } else {
+    if (args.figures) reporter.Warning("%s", why.c_str());
+    for (const char* ext : {".torques.png", ".torques.svg"}) std::remove((stem + ext).c_str());
   }
-  if (!quiet) std::printf("  figure: %s.torques.{png,svg}\n", base.c_str());
-  return true;
+  for (const TorquePanel& p : csvs) files.push_back(p.csv);
+  if (!args.out_robot.empty()) {
+    MakeParentDirectories(args.out_robot);
+    WriteFileAtomic(args.out_robot, WriteFields(res.robot).dump(2) + "\n");
+    files.push_back(args.out_robot);
+  }
+  return files;
+}
+
+// How the log was cut and resampled, when it was.
+void ReportPreprocessing(const id::IdentifyResult& res, const id::Recording& rec, const IdentifyArgs& args,
+                         const Reporter& reporter) {
+  int used = 0, resampled = 0, splits = 0;
+  for (const id::LogSegment& g : res.segments) {
+    used += g.samples > 0;
+    resampled += g.samples > 0 && g.resampled;
+  }
+  for (const id::TimeGap& g : res.gaps) splits += g.split;
+  if (res.segments.size() > 1 || !res.gaps.empty() || resampled > 0) {
+    reporter.Text("  time stamps: nominal step %.4g ms; %zu gaps (%d split the log, %zu bridged); %d of %zu segments "
+                  "used, %d resampled from their stamps",
+                  1e3 * res.nominal_step, res.gaps.size(), splits, res.gaps.size() - splits, used, res.segments.size(),
+                  resampled);
+  }
+  if (!rec.has_velocity()) {
+    reporter.Text("  positions only: velocities and accelerations differentiated (see preprocessing in %s)",
+                  args.out.c_str());
+  }
+}
+
+// The table of values, the base parameters, the drive gains and the fit.
+void ReportEstimate(const id::IdentifyResult& res, const Reporter& reporter) {
+  reporter.Text("  rank %d of %zu free parameters, condition %.3g; %d iterations, %.3f s", res.before.rank,
+                res.before.free.size(), res.after.condition, res.iterations, res.seconds);
+  reporter.Text("  %-5s %12s %12s %12s  %s", "param", "initial", "value", "std error", "status");
+  for (const auto& p : res.params) {
+    char se[32] = "-";
+    if (p.std_error >= 0) std::snprintf(se, sizeof se, "%.3g", p.std_error);
+    reporter.Text("  %-5s %12.6g %12.6g %12s  %s", p.name.c_str(), p.initial, p.value, se,
+                  id::ParamStatusName(p.status));
+  }
+  for (const auto& b : res.base) {
+    if (b.terms.size() > 1) reporter.Text("  base parameter: %s = %.6g", b.Formula().c_str(), b.value);
+  }
+  for (size_t i = 0; i < res.gains.size(); ++i) {
+    reporter.Text("  drive gain %zu: %.6g (std error %.3g)", i + 1, res.gains[i], res.gain_std_errors[i]);
+  }
+  if (!res.gains.empty()) reporter.Text("  their scale is fixed by %s", res.gain_scale.c_str());
+  std::string fit = "  fit: RMS torque residual";
+  char b[32];
+  for (double e : res.fit.rms_error) fit += (std::snprintf(b, sizeof b, " %.3g", e), b);
+  fit += " N m; R^2";
+  for (double r : res.fit.r_squared) fit += (std::snprintf(b, sizeof b, " %.6f", r), b);
+  reporter.Text("%s", fit.c_str());
+}
+
+// The held-out log's RMS residual per joint.
+void ReportValidation(const id::TorqueFit& v, const std::string& log, const Reporter& reporter) {
+  std::string line = "  validation on " + log + ":";
+  for (size_t i = 0; i < v.rms_error.size(); ++i) {
+    char b[96];
+    std::snprintf(b, sizeof b, " joint %zu %.3g N m (%.2f %%)", i + 1, v.rms_error[i],
+                  100 * v.rms_error[i] / v.rms_torque[i]);
+    line += b;
+  }
+  reporter.Text("%s", line.c_str());
 }
 
 }  // namespace
 
 int RunIdentify(const IdentifyArgs& args) {
+  Reporter reporter("identify", args.quiet);
   const RobotParams<double> robot = ReadRobotOrScenario(args.robot);
   const int joints = NumJoints(robot);
-  id::IdentifyOptions opt = args.config.empty() ? id::IdentifyOptions{} : ReadIdentifyConfig(args.config);
-  if (args.threads >= 0) opt.threads = args.threads;  // --threads over the config's
-  // The log section's per-joint scales and offsets, for this robot's joints.
-  if (opt.log) CheckedAt(args.config, "log", [&] { opt.log->Validate(joints); });
-  const id::LogFormat* format = opt.log ? &*opt.log : nullptr;
-  // The payload log of the drive gains, relative to the config's directory.
-  std::string payload_path;
-  if (opt.drive_gains) {
-    payload_path = opt.drive_gains->payload_log;
-    if (std::filesystem::path(payload_path).is_relative()) {
-      payload_path = (std::filesystem::path(args.config).parent_path() / payload_path).string();
-    }
-  }
-  // Every output, checked before reading the logs: none is an input, each can be written.
-  const std::string stem = args.out.size() > 5 && args.out.substr(args.out.size() - 5) == ".json"
-                               ? args.out.substr(0, args.out.size() - 5)
-                               : args.out;
-  {
-    const std::vector<FlagPath> inputs{{"--robot", args.robot},      {"--log", args.log},
-                                       {"--config", args.config},    {"--validate", args.validate},
-                                       {"drive_gains.payload_log", payload_path}};
-    CheckOutputFile({"--out", args.out}, inputs);
-    if (!args.out_robot.empty() && SamePath(args.out_robot, args.out)) {
-      throw ConfigError("--out-robot: " + args.out_robot + " is also --out");
-    }
-    CheckOutputFile({"--out-robot", args.out_robot}, inputs);
-    for (const char* ext : {".fit.csv", ".validation.csv", ".torques.png", ".torques.svg"}) {
-      CheckOutputFile({"--out (beside it, " + stem + ext + ")", stem + ext}, inputs);
-    }
-  }
+  const IdentifySetup s = ReadSetup(args, joints);
+  CheckOutputs(args, s);
+  const IdentifyLogs logs = ReadLogs(args, s, joints);
+  const id::Recording& rec = logs.fitted;
+  reporter.Result("%s, %d samples at %.4g Hz (%.3g s)%s, %s", robot.type.c_str(), rec.num_samples(),
+                  1.0 / rec.median_step(), rec.t.back() - rec.t.front(), rec.has_velocity() ? "" : ", positions only",
+                  id::MethodName(s.opt.method));
+  const id::IdentifyResult res = Fit(robot, args, s, logs, &reporter);
 
-  const id::Recording rec = ReadRecording(args.log, joints, format);
-  id::Recording held_out;
-  if (!args.validate.empty()) held_out = ReadRecording(args.validate, joints, format);
-  id::Recording payload;
-  if (opt.drive_gains) payload = ReadRecording(payload_path, joints, format);
-
-  if (!args.quiet) {
-    std::printf("fassmc identify: %s, %d samples at %.4g Hz (%.3g s)%s, %s\n", robot.type.c_str(), rec.num_samples(),
-                1.0 / rec.median_step(), rec.t.back() - rec.t.front(), rec.has_velocity() ? "" : ", positions only",
-                id::MethodName(opt.method));
-  }
-  auto progress = [&](int it, double cost) {
-    if (!args.quiet) std::fprintf(stderr, "  iteration %d: cost %.6g\n", it, cost);
-  };
-  id::IdentifyResult res;
-  try {
-    // Ctrl-C stops the solver; what it reached is still written, marked interrupted.
-    res = id::Identify(robot, rec, opt, progress, InterruptFlag(), opt.drive_gains ? &payload : nullptr);
-  } catch (const ConfigError&) {
-    throw;
-  } catch (const id::RecordingError& e) {
-    throw LogError(args.log, e, format);
-  } catch (const FieldError& e) {
-    throw ConfigError(args.config.empty() ? args.robot : args.config, e.field(), e.message());
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(args.log, "", e.what());
-  }
-
-  nlohmann::json out;
-  out["method"] = id::MethodName(res.method);
-  out["settings"] = IdentifyOptionsToJson(opt);
-  out["preprocessing"] = PreprocessingToJson(res);
-  out["robot_file"] = args.robot;
-  out["log"] = {{"file", args.log},
-                {"samples", rec.num_samples()},
-                {"rate_hz", 1.0 / rec.median_step()},
-                {"duration_s", rec.t.back() - rec.t.front()},
-                {"has_velocity", rec.has_velocity()},
-                {"has_acceleration", rec.has_acceleration()},
-                {"samples_fitted", res.num_samples}};
-  nlohmann::json params = nlohmann::json::object();
-  for (const auto& p : res.params) {
-    params[p.name] = {{"value", p.value},
-                      {"initial", p.initial},
-                      {"std_error", Nullable(p.std_error)},
-                      {"relative_std_error",
-                       p.std_error >= 0 && p.value != 0 ? nlohmann::json(p.std_error / std::abs(p.value))
-                                                        : nlohmann::json(nullptr)},
-                      {"status", id::ParamStatusName(p.status)},
-                      {"note", p.note}};
-  }
-  out["parameters"] = params;
-  out["identifiability"] = {{"at_initial_guess", IdentifiabilityToJson(res.before)},
-                            {"at_solution", IdentifiabilityToJson(res.after)}};
-  nlohmann::json base = nlohmann::json::array();
-  for (const auto& b : res.base) {
-    nlohmann::json terms = nlohmann::json::object();
-    for (const auto& [n, c] : b.terms) terms[n] = c;
-    base.push_back({{"name", b.name},
-                    {"formula", b.Formula()},
-                    {"terms", terms},
-                    {"value", b.value},
-                    {"std_error", Nullable(b.std_error)}});
-  }
-  out["base_parameters"] = base;
-  if (opt.drive_gains) {
-    out["drive_gains"] = {{"gains", res.gains},
-                          {"std_errors", nlohmann::json::array()},
-                          {"payload_log", payload_path},
-                          {"payload_mass_kg", opt.drive_gains->payload_mass},
-                          {"payload_samples_fitted", res.payload_samples},
-                          {"scale_fixed_by", res.gain_scale},
-                          {"note", "the factor on each joint's torque as the log section reads it "
-                                   "(true torque constant = gain x the section's scale)"}};
-    for (double e : res.gain_std_errors) out["drive_gains"]["std_errors"].push_back(Nullable(e));
-    out["identifiability"]["drive_gains_scale"] = res.gain_scale;
-  }
-  out["fit"] = FitToJson(res.fit);
-  out["fit"]["note"] = "filtered torques of the identification log, as fitted (see preprocessing)";
-  id::TorqueFit validation;
+  IdentificationRecord out = MakeIdentificationRecord(s.opt, res, {args.robot, args.log, args.validate,
+                                                                   s.payload_path, &rec});
+  std::optional<id::TorqueFit> validation;
   if (!args.validate.empty()) {
-    id::TorqueFit& v = validation;
-    try {
-      v = id::PredictTorques(res.robot, held_out, opt.preprocess, opt.threads, &res.gains);
-    } catch (const id::RecordingError& e) {
-      throw LogError(args.validate, e, format);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(args.validate, "", e.what());
-    }
-    out["validation"] = FitToJson(v);
-    out["validation"]["log"] = args.validate;
-    out["validation"]["note"] =
-        "the identified robot's torques on the second log against its torques, both prepared as for the fit";
-    if (!args.quiet) {
-      std::printf("  validation on %s:", args.validate.c_str());
-      for (size_t i = 0; i < v.rms_error.size(); ++i) {
-        std::printf(" joint %zu %.3g N m (%.2f %%)", i + 1, v.rms_error[i], 100 * v.rms_error[i] / v.rms_torque[i]);
-      }
-      std::printf("\n");
-    }
+    validation = Predict(res, args, s, logs);
+    out.validation = MakeTorqueFitRecord(
+        *validation, "the identified robot's torques on the second log against its torques, both prepared as for the fit",
+        args.validate);
+    ReportValidation(*validation, args.validate, reporter);
   }
-  out["solver"] = {{"iterations", res.iterations},
-                   {"initial_cost", res.initial_cost},
-                   {"final_cost", res.final_cost},
-                   {"termination", EnumName(res.termination)},
-                   {"message", res.termination_message},
-                   {"seconds", res.seconds}};
-  if (res.method == id::Method::kOutputError) out["solver"]["windows"] = res.num_windows;
-  out["warnings"] = res.warnings;
-  out["interrupted"] = res.interrupted;
-  out["fassmc_version"] = kVersion;
-  out["git_commit"] = kGitCommit;
-  // The torques compared, beside ID.json: BASE.fit.csv, BASE.validation.csv
-  // and their figure; ID.json last, listing them, so that it names one whole
-  // set (a companion an earlier run left and this one does not write is removed).
-  MakeParentDirectories(args.out);
-  std::vector<std::pair<std::string, std::string>> csvs{{"fit on " + args.log, stem + ".fit.csv"}};
-  WriteFileAtomic(stem + ".fit.csv", TorquesCsv(res.fit));
-  if (!args.validate.empty()) {
-    csvs.push_back({"prediction of " + args.validate, stem + ".validation.csv"});
-    WriteFileAtomic(stem + ".validation.csv", TorquesCsv(validation));
-  } else {
-    std::remove((stem + ".validation.csv").c_str());
-  }
-  if (args.figures && DrawTorques(csvs, joints, stem, args.quiet)) {
-    out["files"] = {stem + ".torques.png", stem + ".torques.svg"};
-  } else {
-    for (const char* ext : {".torques.png", ".torques.svg"}) std::remove((stem + ext).c_str());
-    out["files"] = nlohmann::json::array();
-  }
-  for (const auto& [what, csv] : csvs) out["files"].push_back(csv);
-  if (!args.out_robot.empty()) {
-    MakeParentDirectories(args.out_robot);
-    WriteFileAtomic(args.out_robot, WriteFields(res.robot).dump(2) + "\n");
-    out["files"].push_back(args.out_robot);
-  }
-  WriteFileAtomic(args.out, out.dump(2) + "\n");
+  // ID.json last, listing the companions, so that it names one whole set.
+  out.files = WriteCompanions(args, s, joints, res, validation ? &*validation : nullptr, reporter);
+  WriteFileAtomic(args.out, WriteFields(out).dump(2) + "\n");
 
-  if (!args.quiet) {
-    int used = 0, resampled = 0, splits = 0;
-    for (const id::LogSegment& g : res.segments) {
-      used += g.samples > 0;
-      resampled += g.samples > 0 && g.resampled;
-    }
-    for (const id::TimeGap& g : res.gaps) splits += g.split;
-    if (res.segments.size() > 1 || !res.gaps.empty() || resampled > 0) {
-      std::printf("  time stamps: nominal step %.4g ms; %zu gaps (%d split the log, %zu bridged); %d of %zu segments "
-                  "used, %d resampled from their stamps\n",
-                  1e3 * res.nominal_step, res.gaps.size(), splits, res.gaps.size() - splits, used, res.segments.size(),
-                  resampled);
-    }
-    if (!rec.has_velocity()) {
-      std::printf("  positions only: velocities and accelerations differentiated (see preprocessing in %s)\n",
-                  args.out.c_str());
-    }
-    std::printf("  rank %d of %zu free parameters, condition %.3g; %d iterations, %.3f s\n", res.before.rank,
-                res.before.free.size(), res.after.condition, res.iterations, res.seconds);
-    std::printf("  %-5s %12s %12s %12s  %s\n", "param", "initial", "value", "std error", "status");
-    for (const auto& p : res.params) {
-      char se[32] = "-";
-      if (p.std_error >= 0) std::snprintf(se, sizeof se, "%.3g", p.std_error);
-      std::printf("  %-5s %12.6g %12.6g %12s  %s\n", p.name.c_str(), p.initial, p.value, se,
-                  id::ParamStatusName(p.status));
-    }
-    for (const auto& b : res.base) {
-      if (b.terms.size() > 1) std::printf("  base parameter: %s = %.6g\n", b.Formula().c_str(), b.value);
-    }
-    for (size_t i = 0; i < res.gains.size(); ++i) {
-      std::printf("  drive gain %zu: %.6g (std error %.3g)\n", i + 1, res.gains[i], res.gain_std_errors[i]);
-    }
-    if (!res.gains.empty()) std::printf("  their scale is fixed by %s\n", res.gain_scale.c_str());
-    std::printf("  fit: RMS torque residual");
-    for (double e : res.fit.rms_error) std::printf(" %.3g", e);
-    std::printf(" N m; R^2");
-    for (double r : res.fit.r_squared) std::printf(" %.6f", r);
-    std::printf("\n");
-    for (const auto& w : res.warnings) std::printf("  warning: %s\n", w.c_str());
-    std::printf("  wrote %s%s%s\n", args.out.c_str(), args.out_robot.empty() ? "" : ", ", args.out_robot.c_str());
-  }
+  ReportPreprocessing(res, rec, args, reporter);
+  ReportEstimate(res, reporter);
+  for (const auto& w : res.warnings) reporter.Warning("%s", w.c_str());
+  reporter.Text("  wrote %s%s%s", args.out.c_str(), args.out_robot.empty() ? "" : ", ", args.out_robot.c_str());
   if (res.interrupted) return 130;
   if (res.termination == id::Termination::kFailure) {
-    std::cerr << "fassmc identify: the solver failed after " << res.iterations << " iterations ("
-              << res.termination_message << "); " << args.out << " holds where it stopped\n";
+    reporter.Error("the solver failed after %d iterations (%s); %s holds where it stopped", res.iterations,
+                   res.termination_message.c_str(), args.out.c_str());
     return 1;
   }
   return 0;
 }
 
-int RunExcite(const ExciteArgs& args) {
-  const RobotParams<double> robot = ReadRobotOrScenario(args.robot);
-  CheckOutputFile({"--out", args.out}, {{"--robot", args.robot}});
-  const id::ExcitationOptions& opt = args.options;
+namespace {
+
+// The options the flags set, by the flag's name; the design's fixed settings by their own.
+void ValidateExcitation(const RobotParams<double>& robot, const id::ExcitationOptions& opt) {
   try {
     int n = 0;
     DispatchMechanism(robot.type, [&](auto tag) { n = decltype(tag)::template Of<double>::kNumTask; });
     opt.Validate(n);
   } catch (const FieldError& e) {
-    // The options the flags set, by the flag's name; the design's fixed settings by their own.
     static const std::map<std::string, std::string> kFlags{{"harmonics", "--harmonics"},
                                                            {"base_frequency_hz", "--base-frequency"},
                                                            {"duration", "--duration"},
@@ -367,8 +300,33 @@ int RunExcite(const ExciteArgs& args) {
     if (flag != kFlags.end()) throw ConfigError(flag->second + ": " + e.message());
     throw ConfigError("excite: the design's " + e.field() + ": " + e.message());
   }
+}
+
+void ReportExcitation(const RobotParams<double>& robot, const id::ExcitationOptions& opt,
+                      const id::ExcitationResult& res, const std::string& out, const Reporter& reporter) {
+  reporter.Result("%s, %d harmonics of %.3g Hz over %.3g s", robot.type.c_str(), opt.harmonics, opt.base_frequency_hz,
+                  opt.duration);
+  reporter.Text("  condition number %.4g (random start %.4g), rank %d, %d evaluations in %.2f s (%s)", res.condition,
+                res.initial_condition, res.identifiability.rank, res.evaluations, res.seconds,
+                id::ExcitationStopName(res.stop_reason));
+  reporter.Text("  singularity measures >= %.3g (inverse), %.3g (direct); joint speed <= %.3g rad/s", res.min_inverse,
+                res.min_direct, res.max_joint_speed);
+  reporter.Text("  wrote %s; record a log with: fassmc simulate --config SCENARIO.json --trajectory %s --out DIR",
+                out.c_str(), out.c_str());
+}
+
+}  // namespace
+
+int RunExcite(const ExciteArgs& args) {
+  Reporter reporter("excite", args.quiet);
+  const RobotParams<double> robot = ReadRobotOrScenario(args.robot);
+  CheckOutputFile({"--out", args.out}, {{"--robot", args.robot}});
+  const id::ExcitationOptions& opt = args.options;
+  ValidateExcitation(robot, opt);
   auto progress = [&](int evals, double cond) {
-    if (!args.quiet) std::fprintf(stderr, "\r  %d evaluations, best condition %.4g", evals, cond);
+    char detail[64];
+    std::snprintf(detail, sizeof detail, "best condition %.4g", cond);
+    reporter.Progress(evals, opt.max_evaluations, detail);
   };
   id::ExcitationResult res;
   try {
@@ -377,42 +335,10 @@ int RunExcite(const ExciteArgs& args) {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(args.robot, "", e.what());
   }
-  if (!args.quiet) std::fprintf(stderr, "\n");
-  nlohmann::json out;
-  out["description"] = "Excitation trajectory for identification, designed by fassmc excite: a sum of sines about "
-                       "the home pose minimizing the condition number of the torque Jacobian";
-  out["trajectory"] = WriteFields(res.trajectory);
-  out["duration"] = opt.duration;
-  out["design"] = {{"condition_number", res.condition},
-                   {"initial_condition_number", res.initial_condition},
-                   {"identifiable", res.identifiability.base},
-                   {"not_identifiable", res.identifiability.dependent},
-                   {"rank", res.identifiability.rank},
-                   {"min_inverse_singularity", res.min_inverse},
-                   {"min_direct_singularity", res.min_direct},
-                   {"max_joint_speed_rad_s", res.max_joint_speed},
-                   {"evaluations", res.evaluations},
-                   {"seconds", res.seconds},
-                   {"stop", id::ExcitationStopName(res.stop_reason)},
-                   {"harmonics", opt.harmonics},
-                   {"base_frequency_hz", opt.base_frequency_hz},
-                   {"limits", {{"min_inverse", opt.min_inverse},
-                               {"min_direct", opt.min_direct},
-                               {"max_joint_speed", opt.max_joint_speed}}}};
-  out["robot_file"] = args.robot;
-  out["fassmc_version"] = kVersion;
+  reporter.EndProgress();
   MakeParentDirectories(args.out);
-  WriteFileAtomic(args.out, out.dump(2) + "\n");
-  if (!args.quiet) {
-    std::printf("fassmc excite: %s, %d harmonics of %.3g Hz over %.3g s\n", robot.type.c_str(), opt.harmonics,
-                opt.base_frequency_hz, opt.duration);
-    std::printf("  condition number %.4g (random start %.4g), rank %d, %d evaluations in %.2f s (%s)\n", res.condition,
-                res.initial_condition, res.identifiability.rank, res.evaluations, res.seconds, id::ExcitationStopName(res.stop_reason));
-    std::printf("  singularity measures >= %.3g (inverse), %.3g (direct); joint speed <= %.3g rad/s\n",
-                res.min_inverse, res.min_direct, res.max_joint_speed);
-    std::printf("  wrote %s; record a log with: fassmc simulate --config SCENARIO.json --trajectory %s --out DIR\n",
-                args.out.c_str(), args.out.c_str());
-  }
+  WriteFileAtomic(args.out, WriteFields(MakeExcitationFile(opt, res, args.robot)).dump(2) + "\n");
+  ReportExcitation(robot, opt, res, args.out, reporter);
   return res.stop_reason == StopReason::kInterrupted ? 130 : 0;
 }
 

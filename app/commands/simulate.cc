@@ -1,17 +1,19 @@
 // fassmc simulate: one closed-loop run of a scenario; writes the log, the
 // recording (what sensors would record), the metrics, the resolved scenario
-// and two figures.
-#include <chrono>
+// and the figures (docs/commands/simulate.md).
+#include <cmath>
 #include <cstdio>
-#include <iostream>
+#include <filesystem>
 
 #include "app/commands/commands.h"
-#include "common/version.h"
-#include "controllers/controller_factory.h"
 #include "app/jobs/interrupt.h"
+#include "app/jobs/progress.h"
+#include "common/stopwatch.h"
+#include "controllers/controller_factory.h"
 #include "io/figures.h"
 #include "io/files.h"
 #include "io/run_output.h"
+#include "io/run_record.h"
 #include "io/scenario.h"
 #include "io/tuning_config.h"
 #include "metrics/metrics.h"
@@ -20,116 +22,162 @@
 namespace fassmc {
 namespace {
 
-// Gnuplot commands for the path over the desired one, and the errors against time.
+// Unreachable or singular references are bad input, found before running.
 template <class Mech>
-void DrawFigures(const std::string& dir, const std::string& shown, const std::string& controller, bool quiet) {
-  constexpr int kN = Mech::kNumActive;
-  constexpr int kNX = Mech::kNumTask;
-  const std::string log = GnuplotQuote(dir + "/log.csv");
-  const int col_x = 2 + 3 * kN, col_y = col_x + 1;
-  const int col_xd = col_x + kNX, col_yd = col_xd + 1;
-  const int col_thd = col_xd + kNX;
-  std::string xy = "set datafile separator ','\nset grid\nset size ratio -1\n"
-                   "set title 'Platform path' noenhanced\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n"
-                   "set key top right box opaque noenhanced\n"
-                   "plot " + log + " skip 1 using " + std::to_string(col_x) + ":" + std::to_string(col_y) +
-                   " with lines lw 2 lc rgb '#d62728' title '" + controller + "', " + log + " skip 1 using " +
-                   std::to_string(col_xd) + ":" + std::to_string(col_yd) +
-                   " with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'\n";
-  std::string err = "set datafile separator ','\nset grid\nset multiplot layout 2,1\n"
-                    "set key outside right top noenhanced\nset xlabel 't [s]'\n"
-                    "set title 'Joint errors' noenhanced\nset ylabel 'theta - theta_d [mrad]' noenhanced\nplot ";
-  for (int i = 0; i < kN; ++i) {
-    const int c = 2 + i, cd = col_thd + i;
-    err += std::string(i ? ", " : "") + log + " skip 1 using 1:(1000*($" + std::to_string(c) + "-$" +
-           std::to_string(cd) + ")) with lines lw 1.5 title 'joint " + std::to_string(i + 1) + "'";
-  }
-  err += "\nset title 'Task errors' noenhanced\nset ylabel 'error [mm]' noenhanced\nplot ";
-  err += log + " skip 1 using 1:(1000*($" + std::to_string(col_x) + "-$" + std::to_string(col_xd) +
-         ")) with lines lw 1.5 title 'x - x_d', " + log + " skip 1 using 1:(1000*($" + std::to_string(col_y) +
-         "-$" + std::to_string(col_yd) + ")) with lines lw 1.5 title 'y - y_d'\nunset multiplot\n";
+void CheckReferences(const ActiveJointModel<Mech>& model, const Scenario& sc) {
+  ReferenceSamples<Mech> ref;
   std::string why;
-  if (!RenderFigures({{xy, dir + "/xy", 800, 700}, {err, dir + "/errors", 900, 700}}, &why)) {
-    std::cerr << "fassmc simulate: warning: " << why << "\n";
-  } else if (!quiet) {
-    std::cout << "  figures: " << shown << "/xy.{png,svg}, " << shown << "/errors.{png,svg}\n";
+  if (CalcReferences(model, sc.trajectory, sc.sim, &ref, &why) != SimStatus::kOk) {
+    throw ConfigError(sc.TrajectorySource() + ": " + why);
   }
+}
+
+// The recording starts where the run does: off the reference by
+// sim.initial_offset (the paper's 1 cm unless the scenario says otherwise,
+// docs/model.md#the-papers-scenario), so a log for identification carries
+// that transient. Said whenever the offset is not zero.
+template <class Mech>
+void NoteInitialOffset(const Scenario& sc, const Reporter& reporter) {
+  const std::vector<double>& offset = sc.sim.initial_offset;
+  bool zero = true;
+  std::string values;
+  for (size_t j = 0; j < offset.size(); ++j) {
+    zero = zero && offset[j] == 0.0;
+    char b[64];
+    std::snprintf(b, sizeof b, "%s%s %g", j ? ", " : "", Mech::TaskNames()[j], offset[j]);
+    values += b;
+  }
+  if (zero) return;
+  reporter.Note("the run and recording.csv start at rest off the reference by sim.initial_offset = (%s) "
+                "[m, rad]; set sim.initial_offset to 0 for a recording that starts on it",
+                values.c_str());
+}
+
+// What the run streams into `out` as it goes (RunFiles): nothing of it is held.
+RunFileOptions StreamedFiles(const Scenario& sc, const std::string& out, bool figures) {
+  RunFileOptions files;
+  files.log = out + "/log.csv";
+  files.with_measurements = sc.plant.noise.active();
+  files.with_payload = !sc.plant.payload_events.empty();
+  files.recording = out + "/recording.csv";
+  files.recording_options = sc.recording;
+  files.control_rate_hz = sc.sim.control_rate_hz;
+  if (figures) files.figure_data = out + "/.plot/" + sc.controller.name() + ".dat";
+  files.fuzzy_dir = out;
+  files.fuzzy_snapshots = sc.sim.fuzzy_snapshots;
+  return files;
+}
+
+// After the run: metrics.json, config.json and, for a logger's recording,
+// the identify config's `log` section that reads it.
+void WriteResults(const Scenario& sc, const ControllerSetup& setup, SimStatus status, const std::string& message,
+                  const TrackingMetrics& m, double wall, int num_joints, const std::string& out) {
+  if (sc.recording.format == RecordingFormat::kRobot) {
+    WriteFileAtomic(out + "/recording_format.json",
+                    WriteFields(MakeRecordingFormat(sc.recording, num_joints)).dump(2) + "\n");
+  }
+  SimulateMetrics metrics;
+  metrics.metrics = MakeMetricsRecord(m);
+  metrics.status = SimStatusName(status);
+  if (status != SimStatus::kOk) metrics.message = message;
+  metrics.controller = sc.controller.name();
+  metrics.model = setup.model_source;
+  metrics.run = MakeRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall);
+  WriteFileAtomic(out + "/metrics.json", WriteFields(metrics).dump(2) + "\n");
+  WriteFileAtomic(out + "/config.json", ScenarioToJson(sc).dump(2) + "\n");
+}
+
+void ReportRun(const Scenario& sc, const TrackingMetrics& m, double wall, const std::string& shown,
+               const Reporter& reporter) {
+  reporter.Result("%s, %s, %s: %.3f s simulated (%d samples) in %.1f ms", sc.robot.type.c_str(), sc.controller.name(),
+                  IntegratorName(sc.sim.integrator), m.duration, m.num_samples, 1e3 * wall);
+  reporter.Text("  planar error: RMS %.4g mm, max %.4g mm", 1e3 * m.planar.rms, 1e3 * m.planar.max);
+  for (size_t i = 0; i < m.joint.size(); ++i) {
+    reporter.Text("  %s error: RMS %.4g mrad, max %.4g mrad", m.joint_names[i].c_str(), 1e3 * m.joint[i].rms,
+                  1e3 * m.joint[i].max);
+  }
+  const char* d = shown.c_str();
+  reporter.Text("  wrote %s/log.csv, %s/recording.csv, %s/metrics.json, %s/config.json", d, d, d, d);
+}
+
+// The figures of the run (io/figures.h), from its figure data.
+void DrawFigures(const Scenario& sc, const TrackingMetrics& m, int num_joints, int space_dim, const std::string& out,
+                 const std::string& shown, const Reporter& reporter) {
+  const std::vector<FigureRun> runs{{sc.controller.name(), out + "/.plot/" + sc.controller.name() + ".dat"}};
+  const std::vector<FigureSpec> figs =
+      RunFigures(runs, ScaleFigures(runs, m.after_time), num_joints, space_dim, out);
+  std::string why;
+  if (!RenderFigures(figs, &why)) {
+    reporter.Warning("%s", why.c_str());
+  } else {
+    std::string names;
+    for (const FigureSpec& f : figs) names += (names.empty() ? "" : ",") + std::filesystem::path(f.base).filename().string();
+    reporter.Text("  figures: %s/{%s}.{png,svg}", shown.c_str(), names.c_str());
+  }
+}
+
+// 130 interrupted, 1 stopped numerically (the log up to there is kept), else 0.
+int ExitStatus(SimStatus status, const std::string& message, const std::string& shown, const Reporter& reporter) {
+  if (status == SimStatus::kInterrupted) {
+    reporter.Error("%s; the log up to that point is in %s/log.csv", message.c_str(), shown.c_str());
+    return 130;
+  }
+  if (status != SimStatus::kOk) {
+    reporter.Error("the run stopped (%s): %s; the log up to that point is in %s/log.csv", SimStatusName(status),
+                   message.c_str(), shown.c_str());
+    return 1;
+  }
+  return 0;
 }
 
 template <class Mech>
 int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& args, OutputDir* dir) {
   using Model = ActiveJointModel<Mech>;
-  const Model model(setup.model);                                // the controller's model
-  const Model plant(MakePlantParams(sc.robot, sc.plant));        // the true robot
+  Reporter reporter("simulate", args.quiet);
+  const Model model(setup.model);                          // the controller's model
+  const Model plant(MakePlantParams(sc.robot, sc.plant));  // the true robot
   auto controller = MakeController<Mech>(sc.controller, model);
-
-  // Unreachable or singular references are bad input, found before running.
-  {
-    ReferenceSamples<Mech> ref;
-    std::string why;
-    if (CalcReferences(model, sc.trajectory, sc.sim, &ref, &why) != SimStatus::kOk) {
-      throw ConfigError(sc.TrajectorySource() + ": " + why);
-    }
-  }
+  CheckReferences(model, sc);
+  NoteInitialOffset<Mech>(sc, reporter);
 
   const std::string& out = dir->path();
-  // The files are written as the run goes (RunFiles): nothing of it is held.
-  RunFileOptions files_opt;
-  files_opt.log = out + "/log.csv";
-  files_opt.with_measurements = sc.plant.noise.active();
-  files_opt.with_payload = !sc.plant.payload_events.empty();
-  files_opt.recording = out + "/recording.csv";
-  files_opt.recording_options = sc.recording;
-  files_opt.control_rate_hz = sc.sim.control_rate_hz;
-  files_opt.fuzzy_dir = out;
-  files_opt.fuzzy_snapshots = sc.sim.fuzzy_snapshots;
-  RunFiles<Mech> files(files_opt, *controller);
+  if (args.figures) MakeDirectories(out + "/.plot");
+  RunFiles<Mech> files(StreamedFiles(sc, out, args.figures), *controller);
   SimOptions sim = sc.sim;
   sim.keep_samples = false;
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   const SimResult<Mech> run = Simulate<Mech>(plant, sc.plant, model, controller.get(), sc.trajectory, sim,
-                                       [&](const SimSample<Mech>& s) { files.Add(s); });
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                                             [&](const SimSample<Mech>& s) { files.Add(s); });
+  const double wall = watch.Seconds();
   if (run.status == SimStatus::kUnreachable) throw ConfigError(sc.TrajectorySource() + ": " + run.message);
   const TrackingMetrics m = files.Finish();
-  if (sc.recording.format == RecordingFormat::kRobot) {
-    // The identify config's `log` section that reads it.
-    WriteFileAtomic(out + "/recording_format.json",
-                    nlohmann::json{{"log", RobotRecordingLogSection(sc.recording, Mech::kNumActive)}}.dump(2) + "\n");
-  }
-  nlohmann::json metrics = MetricsToJson(m);
-  metrics["status"] = SimStatusName(run.status);
-  if (!run.ok()) metrics["message"] = run.message;
-  metrics["controller"] = sc.controller.name();
-  metrics["model"] = setup.model_source;
-  AddRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall, &metrics);
-  WriteFileAtomic(out + "/metrics.json", metrics.dump(2) + "\n");
-  WriteFileAtomic(out + "/config.json", ScenarioToJson(sc).dump(2) + "\n");
+  WriteResults(sc, setup, run.status, run.message, m, wall, Mech::kNumActive, out);
 
-  if (!args.quiet) {
-    std::printf("fassmc simulate: %s, %s, %s: %.3f s simulated (%d samples) in %.1f ms\n",
-                sc.robot.type.c_str(), sc.controller.name(), IntegratorName(sc.sim.integrator),
-                m.duration, m.num_samples, 1e3 * wall);
-    std::printf("  planar error: RMS %.4g mm, max %.4g mm\n", 1e3 * m.planar.rms, 1e3 * m.planar.max);
-    for (size_t i = 0; i < m.joint.size(); ++i) {
-      std::printf("  %s error: RMS %.4g mrad, max %.4g mrad\n", m.joint_names[i].c_str(),
-                  1e3 * m.joint[i].rms, 1e3 * m.joint[i].max);
-    }
-    std::printf("  wrote %s/log.csv, %s/recording.csv, %s/metrics.json, %s/config.json\n", args.out.c_str(),
-                args.out.c_str(), args.out.c_str(), args.out.c_str());
+  ReportRun(sc, m, wall, args.out, reporter);
+  if (args.figures && m.num_samples > 0) {
+    DrawFigures(sc, m, Mech::kNumActive, Mech::kSpaceDim, out, args.out, reporter);
   }
-  if (args.figures && m.num_samples > 0) DrawFigures<Mech>(out, args.out, sc.controller.name(), args.quiet);
+  std::filesystem::remove_all(out + "/.plot");  // the figure data is not part of the set
   dir->Commit();
-  if (run.status == SimStatus::kInterrupted) {
-    std::cerr << "fassmc simulate: " << run.message << "; the log up to that point is in " << args.out << "/log.csv\n";
-    return 130;
+  return ExitStatus(run.status, run.message, args.out, reporter);
+}
+
+// The controller to run: a gain set's, one of the scenario's by name, or its only one.
+void ChooseController(const SimulateArgs& args, Scenario* sc, GainSet* gains) {
+  if (!args.gains.empty()) {
+    if (!args.controller.empty()) throw ConfigError("--gains: give either --gains or --controller");
+    *gains = ReadGainSet(args.gains, *sc);
+    sc->controller = gains->controller;
+    sc->has_controller = true;
+  } else if (!args.controller.empty()) {
+    sc->controller = sc->Find(args.controller);
+    sc->has_controller = true;
+  } else if (!sc->has_controller) {
+    std::string names;
+    for (const auto& c : sc->controllers) names += (names.empty() ? "" : ", ") + std::string(c.name());
+    throw ConfigError(args.config + ": the scenario has several controllers; choose one with --controller (" + names +
+                      ")");
   }
-  if (!run.ok()) {
-    std::cerr << "fassmc simulate: the run stopped (" << SimStatusName(run.status) << "): " << run.message
-              << "; the log up to that point is in " << args.out << "/log.csv\n";
-    return 1;
-  }
-  return 0;
 }
 
 }  // namespace
@@ -139,19 +187,7 @@ int RunSimulate(const SimulateArgs& args) {
   if (!args.trajectory.empty()) ApplyTrajectoryFile(args.trajectory, args.duration != 0, &sc);
   ApplyRunOverrides(args.integrator, args.duration, &sc);
   GainSet gains;
-  if (!args.gains.empty()) {
-    if (!args.controller.empty()) throw ConfigError("--gains: give either --gains or --controller");
-    gains = ReadGainSet(args.gains, sc);
-    sc.controller = gains.controller;
-    sc.has_controller = true;
-  } else if (!args.controller.empty()) {
-    sc.controller = sc.Find(args.controller);
-    sc.has_controller = true;
-  } else if (!sc.has_controller) {
-    std::string names;
-    for (const auto& c : sc.controllers) names += (names.empty() ? "" : ", ") + std::string(c.name());
-    throw ConfigError(args.config + ": the scenario has several controllers; choose one with --controller (" + names + ")");
-  }
+  ChooseController(args, &sc, &gains);
   const ControllerSetup setup = MakeControllerSetup(sc, sc.controller, args.gains.empty() ? nullptr : &gains);
   sc.sim.stop = InterruptFlag();
   OutputDir dir({"--out", args.out}, {{"--config", args.config}, {"--robot", args.robot}, {"--gains", args.gains},

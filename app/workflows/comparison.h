@@ -30,24 +30,6 @@ struct ControllerRun {
   double wall;
 };
 
-inline const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
-
-// One figure over every controller: `series` is the gnuplot `using`
-// expression into the figure data files (RunFileOptions::figure_data).
-inline FigureSpec Figure(const std::string& dir, const std::string& base, const std::string& title,
-                  const std::string& xlabel, const std::string& ylabel, const std::vector<ControllerRun>& runs,
-                  const std::string& series, const std::string& extra, bool square) {
-  std::string body = "set grid\nset key outside right top noenhanced\n";
-  if (square) body += "set size ratio -1\n";
-  body += "set title '" + title + "' noenhanced\nset xlabel '" + xlabel + "' noenhanced\nset ylabel '" + ylabel +
-          "' noenhanced\nplot ";
-  for (size_t i = 0; i < runs.size(); ++i) {
-    body += std::string(i ? ", " : "") + GnuplotQuote(dir + "/.plot/" + runs[i].name + ".dat") + " using " + series +
-            " with lines lw 1.5 lc rgb '" + kColours[i % 6] + "' title '" + runs[i].name + "'";
-  }
-  return {body + extra + "\n", dir + "/" + base, 900, 600};
-}
-
 // What the position error of P is called: planar for the planar robots, in
 // space (x, y, z) for a spatial one such as the Delta.
 inline const char* PositionWord(int space_dim) { return space_dim == 3 ? "position" : "planar"; }
@@ -142,38 +124,14 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
     runs.push_back(r);
   }
   if (figures) {
+    // The figures over every run, from their figure data (io/figures.h).
+    std::vector<FigureRun> plotted;
+    for (const ControllerRun& r : runs) plotted.push_back({r.name, plot_dir + "/" + r.name + ".dat"});
+    const FigureScale scale = ScaleFigures(plotted, runs.front().metrics.after_time);
     std::string error;
-    const std::string desired = ", " + GnuplotQuote(plot_dir + "/" + runs[0].name + ".dat") +
-                                " using 4:5 with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'";
-    std::vector<FigureSpec> figs;
-    figs.push_back(Figure(out, "xy", Mech::kSpaceDim == 3 ? "Platform path seen from above (x, y)" : "Platform path",
-                          "x [m]", "y [m]", runs, "2:3", desired, true));
-    figs.back().width = 800;
-    figs.back().height = 700;
-    for (int j = 0; j < kN; ++j) {
-      figs.push_back(Figure(out, "joint" + std::to_string(j + 1) + "_error",
-                            "Tracking error of active joint " + std::to_string(j + 1), "t [s]", "theta - theta_d [mrad]",
-                            runs, "1:" + std::to_string(9 + j), "", false));
+    if (!RenderFigures(RunFigures(plotted, scale, kN, Mech::kSpaceDim, out), &error)) {
+      std::cerr << "fassmc: warning: " << error << "\n";
     }
-    figs.push_back(Figure(out, "x_error", "Tracking error in X", "t [s]", "x - x_d [mm]", runs, "1:6", "", false));
-    figs.push_back(Figure(out, "y_error", "Tracking error in Y", "t [s]", "y - y_d [mm]", runs, "1:7", "", false));
-    figs.push_back(Figure(out, "torque1", "Torque of active joint 1 (chattering)", "t [s]", "tau1 [N m]", runs, "1:8", "", false));
-    if constexpr (Mech::kSpaceDim == 3) {
-      // The other projections of the path in space (not to scale: a lift is
-      // small beside a move across), and the error in height.
-      const int z = 9 + kN;
-      const std::string run0 = GnuplotQuote(plot_dir + "/" + runs[0].name + ".dat");
-      auto dashed = [&](const std::string& cols) {
-        return ", " + run0 + " using " + cols + " with lines dt 2 lw 1.5 lc rgb '#000000' title 'desired'";
-      };
-      figs.push_back(Figure(out, "xz", "Platform path seen from the side (x, z)", "x [m]", "z [m]", runs,
-                            "2:" + std::to_string(z), dashed("4:" + std::to_string(z + 1)), false));
-      figs.push_back(Figure(out, "yz", "Platform path seen from the front (y, z)", "y [m]", "z [m]", runs,
-                            "3:" + std::to_string(z), dashed("5:" + std::to_string(z + 1)), false));
-      figs.push_back(Figure(out, "z_error", "Tracking error in Z", "t [s]", "z - z_d [mm]", runs,
-                            "1:" + std::to_string(z + 2), "", false));
-    }
-    if (!RenderFigures(figs, &error)) std::cerr << "fassmc: warning: " << error << "\n";
     std::filesystem::remove_all(plot_dir);
   }
   return runs;

@@ -154,6 +154,8 @@ struct Field {
   bool required = false;                            // no default: the file must give it
   bool discriminator = false;                       // selects which other fields exist
   bool inline_map = false;                          // a map whose entries sit in the parent object
+  bool always = false;                              // written even when empty ([], "" or null)
+  const char* unit = nullptr;                       // a result's unit, listed in its file's `units`
   const std::vector<std::string>* names = nullptr;  // allowed strings, map keys or vector elements
   const char* noun = "value";                       // "unknown <noun> \"x\""
 
@@ -171,6 +173,9 @@ struct Field {
   Field& Required() { required = true; return *this; }
   Field& Discriminator() { discriminator = true; return *this; }
   Field& InlineMap() { inline_map = true; return *this; }
+  // A result's field that a file always has, empty or null included.
+  Field& Always() { always = true; return *this; }
+  Field& Unit(const char* what) { unit = what; return *this; }
   // `allowed` must outlive the field (a function's static list, say).
   Field& OneOf(const std::vector<std::string>& allowed, const char* what) {
     names = &allowed;

@@ -254,4 +254,30 @@ TEST_F(OutputsTest, ALongRunStreamsItsFilesInBoundedMemory) {
   ExpectWhole(Path("long"));
 }
 
+// A user's "lab" recording once started 14 mm and 18 A off because the
+// paper's 1 cm initial offset applied without a word: simulate now says so,
+// naming the offset and the field, and the resolved config shows it; a
+// recording scenario that sets the offset to zero hears nothing of it.
+TEST_F(OutputsTest, ARecordingOffTheReferenceIsSaidAndTheResolvedConfigShowsTheOffset) {
+  const std::string scenario = Write("lab.json", R"({"robot": {"type": "3rrr"}, "trajectory": {"type": "circle"},
+    "controller": {"type": "computed_torque"}, "recording": {"tau_std": 0.01}})");
+  Outcome o = Run("simulate --config " + Quote(scenario) + " --duration 0.05 --no-figures --out " + Quote(Path("lab")));
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(o.err.find("fassmc simulate: "), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("sim.initial_offset = (x 0.01, y -0.01, phi 0)"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("recording.csv"), std::string::npos) << o.err;
+  const json config = json::parse(Read(Path("lab/config.json")));
+  EXPECT_EQ(config["sim"]["initial_offset"], json({0.01, -0.01, 0.0})) << "the default that applied is shown";
+  ExpectWhole(Path("lab"));
+
+  o = Run("simulate --config " + Quote(scenario) + " --duration 0.05 --no-figures --quiet --out " + Quote(Path("q")));
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(o.err, "") << "--quiet silences the note";
+
+  o = Run("simulate --config " + Quote(Src("experiments/paper/identification/record.json")) +
+          " --duration 0.05 --no-figures --out " + Quote(Path("zero")));
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(o.err.find("initial_offset"), std::string::npos) << "a zero offset is not mentioned: " << o.err;
+}
+
 }  // namespace

@@ -20,7 +20,7 @@ fassmc, source, work = sys.argv[1], sys.argv[2], sys.argv[3]
 os.makedirs(work, exist_ok=True)
 
 KINDS = ["scenario", "tuning", "validation", "study", "identify", "robot", "gain-set", "trajectory",
-         "fuzzy-snapshot"]
+         "fuzzy-snapshot", "metrics", "manifest", "identification", "excitation"]
 # Each shipped config and the kind of file it is.
 SHIPPED = {
     "experiments/paper/paper.json": "scenario",
@@ -97,8 +97,9 @@ for rel, kind in SHIPPED.items():
         e = errors(kind, json.load(f))
     check(not e, f"{rel} is a valid {kind} file" + ("" if not e else f": {e[0]}"))
 
-# What fassmc writes for other commands: the resolved config, a gain set, an
-# identified robot, an excitation trajectory.
+# What fassmc writes: for other commands, the resolved config, a gain set, an
+# identified robot, an excitation trajectory, a logger's format; and its
+# results, the metrics, the manifest and ID.json.
 paper = os.path.join(source, "experiments/paper/paper.json")
 run("simulate", "--config", paper, "--controller", "fassmc", "--duration", "0.05", "--out",
     os.path.join(work, "sim"), "--no-figures", "--quiet")
@@ -108,6 +109,10 @@ check(not e, "simulate's resolved config.json is a valid scenario" + ("" if not 
 with open(os.path.join(work, "sim/fuzzy_final.json")) as f:
     e = errors("fuzzy-snapshot", json.load(f))
 check(not e, "simulate's fuzzy_final.json is a valid fuzzy-snapshot" + ("" if not e else f": {e[0]}"))
+for name, kind in (("metrics.json", "metrics"), ("manifest.json", "manifest")):
+    with open(os.path.join(work, "sim", name)) as f:
+        e = errors(kind, json.load(f))
+    check(not e, f"simulate's {name} is a valid {kind} file" + ("" if not e else f": {e[0]}"))
 gains = os.path.join(work, "gains.json")
 run("tune", "--config", os.path.join(source, "tests/regression/smc_bl_short.json"), "--out", gains, "--quiet")
 with open(gains) as f:
@@ -118,6 +123,9 @@ run("excite", "--robot", paper, "--out", excite, "--max-evaluations", "20", "--q
 with open(excite) as f:
     e = errors("trajectory", json.load(f))
 check(not e, "excite's trajectory is a valid trajectory file" + ("" if not e else f": {e[0]}"))
+with open(excite) as f:
+    e = errors("excitation", json.load(f))
+check(not e, "excite's trajectory is a valid excitation file" + ("" if not e else f": {e[0]}"))
 run("simulate", "--config", os.path.join(source, "experiments/paper/identification/record.json"), "--trajectory", excite,
     "--duration", "3", "--out", os.path.join(work, "rec"), "--no-figures", "--quiet")
 robot = os.path.join(work, "robot.json")
@@ -126,6 +134,14 @@ run("identify", "--robot", paper, "--log", os.path.join(work, "rec/recording.csv
 with open(robot) as f:
     e = errors("robot", json.load(f))
 check(not e, "identify's robot is a valid robot file" + ("" if not e else f": {e[0]}"))
+with open(os.path.join(work, "id.json")) as f:
+    e = errors("identification", json.load(f))
+check(not e, "identify's ID.json is a valid identification file" + ("" if not e else f": {e[0]}"))
+run("simulate", "--config", os.path.join(source, "experiments/paper/identification/record_robot.json"), "--trajectory",
+    excite, "--duration", "1", "--out", os.path.join(work, "rec_robot"), "--no-figures", "--quiet")
+with open(os.path.join(work, "rec_robot/recording_format.json")) as f:
+    e = errors("identify", json.load(f))
+check(not e, "simulate's recording_format.json is a valid identify config" + ("" if not e else f": {e[0]}"))
 
 # A file may name its schema for an editor; fassmc and the schema accept that.
 with open(paper) as f:
