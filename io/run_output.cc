@@ -1,5 +1,7 @@
 #include "io/run_output.h"
 
+#include "io/scenario.h"
+
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -34,6 +36,18 @@ void StreamedFile::Close() {
     throw std::runtime_error(path_ + ": write failed (" + std::strerror(errno) + ")");
   }
   file_ = nullptr;
+}
+
+RunFileOptions ScenarioRunFiles(const Scenario& sc, const std::string& dir, const std::string& figure_data) {
+  RunFileOptions files;
+  files.log = dir + "/log.csv";
+  files.with_measurements = sc.plant.noise.active();
+  files.with_payload = !sc.plant.payload_events.empty();
+  files.control_rate_hz = sc.sim.control_rate_hz;
+  files.figure_data = figure_data;
+  files.fuzzy_dir = dir;
+  files.fuzzy_snapshots = sc.sim.fuzzy_snapshots;
+  return files;
 }
 
 }  // namespace fassmc

@@ -59,6 +59,13 @@ struct RunFileOptions {
   std::vector<double> fuzzy_snapshots;
 };
 
+struct Scenario;
+// The files a run of `sc` streams into the folder `dir`: log.csv (with the
+// measurements under plant noise, the payload with payload events), the
+// fuzzy snapshots the scenario asks for, and the figure data when
+// `figure_data` is not empty; no recording.
+RunFileOptions ScenarioRunFiles(const Scenario& sc, const std::string& dir, const std::string& figure_data);
+
 // A simulation's observer that writes its files as the samples come and
 // accumulates its metrics: nothing of the run is kept.
 //

@@ -53,18 +53,12 @@ void NoteInitialOffset(const Scenario& sc, const Reporter& reporter) {
                 values.c_str());
 }
 
-// What the run streams into `out` as it goes (RunFiles): nothing of it is held.
+// What the run streams into `out` as it goes (RunFiles): nothing of it is
+// held. The recording is simulate's own.
 RunFileOptions StreamedFiles(const Scenario& sc, const std::string& out, bool figures) {
-  RunFileOptions files;
-  files.log = out + "/log.csv";
-  files.with_measurements = sc.plant.noise.active();
-  files.with_payload = !sc.plant.payload_events.empty();
+  RunFileOptions files = ScenarioRunFiles(sc, out, figures ? out + "/.plot/" + sc.controller.name() + ".dat" : "");
   files.recording = out + "/recording.csv";
   files.recording_options = sc.recording;
-  files.control_rate_hz = sc.sim.control_rate_hz;
-  if (figures) files.figure_data = out + "/.plot/" + sc.controller.name() + ".dat";
-  files.fuzzy_dir = out;
-  files.fuzzy_snapshots = sc.sim.fuzzy_snapshots;
   return files;
 }
 

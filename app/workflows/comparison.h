@@ -79,14 +79,8 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
   std::vector<double> walls(controllers.size());
   ParallelFor(static_cast<int>(controllers.size()), threads, [&](int i) {
     auto controller = MakeController<Mech>(controllers[i].controller, models[i]);
-    RunFileOptions files_opt;
-    files_opt.log = out + "/" + controllers[i].name + "/log.csv";
-    files_opt.with_measurements = sc.plant.noise.active();
-    files_opt.with_payload = !sc.plant.payload_events.empty();
-    if (figures) files_opt.figure_data = plot_dir + "/" + controllers[i].name + ".dat";
-    files_opt.control_rate_hz = sc.sim.control_rate_hz;
-    files_opt.fuzzy_dir = out + "/" + controllers[i].name;
-    files_opt.fuzzy_snapshots = sc.sim.fuzzy_snapshots;
+    const RunFileOptions files_opt = ScenarioRunFiles(sc, out + "/" + controllers[i].name,
+                                                      figures ? plot_dir + "/" + controllers[i].name + ".dat" : "");
     RunFiles<Mech> files(files_opt, *controller);
     SimOptions sim = sc.sim;
     sim.keep_samples = false;

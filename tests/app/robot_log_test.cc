@@ -99,6 +99,13 @@ struct LoggerRun {
   std::vector<double> gains, gain_std_errors;  // with a payload log
 };
 
+// A `log` section as identify reads it, every default filled in.
+json ResolvedLog(const json& section) {
+  identification::LogFormat f;
+  ReadFields(JsonReader(section, "log", ""), &f);
+  return WriteFields(f);
+}
+
 // `payload_mass` > 0: the drive gains too. The config's torque scale is then
 // the torque constant's nominal value, 0.2 N m/A against the true 0.21 (so
 // every gain should come out 1.05), and a second log of the same logger
@@ -124,8 +131,9 @@ LoggerRun IdentifyALoggersFile(RobotLogTest* t, json scenario, std::string confi
   rec["current_std"] = noise;
   const std::string noisy = t->Write("noisy.json", scenario.dump(2));
   t->Record(noisy, excitation, 12.0, "excite");
-  // The config reads what simulate says the file is.
-  EXPECT_EQ(RobotLogTest::ReadJson(config).at("log"), RobotLogTest::ReadJson(t->Path("excite/recording_format.json")).at("log"));
+  // The config reads what simulate says the file is (both as identify reads them).
+  EXPECT_EQ(ResolvedLog(RobotLogTest::ReadJson(config).at("log")),
+            ResolvedLog(RobotLogTest::ReadJson(t->Path("excite/recording_format.json")).at("log")));
   if (payload_mass > 0) {
     json loaded = scenario;
     const double m_p = loaded["plant"].value("m_p", 0.0);
