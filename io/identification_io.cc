@@ -3,7 +3,6 @@
 #include <cctype>
 #include <cmath>
 
-#include "common/version.h"
 #include "io/csv.h"
 
 namespace fassmc {
@@ -233,8 +232,7 @@ IdentificationRecord MakeIdentificationRecord(const IdentifyOptions& opt, const 
   r.solver = MakeSolver(res);
   r.warnings = res.warnings;
   r.interrupted = res.interrupted;
-  r.fassmc_version = kVersion;
-  r.git_commit = kGitCommit;
+  r.build = ThisBuild();
   return r;
 }
 
@@ -261,7 +259,7 @@ ExcitationFile MakeExcitationFile(const id::ExcitationOptions& opt, const id::Ex
   d.base_frequency_hz = opt.base_frequency_hz;
   d.limits = {opt.min_inverse, opt.min_direct, opt.max_joint_speed};
   f.robot_file = robot_file;
-  f.fassmc_version = kVersion;
+  f.build = ThisBuild();
   return f;
 }
 

@@ -17,6 +17,7 @@
 #include "identification/identify.h"
 #include "identification/recording.h"
 #include "io/json_archive.h"
+#include "io/run_record.h"
 
 namespace fassmc {
 
@@ -248,7 +249,7 @@ struct IdentificationRecord {
   SolverRecord solver;
   std::vector<std::string> warnings;
   bool interrupted = false;
-  std::string fassmc_version, git_commit;
+  Provenance build;
   std::vector<std::string> files;
 
   template <class Archive>
@@ -267,8 +268,7 @@ struct IdentificationRecord {
     a->Visit(FASSMC_FIELD(solver, "how the fit ended"));
     a->Visit(FASSMC_FIELD(warnings, "what to look at").Always());
     a->Visit(FASSMC_FIELD(interrupted, "stopped early: the point reached"));
-    a->Visit(FASSMC_FIELD(fassmc_version, "the version that wrote the file"));
-    a->Visit(FASSMC_FIELD(git_commit, "the commit it was built from").Always());
+    build.Serialize(a);
     a->Visit(FASSMC_FIELD(files, "the files written with it").Always());
   }
 };
@@ -337,7 +337,8 @@ struct ExcitationFile {
   TrajectoryOptions trajectory;
   double duration = 0.0;
   ExcitationDesignRecord design;
-  std::string robot_file, fassmc_version;
+  std::string robot_file;
+  Provenance build;
 
   template <class Archive>
   void Serialize(Archive* a) {
@@ -346,7 +347,7 @@ struct ExcitationFile {
     a->Visit(FASSMC_FIELD(duration, "of the recording it is designed for [s]; sets sim.duration"));
     a->Visit(FASSMC_FIELD(design, "how good the design is and how it was found"));
     a->Visit(FASSMC_FIELD(robot_file, "the robot (--robot) it is designed for"));
-    a->Visit(FASSMC_FIELD(fassmc_version, "the version that wrote the file"));
+    build.Serialize(a);
   }
 };
 

@@ -60,8 +60,10 @@ MetricsRecord MakeMetricsRecord(const TrackingMetrics& m) {
   return r;
 }
 
+Provenance ThisBuild() { return {kVersion, kGitCommit}; }
+
 RunInfo MakeRunInfo(const std::string& robot, const char* integrator, double wall_time) {
-  return {robot, integrator, wall_time, kVersion, kGitCommit};
+  return {robot, integrator, wall_time, ThisBuild()};
 }
 
 RecordingFormatFile MakeRecordingFormat(const RecordingOptions& opt, int num_joints) {

@@ -94,21 +94,34 @@ struct MetricsRecord {
 
 MetricsRecord MakeMetricsRecord(const TrackingMetrics& m);
 
+// The build that wrote a result, in every result file.
+struct Provenance {
+  std::string fassmc_version;
+  std::string git_commit;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(fassmc_version, "the version that wrote the file"));
+    a->Visit(FASSMC_FIELD(git_commit, "the commit it was built from").Always());
+  }
+};
+
+// This build's version and commit.
+Provenance ThisBuild();
+
 // What produced a result: robot, integrator, wall time, version and commit.
 struct RunInfo {
   std::string robot;
   std::string integrator;
   double wall_time_s = 0.0;
-  std::string fassmc_version;
-  std::string git_commit;
+  Provenance build;
 
   template <class Archive>
   void Serialize(Archive* a) {
     a->Visit(FASSMC_FIELD(robot, "the mechanism"));
     a->Visit(FASSMC_FIELD(integrator, "rk4 or cvode"));
     a->Visit(FASSMC_FIELD(wall_time_s, "wall-clock time of the run [s]"));
-    a->Visit(FASSMC_FIELD(fassmc_version, "the version that wrote the file"));
-    a->Visit(FASSMC_FIELD(git_commit, "the commit it was built from").Always());
+    build.Serialize(a);
   }
 };
 
