@@ -164,6 +164,11 @@ TEST_F(IdentifyCliTest, IdentifiesARecordingEndToEnd) {
     EXPECT_EQ(id["parameters"][n]["status"], "not identifiable") << n;
     EXPECT_TRUE(id["parameters"][n]["std_error"].is_null()) << n;
   }
+  // Its warnings are said on stderr, --quiet or not, one prefixed line each.
+  ASSERT_FALSE(id.at("warnings").empty());
+  for (const auto& w : id["warnings"]) {
+    EXPECT_NE(o.err.find("fassmc identify: warning: " + w.get<std::string>() + "\n"), std::string::npos) << o.err;
+  }
   ASSERT_TRUE(id.contains("validation"));
   EXPECT_EQ(id["validation"].at("rms_error_nm").size(), 3u);
   EXPECT_EQ(id["validation"].at("log"), held_out);
