@@ -4,6 +4,7 @@
 // by equation error (equation_error.cc) or output error (output_error.cc) on
 // the shared Ceres plumbing (solve.cc), and the report (report.cc).
 #include "common/parallel.h"
+#include "common/stopwatch.h"
 #include "identification/identify.h"
 
 #include <algorithm>

@@ -1,6 +1,8 @@
 #include "io/schema.h"
 
+#include "io/files.h"
 #include "io/identification_io.h"
+#include "io/run_record.h"
 #include "io/study_config.h"
 #include "io/tuning_config.h"
 #include "models/registry.h"
@@ -211,6 +213,13 @@ nlohmann::json SchemaOfKind(const std::string& name) {
     return Titled(SchemaOf(TuneStartsCheckpoint()),
                   "fassmc multistart tune checkpoint (OUT.checkpoint.json with tuning.starts > 1; tune --resume)");
   }
+  // What simulate, identify and excite write (io/run_record.h, io/identification_io.h).
+  if (name == "metrics") return Titled(SchemaOf(SimulateMetrics()), "fassmc simulate metrics (metrics.json)");
+  if (name == "manifest") return Titled(SchemaOf(Manifest()), "fassmc output folder manifest (manifest.json)");
+  if (name == "identification") {
+    return Titled(SchemaOf(IdentificationRecord()), "fassmc identification result (identify --out ID.json)");
+  }
+  if (name == "excitation") return Titled(SchemaOf(ExcitationFile()), "fassmc excitation trajectory (excite --out)");
   if (name == "trajectory") return TrajectorySchema();
   throw ConfigError("schema: unknown file kind \"" + name + "\" (expected " + QuotedList(SchemaNames()) + ")");
 }
@@ -221,7 +230,7 @@ const std::vector<std::string>& SchemaNames() {
   static const std::vector<std::string> names{"scenario", "tuning", "validation", "study", "identify",
                                               "robot", "gain-set", "trajectory", "fuzzy-snapshot",
                                               "tune-checkpoint", "tune-starts-checkpoint", "tune-progress",
-                                              "gradcheck"};
+                                              "gradcheck", "metrics", "manifest", "identification", "excitation"};
   return names;
 }
 

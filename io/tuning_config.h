@@ -139,7 +139,7 @@ struct GainSetRobot {
 };
 
 // One tunable of the search: its bounds and its value at the start and the end.
-struct TunableRange {
+struct TunedValue {
   std::string name;
   double start = 0.0, end = 0.0, lower = 0.0, upper = 0.0;
   bool log_space = true;
@@ -335,7 +335,7 @@ struct GainSetFile {
   ControllerOptions controller;
   double cost_start = 0.0, cost_end = 0.0;
   std::vector<ScenarioOutcome> scenarios;
-  std::vector<TunableRange> tunables;
+  std::vector<TunedValue> tunables;
   std::vector<OnBound> on_bounds;
   std::string algorithm, local_algorithm, gradient;
   int evaluations = 0;

@@ -50,15 +50,7 @@ std::string SummaryTable::Leaders() const {
 double RankedIf(bool ok, double v) { return ok ? v : std::numeric_limits<double>::quiet_NaN(); }
 
 RunFileOptions ControllerFiles(const Scenario& sc, const std::string& out, const std::string& name, bool figures) {
-  RunFileOptions files;
-  files.log = out + "/" + name + "/log.csv";
-  files.with_measurements = sc.plant.noise.active();
-  files.with_payload = !sc.plant.payload_events.empty();
-  if (figures) files.figure_data = out + "/.plot/" + name + ".dat";
-  files.control_rate_hz = sc.sim.control_rate_hz;
-  files.fuzzy_dir = out + "/" + name;
-  files.fuzzy_snapshots = sc.sim.fuzzy_snapshots;
-  return files;
+  return ScenarioRunFiles(sc, out + "/" + name, figures ? out + "/.plot/" + name + ".dat" : "");
 }
 
 nlohmann::json RunMetricsJson(const ControllerRun& r, const std::string& model_source) {

@@ -116,7 +116,7 @@ std::optional<TuningStart> RunTuningStart(const TuningJob& job, unsigned seed, i
   t.cost = r.search.cost_best;
   t.evaluations = r.search.evaluations;
   t.stop_reason = tuning::SearchStopName(r.search.stop_reason);
-  for (const TunableRange& v : r.gain_set.tunables) t.values.push_back(v.end);
+  for (const TunedValue& v : r.gain_set.tunables) t.values.push_back(v.end);
   t.gain_set = std::move(r.gain_set);
   return t;
 }
@@ -151,7 +151,7 @@ void WarnOnBounds(const Reporter& reporter, const std::vector<OnBound>& on_bound
     // The group's bounds are tuning.bounds' to widen, but the centres': theirs
     // follow their spacing, so that they stay ordered.
     const std::string group = b.name.substr(0, b.name.find('['));
-    const std::string hint = group == EnumName(tuning::TunableGroup::kCenters)
+    const std::string hint = group == "centers"
                                  ? "a centre keeps within 0.45 of its spacing, so that the centres stay ordered"
                                  : "consider widening tuning.bounds." + group;
     reporter.Warning("%s%s ended on its %s bound (%.6g): the bound, not the cost, stopped it; %s",
