@@ -194,11 +194,11 @@ void BM_PaperComparison(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperComparison)->Unit(benchmark::kMillisecond);
 
-// The tuning cost of the paper job for FASSMC (experiments/tuning/fassmc.json):
+// The tuning cost of the paper job for FASSMC (experiments/paper/tuning/fassmc.json):
 // one evaluation over its scenarios (2, in parallel on two cores), and the
 // cost with its exact gradient for every default tunable (23).
 tuning::TuningProblem<MechanismTag<ThreeRrr>> PaperJobProblem(int scenarios) {
-  TuningJob job = ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/tuning/fassmc.json");
+  TuningJob job = ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/tuning/fassmc.json");
   job.scenarios.resize(scenarios);
   return tuning::TuningProblem<MechanismTag<ThreeRrr>>(
       job.base.robot, job.base.controller, tuning::MakeTunables(job.base.controller, job.groups, job.bounds),
@@ -234,7 +234,7 @@ BENCHMARK(BM_TuningCostAndGradient)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecon
 tuning::TuningProblem<MechanismTag<ThreeRrr>> GradientJob(int tunables, tuning::GradientMethod method) {
   const bool smc_bl = tunables == 12;
   TuningJob job =
-      ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/tuning/" + (smc_bl ? "smc_bl" : "fassmc") + ".json");
+      ReadTuningJob(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/tuning/" + (smc_bl ? "smc_bl" : "fassmc") + ".json");
   job.scenarios.resize(1);
   ControllerOptions c = job.base.controller;
   if (tunables == 101) {
@@ -290,7 +290,7 @@ BENCHMARK_CAPTURE(BM_Gradient, forward, tuning::GradientMethod::kForward)
 BENCHMARK_CAPTURE(BM_Gradient, central, tuning::GradientMethod::kCentral)
     ->Arg(12)->Arg(23)->Arg(41)->Arg(101)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
-// Identification of a 12 s log of experiments/identification/ along its
+// Identification of a 12 s log of experiments/paper/identification/ along its
 // held-out sum of sines, noise-free, every dynamic parameter free, from the
 // nominal robot: the simulator's own 1 kHz recording (record.json) by each
 // method, and a logger's file (record_robot.json: 500 Hz, 20 %
@@ -303,9 +303,9 @@ struct IdentificationCase {
   identification::IdentifyOptions opt;
 };
 
-// The 12 s run of a scenario of experiments/identification/ along the held-out trajectory.
+// The 12 s run of a scenario of experiments/paper/identification/ along the held-out trajectory.
 SimResult<ThreeRrr<double>> TwelveSecondRun(const std::string& scenario, Scenario* sc) {
-  const std::string dir = std::string(FASSMC_SOURCE_DIR) + "/experiments/identification/";
+  const std::string dir = std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/identification/";
   *sc = ReadScenario(dir + scenario);
   ApplyTrajectoryFile(dir + "heldout_trajectory.json", /*duration_given=*/true, sc);
   sc->sim.duration = 12.0;
@@ -352,7 +352,7 @@ const IdentificationCase& TwelveSecondLoggerFile() {
       files.Finish();
     }
     IdentificationCase out{sc.robot, {}, ReadIdentifyConfig(std::string(FASSMC_SOURCE_DIR) +
-                                                            "/experiments/identification/identify_robot.json")};
+                                                            "/experiments/paper/identification/identify_robot.json")};
     out.rec = ReadRecording(csv, 3, &*out.opt.log);
     std::filesystem::remove(csv);
     return out;

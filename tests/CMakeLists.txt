@@ -67,10 +67,15 @@ if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
   target_compile_definitions(cli_test PRIVATE FASSMC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
 
-# The benchmark binary must keep running (a smoke run; no timing is checked).
+# The benchmark binary must keep running (a smoke run; no timing is
+# checked): the dynamics, and once each benchmark that reads a file of the
+# tree (the paper and Delta scenarios, the tuning job, the identification
+# job), so that a moved file fails here rather than in a measurement.
 if(FASSMC_BUILD_BENCHMARKS)
   add_test(NAME bench_smoke
-    COMMAND fassmc_bench --benchmark_filter=ForwardDynamics --benchmark_min_time=0.01)
+    COMMAND fassmc_bench
+            "--benchmark_filter=ForwardDynamics|PaperRunRk4$|DeltaCycleFassmcRk4$|TuningCost/1/|TuningCostAndGradient/1/|IdentifyEquationError|IdentifyLoggerFile"
+            --benchmark_min_time=0.01)
 endif()
 
 # Every shipped config, and every file fassmc writes for another command,
