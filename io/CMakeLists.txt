@@ -17,6 +17,7 @@ add_library(fassmc_io
   tuning_config.cc
   identification_io.cc
   study_config.cc
+  study_files.cc
   fuzzy_files.cc
 )
 target_include_directories(fassmc_io PUBLIC ${PROJECT_SOURCE_DIR})

@@ -119,7 +119,7 @@ template <typename V>
 nlohmann::json ToJson(const V& v);
 
 // Writes the declared fields; empty strings and empty arrays ("not given")
-// are left out.
+// are left out, but those of a field marked Always().
 class JsonWriter {
  public:
   template <typename V>
@@ -131,7 +131,7 @@ class JsonWriter {
       }
     }
     if constexpr (std::is_same_v<V, std::string> || IsVector<V>::value) {
-      if (f.value->empty()) return;
+      if (f.value->empty() && !f.always) return;
     }
     if constexpr (IsOptional<V>::value) {
       if (!f.value->has_value()) return;
@@ -381,6 +381,8 @@ template <typename V, typename Meta>
 void JsonReader::Read(const nlohmann::json& v, const std::string& key, const Meta& f, V* out) const {
   if constexpr (std::is_same_v<V, double>) {
     *out = Number(v, key);
+  } else if constexpr (std::is_same_v<V, nlohmann::json>) {
+    *out = v;  // any JSON, kept as it is
   } else if constexpr (std::is_same_v<V, int>) {
     *out = Integer(v, key);
   } else if constexpr (std::is_same_v<V, unsigned> || std::is_same_v<V, std::uint64_t>) {
@@ -434,6 +436,8 @@ nlohmann::json SchemaOfValue(const V& v, const Field<V>* f) {
     return {{"type", "integer"}, {"minimum", 0}};
   } else if constexpr (std::is_same_v<V, bool>) {
     return {{"type", "boolean"}};
+  } else if constexpr (std::is_same_v<V, nlohmann::json>) {
+    return nlohmann::json::object();  // any JSON
   } else if constexpr (std::is_same_v<V, std::string>) {
     nlohmann::json s{{"type", "string"}};
     if (f && f->names) s["enum"] = *f->names;

@@ -2,6 +2,7 @@
 
 #include "io/identification_io.h"
 #include "io/study_config.h"
+#include "io/study_files.h"
 #include "io/tuning_config.h"
 #include "models/registry.h"
 
@@ -141,6 +142,27 @@ nlohmann::json StudySchema() {
   return s;
 }
 
+// The files of a study folder (io/study_files.h); null for another name.
+nlohmann::json StudyFileSchema(const std::string& name) {
+  if (name == "study-meta") return Titled(SchemaOf(StudyMeta()), "fassmc study folder (study.json)");
+  if (name == "calibration") {
+    return Titled(SchemaOf(StudyCalibration()), "fassmc study calibration (calibration.json, study --calibration)");
+  }
+  if (name == "study-request") return Titled(SchemaOf(StudyJobRequest()), "fassmc study job request (to a worker)");
+  if (name == "study-record") {
+    TuneJobRecord tune;
+    tune.result = nlohmann::json::object();
+    nlohmann::json s = {{"anyOf", {SchemaOf(tune), SchemaOf(ValidationJobRecord())}}};
+    s["anyOf"][0]["properties"]["result"]["type"] = "object";
+    s["anyOf"][0]["description"] = "a tuning: its cost, evaluations, stop reason, tuned values and gain set";
+    s["anyOf"][1]["description"] = "a validation: the means over its runs";
+    return Titled(s, "fassmc study job record (jobs/tune/..., jobs/validate/...)");
+  }
+  if (name == "front") return Titled(SchemaOf(StudyFront()), "fassmc study fronts (front.json)");
+  if (name == "scaling") return Titled(SchemaOf(StudyScaling()), "fassmc study scaling (scaling.json)");
+  return nullptr;
+}
+
 nlohmann::json SchemaOfKind(const std::string& name) {
   if (name == "scenario") return ScenarioSchema("fassmc scenario", nullptr, {});
   if (name == "tuning") {
@@ -167,6 +189,7 @@ nlohmann::json SchemaOfKind(const std::string& name) {
                   "fassmc fuzzy system snapshot (fuzzy_final.json, fuzzy_t<time>.json; export-fuzzy --in)");
   }
   if (name == "gain-set") return GainSetSchema();
+  if (const nlohmann::json s = StudyFileSchema(name); !s.is_null()) return s;
   if (name == "trajectory") return TrajectorySchema();
   throw ConfigError("schema: unknown file kind \"" + name + "\" (expected " + QuotedList(SchemaNames()) + ")");
 }
@@ -175,7 +198,9 @@ nlohmann::json SchemaOfKind(const std::string& name) {
 
 const std::vector<std::string>& SchemaNames() {
   static const std::vector<std::string> names{"scenario", "tuning", "validation", "study", "identify",
-                                              "robot", "gain-set", "trajectory", "fuzzy-snapshot"};
+                                              "robot", "gain-set", "trajectory", "fuzzy-snapshot",
+                                              "study-meta", "calibration", "study-request", "study-record",
+                                              "front", "scaling"};
   return names;
 }
 

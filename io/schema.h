@@ -10,7 +10,8 @@
 namespace fassmc {
 
 // The kinds: scenario, tuning, validation, study, identify, robot, gain-set,
-// trajectory, fuzzy-snapshot.
+// trajectory, fuzzy-snapshot, and the files of a study folder: study-meta,
+// calibration, study-request, study-record, front, scaling.
 const std::vector<std::string>& SchemaNames();
 
 // The schema of one kind; ConfigError for an unknown name.

@@ -37,8 +37,9 @@ fassmc_add_test(identification_test
   identification/identifiability_test.cc identification/report_test.cc)
 target_link_libraries(identification_test PRIVATE fassmc_identification)
 
-# The file-format library in process: the archive, checksums, fuzzy files.
-fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc)
+# The file-format library in process: the archive, checksums, fuzzy files,
+# the study folder's files.
+fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc io/study_files_test.cc)
 target_link_libraries(io_test PRIVATE fassmc_io)
 
 # The job system in process: fronts, dominance, the schedule, the reporter.

@@ -4,32 +4,36 @@
 // local threads or MPI ranks (scheduler.h), or a share of them per process
 // (--shard) for schedulers without MPI, assembled afterwards by merge.
 //
-// The study folder is written as it goes, every file atomically: one record
-// per finished job (jobs/...), the gain set of every finished point
-// (gains/<controller>/<point>.json), and at the end, or when stopped, the
-// results (front.json, summary.md, fronts.{png,svg}, scaling.json). The
-// results are a function of the records, so a resumed, merged or MPI run
-// writes the same front.json as one uninterrupted run on threads.
+// The study folder is written as it goes, every file atomically and each
+// declared in io/study_files.h: one record per finished job (jobs/...), the
+// gain set of every finished point (gains/<controller>/<point>.json), and at
+// the end, or when stopped, the results (front.json, summary.md,
+// fronts.{png,svg}, scaling.json). The results are a function of the
+// records, so a resumed, merged or MPI run writes the same front.json as one
+// uninterrupted run on threads (docs/studies.md, "Jobs and workers").
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "app/commands/commands.h"
-#include "common/parallel.h"
-#include "app/workflows/comparison.h"
+#include "app/jobs/cluster_scope.h"
 #include "app/jobs/front.h"
 #include "app/jobs/interrupt.h"
+#include "app/jobs/progress.h"
+#include "app/jobs/scheduler.h"
+#include "app/workflows/comparison.h"
+#include "app/workflows/tune_run.h"
+#include "app/workflows/validation.h"
+#include "common/stopwatch.h"
 #include "io/figures.h"
 #include "io/files.h"
 #include "io/study_config.h"
-#include "app/jobs/cluster_scope.h"
-#include "app/jobs/scheduler.h"
-#include "app/workflows/tune_run.h"
-#include "app/workflows/validation.h"
+#include "io/study_files.h"
 
 namespace fassmc {
 namespace {
@@ -38,6 +42,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr int kCalibrationRepeats = 3;
+// Where a study folder keeps its inputs (merge reads them back).
+constexpr const char* kConfigCopy = "input/config.json";
+constexpr const char* kRobotCopy = "input/robot.json";
 
 // One point of a front: a controller tuned at one weight under one budget.
 struct Point {
@@ -47,53 +54,37 @@ struct Point {
   bool mine = true;  // in this process's shard
 };
 
-// What each controller's evaluation costs, for the time budgets [s].
-struct Calibration {
-  std::map<std::string, double> seconds;  // by controller
-  json ToJson(const Study& s) const {
-    json j = {{"fassmc_study_calibration", 1}, {"study_sha256", s.sha256}, {"repeats", kCalibrationRepeats}};
-    for (const auto& [name, t] : seconds) j["seconds_per_evaluation"][name] = t;
-    return j;
-  }
-};
-
-Calibration ReadCalibration(const std::string& path, const Study& s) {
-  const JsonFile f = ReadJsonFile(path);
-  JsonReader top(f.json, path, "");
-  if (!f.json.is_object() || !top.Has("fassmc_study_calibration")) {
-    top.Fail("fassmc_study_calibration", "missing: not a calibration written by fassmc study");
-  }
-  if (f.json.value("study_sha256", "") != s.sha256) {
-    top.Fail("study_sha256", "the calibration is of another study file (or the file or --robot changed since)");
-  }
-  Calibration c;
-  const json& t = f.json.value("seconds_per_evaluation", json::object());
+// A calibration file of this study, with the time of every controller of it.
+StudyCalibration ReadCalibration(const std::string& path, const Study& s) {
+  StudyCalibration c = ReadStudyCalibration(path);
+  ExpectStudyDigest(c, path, s.sha256, "the calibration is of another study file (or the file or --robot changed since)");
+  std::map<std::string, double> mine;
   for (const StudyController& sc : s.controllers) {
-    if (!t.contains(sc.name) || !t.at(sc.name).is_number() || !(t.at(sc.name).get<double>() > 0)) {
-      top.Fail("seconds_per_evaluation." + sc.name, "expected the positive time of one evaluation [s]");
+    const auto t = c.seconds_per_evaluation.find(sc.name);
+    if (t == c.seconds_per_evaluation.end()) {
+      throw ConfigError(path, FieldName(c, c.seconds_per_evaluation) + "." + sc.name,
+                        "expected the positive time of one evaluation [s]");
     }
-    c.seconds[sc.name] = t.at(sc.name).get<double>();
+    mine[sc.name] = t->second;
   }
+  c.seconds_per_evaluation = mine;
   return c;
 }
 
 // The evaluations each tuning of `controller` may spend under `budget`.
-int Evaluations(const Study& s, const Calibration& cal, int budget, int controller) {
+int Evaluations(const Study& s, const StudyCalibration& cal, int budget, int controller) {
   const StudyBudget& b = s.budgets[budget];
   int n = b.evaluations > 0 ? b.evaluations : std::numeric_limits<int>::max();
   if (b.seconds > 0) {
-    const double t = cal.seconds.at(s.controllers[controller].name);
+    const double t = cal.seconds_per_evaluation.at(s.controllers[controller].name);
     n = std::min(n, std::max(1, static_cast<int>(std::floor(b.seconds / t))));
   }
   return n;
 }
 
 // The shard of a process: "K/N", K from 1.
-struct Shard {
-  int k = 1, n = 1;
-};
-Shard ParseShard(const std::string& text) {
-  Shard s;
+StudyShard ParseShard(const std::string& text) {
+  StudyShard s;
   if (text.empty()) return s;
   char slash = 0;
   std::istringstream in(text);
@@ -103,7 +94,7 @@ Shard ParseShard(const std::string& text) {
   return s;
 }
 
-std::vector<Point> PlanPoints(const Study& s, const Shard& shard) {
+std::vector<Point> PlanPoints(const Study& s, const StudyShard& shard) {
   std::vector<Point> points;
   for (size_t b = 0; b < s.budgets.size(); ++b) {
     for (size_t c = 0; c < s.controllers.size(); ++c) {
@@ -132,9 +123,10 @@ struct Plan {
   std::vector<int> start_of;   // per job; -1: the validation
   std::vector<std::string> name;
   int Job(int point, int start, int starts) const { return point * (starts + 1) + (start < 0 ? starts : start); }
+  StudyJobKind Kind(int job) const { return start_of[job] < 0 ? StudyJobKind::kValidate : StudyJobKind::kTune; }
 };
 
-Plan MakePlan(const Study& s, const Shard& shard) {
+Plan MakePlan(const Study& s, const StudyShard& shard) {
   Plan plan;
   plan.points = PlanPoints(s, shard);
   for (size_t p = 0; p < plan.points.size(); ++p) {
@@ -154,20 +146,47 @@ Plan MakePlan(const Study& s, const Shard& shard) {
   return plan;
 }
 
-// What a point's validation reports: means over every run that finished.
-struct Judged {
-  double planar_rms = 0.0, chattering = 0.0, energy = 0.0, peak_torque = 0.0;
-  int runs = 0, failed = 0;
-};
+// The validation of the point's best gain set: every held-out scenario and
+// Monte Carlo plant, with the model it was tuned on (the study's robot); the
+// means over the runs that finished. None when interrupted.
+std::optional<ValidationJobResult> Validate(const Study& s, const StudyJobRequest& request, const TuningJob& job,
+                                            const std::atomic<bool>* interrupt) {
+  const std::vector<tuning::Tunable> tunables = tuning::MakeTunables(job.base.controller, job.groups, job.bounds);
+  const ControllerOptions tuned = tuning::WithValues(job.base.controller, tunables, request.values);
+  const ControllerSetup setup{s.controllers[request.controller].name, tuned, job.base.robot, "the study's robot"};
+  const std::vector<JudgedRun> runs = JudgeController(s.validation, setup, 1, interrupt);
+  ValidationJobResult v;
+  StudyMetrics& m = v.metrics;
+  StudyObjectives& o = m.objectives;
+  for (const JudgedRun& r : runs) {
+    if (r.status == SimStatus::kInterrupted) return std::nullopt;
+    if (r.status != SimStatus::kOk) {
+      ++m.failed_runs;
+      v.failed.push_back({r.name, r.status, r.message});
+      continue;
+    }
+    ++v.runs;
+    o.planar_rms_m += r.metrics.planar.rms;
+    o.chattering += r.metrics.chattering_index;
+    o.energy += r.metrics.control_energy;
+    m.peak_torque = std::max(m.peak_torque, r.metrics.peak_torque);
+  }
+  if (v.runs > 0) {
+    o.planar_rms_m /= v.runs;
+    o.chattering /= v.runs;
+    o.energy /= v.runs;
+  }
+  return v;
+}
 
-json RunJob(const Study& s, const json& request, const std::atomic<bool>* interrupt) {
-  const int c = request.at("controller").get<int>(), w = request.at("weight").get<int>();
-  const TuningJob job = PointJob(s, c, w, request.at("evaluations").get<int>());
-  if (request.at("kind") == "tune") {
+// A job's result; null when it was interrupted.
+json RunJob(const Study& s, const StudyJobRequest& request, const std::atomic<bool>* interrupt) {
+  const TuningJob job = PointJob(s, request.controller, request.weight, request.evaluations);
+  if (request.kind == StudyJobKind::kTune) {
     TuneRunOptions o;
     o.threads = 1;
     o.interrupt = interrupt;
-    o.x0 = StartPoint(job, s.seed, request.at("start").get<int>());
+    o.x0 = StartPoint(job, s.seed, request.start);
     const TuneRunResult r = RunTuning(job, o);
     if (r.search.stop_reason == StopReason::kInterrupted) return json();
     json values = json::array();
@@ -176,62 +195,54 @@ json RunJob(const Study& s, const json& request, const std::atomic<bool>* interr
             {"stop_reason", tuning::SearchStopName(r.search.stop_reason)}, {"values", values},
             {"gain_set", r.gain_set}};
   }
-  // The validation of the point's best gain set: every held-out scenario and
-  // Monte Carlo plant, with the model it was tuned on (the study's robot).
-  const std::vector<tuning::Tunable> tunables = tuning::MakeTunables(job.base.controller, job.groups, job.bounds);
-  const ControllerOptions tuned =
-      tuning::WithValues(job.base.controller, tunables, request.at("values").get<std::vector<double>>());
-  const ControllerSetup setup{s.controllers[c].name, tuned, job.base.robot, "the study's robot"};
-  const std::vector<JudgedRun> runs = JudgeController(s.validation, setup, 1, interrupt);
-  Judged j;
-  json failed = json::array();
-  for (const JudgedRun& r : runs) {
-    if (r.status == SimStatus::kInterrupted) return json();
-    if (r.status != SimStatus::kOk) {
-      ++j.failed;
-      failed.push_back({{"run", r.name}, {"status", SimStatusName(r.status)}, {"message", r.message}});
-      continue;
-    }
-    ++j.runs;
-    j.planar_rms += r.metrics.planar.rms;
-    j.chattering += r.metrics.chattering_index;
-    j.energy += r.metrics.control_energy;
-    j.peak_torque = std::max(j.peak_torque, r.metrics.peak_torque);
-  }
-  if (j.runs > 0) {
-    j.planar_rms /= j.runs;
-    j.chattering /= j.runs;
-    j.energy /= j.runs;
-  }
-  return {{"runs", j.runs}, {"failed_runs", j.failed}, {"failed", failed}, {"planar_rms_m", j.planar_rms},
-          {"chattering", j.chattering}, {"energy", j.energy}, {"peak_torque", j.peak_torque}};
+  const std::optional<ValidationJobResult> v = Validate(s, request, job, interrupt);
+  return v ? WriteFields(*v) : json();
 }
 
 // The study folder's files.
 std::string RecordPath(const std::string& dir, const std::string& job) { return dir + "/jobs/" + job + ".json"; }
 
 struct Records {
-  explicit Records(int jobs) : result(jobs), seconds(jobs, 0.0), worker(jobs, 0) {}
-  std::vector<json> result;    // per job; null: not finished
+  explicit Records(int jobs) : result(jobs), judged(jobs), seconds(jobs, 0.0), worker(jobs, 0) {}
+  std::vector<json> result;    // per tuning: its result (RunJob); null: not finished
+  std::vector<std::optional<ValidationJobResult>> judged;  // per validation; none: not finished
   std::vector<double> seconds;
   std::vector<int> worker;
+  bool Done(int job) const { return !result[job].is_null() || judged[job].has_value(); }
+  // Job `job` from `other`, unless it is done here already.
+  void Take(const Records& other, int job) {
+    if (Done(job) || !other.Done(job)) return;
+    result[job] = other.result[job];
+    judged[job] = other.judged[job];
+    seconds[job] = other.seconds[job];
+    worker[job] = other.worker[job];
+  }
 };
+
+// A record read back, checked to be of this study and job: its result,
+// length and worker.
+template <class Result>
+void KeepRecord(const StudyJobRecord<Result>& record, const std::string& path, const Study& s, const std::string& job,
+                Result* result, double* seconds, int* worker) {
+  ExpectStudyDigest(record, path, s.sha256, "the record is of another study file (or the file changed since)");
+  if (record.job != job) throw ConfigError(path, FieldName(record, record.job), "expected \"" + job + "\"");
+  *result = record.result;
+  *seconds = record.seconds;
+  *worker = record.worker;
+}
 
 // The finished jobs recorded in `dir` (a resumed study, or a shard to merge).
 void LoadRecords(const std::string& dir, const Study& s, const Plan& plan, Records* r) {
   for (int j = 0; j < plan.graph.size(); ++j) {
     const std::string path = RecordPath(dir, plan.name[j]);
     if (!fs::exists(path)) continue;
-    const JsonFile f = ReadJsonFile(path);
-    JsonReader top(f.json, path, "");
-    if (!f.json.is_object() || f.json.value("study_sha256", "") != s.sha256) {
-      top.Fail("study_sha256", "the record is of another study file (or the file changed since)");
+    if (plan.Kind(j) == StudyJobKind::kTune) {
+      KeepRecord(ReadTuneJobRecord(path), path, s, plan.name[j], &r->result[j], &r->seconds[j], &r->worker[j]);
+    } else {
+      ValidationJobResult v;
+      KeepRecord(ReadValidationJobRecord(path), path, s, plan.name[j], &v, &r->seconds[j], &r->worker[j]);
+      r->judged[j] = v;
     }
-    if (f.json.value("job", "") != plan.name[j]) top.Fail("job", "expected \"" + plan.name[j] + "\"");
-    if (!f.json.contains("result") || !f.json.at("result").is_object()) top.Fail("result", "expected the job's result");
-    r->result[j] = f.json.at("result");
-    r->seconds[j] = f.json.value("seconds", 0.0);
-    r->worker[j] = f.json.value("worker", 0);
   }
 }
 
@@ -248,18 +259,18 @@ int BestStart(const Study& s, const Plan& plan, const Records& rec, int point) {
   return best;
 }
 
-json Request(const Study& s, const Calibration& cal, const Plan& plan, const Records& rec, int job) {
+StudyJobRequest Request(const Study& s, const StudyCalibration& cal, const Plan& plan, const Records& rec, int job) {
   const Point& p = plan.points[plan.point_of[job]];
-  json r = {{"controller", p.controller}, {"weight", p.weight},
-            {"evaluations", Evaluations(s, cal, p.budget, p.controller)}};
-  if (plan.start_of[job] >= 0) {
-    r["kind"] = "tune";
-    r["start"] = plan.start_of[job];
+  StudyJobRequest r;
+  r.kind = plan.Kind(job);
+  r.controller = p.controller;
+  r.weight = p.weight;
+  r.evaluations = Evaluations(s, cal, p.budget, p.controller);
+  if (r.kind == StudyJobKind::kTune) {
+    r.start = plan.start_of[job];
   } else {
-    r["kind"] = "validate";
-    const int best = BestStart(s, plan, rec, plan.point_of[job]);
-    r["start"] = best;
-    r["values"] = rec.result[plan.Job(plan.point_of[job], best, s.starts)].at("values");
+    r.start = BestStart(s, plan, rec, plan.point_of[job]);
+    r.values = rec.result[plan.Job(plan.point_of[job], r.start, s.starts)].at("values").get<std::vector<double>>();
   }
   return r;
 }
@@ -274,13 +285,23 @@ json PointGainSet(const Study& s, const Plan& plan, const Records& rec, int poin
   return g;
 }
 
-// The record of a finished job, and the gain set of a validated point.
+// The record of a finished job (one line), and the gain set of a validated point.
+template <class Result>
+std::string RecordText(const Study& s, const Plan& plan, const Records& rec, int job, const Result& result) {
+  StudyJobRecord<Result> r;
+  r.study_sha256 = s.sha256;
+  r.job = plan.name[job];
+  r.result = result;
+  r.seconds = rec.seconds[job];
+  r.worker = rec.worker[job];
+  return FileText(r, -1);
+}
+
 void WriteRecord(const std::string& dir, const Study& s, const Plan& plan, const Records& rec, int job) {
   const std::string path = RecordPath(dir, plan.name[job]);
   MakeDirectories(fs::path(path).parent_path().string());
-  WriteFileAtomic(path, json{{"study_sha256", s.sha256}, {"job", plan.name[job]}, {"result", rec.result[job]},
-                             {"seconds", rec.seconds[job]}, {"worker", rec.worker[job]}}
-                            .dump() + "\n");
+  WriteFileAtomic(path, plan.Kind(job) == StudyJobKind::kTune ? RecordText(s, plan, rec, job, rec.result[job])
+                                                              : RecordText(s, plan, rec, job, *rec.judged[job]));
 }
 
 void WritePointGains(const std::string& dir, const Study& s, const Plan& plan, const Records& rec, int point) {
@@ -290,85 +311,98 @@ void WritePointGains(const std::string& dir, const Study& s, const Plan& plan, c
   WriteFileAtomic(path, PointGainSet(s, plan, rec, point).dump(2) + "\n");
 }
 
-const char* kMetricKeys[] = {"planar_rms_m", "chattering", "energy", "peak_torque"};
+// The second objective of a front: RMS error against chattering or energy.
+enum class Versus { kChattering, kEnergy };
+FrontPoint Against(const StudyObjectives& o, Versus x) {
+  return {x == Versus::kChattering ? o.chattering : o.energy, o.planar_rms_m};
+}
+
+// Why point p is not in the fronts; empty when it is.
+std::string MissingWhy(const Study& s, const Plan& plan, const Records& rec, int p) {
+  const std::optional<ValidationJobResult>& v = rec.judged[plan.Job(p, -1, s.starts)];
+  if (v) return v->runs == 0 ? "every validation run of its gain set failed" : "";
+  if (!plan.points[p].mine) return "in another shard";
+  if (BestStart(s, plan, rec, p) >= 0) return "its validation did not finish";
+  for (int k = 0; k < s.starts; ++k) {
+    if (!rec.result[plan.Job(p, k, s.starts)].is_null()) return "its tunings did not all finish";
+  }
+  return "not run (the study was stopped first)";
+}
+
+// One controller's front under one budget: its validated points, which are
+// non-dominated, and the hypervolumes against the shared reference.
+StudyFrontController ControllerFront(const Study& s, const StudyCalibration& cal, const Plan& plan, const Records& rec,
+                                     int b, int c, const StudyObjectives& reference) {
+  StudyFrontController fc;
+  fc.name = s.controllers[c].name;
+  fc.evaluations_per_tuning = Evaluations(s, cal, b, c);
+  std::vector<FrontPoint> chat, energy;
+  for (size_t p = 0; p < plan.points.size(); ++p) {
+    const Point& pt = plan.points[p];
+    if (pt.budget != b || pt.controller != c || !MissingWhy(s, plan, rec, static_cast<int>(p)).empty()) continue;
+    const ValidationJobResult& v = *rec.judged[plan.Job(static_cast<int>(p), -1, s.starts)];
+    StudyFrontPoint fp;
+    fp.point = pt.name;
+    fp.weight = s.weights[pt.weight];
+    fp.start = BestStart(s, plan, rec, static_cast<int>(p));
+    fp.tuning_cost = rec.result[plan.Job(static_cast<int>(p), fp.start, s.starts)].at("cost").get<double>();
+    fp.metrics = v.metrics;
+    fc.points.push_back(fp);
+    chat.push_back(Against(v.metrics.objectives, Versus::kChattering));
+    energy.push_back(Against(v.metrics.objectives, Versus::kEnergy));
+  }
+  const std::vector<bool> nd_c = NonDominated(chat), nd_e = NonDominated(energy);
+  for (size_t k = 0; k < fc.points.size(); ++k) {
+    fc.points[k].non_dominated = nd_c[k];
+    fc.points[k].non_dominated_energy = nd_e[k];
+  }
+  fc.hypervolume = chat.empty() ? 0.0 : LogHypervolume(chat, Against(reference, Versus::kChattering));
+  fc.hypervolume_energy = energy.empty() ? 0.0 : LogHypervolume(energy, Against(reference, Versus::kEnergy));
+  return fc;
+}
 
 // front.json: a function of the study and the records alone.
-json Front(const Study& s, const Calibration& cal, const Plan& plan, const Records& rec) {
-  json f = {{"fassmc_study_front", 1}, {"study_sha256", s.sha256}, {"swept", s.sweep.weight},
-            {"weights", s.weights}, {"starts", s.starts}, {"seed", s.seed}};
-  for (const auto& [name, t] : cal.seconds) f["seconds_per_evaluation"][name] = t;
+StudyFront Front(const Study& s, const StudyCalibration& cal, const Plan& plan, const Records& rec) {
+  StudyFront f;
+  f.study_sha256 = s.sha256;
+  f.swept = s.sweep.weight;
+  f.weights = s.weights;
+  f.starts = s.starts;
+  f.seed = s.seed;
+  if (!cal.seconds_per_evaluation.empty()) f.seconds_per_evaluation = cal.seconds_per_evaluation;
   // One reference point for every front: 1.1 times the worst of every finished point.
-  double ref_rms = 0.0, ref_chat = 0.0, ref_energy = 0.0;
-  json missing = json::array();
-  std::vector<const json*> judged(plan.points.size(), nullptr);
+  StudyObjectives worst;
   for (size_t p = 0; p < plan.points.size(); ++p) {
-    const json& v = rec.result[plan.Job(static_cast<int>(p), -1, s.starts)];
-    if (v.is_null()) {
-      std::string why = "not run (the study was stopped first)";
-      if (!plan.points[p].mine) why = "in another shard";
-      for (int k = 0; k < s.starts && plan.points[p].mine; ++k) {
-        if (!rec.result[plan.Job(static_cast<int>(p), k, s.starts)].is_null()) why = "its tunings did not all finish";
-      }
-      if (plan.points[p].mine && BestStart(s, plan, rec, static_cast<int>(p)) >= 0) why = "its validation did not finish";
-      missing.push_back({{"point", plan.points[p].id}, {"why", why}});
+    const std::string why = MissingWhy(s, plan, rec, static_cast<int>(p));
+    if (!why.empty()) {
+      f.missing.push_back({plan.points[p].id, why});
       continue;
     }
-    if (v.at("runs").get<int>() == 0) {
-      missing.push_back({{"point", plan.points[p].id}, {"why", "every validation run of its gain set failed"}});
-      continue;
-    }
-    judged[p] = &v;
-    ref_rms = std::max(ref_rms, v.at("planar_rms_m").get<double>());
-    ref_chat = std::max(ref_chat, v.at("chattering").get<double>());
-    ref_energy = std::max(ref_energy, v.at("energy").get<double>());
+    const StudyObjectives& o = rec.judged[plan.Job(static_cast<int>(p), -1, s.starts)]->metrics.objectives;
+    worst.planar_rms_m = std::max(worst.planar_rms_m, o.planar_rms_m);
+    worst.chattering = std::max(worst.chattering, o.chattering);
+    worst.energy = std::max(worst.energy, o.energy);
   }
-  const FrontPoint ref_c{1.1 * ref_chat, 1.1 * ref_rms}, ref_e{1.1 * ref_energy, 1.1 * ref_rms};
-  f["reference"] = {{"planar_rms_m", ref_c.y}, {"chattering", ref_c.x}, {"energy", ref_e.x}};
-  f["budgets"] = json::array();
+  f.reference = {1.1 * worst.planar_rms_m, 1.1 * worst.chattering, 1.1 * worst.energy};
   for (size_t b = 0; b < s.budgets.size(); ++b) {
-    json jb = {{"name", s.budgets[b].name}, {"evaluations", s.budgets[b].evaluations},
-               {"seconds", s.budgets[b].seconds}, {"controllers", json::array()}};
+    StudyFrontBudget fb;
+    fb.budget = s.budgets[b];
     for (size_t c = 0; c < s.controllers.size(); ++c) {
-      json jc = {{"name", s.controllers[c].name}, {"evaluations_per_tuning",
-                                                   Evaluations(s, cal, static_cast<int>(b), static_cast<int>(c))},
-                 {"points", json::array()}};
-      std::vector<FrontPoint> chat, energy;
-      for (size_t p = 0; p < plan.points.size(); ++p) {
-        const Point& pt = plan.points[p];
-        if (pt.budget != static_cast<int>(b) || pt.controller != static_cast<int>(c) || !judged[p]) continue;
-        const json& v = *judged[p];
-        const int best = BestStart(s, plan, rec, static_cast<int>(p));
-        json jp = {{"point", pt.name}, {"weight", s.weights[pt.weight]}, {"start", best},
-                   {"tuning_cost", rec.result[plan.Job(static_cast<int>(p), best, s.starts)].at("cost")}};
-        for (const char* k : kMetricKeys) jp[k] = v.at(k);
-        jp["failed_runs"] = v.at("failed_runs");
-        jc["points"].push_back(jp);
-        chat.push_back({v.at("chattering").get<double>(), v.at("planar_rms_m").get<double>()});
-        energy.push_back({v.at("energy").get<double>(), v.at("planar_rms_m").get<double>()});
-      }
-      const std::vector<bool> nd_c = NonDominated(chat), nd_e = NonDominated(energy);
-      for (size_t k = 0; k < chat.size(); ++k) {
-        jc["points"][k]["non_dominated"] = static_cast<bool>(nd_c[k]);
-        jc["points"][k]["non_dominated_energy"] = static_cast<bool>(nd_e[k]);
-      }
-      jc["hypervolume"] = chat.empty() ? 0.0 : LogHypervolume(chat, ref_c);
-      jc["hypervolume_energy"] = energy.empty() ? 0.0 : LogHypervolume(energy, ref_e);
-      jb["controllers"].push_back(jc);
+      fb.controllers.push_back(ControllerFront(s, cal, plan, rec, static_cast<int>(b), static_cast<int>(c), f.reference));
     }
-    f["budgets"].push_back(jb);
+    f.budgets.push_back(fb);
   }
-  f["hypervolume_units"] = "decades^2 (log10 of RMS planar error [m] times log10 of the other objective)";
-  f["missing"] = missing;
-  f["complete"] = missing.empty();
+  f.hypervolume_units = "decades^2 (log10 of RMS planar error [m] times log10 of the other objective)";
+  f.complete = f.missing.empty();
   return f;
 }
 
-// The fronts of one budget and objective (x: "chattering" or "energy").
-std::vector<std::vector<FrontPoint>> Fronts(const json& budget, const char* x) {
+// The fronts of one budget against one objective.
+std::vector<std::vector<FrontPoint>> Fronts(const StudyFrontBudget& budget, Versus x) {
   std::vector<std::vector<FrontPoint>> fronts;
-  for (const json& c : budget.at("controllers")) {
+  for (const StudyFrontController& c : budget.controllers) {
     fronts.emplace_back();
-    for (const json& p : c.at("points")) fronts.back().push_back({p.at(x).get<double>(), p.at("planar_rms_m").get<double>()});
+    for (const StudyFrontPoint& p : c.points) fronts.back().push_back(Against(p.metrics.objectives, x));
   }
   return fronts;
 }
@@ -389,7 +423,8 @@ struct LeadersText {
   std::vector<std::string> leaders;  // who leads somewhere, in order of the levels
   double fassmc_decades = 0.0, decades = 0.0;
 };
-LeadersText LeadersInWords(const json& budget, const char* x, const char* unit, const std::vector<std::string>& names) {
+LeadersText LeadersInWords(const StudyFrontBudget& budget, Versus x, const char* unit,
+                           const std::vector<std::string>& names) {
   const std::vector<std::vector<FrontPoint>> fronts = Fronts(budget, x);
   const std::vector<Leadership> runs = Leaders(fronts);
   double top = 0.0;
@@ -415,7 +450,148 @@ LeadersText LeadersInWords(const json& budget, const char* x, const char* unit, 
   return t;
 }
 
-std::string Summary(const Study& s, const json& front) {
+// A metric of the summary's table: what a controller's front scores on it
+// (none without points), how it prints, and whether more is better.
+struct SummaryMetric {
+  const char* title;
+  bool more_is_better;
+  std::optional<double> (*of)(const StudyFrontController&);
+  std::string (*print)(double);
+};
+
+// The least of an objective over a front's points.
+template <double StudyObjectives::*member>
+std::optional<double> Least(const StudyFrontController& c) {
+  std::optional<double> least;
+  for (const StudyFrontPoint& p : c.points) {
+    const double v = p.metrics.objectives.*member;
+    least = least ? std::min(*least, v) : v;
+  }
+  return least;
+}
+
+std::string PrintNum(double v) { return Num(v); }
+
+const std::vector<SummaryMetric>& SummaryMetrics() {
+  static const std::vector<SummaryMetric> metrics{
+      {"hypervolume (chattering)", true, [](const StudyFrontController& c) { return std::optional<double>(c.hypervolume); },
+       PrintNum},
+      {"hypervolume (energy)", true,
+       [](const StudyFrontController& c) { return std::optional<double>(c.hypervolume_energy); }, PrintNum},
+      {"best RMS [mm]", false, Least<&StudyObjectives::planar_rms_m>, Mm},
+      {"least chattering [N m/s]", false, Least<&StudyObjectives::chattering>, PrintNum}};
+  return metrics;
+}
+
+// "**a**" or "**a** and **b**" (ties), with the leading value; "-" when no
+// controller has a value.
+std::string LeaderOf(const SummaryMetric& m, const std::vector<StudyFrontController>& controllers) {
+  std::optional<double> best;
+  for (const StudyFrontController& c : controllers) {
+    const std::optional<double> v = c.points.empty() ? std::nullopt : m.of(c);  // a front without points leads nothing
+    if (v && (!best || (m.more_is_better ? *v > *best : *v < *best))) best = v;
+  }
+  if (!best) return "-";
+  std::string who;
+  for (const StudyFrontController& c : controllers) {
+    const std::optional<double> v = c.points.empty() ? std::nullopt : m.of(c);
+    if (v && *v == *best) who += (who.empty() ? "**" : " and **") + c.name + "**";
+  }
+  return who + " (" + m.print(*best) + ")";
+}
+
+// A budget's table, one row per controller, and the leader of every metric in it.
+std::string BudgetTable(const StudyFrontBudget& b) {
+  std::ostringstream md;
+  md << "| controller | evaluations per tuning | points | non-dominated |";
+  for (const SummaryMetric& m : SummaryMetrics()) md << " " << m.title << " |";
+  md << "\n| --- | --- | --- | --- |";
+  for (size_t k = 0; k < SummaryMetrics().size(); ++k) md << " --- |";
+  md << "\n";
+  for (const StudyFrontController& c : b.controllers) {
+    const long nd = std::count_if(c.points.begin(), c.points.end(), [](const StudyFrontPoint& p) { return p.non_dominated; });
+    md << "| " << c.name << " | " << c.evaluations_per_tuning << " | " << c.points.size() << " | " << nd << " |";
+    for (const SummaryMetric& m : SummaryMetrics()) {
+      const std::optional<double> v = m.of(c);
+      md << " " << (v ? m.print(*v) : "-") << " |";
+    }
+    md << "\n";
+  }
+  md << "\nLeaders:";
+  for (size_t k = 0; k < SummaryMetrics().size(); ++k) {
+    md << (k ? "; " : " ") << SummaryMetrics()[k].title << ": " << LeaderOf(SummaryMetrics()[k], b.controllers);
+  }
+  md << ".\n";
+  return md.str();
+}
+
+// The verdict on the paper's claim (FASSMC tracks better *and* chatters
+// less) under one budget, and its kind: "whole", "part", "none" or "n/a".
+struct Verdict {
+  std::string kind = "n/a", words;
+};
+Verdict ClaimVerdict(const Study& s, const LeadersText& chat) {
+  Verdict v;
+  if (s.ControllerIndex("fassmc") < 0 || s.controllers.size() < 2) {
+    v.words = "cannot be judged: the study does not compare fassmc with another controller";
+  } else if (chat.leaders.empty()) {
+    v.words = "cannot be judged: no point was validated";
+  } else if (chat.leaders == std::vector<std::string>{"fassmc"}) {
+    v = {"whole", "holds across the whole trade-off: fassmc tracks best at every level of chattering"};
+  } else if (std::find(chat.leaders.begin(), chat.leaders.end(), "fassmc") != chat.leaders.end()) {
+    v = {"part", "holds only in part: fassmc tracks best over " + Num(chat.fassmc_decades, "%.2f") + " of the " +
+                     Num(chat.decades, "%.2f") + " decades of chattering the fronts span (" +
+                     Num(100 * chat.fassmc_decades / std::max(chat.decades, 1e-300), "%.1f") + " %), " +
+                     (chat.leaders.size() == 2 ? "another controller" : "other controllers") + " elsewhere"};
+  } else {
+    v = {"none", "does not hold: at no level of chattering does fassmc track best"};
+  }
+  return v;
+}
+
+// One budget's section of summary.md; *verdict and *share (the % of the
+// chattering span fassmc leads) for the comparison between budgets.
+std::string BudgetSection(const Study& s, const StudyFrontBudget& b, const std::vector<std::string>& names,
+                          std::string* verdict, double* share) {
+  std::ostringstream md;
+  md << "## Budget `" << b.budget.name << "`";
+  if (b.budget.evaluations > 0) md << ": at most " << b.budget.evaluations << " evaluations";
+  if (b.budget.seconds > 0) md << (b.budget.evaluations > 0 ? " and " : ": ") << Num(b.budget.seconds) << " s of one core";
+  md << " per tuning\n\n" << BudgetTable(b);
+  const LeadersText chat = LeadersInWords(b, Versus::kChattering, "N m/s", names);
+  const LeadersText energy = LeadersInWords(b, Versus::kEnergy, "N^2 m^2 s", names);
+  md << "\nWho tracks best (lowest validated RMS planar error) for the chattering one accepts:\n\n" << chat.words
+     << "\nand for the control energy one accepts:\n\n" << energy.words << "\n";
+  if (energy.decades > 0 && s.ControllerIndex("fassmc") >= 0) {
+    md << "Over the energy trade-off fassmc tracks best over " << Num(100 * energy.fassmc_decades / energy.decades, "%.1f")
+       << " % of the " << Num(energy.decades, "%.2f") << " decades the fronts span.\n\n";
+  }
+  const Verdict v = ClaimVerdict(s, chat);
+  *share = chat.decades > 0 ? 100 * chat.fassmc_decades / chat.decades : (v.kind == "whole" ? 100.0 : 0.0);
+  *verdict = v.kind;
+  md << "**The paper's claim** (FASSMC tracks better and chatters less) under this budget " << v.words << ".\n\n";
+  return md.str();
+}
+
+// The comparison of the verdicts between budgets (when there are several).
+std::string BetweenBudgets(const StudyFront& front, const std::vector<std::string>& verdicts,
+                           const std::vector<double>& shares) {
+  if (verdicts.size() < 2) return "";
+  std::ostringstream md;
+  const bool same = std::all_of(verdicts.begin(), verdicts.end(), [&](const std::string& v) { return v == verdicts.front(); });
+  md << "**Between the budgets** the verdict " << (same ? "is the same in kind" : "changes");
+  if (verdicts.front() != "n/a") {
+    md << ": fassmc tracks best over";
+    for (size_t b = 0; b < shares.size(); ++b) {
+      md << (b ? (b + 1 == shares.size() ? " and " : ", ") : " ") << Num(shares[b], "%.1f") << " % of the span under `"
+         << front.budgets[b].budget.name << "`";
+    }
+  }
+  md << ".\n";
+  return md.str();
+}
+
+std::string Summary(const Study& s, const StudyFront& front) {
   std::vector<std::string> names;
   for (const StudyController& c : s.controllers) names.push_back(c.name);
   std::ostringstream md;
@@ -425,143 +601,80 @@ std::string Summary(const Study& s, const json& front) {
      << " starts per point, the best by tuning cost kept), each tuned gain set judged on "
      << s.validation.scenarios.size() << " held-out scenarios (CVODE) and " << s.validation.monte_carlo.samples
      << " Monte Carlo plants: the means over those runs.\n\n";
-  if (!front.at("complete").get<bool>()) {
-    md << "**Incomplete**: " << front.at("missing").size() << " points missing (front.json lists them and why).\n\n";
+  if (!front.complete) {
+    md << "**Incomplete**: " << front.missing.size() << " points missing (front.json lists them and why).\n\n";
   }
-  std::vector<std::string> verdicts;  // per budget: "whole", "part", "none" or "n/a"
+  std::vector<std::string> verdicts;  // per budget
   std::vector<double> shares;         // per budget: % of the chattering span fassmc leads
-  for (const json& b : front.at("budgets")) {
-    md << "## Budget `" << b.at("name").get<std::string>() << "`";
-    if (b.at("evaluations").get<int>() > 0) md << ": at most " << b.at("evaluations").get<int>() << " evaluations";
-    if (b.at("seconds").get<double>() > 0) {
-      md << (b.at("evaluations").get<int>() > 0 ? " and " : ": ") << Num(b.at("seconds").get<double>())
-         << " s of one core";
-    }
-    md << " per tuning\n\n| controller | evaluations per tuning | points | non-dominated | hypervolume (chattering) "
-          "| hypervolume (energy) | best RMS [mm] | least chattering [N m/s] |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
-    for (const json& c : b.at("controllers")) {
-      double best_rms = 0.0, least_chat = 0.0;
-      int nd = 0;
-      bool first = true;
-      for (const json& p : c.at("points")) {
-        const double r = p.at("planar_rms_m").get<double>(), ch = p.at("chattering").get<double>();
-        best_rms = first ? r : std::min(best_rms, r);
-        least_chat = first ? ch : std::min(least_chat, ch);
-        first = false;
-        nd += p.at("non_dominated").get<bool>() ? 1 : 0;
-      }
-      md << "| " << c.at("name").get<std::string>() << " | " << c.at("evaluations_per_tuning").get<int>() << " | "
-         << c.at("points").size() << " | " << nd << " | " << Num(c.at("hypervolume").get<double>()) << " | "
-         << Num(c.at("hypervolume_energy").get<double>()) << " | " << (first ? "-" : Mm(best_rms)) << " | "
-         << (first ? "-" : Num(least_chat)) << " |\n";
-    }
-    const LeadersText chat = LeadersInWords(b, "chattering", "N m/s", names);
-    const LeadersText energy = LeadersInWords(b, "energy", "N^2 m^2 s", names);
-    md << "\nWho tracks best (lowest validated RMS planar error) for the chattering one accepts:\n\n" << chat.words
-       << "\nand for the control energy one accepts:\n\n" << energy.words << "\n";
-    if (energy.decades > 0 && s.ControllerIndex("fassmc") >= 0) {
-      md << "Over the energy trade-off fassmc tracks best over " << Num(100 * energy.fassmc_decades / energy.decades, "%.1f")
-         << " % of the " << Num(energy.decades, "%.2f") << " decades the fronts span.\n\n";
-    }
-    // The paper: FASSMC tracks better *and* chatters less.
-    std::string verdict, kind = "n/a";
-    const bool has_fassmc = s.ControllerIndex("fassmc") >= 0;
-    if (!has_fassmc || s.controllers.size() < 2) {
-      verdict = "cannot be judged: the study does not compare fassmc with another controller";
-    } else if (chat.leaders.empty()) {
-      verdict = "cannot be judged: no point was validated";
-    } else if (chat.leaders == std::vector<std::string>{"fassmc"}) {
-      kind = "whole";
-      verdict = "holds across the whole trade-off: fassmc tracks best at every level of chattering";
-    } else if (std::find(chat.leaders.begin(), chat.leaders.end(), "fassmc") != chat.leaders.end()) {
-      kind = "part";
-      verdict = "holds only in part: fassmc tracks best over " + Num(chat.fassmc_decades, "%.2f") + " of the " +
-                Num(chat.decades, "%.2f") + " decades of chattering the fronts span (" +
-                Num(100 * chat.fassmc_decades / std::max(chat.decades, 1e-300), "%.1f") + " %), " +
-                (chat.leaders.size() == 2 ? "another controller" : "other controllers") + " elsewhere";
-    } else {
-      kind = "none";
-      verdict = "does not hold: at no level of chattering does fassmc track best";
-    }
-    shares.push_back(chat.decades > 0 ? 100 * chat.fassmc_decades / chat.decades : (kind == "whole" ? 100.0 : 0.0));
-    verdicts.push_back(kind);
-    md << "**The paper's claim** (FASSMC tracks better and chatters less) under this budget " << verdict << ".\n\n";
+  for (const StudyFrontBudget& b : front.budgets) {
+    verdicts.emplace_back();
+    shares.emplace_back();
+    md << BudgetSection(s, b, names, &verdicts.back(), &shares.back());
   }
-  if (verdicts.size() > 1) {
-    const bool same = std::all_of(verdicts.begin(), verdicts.end(), [&](const std::string& v) { return v == verdicts.front(); });
-    md << "**Between the budgets** the verdict " << (same ? "is the same in kind" : "changes");
-    if (!verdicts.empty() && verdicts.front() != "n/a") {
-      md << ": fassmc tracks best over";
-      for (size_t b = 0; b < shares.size(); ++b) {
-        md << (b ? (b + 1 == shares.size() ? " and " : ", ") : " ") << Num(shares[b], "%.1f") << " % of the span under `"
-           << front.at("budgets")[b].at("name").get<std::string>() << "`";
-      }
-    }
-    md << ".\n";
-  }
+  md << BetweenBudgets(front, verdicts, shares);
   return md.str();
 }
 
-// fronts.{png,svg}: RMS error against chattering and against energy, log
-// axes, a colour per controller and a dash per budget.
-void DrawFronts(const std::string& dir, const json& front, bool quiet) {
-  std::ostringstream data, plots_c, plots_e;
-  int block = 0;
-  const int nb = static_cast<int>(front.at("budgets").size());
-  for (int b = 0; b < nb; ++b) {
-    const json& jb = front.at("budgets")[b];
-    for (size_t c = 0; c < jb.at("controllers").size(); ++c) {
-      const json& jc = jb.at("controllers")[c];
-      if (jc.at("points").empty()) continue;
-      for (const char* x : {"chattering", "energy"}) {
-        // Every point as a marker, the non-dominated ones joined: the front.
-        const char* nd = x[0] == 'c' ? "non_dominated" : "non_dominated_energy";
-        std::vector<std::pair<double, double>> all, joined;
-        for (const json& p : jc.at("points")) {
-          const std::pair<double, double> xy{p.at(x).get<double>(), 1e3 * p.at("planar_rms_m").get<double>()};
-          all.push_back(xy);
-          if (p.at(nd).get<bool>()) joined.push_back(xy);
-        }
-        std::sort(joined.begin(), joined.end());
-        for (const auto* v : {&all, &joined}) {
-          for (const auto& [a, y] : *v) data << FormatExact(a) << " " << FormatExact(y) << "\n";
-          data << "\n\n";
-        }
-        std::ostringstream& plots = x[0] == 'c' ? plots_c : plots_e;
-        const std::string colour = std::string("lc rgb '") + kColours[c % 6] + "'";
-        plots << (plots.tellp() > 0 ? ", " : "") << "$D index " << block << " with points pt 6 " << colour
-              << " notitle, $D index " << block + 1 << " with linespoints lw 1.5 pt 7 dt " << (b + 1) << " " << colour
-              << " title '" << jc.at("name").get<std::string>()
-              << (nb > 1 ? " (" + jb.at("name").get<std::string>() + ")" : "") << "'";
-        block += 2;
-      }
+// The gnuplot data and plot clauses of fronts.{png,svg}: every point as a
+// marker, the non-dominated ones joined (the front), a colour per
+// controller and a dash per budget.
+struct FrontPlots {
+  std::ostringstream data, plots[2];  // plots: against chattering, against energy
+  int block = 0;                      // gnuplot data blocks so far
+};
+void AddFrontPlot(const StudyFrontController& c, int colour, int dash, const std::string& title, Versus x,
+                  FrontPlots* out) {
+  std::vector<std::pair<double, double>> all, joined;
+  for (const StudyFrontPoint& p : c.points) {
+    const FrontPoint f = Against(p.metrics.objectives, x);
+    const std::pair<double, double> xy{f.x, 1e3 * f.y};
+    all.push_back(xy);
+    if (x == Versus::kChattering ? p.non_dominated : p.non_dominated_energy) joined.push_back(xy);
+  }
+  std::sort(joined.begin(), joined.end());
+  for (const auto* v : {&all, &joined}) {
+    for (const auto& [a, y] : *v) out->data << FormatExact(a) << " " << FormatExact(y) << "\n";
+    out->data << "\n\n";
+  }
+  std::ostringstream& plots = out->plots[x == Versus::kChattering ? 0 : 1];
+  const std::string lc = std::string("lc rgb '") + kColours[colour % 6] + "'";
+  plots << (plots.tellp() > 0 ? ", " : "") << "$D index " << out->block << " with points pt 6 " << lc
+        << " notitle, $D index " << out->block + 1 << " with linespoints lw 1.5 pt 7 dt " << dash << " " << lc
+        << " title '" << title << "'";
+  out->block += 2;
+}
+
+// fronts.{png,svg}: RMS error against chattering and against energy, log axes.
+void DrawFronts(const std::string& dir, const StudyFront& front, const Reporter& report) {
+  FrontPlots p;
+  const size_t nb = front.budgets.size();
+  for (size_t b = 0; b < nb; ++b) {
+    const StudyFrontBudget& fb = front.budgets[b];
+    for (size_t c = 0; c < fb.controllers.size(); ++c) {
+      const StudyFrontController& fc = fb.controllers[c];
+      if (fc.points.empty()) continue;
+      const std::string title = fc.name + (nb > 1 ? " (" + fb.budget.name + ")" : "");
+      for (Versus x : {Versus::kChattering, Versus::kEnergy}) AddFrontPlot(fc, c, b + 1, title, x, &p);
     }
   }
-  if (block == 0) return;
-  std::string body = "$D << EOD\n" + data.str() + "EOD\nset multiplot layout 1,2\nset grid\nset logscale xy\n"
+  if (p.block == 0) return;
+  std::string body = "$D << EOD\n" + p.data.str() + "EOD\nset multiplot layout 1,2\nset grid\nset logscale xy\n"
                      "set key top right noenhanced\nset ylabel 'RMS planar error [mm]'\n"
                      "set title 'Tracking against chattering (lines join the non-dominated points)' noenhanced\n"
                      "set xlabel 'chattering index [N m/s]' noenhanced\nplot " +
-                     plots_c.str() +
+                     p.plots[0].str() +
                      "\nset title 'Tracking against control energy (lines join the non-dominated points)' noenhanced\n"
                      "set xlabel 'control energy [N^2 m^2 s]' noenhanced\nplot " +
-                     plots_e.str() + "\nunset multiplot\n";
+                     p.plots[1].str() + "\nunset multiplot\n";
   std::string error;
-  if (!RenderFigures({{body, dir + "/fronts", 1400, 600}}, &error) && !quiet) {
-    std::fprintf(stderr, "fassmc study: no figures: %s\n", error.c_str());
-  }
+  if (!RenderFigures({{body, dir + "/fronts", 1400, 600}}, &error)) report.Note("no figures: %s", error.c_str());
 }
 
-// scaling.json: how long the jobs took, and what more workers would give
-// (a simulation of the scheduler with the measured lengths).
-json Scaling(const Plan& plan, const Records& rec, double wall, int workers, const char* cluster) {
-  json j = {{"cluster", cluster}, {"workers", workers}, {"wall_time_s", wall}};
-  std::map<std::string, std::vector<double>> by_kind;
-  std::vector<double> durations;
+// The lengths of the finished jobs, by kind.
+void JobLengths(const Plan& plan, const Records& rec, StudyScaling* out) {
+  std::map<StudyJobKind, std::vector<double>> by_kind;
   for (int i = 0; i < plan.graph.size(); ++i) {
-    if (rec.result[i].is_null()) continue;
-    const std::string kind = plan.start_of[i] >= 0 ? "tune" : "validate";
-    by_kind[kind].push_back(rec.seconds[i]);
+    if (rec.Done(i)) by_kind[plan.Kind(i)].push_back(rec.seconds[i]);
   }
   double total = 0.0;
   for (auto& [kind, v] : by_kind) {
@@ -569,16 +682,22 @@ json Scaling(const Plan& plan, const Records& rec, double wall, int workers, con
     double sum = 0;
     for (double x : v) sum += x;
     total += sum;
-    j["jobs"][kind] = {{"count", v.size()}, {"total_s", sum}, {"min_s", v.front()}, {"median_s", v[v.size() / 2]},
-                       {"p90_s", v[std::min(v.size() - 1, v.size() * 9 / 10)]}, {"max_s", v.back()}};
+    if (!out->jobs) out->jobs.emplace();
+    out->jobs->Of(kind) = StudyJobLengths{static_cast<int>(v.size()), sum, v.front(), v[v.size() / 2],
+                                          v[std::min(v.size() - 1, v.size() * 9 / 10)], v.back()};
   }
-  j["job_seconds_total"] = total;
-  // The schedule of the finished jobs, each as long as it was measured.
+  out->job_seconds_total = total;
+}
+
+// The schedule of the finished jobs, each as long as it was measured, on
+// more workers (a simulation of the scheduler).
+void SimulatedRuns(const Plan& plan, const Records& rec, StudyScaling* out) {
   std::vector<int> index(plan.graph.size(), -1);
+  std::vector<double> durations;
   std::vector<std::vector<int>> deps;
   std::vector<int> priority;
   for (int i = 0; i < plan.graph.size(); ++i) {
-    if (rec.result[i].is_null()) continue;
+    if (!rec.Done(i)) continue;
     index[i] = static_cast<int>(durations.size());
     durations.push_back(rec.seconds[i]);
     priority.push_back(plan.graph.priority[i]);
@@ -587,104 +706,122 @@ json Scaling(const Plan& plan, const Records& rec, double wall, int workers, con
       if (index[d] >= 0) deps.back().push_back(index[d]);
     }
   }
-  if (!durations.empty()) {
-    const double t1 = SimulateSchedule(durations, deps, priority, 1);
-    j["simulated"] = json::array();
-    for (int n : {1, 2, 8, 64, 256}) {
-      const double t = SimulateSchedule(durations, deps, priority, n);
-      j["simulated"].push_back({{"workers", n}, {"time_s", t}, {"speed_up", t1 / t}});
-    }
-    j["simulated_note"] =
-        "list scheduling of the measured job lengths with the study's priorities, communication free";
+  if (durations.empty()) return;
+  const double t1 = SimulateSchedule(durations, deps, priority, 1);
+  for (int n : {1, 2, 8, 64, 256}) {
+    const double t = SimulateSchedule(durations, deps, priority, n);
+    out->simulated.push_back({n, t, t1 / t});
   }
-  return j;
+  out->simulated_note = "list scheduling of the measured job lengths with the study's priorities, communication free";
+}
+
+// scaling.json: how long the jobs took, and what more workers would give.
+StudyScaling Scaling(const Plan& plan, const Records& rec, double wall, int workers, const char* cluster) {
+  StudyScaling sc;
+  sc.cluster = cluster;
+  sc.workers = workers;
+  sc.wall_time_s = wall;
+  JobLengths(plan, rec, &sc);
+  SimulatedRuns(plan, rec, &sc);
+  return sc;
 }
 
 // Writes front.json, summary.md (and scaling.json, the figures).
 struct Results {
-  json front;
+  StudyFront front;
   std::string summary;
 };
-Results WriteResults(const std::string& dir, const Study& s, const Calibration& cal, const Plan& plan,
-                         const Records& rec, const json* scaling, bool figures, bool quiet) {
-  const json front = Front(s, cal, plan, rec);
-  const std::string summary = Summary(s, front);
-  WriteFileAtomic(dir + "/front.json", front.dump(2) + "\n");
-  WriteFileAtomic(dir + "/summary.md", summary);
-  if (scaling) WriteFileAtomic(dir + "/scaling.json", scaling->dump(2) + "\n");
-  if (figures) DrawFronts(dir, front, quiet);
-  return {front, summary};
+Results WriteResults(const std::string& dir, const Study& s, const StudyCalibration& cal, const Plan& plan,
+                     const Records& rec, const StudyScaling* scaling, bool figures, const Reporter& report) {
+  Results r{Front(s, cal, plan, rec), ""};
+  r.summary = Summary(s, r.front);
+  WriteFileAtomic(dir + "/front.json", FileText(r.front));
+  WriteFileAtomic(dir + "/summary.md", r.summary);
+  if (scaling) WriteFileAtomic(dir + "/scaling.json", FileText(*scaling));
+  if (figures) DrawFronts(dir, r.front, report);
+  return r;
 }
 
 // study.json: what the folder is a study of, written before the first job.
-json StudyMeta(const Study& s, const Shard& shard) {
-  return {{"fassmc_study", 1}, {"study_sha256", s.sha256}, {"shard", {{"k", shard.k}, {"n", shard.n}}},
-          {"config", "input/config.json"}, {"robot", s.robot_file.empty() ? "" : "input/robot.json"}};
+StudyMeta MetaOf(const Study& s, const StudyShard& shard, const std::string& robot_file) {
+  StudyMeta m;
+  m.study_sha256 = s.sha256;
+  m.shard = shard;
+  m.config = kConfigCopy;
+  m.robot = robot_file.empty() ? "" : kRobotCopy;
+  return m;
 }
 
 // What a study folder holds before its first job: the study file and robot
 // (which merge reads back) and study.json.
-void WriteStudyInputs(const std::string& dir, const Study& s, const std::string& robot_file, const Shard& shard) {
+void WriteStudyInputs(const std::string& dir, const Study& s, const std::string& robot_file, const StudyShard& shard) {
   MakeDirectories(dir + "/input");
-  WriteFileAtomic(dir + "/input/config.json", s.text);
-  if (!robot_file.empty()) WriteFileAtomic(dir + "/input/robot.json", ReadJsonFile(robot_file).text);
-  WriteFileAtomic(dir + "/study.json", StudyMeta(s, shard).dump(2) + "\n");
+  WriteFileAtomic(dir + "/" + kConfigCopy, s.text);
+  if (!robot_file.empty()) WriteFileAtomic(dir + "/" + kRobotCopy, ReadJsonFile(robot_file).text);
+  WriteFileAtomic(dir + "/study.json", FileText(MetaOf(s, shard, robot_file)));
 }
 
 bool DirIsEmpty(const std::string& dir) { return !fs::exists(dir) || fs::is_empty(dir); }
 
-Calibration Calibrate(const Study& s, bool quiet) {
-  Calibration cal;
+// The study folder's study.json, checked to be of this study.
+StudyMeta ReadMeta(const std::string& dir, const Study& s, const std::string& why) {
+  const std::string path = dir + "/study.json";
+  const StudyMeta m = ReadStudyMeta(path);
+  ExpectStudyDigest(m, path, s.sha256, why);
+  return m;
+}
+
+// What one evaluation of each controller costs on one core [s].
+StudyCalibration Calibrate(const Study& s, const Reporter& report) {
+  report.Note("timing one evaluation of each controller (one core)");
+  StudyCalibration cal;
+  cal.study_sha256 = s.sha256;
+  cal.repeats = kCalibrationRepeats;
   for (size_t c = 0; c < s.controllers.size(); ++c) {
     const TuningJob job = PointJob(s, static_cast<int>(c), 0, 1);
-    cal.seconds[s.controllers[c].name] = TimeEvaluation(job, kCalibrationRepeats);
-    if (!quiet) {
-      std::fprintf(stderr, "  calibration: one evaluation of %s takes %.3f s\n", s.controllers[c].name.c_str(),
-                   cal.seconds[s.controllers[c].name]);
-    }
+    const double t = TimeEvaluation(job, kCalibrationRepeats);
+    cal.seconds_per_evaluation[s.controllers[c].name] = t;
+    report.Note("calibration: one evaluation of %s takes %.3f s", s.controllers[c].name.c_str(), t);
   }
   return cal;
 }
 
-}  // namespace
-
-int RunStudy(const StudyArgs& args) {
-  ClusterScope scope;
-  const Study s = ReadStudy(args.config, args.robot);
-  const Shard shard = ParseShard(args.shard);
-  Plan plan = MakePlan(s, shard);
-  const auto run_job = [&](const std::string& request) {
-    const json r = RunJob(s, json::parse(request), InterruptFlag());
-    return r.is_null() ? std::string() : r.dump();
-  };
-  // A worker rank: wait for the coordinator's word, then serve jobs.
-  if (scope.ServeIfWorker(plan.graph, run_job, InterruptFlag())) return 0;
-  Cluster* cluster = &scope.cluster();
-  const std::string dir = args.out;
-  Records rec(plan.graph.size());
-  Calibration cal;
-  if (cluster->mpi() && shard.n > 1) throw ConfigError("--shard: a shard runs on one process; not under mpirun");
+// Before any work: a shard runs on one process, and --out is a folder that
+// none of the inputs is.
+void CheckStudyFlags(const StudyArgs& args, const Cluster& cluster, const StudyShard& shard) {
+  if (cluster.mpi() && shard.n > 1) throw ConfigError("--shard: a shard runs on one process; not under mpirun");
+  const std::string& dir = args.out;
   if (fs::exists(dir) && !fs::is_directory(dir)) throw ConfigError("--out: " + dir + " is a file, not a folder");
   for (const FlagPath& in : std::vector<FlagPath>{{"--config", args.config}, {"--robot", args.robot},
                                                   {"--calibration", args.calibration}}) {
-    if (in.path.empty()) continue;
-    if (SamePath(in.path, dir)) throw ConfigError("--out: " + dir + " is also " + in.flag);
+    if (!in.path.empty() && SamePath(in.path, dir)) throw ConfigError("--out: " + dir + " is also " + in.flag);
   }
-  if (args.resume) {
-    const std::string meta = dir + "/study.json";
-    if (!fs::exists(meta)) throw ConfigError("--resume: " + dir + " holds no study (no study.json)");
-    const JsonFile m = ReadJsonFile(meta);
-    JsonReader top(m.json, meta, "");
-    if (m.json.value("study_sha256", "") != s.sha256) {
-      top.Fail("study_sha256", "the folder is a study of another file (or the file or --robot changed since)");
+}
+
+// A resumed study's records (its folder checked to be of this study and
+// shard), or the check that a new study's folder is empty.
+void OpenStudyFolder(const StudyArgs& args, const Study& s, const StudyShard& shard, const Plan& plan, Records* rec) {
+  const std::string& dir = args.out;
+  if (!args.resume) {
+    if (!DirIsEmpty(dir)) {
+      throw ConfigError("--out: " + dir + " is not empty; give --resume to continue the study in it, or a new folder");
     }
-    if (m.json.value("shard", json::object()) != StudyMeta(s, shard).at("shard")) {
-      top.Fail("shard", "the folder is of another --shard");
-    }
-    LoadRecords(dir, s, plan, &rec);
-  } else if (!DirIsEmpty(dir)) {
-    throw ConfigError("--out: " + dir + " is not empty; give --resume to continue the study in it, or a new folder");
+    return;
   }
+  if (!fs::exists(dir + "/study.json")) throw ConfigError("--resume: " + dir + " holds no study (no study.json)");
+  const StudyMeta m =
+      ReadMeta(dir, s, "the folder is a study of another file (or the file or --robot changed since)");
+  if (!(m.shard == shard)) throw ConfigError(dir + "/study.json", FieldName(m, m.shard), "the folder is of another --shard");
+  LoadRecords(dir, s, plan, rec);
+}
+
+// The calibration the time budgets use: --calibration's, a resumed study's,
+// or (a budget in seconds, none given) measured now; written to the folder
+// when a budget needs it. The study's inputs are written first.
+StudyCalibration StudyCalibrationFor(const StudyArgs& args, const Study& s, const StudyShard& shard,
+                                     const Reporter& report) {
+  const std::string& dir = args.out;
+  StudyCalibration cal;
   if (!args.calibration.empty()) {
     cal = ReadCalibration(args.calibration, s);
   } else if (args.resume && fs::exists(dir + "/calibration.json")) {
@@ -693,110 +830,146 @@ int RunStudy(const StudyArgs& args) {
   WriteStudyInputs(dir, s, s.robot_file, shard);
   // The time budgets become numbers of evaluations, measured once, so that
   // the jobs are functions of their requests (and reruns give the same fronts).
-  if (s.NeedsCalibration() && cal.seconds.empty()) {
-    if (!args.quiet) std::fprintf(stderr, "fassmc study: timing one evaluation of each controller (one core)\n");
-    cal = Calibrate(s, args.quiet);
-  }
-  if (s.NeedsCalibration()) WriteFileAtomic(dir + "/calibration.json", cal.ToJson(s).dump(2) + "\n");
+  if (s.NeedsCalibration() && cal.seconds_per_evaluation.empty()) cal = Calibrate(s, report);
+  if (s.NeedsCalibration()) WriteFileAtomic(dir + "/calibration.json", FileText(cal));
+  return cal;
+}
 
-  for (int j = 0; j < plan.graph.size(); ++j) plan.graph.done[j] = plan.graph.done[j] || !rec.result[j].is_null();
+// What the study will run, before it starts.
+void SayPlan(const Study& s, const Plan& plan, const StudyArgs& args, const StudyShard& shard, const Cluster& cluster,
+             int to_run, int workers, const Reporter& report) {
+  const long mine = std::count_if(plan.points.begin(), plan.points.end(), [](const Point& p) { return p.mine; });
+  const std::string share = shard.n > 1 ? " (shard " + args.shard + ")" : "";
+  const char* unit = cluster.mpi() ? (workers == 1 ? "MPI rank" : "MPI ranks") : (workers == 1 ? "thread" : "threads");
+  report.Note("%zu controllers x %zu weights x %zu budgets = %ld points%s, %d jobs to run on %d %s",
+              s.controllers.size(), s.weights.size(), s.budgets.size(), mine, share.c_str(), to_run, workers, unit);
+}
+
+// A job that finished: its record, and for a validation the point's gain
+// set and the fronts so far, so that a study killed at any moment (a rank
+// lost: mpirun ends every process) still says what it has and lacks.
+void Finished(const std::string& dir, const Study& s, const StudyCalibration& cal, const Plan& plan, int job,
+              const std::string& result, double seconds, int worker, Records* rec, const Reporter& report) {
+  if (plan.Kind(job) == StudyJobKind::kTune) {
+    rec->result[job] = json::parse(result);
+  } else {
+    rec->judged[job] = ParseValidationJobResult(result);
+  }
+  rec->seconds[job] = seconds;
+  rec->worker[job] = worker;
+  WriteRecord(dir, s, plan, *rec, job);
+  if (plan.Kind(job) == StudyJobKind::kValidate) {
+    WritePointGains(dir, s, plan, *rec, plan.point_of[job]);
+    WriteResults(dir, s, cal, plan, *rec, nullptr, false, report);
+  }
+}
+
+}  // namespace
+
+int RunStudy(const StudyArgs& args) {
+  ClusterScope scope;
+  const Study s = ReadStudy(args.config, args.robot);
+  const StudyShard shard = ParseShard(args.shard);
+  Plan plan = MakePlan(s, shard);
+  const auto run_job = [&](const std::string& request) {
+    const json r = RunJob(s, ParseStudyJobRequest(request), InterruptFlag());
+    return r.is_null() ? std::string() : r.dump();
+  };
+  // A worker rank: wait for the coordinator's word, then serve jobs.
+  if (scope.ServeIfWorker(plan.graph, run_job, InterruptFlag())) return 0;
+  Cluster* cluster = &scope.cluster();
+  Reporter report("study", args.quiet);
+  const std::string& dir = args.out;
+  CheckStudyFlags(args, *cluster, shard);
+  Records rec(plan.graph.size());
+  OpenStudyFolder(args, s, shard, plan, &rec);
+  const StudyCalibration cal = StudyCalibrationFor(args, s, shard, report);
+  for (int j = 0; j < plan.graph.size(); ++j) plan.graph.done[j] = plan.graph.done[j] || rec.Done(j);
   const int to_run = static_cast<int>(std::count(plan.graph.done.begin(), plan.graph.done.end(), false));
   const int workers = cluster->Workers(args.threads);
-  if (!args.quiet) {
-    int mine = 0;
-    for (const Point& p : plan.points) mine += p.mine ? 1 : 0;
-    std::fprintf(stderr, "fassmc study: %zu controllers x %zu weights x %zu budgets = %d points%s, %d jobs to run on %d %s\n",
-                 s.controllers.size(), s.weights.size(), s.budgets.size(), mine,
-                 shard.n > 1 ? (" (shard " + args.shard + ")").c_str() : "", to_run, workers,
-                 cluster->mpi() ? (workers == 1 ? "MPI rank" : "MPI ranks") : (workers == 1 ? "thread" : "threads"));
-  }
+  SayPlan(s, plan, args, shard, *cluster, to_run, workers, report);
   scope.Go();
 
   JobHooks hooks;
-  hooks.request = [&](int job) { return Request(s, cal, plan, rec, job).dump(); };
+  hooks.request = [&](int job) { return WriteFields(Request(s, cal, plan, rec, job)).dump(); };
   hooks.run = run_job;
   int done = 0;
   hooks.finished = [&](int job, const std::string& result, double seconds, int worker) {
     if (result.empty()) return;
-    rec.result[job] = json::parse(result);
-    rec.seconds[job] = seconds;
-    rec.worker[job] = worker;
-    WriteRecord(dir, s, plan, rec, job);
-    if (plan.start_of[job] < 0) {
-      WritePointGains(dir, s, plan, rec, plan.point_of[job]);
-      // The fronts so far, so that a study killed at any moment (a rank
-      // lost: mpirun ends every process) still says what it has and lacks.
-      WriteResults(dir, s, cal, plan, rec, nullptr, false, true);
-    }
-    ++done;
-    if (!args.quiet) {
-      std::fprintf(stderr, "  [%d/%d] %s: %.1f s on %s %d\n", done, to_run, plan.name[job].c_str(), seconds,
-                   cluster->mpi() ? "rank" : "worker", worker);
-    }
+    Finished(dir, s, cal, plan, job, result, seconds, worker, &rec, report);
+    char detail[64];
+    std::snprintf(detail, sizeof detail, ": %.1f s on %s %d", seconds, cluster->mpi() ? "rank" : "worker", worker);
+    report.Progress(++done, to_run, plan.name[job] + detail);
   };
-  const auto t0 = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   const JobsOutcome outcome = cluster->Run(plan.graph, hooks, args.threads, InterruptFlag());
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const json scaling = Scaling(plan, rec, wall, workers, cluster->kind());
-  const Results results = WriteResults(dir, s, cal, plan, rec, &scaling, args.figures, args.quiet);
-  if (!args.quiet) {
-    std::printf("%s\nwrote %s/{front.json,summary.md,fronts.png,fronts.svg,scaling.json} and gains/\n",
-                results.summary.c_str(), dir.c_str());
-  }
+  const StudyScaling scaling = Scaling(plan, rec, watch.Seconds(), workers, cluster->kind());
+  report.EndProgress();
+  const Results results = WriteResults(dir, s, cal, plan, rec, &scaling, args.figures, report);
+  report.Text("%s", results.summary.c_str());
+  report.Result("wrote %s/{front.json,summary.md,fronts.png,fronts.svg,scaling.json} and gains/", dir.c_str());
   if (outcome.interrupted || outcome.unfinished > 0) {
-    std::fprintf(stderr, "fassmc study: stopped with %d of %d jobs unfinished; %s keeps every finished one "
-                         "(continue with --resume)\n", outcome.unfinished, to_run, dir.c_str());
+    report.Error("stopped with %d of %d jobs unfinished; %s keeps every finished one (continue with --resume)",
+                 outcome.unfinished, to_run, dir.c_str());
     return outcome.interrupted ? 130 : 1;
   }
   return 0;
 }
 
-int RunMerge(const MergeArgs& args) {
-  if (args.shards.empty()) throw ConfigError("merge: expected the shards' folders");
-  const std::string first = args.shards.front();
-  if (!fs::exists(first + "/study.json")) throw ConfigError(first + ": not a study folder (no study.json)");
-  const std::string robot = fs::exists(first + "/input/robot.json") ? first + "/input/robot.json" : "";
-  const Study s = ReadStudy(first + "/input/config.json", robot);
-  Plan plan = MakePlan(s, Shard{});
+namespace {
+
+// The shards' records, each folder checked to be of the study `s` (read from
+// the first), all with one calibration (*calibration: none without one).
+Records ReadShards(const MergeArgs& args, const Study& s, const Plan& plan,
+                   std::optional<StudyCalibration>* calibration) {
+  const std::string& first = args.shards.front();
   Records rec(plan.graph.size());
-  std::string calibration;
   for (const std::string& d : args.shards) {
     if (SamePath(d, args.out)) throw ConfigError("--out: " + args.out + " is also one of the shards");
-    const std::string meta = d + "/study.json";
-    if (!fs::exists(meta)) throw ConfigError(d + ": not a study folder (no study.json)");
-    const JsonFile m = ReadJsonFile(meta);
-    JsonReader top(m.json, meta, "");
-    if (m.json.value("study_sha256", "") != s.sha256) top.Fail("study_sha256", "a study of another file than " + first + "'s");
-    const std::string c = fs::exists(d + "/calibration.json") ? ReadJsonFile(d + "/calibration.json").json.dump() : "";
-    if (&d == &args.shards.front()) calibration = c;
-    if (c != calibration) {
-      throw ConfigError(d + "/calibration.json", "seconds_per_evaluation",
+    if (!fs::exists(d + "/study.json")) throw ConfigError(d + ": not a study folder (no study.json)");
+    ReadMeta(d, s, "a study of another file than " + first + "'s");
+    const std::string path = d + "/calibration.json";
+    std::optional<StudyCalibration> c;
+    if (fs::exists(path)) c = ReadCalibration(path, s);
+    if (&d == &first) *calibration = c;
+    if (c.has_value() != calibration->has_value() || (c && FileText(*c) != FileText(**calibration))) {
+      const StudyCalibration any;
+      throw ConfigError(path, FieldName(any, any.seconds_per_evaluation),
                         "differs from " + first + "'s: run every shard with one --calibration file");
     }
     Records r(plan.graph.size());
     LoadRecords(d, s, plan, &r);
-    for (int j = 0; j < plan.graph.size(); ++j) {
-      if (rec.result[j].is_null() && !r.result[j].is_null()) {
-        rec.result[j] = r.result[j];
-        rec.seconds[j] = r.seconds[j];
-        rec.worker[j] = r.worker[j];
-      }
-    }
+    for (int j = 0; j < plan.graph.size(); ++j) rec.Take(r, j);
   }
+  return rec;
+}
+
+}  // namespace
+
+int RunMerge(const MergeArgs& args) {
+  if (args.shards.empty()) throw ConfigError("merge: expected the shards' folders");
+  Reporter report("merge", args.quiet);
+  const std::string& first = args.shards.front();
+  if (!fs::exists(first + "/study.json")) throw ConfigError(first + ": not a study folder (no study.json)");
+  const std::string robot = fs::exists(first + "/" + kRobotCopy) ? first + "/" + kRobotCopy : "";
+  const Study s = ReadStudy(first + "/" + kConfigCopy, robot);
+  const Plan plan = MakePlan(s, StudyShard{});
+  std::optional<StudyCalibration> calibration;
+  const Records rec = ReadShards(args, s, plan, &calibration);
   if (!DirIsEmpty(args.out)) throw ConfigError("--out: " + args.out + " is not empty; give a new folder");
-  Calibration cal;
-  if (!calibration.empty()) cal = ReadCalibration(first + "/calibration.json", s);
-  WriteStudyInputs(args.out, s, robot, Shard{});
-  if (!calibration.empty()) WriteFileAtomic(args.out + "/calibration.json", calibration + "\n");
+  WriteStudyInputs(args.out, s, robot, StudyShard{});
+  if (calibration) WriteFileAtomic(args.out + "/calibration.json", FileText(*calibration));
   for (int j = 0; j < plan.graph.size(); ++j) {
-    if (rec.result[j].is_null()) continue;
+    if (!rec.Done(j)) continue;
     WriteRecord(args.out, s, plan, rec, j);
-    if (plan.start_of[j] < 0) WritePointGains(args.out, s, plan, rec, plan.point_of[j]);
+    if (plan.Kind(j) == StudyJobKind::kValidate) WritePointGains(args.out, s, plan, rec, plan.point_of[j]);
   }
-  const json scaling = Scaling(plan, rec, 0.0, static_cast<int>(args.shards.size()), "shards");
-  const Results results = WriteResults(args.out, s, cal, plan, rec, &scaling, args.figures, args.quiet);
-  if (!args.quiet) std::printf("%s\nwrote %s\n", results.summary.c_str(), args.out.c_str());
-  return results.front.at("complete").get<bool>() ? 0 : 1;
+  const StudyScaling scaling = Scaling(plan, rec, 0.0, static_cast<int>(args.shards.size()), "shards");
+  const Results results =
+      WriteResults(args.out, s, calibration.value_or(StudyCalibration()), plan, rec, &scaling, args.figures, report);
+  report.Text("%s", results.summary.c_str());
+  report.Result("wrote %s", args.out.c_str());
+  return results.front.complete ? 0 : 1;
 }
 
 }  // namespace fassmc

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -154,6 +155,7 @@ struct Field {
   bool required = false;                            // no default: the file must give it
   bool discriminator = false;                       // selects which other fields exist
   bool inline_map = false;                          // a map whose entries sit in the parent object
+  bool always = false;                              // written even when empty (the empty value says something)
   const std::vector<std::string>* names = nullptr;  // allowed strings, map keys or vector elements
   const char* noun = "value";                       // "unknown <noun> \"x\""
 
@@ -171,6 +173,7 @@ struct Field {
   Field& Required() { required = true; return *this; }
   Field& Discriminator() { discriminator = true; return *this; }
   Field& InlineMap() { inline_map = true; return *this; }
+  Field& Always() { always = true; return *this; }
   // `allowed` must outlive the field (a function's static list, say).
   Field& OneOf(const std::vector<std::string>& allowed, const char* what) {
     names = &allowed;
@@ -188,6 +191,28 @@ Field<V> MakeField(const char* name, V* value, const char* doc) {
 }
 
 #define FASSMC_FIELD(member, doc) ::fassmc::MakeField(#member, &member, doc)
+
+// The declared name of the field of `obj` that `member` is (a member of obj,
+// or of a struct whose fields obj visits inline), for the messages of checks
+// made outside the declaration: a key is spelled once, where it is declared.
+namespace internal {
+struct NameFinder {
+  const void* address;
+  const char* name = nullptr;
+  template <typename V> void Visit(const Field<V>& f) {
+    if (static_cast<const void*>(f.value) == address) name = f.name;
+  }
+  template <typename F> void Group(const char*, const char*, F&&) {}
+};
+}  // namespace internal
+
+template <typename S, typename V>
+std::string FieldName(const S& obj, const V& member) {
+  internal::NameFinder finder{&member};
+  const_cast<S&>(obj).Serialize(&finder);  // Serialize only takes addresses
+  assert(finder.name && "not a declared field of obj");
+  return finder.name;
+}
 
 // Whether S declares its fields (has Serialize).
 namespace internal {
