@@ -275,7 +275,8 @@ Command AddSchema(CLI::App* app) {
   return Declare<SchemaArgs>(
       app, "schema",
       "Print the JSON Schema (draft 2020-12) of a file kind, for editors and validators: scenario, tuning, "
-      "validation, study, identify, robot, gain-set, trajectory or fuzzy-snapshot",
+      "validation, study, identify, robot, gain-set, trajectory or fuzzy-snapshot; a study folder's study-meta, "
+      "calibration, study-request, study-record, front or scaling",
       RunSchema, [](CLI::App* c, SchemaArgs* a) {
         c->add_option("name", a->name, "the file kind")->required();
         AddOut(c, &a->out, "write it to this file instead of standard output", /*required=*/false);

@@ -1,12 +1,14 @@
 // fassmc study and merge: bad study files name their key; the short study
 // gives one front.json however it runs (threads, mpirun -n 2, two shards
-// merged, stopped and resumed); a worker rank killed mid-study loses nothing.
+// merged, stopped and resumed); a worker rank killed mid-study loses nothing;
+// the summary names the leader of every metric it prints.
 // And the other jobs that go to MPI ranks: tune's multistarts, validate's
 // Monte Carlo.
 #include <signal.h>
 #include <sys/wait.h>
 
 #include <chrono>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -165,6 +167,66 @@ TEST_F(StudyTest, EveryWayOfRunningGivesOneFront) {
   EXPECT_EQ(Read(Path("mpi/front.json")), front);
   EXPECT_EQ(json::parse(Read(Path("mpi/scaling.json"))).at("cluster"), "mpi");
 #endif
+}
+
+// summary.md names the leader of every metric its tables print, and the
+// leader it names is the one front.json says leads: the largest
+// hypervolumes, the least RMS error and chattering of any point.
+TEST_F(StudyTest, TheSummaryNamesTheLeaderOfEveryMetric) {
+  const std::string config = Short("evaluations.json", [](json& j) {
+    j["study"]["budgets"] = json::array({{{"name", "evaluations"}, {"evaluations", 4}}});
+    j["study"]["starts"] = 1;
+  });
+  ASSERT_EQ(Study(config, Path("s"), "--threads 2").status, 0);
+  const json front = json::parse(Read(Path("s/front.json")));
+  const json& controllers = front.at("budgets")[0].at("controllers");
+  // Who front.json says leads each metric of the table.
+  const auto leader = [&](const std::function<double(const json&)>& score) {
+    std::string best;
+    double top = -1e300;
+    for (const json& c : controllers) {
+      if (!c.at("points").empty() && score(c) > top) {
+        top = score(c);
+        best = c.at("name").get<std::string>();
+      }
+    }
+    return best;
+  };
+  const auto least = [](const char* key) {
+    return [key](const json& c) {
+      double v = 1e300;
+      for (const json& p : c.at("points")) v = std::min(v, p.at(key).get<double>());
+      return -v;
+    };
+  };
+  const std::map<std::string, std::string> expected{
+      {"hypervolume (chattering)", leader([](const json& c) { return c.at("hypervolume").get<double>(); })},
+      {"hypervolume (energy)", leader([](const json& c) { return c.at("hypervolume_energy").get<double>(); })},
+      {"best RMS [mm]", leader(least("planar_rms_m"))},
+      {"least chattering [N m/s]", leader(least("chattering"))}};
+  // Every metric column of the table, and the Leaders line after it.
+  std::istringstream md(Read(Path("s/summary.md")));
+  std::vector<std::string> metrics;
+  std::string line, leaders;
+  while (std::getline(md, line)) {
+    if (line.rfind("| controller |", 0) == 0) {
+      std::istringstream cells(line);
+      std::string cell;
+      int k = 0;
+      while (std::getline(cells, cell, '|')) {
+        cell.erase(0, cell.find_first_not_of(' '));
+        cell.erase(cell.find_last_not_of(' ') + 1);
+        if (!cell.empty() && k++ >= 4) metrics.push_back(cell);  // after controller, evaluations, points, non-dominated
+      }
+    }
+    if (line.rfind("Leaders:", 0) == 0) leaders = line;
+  }
+  ASSERT_EQ(metrics.size(), expected.size()) << "a metric the test does not know; add its leader above";
+  ASSERT_FALSE(leaders.empty());
+  for (const std::string& m : metrics) {
+    ASSERT_TRUE(expected.count(m)) << m;
+    EXPECT_NE(leaders.find(m + ": **" + expected.at(m) + "**"), std::string::npos) << m << " in " << leaders;
+  }
 }
 
 // A study stopped by SIGTERM keeps its finished jobs, says what is missing,

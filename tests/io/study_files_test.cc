@@ -154,7 +154,8 @@ TEST_F(StudyFilesTest, EveryStudyFileHasASchema) {
   // The schema's keys are the declaration's: a point of front.json.
   const json point = SchemaFor("front")["properties"]["budgets"]["items"]["properties"]["controllers"]["items"]
                                         ["properties"]["points"]["items"]["properties"];
-  for (const auto& [key, value] : WriteFields(StudyFrontPoint()).items()) EXPECT_TRUE(point.contains(key)) << key;
+  const json written = WriteFields(StudyFrontPoint());
+  for (const auto& [key, value] : written.items()) EXPECT_TRUE(point.contains(key)) << key;
   EXPECT_EQ(SchemaFor("study-request")["properties"]["kind"]["enum"], json({"tune", "validate"}));
 }
 

@@ -20,7 +20,7 @@ fassmc, source, work = sys.argv[1], sys.argv[2], sys.argv[3]
 os.makedirs(work, exist_ok=True)
 
 KINDS = ["scenario", "tuning", "validation", "study", "identify", "robot", "gain-set", "trajectory",
-         "fuzzy-snapshot"]
+         "fuzzy-snapshot", "study-meta", "calibration", "study-request", "study-record", "front", "scaling"]
 # Each shipped config and the kind of file it is.
 SHIPPED = {
     "experiments/paper/paper.json": "scenario",
@@ -98,7 +98,7 @@ for rel, kind in SHIPPED.items():
     check(not e, f"{rel} is a valid {kind} file" + ("" if not e else f": {e[0]}"))
 
 # What fassmc writes for other commands: the resolved config, a gain set, an
-# identified robot, an excitation trajectory.
+# identified robot, an excitation trajectory (and below, a study folder's files).
 paper = os.path.join(source, "experiments/paper/paper.json")
 run("simulate", "--config", paper, "--controller", "fassmc", "--duration", "0.05", "--out",
     os.path.join(work, "sim"), "--no-figures", "--quiet")
@@ -126,6 +126,38 @@ run("identify", "--robot", paper, "--log", os.path.join(work, "rec/recording.csv
 with open(robot) as f:
     e = errors("robot", json.load(f))
 check(not e, "identify's robot is a valid robot file" + ("" if not e else f": {e[0]}"))
+
+# A study folder's files: a small study, one budget of each kind, one point per controller.
+with open(os.path.join(source, "tests/regression/study_short.json")) as f:
+    small = json.load(f)
+small["study"]["sweep"]["points"] = 1
+small["study"]["sweep"]["to"] = small["study"]["sweep"]["from"]
+small["study"]["starts"] = 1
+small["study"]["budgets"] = [{"name": "evaluations", "evaluations": 2}, {"name": "time", "seconds": 0.05}]
+small["study"]["validation"]["monte_carlo"]["samples"] = 1
+small_file = os.path.join(work, "small_study.json")
+with open(small_file, "w") as f:
+    json.dump(small, f)
+study_dir = os.path.join(work, "study")
+subprocess.run(["rm", "-rf", study_dir], check=True)
+run("study", "--config", small_file, "--out", study_dir, "--threads", "1", "--no-figures", "--quiet")
+study_files = {"study.json": "study-meta", "calibration.json": "calibration", "front.json": "front",
+               "scaling.json": "scaling"}
+for directory, _, files in os.walk(os.path.join(study_dir, "jobs")):
+    for name in files:
+        study_files[os.path.relpath(os.path.join(directory, name), study_dir)] = "study-record"
+for rel, kind in sorted(study_files.items()):
+    with open(os.path.join(study_dir, rel)) as f:
+        e = errors(kind, json.load(f))
+    check(not e, f"study's {rel} is a valid {kind}" + ("" if not e else f": {e[0]}"))
+check(len(study_files) == 4 + 2 * 2 * 2, "the study wrote a record per job")
+check(not errors("study-request", {"kind": "validate", "controller": 0, "weight": 0, "evaluations": 2, "start": 0,
+                                   "values": [1.0]}), "a validation request is a valid study-request")
+check(bool(errors("study-request", {"kind": "simulate"})), "a request of an unknown kind is rejected")
+with open(os.path.join(study_dir, "front.json")) as f:
+    front = json.load(f)
+front["budgets"][0]["controllers"][0]["points"][0]["colour"] = "red"
+check(bool(errors("front", front)), "a front.json point with an unknown key is rejected")
 
 # A file may name its schema for an editor; fassmc and the schema accept that.
 with open(paper) as f:
