@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cassert>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -45,6 +46,28 @@ void CheckedAt(const std::string& file, const std::string& path, F&& f) {
   } catch (const FieldError& e) {
     throw ConfigError(file, FieldError::JoinPath(path, e.field()), e.message());
   }
+}
+
+// The declared name of the field of `obj` that `member` is (a member of obj,
+// or of a struct whose fields obj visits inline), for the messages of checks
+// made outside the declaration: a key is spelled once, where it is declared.
+namespace internal {
+struct NameFinder {
+  const void* address;
+  const char* name = nullptr;
+  template <typename V> void Visit(const Field<V>& f) {
+    if (static_cast<const void*>(f.value) == address) name = f.name;
+  }
+  template <typename F> void Group(const char*, const char*, F&&) {}
+};
+}  // namespace internal
+
+template <typename S, typename V>
+std::string FieldName(const S& obj, const V& member) {
+  internal::NameFinder finder{&member};
+  const_cast<S&>(obj).Serialize(&finder);  // Serialize only takes addresses
+  assert(finder.name && "not a declared field of obj");
+  return finder.name ? finder.name : "";
 }
 
 // Reads declared fields from one JSON object at `path` inside `file`; the

@@ -451,7 +451,7 @@ LeadersText LeadersInWords(const StudyFrontBudget& budget, Versus x, const char*
 }
 
 // A metric of the summary's table: what a controller's front scores on it
-// (none without points), how it prints, and whether more is better.
+// (none: no point to take it from), how it prints, and whether more is better.
 struct SummaryMetric {
   const char* title;
   bool more_is_better;
