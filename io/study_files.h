@@ -366,7 +366,7 @@ TuneJobRecord ReadTuneJobRecord(const std::string& path);
 ValidationJobRecord ReadValidationJobRecord(const std::string& path);
 
 // A request or a validation's result as the scheduler carries it (JSON
-// text); `what` names it in errors.
+// text); errors name it ("a study job's request: kind: ...").
 StudyJobRequest ParseStudyJobRequest(const std::string& text);
 ValidationJobResult ParseValidationJobResult(const std::string& text);
 
