@@ -6,6 +6,7 @@
 # of the application.
 add_library(fassmc_io
   config_error.cc
+  config_file.cc
   json_archive.cc
   schema.cc
   scenario.cc
@@ -13,6 +14,7 @@ add_library(fassmc_io
   files.cc
   figures.cc
   run_output.cc
+  run_record.cc
   sha256.cc
   tuning_config.cc
   identification_io.cc

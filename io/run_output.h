@@ -1,6 +1,6 @@
 // A simulation's files, streamed as it runs: the CSV log, the recording
-// (what sensors would record, for identification), the figures' data, the
-// fuzzy system's snapshots (FASSMC), and metrics.json.
+// (what sensors would record, for identification), the figures' data and
+// the fuzzy system's snapshots (FASSMC); the result files are in run_record.h.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -17,6 +17,7 @@
 #include "common/fields.h"
 #include "io/csv.h"
 #include "io/fuzzy_files.h"
+#include "io/run_record.h"
 #include "metrics/metrics.h"
 #include "sim/recording_options.h"
 #include "sim/simulator.h"
@@ -57,6 +58,13 @@ struct RunFileOptions {
   std::string fuzzy_dir;
   std::vector<double> fuzzy_snapshots;
 };
+
+struct Scenario;
+// The files a run of `sc` streams into the folder `dir`: log.csv (with the
+// measurements under plant noise, the payload with payload events), the
+// fuzzy snapshots the scenario asks for, and the figure data when
+// `figure_data` is not empty; no recording.
+RunFileOptions ScenarioRunFiles(const Scenario& sc, const std::string& dir, const std::string& figure_data);
 
 // A simulation's observer that writes its files as the samples come and
 // accumulates its metrics: nothing of the run is kept.
@@ -299,14 +307,5 @@ class RunFiles {
   std::uniform_real_distribution<double> uniform_{-0.5, 0.5};
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
-
-// The `log` section of an identify config that reads a "robot" recording.
-nlohmann::json RobotRecordingLogSection(const RecordingOptions& opt, int num_joints);
-
-// {"rms": ..., "max": ...} per joint and task coordinate, and the planar error.
-nlohmann::json MetricsToJson(const TrackingMetrics& m);
-
-// What produced a result: robot, integrator, wall time, version and commit.
-void AddRunInfo(const std::string& robot, const char* integrator, double wall_time, nlohmann::json* j);
 
 }  // namespace fassmc

@@ -1,6 +1,8 @@
 #include "io/schema.h"
 
+#include "io/files.h"
 #include "io/identification_io.h"
+#include "io/run_record.h"
 #include "io/study_config.h"
 #include "io/study_files.h"
 #include "io/tuning_config.h"
@@ -60,23 +62,32 @@ nlohmann::json ScenarioSchema(const char* title, const char* section, const nloh
   return schema;
 }
 
-nlohmann::json GainSetSchema() {
-  SchemaWriter w;
-  int num_joints = 0;
-  w.Visit(MakeField("num_joints", &num_joints, "joints of the robot the gains are for").Within(1, 64, false, false, ""));
-  return {{"$schema", kSchemaDraft},
-          {"title", "fassmc gain set (written by fassmc tune)"},
-          {"type", "object"},
-          {"required", {"fassmc_gain_set", "robot", "controller"}},
-          {"properties",
-           {{"fassmc_gain_set", {{"const", 1}}},
-            {"robot",
-             {{"type", "object"},
-              {"properties", {{"type", {{"enum", MechanismNames()}}}, {"num_joints", w.properties()["num_joints"]}}},
-              {"required", {"type", "num_joints"}}}},
-            {"model", RobotSchema()},
-            {"controller", SchemaOf(ControllerOptions())}}},
-          {"additionalProperties", true}};
+// A merge patch of a section (docs/formats.md, "Overrides"): every field
+// may be left out or null (the base's value, or the default), and a
+// trajectory's branch need not be named.
+nlohmann::json PatchSchema(nlohmann::json s) {
+  s.erase("required");
+  if (s.contains("oneOf")) {
+    s["anyOf"] = s["oneOf"];
+    s.erase("oneOf");
+  }
+  if (s.contains("anyOf")) {
+    for (auto& b : s["anyOf"]) b = PatchSchema(b);
+  }
+  if (s.contains("properties")) {
+    for (auto& [key, p] : s["properties"].items()) {
+      if (p.contains("properties") || p.contains("oneOf")) p = PatchSchema(p);
+      p = {{"anyOf", {p, {{"type", "null"}}}}, {"description", p.value("description", "")}};
+    }
+  }
+  return s;
+}
+
+// A tuning or validation section whose scenarios are patches of the base's sections.
+nlohmann::json WithPatchScenarios(nlohmann::json section) {
+  nlohmann::json& variant = section["properties"]["scenarios"]["items"]["properties"];
+  for (const char* key : {"plant", "trajectory", "sim"}) variant[key] = PatchSchema(variant[key]);
+  return section;
 }
 
 nlohmann::json TrajectorySchema() {
@@ -111,6 +122,31 @@ nlohmann::json Titled(nlohmann::json s, const char* title) {
   return s;
 }
 
+// A declaration's schema, but a robot model (a gain set's `model`): one
+// branch per mechanism, as a robot file's.
+struct ModelAsRobot {
+  SchemaWriter w;
+  template <typename V>
+  void Visit(const Field<V>& f) {
+    w.Visit(f);
+    if constexpr (std::is_same_v<V, std::optional<RobotParams<double>>>) {
+      w.properties()[f.name] = RobotSchema();
+      w.properties()[f.name]["description"] = f.doc;
+    }
+  }
+  template <typename F>
+  void Group(const char* name, const char* doc, F&& body) {
+    w.Group(name, doc, body);
+  }
+};
+
+nlohmann::json GainSetSchema() {
+  ModelAsRobot m;
+  GainSetFile g;
+  g.Serialize(&m);
+  return Titled(m.w.Object(), "fassmc gain set (written by fassmc tune)");
+}
+
 // The study's controllers keyed by type (but computed_torque, which has no
 // gains to tune), each with its starting gains and its algorithms.
 nlohmann::json StudyControllersSchema() {
@@ -130,9 +166,10 @@ nlohmann::json StudyControllersSchema() {
 // The study file: a scenario with the tuning section without what the study
 // sets itself, and the study section with its controllers.
 nlohmann::json StudySchema() {
-  nlohmann::json tuning = SchemaOf(TuningSection());
+  nlohmann::json tuning = WithPatchScenarios(SchemaOf(TuningSection()));
   for (const char* key : {"algorithm", "local_algorithm", "maxeval", "maxtime", "seed"}) tuning["properties"].erase(key);
   nlohmann::json study = SchemaOf(StudySection());
+  study["properties"]["validation"] = WithPatchScenarios(study["properties"]["validation"]);
   study["properties"]["controllers"] = StudyControllersSchema();
   study["required"] = {"controllers"};
   nlohmann::json s = ScenarioSchema("fassmc trade-off study", "study", study);
@@ -150,10 +187,19 @@ nlohmann::json StudyFileSchema(const std::string& name) {
   }
   if (name == "study-request") return Titled(SchemaOf(StudyJobRequest()), "fassmc study job request (to a worker)");
   if (name == "study-record") {
+    // A tuning's result is a TuningStart, its gain set the gain-set kind.
+    const TuningStart start;
+    nlohmann::json result = SchemaOf(start);
+    nlohmann::json gain_set = GainSetSchema();
+    gain_set.erase("$schema");
+    gain_set.erase("title");
+    result["properties"][FieldName(start, start.gain_set)] = gain_set;
     TuneJobRecord tune;
     tune.result = nlohmann::json::object();
     nlohmann::json s = {{"anyOf", {SchemaOf(tune), SchemaOf(ValidationJobRecord())}}};
-    s["anyOf"][0]["properties"]["result"]["type"] = "object";
+    const std::string key = FieldName(tune, tune.result);
+    result["description"] = s["anyOf"][0]["properties"][key]["description"];
+    s["anyOf"][0]["properties"][key] = result;
     s["anyOf"][0]["description"] = "a tuning: its cost, evaluations, stop reason, tuned values and gain set";
     s["anyOf"][1]["description"] = "a validation: the means over its runs";
     return Titled(s, "fassmc study job record (jobs/tune/..., jobs/validate/...)");
@@ -166,12 +212,12 @@ nlohmann::json StudyFileSchema(const std::string& name) {
 nlohmann::json SchemaOfKind(const std::string& name) {
   if (name == "scenario") return ScenarioSchema("fassmc scenario", nullptr, {});
   if (name == "tuning") {
-    nlohmann::json s = ScenarioSchema("fassmc tuning job", "tuning", SchemaOf(TuningSection()));
+    nlohmann::json s = ScenarioSchema("fassmc tuning job", "tuning", WithPatchScenarios(SchemaOf(TuningSection())));
     s["required"].push_back("controller");
     return s;
   }
   if (name == "validation") {
-    nlohmann::json s = ScenarioSchema("fassmc validation job", "validation", SchemaOf(ValidationSection()));
+    nlohmann::json s = ScenarioSchema("fassmc validation job", "validation", WithPatchScenarios(SchemaOf(ValidationSection())));
     for (const char* key : {"controller", "controllers"}) {
       s["properties"][key] = {{"description", "not read: the gain sets bring the controllers"}};
     }
@@ -189,6 +235,22 @@ nlohmann::json SchemaOfKind(const std::string& name) {
                   "fassmc fuzzy system snapshot (fuzzy_final.json, fuzzy_t<time>.json; export-fuzzy --in)");
   }
   if (name == "gain-set") return GainSetSchema();
+  if (name == "tune-checkpoint") {
+    return Titled(SchemaOf(TuneCheckpoint()), "fassmc tune checkpoint (OUT.checkpoint.json; tune --resume)");
+  }
+  if (name == "gradcheck") return Titled(SchemaOf(GradcheckReport()), "fassmc gradcheck report (gradcheck --out)");
+  if (name == "tune-progress") return Titled(SchemaOf(TuneProgressLine()), "fassmc tune --progress (one line of it)");
+  if (name == "tune-starts-checkpoint") {
+    return Titled(SchemaOf(TuneStartsCheckpoint()),
+                  "fassmc multistart tune checkpoint (OUT.checkpoint.json with tuning.starts > 1; tune --resume)");
+  }
+  // What simulate, identify and excite write (io/run_record.h, io/identification_io.h).
+  if (name == "metrics") return Titled(SchemaOf(SimulateMetrics()), "fassmc simulate metrics (metrics.json)");
+  if (name == "manifest") return Titled(SchemaOf(Manifest()), "fassmc output folder manifest (manifest.json)");
+  if (name == "identification") {
+    return Titled(SchemaOf(IdentificationRecord()), "fassmc identification result (identify --out ID.json)");
+  }
+  if (name == "excitation") return Titled(SchemaOf(ExcitationFile()), "fassmc excitation trajectory (excite --out)");
   if (const nlohmann::json s = StudyFileSchema(name); !s.is_null()) return s;
   if (name == "trajectory") return TrajectorySchema();
   throw ConfigError("schema: unknown file kind \"" + name + "\" (expected " + QuotedList(SchemaNames()) + ")");
@@ -199,6 +261,8 @@ nlohmann::json SchemaOfKind(const std::string& name) {
 const std::vector<std::string>& SchemaNames() {
   static const std::vector<std::string> names{"scenario", "tuning", "validation", "study", "identify",
                                               "robot", "gain-set", "trajectory", "fuzzy-snapshot",
+                                              "tune-checkpoint", "tune-starts-checkpoint", "tune-progress",
+                                              "gradcheck", "metrics", "manifest", "identification", "excitation",
                                               "study-meta", "calibration", "study-request", "study-record",
                                               "front", "scaling"};
   return names;

@@ -46,7 +46,7 @@ StudyCalibration ReadStudyCalibration(const std::string& path) {
 
 TuneJobRecord ReadTuneJobRecord(const std::string& path) {
   TuneJobRecord r = ReadDeclaredFile<TuneJobRecord>(path);
-  if (!r.result.is_object()) throw ConfigError(path, FieldName(r, r.result), "expected the tuning's result (an object)");
+  ReadTuningStart(r.result, path, FieldName(r, r.result));  // the result is a tuning's, or a ConfigError
   return r;
 }
 

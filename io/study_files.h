@@ -186,9 +186,9 @@ struct StudyJobRecord {
   }
 };
 
-// A tuning's result (cost, evaluations, stop_reason, values, gain_set), as
-// the study's RunJob returns it: JSON until the gain set it holds has a
-// declaration of its own (app/workflows/tune_run.h).
+// A tuning's record keeps its result (a TuningStart, io/tuning_config.h:
+// cost, evaluations, stop reason, values, gain set) as it came from the
+// worker; ReadTuneJobRecord checks it with ReadTuningStart.
 using TuneJobRecord = StudyJobRecord<nlohmann::json>;
 using ValidationJobRecord = StudyJobRecord<ValidationJobResult>;
 

@@ -37,13 +37,16 @@ fassmc_add_test(identification_test
   identification/identifiability_test.cc identification/report_test.cc)
 target_link_libraries(identification_test PRIVATE fassmc_identification)
 
-# The file-format library in process: the archive, checksums, fuzzy files,
+# The file-format library in process: the archive, config overrides,
+# checksums, fuzzy files, the gain set's declaration, figures, run records,
 # the study folder's files.
-fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc io/study_files_test.cc)
+fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc io/json_archive_test.cc io/config_file_test.cc
+  io/tuning_config_test.cc io/figures_test.cc io/records_test.cc io/study_files_test.cc)
 target_link_libraries(io_test PRIVATE fassmc_io)
+target_compile_definitions(io_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The job system in process: fronts, dominance, the schedule, the reporter.
-fassmc_add_test(jobs_test app/jobs/front_test.cc app/jobs/progress_test.cc)
+fassmc_add_test(jobs_test app/jobs/front_test.cc app/jobs/progress_test.cc app/jobs/scheduler_test.cc)
 target_link_libraries(jobs_test PRIVATE fassmc_jobs)
 
 # The tests that run the fassmc binary (tests/app/cli_fixture.h).
@@ -85,6 +88,17 @@ set_tests_properties(schema_test PROPERTIES TIMEOUT 300)
 # link, a missing anchor and an unknown flag in a tree made to have them.
 add_test(NAME docs_test
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py $<TARGET_FILE:fassmc> ${PROJECT_SOURCE_DIR})
+# The pages of docs/ generated from the binary (the file kinds from their
+# declarations, each command's --help) are what the generator writes now.
+add_test(NAME docs_generated_test
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/generate-docs.py $<TARGET_FILE:fassmc> ${PROJECT_SOURCE_DIR}
+          --check)
+# No function of the libraries and the application longer than a screen.
+add_test(NAME long_functions_test
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/long-functions.py)
+set_tests_properties(long_functions_test PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME long_functions_self_test
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/long-functions.py --self-test)
 add_test(NAME docs_checker_self_test
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py --self-test)
 

@@ -183,17 +183,8 @@ std::optional<ValidationJobResult> Validate(const Study& s, const StudyJobReques
 json RunJob(const Study& s, const StudyJobRequest& request, const std::atomic<bool>* interrupt) {
   const TuningJob job = PointJob(s, request.controller, request.weight, request.evaluations);
   if (request.kind == StudyJobKind::kTune) {
-    TuneRunOptions o;
-    o.threads = 1;
-    o.interrupt = interrupt;
-    o.x0 = StartPoint(job, s.seed, request.start);
-    const TuneRunResult r = RunTuning(job, o);
-    if (r.search.stop_reason == StopReason::kInterrupted) return json();
-    json values = json::array();
-    for (const json& t : r.gain_set.at("tunables")) values.push_back(t.at("end"));
-    return {{"cost", r.search.cost_best}, {"evaluations", r.search.evaluations},
-            {"stop_reason", tuning::SearchStopName(r.search.stop_reason)}, {"values", values},
-            {"gain_set", r.gain_set}};
+    const std::optional<TuningStart> r = RunTuningStart(job, s.seed, request.start, interrupt);
+    return r ? WriteFields(*r) : json();
   }
   const std::optional<ValidationJobResult> v = Validate(s, request, job, interrupt);
   return v ? WriteFields(*v) : json();
@@ -204,7 +195,7 @@ std::string RecordPath(const std::string& dir, const std::string& job) { return 
 
 struct Records {
   explicit Records(int jobs) : result(jobs), judged(jobs), seconds(jobs, 0.0), worker(jobs, 0) {}
-  std::vector<json> result;    // per tuning: its result (RunJob); null: not finished
+  std::vector<json> result;    // per tuning: its result (a TuningStart) as recorded; null: not finished
   std::vector<std::optional<ValidationJobResult>> judged;  // per validation; none: not finished
   std::vector<double> seconds;
   std::vector<int> worker;
@@ -246,17 +237,21 @@ void LoadRecords(const std::string& dir, const Study& s, const Plan& plan, Recor
   }
 }
 
+// A finished tuning's result.
+TuningStart TuningOf(const Plan& plan, const Records& rec, int job) {
+  const TuneJobRecord record;
+  return ReadTuningStart(rec.result[job], plan.name[job], FieldName(record, record.result));
+}
+
 // The best of a point's tunings: the lowest cost, ties to the lower start.
 int BestStart(const Study& s, const Plan& plan, const Records& rec, int point) {
-  int best = -1;
+  std::map<int, double> costs;
   for (int k = 0; k < s.starts; ++k) {
-    const json& r = rec.result[plan.Job(point, k, s.starts)];
-    if (r.is_null()) return -1;
-    if (best < 0 || r.at("cost").get<double>() < rec.result[plan.Job(point, best, s.starts)].at("cost").get<double>()) {
-      best = k;
-    }
+    const int job = plan.Job(point, k, s.starts);
+    if (rec.result[job].is_null()) return -1;
+    costs[k] = TuningOf(plan, rec, job).cost;
   }
-  return best;
+  return fassmc::BestStart(costs);
 }
 
 StudyJobRequest Request(const Study& s, const StudyCalibration& cal, const Plan& plan, const Records& rec, int job) {
@@ -270,7 +265,7 @@ StudyJobRequest Request(const Study& s, const StudyCalibration& cal, const Plan&
     r.start = plan.start_of[job];
   } else {
     r.start = BestStart(s, plan, rec, plan.point_of[job]);
-    r.values = rec.result[plan.Job(plan.point_of[job], r.start, s.starts)].at("values").get<std::vector<double>>();
+    r.values = TuningOf(plan, rec, plan.Job(plan.point_of[job], r.start, s.starts)).values;
   }
   return r;
 }
@@ -279,10 +274,10 @@ StudyJobRequest Request(const Study& s, const StudyCalibration& cal, const Plan&
 json PointGainSet(const Study& s, const Plan& plan, const Records& rec, int point) {
   const Point& p = plan.points[point];
   const int best = BestStart(s, plan, rec, point);
-  json g = rec.result[plan.Job(point, best, s.starts)].at("gain_set");
-  g["provenance"]["study"] = {{"study_sha256", s.sha256}, {"point", p.name}, {"budget", s.budgets[p.budget].name},
-                              {s.sweep.weight, s.weights[p.weight]}, {"start", best}, {"starts", s.starts}};
-  return g;
+  GainSetFile g = TuningOf(plan, rec, plan.Job(point, best, s.starts)).gain_set;
+  g.provenance.study = StudyPoint{s.sha256, p.name, s.budgets[p.budget].name, {{s.sweep.weight, s.weights[p.weight]}},
+                                  StartOf{best, s.starts}};
+  return WriteFields(g);
 }
 
 // The record of a finished job (one line), and the gain set of a validated point.
@@ -345,7 +340,7 @@ StudyFrontController ControllerFront(const Study& s, const StudyCalibration& cal
     fp.point = pt.name;
     fp.weight = s.weights[pt.weight];
     fp.start = BestStart(s, plan, rec, static_cast<int>(p));
-    fp.tuning_cost = rec.result[plan.Job(static_cast<int>(p), fp.start, s.starts)].at("cost").get<double>();
+    fp.tuning_cost = TuningOf(plan, rec, plan.Job(static_cast<int>(p), fp.start, s.starts)).cost;
     fp.metrics = v.metrics;
     fc.points.push_back(fp);
     chat.push_back(Against(v.metrics.objectives, Versus::kChattering));
