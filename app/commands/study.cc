@@ -445,79 +445,45 @@ LeadersText LeadersInWords(const StudyFrontBudget& budget, Versus x, const char*
   return t;
 }
 
-// A metric of the summary's table: what a controller's front scores on it
-// (none: no point to take it from), how it prints, and whether more is better.
-struct SummaryMetric {
-  const char* title;
-  bool more_is_better;
-  std::optional<double> (*of)(const StudyFrontController&);
-  std::string (*print)(double);
-};
-
-// The least of an objective over a front's points.
-template <double StudyObjectives::*member>
-std::optional<double> Least(const StudyFrontController& c) {
-  std::optional<double> least;
+// The least of an objective over a front's points; NaN without points.
+double Least(const StudyFrontController& c, double StudyObjectives::*member) {
+  double least = std::numeric_limits<double>::quiet_NaN();
   for (const StudyFrontPoint& p : c.points) {
     const double v = p.metrics.objectives.*member;
-    least = least ? std::min(*least, v) : v;
+    least = std::isnan(least) ? v : std::min(least, v);
   }
   return least;
 }
 
-std::string PrintNum(double v) { return Num(v); }
-
-const std::vector<SummaryMetric>& SummaryMetrics() {
-  static const std::vector<SummaryMetric> metrics{
-      {"hypervolume (chattering)", true, [](const StudyFrontController& c) { return std::optional<double>(c.hypervolume); },
-       PrintNum},
-      {"hypervolume (energy)", true,
-       [](const StudyFrontController& c) { return std::optional<double>(c.hypervolume_energy); }, PrintNum},
-      {"best RMS [mm]", false, Least<&StudyObjectives::planar_rms_m>, Mm},
-      {"least chattering [N m/s]", false, Least<&StudyObjectives::chattering>, PrintNum}};
-  return metrics;
-}
-
-// "**a**" or "**a** and **b**" (ties), with the leading value; "-" when no
-// controller has a value.
-std::string LeaderOf(const SummaryMetric& m, const std::vector<StudyFrontController>& controllers) {
-  std::optional<double> best;
-  for (const StudyFrontController& c : controllers) {
-    const std::optional<double> v = c.points.empty() ? std::nullopt : m.of(c);  // a front without points leads nothing
-    if (v && (!best || (m.more_is_better ? *v > *best : *v < *best))) best = v;
-  }
-  if (!best) return "-";
-  std::string who;
-  for (const StudyFrontController& c : controllers) {
-    const std::optional<double> v = c.points.empty() ? std::nullopt : m.of(c);
-    if (v && *v == *best) who += (who.empty() ? "**" : " and **") + c.name + "**";
-  }
-  return who + " (" + m.print(*best) + ")";
-}
-
-// A budget's table, one row per controller, and the leader of every metric in it.
+// A budget's table, one row per controller, and under it the leader of every
+// metric it prints (docs/studies.md, "Outputs"); a front without points
+// leads nothing.
 std::string BudgetTable(const StudyFrontBudget& b) {
-  std::ostringstream md;
-  md << "| controller | evaluations per tuning | points | non-dominated |";
-  for (const SummaryMetric& m : SummaryMetrics()) md << " " << m.title << " |";
-  md << "\n| --- | --- | --- | --- |";
-  for (size_t k = 0; k < SummaryMetrics().size(); ++k) md << " --- |";
-  md << "\n";
-  for (const StudyFrontController& c : b.controllers) {
-    const long nd = std::count_if(c.points.begin(), c.points.end(), [](const StudyFrontPoint& p) { return p.non_dominated; });
-    md << "| " << c.name << " | " << c.evaluations_per_tuning << " | " << c.points.size() << " | " << nd << " |";
-    for (const SummaryMetric& m : SummaryMetrics()) {
-      const std::optional<double> v = m.of(c);
-      md << " " << (v ? m.print(*v) : "-") << " |";
-    }
-    md << "\n";
-  }
-  md << "\nLeaders:";
-  for (size_t k = 0; k < SummaryMetrics().size(); ++k) {
-    md << (k ? "; " : " ") << SummaryMetrics()[k].title << ": " << LeaderOf(SummaryMetrics()[k], b.controllers);
-  }
-  md << ".\n";
-  return md.str();
+  std::vector<std::string> names;
+  for (const StudyFrontController& c : b.controllers) names.push_back(c.name);
+  SummaryTable t(names, names);
+  const auto count = [&](const std::string& heading, long (*of)(const StudyFrontController&)) {
+    std::vector<std::string> cells;
+    for (const StudyFrontController& c : b.controllers) cells.push_back(std::to_string(of(c)));
+    t.AddCount(heading, cells);
+  };
+  count("evaluations per tuning", [](const StudyFrontController& c) { return long{c.evaluations_per_tuning}; });
+  count("points", [](const StudyFrontController& c) { return static_cast<long>(c.points.size()); });
+  count("non-dominated", [](const StudyFrontController& c) {
+    return static_cast<long>(std::count_if(c.points.begin(), c.points.end(), [](const StudyFrontPoint& p) { return p.non_dominated; }));
+  });
+  const auto has_points = [](const StudyFrontController& c, double) { return !c.points.empty(); };
+  const auto num = [](double v) { return std::isnan(v) ? std::string("-") : Num(v); };
+  AddColumn(&t, b.controllers, "hypervolume (chattering)", [](const StudyFrontController& c) { return c.hypervolume; },
+            num, has_points, true);
+  AddColumn(&t, b.controllers, "hypervolume (energy)",
+            [](const StudyFrontController& c) { return c.hypervolume_energy; }, num, has_points, true);
+  AddColumn(&t, b.controllers, "best RMS [mm]",
+            [](const StudyFrontController& c) { return Least(c, &StudyObjectives::planar_rms_m); },
+            [](double v) { return std::isnan(v) ? std::string("-") : Mm(v); }, has_points);
+  AddColumn(&t, b.controllers, "least chattering [N m/s]",
+            [](const StudyFrontController& c) { return Least(c, &StudyObjectives::chattering); }, num, has_points);
+  return t.Markdown("controller") + t.Leaders();
 }
 
 // The verdict on the paper's claim (FASSMC tracks better *and* chatters

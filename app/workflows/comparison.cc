@@ -3,13 +3,19 @@
 // (docs/comparison.md).
 #include "app/workflows/comparison.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace fassmc {
 
-void SummaryTable::Add(const std::string& heading, std::vector<std::string> cells, std::vector<double> ranked) {
-  columns_.push_back({heading, std::move(cells), std::move(ranked)});
+void SummaryTable::Add(const std::string& heading, std::vector<std::string> cells, std::vector<double> ranked,
+                       bool highest) {
+  columns_.push_back({heading, std::move(cells), std::move(ranked), highest});
+}
+
+void SummaryTable::AddCount(const std::string& heading, std::vector<std::string> cells) {
+  columns_.push_back({heading, std::move(cells), {}, false});
 }
 
 std::string SummaryTable::Markdown(const std::string& first) const {
@@ -31,16 +37,23 @@ int SummaryTable::Leader(size_t k) const {
   int best = -1;
   for (size_t r = 0; r < c.ranked.size(); ++r) {
     if (std::isnan(c.ranked[r])) continue;
-    if (best < 0 || c.ranked[r] < c.ranked[best]) best = static_cast<int>(r);
+    if (best < 0 || (c.highest ? c.ranked[r] > c.ranked[best] : c.ranked[r] < c.ranked[best])) {
+      best = static_cast<int>(r);
+    }
   }
   return best;
 }
 
 std::string SummaryTable::Leaders() const {
-  std::string md = "\nThe leader of each column (the lowest value among the rows ranked):\n\n";
+  const bool any_highest = std::any_of(columns_.begin(), columns_.end(), [](const Column& c) { return c.highest; });
+  const bool any_count = std::any_of(columns_.begin(), columns_.end(), [](const Column& c) { return c.ranked.empty(); });
+  std::string md = std::string("\nThe leader of each ") + (any_count ? "metric" : "column") +
+                   " (the lowest value among the rows ranked" +
+                   (any_highest ? ", the highest where it says so" : "") + "):\n\n";
   for (size_t k = 0; k < columns_.size(); ++k) {
+    if (columns_[k].ranked.empty()) continue;  // a count
     const int best = Leader(k);
-    md += "- Lowest " + columns_[k].heading + ": " +
+    md += (columns_[k].highest ? "- Highest " : "- Lowest ") + columns_[k].heading + ": " +
           (best < 0 ? std::string("none (no run ranked)") : "**" + names_[best] + "** (" + columns_[k].cells[best] + ")") +
           ".\n";
   }

@@ -57,12 +57,17 @@ class SummaryTable {
   SummaryTable(std::vector<std::string> rows, std::vector<std::string> names)
       : rows_(std::move(rows)), names_(std::move(names)) {}
   // One column: its heading, each row's cell as printed, and the value each
-  // row is ranked by (NaN: not ranked, as a run that stopped or "never").
-  void Add(const std::string& heading, std::vector<std::string> cells, std::vector<double> ranked);
+  // row is ranked by (NaN: not ranked, as a run that stopped or "never");
+  // `highest`: the largest value leads (a hypervolume), not the lowest.
+  void Add(const std::string& heading, std::vector<std::string> cells, std::vector<double> ranked,
+           bool highest = false);
+  // A column of counts, printed and never ranked: no leader line.
+  void AddCount(const std::string& heading, std::vector<std::string> cells);
   // The markdown table, its first column headed `first`.
   std::string Markdown(const std::string& first) const;
-  // A blank line, a lead-in, then one line per column: "- Lowest HEADING:
-  // **name** (cell)." ("none" when no row is ranked).
+  // A blank line, a lead-in, then one line per ranked column: "- Lowest
+  // HEADING: **name** (cell)." ("Highest" for a column that the largest
+  // value leads; "none" when no row is ranked).
   std::string Leaders() const;
   // The leader's row of column `k` (-1: none).
   int Leader(size_t k) const;
@@ -71,7 +76,8 @@ class SummaryTable {
   struct Column {
     std::string heading;
     std::vector<std::string> cells;
-    std::vector<double> ranked;
+    std::vector<double> ranked;  // empty: a count, not ranked
+    bool highest = false;
   };
   std::vector<std::string> rows_, names_;
   std::vector<Column> columns_;
@@ -81,10 +87,11 @@ class SummaryTable {
 double RankedIf(bool ok, double v);
 
 // Adds the column `heading` over `items` to `table`: each item's cell
-// text(of(item)), ranked where ranked(item, value) holds.
+// text(of(item)), ranked where ranked(item, value) holds (`highest`: the
+// largest value leads).
 template <class Item, class Of, class Text, class Ranked>
 void AddColumn(SummaryTable* table, const std::vector<Item>& items, const std::string& heading, Of&& of, Text&& text,
-               Ranked&& ranked) {
+               Ranked&& ranked, bool highest = false) {
   std::vector<std::string> cells;
   std::vector<double> values;
   for (const Item& item : items) {
@@ -92,7 +99,7 @@ void AddColumn(SummaryTable* table, const std::vector<Item>& items, const std::s
     cells.push_back(text(v));
     values.push_back(RankedIf(ranked(item, v), v));
   }
-  table->Add(heading, std::move(cells), std::move(values));
+  table->Add(heading, std::move(cells), std::move(values), highest);
 }
 
 // A column of one metric of the runs, ranked among those that finished

@@ -204,7 +204,7 @@ TEST_F(StudyTest, TheSummaryNamesTheLeaderOfEveryMetric) {
       {"hypervolume (energy)", leader([](const json& c) { return c.at("hypervolume_energy").get<double>(); })},
       {"best RMS [mm]", leader(least("planar_rms_m"))},
       {"least chattering [N m/s]", leader(least("chattering"))}};
-  // Every metric column of the table, and the Leaders line after it.
+  // Every metric column of the table, and the leader lines under it.
   std::istringstream md(Read(Path("s/summary.md")));
   std::vector<std::string> metrics;
   std::string line, leaders;
@@ -219,7 +219,7 @@ TEST_F(StudyTest, TheSummaryNamesTheLeaderOfEveryMetric) {
         if (!cell.empty() && k++ >= 4) metrics.push_back(cell);  // after controller, evaluations, points, non-dominated
       }
     }
-    if (line.rfind("Leaders:", 0) == 0) leaders = line;
+    if (line.rfind("- Lowest ", 0) == 0 || line.rfind("- Highest ", 0) == 0) leaders += line + "\n";
   }
   ASSERT_EQ(metrics.size(), expected.size()) << "a metric the test does not know; add its leader above";
   ASSERT_FALSE(leaders.empty());
