@@ -4,6 +4,7 @@
 #include "io/identification_io.h"
 #include "io/run_record.h"
 #include "io/study_config.h"
+#include "io/study_files.h"
 #include "io/tuning_config.h"
 #include "models/registry.h"
 
@@ -178,6 +179,36 @@ nlohmann::json StudySchema() {
   return s;
 }
 
+// The files of a study folder (io/study_files.h); null for another name.
+nlohmann::json StudyFileSchema(const std::string& name) {
+  if (name == "study-meta") return Titled(SchemaOf(StudyMeta()), "fassmc study folder (study.json)");
+  if (name == "calibration") {
+    return Titled(SchemaOf(StudyCalibration()), "fassmc study calibration (calibration.json, study --calibration)");
+  }
+  if (name == "study-request") return Titled(SchemaOf(StudyJobRequest()), "fassmc study job request (to a worker)");
+  if (name == "study-record") {
+    // A tuning's result is a TuningStart, its gain set the gain-set kind.
+    const TuningStart start;
+    nlohmann::json result = SchemaOf(start);
+    nlohmann::json gain_set = GainSetSchema();
+    gain_set.erase("$schema");
+    gain_set.erase("title");
+    result["properties"][FieldName(start, start.gain_set)] = gain_set;
+    TuneJobRecord tune;
+    tune.result = nlohmann::json::object();
+    nlohmann::json s = {{"anyOf", {SchemaOf(tune), SchemaOf(ValidationJobRecord())}}};
+    const std::string key = FieldName(tune, tune.result);
+    result["description"] = s["anyOf"][0]["properties"][key]["description"];
+    s["anyOf"][0]["properties"][key] = result;
+    s["anyOf"][0]["description"] = "a tuning: its cost, evaluations, stop reason, tuned values and gain set";
+    s["anyOf"][1]["description"] = "a validation: the means over its runs";
+    return Titled(s, "fassmc study job record (jobs/tune/..., jobs/validate/...)");
+  }
+  if (name == "front") return Titled(SchemaOf(StudyFront()), "fassmc study fronts (front.json)");
+  if (name == "scaling") return Titled(SchemaOf(StudyScaling()), "fassmc study scaling (scaling.json)");
+  return nullptr;
+}
+
 nlohmann::json SchemaOfKind(const std::string& name) {
   if (name == "scenario") return ScenarioSchema("fassmc scenario", nullptr, {});
   if (name == "tuning") {
@@ -220,6 +251,7 @@ nlohmann::json SchemaOfKind(const std::string& name) {
     return Titled(SchemaOf(IdentificationRecord()), "fassmc identification result (identify --out ID.json)");
   }
   if (name == "excitation") return Titled(SchemaOf(ExcitationFile()), "fassmc excitation trajectory (excite --out)");
+  if (const nlohmann::json s = StudyFileSchema(name); !s.is_null()) return s;
   if (name == "trajectory") return TrajectorySchema();
   throw ConfigError("schema: unknown file kind \"" + name + "\" (expected " + QuotedList(SchemaNames()) + ")");
 }
@@ -230,7 +262,9 @@ const std::vector<std::string>& SchemaNames() {
   static const std::vector<std::string> names{"scenario", "tuning", "validation", "study", "identify",
                                               "robot", "gain-set", "trajectory", "fuzzy-snapshot",
                                               "tune-checkpoint", "tune-starts-checkpoint", "tune-progress",
-                                              "gradcheck", "metrics", "manifest", "identification", "excitation"};
+                                              "gradcheck", "metrics", "manifest", "identification", "excitation",
+                                              "study-meta", "calibration", "study-request", "study-record",
+                                              "front", "scaling"};
   return names;
 }
 

@@ -13,7 +13,8 @@ namespace fassmc {
 // The kinds: scenario, tuning, validation, study, identify, robot, gain-set,
 // trajectory, fuzzy-snapshot, tune-checkpoint, tune-starts-checkpoint,
 // tune-progress, gradcheck; and the results metrics, manifest,
-// identification, excitation.
+// identification, excitation; and the files of a study folder:
+// study-meta, calibration, study-request, study-record, front, scaling.
 const std::vector<std::string>& SchemaNames();
 
 // The schema of one kind; ConfigError for an unknown name.
