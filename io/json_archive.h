@@ -457,6 +457,22 @@ void JsonReader::Read(const nlohmann::json& v, const std::string& key, const Met
 
 // ---------------------------------------------------------------- schema
 
+namespace internal {
+
+// A list of numbers, integers or strings (a lone item where the field broadcasts).
+template <typename V>
+nlohmann::json ListSchema(const Limits& l, const Field<V>* f) {
+  using E = typename V::value_type;
+  Field<E> item{"", nullptr, ""};
+  item.limits = l;
+  if (f) item.names = f->names;
+  nlohmann::json s{{"type", "array"}, {"items", SchemaOfValue(E{}, &item)}};
+  if (f && f->broadcast) return {{"oneOf", {SchemaOfValue(E{}, &item), s}}};
+  return s;
+}
+
+}  // namespace internal
+
 template <typename V>
 nlohmann::json SchemaOfValue(const V& v, const Field<V>* f) {
   using internal::NumberSchema;
@@ -478,13 +494,7 @@ nlohmann::json SchemaOfValue(const V& v, const Field<V>* f) {
     return {{"enum", EnumNames<V>()}};
   } else if constexpr (std::is_same_v<V, std::vector<double>> || std::is_same_v<V, std::vector<int>> ||
                        std::is_same_v<V, std::vector<std::string>>) {
-    using E = typename V::value_type;
-    Field<E> item{"", nullptr, ""};
-    item.limits = l;
-    if (f) item.names = f->names;
-    nlohmann::json s{{"type", "array"}, {"items", SchemaOfValue(E{}, &item)}};
-    if (f && f->broadcast) return {{"oneOf", {SchemaOfValue(E{}, &item), s}}};
-    return s;
+    return internal::ListSchema<V>(l, f);
   } else if constexpr (std::is_same_v<V, std::vector<std::vector<double>>>) {
     return {{"type", "array"}, {"items", {{"type", "array"}, {"items", NumberSchema<double>("number", l)}}}};
   } else if constexpr (IsOptional<V>::value) {

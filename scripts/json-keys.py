@@ -31,7 +31,7 @@ PATTERNS = [re.compile(p) for p in (
 SCHEMA_WORDS = {"$schema", "$defs", "type", "properties", "additionalProperties", "required", "description",
                 "default", "items", "oneOf", "anyOf", "allOf", "const", "enum", "minimum", "maximum",
                 "exclusiveMinimum", "exclusiveMaximum", "minItems", "maxItems", "minProperties", "title",
-                "prefixItems", "pattern"}
+                "prefixItems", "pattern", "propertyNames"}
 SCHEMA_FILES = ("io/schema.cc", "io/json_archive.h", "io/json_archive.cc")
 
 

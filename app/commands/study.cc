@@ -271,13 +271,13 @@ StudyJobRequest Request(const Study& s, const StudyCalibration& cal, const Plan&
 }
 
 // The gain set of a point, with its place in the study.
-json PointGainSet(const Study& s, const Plan& plan, const Records& rec, int point) {
+GainSetFile PointGainSet(const Study& s, const Plan& plan, const Records& rec, int point) {
   const Point& p = plan.points[point];
   const int best = BestStart(s, plan, rec, point);
   GainSetFile g = TuningOf(plan, rec, plan.Job(point, best, s.starts)).gain_set;
   g.provenance.study = StudyPoint{s.sha256, p.name, s.budgets[p.budget].name, {{s.sweep.weight, s.weights[p.weight]}},
                                   StartOf{best, s.starts}};
-  return WriteFields(g);
+  return g;
 }
 
 // The record of a finished job (one line), and the gain set of a validated point.
@@ -299,11 +299,16 @@ void WriteRecord(const std::string& dir, const Study& s, const Plan& plan, const
                                                               : RecordText(s, plan, rec, job, *rec.judged[job]));
 }
 
-void WritePointGains(const std::string& dir, const Study& s, const Plan& plan, const Records& rec, int point) {
+// The point's gain set; its tunables that ended on a bound are warned about
+// when `report` is given (docs/tuning.md, "Tunables on their bounds").
+void WritePointGains(const std::string& dir, const Study& s, const Plan& plan, const Records& rec, int point,
+                     const Reporter* report = nullptr) {
   const Point& p = plan.points[point];
   const std::string path = dir + "/gains/" + s.controllers[p.controller].name + "/" + p.name + ".json";
   MakeDirectories(fs::path(path).parent_path().string());
-  WriteFileAtomic(path, PointGainSet(s, plan, rec, point).dump(2) + "\n");
+  const GainSetFile g = PointGainSet(s, plan, rec, point);
+  WriteFileAtomic(path, WriteFields(g).dump(2) + "\n");
+  if (report) WarnOnBounds(*report, g.on_bounds, s.controllers[p.controller].name + " " + p.name);
 }
 
 // The second objective of a front: RMS error against chattering or energy.
@@ -820,7 +825,7 @@ void Finished(const std::string& dir, const Study& s, const StudyCalibration& ca
   rec->worker[job] = worker;
   WriteRecord(dir, s, plan, *rec, job);
   if (plan.Kind(job) == StudyJobKind::kValidate) {
-    WritePointGains(dir, s, plan, *rec, plan.point_of[job]);
+    WritePointGains(dir, s, plan, *rec, plan.point_of[job], &report);
     WriteResults(dir, s, cal, plan, *rec, nullptr, false, report);
   }
 }
