@@ -54,17 +54,11 @@ std::vector<ControllerOptions> Select(const Scenario& sc, const std::string& fil
 SummaryTable MetricsTable(const std::vector<ControllerRun>& runs, int space_dim) {
   const bool spatial = space_dim == 3;
   const std::string pos = PositionWord(space_dim);
-  std::vector<std::string> rows, names;
-  for (const ControllerRun& r : runs) {
-    rows.push_back(r.name + (r.status == SimStatus::kOk ? "" : " (stopped: " + std::string(SimStatusName(r.status)) + ")"));
-    names.push_back(r.name);
-  }
-  SummaryTable table(rows, names);
+  SummaryTable table = RunsTable(runs, pos, [](const ControllerRun& r) {
+    return " (stopped: " + std::string(SimStatusName(r.status)) + ")";
+  });
   using M = const TrackingMetrics&;
   const auto num = [](double v) { return Num(v); };
-  AddMetricColumn(&table, runs, pos + " RMS [mm]", [](M m) { return m.planar.rms; }, Mm);
-  AddMetricColumn(&table, runs, pos + " max [mm]", [](M m) { return m.planar.max; }, Mm);
-  AddMetricColumn(&table, runs, pos + " RMS after 1 s [mm]", [](M m) { return m.planar_after.rms; }, Mm);
   const char* axes[] = {"X", "Y", "Z"};
   for (int k = 0; k < (spatial ? 3 : 2); ++k) {
     AddMetricColumn(&table, runs, std::string(axes[k]) + " RMS [mm]", [k](M m) { return m.task[k].rms; }, Mm);

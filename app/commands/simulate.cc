@@ -8,7 +8,7 @@
 #include "app/commands/commands.h"
 #include "app/jobs/interrupt.h"
 #include "app/jobs/progress.h"
-#include "common/stopwatch.h"
+#include "app/workflows/comparison.h"
 #include "controllers/controller_factory.h"
 #include "io/figures.h"
 #include "io/files.h"
@@ -136,15 +136,11 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
 
   const std::string& out = dir->path();
   if (args.figures) MakeDirectories(out + "/.plot");
-  RunFiles<Mech> files(StreamedFiles(sc, out, args.figures), *controller);
-  SimOptions sim = sc.sim;
-  sim.keep_samples = false;
-  const Stopwatch watch;
-  const SimResult<Mech> run = Simulate<Mech>(plant, sc.plant, model, controller.get(), sc.trajectory, sim,
-                                             [&](const SimSample<Mech>& s) { files.Add(s); });
-  const double wall = watch.Seconds();
+  const ControllerRun run = StreamedRun<Mech>(setup.name, sc, plant, model, controller.get(),
+                                             StreamedFiles(sc, out, args.figures));
   if (run.status == SimStatus::kUnreachable) throw ConfigError(sc.TrajectorySource() + ": " + run.message);
-  const TrackingMetrics m = files.Finish();
+  const TrackingMetrics& m = run.metrics;
+  const double wall = run.wall;
   WriteResults(sc, setup, run.status, run.message, m, wall, Mech::kNumActive, out);
 
   ReportRun(sc, m, wall, args.out, reporter);

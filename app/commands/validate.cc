@@ -54,17 +54,9 @@ void ModelsSection(const std::vector<ControllerSetup>& controllers, Validation* 
 
 // The table of one scenario's runs, one column per metric, each with its leader.
 SummaryTable ScenarioTable(const std::vector<ControllerRun>& runs, const std::string& pos) {
-  std::vector<std::string> rows, names;
-  for (const ControllerRun& r : runs) {
-    rows.push_back(r.name + (r.status == SimStatus::kOk ? "" : " (stopped)"));
-    names.push_back(r.name);
-  }
-  SummaryTable table(rows, names);
+  SummaryTable table = RunsTable(runs, pos, [](const ControllerRun&) { return std::string(" (stopped)"); });
   using M = const TrackingMetrics&;
   const auto num = [](double x) { return Num(x); };
-  AddMetricColumn(&table, runs, pos + " RMS [mm]", [](M m) { return m.planar.rms; }, Mm);
-  AddMetricColumn(&table, runs, pos + " max [mm]", [](M m) { return m.planar.max; }, Mm);
-  AddMetricColumn(&table, runs, pos + " RMS after 1 s [mm]", [](M m) { return m.planar_after.rms; }, Mm);
   AddMetricColumn(&table, runs, "settling to 1 mm [s]", [](M m) { return m.settling_time; }, SettlingText, true);
   AddMetricColumn(&table, runs, "chattering [N m/s]", [](M m) { return m.chattering_index; }, num);
   AddMetricColumn(&table, runs, "peak tau [N m]", [](M m) { return m.peak_torque; }, num);

@@ -111,6 +111,24 @@ void AddMetricColumn(SummaryTable* table, const std::vector<ControllerRun>& runs
             [&](const ControllerRun& r, double v) { return r.status == SimStatus::kOk && (!only_given || v >= 0); });
 }
 
+// A table of the runs, one row each (a run that stopped marked with
+// `stopped(run)`), opening with the position error's columns every summary
+// has: RMS, max and RMS after 1 s.
+template <class Stopped>
+SummaryTable RunsTable(const std::vector<ControllerRun>& runs, const std::string& pos, Stopped&& stopped) {
+  std::vector<std::string> rows, names;
+  for (const ControllerRun& r : runs) {
+    rows.push_back(r.name + (r.status == SimStatus::kOk ? "" : stopped(r)));
+    names.push_back(r.name);
+  }
+  SummaryTable table(rows, names);
+  using M = const TrackingMetrics&;
+  AddMetricColumn(&table, runs, pos + " RMS [mm]", [](M m) { return m.planar.rms; }, Mm);
+  AddMetricColumn(&table, runs, pos + " max [mm]", [](M m) { return m.planar.max; }, Mm);
+  AddMetricColumn(&table, runs, pos + " RMS after 1 s [mm]", [](M m) { return m.planar_after.rms; }, Mm);
+  return table;
+}
+
 // A settling time as the tables print it: seconds, or "never".
 inline std::string SettlingText(double t) { return t >= 0 ? Num(t, "%.3f") : std::string("never"); }
 
@@ -143,20 +161,29 @@ std::vector<ActiveJointModel<Mech>> ControllerModels(const Scenario& sc, const s
   return models;
 }
 
+// A closed-loop run of `controller` on the scenario's plant that streams the
+// files `files` names as the samples come (nothing of the run is held): its
+// metrics, how it ended and its wall time.
+template <class Mech>
+ControllerRun StreamedRun(const std::string& name, const Scenario& sc, const ActiveJointModel<Mech>& plant,
+                          const ActiveJointModel<Mech>& model, Controller<Mech>* controller, const RunFileOptions& files) {
+  RunFiles<Mech> streamed(files, *controller);
+  SimOptions sim = sc.sim;
+  sim.keep_samples = false;
+  const Stopwatch watch;
+  const SimResult<Mech> result = Simulate<Mech>(plant, sc.plant, model, controller, sc.trajectory, sim,
+                                                [&](const SimSample<Mech>& s) { streamed.Add(s); });
+  const double wall = watch.Seconds();
+  return ControllerRun{name, streamed.Finish(), result.status, result.message, wall};
+}
+
 // One controller's run on the scenario's plant, streaming its log (and
 // figure data) into OUT as it goes; nothing is held.
 template <class Mech>
 ControllerRun RunController(const Scenario& sc, const ActiveJointModel<Mech>& plant, const ControllerSetup& setup,
                             const ActiveJointModel<Mech>& model, const std::string& out, bool figures) {
   auto controller = MakeController<Mech>(setup.controller, model);
-  RunFiles<Mech> files(ControllerFiles(sc, out, setup.name, figures), *controller);
-  SimOptions sim = sc.sim;
-  sim.keep_samples = false;
-  const Stopwatch watch;
-  const SimResult<Mech> result = Simulate<Mech>(plant, sc.plant, model, controller.get(), sc.trajectory, sim,
-                                                [&](const SimSample<Mech>& s) { files.Add(s); });
-  const double wall = watch.Seconds();
-  return ControllerRun{setup.name, files.Finish(), result.status, result.message, wall};
+  return StreamedRun<Mech>(setup.name, sc, plant, model, controller.get(), ControllerFiles(sc, out, setup.name, figures));
 }
 
 // The comparison's figures (the paper's Figures 3-7) over every run, from
