@@ -104,32 +104,14 @@ const std::vector<std::string>& SweptWeightNames() { return StudySweep::SweptWei
 
 namespace {
 
-// The declared name of `member`, a field of `s` (for messages that name it).
-struct FieldNameFinder {
-  const void* member;
-  const char* name = "";
-  template <typename V>
-  void Visit(const Field<V>& f) {
-    if (f.value == member) name = f.name;
-  }
-  template <typename F>
-  void Group(const char*, const char*, F&&) {}
-};
-template <typename S, typename V>
-std::string NameOf(S* s, const V* member) {
-  FieldNameFinder finder{member};
-  s->Serialize(&finder);
-  return finder.name;
-}
-
 // A gain set's robot against the scenario's: the same mechanism and joint
 // count; FieldError naming the key otherwise.
 void CheckRobotFor(GainSetRobot* g, const RobotParams<double>& robot) {
   if (g->type != robot.type) {
-    throw FieldError(NameOf(g, &g->type), "the gains are for a " + g->type + ", the scenario's robot is a " + robot.type);
+    throw FieldError(FieldName(*g, g->type), "the gains are for a " + g->type + ", the scenario's robot is a " + robot.type);
   }
   if (g->num_joints != robot.num_chains()) {
-    throw FieldError(NameOf(g, &g->num_joints), "the gains are for " + std::to_string(g->num_joints) +
+    throw FieldError(FieldName(*g, g->num_joints), "the gains are for " + std::to_string(g->num_joints) +
                                                     " joints, the robot has " + std::to_string(robot.num_chains()));
   }
 }
@@ -138,7 +120,7 @@ void CheckRobotFor(GainSetRobot* g, const RobotParams<double>& robot) {
 // mechanism and joints.
 void CheckModelFor(RobotParams<double>* model, const RobotParams<double>& robot) {
   if (model->type != robot.type) {
-    throw FieldError(NameOf(model, &model->type),
+    throw FieldError(FieldName(*model, model->type),
                      "the gains' model is a " + model->type + ", the scenario's robot is a " + robot.type);
   }
   if (model->num_chains() != robot.num_chains()) {
@@ -219,7 +201,7 @@ class GainSetReader {
 template <typename S>
 JsonReader MarkedTop(const JsonFile& file, S* prototype, const int* marker, const char* what) {
   JsonReader top(file.json, file.path, "");
-  const std::string key = NameOf(prototype, marker);
+  const std::string key = FieldName(*prototype, *marker);
   if (!file.json.is_object() || !top.Has(key)) top.Fail(key, std::string("missing: not ") + what);
   return top;
 }
@@ -314,10 +296,10 @@ namespace {
 // checkpoint: one search's, and a multistart's); ConfigError naming the key.
 void CheckDigests(const JsonReader& top, JobDigests read, const TuneCheckpoint& expected) {
   if (read.config_sha256 != expected.digests.config_sha256) {
-    top.Fail(NameOf(&read, &read.config_sha256), "the checkpoint is of another tuning file (or the file changed since)");
+    top.Fail(FieldName(read, read.config_sha256), "the checkpoint is of another tuning file (or the file changed since)");
   }
   if (read.robot_sha256 != expected.digests.robot_sha256) {
-    top.Fail(NameOf(&read, &read.robot_sha256), "the checkpoint was written with another --robot (or none)");
+    top.Fail(FieldName(read, read.robot_sha256), "the checkpoint was written with another --robot (or none)");
   }
 }
 
@@ -330,18 +312,18 @@ tuning::SearchReplay ReadCheckpoint(const std::string& path, const TuneCheckpoin
   ReadFields(top, &c);
   CheckDigests(top, c.digests, expected);
   if (c.algorithm != expected.algorithm) {
-    top.Fail(NameOf(&c, &c.algorithm), "the checkpoint's is " + c.algorithm + ", the job's " + expected.algorithm);
+    top.Fail(FieldName(c, c.algorithm), "the checkpoint's is " + c.algorithm + ", the job's " + expected.algorithm);
   }
-  if (c.tunables != expected.tunables) top.Fail(NameOf(&c, &c.tunables), "the checkpoint's tunables are not the job's");
+  if (c.tunables != expected.tunables) top.Fail(FieldName(c, c.tunables), "the checkpoint's tunables are not the job's");
   tuning::SearchReplay replay;
   const size_t n = expected.tunables.size();
-  const std::string list = NameOf(&c, &c.evaluations);
+  const std::string list = FieldName(c, c.evaluations);
   for (size_t k = 0; k < c.evaluations.size(); ++k) {
     CheckpointEvaluation& e = c.evaluations[k];
     const std::string at = list + "[" + std::to_string(k) + "].";
-    if (e.x.size() != n) top.Fail(at + NameOf(&e, &e.x), "expected " + std::to_string(n) + " numbers, one per tunable");
+    if (e.x.size() != n) top.Fail(at + FieldName(e, e.x), "expected " + std::to_string(n) + " numbers, one per tunable");
     if (!e.gradient.empty() && e.gradient.size() != n) {
-      top.Fail(at + NameOf(&e, &e.gradient), "expected " + std::to_string(n) + " numbers");
+      top.Fail(at + FieldName(e, e.gradient), "expected " + std::to_string(n) + " numbers");
     }
     replay.evaluations.push_back({e.x, e.cost, e.gradient, e.elapsed_s});
   }
@@ -357,7 +339,7 @@ TuneStartsCheckpoint ReadStartsCheckpoint(const std::string& path, const TuneChe
   CheckDigests(top, c.digests, expected);
   for (const TuningStart& r : c.finished) {
     if (!r.start || *r.start < 0 || *r.start >= starts) {
-      top.Fail(NameOf(&c, &c.finished), "expected the finished starts, each with its number below " +
+      top.Fail(FieldName(c, c.finished), "expected the finished starts, each with its number below " +
                                             std::to_string(starts));
     }
   }
