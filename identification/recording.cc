@@ -56,15 +56,20 @@ void ValidateRecording(const Recording& rec) {
 
 void LogFormat::Validate(int num_joints) {
   CheckFields(this, FieldContext{num_joints, 0});
-  const std::pair<const char*, const LogChannel*> channels[] = {
-      {"theta", &theta}, {"dtheta", dtheta ? &*dtheta : nullptr}, {"tau", &tau}, {"ddtheta", ddtheta ? &*ddtheta : nullptr}};
-  for (const auto& [name, c] : channels) {
+  for (const auto& [name, c] : Channels()) {
     if (c && !c->columns.empty() && static_cast<int>(c->columns.size()) != num_joints) {
-      throw FieldError(std::string(name) + ".columns", "expected " + std::to_string(num_joints) +
+      throw FieldError(name + ".columns", "expected " + std::to_string(num_joints) +
                                                            " columns (one per active joint), got " +
                                                            std::to_string(c->columns.size()));
     }
   }
+}
+
+std::vector<std::pair<std::string, const LogChannel*>> LogFormat::Channels() const {
+  return {{FieldName(*this, theta), &theta},
+          {FieldName(*this, dtheta), dtheta ? &*dtheta : nullptr},
+          {FieldName(*this, tau), &tau},
+          {FieldName(*this, ddtheta), ddtheta ? &*ddtheta : nullptr}};
 }
 
 bool Recording::regular() const {

@@ -111,6 +111,10 @@ struct LogFormat {
   // single scales and offsets): FieldError naming the field.
   void Validate(int num_joints);
 
+  // The channels by their field names (theta, dtheta, tau, ddtheta); null
+  // for one not given.
+  std::vector<std::pair<std::string, const LogChannel*>> Channels() const;
+
   template <class Archive>
   void Serialize(Archive* a) {
     a->Visit(FASSMC_FIELD(time, "the time column and its unit"));

@@ -3,6 +3,8 @@
 #include <cctype>
 #include <filesystem>
 
+#include "io/scenario_keys.h"
+
 namespace fassmc {
 namespace {
 
@@ -60,7 +62,7 @@ std::string Prefix(const std::vector<Step>& steps, size_t n) {
 // trajectory of another type.
 nlohmann::json MergedSection(const std::string& key, const nlohmann::json& base, const nlohmann::json& variant) {
   if (!base.is_object() || !variant.is_object()) return variant;
-  if (key == "trajectory" && variant.contains("type") && variant.at("type") != base.value("type", nlohmann::json()))
+  if (key == scenario_key::kTrajectory && variant.contains(scenario_key::kType) && variant.at(scenario_key::kType) != base.value(scenario_key::kType, nlohmann::json()))
     return variant;
   nlohmann::json merged = base;
   merged.merge_patch(variant);
@@ -71,7 +73,7 @@ void MergeVariants(const nlohmann::json& base, nlohmann::json* section) {
   if (!section->is_object() || !section->contains("scenarios") || !section->at("scenarios").is_array()) return;
   for (nlohmann::json& variant : section->at("scenarios")) {
     if (!variant.is_object()) continue;  // the reader names what is wrong with it
-    for (const char* key : {"plant", "trajectory", "sim"}) {
+    for (const char* key : {scenario_key::kPlant, scenario_key::kTrajectory, scenario_key::kSim}) {
       if (!variant.contains(key)) continue;
       const nlohmann::json none = nlohmann::json::object();  // a base without it: the defaults
       variant[key] = MergedSection(key, base.contains(key) ? base.at(key) : none, variant.at(key));
@@ -129,11 +131,11 @@ void SetConfigAssignments(const std::string& config, const std::vector<std::stri
 
 void MergeVariantSections(nlohmann::json* file) {
   if (!file->is_object()) return;
-  for (const char* section : {"tuning", "validation"}) {
+  for (const char* section : {scenario_key::kTuning, scenario_key::kValidation}) {
     if (file->contains(section)) MergeVariants(*file, &(*file)[section]);
   }
-  if (file->contains("study") && file->at("study").is_object() && file->at("study").contains("validation")) {
-    MergeVariants(*file, &(*file)["study"]["validation"]);
+  if (file->contains(scenario_key::kStudy) && file->at(scenario_key::kStudy).is_object() && file->at(scenario_key::kStudy).contains(scenario_key::kValidation)) {
+    MergeVariants(*file, &(*file)[scenario_key::kStudy][scenario_key::kValidation]);
   }
 }
 

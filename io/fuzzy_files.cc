@@ -1081,7 +1081,10 @@ void FuzzyEvaluator::Evaluate(const double* s, double* u) const { system_.CalcOu
 void ApplyFuzzyImport(const std::string& base_file, const std::string& at, const nlohmann::json& given,
                       int num_joints, FuzzyOptions* fuzzy) {
   if (fuzzy->import.empty()) return;
-  for (const char* key : {"membership", "structure", "count", "range", "centers", "widths", "initial_weights"}) {
+  const FuzzyOptions& o = *fuzzy;
+  for (const std::string& key : {FieldName(o, o.membership), FieldName(o, o.structure), FieldName(o, o.count),
+                                 FieldName(o, o.range), FieldName(o, o.centers), FieldName(o, o.widths),
+                                 FieldName(o, o.initial_weights)}) {
     if (given.is_object() && given.contains(key)) {
       throw ConfigError(base_file, FieldError::JoinPath(at, key), "given beside `import`, which sets it");
     }

@@ -27,13 +27,7 @@ std::vector<std::string> Columns(const identification::LogChannel& c, const char
 std::string LogColumn(const identification::LogFormat* f, const std::string& field) {
   if (!f) return field;
   if (field == "t") return f->time.column;
-  const std::pair<const char*, const identification::LogChannel*> channels[] = {
-      {"ddtheta", f->ddtheta ? &*f->ddtheta : nullptr},
-      {"dtheta", f->dtheta ? &*f->dtheta : nullptr},
-      {"theta", &f->theta},
-      {"tau", &f->tau}};
-  for (const auto& [base, c] : channels) {
-    const std::string b = base;
+  for (const auto& [b, c] : f->Channels()) {
     if (c && field.size() > b.size() && field.compare(0, b.size(), b) == 0 &&
         std::isdigit(static_cast<unsigned char>(field[b.size()]))) {
       const int i = std::stoi(field.substr(b.size())) - 1;

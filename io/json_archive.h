@@ -48,28 +48,6 @@ void CheckedAt(const std::string& file, const std::string& path, F&& f) {
   }
 }
 
-// The declared name of the field of `obj` that `member` is (a member of obj,
-// or of a struct whose fields obj visits inline), for the messages of checks
-// made outside the declaration: a key is spelled once, where it is declared.
-namespace internal {
-struct NameFinder {
-  const void* address;
-  const char* name = nullptr;
-  template <typename V> void Visit(const Field<V>& f) {
-    if (static_cast<const void*>(f.value) == address) name = f.name;
-  }
-  template <typename F> void Group(const char*, const char*, F&&) {}
-};
-}  // namespace internal
-
-template <typename S, typename V>
-std::string FieldName(const S& obj, const V& member) {
-  internal::NameFinder finder{&member};
-  const_cast<S&>(obj).Serialize(&finder);  // Serialize only takes addresses
-  assert(finder.name && "not a declared field of obj");
-  return finder.name ? finder.name : "";
-}
-
 // Reads declared fields from one JSON object at `path` inside `file`; the
 // keys it was asked for are remembered so that Finish() can reject the rest.
 class JsonReader {
@@ -142,7 +120,8 @@ void ReadFields(JsonReader r, S* out) {
 template <typename V> struct IsOptionalVector : std::false_type {};
 template <typename E> struct IsOptionalVector<std::vector<std::optional<E>>> : std::true_type {};
 template <typename V> struct IsSectionMap : std::false_type {};
-template <typename S> struct IsSectionMap<std::map<std::string, S>> : IsSerializable<S> {};
+template <typename S>
+struct IsSectionMap<std::map<std::string, S>> : std::bool_constant<IsSerializable<S>::value || IsSectionMap<S>::value> {};
 
 // The value of one field as JSON.
 template <typename V>
@@ -203,7 +182,7 @@ nlohmann::json ToJson(const V& v) {
     return a;
   } else if constexpr (IsSectionMap<V>::value) {
     nlohmann::json o = nlohmann::json::object();
-    for (const auto& [k, e] : v) o[k] = WriteFields(e);
+    for (const auto& [k, e] : v) o[k] = ToJson(e);
     return o;
   } else if constexpr (std::is_same_v<V, Vec2<double>>) {
     return {v.x(), v.y()};
@@ -446,7 +425,8 @@ void JsonReader::Read(const nlohmann::json& v, const std::string& key, const Met
     Expect(v.is_array() && v.size() == 2, v, key, "[lower, upper]");
     *out = {Number(v[0], key + "[0]"), Number(v[1], key + "[1]")};
   } else if constexpr (std::is_same_v<V, std::map<std::string, double>> ||
-                       std::is_same_v<V, std::map<std::string, std::pair<double, double>>>) {
+                       std::is_same_v<V, std::map<std::string, std::pair<double, double>>> ||
+                       std::is_same_v<V, std::map<std::string, std::string>> || IsSectionMap<V>::value) {
     ReadMap(v, key, f, out);
   } else if constexpr (std::is_same_v<V, nlohmann::json>) {
     *out = v;  // a document another declaration describes, kept as it is
@@ -508,7 +488,8 @@ nlohmann::json SchemaOfValue(const V& v, const Field<V>* f) {
     using E = typename V::value_type::value_type;
     return {{"type", "array"}, {"items", {{"oneOf", {SchemaOfValue(E{}, static_cast<const Field<E>*>(nullptr)), {{"type", "null"}}}}}}};
   } else if constexpr (IsSectionMap<V>::value) {
-    nlohmann::json s{{"type", "object"}, {"additionalProperties", SchemaOf(typename V::mapped_type{})}};
+    using M = typename V::mapped_type;
+    nlohmann::json s{{"type", "object"}, {"additionalProperties", SchemaOfValue(M{}, static_cast<const Field<M>*>(nullptr))}};
     if (f && f->names) s["propertyNames"] = {{"enum", *f->names}};
     return s;
   } else if constexpr (std::is_same_v<V, std::map<std::string, std::string>>) {

@@ -86,10 +86,8 @@ RecordingFormatFile MakeRecordingFormat(const RecordingOptions& opt, int num_joi
   return f;
 }
 
-nlohmann::json MetricsToJson(const TrackingMetrics& m) { return WriteFields(MakeMetricsRecord(m)); }
-
-void AddRunInfo(const std::string& robot, const char* integrator, double wall_time, nlohmann::json* j) {
-  j->update(WriteFields(MakeRunInfo(robot, integrator, wall_time)));
+RunOutcome MakeRunOutcome(const TrackingMetrics& m, SimStatus status) {
+  return {MakeMetricsRecord(m), SimStatusName(status)};
 }
 
 }  // namespace fassmc

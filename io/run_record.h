@@ -16,6 +16,7 @@
 #include "identification/recording.h"
 #include "metrics/metrics.h"
 #include "sim/recording_options.h"
+#include "sim/simulator.h"
 
 namespace fassmc {
 
@@ -128,11 +129,26 @@ struct RunInfo {
 // The run information, this build's version and commit.
 RunInfo MakeRunInfo(const std::string& robot, const char* integrator, double wall_time);
 
+// How a run went: its metrics and how it ended (each scenario of a gain
+// set, before and after tuning).
+struct RunOutcome {
+  MetricsRecord metrics;
+  std::string status;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    metrics.Serialize(a);
+    a->Visit(FASSMC_FIELD(status, "ok, or why the run stopped (unreachable, singular, diverged, ...)"));
+  }
+};
+
+// The outcome of a run of `m`: ok, or why it stopped.
+RunOutcome MakeRunOutcome(const TrackingMetrics& m, SimStatus status);
+
 // simulate's metrics.json: the metrics, how the run ended, the controller
 // and its model, and what produced it, in one object.
 struct SimulateMetrics {
-  MetricsRecord metrics;
-  std::string status;
+  RunOutcome outcome;
   std::string message;
   std::string controller;
   std::string model;
@@ -140,11 +156,39 @@ struct SimulateMetrics {
 
   template <class Archive>
   void Serialize(Archive* a) {
-    metrics.Serialize(a);
-    a->Visit(FASSMC_FIELD(status, "ok, or why the run stopped (unreachable, singular, diverged, ...)"));
+    outcome.Serialize(a);
     a->Visit(FASSMC_FIELD(message, "what stopped the run, and when; absent when it ran through"));
     a->Visit(FASSMC_FIELD(controller, "the controller's name"));
     a->Visit(FASSMC_FIELD(model, "where the controller's model came from (scenario, or a gain set's)"));
+    run.Serialize(a);
+  }
+};
+
+// One controller's run in compare's and validate's metrics.json.
+struct ControllerRunRecord {
+  RunOutcome outcome;
+  std::string message;
+  double wall_time_s = 0.0;
+  std::string model;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    outcome.Serialize(a);
+    a->Visit(FASSMC_FIELD(message, "what stopped the run, and when; absent when it ran through"));
+    a->Visit(FASSMC_FIELD(wall_time_s, "wall-clock time of the run [s]"));
+    a->Visit(FASSMC_FIELD(model, "where the controller's model came from (scenario, or a gain set's)"));
+  }
+};
+
+// compare's metrics.json: each controller's run, and what produced them
+// (its wall time the whole comparison's).
+struct ComparisonMetrics {
+  std::map<std::string, ControllerRunRecord> controllers;
+  RunInfo run;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(controllers, "each controller's run, by name"));
     run.Serialize(a);
   }
 };
@@ -161,11 +205,5 @@ struct RecordingFormatFile {
 };
 
 RecordingFormatFile MakeRecordingFormat(const RecordingOptions& opt, int num_joints);
-
-// {"rms": ..., "max": ...} per joint and task coordinate, and the planar error.
-nlohmann::json MetricsToJson(const TrackingMetrics& m);
-
-// The run information added to a result object.
-void AddRunInfo(const std::string& robot, const char* integrator, double wall_time, nlohmann::json* j);
 
 }  // namespace fassmc

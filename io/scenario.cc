@@ -6,6 +6,7 @@
 #include "io/config_file.h"
 #include "io/files.h"
 #include "io/fuzzy_files.h"
+#include "io/scenario_keys.h"
 #include "models/registry.h"
 
 namespace fassmc {
@@ -26,21 +27,21 @@ void ResolveSections(const ScenarioSections& given, const std::string& at, Scena
   const std::vector<double> home = HomePose(s->robot.type);
   auto under = [&](const char* key) { return FieldError::JoinPath(at, key); };
   if (given.plant) {
-    CheckedAt(s->file, under("plant"), [&] {
+    CheckedAt(s->file, under(scenario_key::kPlant), [&] {
       s->plant = *given.plant;
       s->plant.Resolve(n);
       ValidateRobotParams(MakePlantParams(s->robot, s->plant), n);  // the plant's own parameters
     });
   }
   if (given.trajectory) {
-    CheckedAt(s->file, under("trajectory"), [&] {
+    CheckedAt(s->file, under(scenario_key::kTrajectory), [&] {
       s->trajectory = *given.trajectory;
       ResolveTrajectory(home, &s->trajectory);
       s->trajectory.Validate();
     });
   }
   if (given.sim) {
-    CheckedAt(s->file, under("sim"), [&] {
+    CheckedAt(s->file, under(scenario_key::kSim), [&] {
       s->sim = *given.sim;
       s->sim.Resolve(static_cast<int>(home.size()));
     });
@@ -50,8 +51,9 @@ void ResolveSections(const ScenarioSections& given, const std::string& at, Scena
 // A fuzzy system's `import`, read before the controller is resolved.
 void ImportFuzzy(const JsonReader& r, int n, ControllerOptions* c) {
   if (c->type != ControllerKind::kFassmc) return;
-  const nlohmann::json given = r.json().is_object() && r.json().contains("fuzzy") ? r.json().at("fuzzy") : nlohmann::json();
-  ApplyFuzzyImport(r.file(), r.Where("fuzzy"), given, n, &c->sliding_mode.fuzzy);
+  const std::string key = FieldName(*c, c->sliding_mode.fuzzy);
+  const nlohmann::json given = r.json().is_object() && r.json().contains(key) ? r.json().at(key) : nlohmann::json();
+  ApplyFuzzyImport(r.file(), r.Where(key), given, n, &c->sliding_mode.fuzzy);
 }
 
 // `controllers`: an object keyed by controller name, in table order.
@@ -60,7 +62,7 @@ std::vector<ControllerOptions> ReadControllers(JsonReader all, int n) {
   for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) {
     if (!all.Has(name)) continue;
     JsonReader one = all.Child(name);
-    if (one.Has("type") && one.json().at("type") != name) one.Fail("type", std::string("must be \"") + name + "\" here, or left out");
+    if (one.Has(scenario_key::kType) && one.json().at(scenario_key::kType) != name) one.Fail(scenario_key::kType, std::string("must be \"") + name + "\" here, or left out");
     ControllerOptions c;
     c.type = kind;
     ReadFields(one, &c);
@@ -81,7 +83,7 @@ RobotParams<double> ReadRobot(JsonReader r) {
   r.Visit(FASSMC_FIELD(type, ""));
   const std::vector<std::string> names = MechanismNames();
   if (std::find(names.begin(), names.end(), type) == names.end()) {
-    r.Fail("type", "unknown mechanism \"" + type + "\" (expected " + QuotedList(names) + ")");
+    r.Fail(scenario_key::kType, "unknown mechanism \"" + type + "\" (expected " + QuotedList(names) + ")");
   }
   RobotParams<double> p;
   int n = 0, space_dim = 0;
@@ -106,7 +108,7 @@ RobotParams<double> ReadRobot(JsonReader r) {
 
 RobotParams<double> ReadRobotOrScenario(const std::string& path) {
   const JsonFile f = ReadJsonFile(path);
-  if (f.json.is_object() && f.json.contains("robot")) return ReadScenario(f).robot;
+  if (f.json.is_object() && f.json.contains(scenario_key::kRobot)) return ReadScenario(f).robot;
   return ReadRobot(JsonReader(f.json, path, ""));
 }
 
@@ -127,12 +129,12 @@ Scenario ReadScenario(const JsonFile& file, const RobotOverride* robot, bool con
   JsonReader top(file.json, file.path, "");
   // Tuning and validation files are scenarios too: their own sections are
   // read by tune and validate, and left alone here.
-  top.Accept("tuning");
-  top.Accept("validation");
+  top.Accept(scenario_key::kTuning);
+  top.Accept(scenario_key::kValidation);
   Scenario s;
   s.file = file.path;
-  top.Visit(MakeField("description", &s.description, ""));
-  s.robot = ReadRobot(top.Child("robot"));
+  top.Visit(MakeField(scenario_key::kDescription, &s.description, ""));
+  s.robot = ReadRobot(top.Child(scenario_key::kRobot));
   if (robot) {
     const RobotParams<double>& r = robot->robot;
     if (r.type != s.robot.type || r.num_chains() != s.robot.num_chains()) {
@@ -149,16 +151,16 @@ Scenario ReadScenario(const JsonFile& file, const RobotOverride* robot, bool con
   if (!sections.trajectory) sections.trajectory.emplace();
   if (!sections.sim) sections.sim.emplace();
   ResolveSections(sections, "", &s);
-  top.Visit(MakeField("recording", &s.recording, ""));
-  top.Checked("recording", [&] { CheckFields(&s.recording, FieldContext{n, 0}); });
+  top.Visit(MakeField(scenario_key::kRecording, &s.recording, ""));
+  top.Checked(scenario_key::kRecording, [&] { CheckFields(&s.recording, FieldContext{n, 0}); });
   if (!controllers) {
-    top.Accept("controller");
-    top.Accept("controllers");
-  } else if (top.Has("controllers")) {
-    s.controllers = ReadControllers(top.Child("controllers"), n);
+    top.Accept(scenario_key::kController);
+    top.Accept(scenario_key::kControllers);
+  } else if (top.Has(scenario_key::kControllers)) {
+    s.controllers = ReadControllers(top.Child(scenario_key::kControllers), n);
   }
-  if (controllers && (top.Has("controller") || s.controllers.empty())) {
-    s.controller = ReadController(top.Child("controller"), n);
+  if (controllers && (top.Has(scenario_key::kController) || s.controllers.empty())) {
+    s.controller = ReadController(top.Child(scenario_key::kController), n);
     s.has_controller = true;
   }
   top.Finish();
@@ -180,21 +182,21 @@ void ApplyTrajectoryFile(const std::string& file, bool duration_given, Scenario*
   const JsonFile f = ReadJsonFile(file);
   JsonReader top(f.json, file, "");
   double duration = 0.0;
-  top.Visit(MakeField("duration", &duration, ""));
-  if (top.Has("duration") && !(duration > 0)) top.Fail("duration", "expected a positive time [s]");
+  top.Visit(MakeField(scenario_key::kDuration, &duration, ""));
+  if (top.Has(scenario_key::kDuration) && !(duration > 0)) top.Fail(scenario_key::kDuration, "expected a positive time [s]");
   ScenarioSections given;
   given.trajectory.emplace();
-  if (top.Has("trajectory")) {
-    ReadFields(top.Child("trajectory"), &*given.trajectory);
+  if (top.Has(scenario_key::kTrajectory)) {
+    ReadFields(top.Child(scenario_key::kTrajectory), &*given.trajectory);
   } else {
     ReadFields(top, &*given.trajectory);  // a bare trajectory beside `duration`
   }
   Scenario s = *sc;
   s.file = file;
-  ResolveSections(given, top.Has("trajectory") ? "trajectory" : "", &s);
+  ResolveSections(given, top.Has(scenario_key::kTrajectory) ? scenario_key::kTrajectory : "", &s);
   sc->trajectory = s.trajectory;
   sc->trajectory_file = file;
-  if (top.Has("duration") && !duration_given) {
+  if (top.Has(scenario_key::kDuration) && !duration_given) {
     sc->sim.duration = duration;
     top.Checked("", [&] { sc->sim.Validate(); });  // the sample limit, as for sim.duration
   }
@@ -230,17 +232,17 @@ const ControllerOptions& Scenario::Find(const std::string& name) const {
 
 nlohmann::json ScenarioToJson(const Scenario& s) {
   nlohmann::json j;
-  if (!s.description.empty()) j["description"] = s.description;
-  j["robot"] = WriteFields(s.robot);
-  j["plant"] = WriteFields(s.plant);
-  j["trajectory"] = WriteFields(s.trajectory);
-  j["sim"] = WriteFields(s.sim);
-  j["recording"] = WriteFields(s.recording);
-  if (s.has_controller) j["controller"] = WriteFields(s.controller);
+  if (!s.description.empty()) j[scenario_key::kDescription] = s.description;
+  j[scenario_key::kRobot] = WriteFields(s.robot);
+  j[scenario_key::kPlant] = WriteFields(s.plant);
+  j[scenario_key::kTrajectory] = WriteFields(s.trajectory);
+  j[scenario_key::kSim] = WriteFields(s.sim);
+  j[scenario_key::kRecording] = WriteFields(s.recording);
+  if (s.has_controller) j[scenario_key::kController] = WriteFields(s.controller);
   for (const auto& c : s.controllers) {
     nlohmann::json cj = WriteFields(c);
-    cj.erase("type");
-    j["controllers"][c.name()] = cj;
+    cj.erase(scenario_key::kType);
+    j[scenario_key::kControllers][c.name()] = cj;
   }
   return j;
 }

@@ -3,6 +3,7 @@
 #include "io/files.h"
 #include "io/identification_io.h"
 #include "io/run_record.h"
+#include "io/scenario_keys.h"
 #include "io/study_config.h"
 #include "io/study_files.h"
 #include "io/tuning_config.h"
@@ -37,19 +38,19 @@ nlohmann::json ScenarioSchema(const char* title, const char* section, const nloh
   ScenarioSections sections;
   sections.Serialize(&w);
   RecordingOptions recording;
-  w.Visit(MakeField("recording", &recording, "sensor noise of recording.csv (never seen by the controller)"));
+  w.Visit(MakeField(scenario_key::kRecording, &recording, "sensor noise of recording.csv (never seen by the controller)"));
   nlohmann::json props = w.properties();
   props["description"] = {{"type", "string"}, {"description", "free text"}};
-  props["robot"] = RobotSchema();
-  props["controller"] = SchemaOf(ControllerOptions());
-  props["controller"]["description"] = "the controller simulate runs (and tune starts from)";
+  props[scenario_key::kRobot] = RobotSchema();
+  props[scenario_key::kController] = SchemaOf(ControllerOptions());
+  props[scenario_key::kController]["description"] = "the controller simulate runs (and tune starts from)";
   nlohmann::json controllers = {{"type", "object"}, {"additionalProperties", false}, {"minProperties", 1},
                                 {"description", "the controllers compare runs, by name"}};
   for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) {
     controllers["properties"][name] = VariantSchema(ControllerOptions(), kind, false);
   }
-  props["controllers"] = controllers;
-  for (const char* other : {"tuning", "validation"}) props[other] = {{"type", "object"}};
+  props[scenario_key::kControllers] = controllers;
+  for (const char* other : {scenario_key::kTuning, scenario_key::kValidation}) props[other] = {{"type", "object"}};
   nlohmann::json schema = {{"$schema", kSchemaDraft},
                            {"title", title},
                            {"type", "object"},
@@ -86,7 +87,7 @@ nlohmann::json PatchSchema(nlohmann::json s) {
 // A tuning or validation section whose scenarios are patches of the base's sections.
 nlohmann::json WithPatchScenarios(nlohmann::json section) {
   nlohmann::json& variant = section["properties"]["scenarios"]["items"]["properties"];
-  for (const char* key : {"plant", "trajectory", "sim"}) variant[key] = PatchSchema(variant[key]);
+  for (const char* key : {scenario_key::kPlant, scenario_key::kTrajectory, scenario_key::kSim}) variant[key] = PatchSchema(variant[key]);
   return section;
 }
 
@@ -94,10 +95,10 @@ nlohmann::json TrajectorySchema() {
   nlohmann::json bare = SchemaOf(TrajectoryOptions());
   const nlohmann::json duration = {{"type", "number"}, {"exclusiveMinimum", 0},
                                    {"description", "sets sim.duration [s] unless --duration is given"}};
-  for (auto& branch : bare["oneOf"]) branch["properties"]["duration"] = duration;
+  for (auto& branch : bare["oneOf"]) branch["properties"][scenario_key::kDuration] = duration;
   const nlohmann::json wrapped = {{"type", "object"},
-                                  {"required", {"trajectory"}},
-                                  {"properties", {{"trajectory", SchemaOf(TrajectoryOptions())}, {"duration", duration}}},
+                                  {"required", {scenario_key::kTrajectory}},
+                                  {"properties", {{scenario_key::kTrajectory, SchemaOf(TrajectoryOptions())}, {scenario_key::kDuration, duration}}},
                                   {"additionalProperties", true}};
   return {{"$schema", kSchemaDraft},
           {"title", "fassmc trajectory (for --trajectory)"},
@@ -152,12 +153,14 @@ nlohmann::json GainSetSchema() {
 nlohmann::json StudyControllersSchema() {
   nlohmann::json controllers = {{"type", "object"}, {"additionalProperties", false}, {"minProperties", 1},
                                 {"description", "the controllers to compare, by type: starting gains and algorithm"}};
-  const nlohmann::json algorithm = SchemaOf(TuningSection())["properties"]["algorithm"];
+  const TuningSection t;
+  const nlohmann::json tuning = SchemaOf(t)["properties"];
   for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) {
     if (kind == ControllerKind::kComputedTorque) continue;
     nlohmann::json c = VariantSchema(ControllerOptions(), kind, false);
-    c["properties"]["algorithm"] = algorithm;
-    c["properties"]["local_algorithm"] = SchemaOf(TuningSection())["properties"]["local_algorithm"];
+    for (const std::string& key : {FieldName(t, t.search.algorithm), FieldName(t, t.search.local_algorithm)}) {
+      c["properties"][key] = tuning[key];
+    }
     controllers["properties"][name] = c;
   }
   return controllers;
@@ -167,15 +170,15 @@ nlohmann::json StudyControllersSchema() {
 // sets itself, and the study section with its controllers.
 nlohmann::json StudySchema() {
   nlohmann::json tuning = WithPatchScenarios(SchemaOf(TuningSection()));
-  for (const char* key : {"algorithm", "local_algorithm", "maxeval", "maxtime", "seed"}) tuning["properties"].erase(key);
+  for (const std::string& key : StudySetsOfTuning()) tuning["properties"].erase(key);
   nlohmann::json study = SchemaOf(StudySection());
-  study["properties"]["validation"] = WithPatchScenarios(study["properties"]["validation"]);
-  study["properties"]["controllers"] = StudyControllersSchema();
-  study["required"] = {"controllers"};
-  nlohmann::json s = ScenarioSchema("fassmc trade-off study", "study", study);
-  s["properties"]["tuning"] = tuning;
-  s["required"].push_back("tuning");
-  for (const char* key : {"controller", "controllers", "validation"}) s["properties"].erase(key);
+  study["properties"][scenario_key::kValidation] = WithPatchScenarios(study["properties"][scenario_key::kValidation]);
+  study["properties"][scenario_key::kControllers] = StudyControllersSchema();
+  study["required"] = {scenario_key::kControllers};
+  nlohmann::json s = ScenarioSchema("fassmc trade-off study", scenario_key::kStudy, study);
+  s["properties"][scenario_key::kTuning] = tuning;
+  s["required"].push_back(scenario_key::kTuning);
+  for (const char* key : {scenario_key::kController, scenario_key::kControllers, scenario_key::kValidation}) s["properties"].erase(key);
   return s;
 }
 
@@ -212,13 +215,13 @@ nlohmann::json StudyFileSchema(const std::string& name) {
 nlohmann::json SchemaOfKind(const std::string& name) {
   if (name == "scenario") return ScenarioSchema("fassmc scenario", nullptr, {});
   if (name == "tuning") {
-    nlohmann::json s = ScenarioSchema("fassmc tuning job", "tuning", WithPatchScenarios(SchemaOf(TuningSection())));
-    s["required"].push_back("controller");
+    nlohmann::json s = ScenarioSchema("fassmc tuning job", scenario_key::kTuning, WithPatchScenarios(SchemaOf(TuningSection())));
+    s["required"].push_back(scenario_key::kController);
     return s;
   }
   if (name == "validation") {
-    nlohmann::json s = ScenarioSchema("fassmc validation job", "validation", WithPatchScenarios(SchemaOf(ValidationSection())));
-    for (const char* key : {"controller", "controllers"}) {
+    nlohmann::json s = ScenarioSchema("fassmc validation job", scenario_key::kValidation, WithPatchScenarios(SchemaOf(ValidationSection())));
+    for (const char* key : {scenario_key::kController, scenario_key::kControllers}) {
       s["properties"][key] = {{"description", "not read: the gain sets bring the controllers"}};
     }
     return s;
@@ -246,6 +249,10 @@ nlohmann::json SchemaOfKind(const std::string& name) {
   }
   // What simulate, identify and excite write (io/run_record.h, io/identification_io.h).
   if (name == "metrics") return Titled(SchemaOf(SimulateMetrics()), "fassmc simulate metrics (metrics.json)");
+  if (name == "compare-metrics") return Titled(SchemaOf(ComparisonMetrics()), "fassmc compare metrics (metrics.json)");
+  if (name == "validate-metrics") {
+    return Titled(SchemaOf(ValidationMetrics()), "fassmc validate metrics (metrics.json)");
+  }
   if (name == "manifest") return Titled(SchemaOf(Manifest()), "fassmc output folder manifest (manifest.json)");
   if (name == "identification") {
     return Titled(SchemaOf(IdentificationRecord()), "fassmc identification result (identify --out ID.json)");
@@ -259,10 +266,10 @@ nlohmann::json SchemaOfKind(const std::string& name) {
 }  // namespace
 
 const std::vector<std::string>& SchemaNames() {
-  static const std::vector<std::string> names{"scenario", "tuning", "validation", "study", "identify",
-                                              "robot", "gain-set", "trajectory", "fuzzy-snapshot",
+  static const std::vector<std::string> names{"scenario", scenario_key::kTuning, scenario_key::kValidation, scenario_key::kStudy, "identify",
+                                              "robot", "gain-set", scenario_key::kTrajectory, "fuzzy-snapshot",
                                               "tune-checkpoint", "tune-starts-checkpoint", "tune-progress",
-                                              "gradcheck", "metrics", "manifest", "identification", "excitation",
+                                              "gradcheck", "metrics", "compare-metrics", "validate-metrics", "manifest", "identification", "excitation",
                                               "study-meta", "calibration", "study-request", "study-record",
                                               "front", "scaling"};
   return names;

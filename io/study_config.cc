@@ -4,6 +4,7 @@
 
 #include "io/config_file.h"
 #include "io/files.h"
+#include "io/scenario_keys.h"
 #include "io/sha256.h"
 
 namespace fassmc {
@@ -21,24 +22,35 @@ auto Relocated(const std::string& from, const std::string& to, F&& f) {
   }
 }
 
+}  // namespace
+
+std::vector<std::string> StudySetsOfTuning() {
+  const TuningSection t;
+  const tuning::SearchOptions& s = t.search;
+  return {FieldName(t, s.algorithm), FieldName(t, s.local_algorithm), FieldName(t, s.maxeval), FieldName(t, s.maxtime),
+          FieldName(t, s.seed)};
+}
+
+namespace {
+
 // What the study sets itself, and so a study file must leave out.
 void RejectStudyOwnKeys(const JsonFile& f, const std::string& weight) {
   const nlohmann::json& j = f.json;
-  for (const char* key : {"controller", "controllers"}) {
+  for (const char* key : {scenario_key::kController, scenario_key::kControllers}) {
     if (j.contains(key)) throw ConfigError(f.path, key, "a study's controllers are given in study.controllers");
   }
-  if (!j.contains("tuning") || !j.at("tuning").is_object()) {
-    throw ConfigError(f.path, "tuning", "expected the tuning settings (tunables, cost, scenarios, ...)");
+  if (!j.contains(scenario_key::kTuning) || !j.at(scenario_key::kTuning).is_object()) {
+    throw ConfigError(f.path, scenario_key::kTuning, "expected the tuning settings (tunables, cost, scenarios, ...)");
   }
-  const nlohmann::json& t = j.at("tuning");
-  const std::pair<const char*, const char*> own[] = {
-      {"algorithm", "is chosen per controller (study.controllers.NAME.algorithm)"},
-      {"local_algorithm", "is chosen per controller (study.controllers.NAME.local_algorithm)"},
-      {"maxeval", "is set by study.budgets"},
-      {"maxtime", "is set by study.budgets"},
-      {"seed", "is set by study.seed"}};
-  for (const auto& [key, why] : own) {
-    if (t.contains(key)) throw ConfigError(f.path, std::string("tuning.") + key, std::string("in a study it ") + why + "; leave it out");
+  const nlohmann::json& t = j.at(scenario_key::kTuning);
+  const std::vector<std::string> own = StudySetsOfTuning();
+  const char* why[] = {"is chosen per controller (study.controllers.NAME.", "is chosen per controller (study.controllers.NAME.",
+                       "is set by study.budgets", "is set by study.budgets", "is set by study.seed"};
+  for (size_t k = 0; k < own.size(); ++k) {
+    const std::string reason = why[k] + (k < 2 ? own[k] + ")" : std::string());
+    if (t.contains(own[k])) {
+      throw ConfigError(f.path, std::string(scenario_key::kTuning) + "." + own[k], "in a study it " + reason + "; leave it out");
+    }
   }
   if (t.contains("cost") && t.at("cost").is_object() && t.at("cost").contains(weight)) {
     throw ConfigError(f.path, "tuning.cost." + weight, "is swept by study.sweep; leave it out");
@@ -50,7 +62,7 @@ void RejectStudyOwnKeys(const JsonFile& f, const std::string& weight) {
 StudySection ReadStudySection(JsonReader* st) {
   StudySection section;
   section.Serialize(st);
-  st->Accept("controllers");
+  st->Accept(scenario_key::kControllers);
   st->Finish();
   st->Checked("", [&] { CheckFields(&section, FieldContext{}); });
   return section;
@@ -106,7 +118,7 @@ void CheckControllerKeys(const JsonReader& all) {
 // it do not read.
 nlohmann::json WithoutStudy(const JsonFile& file) {
   nlohmann::json derived = file.json;
-  derived.erase("study");
+  derived.erase(scenario_key::kStudy);
   return derived;
 }
 
@@ -120,25 +132,27 @@ StudyController ReadStudyController(const JsonFile& file, const JsonReader& all,
     throw ConfigError(file.path, at, "computed_torque has no tunable gains, so no weight of the cost can move it");
   }
   nlohmann::json entry = all.json().at(name);
-  if (entry.contains("type") && entry.at("type") != name) {
+  if (entry.contains(scenario_key::kType) && entry.at(scenario_key::kType) != name) {
     throw ConfigError(file.path, at + ".type", std::string("must be \"") + name + "\" here, or left out");
   }
-  entry["type"] = name;
+  entry[scenario_key::kType] = name;
   nlohmann::json derived = WithoutStudy(file);
-  nlohmann::json& tuning = derived["tuning"];
-  for (const char* key : {"algorithm", "local_algorithm"}) {
+  nlohmann::json& tuning = derived[scenario_key::kTuning];
+  const std::vector<std::string> own = StudySetsOfTuning();
+  for (const std::string& key : {own[0], own[1]}) {  // the algorithms, chosen per controller
     if (entry.contains(key)) {
       tuning[key] = entry.at(key);
       entry.erase(key);
     }
   }
-  derived["controller"] = entry;
+  derived[scenario_key::kController] = entry;
   JsonFile one{file.path, file.text, derived};
   StudyController c;
   c.name = name;
-  c.job = Relocated("controller", at, [&] {
-    return Relocated("tuning.algorithm", at + ".algorithm", [&] {
-      return Relocated("tuning.local_algorithm", at + ".local_algorithm", [&] { return ReadTuningJob(one, robot_file); });
+  c.job = Relocated(scenario_key::kController, at, [&] {
+    const std::string tuning_at = std::string(scenario_key::kTuning) + ".";
+    return Relocated(tuning_at + own[0], at + "." + own[0], [&] {
+      return Relocated(tuning_at + own[1], at + "." + own[1], [&] { return ReadTuningJob(one, robot_file); });
     });
   });
   return c;
@@ -149,8 +163,8 @@ StudyController ReadStudyController(const JsonFile& file, const JsonReader& all,
 std::vector<StudyController> ReadStudyControllers(const JsonFile& file, JsonReader* st, const std::string& weight,
                                                   const std::string& robot_file) {
   RejectStudyOwnKeys(file, weight);
-  if (!file.json.at("study").contains("controllers")) st->Fail("controllers", "expected the controllers to compare");
-  JsonReader all = st->Child("controllers");
+  if (!file.json.at(scenario_key::kStudy).contains(scenario_key::kControllers)) st->Fail(scenario_key::kControllers, "expected the controllers to compare");
+  JsonReader all = st->Child(scenario_key::kControllers);
   CheckControllerKeys(all);
   std::vector<StudyController> controllers;
   for (const auto& [kind, name] : EnumTable<ControllerKind>::kEntries) {
@@ -163,9 +177,9 @@ std::vector<StudyController> ReadStudyControllers(const JsonFile& file, JsonRead
 // The validation: the file's scenario with study.validation as its `validation`.
 ValidationJob ReadStudyValidation(const JsonFile& file, const std::string& robot_file) {
   nlohmann::json derived = WithoutStudy(file);
-  derived.erase("tuning");
-  if (file.json.at("study").contains("validation")) derived["validation"] = file.json.at("study").at("validation");
-  return Relocated("validation", "study.validation",
+  derived.erase(scenario_key::kTuning);
+  if (file.json.at(scenario_key::kStudy).contains(scenario_key::kValidation)) derived[scenario_key::kValidation] = file.json.at(scenario_key::kStudy).at(scenario_key::kValidation);
+  return Relocated(scenario_key::kValidation, "study.validation",
                    [&] { return ReadValidationJob(JsonFile{file.path, file.text, derived}, robot_file); });
 }
 
@@ -200,8 +214,8 @@ int Study::BudgetIndex(const std::string& name) const {
 Study ReadStudy(const std::string& path, const std::string& robot_file) {
   const JsonFile file = ReadConfigFile(path);
   if (!file.json.is_object()) throw ConfigError(path, "", "expected a JSON object");
-  if (!file.json.contains("study")) {
-    throw ConfigError(path, "study", "expected the study settings (controllers, sweep, starts, budgets, validation)");
+  if (!file.json.contains(scenario_key::kStudy)) {
+    throw ConfigError(path, scenario_key::kStudy, "expected the study settings (controllers, sweep, starts, budgets, validation)");
   }
   Study s;
   s.file = path;
@@ -211,7 +225,7 @@ Study ReadStudy(const std::string& path, const std::string& robot_file) {
 
   // The study's own settings: the sweep and its grid, the starts, the seed
   // and the budgets (30 evaluations, and 5 s of one core, when none are given).
-  JsonReader st(file.json.at("study"), path, "study");
+  JsonReader st(file.json.at(scenario_key::kStudy), path, scenario_key::kStudy);
   const StudySection section = ReadStudySection(&st);
   CheckSweep(st, section.sweep);
   s.sweep = section.sweep;

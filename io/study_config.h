@@ -101,6 +101,11 @@ struct Study {
 // tuning.maxeval, tuning.maxtime, tuning.seed, the swept weight).
 Study ReadStudy(const std::string& path, const std::string& robot_file = "");
 
+// The keys of the tuning section a study sets itself, so its file leaves
+// them out: algorithm and local_algorithm (per controller), maxeval and
+// maxtime (the budgets), seed.
+std::vector<std::string> StudySetsOfTuning();
+
 // The controller's tuning job at one point: the swept weight set, the search
 // bounded by `evaluations` (and not by time, so that the result is a
 // function of its inputs), the seed of the study.

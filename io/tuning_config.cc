@@ -3,6 +3,7 @@
 #include "common/version.h"
 #include "io/config_file.h"
 #include "io/files.h"
+#include "io/scenario_keys.h"
 #include "io/sha256.h"
 #include "io/study_config.h"
 
@@ -38,20 +39,20 @@ TuningJob ReadTuningJob(const std::string& path, const std::string& robot_file) 
 TuningJob ReadTuningJob(const JsonFile& file, const std::string& robot_file) {
   const std::string& path = file.path;
   if (!file.json.is_object()) throw ConfigError(path, "", "expected a JSON object");
-  if (!file.json.contains("tuning")) throw ConfigError(path, "tuning", "expected the tuning settings (tunables, cost, algorithm, ...)");
+  if (!file.json.contains(scenario_key::kTuning)) throw ConfigError(path, scenario_key::kTuning, "expected the tuning settings (tunables, cost, algorithm, ...)");
   const std::optional<RobotOverride> robot = ReadRobotOverride(robot_file);
   TuningJob job;
   job.file = path;
   job.config_text = file.text;
   job.robot_file = robot_file;
   job.base = ReadScenario(file, robot ? &*robot : nullptr);
-  if (!job.base.has_controller) throw ConfigError(path, "controller", "expected the controller to tune, with its starting gains");
+  if (!job.base.has_controller) throw ConfigError(path, scenario_key::kController, "expected the controller to tune, with its starting gains");
   const ControllerOptions& c = job.base.controller;
   if (c.type == ControllerKind::kComputedTorque) {
     throw ConfigError(path, "controller.type", "computed_torque has no tunable gains (tune smc, smc_bl, sync_smc or fassmc)");
   }
 
-  JsonReader t(file.json.at("tuning"), path, "tuning");
+  JsonReader t(file.json.at(scenario_key::kTuning), path, scenario_key::kTuning);
   TuningSection section;
   if (!HasGainGradient(c.type)) section.search.algorithm = "LN_BOBYQA";
   ReadFields(t, &section);
@@ -63,7 +64,7 @@ TuningJob ReadTuningJob(const JsonFile& file, const std::string& robot_file) {
   for (const auto& [group, lu] : section.bounds) job.bounds.push_back({group, lu.first, lu.second});
   t.Checked("", [&] { tuning::MakeTunables(c, job.groups, job.bounds); });
   if (section.search.NeedsGradient() && !HasGainGradient(c.type)) {
-    t.Fail("algorithm", section.search.algorithm + " needs gradients, and " + c.name() +
+    t.Fail(FieldName(section, section.search.algorithm), section.search.algorithm + " needs gradients, and " + c.name() +
                             "'s sign() has none: choose a derivative-free algorithm (LN_BOBYQA, LN_SBPLX, "
                             "LN_NELDERMEAD) or a global one");
   }
@@ -73,7 +74,7 @@ TuningJob ReadTuningJob(const JsonFile& file, const std::string& robot_file) {
   job.gradient.method = section.gradient;
   job.gradient.max_memory_mb = section.max_memory_mb;
   job.gradient.fd_step = section.fd_step;
-  for (const auto& [name, s] : Variants(job.base, section.scenarios, path, "tuning")) {
+  for (const auto& [name, s] : Variants(job.base, section.scenarios, path, scenario_key::kTuning)) {
     job.scenarios.push_back({name, MakePlantParams(s.robot, s.plant), s.plant, s.trajectory, s.sim});
   }
   return job;
@@ -89,11 +90,11 @@ ValidationJob ReadValidationJob(const JsonFile& file, const std::string& robot_f
   const std::optional<RobotOverride> robot = ReadRobotOverride(robot_file);
   ValidationJob job;
   job.base = ReadScenario(file, robot ? &*robot : nullptr, /*controllers=*/false);
-  JsonReader v(file.json.value("validation", nlohmann::json::object()), path, "validation");
+  JsonReader v(file.json.value(scenario_key::kValidation, nlohmann::json::object()), path, scenario_key::kValidation);
   ValidationSection section;
   ReadFields(v, &section);
   v.Checked("", [&] { CheckFields(&section, FieldContext{}); });
-  job.scenarios = Variants(job.base, section.scenarios, path, "validation");
+  job.scenarios = Variants(job.base, section.scenarios, path, scenario_key::kValidation);
   // CVODE for every run: the reference integrator, not the tuning one.
   for (auto& [name, s] : job.scenarios) s.sim.integrator = IntegratorType::kCvode;
   job.monte_carlo = section.monte_carlo;

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/run_record.h"
 #include "io/scenario.h"
 #include "tuning/cost.h"
 #include "tuning/problem.h"
@@ -120,6 +121,54 @@ struct ValidationJob {
 ValidationJob ReadValidationJob(const std::string& path, const std::string& robot_file = "");
 ValidationJob ReadValidationJob(const JsonFile& file, const std::string& robot_file = "");
 
+// One controller's Monte Carlo in validate's metrics.json: its position
+// error's RMS over the plants whose runs finished, and the runs that did not.
+struct MonteCarloRecord {
+  double planar_rms_mean_m = 0.0;
+  double planar_rms_p95_m = 0.0;
+  double planar_rms_max_m = 0.0;
+  double chattering_mean = 0.0;
+  int failures = 0;
+  int interrupted = 0;
+  int samples = 0;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(planar_rms_mean_m, "mean of the runs' RMS position error [m]"));
+    a->Visit(FASSMC_FIELD(planar_rms_p95_m, "its 95th percentile [m]"));
+    a->Visit(FASSMC_FIELD(planar_rms_max_m, "its largest [m]"));
+    a->Visit(FASSMC_FIELD(chattering_mean, "mean chattering index [N m/s]"));
+    a->Visit(FASSMC_FIELD(failures, "runs a plant stopped (unreachable, singular, diverged, ...)"));
+    a->Visit(FASSMC_FIELD(interrupted, "runs a signal kept from running"));
+    a->Visit(FASSMC_FIELD(samples, "plants drawn"));
+  }
+};
+
+// validate's metrics.json: which model each controller used, every run on
+// every validation scenario, the Monte Carlo and what produced them.
+struct ValidationMetrics {
+  std::map<std::string, std::string> models;
+  std::map<std::string, std::map<std::string, ControllerRunRecord>> scenarios;
+  std::optional<std::map<std::string, MonteCarloRecord>> monte_carlo;
+  std::optional<MonteCarloOptions> monte_carlo_settings;
+  std::string robot;
+  std::string integrator;
+  Provenance build;
+  bool interrupted = false;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(models, "each controller's model: its gain set's, or the scenario's robot"));
+    a->Visit(FASSMC_FIELD(scenarios, "each validation scenario's runs, by controller"));
+    a->Visit(FASSMC_FIELD(monte_carlo, "each controller over the perturbed plants (absent with no plants)"));
+    a->Visit(FASSMC_FIELD(monte_carlo_settings, "how the plants were drawn"));
+    a->Visit(FASSMC_FIELD(robot, "the mechanism"));
+    a->Visit(FASSMC_FIELD(integrator, "the integrator of every run (cvode)"));
+    build.Serialize(a);
+    a->Visit(FASSMC_FIELD(interrupted, "a signal stopped the validation before every run was done"));
+  }
+};
+
 // ------------------------------------------------------------- gain sets
 // The file a tuning job writes and simulate, compare and validate read
 // (docs/tuning.md, section "The tuning file"): one declaration, read, written
@@ -180,12 +229,12 @@ struct OnBound {
   }
 };
 
-// One scenario of the cost: its cost and metrics at the start and the end.
-// The metrics are those of metrics.json (simulate), kept as written.
+// One scenario of the cost: its cost and metrics at the start and the end
+// (the metrics and status of simulate's metrics.json).
 struct ScenarioOutcome {
   std::string name;
   double cost_before = 0.0, cost_after = 0.0;
-  nlohmann::json metrics_before, metrics_after;
+  RunOutcome metrics_before, metrics_after;
 
   template <class Archive>
   void Serialize(Archive* a) {

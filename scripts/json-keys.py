@@ -11,8 +11,9 @@ JSON initializer, `Has("cost")`, `Fail("cost", ..)`, `MakeField("cost", ..)`)
 is counted, and one spelled in two places is listed: `key: file:line,
 file:line`. The vocabulary of JSON Schema itself (io/schema.cc and the
 archive), which describes the declarations rather than a file, is not
-counted. PATHs default to the libraries and the application. Exit status 1
-when any key is listed.
+counted, nor are benchmark counters (`state.counters["samples"]`) and
+the names of task coordinates and log columns (NOT_KEYS). PATHs default
+to the libraries and the application. Exit status 1 when any key is listed.
 """
 import os
 import re
@@ -22,7 +23,7 @@ import tempfile
 DEFAULT_ROOTS = ["src", "tuning", "identification", "io", "app", "bench"]
 KEY = r'"([A-Za-z_$][\w$]*)"'
 PATTERNS = [re.compile(p) for p in (
-    r'\[\s*' + KEY + r'\s*\]',
+    r'(?<!counters)\[\s*' + KEY + r'\s*\]',
     r'\.(?:at|contains|value|erase|count|find)\(\s*' + KEY,
     r'\b(?:Has|Child|Fail|Accept|Where|Checked|MakeField)\(\s*' + KEY,
     r'\{\s*' + KEY + r'\s*,',
@@ -33,6 +34,9 @@ SCHEMA_WORDS = {"$schema", "$defs", "type", "properties", "additionalProperties"
                 "exclusiveMinimum", "exclusiveMaximum", "minItems", "maxItems", "minProperties", "title",
                 "prefixItems", "pattern", "propertyNames"}
 SCHEMA_FILES = ("io/schema.cc", "io/json_archive.h", "io/json_archive.cc")
+# Names that are not JSON keys but which `{"x", ...}` also matches: the task
+# coordinates and the CSV columns of the logs (theta1, dtheta1, tau1, ...).
+NOT_KEYS = {"x", "y", "z", "phi", "theta", "dtheta", "ddtheta", "tau"}
 
 
 def strip_comments(text):
@@ -52,6 +56,8 @@ def keys_in(path, rel):
                     continue
                 seen.add(key)
                 if rel.endswith(SCHEMA_FILES) and key in SCHEMA_WORDS:
+                    continue
+                if key in NOT_KEYS:
                     continue
                 yield key, f"{rel}:{number}"
 
@@ -73,7 +79,8 @@ def self_test():
     with tempfile.TemporaryDirectory() as d:
         with open(os.path.join(d, "a.cc"), "w") as f:
             f.write('j["cost"] = 1;\nx = j.at("cost");\n// j["comment"]\nnlohmann::json o = {{"once", 1}};\n'
-                    'y = {{"twice", 2}};\nz = r.value("twice", 0);\n')
+                    'y = {{"twice", 2}};\nz = r.value("twice", 0);\n'
+                    's.counters["rate"] = 1;\ns.counters["rate"] = 2;\nn = {"theta", "tau"};\nm = {"theta", "tau"};\n')
         got = scan(d, [d])
         ok = set(got) == {"cost", "twice"}
         print("self-test:", "ok" if ok else f"FAILED, got {got}")

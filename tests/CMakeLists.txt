@@ -104,6 +104,11 @@ add_test(NAME long_functions_test
 set_tests_properties(long_functions_test PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 add_test(NAME long_functions_self_test
   COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/long-functions.py --self-test)
+# No JSON key spelled twice in the libraries and the application.
+add_test(NAME json_keys_test
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/json-keys.py)
+add_test(NAME json_keys_self_test
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/json-keys.py --self-test)
 add_test(NAME docs_checker_self_test
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py --self-test)
 

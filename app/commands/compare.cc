@@ -84,8 +84,10 @@ std::string Verdict(double r) {
 // FASSMC against each other controller, the paper's claim, and its chattering.
 void FassmcFindings(const std::map<std::string, const ControllerRun*>& by, const std::string& pos,
                     std::ostringstream* md) {
-  const TrackingMetrics& f = by.at("fassmc")->metrics;
-  for (const std::string other : {"smc", "sync_smc", "smc_bl", "computed_torque"}) {
+  using K = ControllerKind;
+  const TrackingMetrics& f = by.at(EnumName(K::kFassmc))->metrics;
+  for (const std::string other : {EnumName(K::kSmc), EnumName(K::kSyncSmc), EnumName(K::kSmcBoundaryLayer),
+                                  EnumName(K::kComputedTorque)}) {
     if (!by.count(other)) continue;
     const TrackingMetrics& o = by.at(other)->metrics;
     *md << "- fassmc against " << other << ": RMS " << pos << " error " << Mm(f.planar.rms) << " mm vs "
@@ -95,13 +97,13 @@ void FassmcFindings(const std::map<std::string, const ControllerRun*>& by, const
         << Num(1e3 * o.sync_rms, "%.3f") << " mrad.\n";
   }
   bool beats_paper = true;
-  for (const std::string other : {"smc", "sync_smc"}) {
+  for (const std::string other : {EnumName(K::kSmc), EnumName(K::kSyncSmc)}) {
     if (by.count(other)) beats_paper = beats_paper && f.planar.rms < by.at(other)->metrics.planar.rms;
   }
   *md << "- The paper's claim (FASSMC tracks better than SMC and synchronized SMC) "
       << (beats_paper ? "holds" : "does **not** hold") << " here with these reasoned, untuned gains.\n";
-  if (by.count("smc")) {
-    const double cs = by.at("smc")->metrics.chattering_index, cf = f.chattering_index;
+  if (by.count(EnumName(K::kSmc))) {
+    const double cs = by.at(EnumName(K::kSmc))->metrics.chattering_index, cf = f.chattering_index;
     const double ratio = cs / std::max(cf, 1e-12);
     *md << "- Chattering (total variation of the torque per second): smc " << Num(cs) << " N m/s, fassmc " << Num(cf)
         << " N m/s, a factor " << Num(ratio, "%.1f") << ". "
@@ -129,7 +131,7 @@ void Findings(const std::vector<ControllerRun>& runs, const SummaryTable& table,
         << Mm(runs[late].metrics.planar_after.rms) << " mm), not **" << runs[whole].name
         << "**'s: the first transient decides the leader of the whole run.\n";
   }
-  if (by.count("fassmc")) FassmcFindings(by, pos, md);
+  if (by.count(EnumName(ControllerKind::kFassmc))) FassmcFindings(by, pos, md);
 }
 
 // The summary table, its leaders, and what it shows.
@@ -165,12 +167,12 @@ int RunAll(const Scenario& sc, const std::vector<ControllerSetup>& controllers, 
            const Reporter& reporter, OutputDir* dir) {
   const Stopwatch watch;
   const std::string& out = dir->path();
-  nlohmann::json metrics;
+  ComparisonMetrics metrics;
   const std::vector<ControllerRun> runs = RunControllers<Mech>(sc, controllers, out, args.out, args.figures, reporter,
-                                                               args.threads, &metrics["controllers"]);
+                                                               args.threads, &metrics.controllers);
   const double wall = watch.Seconds();
-  AddRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall, &metrics);
-  WriteFileAtomic(out + "/metrics.json", metrics.dump(2) + "\n");
+  metrics.run = MakeRunInfo(sc.robot.type, IntegratorName(sc.sim.integrator), wall);
+  WriteFileAtomic(out + "/metrics.json", WriteFields(metrics).dump(2) + "\n");
   WriteResolvedConfig(sc, controllers, out);
   const std::string summary = Summary(sc, runs);
   WriteFileAtomic(out + "/summary.md", summary);

@@ -291,11 +291,11 @@ void ValidateExcitation(const RobotParams<double>& robot, const id::ExcitationOp
     DispatchMechanism(robot.type, [&](auto tag) { n = decltype(tag)::template Of<double>::kNumTask; });
     opt.Validate(n);
   } catch (const FieldError& e) {
-    static const std::map<std::string, std::string> kFlags{{"harmonics", "--harmonics"},
-                                                           {"base_frequency_hz", "--base-frequency"},
-                                                           {"duration", "--duration"},
-                                                           {"max_evaluations", "--max-evaluations"},
-                                                           {"seed", "--seed"}};
+    const std::map<std::string, std::string> kFlags{{FieldName(opt, opt.harmonics), "--harmonics"},
+                                                    {FieldName(opt, opt.base_frequency_hz), "--base-frequency"},
+                                                    {FieldName(opt, opt.duration), "--duration"},
+                                                    {FieldName(opt, opt.max_evaluations), "--max-evaluations"},
+                                                    {FieldName(opt, opt.seed), "--seed"}};
     const auto flag = kFlags.find(e.field());
     if (flag != kFlags.end()) throw ConfigError(flag->second + ": " + e.message());
     throw ConfigError("excite: the design's " + e.field() + ": " + e.message());

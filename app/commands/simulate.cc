@@ -71,8 +71,7 @@ void WriteResults(const Scenario& sc, const ControllerSetup& setup, SimStatus st
                     WriteFields(MakeRecordingFormat(sc.recording, num_joints)).dump(2) + "\n");
   }
   SimulateMetrics metrics;
-  metrics.metrics = MakeMetricsRecord(m);
-  metrics.status = SimStatusName(status);
+  metrics.outcome = MakeRunOutcome(m, status);
   if (status != SimStatus::kOk) metrics.message = message;
   metrics.controller = sc.controller.name();
   metrics.model = setup.model_source;

@@ -36,7 +36,7 @@ double Mean(const std::vector<double>& v) {
 // What a validation gathers as it goes: the summary, the metrics, and how it ended.
 struct Validation {
   std::ostringstream md;
-  nlohmann::json metrics;
+  ValidationMetrics metrics;
   int status = 0;
   bool interrupted = false;
   std::map<std::string, std::vector<double>> rms_by_controller;  // over the scenarios
@@ -47,7 +47,7 @@ void ModelsSection(const std::vector<ControllerSetup>& controllers, Validation* 
   v->md << "# Validation\n\nEvery gain set on every validation scenario, simulated with CVODE.\n\n";
   for (const ControllerSetup& c : controllers) {
     v->md << "- " << c.name << ": model " << c.model_source << "\n";
-    v->metrics["models"][c.name] = c.model_source;
+    v->metrics.models[c.name] = c.model_source;
   }
   v->md << "\n";
 }
@@ -76,7 +76,7 @@ void ScenarioSections(const std::vector<std::pair<std::string, Scenario>>& scena
     reporter.Text("scenario %s", name.c_str());
     if (Interrupted()) break;
     const auto runs = RunControllers<Mech>(sc, controllers, out + "/" + name, args.out + "/" + name, args.figures,
-                                           reporter, args.threads, &v->metrics["scenarios"][name]);
+                                           reporter, args.threads, &v->metrics.scenarios[name]);
     const SummaryTable table = ScenarioTable(runs, pos);
     v->md << "## " << name << "\n\n" << table.Markdown("controller") << table.Leaders();
     for (const auto& r : runs) {
@@ -120,21 +120,17 @@ void MonteCarloMetrics(const std::vector<ControllerSetup>& controllers, const st
   for (size_t c = 0; c < controllers.size(); ++c) {
     const MonteCarloStats& s = stats[c];
     v->interrupted = v->interrupted || s.interrupted > 0;
-    v->metrics["monte_carlo"][controllers[c].name] = {{"planar_rms_mean_m", Mean(s.planar_rms)},
-                                                      {"planar_rms_p95_m", Percentile(s.planar_rms, 0.95)},
-                                                      {"planar_rms_max_m", MaxOf(s.planar_rms)},
-                                                      {"chattering_mean", Mean(s.chattering)},
-                                                      {"failures", s.failures},
-                                                      {"interrupted", s.interrupted},
-                                                      {"samples", mc.samples}};
+    if (!v->metrics.monte_carlo) v->metrics.monte_carlo.emplace();
+    (*v->metrics.monte_carlo)[controllers[c].name] = {Mean(s.planar_rms), Percentile(s.planar_rms, 0.95),
+                                                      MaxOf(s.planar_rms), Mean(s.chattering), s.failures,
+                                                      s.interrupted, mc.samples};
     if (s.failures) {
       v->status = 1;
       reporter.Error("%d of %d Monte Carlo plants stopped the runs of %s (%s/summary.md)", s.failures, mc.samples,
                      controllers[c].name.c_str(), args.out.c_str());
     }
   }
-  v->metrics["monte_carlo_settings"] = {{"samples", mc.samples}, {"seed", mc.seed}, {"mass_spread", mc.mass_spread},
-                                        {"inertia_spread", mc.inertia_spread}, {"friction_spread", mc.friction_spread}};
+  v->metrics.monte_carlo_settings = mc;
 }
 
 // The Monte Carlo over the first scenario's plant, on the cluster's workers.
@@ -184,12 +180,13 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
     cluster->Run(JobGraph{}, JobHooks{}, 1, InterruptFlag());  // MPI ranks waiting for jobs: none come
   }
   Findings(PositionWord(Mech::kSpaceDim), &v);
-  AddRunInfo(scenarios.front().second.robot.type, "cvode", 0.0, &v.metrics);
-  v.metrics.erase("wall_time_s");
+  v.metrics.robot = scenarios.front().second.robot.type;
+  v.metrics.integrator = IntegratorName(IntegratorType::kCvode);
+  v.metrics.build = ThisBuild();
   v.interrupted = v.interrupted || Interrupted();
   if (v.interrupted) v.md << "\n**Interrupted**: the runs a signal stopped are marked; the rest did not run.\n";
-  v.metrics["interrupted"] = v.interrupted;
-  WriteFileAtomic(out + "/metrics.json", v.metrics.dump(2) + "\n");
+  v.metrics.interrupted = v.interrupted;
+  WriteFileAtomic(out + "/metrics.json", WriteFields(v.metrics).dump(2) + "\n");
   WriteFileAtomic(out + "/summary.md", v.md.str());
   dir->Commit();
   reporter.Text("\n%s", v.md.str().c_str());

@@ -66,13 +66,13 @@ RunFileOptions ControllerFiles(const Scenario& sc, const std::string& out, const
   return ScenarioRunFiles(sc, out + "/" + name, figures ? out + "/.plot/" + name + ".dat" : "");
 }
 
-nlohmann::json RunMetricsJson(const ControllerRun& r, const std::string& model_source) {
-  nlohmann::json m = MetricsToJson(r.metrics);
-  m["status"] = SimStatusName(r.status);
-  if (r.status != SimStatus::kOk) m["message"] = r.message;
-  m["wall_time_s"] = r.wall;
-  m["model"] = model_source;
-  return m;
+ControllerRunRecord MakeRunRecord(const ControllerRun& r, const std::string& model_source) {
+  ControllerRunRecord rec;
+  rec.outcome = MakeRunOutcome(r.metrics, r.status);
+  if (r.status != SimStatus::kOk) rec.message = r.message;
+  rec.wall_time_s = r.wall;
+  rec.model = model_source;
+  return rec;
 }
 
 void ReportRun(const ControllerRun& r, const std::string& shown, const Reporter& reporter) {

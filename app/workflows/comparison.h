@@ -136,7 +136,7 @@ inline std::string SettlingText(double t) { return t >= 0 ? Num(t, "%.3f") : std
 RunFileOptions ControllerFiles(const Scenario& sc, const std::string& out, const std::string& name, bool figures);
 
 // The entry of one run in metrics.json: its metrics, status, wall time and model.
-nlohmann::json RunMetricsJson(const ControllerRun& r, const std::string& model_source);
+ControllerRunRecord MakeRunRecord(const ControllerRun& r, const std::string& model_source);
 
 // Tells the user how one run went: its line of numbers and, when it stopped,
 // an error naming the run (also under --quiet; its log is kept).
@@ -205,13 +205,14 @@ void WriteComparisonFigures(const std::string& out, const std::vector<Controller
 // Runs every controller on `sc` (on at most `threads` threads, <= 0: every
 // core; a run is a pure function of its inputs), each on its own model (ControllerSetup) and all on the scenario's
 // plant, writes OUT/<controller>/log.csv and, with `figures`, the figures
-// into OUT; metrics of each go to (*metrics)[name], with the model's source.
+// into OUT; the record of each goes to (*records)[name], with the model's source.
 // Messages call OUT `shown` (OUT is a staging folder). ConfigError when the
 // scenario's reference is out of reach of a model.
 template <class Mech>
 std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<ControllerSetup>& controllers,
                                           const std::string& out, const std::string& shown, bool figures,
-                                          const Reporter& reporter, int threads, nlohmann::json* metrics) {
+                                          const Reporter& reporter, int threads,
+                                          std::map<std::string, ControllerRunRecord>* records) {
   const ActiveJointModel<Mech> plant(MakePlantParams(sc.robot, sc.plant));
   const std::vector<ActiveJointModel<Mech>> models = ControllerModels<Mech>(sc, controllers);
   for (const ControllerSetup& c : controllers) MakeDirectories(out + "/" + c.name);
@@ -221,7 +222,7 @@ std::vector<ControllerRun> RunControllers(const Scenario& sc, const std::vector<
     runs[i] = RunController<Mech>(sc, plant, controllers[i], models[i], out, figures);
   });
   for (size_t i = 0; i < controllers.size(); ++i) {
-    (*metrics)[runs[i].name] = RunMetricsJson(runs[i], controllers[i].model_source);
+    (*records)[runs[i].name] = MakeRunRecord(runs[i], controllers[i].model_source);
     ReportRun(runs[i], shown, reporter);
   }
   if (figures) WriteComparisonFigures<Mech>(out, runs, reporter);

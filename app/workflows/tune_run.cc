@@ -18,14 +18,11 @@ namespace {
 
 // The metrics of one scenario under a controller (RK4, double).
 template <class Mech>
-nlohmann::json ScenarioMetrics(const RobotParams<double>& robot, const ControllerOptions& c,
-                               const tuning::TuningScenario& sc) {
+RunOutcome ScenarioMetrics(const RobotParams<double>& robot, const ControllerOptions& c, const tuning::TuningScenario& sc) {
   const ActiveJointModel<Mech> model(robot), plant(sc.plant_params);
   auto controller = MakeController<Mech>(c, model);
   const SimResult<Mech> run = Simulate(plant, sc.plant, model, controller.get(), sc.trajectory, sc.sim);
-  nlohmann::json m = MetricsToJson(CalcTrackingMetrics(run));
-  m["status"] = SimStatusName(run.status);
-  return m;
+  return MakeRunOutcome(CalcTrackingMetrics(run), run.status);
 }
 
 // What the search's objective measured besides the cost: the reason of the

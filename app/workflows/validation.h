@@ -12,6 +12,7 @@
 #include "app/jobs/interrupt.h"
 #include "app/jobs/scheduler.h"
 #include "controllers/controller_factory.h"
+#include "io/json_archive.h"
 #include "io/tuning_config.h"
 #include "metrics/metrics.h"
 #include "sim/simulator.h"
@@ -33,6 +34,21 @@ struct MonteCarloStats {
   std::vector<double> planar_rms, chattering;
   int failures = 0;
   int interrupted = 0;  // runs a signal stopped: neither success nor failure
+};
+
+// What a Monte Carlo job sends back to the coordinator: how its run ended
+// (a SimStatus) and the two metrics the Monte Carlo keeps.
+struct MonteCarloRunResult {
+  int status = 0;
+  double rms = 0.0;
+  double chattering = 0.0;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(status, "how the run ended, as its SimStatus number"));
+    a->Visit(FASSMC_FIELD(rms, "RMS position error of P [m]"));
+    a->Visit(FASSMC_FIELD(chattering, "chattering index [N m/s]"));
+  }
 };
 
 // One run for its metrics alone, accumulated as it goes (no sample kept).
@@ -74,8 +90,7 @@ class MonteCarloJobs {
     TrackingMetrics m;
     const SimStatus st = RunForMetrics<Mech>(plant, base_, models_[job % nc], controllers_[job % nc].controller, &m);
     if (st == SimStatus::kInterrupted) return "";
-    return nlohmann::json{{"status", static_cast<int>(st)}, {"rms", m.planar.rms}, {"chattering", m.chattering_index}}
-        .dump();
+    return WriteFields(MonteCarloRunResult{static_cast<int>(st), m.planar.rms, m.chattering_index}).dump();
   }
 
  private:
@@ -99,10 +114,11 @@ std::vector<MonteCarloStats> MonteCarlo(const MonteCarloJobs<Mech>& jobs, const 
   hooks.run = [&](const std::string& request) { return jobs.Run(request); };
   hooks.finished = [&](int job, const std::string& result, double, int) {
     if (result.empty()) return;  // stopped by a signal: stays kInterrupted
-    const nlohmann::json r = nlohmann::json::parse(result);
-    status[job] = static_cast<SimStatus>(r.at("status").get<int>());
-    metrics[job].planar.rms = r.at("rms").get<double>();
-    metrics[job].chattering_index = r.at("chattering").get<double>();
+    MonteCarloRunResult r;
+    ReadFields(JsonReader(nlohmann::json::parse(result), "a Monte Carlo result", ""), &r);
+    status[job] = static_cast<SimStatus>(r.status);
+    metrics[job].planar.rms = r.rms;
+    metrics[job].chattering_index = r.chattering;
   };
   cluster->Run(jobs.Graph(), hooks, threads, InterruptFlag());
   std::vector<MonteCarloStats> stats(controllers.size());

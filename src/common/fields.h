@@ -20,6 +20,7 @@
 #pragma once
 
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -394,6 +395,28 @@ void CastFields(const S<T>& from, S<U>* to) {
   to->Serialize(&collect);
   internal::CastFeeder<T, U> feed{&collect.addresses};
   const_cast<S<T>&>(from).Serialize(&feed);  // Serialize only takes addresses
+}
+
+// The declared name of the field of `obj` that `member` is (a member of obj,
+// or of a struct whose fields obj visits inline), for the messages of checks
+// made outside the declaration: a key is spelled once, where it is declared.
+namespace internal {
+struct NameFinder {
+  const void* address;
+  const char* name = nullptr;
+  template <typename V> void Visit(const Field<V>& f) {
+    if (static_cast<const void*>(f.value) == address) name = f.name;
+  }
+  template <typename F> void Group(const char*, const char*, F&&) {}
+};
+}  // namespace internal
+
+template <typename S, typename V>
+std::string FieldName(const S& obj, const V& member) {
+  internal::NameFinder finder{&member};
+  const_cast<S&>(obj).Serialize(&finder);  // Serialize only takes addresses
+  assert(finder.name && "not a declared field of obj");
+  return finder.name ? finder.name : "";
 }
 
 }  // namespace fassmc

@@ -13,6 +13,7 @@
 #include "io/identification_io.h"
 #include "io/json_archive.h"
 #include "io/run_record.h"
+#include "io/tuning_config.h"
 
 namespace fassmc {
 namespace {
@@ -41,7 +42,7 @@ TEST(RecordsTest, MetricsListTheUnitOfEveryMetricWritten) {
   t.joint = {{0.1, 0.2}};
   t.task_names = {"x", "y", "phi"};
   t.task = {{1, 2}, {3, 4}, {5, 6}};
-  nlohmann::json j = MetricsToJson(t);
+  nlohmann::json j = WriteFields(MakeMetricsRecord(t));
   EXPECT_TRUE(j.at("settling_time_s").is_null()) << "never settled: null, not left out";
   EXPECT_FALSE(j.contains("final_W_norm")) << "no W: left out";
   EXPECT_FALSE(j.contains("payload_changes"));
@@ -55,12 +56,52 @@ TEST(RecordsTest, MetricsListTheUnitOfEveryMetricWritten) {
   }
   t.payload_changes = {{0.5, 1.2}};
   t.space_dim = 3;
-  j = MetricsToJson(t);
+  j = WriteFields(MakeMetricsRecord(t));
   EXPECT_EQ(j.at("payload_changes"), (nlohmann::json::array({{{"t", 0.5}, {"mass", 1.2}}})));
   EXPECT_TRUE(j.at("units").contains("payload_changes"));
   EXPECT_EQ(j.at("units").at("task_error"), "x, y, z in m");
   // Every key written is declared in the schema.
   const nlohmann::json schema = SchemaOf(SimulateMetrics());
+  for (const auto& [key, value] : j.items()) EXPECT_TRUE(schema.at("properties").contains(key)) << key;
+}
+
+// A gain set keeps each scenario's outcome; reading it back gives what was written.
+TEST(RecordsTest, ARunOutcomeReadsBackAsWritten) {
+  TrackingMetrics t;
+  t.joint_names = {"theta1", "theta2"};
+  t.joint = {{0.1, 0.2}, {0.3, 0.4}};
+  t.task_names = {"x", "y", "z"};
+  t.task = {{1, 2}, {3, 4}, {5, 6}};
+  t.space_dim = 3;
+  t.settling_time = 0.25;
+  t.payload_changes = {{0.5, 1.2}};
+  const nlohmann::json written = WriteFields(MakeRunOutcome(t, SimStatus::kDiverged));
+  EXPECT_EQ(written.at("status"), "diverged");
+  RunOutcome back;
+  ReadFields(JsonReader(written, "outcome.json", ""), &back);
+  EXPECT_EQ(WriteFields(back), written);
+  nlohmann::json wrong = written;
+  wrong["units"]["task_error"] = 3;
+  EXPECT_THROW(ReadFields(JsonReader(wrong, "outcome.json", ""), &back), ConfigError) << "a unit is a string";
+}
+
+// validate's metrics.json leaves the Monte Carlo out when no plant was drawn,
+// and its schema declares every key it writes either way.
+TEST(RecordsTest, ValidationMetricsWriteTheMonteCarloOnlyWhenItRan) {
+  ValidationMetrics v;
+  v.models["fassmc"] = "scenario";
+  v.scenarios["nominal"]["fassmc"].outcome.status = "ok";
+  v.build = ThisBuild();
+  nlohmann::json j = WriteFields(v);
+  EXPECT_FALSE(j.contains("monte_carlo"));
+  EXPECT_FALSE(j.contains("monte_carlo_settings"));
+  EXPECT_EQ(j.at("scenarios").at("nominal").at("fassmc").at("status"), "ok");
+  v.monte_carlo.emplace()["fassmc"].samples = 4;
+  v.monte_carlo_settings = MonteCarloOptions();
+  j = WriteFields(v);
+  EXPECT_EQ(j.at("monte_carlo").at("fassmc").at("samples"), 4);
+  EXPECT_EQ(j.at("monte_carlo_settings").at("seed"), 1);
+  const nlohmann::json schema = SchemaOf(ValidationMetrics());
   for (const auto& [key, value] : j.items()) EXPECT_TRUE(schema.at("properties").contains(key)) << key;
 }
 

@@ -192,7 +192,9 @@ TEST(TunablesTest, ApplyTunablesWritesEveryGroupIntoItsSlot) {
     }
     // What is not tuned keeps its value.
     EXPECT_EQ(g.leakage, 0.0);
-    if (type == "smc_bl") EXPECT_EQ(s.mu, 0.0);
+    if (type == "smc_bl") {
+      EXPECT_EQ(s.mu, 0.0);
+    }
   }
 }
 
