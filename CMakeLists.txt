@@ -33,6 +33,8 @@ find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(CLI11 2 REQUIRED CONFIG)
 find_package(Ceres 2.1 QUIET REQUIRED CONFIG)
 find_package(NLopt 2.7 REQUIRED CONFIG)
+# The URDF parser of the ROS ecosystem, for robots read from URDF files (io/).
+find_package(urdfdom REQUIRED CONFIG)  # its config gives no version (Debian 12: 3.0.1)
 # MPI is optional, and on where it is found: a study then spreads its jobs
 # over the ranks of mpirun; without it, the same jobs run on local threads.
 option(FASSMC_WITH_MPI "distribute a study's jobs over MPI ranks when started by mpirun" ON)

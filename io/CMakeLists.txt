@@ -1,7 +1,7 @@
 # fassmc_io: the file formats (docs/layout.md). The archive that reads,
 # writes and describes declared structs as JSON; the sections of every
 # config file; CSV; atomic files and output folders; figures (gnuplot);
-# SHA-256; fuzzy systems as snapshots, .fis and .fll. It sits on the core,
+# SHA-256; fuzzy systems as snapshots, .fis and .fll; URDF robots (urdfdom). It sits on the core,
 # tuning and identification (it declares their files) and includes nothing
 # of the application.
 add_library(fassmc_io
@@ -21,6 +21,8 @@ add_library(fassmc_io
   study_config.cc
   study_files.cc
   fuzzy_files.cc
+  urdf_robot.cc
 )
 target_include_directories(fassmc_io PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(fassmc_io PUBLIC fassmc_core fassmc_tuning fassmc_identification nlohmann_json::nlohmann_json)
+target_link_libraries(fassmc_io PUBLIC fassmc_core fassmc_tuning fassmc_identification nlohmann_json::nlohmann_json
+                      PRIVATE urdfdom::urdfdom_model)

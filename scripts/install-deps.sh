@@ -11,6 +11,7 @@ packages=(
   gnuplot-nox python3 python3-jsonschema
   libopenmpi-dev openmpi-bin
   libfuzzylite-dev
+  liburdfdom-dev
   "$@"
 )
 

@@ -33,6 +33,7 @@ add_library(fassmc_core
   fuzzy/fuzzy_system.cc
   controllers/sliding_mode.cc
   models/mechanism_instances.cc
+  models/tree/closed_tree_check.cc
   trajectories/trajectory.cc
   sim/plant.cc
   sim/simulator.cc

@@ -17,6 +17,9 @@ endfunction()
 
 # The model's properties on every mechanism: the largest unit, on its own.
 fassmc_add_test(active_joint_model_test models/active_joint_model_test.cc)
+# The rigid-body-tree algorithms and their spatial algebra, against closed forms and derivatives,
+# and the closed tree against a hand-written mechanism.
+fassmc_add_test(tree_test models/tree_dynamics_test.cc models/closed_tree_test.cc)
 # The rest of the core: trajectories, simulator, metrics, fuzzy systems,
 # controllers, the optimizer's wrapper, and the layering of the sources.
 fassmc_add_test(core_test
@@ -39,9 +42,9 @@ target_link_libraries(identification_test PRIVATE fassmc_identification)
 
 # The file-format library in process: the archive, config overrides,
 # checksums, fuzzy files, the gain set's declaration, figures, run records,
-# the study folder's files.
+# the study folder's files, the URDF reader.
 fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc io/json_archive_test.cc io/config_file_test.cc
-  io/tuning_config_test.cc io/figures_test.cc io/records_test.cc io/study_files_test.cc)
+  io/tuning_config_test.cc io/figures_test.cc io/records_test.cc io/study_files_test.cc io/urdf_robot_test.cc)
 target_link_libraries(io_test PRIVATE fassmc_io)
 target_compile_definitions(io_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -23,7 +23,7 @@ const nlohmann::json kBase = nlohmann::json::parse(R"({
   "controllers": {"smc": {"Lambda": 10, "Gamma": 5, "K": 1}}
 })");
 
-std::string ErrorOf(const std::function<void()>& f) {
+std::string OverrideErrorOf(const std::function<void()>& f) {
   try {
     f();
   } catch (const ConfigError& e) {
@@ -82,7 +82,7 @@ TEST(ConfigAssignment, ValuesAreJsonOrStrings) {
 
 TEST(ConfigAssignment, ABadAssignmentNamesTheFlag) {
   for (const char* bad : {"plant.m_p", "=1", "plant..m_p=1", "plant.=1", "a[x]=1", "a[1=1"}) {
-    const std::string e = ErrorOf([&] { ParseAssignment(bad); });
+    const std::string e = OverrideErrorOf([&] { ParseAssignment(bad); });
     EXPECT_EQ(e.rfind("--set: ", 0), 0u) << bad << ": " << e;
   }
 }
@@ -103,9 +103,9 @@ TEST(ConfigAssignment, SetsOneFieldAndMakesTheObjectsOnItsPath) {
 
 TEST(ConfigAssignment, APathThroughANumberOrPastAnArrayIsAnError) {
   nlohmann::json j = kBase;
-  const std::string through = ErrorOf([&] { ApplyAssignment(ParseAssignment("plant.b_v.x=1"), &j); });
+  const std::string through = OverrideErrorOf([&] { ApplyAssignment(ParseAssignment("plant.b_v.x=1"), &j); });
   EXPECT_NE(through.find("plant.b_v is a number, not an object"), std::string::npos) << through;
-  const std::string past = ErrorOf([&] { ApplyAssignment(ParseAssignment("plant.payload_events[5].t=1"), &j); });
+  const std::string past = OverrideErrorOf([&] { ApplyAssignment(ParseAssignment("plant.payload_events[5].t=1"), &j); });
   EXPECT_NE(past.find("has 2 elements"), std::string::npos) << past;
 }
 
@@ -151,7 +151,7 @@ TEST_F(ConfigFileTest, AssignmentsApplyOnlyToTheCommandsConfig) {
 
 TEST_F(ConfigFileTest, AnAssignedValueIsCheckedLikeTheFilesOwn) {
   SetConfigAssignments(path_, {"plant.b_v=\"lots\""});
-  const std::string e = ErrorOf([&] { ReadScenario(path_); });
+  const std::string e = OverrideErrorOf([&] { ReadScenario(path_); });
   EXPECT_NE(e.find("plant.b_v"), std::string::npos) << e;
 }
 

@@ -1,0 +1,311 @@
+// A parallel robot as a tree with loop closures (docs/urdf.md#closures): the
+// tree a URDF describes, the pairs of frames whose origins the loops keep
+// together, the actuated joints and the task frame. Here are its kinematics
+// in all the tree's coordinates q: the closure residual Phi(q) and its
+// Jacobian, the task pose X(q) and its Jacobian, forward kinematics
+// (theta -> q by Newton on Phi) and inverse kinematics (X -> q by Newton on
+// Phi and X(q) - X), the loop-constraint Jacobian Psi = dq/dtheta and the
+// closure's quadratic term. Templated on the scalar; Newton itself runs in
+// the caller's scalar (double for values, see the generic mechanism).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/LU>
+
+#include "common/fields.h"
+#include "models/tree/tree_dynamics.h"
+
+namespace fassmc {
+
+// A task coordinate of the task frame's pose: its origin's x, y, z, or the
+// angles of R = Rz(yaw) Ry(pitch) Rx(roll).
+enum class TaskCoordinate { kX, kY, kZ, kRoll, kPitch, kYaw };
+
+template <>
+struct EnumTable<TaskCoordinate> {
+  static constexpr const char* kNoun = "task coordinate";
+  static constexpr std::array<std::pair<TaskCoordinate, const char*>, 6> kEntries{
+      {{TaskCoordinate::kX, "x"},
+       {TaskCoordinate::kY, "y"},
+       {TaskCoordinate::kZ, "z"},
+       {TaskCoordinate::kRoll, "roll"},
+       {TaskCoordinate::kPitch, "pitch"},
+       {TaskCoordinate::kYaw, "yaw"}}};
+};
+
+inline bool IsAngle(TaskCoordinate c) { return c == TaskCoordinate::kRoll || c == TaskCoordinate::kPitch || c == TaskCoordinate::kYaw; }
+
+// A point closure: the origins of frames a and b coincide (a ball joint).
+template <typename T>
+struct TreeClosure {
+  TreeFrame<T> a, b;
+
+  template <typename U>
+  TreeClosure<U> Cast() const {
+    return {a.template Cast<U>(), b.template Cast<U>()};
+  }
+};
+
+template <typename T>
+struct ClosedTree {
+  KinematicTree<T> tree;
+  std::vector<TreeClosure<T>> closures;
+  std::vector<int> actuated;                 // q index of each actuated joint, in the order of theta
+  std::vector<int> passive;                  // the other q indices, in order
+  TreeFrame<T> task;                         // the task frame
+  std::vector<TaskCoordinate> coordinates;   // X, in order
+  // The closure rows kept (row 3 k + d: component d of closure k's
+  // a - b), independent where the robot was checked: a planar robot's
+  // out-of-plane rows, zero everywhere, are left out.
+  std::vector<int> rows;
+
+  int num_q() const { return tree.num_q(); }
+  int num_active() const { return static_cast<int>(actuated.size()); }
+
+  template <typename U>
+  ClosedTree<U> Cast() const {
+    ClosedTree<U> c;
+    c.tree = tree.template Cast<U>();
+    for (const auto& k : closures) c.closures.push_back(k.template Cast<U>());
+    c.actuated = actuated;
+    c.passive = passive;
+    c.task = task.template Cast<U>();
+    c.coordinates = coordinates;
+    c.rows = rows;
+    return c;
+  }
+};
+
+// The task frame's angles (roll, pitch, yaw) of its rotation R = Rz Ry Rx.
+template <typename T>
+Vec3<T> RollPitchYaw(const Mat3<T>& R) {
+  using std::atan2;
+  using std::sqrt;
+  return Vec3<T>(atan2(R(2, 1), R(2, 2)), atan2(-R(2, 0), sqrt(R(0, 0) * R(0, 0) + R(1, 0) * R(1, 0))),
+                 atan2(R(1, 0), R(0, 0)));
+}
+
+// omega = E(rpy) rpy' for R = Rz(yaw) Ry(pitch) Rx(roll), omega in the base frame.
+template <typename T>
+Mat3<T> AngularRateMatrix(const Vec3<T>& rpy) {
+  using std::cos;
+  using std::sin;
+  const T cp = cos(rpy[1]), sp = sin(rpy[1]), cy = cos(rpy[2]), sy = sin(rpy[2]);
+  Mat3<T> E;
+  E << cy * cp, -sy, T(0), sy * cp, cy, T(0), -sp, T(0), T(1);
+  return E;
+}
+
+// dE/dt at the rates rpy'.
+template <typename T>
+Mat3<T> AngularRateMatrixDot(const Vec3<T>& rpy, const Vec3<T>& rpy_dot) {
+  using std::cos;
+  using std::sin;
+  const T cp = cos(rpy[1]), sp = sin(rpy[1]), cy = cos(rpy[2]), sy = sin(rpy[2]);
+  const T dp = rpy_dot[1], dy = rpy_dot[2];
+  Mat3<T> Ed;
+  Ed << -cy * sp * dp - sy * cp * dy, -cy * dy, T(0), -sy * sp * dp + cy * cp * dy, -sy * dy, T(0), -cp * dp, T(0), T(0);
+  return Ed;
+}
+
+// The closure residual Phi(q): the kept rows of a - b for every closure.
+template <int kMaxQ, typename T>
+TreeVec<T, kMaxQ> CalcClosureResidual(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
+  TreeVec<T, kMaxQ> r(ct.rows.size());
+  for (size_t k = 0; k < ct.rows.size(); ++k) {
+    const TreeClosure<T>& c = ct.closures[ct.rows[k] / 3];
+    r[k] = (CalcFramePose(kin, c.a).Origin() - CalcFramePose(kin, c.b).Origin())[ct.rows[k] % 3];
+  }
+  return r;
+}
+
+// dPhi/dq, and the closure's acceleration at q'' = 0 (Phi_q' q'): with q''
+// the accelerations, Phi_q q'' + (this) = 0 keeps the loops closed.
+template <int kMaxQ, typename T>
+TreeMat<T, kMaxQ> CalcClosureJacobian(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
+  TreeMat<T, kMaxQ> J(ct.rows.size(), ct.num_q());
+  int closure = -1;
+  FrameJacobian<T, kMaxQ> d;
+  for (size_t k = 0; k < ct.rows.size(); ++k) {
+    if (ct.rows[k] / 3 != closure) {
+      closure = ct.rows[k] / 3;
+      d = CalcFrameJacobian(ct.tree, kin, ct.closures[closure].a) - CalcFrameJacobian(ct.tree, kin, ct.closures[closure].b);
+    }
+    J.row(k) = d.row(3 + ct.rows[k] % 3);
+  }
+  return J;
+}
+template <int kMaxQ, typename T>
+TreeVec<T, kMaxQ> CalcClosureBias(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
+  TreeVec<T, kMaxQ> b(ct.rows.size());
+  for (size_t k = 0; k < ct.rows.size(); ++k) {
+    const TreeClosure<T>& c = ct.closures[ct.rows[k] / 3];
+    b[k] = (CalcFrameBiasAcceleration(ct.tree, kin, c.a) - CalcFrameBiasAcceleration(ct.tree, kin, c.b))[3 + ct.rows[k] % 3];
+  }
+  return b;
+}
+
+// The task pose X(q): the chosen coordinates of the task frame's pose.
+template <int kMaxQ, typename T>
+TreeVec<T, kMaxQ> CalcTaskPose(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
+  const Transform<T> X = CalcFramePose(kin, ct.task);
+  const Vec3<T> rpy = RollPitchYaw(X.Rotation());
+  TreeVec<T, kMaxQ> x(ct.coordinates.size());
+  for (size_t k = 0; k < ct.coordinates.size(); ++k) {
+    const int c = static_cast<int>(ct.coordinates[k]);
+    x[k] = c < 3 ? X.Origin()[c] : rpy[c - 3];
+  }
+  return x;
+}
+
+// dX/dq: the task frame's Jacobian, its angular rows turned into angle rates
+// by E(rpy)^-1.
+template <int kMaxQ, typename T>
+TreeMat<T, kMaxQ> CalcTaskJacobian(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
+  const FrameJacobian<T, kMaxQ> J = CalcFrameJacobian(ct.tree, kin, ct.task);
+  const Vec3<T> rpy = RollPitchYaw(CalcFramePose(kin, ct.task).Rotation());
+  const Eigen::Matrix<T, 3, Eigen::Dynamic, 0, 3, kMaxQ> J_rpy = AngularRateMatrix(rpy).inverse() * J.template topRows<3>();
+  TreeMat<T, kMaxQ> out(ct.coordinates.size(), ct.num_q());
+  for (size_t k = 0; k < ct.coordinates.size(); ++k) {
+    const int c = static_cast<int>(ct.coordinates[k]);
+    if (c < 3) {
+      out.row(k) = J.row(3 + c);
+    } else {
+      out.row(k) = J_rpy.row(c - 3);
+    }
+  }
+  return out;
+}
+
+// X'' at q'' = 0: the frame's bias acceleration, its angular part as angle
+// accelerations, rpy'' = E^-1 (omega' - E' rpy').
+template <int kMaxQ, typename T>
+TreeVec<T, kMaxQ> CalcTaskBias(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
+  const Vec6<T> a = CalcFrameBiasAcceleration(ct.tree, kin, ct.task);
+  const Vec3<T> rpy = RollPitchYaw(CalcFramePose(kin, ct.task).Rotation());
+  const Vec6<T> v = ct.task.body < 0 ? Vec6<T>::Zero()
+                                     : Vec6<T>(kin.X_base[ct.task.body].InverseMotion(kin.v[ct.task.body]));
+  const Mat3<T> E_inv = AngularRateMatrix(rpy).inverse();
+  const Vec3<T> rpy_dot = E_inv * Vec3<T>(v.template head<3>());
+  const Vec3<T> rpy_ddot = E_inv * (Vec3<T>(a.template head<3>()) - AngularRateMatrixDot(rpy, rpy_dot) * rpy_dot);
+  TreeVec<T, kMaxQ> out(ct.coordinates.size());
+  for (size_t k = 0; k < ct.coordinates.size(); ++k) {
+    const int c = static_cast<int>(ct.coordinates[k]);
+    out[k] = c < 3 ? a[3 + c] : rpy_ddot[c - 3];
+  }
+  return out;
+}
+
+// The columns of `m` at `indices`.
+template <int kMaxQ, typename T>
+TreeMat<T, kMaxQ> Columns(const TreeMat<T, kMaxQ>& m, const std::vector<int>& indices) {
+  TreeMat<T, kMaxQ> out(m.rows(), indices.size());
+  for (size_t k = 0; k < indices.size(); ++k) out.col(k) = m.col(indices[k]);
+  return out;
+}
+
+// The loop-constraint Jacobian in the tree's coordinates, Psi_q = dq/dtheta:
+// the actuated rows the identity, the passive ones -Phi_p^-1 Phi_a (the
+// closure's Jacobian split by columns). The kinematics must be at a closed
+// configuration away from a direct singularity (Phi_p regular).
+template <int kMaxQ, typename T>
+TreeMat<T, kMaxQ> CalcPsiTree(const ClosedTree<T>& ct, const TreeMat<T, kMaxQ>& Phi_q) {
+  const int n = ct.num_q(), na = ct.num_active();
+  const TreeMat<T, kMaxQ> Phi_p = Columns(Phi_q, ct.passive);
+  const TreeMat<T, kMaxQ> dp = -Phi_p.partialPivLu().solve(Columns(Phi_q, ct.actuated));
+  TreeMat<T, kMaxQ> Psi = TreeMat<T, kMaxQ>::Zero(n, na);
+  for (int j = 0; j < na; ++j) Psi(ct.actuated[j], j) = T(1);
+  for (size_t k = 0; k < ct.passive.size(); ++k) Psi.row(ct.passive[k]) = dp.row(k);
+  return Psi;
+}
+
+// The passive accelerations the loops force when theta'' = 0 at the
+// kinematics' velocity: q_p'' = -Phi_p^-1 (Phi_q' q'), q_a'' = 0.
+template <int kMaxQ, typename T>
+TreeVec<T, kMaxQ> CalcClosureAcceleration(const ClosedTree<T>& ct, const TreeMat<T, kMaxQ>& Phi_q,
+                                          const TreeKinematics<T, kMaxQ>& kin) {
+  const TreeVec<T, kMaxQ> dp = -Columns(Phi_q, ct.passive).partialPivLu().solve(CalcClosureBias(ct, kin));
+  TreeVec<T, kMaxQ> qdd = TreeVec<T, kMaxQ>::Zero(ct.num_q());
+  for (size_t k = 0; k < ct.passive.size(); ++k) qdd[ct.passive[k]] = dp[k];
+  return qdd;
+}
+
+struct ClosedTreeNewtonOptions {
+  int max_iterations = 30;
+  double tolerance = 1e-12;  // on the largest step [rad, m]
+};
+
+// Forward kinematics: the passive coordinates that close the loops with the
+// actuated ones at theta, by Newton from *q (its actuated entries are set
+// to theta). False, *q then unspecified, when Newton does not converge or
+// meets a non-finite value.
+template <int kMaxQ, typename T, typename DerivedTheta>
+bool SolveClosure(const ClosedTree<T>& ct, const Eigen::MatrixBase<DerivedTheta>& theta, TreeVec<T, kMaxQ>* q,
+                  const ClosedTreeNewtonOptions& opt = {}) {
+  using std::abs;
+  for (int j = 0; j < ct.num_active(); ++j) (*q)[ct.actuated[j]] = theta[j];
+  TreeKinematics<T, kMaxQ> kin;
+  for (int it = 0; it < opt.max_iterations; ++it) {
+    CalcTreeKinematics(ct.tree, *q, &kin);
+    const TreeVec<T, kMaxQ> step =
+        Columns(CalcClosureJacobian(ct, kin), ct.passive).partialPivLu().solve(CalcClosureResidual(ct, kin));
+    T largest = T(0);
+    for (size_t k = 0; k < ct.passive.size(); ++k) {
+      (*q)[ct.passive[k]] -= step[k];
+      if (!(abs(step[k]) <= largest)) largest = abs(step[k]);
+    }
+    if (!(largest == largest)) return false;
+    if (largest < T(opt.tolerance)) return true;
+  }
+  return false;
+}
+
+// The residual of inverse kinematics at q for the task pose X: the closure
+// rows, then X(q) - X (angles wrapped into (-pi, pi]).
+template <int kMaxQ, typename T, typename DerivedX>
+TreeVec<T, kMaxQ> CalcTaskResidual(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin,
+                                   const Eigen::MatrixBase<DerivedX>& X) {
+  using std::atan2;
+  using std::cos;
+  using std::sin;
+  const TreeVec<T, kMaxQ> phi = CalcClosureResidual(ct, kin);
+  const TreeVec<T, kMaxQ> x = CalcTaskPose(ct, kin);
+  TreeVec<T, kMaxQ> r(phi.size() + x.size());
+  r << phi, x;
+  for (int k = 0; k < x.size(); ++k) {
+    const T d = x[k] - T(X[k]);
+    r[phi.size() + k] = IsAngle(ct.coordinates[k]) ? atan2(sin(d), cos(d)) : d;
+  }
+  return r;
+}
+
+// Inverse kinematics: every coordinate q at the task pose X, by Newton on
+// the closures and X(q) = X from *q (the branch Newton stays on). False when
+// it does not converge or meets a singular or non-finite step.
+template <int kMaxQ, typename T, typename DerivedX>
+bool SolveTask(const ClosedTree<T>& ct, const Eigen::MatrixBase<DerivedX>& X, TreeVec<T, kMaxQ>* q,
+               const ClosedTreeNewtonOptions& opt = {}) {
+  using std::abs;
+  TreeKinematics<T, kMaxQ> kin;
+  for (int it = 0; it < opt.max_iterations; ++it) {
+    CalcTreeKinematics(ct.tree, *q, &kin);
+    TreeMat<T, kMaxQ> J(ct.num_q(), ct.num_q());
+    J << CalcClosureJacobian(ct, kin), CalcTaskJacobian(ct, kin);
+    const TreeVec<T, kMaxQ> step = J.partialPivLu().solve(CalcTaskResidual(ct, kin, X));
+    *q -= step;
+    T largest = T(0);
+    for (int k = 0; k < step.size(); ++k) {
+      if (!(abs(step[k]) <= largest)) largest = abs(step[k]);
+    }
+    if (!(largest == largest)) return false;
+    if (largest < T(opt.tolerance)) return true;
+  }
+  return false;
+}
+
+}  // namespace fassmc

@@ -1,0 +1,198 @@
+// Spatial algebra in Featherstone's conventions (Rigid Body Dynamics
+// Algorithms, 2008, ch. 2; docs/urdf.md#conventions), templated on the scalar
+// so that the tree's dynamics serve double, Jets and the reverse-mode scalar.
+//
+// A spatial motion vector is (omega, v): angular velocity, then the velocity
+// of the point at the frame's origin; a spatial force is (n, f): the moment
+// about the origin, then the force. Both in the coordinates of one frame.
+#pragma once
+
+#include <Eigen/Geometry>  // MatrixBase::cross (declared in Eigen/Core, defined here)
+
+#include <cmath>
+
+#include "common/eigen_types.h"
+
+namespace fassmc {
+
+template <typename T>
+using Vec6 = Vec<T, 6>;
+template <typename T>
+using Mat3 = Mat<T, 3, 3>;
+template <typename T>
+using Mat6 = Mat<T, 6, 6>;
+
+// [v]x: Skew(v) w = v x w.
+template <typename T>
+Mat3<T> Skew(const Vec3<T>& v) {
+  Mat3<T> s;
+  s << T(0), -v.z(), v.y(), v.z(), T(0), -v.x(), -v.y(), v.x(), T(0);
+  return s;
+}
+
+// Rotations about the axes, as rotation matrices of a frame turned by `a`
+// (columns: the turned frame's axes in the original one).
+template <typename T>
+Mat3<T> RotationX(const T& a) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(a), s = sin(a);
+  Mat3<T> R;
+  R << T(1), T(0), T(0), T(0), c, -s, T(0), s, c;
+  return R;
+}
+template <typename T>
+Mat3<T> RotationY(const T& a) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(a), s = sin(a);
+  Mat3<T> R;
+  R << c, T(0), s, T(0), T(1), T(0), -s, T(0), c;
+  return R;
+}
+template <typename T>
+Mat3<T> RotationZ(const T& a) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(a), s = sin(a);
+  Mat3<T> R;
+  R << c, -s, T(0), s, c, T(0), T(0), T(0), T(1);
+  return R;
+}
+
+// URDF's fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
+template <typename T>
+Mat3<T> RotationRpy(const T& roll, const T& pitch, const T& yaw) {
+  return RotationZ(yaw) * RotationY(pitch) * RotationX(roll);
+}
+
+// The rotation by `angle` about the unit `axis` (Rodrigues).
+template <typename T>
+Mat3<T> RotationAbout(const Vec3<T>& axis, const T& angle) {
+  using std::cos;
+  using std::sin;
+  const Mat3<T> K = Skew(axis);
+  return Mat3<T>::Identity() + sin(angle) * K + (T(1) - cos(angle)) * (K * K);
+}
+
+// The coordinate transform from frame A to frame B, Featherstone's
+// X = [E 0; -E [r]x E]: E takes A's coordinates of a free vector to B's, and
+// r is the position of B's origin in A's coordinates. The pose of B in A
+// (B's axes R_AB and origin p_AB in A) gives E = R_AB^T, r = p_AB.
+template <typename T>
+struct Transform {
+  Mat3<T> E = Mat3<T>::Identity();
+  Vec3<T> r = Vec3<T>::Zero();
+
+  static Transform FromPose(const Mat3<T>& R_AB, const Vec3<T>& p_AB) { return {R_AB.transpose(), p_AB}; }
+  // B's axes and origin in A: the pose this transform is of.
+  Mat3<T> Rotation() const { return E.transpose(); }
+  const Vec3<T>& Origin() const { return r; }
+
+  // A point given in A, in B's coordinates.
+  Vec3<T> ApplyPoint(const Vec3<T>& p) const { return E * (p - r); }
+  // A point given in B, in A's coordinates.
+  Vec3<T> InversePoint(const Vec3<T>& p) const { return E.transpose() * p + r; }
+
+  // X m: a motion vector of A in B's coordinates.
+  Vec6<T> ApplyMotion(const Vec6<T>& m) const {
+    const Vec3<T> w = m.template head<3>(), v = m.template tail<3>();
+    Vec6<T> out;
+    out << E * w, E * (v - r.cross(w));
+    return out;
+  }
+  // X^-1 m: a motion vector of B in A's coordinates.
+  Vec6<T> InverseMotion(const Vec6<T>& m) const {
+    const Vec3<T> w = E.transpose() * m.template head<3>();
+    const Vec3<T> v = E.transpose() * m.template tail<3>();
+    Vec6<T> out;
+    out << w, v + r.cross(w);
+    return out;
+  }
+  // X* f: a force of A in B's coordinates.
+  Vec6<T> ApplyForce(const Vec6<T>& f) const {
+    const Vec3<T> n = f.template head<3>(), force = f.template tail<3>();
+    Vec6<T> out;
+    out << E * (n - r.cross(force)), E * force;
+    return out;
+  }
+  // X^T f = (X*)^-1 f: a force of B in A's coordinates.
+  Vec6<T> InverseForce(const Vec6<T>& f) const {
+    const Vec3<T> force = E.transpose() * f.template tail<3>();
+    Vec6<T> out;
+    out << E.transpose() * f.template head<3>() + r.cross(force), force;
+    return out;
+  }
+  // The transform from B to A.
+  Transform Inverse() const { return {E.transpose(), -(E * r)}; }
+  // (this: B to C) * (a_to_b: A to B) = A to C.
+  Transform operator*(const Transform& a_to_b) const {
+    return {E * a_to_b.E, a_to_b.r + a_to_b.E.transpose() * r};
+  }
+
+  template <typename U>
+  Transform<U> Cast() const {
+    return {E.template cast<U>(), r.template cast<U>()};
+  }
+};
+
+// v x m (motion cross product, Featherstone's crm(v) m).
+template <typename T>
+Vec6<T> CrossMotion(const Vec6<T>& v, const Vec6<T>& m) {
+  const Vec3<T> w = v.template head<3>(), vo = v.template tail<3>();
+  const Vec3<T> mw = m.template head<3>(), mv = m.template tail<3>();
+  Vec6<T> out;
+  out << w.cross(mw), w.cross(mv) + vo.cross(mw);
+  return out;
+}
+
+// v x* f (force cross product, Featherstone's crf(v) f).
+template <typename T>
+Vec6<T> CrossForce(const Vec6<T>& v, const Vec6<T>& f) {
+  const Vec3<T> w = v.template head<3>(), vo = v.template tail<3>();
+  const Vec3<T> n = f.template head<3>(), force = f.template tail<3>();
+  Vec6<T> out;
+  out << w.cross(n) + vo.cross(force), w.cross(force);
+  return out;
+}
+
+// A rigid body's spatial inertia in a frame: its mass m, first moment
+// h = m c (c its centre of mass) and rotational inertia I about the frame's
+// origin, I = I_c + m [c]x [c]x^T (the ten inertial parameters of the body).
+template <typename T>
+struct SpatialInertia {
+  T m = T(0);
+  Vec3<T> h = Vec3<T>::Zero();
+  Mat3<T> I = Mat3<T>::Zero();
+
+  // From the mass, the centre of mass c and the inertia I_c about c (all in this frame).
+  static SpatialInertia FromMassCom(const T& mass, const Vec3<T>& c, const Mat3<T>& I_c) {
+    const Mat3<T> cx = Skew(c);
+    return {mass, mass * c, I_c - mass * cx * cx};
+  }
+  // The momentum I v of a motion v.
+  Vec6<T> Apply(const Vec6<T>& v) const {
+    const Vec3<T> w = v.template head<3>(), vo = v.template tail<3>();
+    Vec6<T> out;
+    out << I * w + h.cross(vo), m * vo - h.cross(w);
+    return out;
+  }
+  Mat6<T> Matrix() const {
+    Mat6<T> M;
+    const Mat3<T> hx = Skew(h);
+    M << I, hx, -hx, m * Mat3<T>::Identity();
+    return M;
+  }
+  SpatialInertia operator+(const SpatialInertia& o) const { return {m + o.m, h + o.h, I + o.I}; }
+  // The same inertia expressed in frame A, this one being given in B and `X` from A to B: X^T I X.
+  SpatialInertia InParent(const Transform<T>& X) const {
+    // In A: the centre of mass moves to E^T c + r, the axes turn by E^T.
+    const Mat3<T> Et = X.E.transpose();
+    const Vec3<T> h_rot = Et * h;
+    const Mat3<T> I_rot = Et * I * X.E;
+    const Mat3<T> rx = Skew(X.r), hx = Skew(h_rot);
+    return {m, h_rot + m * X.r, I_rot - rx * hx - Skew(Vec3<T>(h_rot + m * X.r)) * rx};
+  }
+};
+
+}  // namespace fassmc

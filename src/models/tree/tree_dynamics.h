@@ -1,0 +1,303 @@
+// The rigid-body-tree algorithms of Featherstone (Rigid Body Dynamics
+// Algorithms, 2008) on a KinematicTree: kinematics, the recursive
+// Newton-Euler inverse dynamics (RNEA, table 5.1), the composite-rigid-body
+// mass matrix (CRBA, table 6.2), frame poses, Jacobians and bias
+// accelerations, and the energies. Together they give the joint-space model
+//   H(q) q'' + C(q, q') q' + G(q) = tau.
+//
+// Templated on the scalar T (double, Jets, the reverse-mode scalar) and on a
+// capacity kMaxQ: every vector and array has a fixed maximum size and the
+// tree's size at run time, so nothing allocates on the heap. A
+// TreeKinematics workspace holds what the position (and velocity) pass
+// computed at one state; the other functions read it and never change it.
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <type_traits>
+
+#include "common/eigen_types.h"
+#include "models/tree/kinematic_tree.h"
+#include "models/tree/spatial.h"
+
+namespace fassmc {
+
+// A joint-space vector (q, q', q'', tau) of at most kMaxQ coordinates.
+template <typename T, int kMaxQ>
+using TreeVec = Eigen::Matrix<T, Eigen::Dynamic, 1, 0, kMaxQ, 1>;
+// A joint-space matrix (the mass matrix H) of at most kMaxQ x kMaxQ.
+template <typename T, int kMaxQ>
+using TreeMat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxQ, kMaxQ>;
+// A frame's Jacobian: 6 rows (angular, then linear velocity), one column per joint.
+template <typename T, int kMaxQ>
+using FrameJacobian = Eigen::Matrix<T, 6, Eigen::Dynamic, 0, 6, kMaxQ>;
+
+// The kinematics of a tree at one state; entry i is body i's, for
+// i < num_q. Filled by CalcTreeKinematics.
+template <typename T, int kMaxQ>
+struct TreeKinematics {
+  std::array<Transform<T>, kMaxQ> X_up;    // parent's frame (the base's for a root) -> body's frame
+  std::array<Transform<T>, kMaxQ> X_base;  // base frame -> body's frame
+  std::array<Vec6<T>, kMaxQ> S;            // the joint's motion subspace, in body coordinates
+  std::array<Vec6<T>, kMaxQ> v;            // the body's spatial velocity, in body coordinates
+  std::array<Vec6<T>, kMaxQ> c;            // velocity-product acceleration v_i x (S_i q'_i)
+  int num_q = 0;
+  bool has_velocity = false;  // v and c are set (the call with q')
+};
+
+namespace internal {
+
+// X_J(q): the joint frame -> the body's frame, the joint moved by q
+// (revolute: turned by q about the axis; prismatic: shifted by q along it).
+template <typename T>
+Transform<T> JointTransform(const TreeBody<T>& body, const T& q) {
+  if (body.type == TreeJointType::kRevolute) {
+    return Transform<T>::FromPose(RotationAbout(body.axis, q), Vec3<T>::Zero());
+  }
+  return Transform<T>::FromPose(Mat3<T>::Identity(), Vec3<T>(q * body.axis));
+}
+
+// S: the joint's motion subspace, (axis, 0) for a revolute joint and
+// (0, axis) for a prismatic one. The joint's own motion leaves the axis's
+// coordinates unchanged, so this holds in the body's frame at every q.
+template <typename T>
+Vec6<T> MotionSubspace(const TreeBody<T>& body) {
+  Vec6<T> s = Vec6<T>::Zero();
+  if (body.type == TreeJointType::kRevolute) {
+    s.template head<3>() = body.axis;
+  } else {
+    s.template tail<3>() = body.axis;
+  }
+  return s;
+}
+
+// The recursive Newton-Euler algorithm (RBDA table 5.1) with the base
+// accelerating by a_0 = -(0, gravity): tau = H q'' + (C q' if with_velocity)
+// + G. A null qdd stands for q'' = 0.
+template <int kMaxQ, typename T>
+TreeVec<T, kMaxQ> Rnea(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws,
+                       const TreeVec<T, kMaxQ>* qdd, const Vec3<T>& gravity, bool with_velocity) {
+  const int n = tree.num_q();
+  assert(n <= kMaxQ && n == ws.num_q && (!with_velocity || ws.has_velocity));
+  assert(qdd == nullptr || qdd->size() == n);
+  Vec6<T> a_base = Vec6<T>::Zero();
+  a_base.template tail<3>() = -gravity;
+  // Outward pass: each body's acceleration and the net force it needs,
+  // f_i = I_i a_i + v_i x* I_i v_i.
+  std::array<Vec6<T>, kMaxQ> f;
+  std::array<Vec6<T>, kMaxQ> a;
+  for (int i = 0; i < n; ++i) {
+    const TreeBody<T>& body = tree.bodies[i];
+    a[i] = ws.X_up[i].ApplyMotion(body.parent < 0 ? a_base : a[body.parent]);
+    if (qdd != nullptr) a[i] += ws.S[i] * (*qdd)[i];
+    if (with_velocity) a[i] += ws.c[i];
+    f[i] = body.inertia.Apply(a[i]);
+    if (with_velocity) f[i] += CrossForce(ws.v[i], body.inertia.Apply(ws.v[i]));
+  }
+  // Inward pass: the joint force is the axis's share of the force the
+  // subtree needs; what the body passes on acts on its parent.
+  TreeVec<T, kMaxQ> tau(n);
+  for (int i = n - 1; i >= 0; --i) {
+    tau[i] = ws.S[i].dot(f[i]);
+    const int p = tree.bodies[i].parent;
+    if (p >= 0) f[p] += ws.X_up[i].InverseForce(f[i]);
+  }
+  return tau;
+}
+
+}  // namespace internal
+
+// The position pass: X_up[i] = X_J(q_i) X_tree[i] (parent -> body),
+// X_base[i] = X_up[i] X_base[parent] (base -> body) and S[i]. Leaves
+// has_velocity false. q has tree.num_q() entries of scalar T.
+template <int kMaxQ, typename T, typename DerivedQ>
+void CalcTreeKinematics(const KinematicTree<T>& tree, const Eigen::MatrixBase<DerivedQ>& q,
+                        TreeKinematics<T, kMaxQ>* ws) {
+  static_assert(std::is_same<typename DerivedQ::Scalar, T>::value, "q must have the tree's scalar");
+  const int n = tree.num_q();
+  assert(n <= kMaxQ && q.size() == n);
+  ws->num_q = n;
+  ws->has_velocity = false;
+  // Parents come before their children, so X_base of the parent is ready.
+  for (int i = 0; i < n; ++i) {
+    const TreeBody<T>& body = tree.bodies[i];
+    assert(body.parent < i);
+    ws->X_up[i] = internal::JointTransform(body, T(q[i])) * body.X_tree;
+    ws->X_base[i] = body.parent < 0 ? ws->X_up[i] : ws->X_up[i] * ws->X_base[body.parent];
+    ws->S[i] = internal::MotionSubspace(body);
+  }
+}
+
+// The position and velocity pass: as above, then
+// v_i = X_up[i] v_parent + S_i q'_i (v = 0 for the base) and
+// c_i = v_i x (S_i q'_i) (crm; the joints' S is constant in body coordinates).
+template <int kMaxQ, typename T, typename DerivedQ, typename DerivedQd>
+void CalcTreeKinematics(const KinematicTree<T>& tree, const Eigen::MatrixBase<DerivedQ>& q,
+                        const Eigen::MatrixBase<DerivedQd>& qd, TreeKinematics<T, kMaxQ>* ws) {
+  static_assert(std::is_same<typename DerivedQd::Scalar, T>::value, "q' must have the tree's scalar");
+  CalcTreeKinematics(tree, q, ws);
+  const int n = tree.num_q();
+  assert(qd.size() == n);
+  // Outward: each body's velocity is its parent's plus its joint's.
+  for (int i = 0; i < n; ++i) {
+    const int p = tree.bodies[i].parent;
+    const Vec6<T> v_joint = ws->S[i] * T(qd[i]);
+    ws->v[i] = v_joint;
+    if (p >= 0) ws->v[i] += ws->X_up[i].ApplyMotion(ws->v[p]);
+    ws->c[i] = CrossMotion(ws->v[i], v_joint);
+  }
+  ws->has_velocity = true;
+}
+
+// Inverse dynamics by RNEA (RBDA table 5.1): the joint forces
+//   tau = H(q) q'' + C(q, q') q' + G(q)
+// that give the accelerations qdd at the workspace's state, gravity
+// included (as the base's acceleration a_0 = -(0, gravity)). Needs the
+// velocity pass.
+template <int kMaxQ, typename T, typename DerivedQdd>
+TreeVec<T, kMaxQ> CalcInverseDynamics(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws,
+                                      const Eigen::MatrixBase<DerivedQdd>& qdd) {
+  static_assert(std::is_same<typename DerivedQdd::Scalar, T>::value, "q'' must have the tree's scalar");
+  const TreeVec<T, kMaxQ> qdd_vec = qdd;
+  return internal::Rnea(tree, ws, &qdd_vec, tree.gravity, true);
+}
+
+// The bias forces C(q, q') q' + G(q): RNEA at q'' = 0. Needs the velocity pass.
+template <int kMaxQ, typename T>
+TreeVec<T, kMaxQ> CalcBiasForces(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws) {
+  return internal::Rnea(tree, ws, static_cast<const TreeVec<T, kMaxQ>*>(nullptr), tree.gravity, true);
+}
+
+// The gravity forces G(q) = dV/dq (V: CalcPotentialEnergy): RNEA at rest.
+// Needs only the position pass.
+template <int kMaxQ, typename T>
+TreeVec<T, kMaxQ> CalcGravityForces(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws) {
+  return internal::Rnea(tree, ws, static_cast<const TreeVec<T, kMaxQ>*>(nullptr), tree.gravity, false);
+}
+
+// The Coriolis and centrifugal forces C(q, q') q', without gravity: RNEA
+// at q'' = 0 with no base acceleration. Needs the velocity pass.
+template <int kMaxQ, typename T>
+TreeVec<T, kMaxQ> CalcCoriolisForces(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws) {
+  return internal::Rnea(tree, ws, static_cast<const TreeVec<T, kMaxQ>*>(nullptr), Vec3<T>(Vec3<T>::Zero()),
+                        true);
+}
+
+// The joint-space mass matrix H(q) by CRBA (RBDA table 6.2): with I^c_i the
+// composite inertia of body i's subtree in i's frame,
+//   H_ii = S_i^T I^c_i S_i,  H_ij = H_ji = S_j^T (X^T from i up to j) I^c_i S_i
+// for every ancestor j of i, and 0 between bodies of different branches.
+// Symmetric by construction. Needs only the position pass.
+template <int kMaxQ, typename T>
+TreeMat<T, kMaxQ> CalcMassMatrix(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws) {
+  const int n = tree.num_q();
+  assert(n <= kMaxQ && n == ws.num_q);
+  std::array<SpatialInertia<T>, kMaxQ> composite;
+  for (int i = 0; i < n; ++i) composite[i] = tree.bodies[i].inertia;
+  TreeMat<T, kMaxQ> H = TreeMat<T, kMaxQ>::Zero(n, n);
+  // From the leaves in: a body's composite inertia is complete once all its
+  // (higher-numbered) children have added theirs.
+  for (int i = n - 1; i >= 0; --i) {
+    const int p = tree.bodies[i].parent;
+    if (p >= 0) composite[p] = composite[p] + composite[i].InParent(ws.X_up[i]);
+    // The force that moves the subtree at unit rate of joint i, carried
+    // down to each ancestor j: its share along S_j.
+    Vec6<T> force = composite[i].Apply(ws.S[i]);
+    H(i, i) = ws.S[i].dot(force);
+    for (int j = i; tree.bodies[j].parent >= 0;) {
+      force = ws.X_up[j].InverseForce(force);
+      j = tree.bodies[j].parent;
+      H(i, j) = ws.S[j].dot(force);
+      H(j, i) = H(i, j);
+    }
+  }
+  return H;
+}
+
+// The pose of `frame` at the workspace's configuration, as the transform
+// from the base frame to it: Rotation() gives its axes and Origin() its
+// origin, both in base coordinates.
+template <int kMaxQ, typename T>
+Transform<T> CalcFramePose(const TreeKinematics<T, kMaxQ>& ws, const TreeFrame<T>& frame) {
+  assert(frame.body < ws.num_q);
+  if (frame.body < 0) return frame.X;
+  return frame.X * ws.X_base[frame.body];
+}
+
+// The frame's Jacobian J(q): [omega; v_o] = J q', with omega the frame's
+// angular velocity and v_o the (classical) velocity of its origin o, both in
+// base coordinates. Column j, for j the frame's body or one of its
+// ancestors, is (s, s_v + s x o) where (s, s_v) = X_base[j]^-1 S_j (the
+// joint's motion in base coordinates, s_v at the base's origin); the other
+// columns are zero. Needs only the position pass.
+template <int kMaxQ, typename T>
+FrameJacobian<T, kMaxQ> CalcFrameJacobian(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws,
+                                          const TreeFrame<T>& frame) {
+  const int n = tree.num_q();
+  assert(n <= kMaxQ && n == ws.num_q);
+  FrameJacobian<T, kMaxQ> J = FrameJacobian<T, kMaxQ>::Zero(6, n);
+  const Vec3<T> origin = CalcFramePose(ws, frame).Origin();
+  // Every joint between the frame and the base moves it.
+  for (int j = frame.body; j >= 0; j = tree.bodies[j].parent) {
+    const Vec6<T> s = ws.X_base[j].InverseMotion(ws.S[j]);
+    const Vec3<T> w = s.template head<3>();
+    J.col(j) << w, s.template tail<3>() + w.cross(origin);
+  }
+  return J;
+}
+
+// The frame's classical acceleration at q'' = 0, J'(q, q') q': its angular
+// acceleration and the acceleration of its origin o, in base coordinates,
+// so that [omega'; a_o] = J q'' + (this). With (omega, v_b) and (alpha, a_b)
+// the body's spatial velocity and acceleration in base coordinates (at the
+// base's origin; the latter the sum of X_base[j]^-1 c_j over the path) and
+// v_o = v_b + omega x o:  (alpha, a_b + alpha x o + omega x v_o). Without
+// gravity. Needs the velocity pass.
+template <int kMaxQ, typename T>
+Vec6<T> CalcFrameBiasAcceleration(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws,
+                                  const TreeFrame<T>& frame) {
+  assert(tree.num_q() == ws.num_q && ws.has_velocity);
+  if (frame.body < 0) return Vec6<T>::Zero();
+  // The body's spatial acceleration: the velocity products of its joints,
+  // each taken to base coordinates.
+  Vec6<T> a = Vec6<T>::Zero();
+  for (int j = frame.body; j >= 0; j = tree.bodies[j].parent) a += ws.X_base[j].InverseMotion(ws.c[j]);
+  // From spatial to classical: the velocity and acceleration of the origin.
+  const Vec6<T> v = ws.X_base[frame.body].InverseMotion(ws.v[frame.body]);
+  const Vec3<T> origin = CalcFramePose(ws, frame).Origin();
+  const Vec3<T> omega = v.template head<3>(), alpha = a.template head<3>();
+  const Vec3<T> v_origin = v.template tail<3>() + omega.cross(origin);
+  Vec6<T> out;
+  out << alpha, a.template tail<3>() + alpha.cross(origin) + omega.cross(v_origin);
+  return out;
+}
+
+// The kinetic energy T = 1/2 sum_i v_i^T I_i v_i = 1/2 q'^T H q'. Needs the
+// velocity pass.
+template <int kMaxQ, typename T>
+T CalcKineticEnergy(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws) {
+  assert(tree.num_q() == ws.num_q && ws.has_velocity);
+  T energy = T(0);
+  for (int i = 0; i < ws.num_q; ++i) energy += ws.v[i].dot(tree.bodies[i].inertia.Apply(ws.v[i]));
+  return T(0.5) * energy;
+}
+
+// The potential energy of gravity V = -sum_i m_i g . c_i, c_i body i's centre
+// of mass in base coordinates (m_i c_i = E_i^T h_i + m_i r_i from X_base[i];
+// no division, so massless bodies are fine). Needs only the position pass.
+template <int kMaxQ, typename T>
+T CalcPotentialEnergy(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws) {
+  assert(tree.num_q() == ws.num_q);
+  T energy = T(0);
+  for (int i = 0; i < ws.num_q; ++i) {
+    const SpatialInertia<T>& inertia = tree.bodies[i].inertia;
+    const Vec3<T> moment = ws.X_base[i].E.transpose() * inertia.h + inertia.m * ws.X_base[i].r;
+    energy -= tree.gravity.dot(moment);
+  }
+  return energy;
+}
+
+}  // namespace fassmc
