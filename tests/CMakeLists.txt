@@ -19,7 +19,7 @@ endfunction()
 fassmc_add_test(active_joint_model_test models/active_joint_model_test.cc)
 # The rigid-body-tree algorithms and their spatial algebra, against closed forms and derivatives,
 # and the closed tree against a hand-written mechanism.
-fassmc_add_test(tree_test models/tree_dynamics_test.cc models/closed_tree_test.cc)
+fassmc_add_test(tree_test models/tree_dynamics_test.cc models/closed_tree_test.cc models/tree_mechanism_test.cc)
 # The rest of the core: trajectories, simulator, metrics, fuzzy systems,
 # controllers, the optimizer's wrapper, and the layering of the sources.
 fassmc_add_test(core_test

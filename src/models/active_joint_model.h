@@ -47,10 +47,12 @@ class ActiveJointModel {
   using Pose = typename Mech::Pose;
   using VecA = Vec<T, kN>;
   using VecX = Vec<T, kNX>;
-  using VecO = Vec<T, kNO>;
+  // The open-chain vectors are the mechanism's: fixed-size, or (the generic
+  // mechanism, docs/urdf.md) of a size known at run time, num_open().
+  using VecO = typename Mech::VecO;
   using MatAA = Mat<T, kN, kN>;
-  using MatOA = Mat<T, kNO, kN>;
-  using MatOO = Mat<T, kNO, kNO>;
+  using MatOA = typename Mech::MatOA;
+  using MatOO = Eigen::Matrix<T, kNO, kNO, 0, VecO::MaxRowsAtCompileTime, VecO::MaxRowsAtCompileTime>;
   using MatXX = Mat<T, kNX, kNX>;
 
   // The dynamic terms at one state.
@@ -207,15 +209,26 @@ class ActiveJointModel {
   // The open-chain matrices of eq. 1 as dense matrices (for checks and
   // reports; the dynamics below apply them as operators).
   MatOO CalcMassMatrixOpen(const Pose& q) const {
-    MatOO M;
-    for (int j = 0; j < kNO; ++j) M.col(j) = mech_.MultiplyMassOpen(q, VecO::Unit(j));
+    const int n = NumOpen();
+    MatOO M(n, n);
+    for (int j = 0; j < n; ++j) M.col(j) = mech_.MultiplyMassOpen(q, VecO::Unit(n, j));
     return M;
   }
   MatOO CalcCoriolisMatrixOpen(const Pose& q, const VecA& dtheta) const {
     const VecO dq_O = q.Psi * dtheta;
-    MatOO C;
-    for (int j = 0; j < kNO; ++j) C.col(j) = mech_.MultiplyCoriolisOpen(q, dq_O, VecO::Unit(j));
+    const int n = NumOpen();
+    MatOO C(n, n);
+    for (int j = 0; j < n; ++j) C.col(j) = mech_.MultiplyCoriolisOpen(q, dq_O, VecO::Unit(n, j));
     return C;
+  }
+
+  // The number of open-chain coordinates theta_O.
+  int NumOpen() const {
+    if constexpr (kNO == Eigen::Dynamic) {
+      return mech_.num_open();
+    } else {
+      return kNO;
+    }
   }
 
   // M_a = Psi^T M_O Psi (eq. 5).
@@ -223,7 +236,7 @@ class ActiveJointModel {
 
   // dPsi/dt at active velocity dtheta: column j is H(dtheta, e_j).
   MatOA CalcPsiDot(const Pose& q, const VecA& dtheta) const {
-    MatOA out;
+    MatOA out(NumOpen(), kN);
     for (int j = 0; j < kN; ++j) {
       out.col(j) = mech_.CalcQuadraticAcceleration(q, dtheta, VecA::Unit(j));
     }
@@ -304,7 +317,7 @@ class ActiveJointModel {
 
  private:
   MatOA MassTimesPsi(const Pose& q) const {
-    MatOA MP;
+    MatOA MP(NumOpen(), kN);
     for (int j = 0; j < kN; ++j) MP.col(j) = mech_.MultiplyMassOpen(q, q.Psi.col(j));
     return MP;
   }

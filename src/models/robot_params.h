@@ -6,11 +6,13 @@
 // radius r_p, the Delta's platform only translates and has no I_p).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "common/eigen_types.h"
 #include "common/fields.h"
+#include "models/tree/closed_tree.h"
 
 namespace fassmc {
 
@@ -35,8 +37,18 @@ struct RobotParams {
   // a planar robot, zero for a horizontal install; (g_x, g_y, g_z) for a
   // spatial one.
   std::vector<T> gravity{T(0), T(0)};
+  // A robot read from a URDF (docs/urdf.md): its closed tree, assembled and
+  // checked, with the home pose; null for a hand-written mechanism. Shared
+  // and immutable; `tree` holds the inertial parameters in T, `tree_values`
+  // the same robot in double, for Newton on values. Not a field of the
+  // declaration: the robot file's URDF fields make it.
+  std::shared_ptr<const ClosedTree<T>> tree;
+  std::shared_ptr<const ClosedTree<double>> tree_values;
 
-  int num_chains() const { return static_cast<int>(alpha_deg.size()); }
+  // The actuated joints: one per chain of a hand-written mechanism.
+  int num_chains() const {
+    return tree_values ? tree_values->num_active() : static_cast<int>(alpha_deg.size());
+  }
 
   // The fields, their meaning and their constraints (common/fields.h); one
   // alpha and one sigma per chain. `type` is checked against the registered
@@ -71,6 +83,12 @@ struct RobotParams {
   RobotParams<U> Cast() const {
     RobotParams<U> out;
     CastFields(*this, &out);
+    out.tree_values = tree_values;
+    if constexpr (std::is_same_v<U, double>) {
+      out.tree = tree_values;
+    } else if (tree_values) {
+      out.tree = std::make_shared<const ClosedTree<U>>(tree_values->template Cast<U>());
+    }
     return out;
   }
 };

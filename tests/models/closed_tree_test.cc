@@ -12,63 +12,17 @@
 #include "models/active_joint_model.h"
 #include "models/mechanisms/five_bar.h"
 #include "models/tree/closed_tree_check.h"
+#include "models/five_bar_tree.h"
 
 namespace fassmc {
 namespace {
 
-constexpr int kQ = 12;
-using Vq = TreeVec<double, kQ>;
-using Mq = TreeMat<double, kQ>;
+using testing::FiveBarTree;
+using testing::kQ;
+using testing::Mq;
+using testing::TreeCoordinates;
+using testing::Vq;
 
-TreeBody<double> Link(int parent, const Vec3<double>& origin, double m, double com, double izz) {
-  TreeBody<double> b;
-  b.parent = parent;
-  b.type = TreeJointType::kRevolute;
-  b.X_tree = Transform<double>::FromPose(Mat3<double>::Identity(), origin);
-  b.axis = Vec3<double>::UnitZ();
-  const Mat3<double> I_c = Vec3<double>(izz, izz, izz).asDiagonal();
-  b.inertia = SpatialInertia<double>::FromMassCom(m, Vec3<double>(com, 0, 0), I_c);
-  return b;
-}
-
-TreeFrame<double> EndOf(int body, double l2) {
-  return {"end", body, Transform<double>::FromPose(Mat3<double>::Identity(), Vec3<double>(l2, 0, 0))};
-}
-
-// FiveBar's robot as a tree: chain i is body 2i (theta_i, at A_i) and body
-// 2i + 1 (psi_i - theta_i, at B_i); the payload at the end of chain 1,
-// where chain 2 closes on it.
-ClosedTree<double> FiveBarTree(const RobotParams<double>& p) {
-  ClosedTree<double> ct;
-  for (int i = 0; i < 2; ++i) {
-    const double a = p.alpha_deg[i] * M_PI / 180;
-    ct.tree.bodies.push_back(Link(-1, Vec3<double>(p.R_b * std::cos(a), p.R_b * std::sin(a), 0), p.m1, p.r1, p.I1));
-    ct.tree.bodies.push_back(Link(2 * i, Vec3<double>(p.l1, 0, 0), p.m2, p.r2, p.I2));
-  }
-  SpatialInertia<double>& distal = ct.tree.bodies[1].inertia;
-  distal = distal + SpatialInertia<double>::FromMassCom(p.m_p, Vec3<double>(p.l2, 0, 0), Mat3<double>::Zero());
-  ct.tree.gravity = Vec3<double>(p.gravity[0], p.gravity[1], 0);
-  ct.closures.push_back({EndOf(1, p.l2), EndOf(3, p.l2)});
-  ct.actuated = {0, 2};
-  ct.passive = {1, 3};
-  ct.task = EndOf(1, p.l2);
-  ct.coordinates = {TaskCoordinate::kX, TaskCoordinate::kY};
-  return ct;
-}
-
-RobotParams<double> Params() {
-  RobotParams<double> p = FiveBarPlatform::DefaultParams();
-  p.gravity = {0.3, -9.81};  // a tilted install, so every term of G shows
-  return p;
-}
-
-// The tree's coordinates at the hand-written pose: q = (theta1, psi1 - theta1, theta2, psi2 - theta2).
-Vq TreeCoordinates(const ActiveJointModel<FiveBar<double>>& model, const FiveBar<double>::Pose& pose) {
-  const Vec2<double> psi = model.mechanism().CalcPassiveAngles(pose);
-  Vq q(4);
-  q << pose.theta[0], psi[0] - pose.theta[0], pose.theta[1], psi[1] - pose.theta[1];
-  return q;
-}
 
 class ClosedTreeTest : public ::testing::Test {
  protected:
@@ -90,7 +44,7 @@ class ClosedTreeTest : public ::testing::Test {
     model_.CalcPose(theta, X, &pose);
     return pose;
   }
-  RobotParams<double> params_ = Params();
+  RobotParams<double> params_ = testing::FiveBarTreeParams();
   ActiveJointModel<FiveBar<double>> model_{params_};
   ClosedTree<double> ct_;
   Eigen::VectorXd q_home_;
@@ -171,7 +125,7 @@ TEST_F(ClosedTreeTest, ALinkTenPercentHeavierFailsTheAgreement) {
 }
 
 TEST(ClosedTreeCheckTest, AMobilityThatIsNotTheActuatedCountNamesBothNumbers) {
-  ClosedTree<double> ct = FiveBarTree(Params());
+  ClosedTree<double> ct = FiveBarTree(testing::FiveBarTreeParams());
   ct.actuated = {0};
   ct.passive = {1, 2, 3};
   const Eigen::VectorXd home = Eigen::VectorXd::Map(FiveBarPlatform::HomePose().data(), 2);
@@ -186,7 +140,7 @@ TEST(ClosedTreeCheckTest, AMobilityThatIsNotTheActuatedCountNamesBothNumbers) {
                            "actuated");
   }
   // A home the loops cannot reach: farther than the two links.
-  ct = FiveBarTree(Params());
+  ct = FiveBarTree(testing::FiveBarTreeParams());
   const Eigen::VectorXd far = Eigen::Vector2d(0.0, 0.7);
   try {
     AssembleClosedTree(&ct, far, q0);

@@ -63,6 +63,8 @@ struct ClosedTree {
   // a - b), independent where the robot was checked: a planar robot's
   // out-of-plane rows, zero everywhere, are left out.
   std::vector<int> rows;
+  std::vector<double> home;    // the home task pose, where the robot was checked
+  std::vector<double> home_q;  // the configuration there: Newton's start when there is no other
 
   int num_q() const { return tree.num_q(); }
   int num_active() const { return static_cast<int>(actuated.size()); }
@@ -77,6 +79,8 @@ struct ClosedTree {
     c.task = task.template Cast<U>();
     c.coordinates = coordinates;
     c.rows = rows;
+    c.home = home;
+    c.home_q = home_q;
     return c;
   }
 };
