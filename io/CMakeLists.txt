@@ -22,6 +22,7 @@ add_library(fassmc_io
   study_files.cc
   fuzzy_files.cc
   urdf_robot.cc
+  urdf_loader.cc
 )
 target_include_directories(fassmc_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fassmc_io PUBLIC fassmc_core fassmc_tuning fassmc_identification nlohmann_json::nlohmann_json

@@ -7,14 +7,16 @@
 #include "io/files.h"
 #include "io/fuzzy_files.h"
 #include "io/scenario_keys.h"
+#include "io/urdf_robot.h"
 #include "models/registry.h"
 
 namespace fassmc {
 namespace {
 
-std::vector<double> HomePose(const std::string& type) {
+std::vector<double> HomePose(const RobotParams<double>& robot) {
+  if (robot.type == RobotParams<double>::kUrdfType) return robot.home;
   std::vector<double> home;
-  DispatchMechanism(type, [&](auto tag) {
+  DispatchMechanism(robot.type, [&](auto tag) {
     const auto h = decltype(tag)::template Of<double>::HomePose();
     home.assign(h.data(), h.data() + h.size());
   });
@@ -24,7 +26,7 @@ std::vector<double> HomePose(const std::string& type) {
 // The sections given, resolved against the robot; errors under `at`.
 void ResolveSections(const ScenarioSections& given, const std::string& at, Scenario* s) {
   const int n = s->robot.num_chains();
-  const std::vector<double> home = HomePose(s->robot.type);
+  const std::vector<double> home = HomePose(s->robot);
   auto under = [&](const char* key) { return FieldError::JoinPath(at, key); };
   if (given.plant) {
     CheckedAt(s->file, under(scenario_key::kPlant), [&] {
@@ -75,16 +77,26 @@ std::vector<ControllerOptions> ReadControllers(JsonReader all, int n) {
   return out;
 }
 
+// A robot of type "urdf": its fields, then its URDF and closed tree.
+RobotParams<double> ReadUrdfRobot(JsonReader r) {
+  RobotParams<double> p = UrdfRobotDefaults();
+  ReadFields(r, &p);
+  r.Checked("", [&] { CheckFields(&p, FieldContext{0, 0}); });
+  LoadUrdfRobot(r.file(), r.Where(""), &p);
+  return p;
+}
+
 }  // namespace
 
 RobotParams<double> ReadRobot(JsonReader r) {
   // The mechanism first: it sets the defaults of every other field.
   std::string type = RobotParams<double>().type;
   r.Visit(FASSMC_FIELD(type, ""));
-  const std::vector<std::string> names = MechanismNames();
+  const std::vector<std::string> names = RobotTypeNames();
   if (std::find(names.begin(), names.end(), type) == names.end()) {
     r.Fail(scenario_key::kType, "unknown mechanism \"" + type + "\" (expected " + QuotedList(names) + ")");
   }
+  if (type == RobotParams<double>::kUrdfType) return ReadUrdfRobot(r);
   RobotParams<double> p;
   int n = 0, space_dim = 0;
   DispatchMechanism(type, [&](auto tag) {

@@ -19,9 +19,9 @@ constexpr const char* kSchemaDraft = "https://json-schema.org/draft/2020-12/sche
 nlohmann::json RobotSchema() {
   nlohmann::json branches = nlohmann::json::array();
   const std::string default_type = RobotParams<double>().type;
-  for (const std::string& name : MechanismNames()) {
-    RobotParams<double> p;
-    DispatchMechanism(name, [&](auto tag) { p = decltype(tag)::template Of<double>::DefaultParams(); });
+  for (const std::string& name : RobotTypeNames()) {
+    RobotParams<double> p = UrdfRobotDefaults();
+    if (name != p.type) DispatchMechanism(name, [&](auto tag) { p = decltype(tag)::template Of<double>::DefaultParams(); });
     SchemaWriter w;
     p.Serialize(&w);
     nlohmann::json b = w.Object("a " + name);

@@ -64,6 +64,18 @@ SpatialInertia<double> LinkInertia(const urdf::Link& link, const std::string& pa
   return SpatialInertia<double>::FromMassCom(in.mass, X.Origin(), R * I_c * R.transpose());
 }
 
+const char* TypeName(int type) {
+  switch (type) {
+    case urdf::Joint::REVOLUTE: return "revolute";
+    case urdf::Joint::CONTINUOUS: return "continuous";
+    case urdf::Joint::PRISMATIC: return "prismatic";
+    case urdf::Joint::FIXED: return "fixed";
+    case urdf::Joint::PLANAR: return "planar";
+    case urdf::Joint::FLOATING: return "floating";
+    default: return "unknown";
+  }
+}
+
 // Builds the tree from the root down.
 class TreeBuilder {
  public:
@@ -101,6 +113,7 @@ class TreeBuilder {
       if (!child) throw ConfigError(path_, "joint \"" + joint->name + "\"", "no child link \"" + joint->child_link_name + "\"");
       const Transform<double> to_joint = ToTransform(joint->parent_to_joint_origin_transform) * X;
       if (joint->type == urdf::Joint::FIXED) {
+        out_.joint_types[joint->name] = TypeName(joint->type);
         AddLink(*child, body, to_joint);
         continue;
       }
@@ -120,6 +133,7 @@ class TreeBuilder {
       axis.normalize();
     }
     out_.joints[joint.name] = static_cast<int>(out_.tree.bodies.size());
+    out_.joint_types[joint.name] = TypeName(joint.type);
     switch (joint.type) {
       case urdf::Joint::REVOLUTE:
       case urdf::Joint::CONTINUOUS:

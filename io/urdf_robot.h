@@ -10,6 +10,7 @@
 #include <map>
 #include <string>
 
+#include "models/robot_params.h"
 #include "models/tree/kinematic_tree.h"
 
 namespace fassmc {
@@ -20,6 +21,7 @@ struct UrdfTree {
   KinematicTree<double> tree;                      // gravity left zero: the robot file gives it
   std::map<std::string, TreeFrame<double>> links;  // every link's frame, by name
   std::map<std::string, int> joints;               // each moving URDF joint's first body (q index)
+  std::map<std::string, std::string> joint_types;  // every URDF joint's type: "revolute", "fixed", ...
 };
 
 // Reads `path` (at most 16 MiB). ConfigError naming the file and the element
@@ -30,5 +32,13 @@ UrdfTree ReadUrdfTree(const std::string& path);
 
 // The same from the XML text; `path` names it in messages.
 UrdfTree ParseUrdfTree(const std::string& xml, const std::string& path);
+
+// The closed tree of a robot of type "urdf" whose fields `robot` holds, read
+// in `file` at `at` (docs/urdf.md#the-robot-file): reads its URDF (relative
+// to `file`; robot->urdf becomes the absolute path), finds the actuated
+// joints, the closures' and the task's links, assembles the loops at home
+// and checks the mobility, and sets robot->tree and robot->tree_values.
+// ConfigError naming the file and the field for each thing it cannot use.
+void LoadUrdfRobot(const std::string& file, const std::string& at, RobotParams<double>* robot);
 
 }  // namespace fassmc

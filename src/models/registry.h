@@ -39,6 +39,13 @@ inline std::vector<std::string> MechanismNames() {
   return names;
 }
 
+// The names robot files may give as `type`: the mechanisms and "urdf".
+inline std::vector<std::string> RobotTypeNames() {
+  std::vector<std::string> names = MechanismNames();
+  names.push_back(RobotParams<double>::kUrdfType);
+  return names;
+}
+
 // Calls f(MechanismTag<M>{}) for the mechanism whose kName is `type`.
 // Throws std::invalid_argument listing the known names otherwise.
 template <class F>

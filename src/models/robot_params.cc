@@ -5,6 +5,7 @@ namespace fassmc {
 void ValidateRobotParams(const RobotParams<double>& p, int num_chains) {
   RobotParams<double> copy = p;
   CheckFields(&copy, FieldContext{num_chains, 0});
+  if (p.type == RobotParams<double>::kUrdfType) return;  // its tree was checked when it was read
   if (static_cast<int>(p.alpha_deg.size()) != num_chains) {
     throw FieldError("alpha_deg", "expected " + std::to_string(num_chains) + " angles for a " + p.type + ", got " +
                                       std::to_string(p.alpha_deg.size()));
@@ -14,6 +15,13 @@ void ValidateRobotParams(const RobotParams<double>& p, int num_chains) {
       throw FieldError("sigma[" + std::to_string(i) + "]", "expected +1 or -1, got " + std::to_string(p.sigma[i]));
     }
   }
+}
+
+RobotParams<double> UrdfRobotDefaults() {
+  RobotParams<double> p;
+  p.type = RobotParams<double>::kUrdfType;
+  p.gravity = {0.0, 0.0, 0.0};
+  return p;
 }
 
 const std::vector<std::string>& DynamicParamNames() {

@@ -6,6 +6,7 @@
 // radius r_p, the Delta's platform only translates and has no I_p).
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,6 +16,36 @@
 #include "models/tree/closed_tree.h"
 
 namespace fassmc {
+
+// A loop closure of a URDF robot: the two links (usually small links fixed
+// where the loop closes) whose frames' origins coincide (docs/urdf.md#the-robot-file).
+struct UrdfClosureOptions {
+  std::vector<std::string> frames;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(frames, "the two links whose origins the loop keeps together (a ball joint)").Required());
+  }
+};
+
+// The task of a URDF robot: a link's frame and the coordinates of its pose.
+struct UrdfTaskOptions {
+  std::string link;
+  std::vector<std::string> coordinates;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(link, "the link whose frame the task pose is of").Required());
+    a->Visit(FASSMC_FIELD(coordinates, "its pose's coordinates, in order: x, y, z, roll, pitch, yaw "
+                                       "(R = Rz(yaw) Ry(pitch) Rx(roll))")
+                 .OneOf(TaskCoordinateNames(), "task coordinate")
+                 .Required());
+  }
+  static const std::vector<std::string>& TaskCoordinateNames() {
+    static const std::vector<std::string> names = EnumNames<TaskCoordinate>();
+    return names;
+  }
+};
 
 template <typename T>
 struct RobotParams {
@@ -37,6 +68,15 @@ struct RobotParams {
   // a planar robot, zero for a horizontal install; (g_x, g_y, g_z) for a
   // spatial one.
   std::vector<T> gravity{T(0), T(0)};
+  // A robot read from a URDF (type "urdf", docs/urdf.md#the-robot-file): the
+  // file (its path absolute once read), the actuated joints, the closures,
+  // the task, the home task pose and the joints Newton starts from there.
+  std::string urdf;
+  std::vector<std::string> actuated;
+  std::vector<UrdfClosureOptions> closures;
+  UrdfTaskOptions task;
+  std::vector<double> home;
+  std::map<std::string, double> start;
   // A robot read from a URDF (docs/urdf.md): its closed tree, assembled and
   // checked, with the home pose; null for a hand-written mechanism. Shared
   // and immutable; `tree` holds the inertial parameters in T, `tree_values`
@@ -56,6 +96,35 @@ struct RobotParams {
   template <class Archive>
   void Serialize(Archive* a) {
     a->Visit(FASSMC_FIELD(type, "mechanism: selects the defaults of every other field").Discriminator());
+    if (type == kUrdfType) {
+      SerializeUrdf(a);
+    } else {
+      SerializeDyads(a);
+    }
+    a->Visit(FASSMC_FIELD(b_v, "viscous friction at the active joints [N m s/rad]").NonNegative("viscous friction [N m s/rad]"));
+    a->Visit(FASSMC_FIELD(f_c, "Coulomb friction at the active joints [N m]").NonNegative("Coulomb friction [N m]"));
+    a->Visit(FASSMC_FIELD(v_s, "velocity scale of the tanh friction model [rad/s]").Positive("Stribeck velocity [rad/s]"));
+    a->Visit(FASSMC_FIELD(gravity, "gravity acceleration [m/s^2]: (g_x, g_y) in the plane of motion of a planar robot, "
+                                   "(g_x, g_y, g_z) for a spatial one and for a URDF robot (in its base frame)")
+                 .Finite("a finite acceleration [m/s^2]"));
+  }
+
+  // The type of a robot read from a URDF.
+  static constexpr const char* kUrdfType = "urdf";
+
+  template <class Archive>
+  void SerializeUrdf(Archive* a) {
+    a->Visit(FASSMC_FIELD(urdf, "the URDF file, relative to this file").Required());
+    a->Visit(FASSMC_FIELD(actuated, "the actuated joints, in the order of theta").Required());
+    a->Visit(FASSMC_FIELD(closures, "the loop closures: pairs of links whose origins coincide"));
+    a->Visit(FASSMC_FIELD(task, "the task pose: a link's frame and its coordinates").Required());
+    a->Visit(FASSMC_FIELD(home, "the home task pose, where the robot is checked [m, rad]").Required());
+    a->Visit(FASSMC_FIELD(start, "joint values [rad, m] Newton starts from to close the loops at home "
+                                 "(the assembly branch); default 0"));
+  }
+
+  template <class Archive>
+  void SerializeDyads(Archive* a) {
     a->Visit(FASSMC_FIELD(R_b, "radius of the base circle through the joints A_i [m]").NonNegative("length [m]"));
     a->Visit(FASSMC_FIELD(alpha_deg, "angle of A_i on the base circle (and of C_i on the platform) [deg]")
                  .PerJoint().Finite("a finite angle [deg]"));
@@ -71,11 +140,6 @@ struct RobotParams {
     a->Visit(FASSMC_FIELD(I2, "inertia of a passive link about its CoM [kg m^2]").NonNegative("inertia [kg m^2]"));
     a->Visit(FASSMC_FIELD(m_p, "platform (or payload) mass [kg]").Positive("mass [kg]"));
     a->Visit(FASSMC_FIELD(I_p, "platform inertia about P [kg m^2]").NonNegative("inertia [kg m^2]"));
-    a->Visit(FASSMC_FIELD(b_v, "viscous friction at the active joints [N m s/rad]").NonNegative("viscous friction [N m s/rad]"));
-    a->Visit(FASSMC_FIELD(f_c, "Coulomb friction at the active joints [N m]").NonNegative("Coulomb friction [N m]"));
-    a->Visit(FASSMC_FIELD(v_s, "velocity scale of the tanh friction model [rad/s]").Positive("Stribeck velocity [rad/s]"));
-    a->Visit(FASSMC_FIELD(gravity, "gravity acceleration [m/s^2]: (g_x, g_y) in the plane of motion of a planar robot, (g_x, g_y, g_z) for a spatial one")
-                 .Finite("a finite acceleration [m/s^2]"));
   }
 
   // The same parameters in another scalar type (double to a Jet, say).
@@ -112,6 +176,10 @@ Vec<T, kDim> GravityVector(const RobotParams<T>& p) {
   for (int k = 0; k < kDim; ++k) g[k] = p.gravity[k];
   return g;
 }
+
+// The defaults of a robot of type "urdf": no friction, no gravity (3 numbers,
+// the URDF's base frame); the robot file gives the rest.
+RobotParams<double> UrdfRobotDefaults();
 
 // Names of the inertial and friction parameters, in the order of docs/model.md.
 const std::vector<std::string>& DynamicParamNames();

@@ -5,9 +5,16 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
+#include <random>
 #include <string>
 
 #include "io/config_error.h"
+#include "io/json_archive.h"
+#include "io/scenario.h"
+#include "models/mechanisms/five_bar.h"
+#include "models/tree/tree_mechanism.h"
 
 namespace fassmc {
 namespace {
@@ -158,6 +165,90 @@ TEST(UrdfRobotTest, AFileThatIsNotThereIsNamed) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()).rfind("/nonexistent/robot.urdf: ", 0), 0u) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace fassmc
+
+namespace fassmc {
+namespace {
+
+const std::string kFiveBarUrdf = std::string(FASSMC_SOURCE_DIR) + "/experiments/five_bar/five_bar.urdf";
+
+// A robot object of type urdf on the shipped five-bar, with `change` merged in.
+nlohmann::json FiveBarRobot(const nlohmann::json& change = nlohmann::json::object()) {
+  nlohmann::json r = {{"type", "urdf"},
+                      {"urdf", kFiveBarUrdf},
+                      {"actuated", {"a1", "a2"}},
+                      {"closures", {{{"frames", {"platform", "end_2"}}}}},
+                      {"task", {{"link", "platform"}, {"coordinates", {"x", "y"}}}},
+                      {"home", {0.0, 0.35}},
+                      {"start", {{"a1", 0.87}, {"b1", 1.8}, {"a2", 2.27}, {"b2", -1.8}}},
+                      {"gravity", {0, 0, 0}}};
+  r.merge_patch(change);
+  return r;
+}
+
+std::string RobotErrorOf(const nlohmann::json& robot) {
+  try {
+    ReadRobot(JsonReader(robot, "robot.json", ""));
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(UrdfRobotFileTest, TheShippedFiveBarIsTheHandWrittenOne) {
+  const RobotParams<double> u = ReadRobot(JsonReader(FiveBarRobot(), "robot.json", ""));
+  ASSERT_TRUE(u.tree);
+  EXPECT_EQ(u.num_chains(), 2);
+  EXPECT_EQ(u.tree->num_q(), 4);
+  EXPECT_EQ(u.tree->rows.size(), 2u) << "the planar loop's z row is left out";
+  const RobotParams<double> hand = FiveBarPlatform::DefaultParams();
+  const ActiveJointModel<FiveBar<double>> h(hand);
+  const ActiveJointModel<TreeMechanism<double, TreeShape<2, 3, 16>>> g(u);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> d(-0.05, 0.05), w(-2, 2);
+  TreeMechanism<double, TreeShape<2, 3, 16>>::Pose qg;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec2<double> X = FiveBarPlatform::HomePose() + Vec2<double>(d(rng), d(rng));
+    Vec2<double> theta;
+    ASSERT_TRUE(h.InverseKinematics(X, &theta));
+    FiveBar<double>::Pose qh;
+    h.CalcPose(theta, X, &qh);
+    ASSERT_TRUE(g.PoseAtTask(X, nullptr, &qg));
+    const Vec2<double> dtheta(w(rng), w(rng)), ddtheta(w(rng), w(rng));
+    const Vec2<double> tau = h.CalcInverseDynamics(qh, dtheta, ddtheta);
+    EXPECT_LT((g.CalcInverseDynamics(qg, dtheta, ddtheta) - tau).norm(), 1e-10 * tau.norm()) << trial;
+    EXPECT_LT((g.CalcMassMatrix(qg) - h.CalcMassMatrix(qh)).norm(), 1e-10 * h.CalcMassMatrix(qh).norm()) << trial;
+  }
+}
+
+// Each thing the robot file names that the URDF does not have, or that
+// cannot make a parallel robot, is one line naming the file and the field.
+TEST(UrdfRobotFileTest, WhatTheRobotFileGetsWrongIsOneLineNamingTheField) {
+  EXPECT_EQ(RobotErrorOf(FiveBarRobot({{"urdf", "/nonexistent/robot.urdf"}})).rfind("/nonexistent/robot.urdf: ", 0), 0u);
+  EXPECT_EQ(RobotErrorOf(FiveBarRobot({{"actuated", {"a1", "elbow"}}})),
+            "robot.json: actuated[1]: no joint \"elbow\" in " + kFiveBarUrdf);
+  EXPECT_EQ(RobotErrorOf(FiveBarRobot({{"actuated", {"a1", "p"}}})),
+            "robot.json: actuated[1]: joint \"p\" is fixed: it cannot move, nor be actuated");
+  EXPECT_EQ(RobotErrorOf(FiveBarRobot({{"task", {{"link", "tool"}}}})),
+            "robot.json: task.link: no link \"tool\" in " + kFiveBarUrdf);
+  EXPECT_EQ(RobotErrorOf(FiveBarRobot({{"closures", {{{"frames", {"platform", "distal_1"}}}}}})),
+            "robot.json: closures[0].frames: links \"platform\" and \"distal_1\" are on the same rigid body: no loop "
+            "to close");
+  EXPECT_EQ(RobotErrorOf(FiveBarRobot({{"actuated", {"a1"}}})),
+            "robot.json: actuated: the mechanism's mobility is 2 (4 joint coordinates, closures of rank 2), but 1 "
+            "joints are actuated");
+  EXPECT_EQ(RobotErrorOf(FiveBarRobot({{"task", {{"coordinates", {"x", "y", "yaw"}}}}, {"home", {0, 0.35, 0}}})),
+            "robot.json: task: the mechanism's mobility is 2 (4 joint coordinates, closures of rank 2), but the task "
+            "has 3 coordinates");
+  const std::string far = RobotErrorOf(FiveBarRobot({{"home", {0.0, 0.9}}}));
+  EXPECT_EQ(far.rfind("robot.json: home: the loops cannot be closed at the home pose", 0), 0u) << far;
+  EXPECT_EQ(RobotErrorOf(FiveBarRobot({{"gravity", {0, -9.81}}})),
+            "robot.json: gravity: expected 3 numbers (the URDF's base frame) for a urdf robot, got 2");
+  EXPECT_EQ(RobotErrorOf(FiveBarRobot({{"home", {0.0}}})),
+            "robot.json: home: expected 2 numbers (one per task coordinate), got 1");
 }
 
 }  // namespace

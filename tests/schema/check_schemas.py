@@ -28,6 +28,7 @@ KINDS = ["scenario", "tuning", "validation", "study", "identify", "robot", "gain
 SHIPPED = {
     "experiments/paper/paper.json": "scenario",
     "experiments/five_bar/five_bar.json": "scenario",
+    "experiments/five_bar/five_bar_urdf.json": "scenario",
     "experiments/delta/delta.json": "scenario",
     "experiments/delta/tuning/smc.json": "tuning",
     "experiments/delta/tuning/smc_bl.json": "tuning",

@@ -20,21 +20,29 @@ std::vector<int> AllRows(const ClosedTree<double>& ct) {
   return rows;
 }
 
-// Newton in least squares on [Phi(q); X(q) - home] from q; the largest
-// residual left.
-double CloseAtHome(const ClosedTree<double>& ct, const Eigen::VectorXd& home, TreeVec<double, kCheckQ>* q) {
+// Newton in least squares from q on the closures and, with `home`, on
+// X(q) - home; the largest residual left.
+double Close(const ClosedTree<double>& ct, const Eigen::VectorXd* home, TreeVec<double, kCheckQ>* q) {
   CheckKinematics kin;
+  auto residual = [&]() -> Eigen::VectorXd {
+    if (home) return CalcTaskResidual(ct, kin, *home);
+    return CalcClosureResidual(ct, kin);
+  };
   for (int it = 0; it < 50; ++it) {
     CalcTreeKinematics(ct.tree, *q, &kin);
-    Eigen::MatrixXd J(ct.rows.size() + ct.coordinates.size(), ct.num_q());
-    J << CalcClosureJacobian(ct, kin), CalcTaskJacobian(ct, kin);
-    const Eigen::VectorXd step = J.colPivHouseholderQr().solve(Eigen::VectorXd(CalcTaskResidual(ct, kin, home)));
+    Eigen::MatrixXd J(ct.rows.size() + (home ? ct.coordinates.size() : 0), ct.num_q());
+    if (home) {
+      J << CalcClosureJacobian(ct, kin), CalcTaskJacobian(ct, kin);
+    } else {
+      J = CalcClosureJacobian(ct, kin);
+    }
+    const Eigen::VectorXd step = J.colPivHouseholderQr().solve(residual());
     *q -= step;
     if (!step.allFinite()) return std::numeric_limits<double>::infinity();
     if (step.lpNorm<Eigen::Infinity>() < 1e-13) break;
   }
   CalcTreeKinematics(ct.tree, *q, &kin);
-  return CalcTaskResidual(ct, kin, home).lpNorm<Eigen::Infinity>();
+  return residual().size() ? residual().lpNorm<Eigen::Infinity>() : 0.0;
 }
 
 // The independent rows of the closure's Jacobian, by QR with pivoting of
@@ -72,17 +80,25 @@ void CheckMobility(const ClosedTree<double>& ct, int rank) {
 
 Eigen::VectorXd AssembleClosedTree(ClosedTree<double>* ct, const Eigen::VectorXd& home, const Eigen::VectorXd& q0) {
   if (ct->num_q() > kCheckQ) throw FieldError("urdf", "more than " + std::to_string(kCheckQ) + " joint coordinates");
+  // The loops closed near the start, where the closures' rank gives the
+  // mobility; then the robot at its home pose.
   ct->rows = AllRows(*ct);
   TreeVec<double, kCheckQ> q = q0;
-  const double left = CloseAtHome(*ct, home, &q);
-  if (!(left < 1e-9)) {
-    throw FieldError("home", "the loops cannot be closed at the home pose (Newton from the starting joints leaves " +
-                                 std::to_string(left) + " m or rad)");
+  const double open = Close(*ct, nullptr, &q);
+  if (!(open < 1e-9)) {
+    throw FieldError("closures", "the loops cannot be closed from the starting joints (Newton leaves " +
+                                     std::to_string(open) + " m)");
   }
   CheckKinematics kin;
   CalcTreeKinematics(ct->tree, q, &kin);
   ct->rows = IndependentRows(CalcClosureJacobian(*ct, kin));
   CheckMobility(*ct, static_cast<int>(ct->rows.size()));
+  const double left = Close(*ct, &home, &q);
+  if (!(left < 1e-9)) {
+    throw FieldError("home", "the loops cannot be closed at the home pose (Newton from the starting joints leaves " +
+                                 std::to_string(left) + " m or rad)");
+  }
+  CalcTreeKinematics(ct->tree, q, &kin);
   const Eigen::MatrixXd Phi_q = CalcClosureJacobian(*ct, kin);
   if (Conditioning(Columns(TreeMat<double, kCheckQ>(Phi_q), ct->passive)) < 1e-9) {
     throw FieldError("actuated", "the actuated joints do not determine the passive ones at the home pose");

@@ -1,0 +1,145 @@
+// A robot file of type "urdf" into its closed tree (docs/urdf.md#the-robot-file).
+#include <filesystem>
+#include <memory>
+#include <set>
+
+#include "io/config_error.h"
+#include "io/urdf_robot.h"
+#include "models/tree/closed_tree_check.h"
+
+namespace fassmc {
+namespace {
+
+// What the robot file names, found in its URDF; errors at the robot's fields.
+class UrdfLinker {
+ public:
+  UrdfLinker(const std::string& file, const std::string& at, const RobotParams<double>& robot, const UrdfTree& u)
+      : file_(file), at_(at), robot_(robot), u_(u) {}
+
+  ClosedTree<double> Link() {
+    ClosedTree<double> ct;
+    ct.tree = u_.tree;
+    ct.tree.gravity = Gravity();
+    ct.actuated = Actuated();
+    for (int i = 0; i < ct.tree.num_q(); ++i) {
+      if (std::find(ct.actuated.begin(), ct.actuated.end(), i) == ct.actuated.end()) ct.passive.push_back(i);
+    }
+    for (size_t k = 0; k < robot_.closures.size(); ++k) ct.closures.push_back(Closure(k));
+    ct.task = LinkFrame(robot_.task.link, "task.link");
+    ct.coordinates = Coordinates();
+    if (robot_.home.size() != ct.coordinates.size()) {
+      Fail("home", "expected " + std::to_string(ct.coordinates.size()) + " numbers (one per task coordinate), got " +
+                       std::to_string(robot_.home.size()));
+    }
+    return ct;
+  }
+
+  // The joints Newton starts from: zero, but those `start` gives.
+  Eigen::VectorXd Start() const {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(u_.tree.num_q());
+    for (const auto& [joint, value] : robot_.start) q[MovingJoint(joint, "start." + joint)] = value;
+    return q;
+  }
+
+  [[noreturn]] void Fail(const std::string& field, const std::string& message) const {
+    throw ConfigError(file_, FieldError::JoinPath(at_, field), message);
+  }
+
+ private:
+  Vec3<double> Gravity() const {
+    if (robot_.gravity.size() != 3) {
+      Fail("gravity", "expected 3 numbers (the URDF's base frame) for a urdf robot, got " +
+                          std::to_string(robot_.gravity.size()));
+    }
+    return Vec3<double>(robot_.gravity[0], robot_.gravity[1], robot_.gravity[2]);
+  }
+
+  // The body of a one-coordinate joint (revolute, continuous, prismatic).
+  int MovingJoint(const std::string& name, const std::string& field) const {
+    const auto type = u_.joint_types.find(name);
+    if (type == u_.joint_types.end()) Fail(field, "no joint \"" + name + "\" in " + robot_.urdf);
+    if (type->second == "fixed") Fail(field, "joint \"" + name + "\" is fixed: it cannot move, nor be actuated");
+    if (type->second == "planar" || type->second == "floating") {
+      Fail(field, "joint \"" + name + "\" is " + type->second + " (several coordinates): give a revolute, continuous "
+                  "or prismatic joint");
+    }
+    return u_.joints.at(name);
+  }
+
+  std::vector<int> Actuated() const {
+    std::vector<int> out;
+    for (size_t k = 0; k < robot_.actuated.size(); ++k) {
+      const std::string field = "actuated[" + std::to_string(k) + "]";
+      const int body = MovingJoint(robot_.actuated[k], field);
+      if (std::find(out.begin(), out.end(), body) != out.end()) Fail(field, "joint \"" + robot_.actuated[k] + "\" twice");
+      out.push_back(body);
+    }
+    return out;
+  }
+
+  TreeFrame<double> LinkFrame(const std::string& name, const std::string& field) const {
+    const auto link = u_.links.find(name);
+    if (link == u_.links.end()) Fail(field, "no link \"" + name + "\" in " + robot_.urdf);
+    return link->second;
+  }
+
+  TreeClosure<double> Closure(size_t k) const {
+    const std::string at = "closures[" + std::to_string(k) + "]";
+    const std::vector<std::string>& f = robot_.closures[k].frames;
+    if (f.size() != 2) Fail(at + ".frames", "expected two links, got " + std::to_string(f.size()));
+    TreeClosure<double> c{LinkFrame(f[0], at + ".frames[0]"), LinkFrame(f[1], at + ".frames[1]")};
+    if (c.a.body == c.b.body) {
+      Fail(at + ".frames", "links \"" + f[0] + "\" and \"" + f[1] + "\" are on the same rigid body: no loop to close");
+    }
+    return c;
+  }
+
+  std::vector<TaskCoordinate> Coordinates() const {
+    std::vector<TaskCoordinate> out;
+    std::set<std::string> seen;
+    for (size_t k = 0; k < robot_.task.coordinates.size(); ++k) {
+      const std::string& name = robot_.task.coordinates[k];
+      TaskCoordinate c{};
+      if (!EnumFromName(name, &c)) Fail("task.coordinates[" + std::to_string(k) + "]", "unknown task coordinate \"" + name + "\"");
+      if (!seen.insert(name).second) Fail("task.coordinates[" + std::to_string(k) + "]", "\"" + name + "\" twice");
+      out.push_back(c);
+    }
+    return out;
+  }
+
+  const std::string& file_;
+  const std::string& at_;
+  const RobotParams<double>& robot_;
+  const UrdfTree& u_;
+};
+
+// The URDF's path: relative to the robot file unless absolute.
+std::string UrdfPath(const std::string& file, const std::string& urdf) {
+  std::filesystem::path path(urdf);
+  if (path.is_relative()) path = std::filesystem::path(file).parent_path() / path;
+  std::error_code ec;
+  const std::filesystem::path absolute = std::filesystem::absolute(path, ec);
+  return (ec ? path : absolute).lexically_normal().string();
+}
+
+}  // namespace
+
+void LoadUrdfRobot(const std::string& file, const std::string& at, RobotParams<double>* robot) {
+  robot->urdf = UrdfPath(file, robot->urdf);
+  const UrdfTree u = ReadUrdfTree(robot->urdf);
+  UrdfLinker linker(file, at, *robot, u);
+  ClosedTree<double> ct = linker.Link();
+  const Eigen::VectorXd home = Eigen::VectorXd::Map(robot->home.data(), robot->home.size());
+  Eigen::VectorXd q;
+  try {
+    q = AssembleClosedTree(&ct, home, linker.Start());
+  } catch (const FieldError& e) {
+    linker.Fail(e.field(), e.message());
+  }
+  ct.home = robot->home;
+  ct.home_q.assign(q.data(), q.data() + q.size());
+  robot->tree_values = std::make_shared<const ClosedTree<double>>(std::move(ct));
+  robot->tree = robot->tree_values;
+}
+
+}  // namespace fassmc
