@@ -218,7 +218,7 @@ ExcitationResult DesignExcitation(const RobotParams<double>& robot, const Excita
     using Mech = typename Tag::template Of<double>;
     constexpr int kNX = Mech::kNumTask;
     opt.Validate(kNX);
-    const Vec<double, kNX> home_v = Mech::HomePose();
+    const Vec<double, kNX> home_v = ActiveJointModel<Mech>(robot).HomePose();
     const std::vector<double> home(home_v.data(), home_v.data() + kNX);
     std::vector<std::string> free = opt.free;
     if (free.empty()) free = DynamicParamNames();

@@ -53,7 +53,7 @@ Eigen::MatrixXd SolvePoses(const ActiveJointModel<Mech>& model, const Eigen::Mat
                            const std::vector<int>& lines) {
   constexpr int kN = Mech::kNumActive, kNX = Mech::kNumTask;
   Eigen::MatrixXd X(theta.rows(), kNX);
-  Vec<double, kNX> x = Mech::HomePose();
+  Vec<double, kNX> x = model.HomePose();
   FkOptions first;
   first.max_change = std::numeric_limits<double>::infinity();
   for (Eigen::Index k = 0; k < theta.rows(); ++k) {

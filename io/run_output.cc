@@ -1,6 +1,7 @@
 #include "io/run_output.h"
 
 #include "io/scenario.h"
+#include "models/registry.h"
 
 #include <cerrno>
 #include <cstring>
@@ -47,6 +48,7 @@ RunFileOptions ScenarioRunFiles(const Scenario& sc, const std::string& dir, cons
   files.figure_data = figure_data;
   files.fuzzy_dir = dir;
   files.fuzzy_snapshots = sc.sim.fuzzy_snapshots;
+  files.task_names = TaskNamesOf(sc.robot);
   return files;
 }
 

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -57,6 +58,7 @@ struct RunFileOptions {
   // `fuzzy_snapshots` (the weights after that sample's update).
   std::string fuzzy_dir;
   std::vector<double> fuzzy_snapshots;
+  std::vector<std::string> task_names;  // the task coordinates, for the log's header and the metrics
 };
 
 struct Scenario;
@@ -91,9 +93,9 @@ class RunFiles {
   static constexpr int kNX = Mech::kNumTask;
 
   RunFiles(const RunFileOptions& opt, const Controller<Mech>& controller)
-      : opt_(opt), controller_(controller),
+      : opt_(WithTaskNames(opt)), controller_(controller),
         robot_(!opt.recording.empty() && opt.recording_options.format == RecordingFormat::kRobot),
-        metrics_(controller.WeightNormIndex()), jitter_rng_(opt.recording_options.seed),
+        metrics_(controller.WeightNormIndex(), opt_.task_names), jitter_rng_(opt.recording_options.seed),
         noise_rng_(opt.recording_options.seed + 1), si_rng_(opt.recording_options.seed) {
     if (!opt.log.empty()) {
       log_ = std::make_unique<StreamedFile>(opt.log);
@@ -157,8 +159,8 @@ class RunFiles {
     joints("theta");
     joints("dtheta");
     joints("tau");
-    for (int j = 0; j < kNX; ++j) h.push_back(Mech::TaskNames()[j]);
-    for (int j = 0; j < kNX; ++j) h.push_back(std::string(Mech::TaskNames()[j]) + "_d");
+    for (int j = 0; j < kNX; ++j) h.push_back(opt_.task_names[j]);
+    for (int j = 0; j < kNX; ++j) h.push_back(opt_.task_names[j] + "_d");
     joints("theta_d");
     joints("dtheta_d");
     joints("ddtheta_d");
@@ -287,6 +289,15 @@ class RunFiles {
     }
     out += "\n";
     figure_data_->Flush();
+  }
+
+  // The options with the task's names: given, or the mechanism's own.
+  static RunFileOptions WithTaskNames(RunFileOptions opt) {
+    if constexpr (!internal::HasRuntimeTask<Mech>::value) {
+      if (opt.task_names.empty()) opt.task_names.assign(Mech::TaskNames(), Mech::TaskNames() + kNX);
+    }
+    assert(static_cast<int>(opt.task_names.size()) == kNX && "a generic mechanism's run files need its task names");
+    return opt;
   }
 
   RunFileOptions opt_;

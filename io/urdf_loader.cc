@@ -5,6 +5,7 @@
 
 #include "io/config_error.h"
 #include "io/urdf_robot.h"
+#include "models/registry.h"
 #include "models/tree/closed_tree_check.h"
 
 namespace fassmc {
@@ -27,6 +28,7 @@ class UrdfLinker {
     for (size_t k = 0; k < robot_.closures.size(); ++k) ct.closures.push_back(Closure(k));
     ct.task = LinkFrame(robot_.task.link, "task.link");
     ct.coordinates = Coordinates();
+    CheckPositionFirst(ct);
     if (robot_.home.size() != ct.coordinates.size()) {
       Fail("home", "expected " + std::to_string(ct.coordinates.size()) + " numbers (one per task coordinate), got " +
                        std::to_string(robot_.home.size()));
@@ -43,6 +45,17 @@ class UrdfLinker {
 
   [[noreturn]] void Fail(const std::string& field, const std::string& message) const {
     throw ConfigError(file_, FieldError::JoinPath(at_, field), message);
+  }
+
+  // A compiled shape of the generic mechanism for the counts.
+  void CheckShape(const ClosedTree<double>& ct) const {
+    const int dim = SpaceDimOf(ct.coordinates);
+    if (!HasTreeShape(ct.num_active(), ct.num_q(), dim)) {
+      Fail("actuated", std::to_string(ct.num_active()) + " actuated joints with " + std::to_string(ct.num_q()) +
+                           " joint coordinates and a " + (dim == 3 ? "spatial" : "planar") +
+                           " task: fassmc computes planar robots of 2 or 3 and spatial ones of 3 actuated joints, " +
+                           "with at most " + std::to_string(kMaxUrdfTreeQ) + " joint coordinates");
+    }
   }
 
  private:
@@ -94,6 +107,17 @@ class UrdfLinker {
     return c;
   }
 
+  // The position first (x, y, and z for a spatial robot).
+  void CheckPositionFirst(const ClosedTree<double>& ct) const {
+    const int dim = SpaceDimOf(ct.coordinates);
+    for (int k = 0; k < dim; ++k) {
+      if (k >= static_cast<int>(ct.coordinates.size()) || static_cast<int>(ct.coordinates[k]) != k) {
+        Fail("task.coordinates", std::string("expected the position first: x, y") + (dim == 3 ? ", z" : "") +
+                                     " (the metrics and figures take it as the first coordinates)");
+      }
+    }
+  }
+
   std::vector<TaskCoordinate> Coordinates() const {
     std::vector<TaskCoordinate> out;
     std::set<std::string> seen;
@@ -136,6 +160,7 @@ void LoadUrdfRobot(const std::string& file, const std::string& at, RobotParams<d
   } catch (const FieldError& e) {
     linker.Fail(e.field(), e.message());
   }
+  linker.CheckShape(ct);
   ct.home = robot->home;
   ct.home_q.assign(q.data(), q.data() + q.size());
   robot->tree_values = std::make_shared<const ClosedTree<double>>(std::move(ct));

@@ -107,6 +107,9 @@ add_test(NAME long_functions_test
 set_tests_properties(long_functions_test PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 add_test(NAME long_functions_self_test
   COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/long-functions.py --self-test)
+# The shipped URDF robots run as their hand-written twins do (docs/urdf.md).
+add_test(NAME urdf_twins_test
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/urdf/compare_twins.py $<TARGET_FILE:fassmc> ${PROJECT_SOURCE_DIR})
 # No JSON key spelled twice in the libraries and the application.
 add_test(NAME json_keys_test
   COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/json-keys.py)

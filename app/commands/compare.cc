@@ -241,7 +241,7 @@ int RunCompare(const CompareArgs& args) {
   for (const std::string& g : args.gains) inputs.push_back({"--gains", g});
   OutputDir dir({"--out", args.out}, inputs);
   int status = 0;
-  DispatchMechanism(sc.robot.type, [&](auto tag) {
+  DispatchRobot(sc.robot, [&](auto tag) {
     status = RunAll<typename decltype(tag)::template Of<double>>(sc, controllers, args, reporter, &dir);
   });
   return status;

@@ -25,7 +25,7 @@ int Run(const RobotParams<double>& robot, const DynamicsArgs& args) {
 
   std::vector<std::vector<double>> out;
   out.reserve(in.rows.size());
-  Vec<double, kNX> X = Mech::HomePose();
+  Vec<double, kNX> X = model.HomePose();
   for (size_t r = 0; r < in.rows.size(); ++r) {
     Vec<double, kN> th, dth, ddth;
     for (int i = 0; i < kN; ++i) {
@@ -38,7 +38,7 @@ int Run(const RobotParams<double>& robot, const DynamicsArgs& args) {
     Vec<double, kNX> guess = X;
     FkStatus fk = model.ForwardKinematics(th, &guess);
     if (fk != FkStatus::kOk && r > 0) {
-      guess = Mech::HomePose();
+      guess = model.HomePose();
       fk = model.ForwardKinematics(th, &guess);
     }
     if (fk != FkStatus::kOk) {
@@ -69,7 +69,7 @@ int RunDynamics(const DynamicsArgs& args) {
   const RobotParams<double> robot = ReadRobotOrScenario(args.robot);
   CheckOutputFile({"--out", args.out}, {{"--robot", args.robot}, {"--in", args.in}});
   int status = 0;
-  DispatchMechanism(robot.type, [&](auto tag) {
+  DispatchRobot(robot, [&](auto tag) {
     status = Run<typename decltype(tag)::template Of<double>>(robot, args);
   });
   return status;

@@ -39,12 +39,13 @@ void CheckReferences(const ActiveJointModel<Mech>& model, const Scenario& sc) {
 template <class Mech>
 void NoteInitialOffset(const Scenario& sc, const Reporter& reporter) {
   const std::vector<double>& offset = sc.sim.initial_offset;
+  const std::vector<std::string> names = TaskNamesOf(sc.robot);
   bool zero = true;
   std::string values;
   for (size_t j = 0; j < offset.size(); ++j) {
     zero = zero && offset[j] == 0.0;
     char b[64];
-    std::snprintf(b, sizeof b, "%s%s %g", j ? ", " : "", Mech::TaskNames()[j], offset[j]);
+    std::snprintf(b, sizeof b, "%s%s %g", j ? ", " : "", names[j].c_str(), offset[j]);
     values += b;
   }
   if (zero) return;
@@ -182,7 +183,7 @@ int RunSimulate(const SimulateArgs& args) {
   OutputDir dir({"--out", args.out}, {{"--config", args.config}, {"--robot", args.robot}, {"--gains", args.gains},
                                       {"--trajectory", args.trajectory}});
   int status = 0;
-  DispatchMechanism(sc.robot.type, [&](auto tag) {
+  DispatchRobot(sc.robot, [&](auto tag) {
     status = Run<typename decltype(tag)::template Of<double>>(sc, setup, args, &dir);
   });
   return status;

@@ -247,7 +247,7 @@ int RunValidate(const ValidateArgs& args) {
   std::vector<FlagPath> inputs{{"--config", args.config}, {"--robot", args.robot}};
   for (const std::string& g : args.gains) inputs.push_back({"--gains", g});
   const bool worker = scope.ServeIfWorker([&](Cluster& cluster) {
-    DispatchMechanism(base.robot.type, [&](auto tag) {
+    DispatchRobot(base.robot, [&](auto tag) {
       const MonteCarloJobs<typename decltype(tag)::template Of<double>> jobs(scenarios.front().second, controllers, mc);
       JobHooks hooks;
       hooks.run = [&](const std::string& request) { return jobs.Run(request); };
@@ -258,7 +258,7 @@ int RunValidate(const ValidateArgs& args) {
   const auto dir = std::make_unique<OutputDir>(FlagPath{"--out", args.out}, inputs);
   scope.Go();
   int status = 0;
-  DispatchMechanism(base.robot.type, [&](auto tag) {
+  DispatchRobot(base.robot, [&](auto tag) {
     status = Validate<typename decltype(tag)::template Of<double>>(scenarios, controllers, mc, args, dir.get(),
                                                                    &scope.cluster());
   });

@@ -40,6 +40,15 @@ std::vector<RobotParams<double>> DrawPlants(const Scenario& base, const MonteCar
   const RobotParams<double> nominal = MakePlantParams(base.robot, base.plant);
   for (int i = 0; i < mc.samples; ++i) {
     RobotParams<double> p = nominal;
+    if (p.tree_values) {  // a URDF robot: each link's mass and inertia drawn
+      auto tree = std::make_shared<ClosedTree<double>>(*p.tree_values);
+      for (TreeBody<double>& b : tree->tree.bodies) {
+        const double s_m = 1 + mc.mass_spread * u(rng);
+        b.inertia = b.inertia.Scaled(s_m, 1 + mc.inertia_spread * u(rng));
+      }
+      p.tree_values = tree;
+      p.tree = tree;
+    }
     for (double* m : {&p.m1, &p.m2, &p.m_p}) *m *= 1 + mc.mass_spread * u(rng);
     for (double* I : {&p.I1, &p.I2, &p.I_p}) *I *= 1 + mc.inertia_spread * u(rng);
     for (double* f : {&p.b_v, &p.f_c}) *f *= 1 + mc.friction_spread * u(rng);
@@ -51,7 +60,7 @@ std::vector<RobotParams<double>> DrawPlants(const Scenario& base, const MonteCar
 std::vector<JudgedRun> JudgeController(const ValidationJob& job, const ControllerSetup& controller, int threads,
                                        const std::atomic<bool>* interrupt) {
   std::vector<JudgedRun> runs;
-  DispatchMechanism(job.base.robot.type, [&](auto tag) {
+  DispatchRobot(job.base.robot, [&](auto tag) {
     runs = Judge<typename decltype(tag)::template Of<double>>(job, controller, threads, interrupt);
   });
   return runs;

@@ -56,7 +56,7 @@ template <class Mech>
 SimStatus RunForMetrics(const ActiveJointModel<Mech>& plant, const Scenario& sc, const ActiveJointModel<Mech>& model,
                         const ControllerOptions& c, TrackingMetrics* metrics, std::string* message = nullptr) {
   auto ctrl = MakeController<Mech>(c, model);
-  MetricsAccumulator<Mech> acc(ctrl->WeightNormIndex());
+  MetricsAccumulator<Mech> acc(ctrl->WeightNormIndex(), plant.TaskNames());
   SimOptions sim = sc.sim;
   sim.keep_samples = false;
   const auto run = Simulate<Mech>(plant, sc.plant, model, ctrl.get(), sc.trajectory, sim,

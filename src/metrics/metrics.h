@@ -64,10 +64,15 @@ class MetricsAccumulator {
   static constexpr int kN = Mech::kNumActive;
   static constexpr int kNX = Mech::kNumTask;
 
-  // `weight_norm_index`: Controller::WeightNormIndex, -1 without W.
-  explicit MetricsAccumulator(int weight_norm_index = -1) : weight_norm_index_(weight_norm_index) {
+  // `weight_norm_index`: Controller::WeightNormIndex, -1 without W;
+  // `task_names`: the task coordinates' (ActiveJointModel::TaskNames).
+  MetricsAccumulator(int weight_norm_index, const std::vector<std::string>& task_names)
+      : weight_norm_index_(weight_norm_index) {
     for (int i = 0; i < kN; ++i) m_.joint_names.push_back("theta" + std::to_string(i + 1));
-    for (int j = 0; j < kNX; ++j) m_.task_names.push_back(Mech::TaskNames()[j]);
+    m_.task_names = task_names;
+    if constexpr (!internal::HasRuntimeTask<Mech>::value) {  // a hand-written mechanism knows its own
+      if (m_.task_names.empty()) m_.task_names.assign(Mech::TaskNames(), Mech::TaskNames() + kNX);
+    }
     m_.space_dim = Mech::kSpaceDim;
   }
 
@@ -154,7 +159,7 @@ class MetricsAccumulator {
 
 template <class Mech>
 TrackingMetrics CalcTrackingMetrics(const SimResult<Mech>& run) {
-  MetricsAccumulator<Mech> acc(run.weight_norm_index);
+  MetricsAccumulator<Mech> acc(run.weight_norm_index, run.task_names);
   for (const auto& s : run.samples) acc.Add(s);
   return acc.Result();
 }

@@ -14,7 +14,9 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
 #include <type_traits>
+#include <vector>
 
 #include "common/eigen_types.h"
 #include "models/mechanism.h"
@@ -31,6 +33,14 @@ struct FkOptions {
   double max_change = 0.25;        // farther than this from the warm start is a jump to another branch
   double min_conditioning = 1e-7;  // below this inverse condition of J_x: singular
 };
+
+namespace internal {
+// Whether a mechanism knows its task coordinates only at run time (the generic one).
+template <class M, typename = void>
+struct HasRuntimeTask : std::false_type {};
+template <class M>
+struct HasRuntimeTask<M, std::void_t<decltype(std::declval<const M&>().TaskCoordinateNames())>> : std::true_type {};
+}  // namespace internal
 
 enum class FkStatus { kOk, kNoConvergence, kSingular, kWorkingModeFlip, kBranchJump, kNonFinite };
 const char* FkStatusMessage(FkStatus s);
@@ -86,6 +96,23 @@ class ActiveJointModel {
   }
 
   const Mech& mechanism() const { return mech_; }
+
+  // The task coordinates' names ("x", "y", "phi", ...) and a well-conditioned
+  // pose: the mechanism's, or (the generic mechanism) its robot file's.
+  std::vector<std::string> TaskNames() const {
+    if constexpr (internal::HasRuntimeTask<Mech>::value) {
+      return mech_.TaskCoordinateNames();
+    } else {
+      return std::vector<std::string>(Mech::TaskNames(), Mech::TaskNames() + kNX);
+    }
+  }
+  Vec<double, kNX> HomePose() const {
+    if constexpr (internal::HasRuntimeTask<Mech>::value) {
+      return mech_.HomeTaskPose();
+    } else {
+      return Mech::HomePose();
+    }
+  }
   const RobotParams<T>& params() const { return mech_.params(); }
 
   // ---- Kinematics -------------------------------------------------------

@@ -168,6 +168,12 @@ void ValidateRobotParams(const RobotParams<double>& p, int num_chains);
 // has another number of components (a planar robot's 2 for a Delta, say).
 template <int kDim, typename T>
 Vec<T, kDim> GravityVector(const RobotParams<T>& p) {
+  if (p.tree_values && static_cast<int>(p.gravity.size()) >= kDim) {
+    // A URDF robot gives 3 numbers, its base frame's; a planar one moves in x, y.
+    Vec<T, kDim> g;
+    for (int k = 0; k < kDim; ++k) g[k] = p.gravity[k];
+    return g;
+  }
   if (static_cast<int>(p.gravity.size()) != kDim) {
     throw FieldError("gravity", "expected " + std::to_string(kDim) + " numbers for a " + p.type + ", got " +
                                     std::to_string(p.gravity.size()));

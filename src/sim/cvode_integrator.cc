@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "models/mechanism_list.h"
+#include "models/tree/tree_shapes.h"
 #include "sim/simulator.h"
 
 namespace fassmc {
@@ -163,6 +164,7 @@ long CvodeIntegrator<Mech>::num_rhs_evaluations() const {
 
 #define FASSMC_INSTANTIATE_CVODE(M) template class CvodeIntegrator<M<double>>;
 FASSMC_FOR_EACH_MECHANISM(FASSMC_INSTANTIATE_CVODE)
+FASSMC_FOR_EACH_TREE_MECHANISM(FASSMC_INSTANTIATE_CVODE)
 #undef FASSMC_INSTANTIATE_CVODE
 
 }  // namespace fassmc

@@ -26,27 +26,6 @@ void PlantOptions::CheckPayloadEvents() const {
   }
 }
 
-namespace {
-
-// The tree with every body's mass times `mass_scale` (its centre of mass
-// kept) and its inertia about the centre of mass times `inertia_scale`:
-// I_c = I + [h]x [h]x / m from the inertia I about the body's origin.
-std::shared_ptr<const ClosedTree<double>> ScaledTree(const ClosedTree<double>& ct, double mass_scale,
-                                                     double inertia_scale) {
-  if (mass_scale == 1.0 && inertia_scale == 1.0) return std::make_shared<const ClosedTree<double>>(ct);
-  auto scaled = std::make_shared<ClosedTree<double>>(ct);
-  for (TreeBody<double>& b : scaled->tree.bodies) {
-    SpatialInertia<double>& in = b.inertia;
-    const Mat3<double> hh = in.m > 0 ? Mat3<double>(Skew(in.h) * Skew(in.h) / in.m) : Mat3<double>::Zero();
-    in.I = inertia_scale * (in.I + hh) - mass_scale * hh;
-    in.m *= mass_scale;
-    in.h *= mass_scale;
-  }
-  return scaled;
-}
-
-}  // namespace
-
 RobotParams<double> MakePlantParams(const RobotParams<double>& robot, const PlantOptions& plant) {
   RobotParams<double> p = robot;
   for (const auto& [name, value] : plant.overrides) {
@@ -58,8 +37,10 @@ RobotParams<double> MakePlantParams(const RobotParams<double>& robot, const Plan
     if (!plant.payload_events.empty()) {
       throw FieldError("payload_events", "not available yet for a robot read from a URDF");
     }
-    p.tree_values = ScaledTree(*p.tree_values, plant.mass_scale, plant.inertia_scale);
-    p.tree = p.tree_values;
+    auto scaled = std::make_shared<ClosedTree<double>>(*p.tree_values);
+    for (TreeBody<double>& b : scaled->tree.bodies) b.inertia = b.inertia.Scaled(plant.mass_scale, plant.inertia_scale);
+    p.tree_values = scaled;
+    p.tree = scaled;
     return p;
   }
   p.m1 *= plant.mass_scale;

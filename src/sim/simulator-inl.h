@@ -156,6 +156,7 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
   SimResult<Mech> result;
   result.controller_state_names = controller->LogNames();
   result.weight_norm_index = controller->WeightNormIndex();
+  result.task_names = plant.TaskNames();
 
   // Joint references at every sample, checked for reach and singularity.
   ReferenceSamples<Mech> ref;

@@ -148,6 +148,7 @@ struct SimResult {
   std::vector<SimSample<Mech>> samples;
   std::vector<std::string> controller_state_names;
   int weight_norm_index = -1;             // Controller::WeightNormIndex of the run's controller
+  std::vector<std::string> task_names;    // the plant's task coordinates ("x", "y", ...)
   bool ok() const { return status == SimStatus::kOk; }
 };
 

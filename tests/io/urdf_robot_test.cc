@@ -206,10 +206,10 @@ TEST(UrdfRobotFileTest, TheShippedFiveBarIsTheHandWrittenOne) {
   EXPECT_EQ(u.tree->rows.size(), 2u) << "the planar loop's z row is left out";
   const RobotParams<double> hand = FiveBarPlatform::DefaultParams();
   const ActiveJointModel<FiveBar<double>> h(hand);
-  const ActiveJointModel<TreeMechanism<double, TreeShape<2, 3, 16>>> g(u);
+  const ActiveJointModel<TreeMechanism<double, TreeShape<2, 2, 16>>> g(u);
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> d(-0.05, 0.05), w(-2, 2);
-  TreeMechanism<double, TreeShape<2, 3, 16>>::Pose qg;
+  TreeMechanism<double, TreeShape<2, 2, 16>>::Pose qg;
   for (int trial = 0; trial < 200; ++trial) {
     const Vec2<double> X = FiveBarPlatform::HomePose() + Vec2<double>(d(rng), d(rng));
     Vec2<double> theta;

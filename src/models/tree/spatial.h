@@ -183,6 +183,12 @@ struct SpatialInertia {
     M << I, hx, -hx, m * Mat3<T>::Identity();
     return M;
   }
+  // The same body with its mass times s_m (its centre of mass kept) and its
+  // inertia about the centre of mass times s_I: I_c = I + [h]x [h]x / m.
+  SpatialInertia Scaled(const T& s_m, const T& s_I) const {
+    const Mat3<T> hh = m > T(0) ? Mat3<T>(Skew(h) * Skew(h) / m) : Mat3<T>(Mat3<T>::Zero());
+    return {s_m * m, s_m * h, s_I * (I + hh) - s_m * hh};
+  }
   SpatialInertia operator+(const SpatialInertia& o) const { return {m + o.m, h + o.h, I + o.I}; }
   // The same inertia expressed in frame A, this one being given in B and `X` from A to B: X^T I X.
   SpatialInertia InParent(const Transform<T>& X) const {

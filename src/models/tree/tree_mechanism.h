@@ -143,6 +143,14 @@ class TreeMechanism {
   const RobotParams<T>& params() const { return p_; }
   const ClosedTree<T>& closed_tree() const { return *ct_; }
   int num_open() const { return ct_->num_q() + kNumTask; }
+
+  // The task coordinates' names and the robot file's home pose.
+  std::vector<std::string> TaskCoordinateNames() const {
+    std::vector<std::string> names;
+    for (TaskCoordinate c : ct_->coordinates) names.push_back(EnumName(c));
+    return names;
+  }
+  Vec<double, kNumTask> HomeTaskPose() const { return Vec<double, kNumTask>::Map(ct_->home.data()); }
   int num_passive() const { return static_cast<int>(ct_->passive.size()); }
 
   // ---- Kinematics -------------------------------------------------------
@@ -324,8 +332,9 @@ class TreeMechanism {
     q->J_task = CalcTaskJacobian(*ct_, q->kin);
     q->H = CalcMassMatrix(ct_->tree, q->kin);
     q->G = CalcGravityForces(ct_->tree, q->kin);
-    q->psi_valid = false;
-    if (with_psi) CalcPsi(q);
+    // J_x, which the joint velocities need, comes with Psi: always made.
+    (void)with_psi;
+    CalcPsi(q);
   }
 
   // h(v): the open-chain acceleration the loops force at theta' = v, theta'' = 0.

@@ -1,0 +1,34 @@
+// The shapes of the generic mechanism fassmc compiles (docs/urdf.md#the-generic-mechanism):
+// a URDF robot runs on the one whose number of actuated joints and space are
+// its own (planar: its task starts with x, y and has no z; spatial: x, y, z)
+// and whose capacity holds its tree's coordinates.
+#pragma once
+
+#include <vector>
+
+#include "models/tree/tree_mechanism.h"
+
+namespace fassmc {
+
+// The most tree coordinates a URDF robot may have.
+inline constexpr int kMaxUrdfTreeQ = 16;
+
+template <typename T>
+using UrdfPlanar2 = TreeMechanism<T, TreeShape<2, 2, kMaxUrdfTreeQ>>;
+template <typename T>
+using UrdfPlanar3 = TreeMechanism<T, TreeShape<3, 2, kMaxUrdfTreeQ>>;
+template <typename T>
+using UrdfSpatial3 = TreeMechanism<T, TreeShape<3, 3, kMaxUrdfTreeQ>>;
+
+// The dimension of a closed tree's space: 3 when its task has z, else 2.
+inline int SpaceDimOf(const std::vector<TaskCoordinate>& coordinates) {
+  for (TaskCoordinate c : coordinates) {
+    if (c == TaskCoordinate::kZ) return 3;
+  }
+  return 2;
+}
+
+}  // namespace fassmc
+
+// X(Name) for every shape.
+#define FASSMC_FOR_EACH_TREE_MECHANISM(X) X(UrdfPlanar2) X(UrdfPlanar3) X(UrdfSpatial3)

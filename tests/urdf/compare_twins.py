@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""The shipped URDF robots run as their hand-written twins do.
+
+Usage: compare_twins.py FASSMC_BINARY SOURCE_DIR
+
+Runs `fassmc compare` on each hand-written scenario and on its URDF twin
+(the same scenario with the robot read from a URDF, docs/urdf.md) for the
+first 2 s, and checks that every controller's log has the same joint
+angles to 1e-9 rad and torques to 1e-7 N m at every sample. A twin whose
+URDF differs (one link's inertia 10 % off) fails the check: the negative
+control runs too. Exit status 1 on any difference.
+"""
+import csv
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+TWINS = [("experiments/five_bar/five_bar.json", "experiments/five_bar/five_bar_urdf.json")]
+DURATION = "2"
+
+
+def compare(binary, config, out):
+    subprocess.run([binary, "compare", "--config", config, "--out", out, "--duration", DURATION, "--no-figures",
+                    "--quiet", "--threads", "2"], check=True)
+    return sorted(d for d in os.listdir(out) if os.path.isfile(os.path.join(out, d, "log.csv")))
+
+
+def largest_differences(a_dir, b_dir, controller):
+    with open(os.path.join(a_dir, controller, "log.csv")) as fa, open(os.path.join(b_dir, controller, "log.csv")) as fb:
+        a, b = list(csv.reader(fa)), list(csv.reader(fb))
+    if len(a) != len(b):
+        return float("inf"), float("inf")
+    ha, hb = a[0], b[0]
+    theta = [n for n in ha if n.startswith("theta") and n[5:].isdigit()]
+    tau = [n for n in ha if n.startswith("tau") and n[3:].isdigit()]
+    dtheta = dtau = 0.0
+    for ra, rb in zip(a[1:], b[1:]):
+        for n in theta:
+            dtheta = max(dtheta, abs(float(ra[ha.index(n)]) - float(rb[hb.index(n)])))
+        for n in tau:
+            dtau = max(dtau, abs(float(ra[ha.index(n)]) - float(rb[hb.index(n)])))
+    return dtheta, dtau
+
+
+def twin_agrees(binary, hand, twin, tmp, label):
+    hand_out, twin_out = os.path.join(tmp, label + "-hand"), os.path.join(tmp, label + "-urdf")
+    controllers = compare(binary, hand, hand_out)
+    ok = compare(binary, twin, twin_out) == controllers and controllers
+    for c in controllers:
+        dtheta, dtau = largest_differences(hand_out, twin_out, c)
+        agree = dtheta < 1e-9 and dtau < 1e-7
+        ok = ok and agree
+        print(f"{label} {c}: largest |theta difference| {dtheta:.3g} rad, |tau difference| {dtau:.3g} N m"
+              f" {'ok' if agree else 'DIFFERENT'}")
+    return ok
+
+
+def off_by_ten_percent(src, twin, tmp):
+    """The twin's scenario and URDF copied with one link's mass 10 % off."""
+    with open(os.path.join(src, twin)) as f:
+        scenario = json.load(f)
+    urdf = os.path.join(os.path.dirname(os.path.join(src, twin)), scenario["robot"]["urdf"])
+    with open(urdf) as f:
+        text = f.read()
+    first = text.index('<mass value="')
+    start = first + len('<mass value="')
+    end = text.index('"', start)
+    text = text[:start] + repr(float(text[start:end]) * 1.1) + text[end:]
+    with open(os.path.join(tmp, "off.urdf"), "w") as f:
+        f.write(text)
+    scenario["robot"]["urdf"] = "off.urdf"
+    path = os.path.join(tmp, "off.json")
+    with open(path, "w") as f:
+        json.dump(scenario, f)
+    return path
+
+
+def main(binary, src):
+    ok = True
+    with tempfile.TemporaryDirectory() as tmp:
+        for hand, twin in TWINS:
+            label = os.path.basename(hand)[:-5]
+            ok = twin_agrees(binary, os.path.join(src, hand), os.path.join(src, twin), tmp, label) and ok
+        # The negative control: a twin 10 % off must not agree.
+        hand, twin = TWINS[0]
+        off = off_by_ten_percent(src, twin, tmp)
+        if twin_agrees(binary, os.path.join(src, hand), off, tmp, "negative-control"):
+            print("FAILED: a URDF with one link 10 % heavier agrees with the hand-written robot")
+            ok = False
+        else:
+            print("negative control: a URDF with one link 10 % heavier differs, as it must")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1], sys.argv[2]))
