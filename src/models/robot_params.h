@@ -183,6 +183,27 @@ Vec<T, kDim> GravityVector(const RobotParams<T>& p) {
   return g;
 }
 
+// The robot with `mass` more at P: m_p, or for a robot read from a URDF a
+// point mass at its task frame's origin (a payload the gripper picks).
+template <typename T>
+RobotParams<T> WithPayload(RobotParams<T> p, double mass) {
+  if (!p.tree_values) {
+    p.m_p += T(mass);
+    return p;
+  }
+  auto values = std::make_shared<ClosedTree<double>>(*p.tree_values);
+  AddTaskPointMass(values.get(), mass);
+  p.tree_values = values;
+  if constexpr (std::is_same_v<T, double>) {
+    p.tree = values;
+  } else {
+    auto tree = std::make_shared<ClosedTree<T>>(*p.tree);
+    AddTaskPointMass(tree.get(), T(mass));
+    p.tree = tree;
+  }
+  return p;
+}
+
 // The defaults of a robot of type "urdf": no friction, no gravity (3 numbers,
 // the URDF's base frame); the robot file gives the rest.
 RobotParams<double> UrdfRobotDefaults();

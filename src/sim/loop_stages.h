@@ -142,8 +142,7 @@ class PlantPhases {
   PlantPhases(const ActiveJointModel<Mech>& plant, const std::vector<PayloadEvent>& events, double h)
       : plant_(plant) {
     for (const PayloadEvent& e : events) {
-      RobotParams<T> p = plant.params();
-      p.m_p += T(e.mass);
+      const RobotParams<T> p = WithPayload(plant.params(), e.mass);
       first_.push_back(static_cast<int>(std::ceil(e.t / h - 1e-9)));
       mass_.push_back(e.mass);
       models_.emplace_back(p);

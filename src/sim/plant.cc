@@ -34,9 +34,6 @@ RobotParams<double> MakePlantParams(const RobotParams<double>& robot, const Plan
     *field = value;
   }
   if (p.tree_values) {
-    if (!plant.payload_events.empty()) {
-      throw FieldError("payload_events", "not available yet for a robot read from a URDF");
-    }
     auto scaled = std::make_shared<ClosedTree<double>>(*p.tree_values);
     for (TreeBody<double>& b : scaled->tree.bodies) b.inertia = b.inertia.Scaled(plant.mass_scale, plant.inertia_scale);
     p.tree_values = scaled;

@@ -4,6 +4,8 @@
 // derivative and C_a keep dM_a/dt - 2 C_a skew; Jets give the double values
 // and the derivatives of forward kinematics.
 #include "models/tree/tree_mechanism.h"
+#include "models/registry.h"
+#include "models/tree/tree_shapes.h"
 
 #include <gtest/gtest.h>
 
@@ -17,7 +19,7 @@
 namespace fassmc {
 namespace {
 
-using Shape = TreeShape<2, 2, 12>;
+using Shape = TreeShape<2, 2, kMaxUrdfTreeQ>;  // UrdfPlanar2, which the library instantiates
 using TreeFiveBar = TreeMechanism<double, Shape>;
 using Hand = ActiveJointModel<FiveBar<double>>;
 using Generic = ActiveJointModel<TreeFiveBar>;

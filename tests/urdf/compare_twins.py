@@ -17,7 +17,9 @@ import subprocess
 import sys
 import tempfile
 
-TWINS = [("experiments/five_bar/five_bar.json", "experiments/five_bar/five_bar_urdf.json")]
+TWINS = [("experiments/five_bar/five_bar.json", "experiments/five_bar/five_bar_urdf.json"),
+         ("experiments/paper/paper.json", "experiments/paper/3rrr_urdf.json"),
+         ("experiments/delta/delta.json", "experiments/delta/delta_urdf.json")]
 DURATION = "2"
 
 

@@ -85,6 +85,15 @@ struct ClosedTree {
   }
 };
 
+// A point mass added at the task frame's origin (a payload at P), to the
+// body that carries it; nothing for a task frame on the base.
+template <typename T>
+void AddTaskPointMass(ClosedTree<T>* ct, const T& mass) {
+  if (ct->task.body < 0) return;
+  SpatialInertia<T>& in = ct->tree.bodies[ct->task.body].inertia;
+  in = in + SpatialInertia<T>::FromMassCom(mass, ct->task.X.r, Mat3<T>::Zero());
+}
+
 // The task frame's angles (roll, pitch, yaw) of its rotation R = Rz Ry Rx.
 template <typename T>
 Vec3<T> RollPitchYaw(const Mat3<T>& R) {

@@ -80,8 +80,12 @@ class TreeMechanism {
     MatQ Phi_p_inv;              // (dPhi/dq_p)^-1
     MatQ Phi_a;                  // dPhi/dtheta
     MatQ J_task;                 // dX/dq
-    MatQ H;                      // the tree's mass matrix
-    VecQ G;                      // the tree's gravity forces
+    // The tree's mass matrix and gravity forces at q, made by the model
+    // `dynamics_of` points to: a pose may pass to a model of other masses (a
+    // payload picked), which makes its own.
+    mutable MatQ H;
+    mutable VecQ G;
+    mutable const void* dynamics_of = nullptr;
     VecA residual;               // X - X(q(theta)): zero when X is the pose at theta
     MatXX J_closure_inv;         // the identity: a Newton step in X is X(q(theta))
     MatXX J_x, J_x_inv;          // (dX/dtheta)^-1 and dX/dtheta
@@ -120,6 +124,7 @@ class TreeMechanism {
       p.J_task = c(J_task);
       p.H = c(H);
       p.G = c(G);
+      p.dynamics_of = nullptr;
       p.residual = c(residual);
       p.J_closure_inv = c(J_closure_inv);
       p.J_x = c(J_x);
@@ -259,7 +264,10 @@ class TreeMechanism {
   }
 
   // M_O x = [H x_q; 0].
-  VecO MultiplyMassOpen(const Pose& q, const VecO& x) const { return ToOpen(VecQ(q.H * FromOpen(x))); }
+  VecO MultiplyMassOpen(const Pose& q, const VecO& x) const {
+    MakeDynamics(q);
+    return ToOpen(VecQ(q.H * FromOpen(x)));
+  }
 
   // C_O(u) x, the tree's Christoffel form, symmetric in (u, x):
   // c(u) = C(q, u) u at x = u, else (c(u + x) - c(u - x)) / 4.
@@ -269,7 +277,10 @@ class TreeMechanism {
     return ToOpen(VecQ(T(0.25) * (Coriolis(q, uq + xq) - Coriolis(q, uq - xq))));
   }
 
-  VecO CalcGravityOpen(const Pose& q) const { return ToOpen(q.G); }
+  VecO CalcGravityOpen(const Pose& q) const {
+    MakeDynamics(q);
+    return ToOpen(q.G);
+  }
 
  private:
   // The configuration to start Newton from when a pose holds none.
@@ -330,11 +341,18 @@ class TreeMechanism {
     q->Phi_a = Columns(Phi_q, ct_->actuated);
     q->Phi_p_inv = Columns(Phi_q, ct_->passive).inverse();
     q->J_task = CalcTaskJacobian(*ct_, q->kin);
-    q->H = CalcMassMatrix(ct_->tree, q->kin);
-    q->G = CalcGravityForces(ct_->tree, q->kin);
+    q->dynamics_of = nullptr;
     // J_x, which the joint velocities need, comes with Psi: always made.
     (void)with_psi;
     CalcPsi(q);
+  }
+
+  // H and G at the pose's q for this model's masses, unless the pose has them.
+  void MakeDynamics(const Pose& q) const {
+    if (q.dynamics_of == ct_.get()) return;
+    q.H = CalcMassMatrix(ct_->tree, q.kin);
+    q.G = CalcGravityForces(ct_->tree, q.kin);
+    q.dynamics_of = ct_.get();
   }
 
   // h(v): the open-chain acceleration the loops force at theta' = v, theta'' = 0.
