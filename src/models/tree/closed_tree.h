@@ -126,15 +126,20 @@ Mat3<T> AngularRateMatrixDot(const Vec3<T>& rpy, const Vec3<T>& rpy_dot) {
   return Ed;
 }
 
+// The kept rows of per_closure(closure), a 3-vector for each closure.
+template <int kMaxQ, typename T, class F>
+TreeVec<T, kMaxQ> ClosureRows(const ClosedTree<T>& ct, F&& per_closure) {
+  TreeVec<T, kMaxQ> r(ct.rows.size());
+  for (size_t k = 0; k < ct.rows.size(); ++k) r[k] = per_closure(ct.closures[ct.rows[k] / 3])[ct.rows[k] % 3];
+  return r;
+}
+
 // The closure residual Phi(q): the kept rows of a - b for every closure.
 template <int kMaxQ, typename T>
 TreeVec<T, kMaxQ> CalcClosureResidual(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
-  TreeVec<T, kMaxQ> r(ct.rows.size());
-  for (size_t k = 0; k < ct.rows.size(); ++k) {
-    const TreeClosure<T>& c = ct.closures[ct.rows[k] / 3];
-    r[k] = (CalcFramePose(kin, c.a).Origin() - CalcFramePose(kin, c.b).Origin())[ct.rows[k] % 3];
-  }
-  return r;
+  return ClosureRows<kMaxQ>(ct, [&](const TreeClosure<T>& c) -> Vec3<T> {
+    return CalcFramePose(kin, c.a).Origin() - CalcFramePose(kin, c.b).Origin();
+  });
 }
 
 // dPhi/dq, and the closure's acceleration at q'' = 0 (Phi_q' q'): with q''
@@ -155,12 +160,9 @@ TreeMat<T, kMaxQ> CalcClosureJacobian(const ClosedTree<T>& ct, const TreeKinemat
 }
 template <int kMaxQ, typename T>
 TreeVec<T, kMaxQ> CalcClosureBias(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
-  TreeVec<T, kMaxQ> b(ct.rows.size());
-  for (size_t k = 0; k < ct.rows.size(); ++k) {
-    const TreeClosure<T>& c = ct.closures[ct.rows[k] / 3];
-    b[k] = (CalcFrameBiasAcceleration(ct.tree, kin, c.a) - CalcFrameBiasAcceleration(ct.tree, kin, c.b))[3 + ct.rows[k] % 3];
-  }
-  return b;
+  return ClosureRows<kMaxQ>(ct, [&](const TreeClosure<T>& c) -> Vec3<T> {
+    return (CalcFrameBiasAcceleration(ct.tree, kin, c.a) - CalcFrameBiasAcceleration(ct.tree, kin, c.b)).template tail<3>();
+  });
 }
 
 // The task pose X(q): the chosen coordinates of the task frame's pose.

@@ -30,42 +30,6 @@ Mat3<T> Skew(const Vec3<T>& v) {
   return s;
 }
 
-// Rotations about the axes, as rotation matrices of a frame turned by `a`
-// (columns: the turned frame's axes in the original one).
-template <typename T>
-Mat3<T> RotationX(const T& a) {
-  using std::cos;
-  using std::sin;
-  const T c = cos(a), s = sin(a);
-  Mat3<T> R;
-  R << T(1), T(0), T(0), T(0), c, -s, T(0), s, c;
-  return R;
-}
-template <typename T>
-Mat3<T> RotationY(const T& a) {
-  using std::cos;
-  using std::sin;
-  const T c = cos(a), s = sin(a);
-  Mat3<T> R;
-  R << c, T(0), s, T(0), T(1), T(0), -s, T(0), c;
-  return R;
-}
-template <typename T>
-Mat3<T> RotationZ(const T& a) {
-  using std::cos;
-  using std::sin;
-  const T c = cos(a), s = sin(a);
-  Mat3<T> R;
-  R << c, -s, T(0), s, c, T(0), T(0), T(0), T(1);
-  return R;
-}
-
-// URDF's fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
-template <typename T>
-Mat3<T> RotationRpy(const T& roll, const T& pitch, const T& yaw) {
-  return RotationZ(yaw) * RotationY(pitch) * RotationX(roll);
-}
-
 // The rotation by `angle` about the unit `axis` (Rodrigues).
 template <typename T>
 Mat3<T> RotationAbout(const Vec3<T>& axis, const T& angle) {
@@ -73,6 +37,13 @@ Mat3<T> RotationAbout(const Vec3<T>& axis, const T& angle) {
   using std::sin;
   const Mat3<T> K = Skew(axis);
   return Mat3<T>::Identity() + sin(angle) * K + (T(1) - cos(angle)) * (K * K);
+}
+
+// URDF's fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
+template <typename T>
+Mat3<T> RotationRpy(const T& roll, const T& pitch, const T& yaw) {
+  return RotationAbout(Vec3<T>(Vec3<T>::UnitZ()), yaw) * RotationAbout(Vec3<T>(Vec3<T>::UnitY()), pitch) *
+         RotationAbout(Vec3<T>(Vec3<T>::UnitX()), roll);
 }
 
 // The coordinate transform from frame A to frame B, Featherstone's
