@@ -170,8 +170,9 @@ class TreeMechanism {
   }
 
   // The configuration at theta: forward kinematics from q->q (or from the
-  // inverse kinematics of X when q holds none), the residual X - X(q) and,
-  // with `with_psi`, Psi and the dynamics' matrices.
+  // inverse kinematics of X when q holds none), the residual X - X(q) and
+  // Psi (always: J_x comes with it, so `with_psi` changes nothing here); H
+  // and G are made when the dynamics first ask (MakeDynamics).
   void CalcPose(const VecA& theta, const VecX& X, Pose* q, bool with_psi = true) const {
     if (!q->q_valid) {
       q->q = StartQ();
@@ -329,7 +330,7 @@ class TreeMechanism {
     *q -= J.partialPivLu().solve(CalcTaskResidual(*ct_, kin, X));
   }
 
-  // The kinematics at q, the residual and the matrices the dynamics reuse.
+  // The kinematics at q, the residual, the Jacobians and Psi.
   void ClosePose(const VecX& X, Pose* q, bool with_psi) const {
     CalcTreeKinematics(ct_->tree, q->q, &q->kin);
     q->X = X;
