@@ -199,6 +199,15 @@ class TreeBuilder {
 
 UrdfTree ParseUrdfTree(const std::string& xml, const std::string& path) {
   const urdf::ModelInterfaceSharedPtr model = Parse(xml, path);
+  // Each link owns its children; a loop written into the URDF makes that a
+  // cycle the model's own release would leak, so the links let go of each
+  // other first, whether the tree is built or refused.
+  struct ReleaseLinks {
+    urdf::ModelInterface& m;
+    ~ReleaseLinks() {
+      for (auto& [name, link] : m.links_) link->child_links.clear();
+    }
+  } release{*model};
   return TreeBuilder(*model, path).Build();
 }
 
