@@ -27,31 +27,53 @@ Scenario PaperScenario() {
   return ReadScenario(std::string(FASSMC_SOURCE_DIR) + "/experiments/paper/paper.json");
 }
 
-template <template <typename> class M>
-void BM_ForwardDynamics(benchmark::State& state) {
-  using Mech = M<double>;
-  RobotParams<double> p = Mech::DefaultParams();
+// Forward kinematics from a warm start 1e-8 off (a typical prediction error
+// inside an RK4 step), the pose with Psi, then theta''. The pose is kept
+// from one call to the next, as a controller keeps it: the generic mechanism
+// starts its Newton iterations from the configuration it holds.
+template <class Mech>
+void ForwardDynamics(benchmark::State& state, RobotParams<double> p) {
   p.b_v = p.f_c = 0.05;
   const ActiveJointModel<Mech> model(p);
-  const auto X0 = Mech::HomePose();
+  const auto X0 = model.HomePose();
   Vec<double, Mech::kNumActive> theta, dtheta = Vec<double, Mech::kNumActive>::Constant(0.3);
   const Vec<double, Mech::kNumActive> tau = Vec<double, Mech::kNumActive>::Constant(0.1);
-  model.InverseKinematics(X0, &theta);
+  if (!model.InverseKinematics(X0, &theta)) state.SkipWithError("inverse kinematics failed");
+  typename ActiveJointModel<Mech>::Pose q;
   for (auto _ : state) {
-    // Forward kinematics from a warm start 1e-8 off (a typical prediction
-    // error inside an RK4 step), the pose with Psi, then theta''.
     Vec<double, Mech::kNumTask> X = X0;
     X[0] += 1e-8;
-    typename ActiveJointModel<Mech>::Pose q;
     if (model.ForwardKinematics(theta, &X, FkOptions(), &q) != FkStatus::kOk) {
       state.SkipWithError("forward kinematics failed");
     }
     benchmark::DoNotOptimize(model.CalcForwardDynamics(q, dtheta, tau));
   }
 }
+template <template <typename> class M>
+void BM_ForwardDynamics(benchmark::State& state) {
+  ForwardDynamics<M<double>>(state, M<double>::DefaultParams());
+}
 BENCHMARK_TEMPLATE(BM_ForwardDynamics, ThreeRrr);
 BENCHMARK_TEMPLATE(BM_ForwardDynamics, FiveBar);
 BENCHMARK_TEMPLATE(BM_ForwardDynamics, Delta);
+
+// The same robots read from their URDF files (experiments/*/..._urdf.json),
+// on the generic mechanism.
+Scenario UrdfTwin(const std::string& file) {
+  return ReadScenario(std::string(FASSMC_SOURCE_DIR) + "/experiments/" + file);
+}
+void BM_ForwardDynamicsUrdf3Rrr(benchmark::State& state) {
+  ForwardDynamics<UrdfPlanar3<double>>(state, UrdfTwin("paper/3rrr_urdf.json").robot);
+}
+void BM_ForwardDynamicsUrdfFiveBar(benchmark::State& state) {
+  ForwardDynamics<UrdfPlanar2<double>>(state, UrdfTwin("five_bar/five_bar_urdf.json").robot);
+}
+void BM_ForwardDynamicsUrdfDelta(benchmark::State& state) {
+  ForwardDynamics<UrdfSpatial3<double>>(state, UrdfTwin("delta/delta_urdf.json").robot);
+}
+BENCHMARK(BM_ForwardDynamicsUrdf3Rrr);
+BENCHMARK(BM_ForwardDynamicsUrdfFiveBar);
+BENCHMARK(BM_ForwardDynamicsUrdfDelta);
 
 void BM_ForwardDynamicsAtPose(benchmark::State& state) {
   using Mech = ThreeRrr<double>;
@@ -125,7 +147,11 @@ void BM_PaperRunRk4(benchmark::State& state) {
 void BM_PaperRunCvode(benchmark::State& state) {
   ScenarioRun<ThreeRrr<double>>(state, PaperScenario(), "computed_torque", IntegratorType::kCvode);
 }
+void BM_PaperRunRk4Urdf(benchmark::State& state) {
+  ScenarioRun<UrdfPlanar3<double>>(state, UrdfTwin("paper/3rrr_urdf.json"), "computed_torque", IntegratorType::kRk4);
+}
 BENCHMARK(BM_PaperRunRk4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PaperRunRk4Urdf)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperRunCvode)->Unit(benchmark::kMillisecond);
 
 // One 2.4 s pick-and-place cycle of the Delta (experiments/delta/delta.json:
@@ -142,7 +168,13 @@ void BM_DeltaCycleFassmcRk4(benchmark::State& state) {
 void BM_DeltaCycleFassmcCvode(benchmark::State& state) {
   ScenarioRun<Delta<double>>(state, DeltaCycle(), "fassmc", IntegratorType::kCvode);
 }
+void BM_DeltaCycleFassmcRk4Urdf(benchmark::State& state) {
+  Scenario sc = UrdfTwin("delta/delta_urdf.json");
+  sc.sim.duration = 2.4;
+  ScenarioRun<UrdfSpatial3<double>>(state, sc, "fassmc", IntegratorType::kRk4);
+}
 BENCHMARK(BM_DeltaCycleFassmcRk4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DeltaCycleFassmcRk4Urdf)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DeltaCycleFassmcCvode)->Unit(benchmark::kMillisecond);
 
 // One FASSMC control step (the model's FK, M_a, C_a, G_a, the fuzzy basis,

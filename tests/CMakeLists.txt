@@ -44,7 +44,8 @@ target_link_libraries(identification_test PRIVATE fassmc_identification)
 # checksums, fuzzy files, the gain set's declaration, figures, run records,
 # the study folder's files, the URDF reader.
 fassmc_add_test(io_test io/sha256_test.cc io/fuzzy_files_test.cc io/json_archive_test.cc io/config_file_test.cc
-  io/tuning_config_test.cc io/figures_test.cc io/records_test.cc io/study_files_test.cc io/urdf_robot_test.cc)
+  io/tuning_config_test.cc io/figures_test.cc io/records_test.cc io/study_files_test.cc io/urdf_robot_test.cc
+  io/urdf_twins_test.cc)
 target_link_libraries(io_test PRIVATE fassmc_io)
 target_compile_definitions(io_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

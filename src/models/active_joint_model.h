@@ -40,6 +40,14 @@ template <class M, typename = void>
 struct HasRuntimeTask : std::false_type {};
 template <class M>
 struct HasRuntimeTask<M, std::void_t<decltype(std::declval<const M&>().TaskCoordinateNames())>> : std::true_type {};
+// Whether a mechanism solves its loops by Newton from a configuration a pose
+// keeps (the generic one), rather than in closed form.
+template <class M, typename = void>
+struct SolvesByNewton : std::false_type {};
+template <class M>
+struct SolvesByNewton<M, std::void_t<decltype(std::declval<const M&>().SeedPose(
+                             std::declval<const typename M::Pose&>(), std::declval<typename M::Pose*>()))>>
+    : std::true_type {};
 }  // namespace internal
 
 enum class FkStatus { kOk, kNoConvergence, kSingular, kWorkingModeFlip, kBranchJump, kNonFinite };
@@ -126,12 +134,19 @@ class ActiveJointModel {
   // X' = Psi_X theta' and X'' = Psi_X theta'' + H_X(theta', theta'), where
   // Psi_X is the task block of Psi and H the closure's quadratic term.
   // The configuration there goes to *pose if given.
+  // A mechanism solved by Newton starts from *pose's configuration when it
+  // holds one (the last sample's, say).
   bool InverseKinematics(const VecX& X, const VecX& dX, const VecX& ddX, VecA* theta,
                          VecA* dtheta, VecA* ddtheta, int* chain = nullptr, Pose* pose = nullptr) const {
-    if (!mech_.CalcInverseKinematics(X, theta, chain)) return false;
     Pose local;
     Pose& q = pose ? *pose : local;
-    mech_.CalcPose(*theta, X, &q);
+    if constexpr (internal::SolvesByNewton<Mech>::value) {
+      if (!mech_.CalcPoseAtTask(X, nullptr, &q, chain)) return false;
+      *theta = q.theta;
+    } else {
+      if (!mech_.CalcInverseKinematics(X, theta, chain)) return false;
+      mech_.CalcPose(*theta, X, &q);
+    }
     // Psi_X^-1 = J_theta^-1 J_x, with J_theta diagonal.
     const MatXX psi_x_inv = q.J_theta.cwiseInverse().asDiagonal() * q.J_x;
     *dtheta = psi_x_inv * dX;
@@ -185,6 +200,12 @@ class ActiveJointModel {
   bool PoseAtTask(const VecX& X, const VecA* theta_near, Pose* q, int* chain = nullptr,
                   bool with_psi = true) const {
     return mech_.CalcPoseAtTask(X, theta_near, q, chain, with_psi);
+  }
+  // Makes *to start where `from` is: a mechanism solved by Newton starts its
+  // iterations from the configuration a pose keeps; for the closed forms
+  // this does nothing.
+  void SeedPose(const Pose& from, Pose* to) const {
+    if constexpr (internal::SolvesByNewton<Mech>::value) mech_.SeedPose(from, to);
   }
   // Computes Psi of a pose made without it (nothing if it has it).
   void CompletePsi(Pose* q) const {

@@ -19,6 +19,7 @@ namespace fassmc {
 template <class Mech>
 struct CvodeIntegrator<Mech>::Impl {
   const ActiveJointModel<Mech>* plant;
+  const Pose* start = nullptr;  // the step's first configuration, where each right-hand side's starts
   DisturbanceOptions disturbance;
   VecA tau = VecA::Zero();
   std::string last_error;
@@ -58,6 +59,7 @@ struct CvodeIntegrator<Mech>::Impl {
     }
     typename ActiveJointModel<Mech>::Pose q;
     const ActiveJointModel<Mech>& plant = *self->plant;
+    plant.SeedPose(*self->start, &q);
     if (!plant.PoseAtTask(X, nullptr, &q)) return 1;
     const VecX ddX = internal::PlantTaskAcceleration(
         plant, q, plant.JointVelocity(q, dX),
@@ -112,6 +114,7 @@ bool CvodeIntegrator<Mech>::Advance(double t0, double t1, const VecA& tau, VecA*
                                     VecA* dtheta, Pose* pose, std::string* message) {
   Impl& m = *impl_;
   m.plant->CompletePsi(pose);
+  m.start = pose;
   const VecX dX = m.plant->TaskVelocity(*pose, *dtheta);
   sunrealtype* yy = N_VGetArrayPointer(m.y);
   for (int j = 0; j < kNX; ++j) {
@@ -142,6 +145,7 @@ bool CvodeIntegrator<Mech>::Advance(double t0, double t1, const VecA& tau, VecA*
   }
   int chain = -1;
   Pose q;
+  m.plant->SeedPose(*pose, &q);
   if (!m.plant->PoseAtTask(X_new, theta, &q, &chain, /*with_psi=*/false)) {
     *message = "CVODE: chain " + std::to_string(chain + 1) + " cannot reach the pose at the step's end";
     return false;

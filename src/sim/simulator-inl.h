@@ -80,6 +80,7 @@ bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
              net1 = NetTorque<Mech>(dist, T(t + h), tau);
   // The stages' dynamics need no joint angles; the step's end does.
   auto pose_at = [&](const VecX& X, const VecX& dX, Pose* q, VecA* v, const VecA* theta_near = nullptr) {
+    plant.SeedPose(q0, q);
     if (!plant.PoseAtTask(X, theta_near, q, nullptr, /*with_psi=*/theta_near == nullptr)) return false;
     *v = plant.JointVelocity(*q, dX);
     return true;
@@ -120,12 +121,14 @@ SimStatus CalcReferences(const ActiveJointModel<Mech>& model, const TrajectoryOp
   ref->ddtheta.resize(num);
   ref->X.resize(num);
   const double h = 1.0 / opt.control_rate_hz;
+  // Each sample's configuration (solved by Newton, for the generic
+  // mechanism) starts from the last.
+  typename ActiveJointModel<Mech>::Pose q;
   for (int k = 0; k < num; ++k) {
     const T t = T(k * h);
     const TaskReference<T> r = EvalTrajectory(traj, t);
     const Vec<T, kNX> X = r.X.template head<kNX>();
     int chain = -1;
-    typename ActiveJointModel<Mech>::Pose q;
     if (!model.InverseKinematics(X, Vec<T, kNX>(r.dX.template head<kNX>()),
                                  Vec<T, kNX>(r.ddX.template head<kNX>()), &ref->theta[k],
                                  &ref->dtheta[k], &ref->ddtheta[k], &chain, &q)) {

@@ -18,6 +18,7 @@
 #include <Eigen/LU>
 
 #include "common/fields.h"
+#include "models/tree/small_lu.h"
 #include "models/tree/tree_dynamics.h"
 
 namespace fassmc {
@@ -138,7 +139,7 @@ TreeVec<T, kMaxQ> ClosureRows(const ClosedTree<T>& ct, F&& per_closure) {
 template <int kMaxQ, typename T>
 TreeVec<T, kMaxQ> CalcClosureResidual(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
   return ClosureRows<kMaxQ>(ct, [&](const TreeClosure<T>& c) -> Vec3<T> {
-    return CalcFramePose(kin, c.a).Origin() - CalcFramePose(kin, c.b).Origin();
+    return CalcFrameOrigin(kin, c.a) - CalcFrameOrigin(kin, c.b);
   });
 }
 
@@ -148,13 +149,15 @@ template <int kMaxQ, typename T>
 TreeMat<T, kMaxQ> CalcClosureJacobian(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
   TreeMat<T, kMaxQ> J(ct.rows.size(), ct.num_q());
   int closure = -1;
-  FrameJacobian<T, kMaxQ> d;
+  Eigen::Matrix<T, 3, Eigen::Dynamic, 0, 3, kMaxQ> d(3, ct.num_q());
   for (size_t k = 0; k < ct.rows.size(); ++k) {
     if (ct.rows[k] / 3 != closure) {
       closure = ct.rows[k] / 3;
-      d = CalcFrameJacobian(ct.tree, kin, ct.closures[closure].a) - CalcFrameJacobian(ct.tree, kin, ct.closures[closure].b);
+      d.setZero();
+      AddOriginJacobian(ct.tree, kin, ct.closures[closure].a, 1.0, &d);
+      AddOriginJacobian(ct.tree, kin, ct.closures[closure].b, -1.0, &d);
     }
-    J.row(k) = d.row(3 + ct.rows[k] % 3);
+    J.row(k) = d.row(ct.rows[k] % 3);
   }
   return J;
 }
@@ -232,7 +235,7 @@ template <int kMaxQ, typename T>
 TreeMat<T, kMaxQ> CalcPsiTree(const ClosedTree<T>& ct, const TreeMat<T, kMaxQ>& Phi_q) {
   const int n = ct.num_q(), na = ct.num_active();
   const TreeMat<T, kMaxQ> Phi_p = Columns(Phi_q, ct.passive);
-  const TreeMat<T, kMaxQ> dp = -Phi_p.partialPivLu().solve(Columns(Phi_q, ct.actuated));
+  const TreeMat<T, kMaxQ> dp = -SmallLu<T, kMaxQ>(Phi_p).Solve(Columns(Phi_q, ct.actuated));
   TreeMat<T, kMaxQ> Psi = TreeMat<T, kMaxQ>::Zero(n, na);
   for (int j = 0; j < na; ++j) Psi(ct.actuated[j], j) = T(1);
   for (size_t k = 0; k < ct.passive.size(); ++k) Psi.row(ct.passive[k]) = dp.row(k);
@@ -244,7 +247,7 @@ TreeMat<T, kMaxQ> CalcPsiTree(const ClosedTree<T>& ct, const TreeMat<T, kMaxQ>& 
 template <int kMaxQ, typename T>
 TreeVec<T, kMaxQ> CalcClosureAcceleration(const ClosedTree<T>& ct, const TreeMat<T, kMaxQ>& Phi_q,
                                           const TreeKinematics<T, kMaxQ>& kin) {
-  const TreeVec<T, kMaxQ> dp = -Columns(Phi_q, ct.passive).partialPivLu().solve(CalcClosureBias(ct, kin));
+  const TreeVec<T, kMaxQ> dp = -SmallLu<T, kMaxQ>(Columns(Phi_q, ct.passive)).Solve(CalcClosureBias(ct, kin));
   TreeVec<T, kMaxQ> qdd = TreeVec<T, kMaxQ>::Zero(ct.num_q());
   for (size_t k = 0; k < ct.passive.size(); ++k) qdd[ct.passive[k]] = dp[k];
   return qdd;
@@ -252,32 +255,69 @@ TreeVec<T, kMaxQ> CalcClosureAcceleration(const ClosedTree<T>& ct, const TreeMat
 
 struct ClosedTreeNewtonOptions {
   int max_iterations = 30;
-  double tolerance = 1e-12;  // on the largest step [rad, m]
+  double tolerance = 1e-12;           // on the largest step [rad, m]
+  double residual_tolerance = 1e-14;  // or on the largest residual [m, rad]
 };
+
+namespace internal {
+
+// The largest |v_k|; NaN when v holds one.
+template <typename T, int kMaxQ>
+T LargestEntry(const TreeVec<T, kMaxQ>& v) {
+  using std::abs;
+  T largest = T(0);
+  for (int k = 0; k < v.size(); ++k) {
+    if (!(abs(v[k]) <= largest)) largest = abs(v[k]);
+  }
+  return largest;
+}
+
+// Newton on residual(kin) = 0 from *q: the kinematics at q, and while the
+// residual is above its tolerance, q -= step(kin, residual). It stops at
+// the kinematics after a step below the step tolerance (quadratic
+// convergence leaves an error of its square) or at a residual below its
+// own, so that on true *kin holds the kinematics at the solution *q for the
+// caller to reuse. False when Newton meets a non-finite value or does not
+// converge.
+template <int kMaxQ, typename T, class Residual, class Step>
+bool Newton(const KinematicTree<T>& tree, const ClosedTreeNewtonOptions& opt, TreeVec<T, kMaxQ>* q,
+            TreeKinematics<T, kMaxQ>* kin, Residual&& residual, Step&& step) {
+  bool converged = false;
+  for (int it = 0;; ++it) {
+    CalcTreeKinematics(tree, *q, kin);
+    const TreeVec<T, kMaxQ> r = residual(*kin);
+    const T largest = LargestEntry(r);
+    if (!(largest == largest)) return false;
+    if (converged || largest < T(opt.residual_tolerance)) return true;
+    if (it == opt.max_iterations) return false;
+    const TreeVec<T, kMaxQ> dq = step(*kin, r);
+    const T size = LargestEntry(dq);
+    if (!(size == size)) return false;
+    *q -= dq;
+    converged = size < T(opt.tolerance);
+  }
+}
+
+}  // namespace internal
 
 // Forward kinematics: the passive coordinates that close the loops with the
 // actuated ones at theta, by Newton from *q (its actuated entries are set
 // to theta). False, *q then unspecified, when Newton does not converge or
-// meets a non-finite value.
+// meets a non-finite value. On true, *kin (if given) holds the kinematics
+// at the solution.
 template <int kMaxQ, typename T, typename DerivedTheta>
 bool SolveClosure(const ClosedTree<T>& ct, const Eigen::MatrixBase<DerivedTheta>& theta, TreeVec<T, kMaxQ>* q,
-                  const ClosedTreeNewtonOptions& opt = {}) {
-  using std::abs;
+                  const ClosedTreeNewtonOptions& opt = {}, TreeKinematics<T, kMaxQ>* kin = nullptr) {
   for (int j = 0; j < ct.num_active(); ++j) (*q)[ct.actuated[j]] = theta[j];
-  TreeKinematics<T, kMaxQ> kin;
-  for (int it = 0; it < opt.max_iterations; ++it) {
-    CalcTreeKinematics(ct.tree, *q, &kin);
-    const TreeVec<T, kMaxQ> step =
-        Columns(CalcClosureJacobian(ct, kin), ct.passive).partialPivLu().solve(CalcClosureResidual(ct, kin));
-    T largest = T(0);
-    for (size_t k = 0; k < ct.passive.size(); ++k) {
-      (*q)[ct.passive[k]] -= step[k];
-      if (!(abs(step[k]) <= largest)) largest = abs(step[k]);
-    }
-    if (!(largest == largest)) return false;
-    if (largest < T(opt.tolerance)) return true;
-  }
-  return false;
+  TreeKinematics<T, kMaxQ> local;
+  return internal::Newton(
+      ct.tree, opt, q, kin ? kin : &local, [&](const auto& k) { return CalcClosureResidual(ct, k); },
+      [&](const auto& k, const TreeVec<T, kMaxQ>& r) {
+        const TreeVec<T, kMaxQ> step = SmallLu<T, kMaxQ>(Columns(CalcClosureJacobian(ct, k), ct.passive)).Solve(r);
+        TreeVec<T, kMaxQ> dq = TreeVec<T, kMaxQ>::Zero(ct.num_q());
+        for (size_t i = 0; i < ct.passive.size(); ++i) dq[ct.passive[i]] = step[i];
+        return dq;
+      });
 }
 
 // The residual of inverse kinematics at q for the task pose X: the closure
@@ -301,26 +341,19 @@ TreeVec<T, kMaxQ> CalcTaskResidual(const ClosedTree<T>& ct, const TreeKinematics
 
 // Inverse kinematics: every coordinate q at the task pose X, by Newton on
 // the closures and X(q) = X from *q (the branch Newton stays on). False when
-// it does not converge or meets a singular or non-finite step.
+// it does not converge or meets a singular or non-finite step. On true,
+// *kin (if given) holds the kinematics at the solution.
 template <int kMaxQ, typename T, typename DerivedX>
 bool SolveTask(const ClosedTree<T>& ct, const Eigen::MatrixBase<DerivedX>& X, TreeVec<T, kMaxQ>* q,
-               const ClosedTreeNewtonOptions& opt = {}) {
-  using std::abs;
-  TreeKinematics<T, kMaxQ> kin;
-  for (int it = 0; it < opt.max_iterations; ++it) {
-    CalcTreeKinematics(ct.tree, *q, &kin);
-    TreeMat<T, kMaxQ> J(ct.num_q(), ct.num_q());
-    J << CalcClosureJacobian(ct, kin), CalcTaskJacobian(ct, kin);
-    const TreeVec<T, kMaxQ> step = J.partialPivLu().solve(CalcTaskResidual(ct, kin, X));
-    *q -= step;
-    T largest = T(0);
-    for (int k = 0; k < step.size(); ++k) {
-      if (!(abs(step[k]) <= largest)) largest = abs(step[k]);
-    }
-    if (!(largest == largest)) return false;
-    if (largest < T(opt.tolerance)) return true;
-  }
-  return false;
+               const ClosedTreeNewtonOptions& opt = {}, TreeKinematics<T, kMaxQ>* kin = nullptr) {
+  TreeKinematics<T, kMaxQ> local;
+  return internal::Newton(
+      ct.tree, opt, q, kin ? kin : &local, [&](const auto& k) { return CalcTaskResidual(ct, k, X); },
+      [&](const auto& k, const TreeVec<T, kMaxQ>& r) {
+        TreeMat<T, kMaxQ> J(ct.num_q(), ct.num_q());
+        J << CalcClosureJacobian(ct, k), CalcTaskJacobian(ct, k);
+        return TreeVec<T, kMaxQ>(SmallLu<T, kMaxQ>(J).Solve(r));
+      });
 }
 
 }  // namespace fassmc

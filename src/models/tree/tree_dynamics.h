@@ -42,8 +42,10 @@ struct TreeKinematics {
   std::array<Transform<T>, kMaxQ> X_up;    // parent's frame (the base's for a root) -> body's frame
   std::array<Transform<T>, kMaxQ> X_base;  // base frame -> body's frame
   std::array<Vec6<T>, kMaxQ> S;            // the joint's motion subspace, in body coordinates
+  std::array<Vec6<T>, kMaxQ> S_base;       // the same in base coordinates, X_base[i]^-1 S_i
   std::array<Vec6<T>, kMaxQ> v;            // the body's spatial velocity, in body coordinates
   std::array<Vec6<T>, kMaxQ> c;            // velocity-product acceleration v_i x (S_i q'_i)
+  std::array<Vec6<T>, kMaxQ> c_base;       // the sum of X_base[j]^-1 c_j over body i and its ancestors
   int num_q = 0;
   bool has_velocity = false;  // v and c are set (the call with q')
 };
@@ -108,10 +110,17 @@ TreeVec<T, kMaxQ> Rnea(const KinematicTree<T>& tree, const TreeKinematics<T, kMa
   return tau;
 }
 
+// The velocity of the point at `origin` (base coordinates) under the
+// spatial motion s = (w, s_v) in base coordinates: s_v + w x origin.
+template <typename T>
+Vec3<T> OriginVelocity(const Vec6<T>& s, const Vec3<T>& origin) {
+  return s.template tail<3>() + s.template head<3>().cross(origin);
+}
+
 }  // namespace internal
 
 // The position pass: X_up[i] = X_J(q_i) X_tree[i] (parent -> body),
-// X_base[i] = X_up[i] X_base[parent] (base -> body) and S[i]. Leaves
+// X_base[i] = X_up[i] X_base[parent] (base -> body), S[i] and S_base[i]. Leaves
 // has_velocity false. q has tree.num_q() entries of scalar T.
 template <int kMaxQ, typename T, typename DerivedQ>
 void CalcTreeKinematics(const KinematicTree<T>& tree, const Eigen::MatrixBase<DerivedQ>& q,
@@ -128,19 +137,20 @@ void CalcTreeKinematics(const KinematicTree<T>& tree, const Eigen::MatrixBase<De
     ws->X_up[i] = internal::JointTransform(body, T(q[i])) * body.X_tree;
     ws->X_base[i] = body.parent < 0 ? ws->X_up[i] : ws->X_up[i] * ws->X_base[body.parent];
     ws->S[i] = internal::MotionSubspace(body);
+    ws->S_base[i] = ws->X_base[i].InverseMotion(ws->S[i]);
   }
 }
 
-// The position and velocity pass: as above, then
+// The velocity pass on a workspace whose position pass is done:
 // v_i = X_up[i] v_parent + S_i q'_i (v = 0 for the base) and
-// c_i = v_i x (S_i q'_i) (crm; the joints' S is constant in body coordinates).
-template <int kMaxQ, typename T, typename DerivedQ, typename DerivedQd>
-void CalcTreeKinematics(const KinematicTree<T>& tree, const Eigen::MatrixBase<DerivedQ>& q,
-                        const Eigen::MatrixBase<DerivedQd>& qd, TreeKinematics<T, kMaxQ>* ws) {
+// c_i = v_i x (S_i q'_i) (crm; the joints' S is constant in body coordinates),
+// and c_base, the body's spatial acceleration at q'' = 0 in base coordinates.
+template <int kMaxQ, typename T, typename DerivedQd>
+void CalcTreeVelocities(const KinematicTree<T>& tree, const Eigen::MatrixBase<DerivedQd>& qd,
+                        TreeKinematics<T, kMaxQ>* ws) {
   static_assert(std::is_same<typename DerivedQd::Scalar, T>::value, "q' must have the tree's scalar");
-  CalcTreeKinematics(tree, q, ws);
   const int n = tree.num_q();
-  assert(qd.size() == n);
+  assert(qd.size() == n && ws->num_q == n);
   // Outward: each body's velocity is its parent's plus its joint's.
   for (int i = 0; i < n; ++i) {
     const int p = tree.bodies[i].parent;
@@ -148,8 +158,18 @@ void CalcTreeKinematics(const KinematicTree<T>& tree, const Eigen::MatrixBase<De
     ws->v[i] = v_joint;
     if (p >= 0) ws->v[i] += ws->X_up[i].ApplyMotion(ws->v[p]);
     ws->c[i] = CrossMotion(ws->v[i], v_joint);
+    ws->c_base[i] = ws->X_base[i].InverseMotion(ws->c[i]);
+    if (p >= 0) ws->c_base[i] += ws->c_base[p];
   }
   ws->has_velocity = true;
+}
+
+// The position and velocity passes at (q, q').
+template <int kMaxQ, typename T, typename DerivedQ, typename DerivedQd>
+void CalcTreeKinematics(const KinematicTree<T>& tree, const Eigen::MatrixBase<DerivedQ>& q,
+                        const Eigen::MatrixBase<DerivedQd>& qd, TreeKinematics<T, kMaxQ>* ws) {
+  CalcTreeKinematics(tree, q, ws);
+  CalcTreeVelocities(tree, qd, ws);
 }
 
 // Inverse dynamics by RNEA (RBDA table 5.1): the joint forces
@@ -226,6 +246,14 @@ Transform<T> CalcFramePose(const TreeKinematics<T, kMaxQ>& ws, const TreeFrame<T
   if (frame.body < 0) return frame.X;
   return frame.X * ws.X_base[frame.body];
 }
+// Its origin alone, in base coordinates (the pose's Origin(), without the
+// product of rotations).
+template <int kMaxQ, typename T>
+Vec3<T> CalcFrameOrigin(const TreeKinematics<T, kMaxQ>& ws, const TreeFrame<T>& frame) {
+  assert(frame.body < ws.num_q);
+  if (frame.body < 0) return frame.X.r;
+  return ws.X_base[frame.body].InversePoint(frame.X.r);
+}
 
 // The frame's Jacobian J(q): [omega; v_o] = J q', with omega the frame's
 // angular velocity and v_o the (classical) velocity of its origin o, both in
@@ -239,14 +267,25 @@ FrameJacobian<T, kMaxQ> CalcFrameJacobian(const KinematicTree<T>& tree, const Tr
   const int n = tree.num_q();
   assert(n <= kMaxQ && n == ws.num_q);
   FrameJacobian<T, kMaxQ> J = FrameJacobian<T, kMaxQ>::Zero(6, n);
-  const Vec3<T> origin = CalcFramePose(ws, frame).Origin();
+  const Vec3<T> origin = CalcFrameOrigin(ws, frame);
   // Every joint between the frame and the base moves it.
   for (int j = frame.body; j >= 0; j = tree.bodies[j].parent) {
-    const Vec6<T> s = ws.X_base[j].InverseMotion(ws.S[j]);
-    const Vec3<T> w = s.template head<3>();
-    J.col(j) << w, s.template tail<3>() + w.cross(origin);
+    J.col(j) << ws.S_base[j].template head<3>(), internal::OriginVelocity(ws.S_base[j], origin);
   }
   return J;
+}
+
+// The linear rows of `frame`'s Jacobian (the velocity of its origin), times
+// `sign`, added to *d: what a closure's Jacobian, the difference of two
+// frames' origins, is made of.
+template <int kMaxQ, typename T>
+void AddOriginJacobian(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws, const TreeFrame<T>& frame,
+                       double sign, Eigen::Matrix<T, 3, Eigen::Dynamic, 0, 3, kMaxQ>* d) {
+  assert(tree.num_q() == ws.num_q && d->cols() == ws.num_q);
+  const Vec3<T> origin = CalcFrameOrigin(ws, frame);
+  for (int j = frame.body; j >= 0; j = tree.bodies[j].parent) {
+    d->col(j) += T(sign) * internal::OriginVelocity(ws.S_base[j], origin);
+  }
 }
 
 // The frame's classical acceleration at q'' = 0, J'(q, q') q': its angular
@@ -263,11 +302,10 @@ Vec6<T> CalcFrameBiasAcceleration(const KinematicTree<T>& tree, const TreeKinema
   if (frame.body < 0) return Vec6<T>::Zero();
   // The body's spatial acceleration: the velocity products of its joints,
   // each taken to base coordinates.
-  Vec6<T> a = Vec6<T>::Zero();
-  for (int j = frame.body; j >= 0; j = tree.bodies[j].parent) a += ws.X_base[j].InverseMotion(ws.c[j]);
+  const Vec6<T>& a = ws.c_base[frame.body];
   // From spatial to classical: the velocity and acceleration of the origin.
   const Vec6<T> v = ws.X_base[frame.body].InverseMotion(ws.v[frame.body]);
-  const Vec3<T> origin = CalcFramePose(ws, frame).Origin();
+  const Vec3<T> origin = CalcFrameOrigin(ws, frame);
   const Vec3<T> omega = v.template head<3>(), alpha = a.template head<3>();
   const Vec3<T> v_origin = v.template tail<3>() + omega.cross(origin);
   Vec6<T> out;

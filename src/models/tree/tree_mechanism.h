@@ -76,7 +76,9 @@ class TreeMechanism {
     VecX X;
     VecQ q;                      // the tree's coordinates
     bool q_valid = false;        // q solved: the next pose starts from it
-    TreeKinematics<T, kMaxQ> kin;  // positions at q
+    // Positions at q; the velocity pass, when made, at kin_dq (VelocityKinematics).
+    mutable TreeKinematics<T, kMaxQ> kin;
+    mutable VecQ kin_dq;
     MatQ Phi_p_inv;              // (dPhi/dq_p)^-1
     MatQ Phi_a;                  // dPhi/dtheta
     MatQ J_task;                 // dX/dq
@@ -93,6 +95,14 @@ class TreeMechanism {
     MatOA Psi;                   // d theta_O / d theta
     bool theta_valid = false;
     bool psi_valid = false;
+    // How q moves where it was solved (with Psi), from which the next
+    // solve starts: q + dq_dtheta (theta' - theta_at_q) at new joint angles,
+    // through dtheta_dX at a new task pose.
+    Eigen::Matrix<T, Eigen::Dynamic, kNumActive, 0, kMaxQ, kNumActive> dq_dtheta;
+    VecA theta_at_q;
+    VecX X_at_q;
+    MatXX dtheta_dX;
+    bool rates_valid = false;
 
     // The same configuration in another scalar, every derivative zero.
     template <typename U>
@@ -114,10 +124,12 @@ class TreeMechanism {
       p.q_valid = q_valid;
       p.kin.num_q = kin.num_q;
       p.kin.has_velocity = false;
+      p.kin_dq.resize(0);
       for (int i = 0; i < kin.num_q; ++i) {
         p.kin.X_up[i] = {c(kin.X_up[i].E), c(kin.X_up[i].r)};
         p.kin.X_base[i] = {c(kin.X_base[i].E), c(kin.X_base[i].r)};
         p.kin.S[i] = c(kin.S[i]);
+        p.kin.S_base[i] = c(kin.S_base[i]);
       }
       p.Phi_p_inv = c(Phi_p_inv);
       p.Phi_a = c(Phi_a);
@@ -134,6 +146,11 @@ class TreeMechanism {
       p.Psi = c(Psi);
       p.theta_valid = theta_valid;
       p.psi_valid = psi_valid;
+      p.dq_dtheta = c(dq_dtheta);
+      p.theta_at_q = c(theta_at_q);
+      p.X_at_q = c(X_at_q);
+      p.dtheta_dX = c(dtheta_dX);
+      p.rates_valid = rates_valid;
       return p;
     }
   };
@@ -158,6 +175,19 @@ class TreeMechanism {
   Vec<double, kNumTask> HomeTaskPose() const { return Vec<double, kNumTask>::Map(ct_->home.data()); }
   int num_passive() const { return static_cast<int>(ct_->passive.size()); }
 
+  // Makes *to start its Newton iterations from `from`'s configuration.
+  void SeedPose(const Pose& from, Pose* to) const {
+    to->q = from.q;
+    to->q_valid = from.q_valid;
+    to->rates_valid = from.rates_valid;
+    if (from.rates_valid) {
+      to->dq_dtheta = from.dq_dtheta;
+      to->theta_at_q = from.theta_at_q;
+      to->X_at_q = from.X_at_q;
+      to->dtheta_dX = from.dtheta_dX;
+    }
+  }
+
   // ---- Kinematics -------------------------------------------------------
 
   // Inverse kinematics by Newton from the home configuration; false (chain 0)
@@ -174,15 +204,26 @@ class TreeMechanism {
   // Psi (always: J_x comes with it, so `with_psi` changes nothing here); H
   // and G are made when the dynamics first ask (MakeDynamics).
   void CalcPose(const VecA& theta, const VecX& X, Pose* q, bool with_psi = true) const {
+    if constexpr (std::is_floating_point<T>::value) {
+      // The configuration the pose has (forward kinematics' second pass):
+      // only X and the residual change.
+      if (q->q_valid && q->theta_valid && q->psi_valid && q->theta == theta) {
+        q->X = X;
+        q->residual = X - VecX(CalcTaskPose(*ct_, q->kin));
+        return;
+      }
+    }
     if (!q->q_valid) {
       q->q = StartQ();
       SolveQ(X, /*fk=*/false, nullptr, &q->q);
+    } else if (q->rates_valid) {
+      q->q += q->dq_dtheta * (theta - q->theta_at_q);
     }
-    const bool closed = SolveQ(X, /*fk=*/true, &theta, &q->q);
+    const bool closed = SolveQ(X, /*fk=*/true, &theta, &q->q, &q->kin);
     q->q_valid = closed;
     q->theta = theta;
     q->theta_valid = true;
-    ClosePose(X, q, with_psi);
+    ClosePose(X, q, with_psi, closed);
     if (!closed) q->residual.setConstant(T(std::numeric_limits<double>::quiet_NaN()));
   }
 
@@ -191,8 +232,12 @@ class TreeMechanism {
   // the start). False, with *chain = 0, when Newton does not reach X.
   bool CalcPoseAtTask(const VecX& X, const VecA* theta_near, Pose* q, int* chain = nullptr,
                       bool with_psi = true) const {
-    if (!q->q_valid) q->q = StartQ();
-    if (!SolveQ(X, /*fk=*/false, nullptr, &q->q)) {
+    if (!q->q_valid) {
+      q->q = StartQ();
+    } else if (q->rates_valid) {
+      q->q += q->dq_dtheta * (q->dtheta_dX * TaskDifference(X, q->X_at_q));
+    }
+    if (!SolveQ(X, /*fk=*/false, nullptr, &q->q, &q->kin)) {
       q->q_valid = false;
       if (chain) *chain = 0;
       return false;
@@ -200,13 +245,14 @@ class TreeMechanism {
     q->q_valid = true;
     for (int j = 0; j < kNumActive; ++j) q->theta[j] = q->q[ct_->actuated[j]];
     q->theta_valid = true;
-    ClosePose(X, q, with_psi);
+    ClosePose(X, q, with_psi, true);
     (void)theta_near;
     return true;
   }
 
-  // Completes a pose computed without Psi.
+  // Completes a pose computed without Psi (nothing if it has it).
   void CalcPsi(Pose* q) const {
+    if (q->psi_valid) return;
     const int n = ct_->num_q(), na = kNumActive, np = num_passive();
     // dq_p/dtheta = -Phi_p^-1 Phi_a; the tree's Psi_q, then X's rows.
     const MatQ dp = -q->Phi_p_inv * q->Phi_a;
@@ -221,6 +267,11 @@ class TreeMechanism {
     q->J_x_inv = Psi_X;
     q->J_x = Psi_X.inverse();
     q->psi_valid = true;
+    q->dq_dtheta = Psi_q.leftCols(na);
+    for (int j = 0; j < na; ++j) q->theta_at_q[j] = q->q[ct_->actuated[j]];
+    q->X_at_q = q->X - q->residual;
+    q->dtheta_dX = q->J_x;
+    q->rates_valid = true;
   }
 
   // X - X(q(theta)) with q solved from the home configuration.
@@ -284,6 +335,18 @@ class TreeMechanism {
   }
 
  private:
+  // X - X0, its angles wrapped into (-pi, pi].
+  VecX TaskDifference(const VecX& X, const VecX& X0) const {
+    using std::atan2;
+    using std::cos;
+    using std::sin;
+    VecX d = X - X0;
+    for (int k = 0; k < kNumTask; ++k) {
+      if (IsAngle(ct_->coordinates[k])) d[k] = atan2(sin(d[k]), cos(d[k]));
+    }
+    return d;
+  }
+
   // The configuration to start Newton from when a pose holds none.
   VecQ StartQ() const {
     VecQ q(ct_->num_q());
@@ -292,8 +355,9 @@ class TreeMechanism {
   }
 
   // Newton on values from *q (forward kinematics at theta with `fk`, else
-  // inverse kinematics at X), then one step in T for the derivatives.
-  bool SolveQ(const VecX& X, bool fk, const VecA* theta, VecQ* q) const {
+  // inverse kinematics at X), then one step in T for the derivatives. In
+  // double, *kin (if given) then holds the kinematics at the solution.
+  bool SolveQ(const VecX& X, bool fk, const VecA* theta, VecQ* q, TreeKinematics<T, kMaxQ>* kin = nullptr) const {
     TreeVec<double, kMaxQ> qd(q->size());
     for (int i = 0; i < q->size(); ++i) qd[i] = ValueOf((*q)[i]);
     Vec<double, kNumTask> Xd;
@@ -302,11 +366,15 @@ class TreeMechanism {
     if (theta) {
       for (int j = 0; j < kNumActive; ++j) thd[j] = ValueOf((*theta)[j]);
     }
-    const bool ok = fk ? SolveClosure(*values_, thd, &qd) : SolveTask(*values_, Xd, &qd);
+    TreeKinematics<double, kMaxQ>* kin_d = nullptr;
+    if constexpr (std::is_floating_point<T>::value) kin_d = kin;
+    const ClosedTreeNewtonOptions opt;
+    const bool ok = fk ? SolveClosure(*values_, thd, &qd, opt, kin_d) : SolveTask(*values_, Xd, &qd, opt, kin_d);
     if (!ok) return false;
     if constexpr (std::is_floating_point<T>::value) {
       *q = qd;
     } else {
+      (void)kin;
       *q = qd.template cast<T>();
       fk ? StepClosure(*theta, q) : StepTask(X, q);
     }
@@ -318,7 +386,8 @@ class TreeMechanism {
     for (int j = 0; j < kNumActive; ++j) (*q)[ct_->actuated[j]] = theta[j];
     TreeKinematics<T, kMaxQ> kin;
     CalcTreeKinematics(ct_->tree, *q, &kin);
-    const VecQ step = Columns(CalcClosureJacobian(*ct_, kin), ct_->passive).partialPivLu().solve(fassmc::CalcClosureResidual(*ct_, kin));
+    const VecQ step =
+        SmallLu<T, kMaxQ>(Columns(CalcClosureJacobian(*ct_, kin), ct_->passive)).Solve(fassmc::CalcClosureResidual(*ct_, kin));
     for (int k = 0; k < num_passive(); ++k) (*q)[ct_->passive[k]] -= step[k];
   }
   // One Newton step in T at a solution of inverse kinematics.
@@ -327,12 +396,13 @@ class TreeMechanism {
     CalcTreeKinematics(ct_->tree, *q, &kin);
     MatQ J(ct_->num_q(), ct_->num_q());
     J << CalcClosureJacobian(*ct_, kin), CalcTaskJacobian(*ct_, kin);
-    *q -= J.partialPivLu().solve(CalcTaskResidual(*ct_, kin, X));
+    *q -= SmallLu<T, kMaxQ>(J).Solve(CalcTaskResidual(*ct_, kin, X));
   }
 
-  // The kinematics at q, the residual, the Jacobians and Psi.
-  void ClosePose(const VecX& X, Pose* q, bool with_psi) const {
-    CalcTreeKinematics(ct_->tree, q->q, &q->kin);
+  // The kinematics at q (unless `solved` says the double Newton left them
+  // there), the residual, the Jacobians and Psi.
+  void ClosePose(const VecX& X, Pose* q, bool with_psi, bool solved) const {
+    if (!(solved && std::is_floating_point<T>::value)) CalcTreeKinematics(ct_->tree, q->q, &q->kin);
     q->X = X;
     q->residual = X - VecX(CalcTaskPose(*ct_, q->kin));
     q->J_closure_inv.setIdentity();
@@ -340,11 +410,13 @@ class TreeMechanism {
     q->sin_rel.setOnes();
     const MatQ Phi_q = CalcClosureJacobian(*ct_, q->kin);
     q->Phi_a = Columns(Phi_q, ct_->actuated);
-    q->Phi_p_inv = Columns(Phi_q, ct_->passive).inverse();
+    q->Phi_p_inv = SmallLu<T, kMaxQ>(Columns(Phi_q, ct_->passive)).Inverse();
     q->J_task = CalcTaskJacobian(*ct_, q->kin);
     q->dynamics_of = nullptr;
     // J_x, which the joint velocities need, comes with Psi: always made.
     (void)with_psi;
+    q->psi_valid = false;
+    q->rates_valid = false;
     CalcPsi(q);
   }
 
@@ -352,15 +424,39 @@ class TreeMechanism {
   void MakeDynamics(const Pose& q) const {
     if (q.dynamics_of == ct_.get()) return;
     q.H = CalcMassMatrix(ct_->tree, q.kin);
-    q.G = CalcGravityForces(ct_->tree, q.kin);
+    if (IsZero(ct_->tree.gravity)) {
+      q.G.setZero(ct_->num_q());
+    } else {
+      q.G = CalcGravityForces(ct_->tree, q.kin);
+    }
     q.dynamics_of = ct_.get();
+  }
+
+  // Whether a double vector is zero (so its terms can be skipped); for a
+  // scalar with derivatives, never (a derivative may not be).
+  static bool IsZero(const Vec3<T>& v) {
+    if constexpr (std::is_floating_point<T>::value) {
+      return v.isZero(0);
+    } else {
+      return false;
+    }
+  }
+
+  // The pose's kinematics with the velocity pass at dq, made into the pose
+  // (once per dq in double).
+  const TreeKinematics<T, kMaxQ>& VelocityKinematics(const Pose& q, const VecQ& dq) const {
+    if constexpr (std::is_floating_point<T>::value) {
+      if (q.kin.has_velocity && q.kin_dq.size() == dq.size() && q.kin_dq == dq) return q.kin;
+    }
+    CalcTreeVelocities(ct_->tree, dq, &q.kin);
+    q.kin_dq = dq;
+    return q.kin;
   }
 
   // h(v): the open-chain acceleration the loops force at theta' = v, theta'' = 0.
   VecO LoopAcceleration(const Pose& q, const VecA& v) const {
     const VecO dq_O = q.Psi * v;
-    TreeKinematics<T, kMaxQ> kin = q.kin;
-    CalcTreeKinematics(ct_->tree, q.q, FromOpen(dq_O), &kin);
+    const TreeKinematics<T, kMaxQ>& kin = VelocityKinematics(q, FromOpen(dq_O));
     const VecQ dp = -q.Phi_p_inv * CalcClosureBias(*ct_, kin);
     VecQ qdd = VecQ::Zero(ct_->num_q());
     for (int k = 0; k < num_passive(); ++k) qdd[ct_->passive[k]] = dp[k];
@@ -371,9 +467,7 @@ class TreeMechanism {
   }
 
   VecQ Coriolis(const Pose& q, const VecQ& dq) const {
-    TreeKinematics<T, kMaxQ> kin = q.kin;
-    CalcTreeKinematics(ct_->tree, q.q, dq, &kin);
-    return CalcCoriolisForces(ct_->tree, kin);
+    return CalcCoriolisForces(ct_->tree, VelocityKinematics(q, dq));
   }
 
   // theta_O's (theta, q_p) part in the tree's order, and back (X's part zero).
