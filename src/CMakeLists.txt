@@ -32,6 +32,7 @@ add_library(fassmc_core
   models/robot_params.cc
   fuzzy/fuzzy_system.cc
   controllers/sliding_mode.cc
+  controllers/controller_instances.cc
   models/mechanism_instances.cc
   models/tree/closed_tree_check.cc
   trajectories/trajectory.cc
@@ -50,6 +51,13 @@ target_link_libraries(fassmc_core
   PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
           NLopt::nlopt Threads::Threads)
+# The controllers run inside the tuning problems' cost, whose units are
+# compiled with deep inlining (tuning/CMakeLists.txt); their one copy gets
+# the same (not in the sanitizer build).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT FASSMC_SANITIZE)
+  set_source_files_properties(controllers/controller_instances.cc PROPERTIES
+    COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")
+endif()
 set_target_properties(fassmc_core PROPERTIES EXPORT_NAME core)
 add_library(fassmc::core ALIAS fassmc_core)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ ${FASSMC_GENERATED_DIR}/

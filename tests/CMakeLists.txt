@@ -17,6 +17,9 @@ endfunction()
 
 # The model's properties on every mechanism: the largest unit, on its own.
 fassmc_add_test(active_joint_model_test models/active_joint_model_test.cc)
+# The shipped robots' URDF twins run through the same properties, read with the format library.
+target_link_libraries(active_joint_model_test PRIVATE fassmc_io)
+target_compile_definitions(active_joint_model_test PRIVATE FASSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The rigid-body-tree algorithms and their spatial algebra, against closed forms and derivatives,
 # and the closed tree against a hand-written mechanism.
 fassmc_add_test(tree_test models/tree_dynamics_test.cc models/closed_tree_test.cc models/tree_mechanism_test.cc)

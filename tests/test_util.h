@@ -38,13 +38,14 @@ std::vector<WorkspaceSample<Mech>> SampleWorkspace(const ActiveJointModel<Mech>&
   std::vector<WorkspaceSample<Mech>> out;
   for (int tries = 0; tries < 100 * count && static_cast<int>(out.size()) < count; ++tries) {
     WorkspaceSample<Mech> s;
-    s.X = Mech::HomePose();
+    s.X = model.HomePose();
     s.X[0] += radius * u(rng);
     s.X[1] += radius * u(rng);
-    // A third coordinate: the platform angle phi by up to 0.4 rad, a height z
-    // by up to `radius` (the Delta's workspace around its home pose).
+    // A third coordinate: the platform angle phi (yaw) by up to 0.4 rad, a
+    // height z by up to `radius` (the Delta's workspace around its home pose).
+    const std::vector<std::string> names = model.TaskNames();
     for (int j = 2; j < Mech::kNumTask; ++j) {
-      const bool angle = std::string(Mech::TaskNames()[j]) == "phi";
+      const bool angle = names[j] == "phi" || names[j] == "yaw" || names[j] == "roll" || names[j] == "pitch";
       s.X[j] += (angle ? 0.4 : radius) * u(rng);
     }
     if (!model.InverseKinematics(s.X, &s.theta)) continue;

@@ -10,6 +10,8 @@
 
 #include "controllers/computed_torque.h"
 #include "controllers/sliding_mode.h"
+#include "models/mechanism_list.h"
+#include "models/tree/tree_shapes.h"
 
 namespace fassmc {
 
@@ -86,5 +88,13 @@ std::unique_ptr<Controller<Mech>> MakeController(const ControllerOptions& opt,
   }
   return std::make_unique<SlidingModeController<Mech>>(model, opt.sliding_mode);
 }
+
+// Compiled once for every mechanism in double (controllers/controller_instances.cc).
+#define FASSMC_EXTERN_CONTROLLERS(M)                          \
+  extern template class SlidingModeController<M<double>>;     \
+  extern template class ComputedTorqueController<M<double>>;
+FASSMC_FOR_EACH_MECHANISM(FASSMC_EXTERN_CONTROLLERS)
+FASSMC_FOR_EACH_TREE_MECHANISM(FASSMC_EXTERN_CONTROLLERS)
+#undef FASSMC_EXTERN_CONTROLLERS
 
 }  // namespace fassmc

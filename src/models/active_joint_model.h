@@ -388,7 +388,7 @@ class ActiveJointModel {
       x -= step;
       T step_norm = T(0);
       for (int k = 0; k < kNX; ++k) {
-        if (abs(step[k]) > step_norm) step_norm = abs(step[k]);
+        if (!(abs(step[k]) <= step_norm)) step_norm = abs(step[k]);  // NaN stays NaN
       }
       if (!(step_norm == step_norm)) return FkStatus::kNonFinite;
       if (step_norm < T(opt.tolerance)) converged = true;

@@ -146,6 +146,7 @@ struct RobotParams {
   template <typename U>
   RobotParams<U> Cast() const {
     RobotParams<U> out;
+    out.type = type;  // the discriminator first: the two must visit the same fields
     CastFields(*this, &out);
     out.tree_values = tree_values;
     if constexpr (std::is_same_v<U, double>) {

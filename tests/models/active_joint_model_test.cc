@@ -3,7 +3,8 @@
 // dPsi/dt equal to derivatives of the loop closure; the power balance
 // dT/dt = tau . theta'; kinetic energy equal to the bodies' own; IK and FK
 // inverse to each other; Jets give the double values. A deliberately broken
-// model fails the same checks, so they can fail.
+// model fails the same checks, so they can fail. The shipped robots read
+// from their URDF files (docs/urdf.md) run through the same checks.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -12,6 +13,8 @@
 #include <cmath>
 #include <random>
 
+#include "io/scenario.h"
+#include "models/tree/tree_shapes.h"
 #include "test_util.h"
 
 namespace fassmc {
@@ -47,6 +50,38 @@ class BrokenDelta : public Delta<T> {
   }
 };
 
+// A shipped robot read from its URDF twin (experiments/<kFile>) on the
+// generic mechanism M.
+template <template <typename> class M, const char* kFile>
+struct UrdfRobotTag {
+  template <typename T>
+  using Of = M<T>;
+  static constexpr const char* kName = "urdf";
+  static constexpr const char* kScenario = kFile;
+};
+inline constexpr char k3RrrUrdf[] = "paper/3rrr_urdf.json";
+inline constexpr char kFiveBarUrdf[] = "five_bar/five_bar_urdf.json";
+inline constexpr char kDeltaUrdf[] = "delta/delta_urdf.json";
+using Urdf3Rrr = UrdfRobotTag<UrdfPlanar3, k3RrrUrdf>;
+using UrdfFiveBar = UrdfRobotTag<UrdfPlanar2, kFiveBarUrdf>;
+using UrdfDelta = UrdfRobotTag<UrdfSpatial3, kDeltaUrdf>;
+
+template <class Tag, typename = void>
+struct IsUrdfTag : std::false_type {};
+template <class Tag>
+struct IsUrdfTag<Tag, std::void_t<decltype(Tag::kScenario)>> : std::true_type {};
+
+// A URDF robot with gravity g: the tree's (which its dynamics use) and the
+// robot's (its potential energy).
+RobotParams<double> WithTreeGravity(RobotParams<double> p, const Vec3<double>& g) {
+  auto tree = std::make_shared<ClosedTree<double>>(*p.tree_values);
+  tree->tree.gravity = g;
+  p.tree = tree;
+  p.tree_values = tree;
+  p.gravity = {g[0], g[1], g[2]};
+  return p;
+}
+
 template <class Tag>
 class ModelTest : public ::testing::Test {
  public:
@@ -63,21 +98,32 @@ class ModelTest : public ::testing::Test {
   // Horizontal, or with gravity along the last axis: -y for a planar
   // mechanism (a vertical-plane install), -z for a spatial one.
   static RobotParams<double> Params(bool gravity = false) {
-    RobotParams<double> p = Mech::DefaultParams();
-    std::fill(p.gravity.begin(), p.gravity.end(), 0.0);
-    if (gravity) p.gravity.back() = -9.81;
-    return p;
+    if constexpr (IsUrdfTag<Tag>::value) {
+      const RobotParams<double> p =
+          ReadScenario(std::string(FASSMC_SOURCE_DIR) + "/experiments/" + Tag::kScenario).robot;
+      Vec3<double> g = Vec3<double>::Zero();
+      if (gravity) g[Mech::kSpaceDim - 1] = -9.81;
+      return WithTreeGravity(p, g);
+    } else {
+      RobotParams<double> p = Mech::DefaultParams();
+      std::fill(p.gravity.begin(), p.gravity.end(), 0.0);
+      if (gravity) p.gravity.back() = -9.81;
+      return p;
+    }
   }
 };
 
 using Mechanisms = ::testing::Types<MechanismTag<ThreeRrr>, MechanismTag<FiveBar>, MechanismTag<BrokenThreeRrr>,
-                                    MechanismTag<Delta>, MechanismTag<BrokenDelta>>;
+                                    MechanismTag<Delta>, MechanismTag<BrokenDelta>, Urdf3Rrr, UrdfFiveBar, UrdfDelta>;
 class MechanismNamer {
  public:
   template <typename Tag>
   static std::string GetName(int) {
     if (std::is_same_v<Tag, MechanismTag<BrokenThreeRrr>>) return "BrokenThreeRrr";
     if (std::is_same_v<Tag, MechanismTag<BrokenDelta>>) return "BrokenDelta";
+    if (std::is_same_v<Tag, Urdf3Rrr>) return "Urdf3Rrr";
+    if (std::is_same_v<Tag, UrdfFiveBar>) return "UrdfFiveBar";
+    if (std::is_same_v<Tag, UrdfDelta>) return "UrdfDelta";
     if (Tag::kName == std::string("delta")) return "Delta";
     return Tag::kName == std::string("3rrr") ? "ThreeRrr" : "FiveBar";
   }
@@ -167,14 +213,14 @@ TYPED_TEST(ModelTest, PsiEqualsFiniteDifferenceOfTheLoopClosure) {
       EXPECT_EQ(model.ForwardKinematics(th, &X), FkStatus::kOk);
       typename TF::Model::Pose p;
       model.CalcPose(th, X, &p);
-      Vec<double, TF::kNO> o;
+      Eigen::VectorXd o(model.NumOpen());
       o << th, model.mechanism().CalcPassiveAngles(p), X;
       return o;
     };
     for (int j = 0; j < TF::kN; ++j) {
       typename TF::VecA e = TF::VecA::Zero();
       e[j] = h;
-      const Vec<double, TF::kNO> fd = (open(s.theta + e) - open(s.theta - e)) / (2 * h);
+      const Eigen::VectorXd fd = (open(s.theta + e) - open(s.theta - e)) / (2 * h);
       EXPECT_LT((fd - q.Psi.col(j)).cwiseAbs().maxCoeff(), 1e-7 * std::max(1.0, fd.norm()));
     }
   }
@@ -192,7 +238,7 @@ TYPED_TEST(ModelTest, PsiDotEqualsTheTimeDerivativeOfPsi) {
     typename TF::Model::Pose q;
     model.CalcPose(s.theta, s.X, &q);
     const auto dPsi = model.CalcPsiDot(q, dtheta);
-    for (int r = 0; r < TF::kNO; ++r)
+    for (int r = 0; r < model.NumOpen(); ++r)
       for (int c = 0; c < TF::kN; ++c) worst = std::max(worst, std::abs(qj.Psi(r, c).v[0] - dPsi(r, c)));
   }
   if (kBroken<TypeParam>) {
@@ -236,29 +282,45 @@ TYPED_TEST(ModelTest, InverseDynamicsSatisfiesThePowerBalance) {
 
 // 1/2 theta'^T M_a theta' equals the sum of the bodies' kinetic energies with
 // body velocities from central differences of their positions: an
-// independent check of M_O and Psi.
+// independent check of M_O and Psi. For a URDF robot, the bodies' energies
+// are the tree's own (RNEA's velocity pass) at the tree's rates q' from
+// central differences of its coordinates.
+template <class Model, class VecA, class Sample>
+double BodiesKineticEnergy(const Model& model, const Sample& s, const VecA& v, double h) {
+  auto pose = [&](double t) {
+    const VecA th = s.theta + t * v;
+    auto X = s.X;
+    EXPECT_EQ(model.ForwardKinematics(th, &X), FkStatus::kOk);
+    typename Model::Pose p;
+    model.CalcPose(th, X, &p);
+    return p;
+  };
+  const auto plus = pose(h), minus = pose(-h);
+  if constexpr (internal::SolvesByNewton<typename Model::Mechanism>::value) {
+    const auto& ct = model.mechanism().closed_tree();
+    TreeKinematics<double, Model::Mechanism::kMaxQ> kin;
+    const auto dq = ((plus.q - minus.q) / (2 * h)).eval();
+    CalcTreeKinematics(ct.tree, pose(0).q, dq, &kin);
+    return CalcKineticEnergy(ct.tree, kin);
+  } else {
+    const auto bp = model.mechanism().CalcBodies(plus), bm = model.mechanism().CalcBodies(minus);
+    double energy = 0.0;
+    for (size_t b = 0; b < bp.size(); ++b) {
+      const auto vel = ((bp[b].com - bm[b].com) / (2 * h)).eval();
+      const double w = OrientationRate(bp[b], bm[b], h);
+      energy += 0.5 * bp[b].mass * vel.squaredNorm() + 0.5 * bp[b].inertia * w * w;
+    }
+    return energy;
+  }
+}
+
 TYPED_TEST(ModelTest, KineticEnergyEqualsTheBodiesKineticEnergy) {
   using TF = TestFixture;
   typename TF::Model model(TF::Params());
   std::mt19937 rng(13);
-  const double h = 1e-6;
   for (const auto& s : SampleWorkspace(model, 30)) {
     const typename TF::VecA v = RandomVector<TF::kN>(&rng, 2.0);
-    auto bodies = [&](double t) {
-      const typename TF::VecA th = s.theta + t * v;
-      typename TF::VecX X = s.X;
-      EXPECT_EQ(model.ForwardKinematics(th, &X), FkStatus::kOk);
-      typename TF::Model::Pose p;
-      model.CalcPose(th, X, &p);
-      return model.mechanism().CalcBodies(p);
-    };
-    const auto plus = bodies(h), minus = bodies(-h);
-    double T_bodies = 0.0;
-    for (size_t b = 0; b < plus.size(); ++b) {
-      const auto vel = ((plus[b].com - minus[b].com) / (2 * h)).eval();
-      const double w = OrientationRate(plus[b], minus[b], h);
-      T_bodies += 0.5 * plus[b].mass * vel.squaredNorm() + 0.5 * plus[b].inertia * w * w;
-    }
+    const double T_bodies = BodiesKineticEnergy(model, s, v, 1e-6);
     typename TF::Model::Pose q;
     model.CalcPose(s.theta, s.X, &q);
     EXPECT_NEAR(model.CalcKineticEnergy(q, v), T_bodies, 1e-7 * std::max(1e-3, T_bodies));
@@ -309,14 +371,23 @@ TYPED_TEST(ModelTest, ForwardKinematicsReportsFailureInsteadOfAWrongPose) {
     for (int k = 0; k < 10; ++k) {
       typename TF::VecX X = s.X + RandomVector<TF::kNX>(&rng, 0.5);
       const typename TF::VecX start = X;
-      const FkStatus st = model.ForwardKinematics(s.theta, &X);
+      typename TF::Model::Pose q;
+      const FkStatus st = model.ForwardKinematics(s.theta, &X, FkOptions(), &q);
       if (st != FkStatus::kOk) {
         ++failures;
         EXPECT_EQ(X, start) << "a failed FK must leave the warm start unchanged";
         continue;
       }
-      typename TF::Model::Pose q;
-      model.CalcPose(s.theta, X, &q);
+      if constexpr (IsUrdfTag<TypeParam>::value) {
+        // The configuration FK found (a fresh pose would solve its loops
+        // from home, possibly into another assembly mode): the loops
+        // closed, X its task pose, theta its actuated joints.
+        const auto& ct = model.mechanism().closed_tree();
+        EXPECT_LT(CalcClosureResidual(ct, q.kin).cwiseAbs().maxCoeff(), 1e-13);
+        for (int j = 0; j < TF::kN; ++j) EXPECT_EQ(q.q[ct.actuated[j]], s.theta[j]);
+      } else {
+        model.CalcPose(s.theta, X, &q);
+      }
       EXPECT_LT(q.residual.cwiseAbs().maxCoeff(), 1e-14);
       EXPECT_TRUE(model.mechanism().InWorkingMode(q));
       EXPECT_LE((X - start).cwiseAbs().maxCoeff(), FkOptions().max_change + 1e-9);
@@ -324,10 +395,14 @@ TYPED_TEST(ModelTest, ForwardKinematicsReportsFailureInsteadOfAWrongPose) {
   }
   EXPECT_GT(failures, 0) << "far warm starts should be refused sometimes";
   // Joint angles that no pose satisfies: all links folded inward.
-  typename TF::VecX X = TF::Mech::HomePose();
-  typename TF::VecA theta = TF::VecA::Constant(0.0);
-  for (int i = 0; i < TF::kN; ++i) theta[i] = model.params().alpha_deg[i] * M_PI / 180.0;
-  EXPECT_NE(model.ForwardKinematics(theta, &X), FkStatus::kOk);
+  // (A URDF robot's joints have no such angles by construction; its
+  // refusals are the far warm starts above.)
+  if constexpr (!IsUrdfTag<TypeParam>::value) {
+    typename TF::VecX X = TF::Mech::HomePose();
+    typename TF::VecA theta = TF::VecA::Constant(0.0);
+    for (int i = 0; i < TF::kN; ++i) theta[i] = model.params().alpha_deg[i] * M_PI / 180.0;
+    EXPECT_NE(model.ForwardKinematics(theta, &X), FkStatus::kOk);
+  }
 }
 
 TYPED_TEST(ModelTest, InverseKinematicsDerivativesAreExact) {

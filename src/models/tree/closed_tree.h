@@ -66,6 +66,10 @@ struct ClosedTree {
   std::vector<int> rows;
   std::vector<double> home;    // the home task pose, where the robot was checked
   std::vector<double> home_q;  // the configuration there: Newton's start when there is no other
+  // The sign of det d(Phi, X)/dq at home: inverse kinematics' Jacobian, which
+  // changes sign only through an inverse singularity, so a pose with the
+  // other sign has left the home working mode (docs/urdf.md#closures).
+  int working_mode = 1;
 
   int num_q() const { return tree.num_q(); }
   int num_active() const { return static_cast<int>(actuated.size()); }
@@ -82,6 +86,7 @@ struct ClosedTree {
     c.rows = rows;
     c.home = home;
     c.home_q = home_q;
+    c.working_mode = working_mode;
     return c;
   }
 };
@@ -200,6 +205,25 @@ TreeMat<T, kMaxQ> CalcTaskJacobian(const ClosedTree<T>& ct, const TreeKinematics
   return out;
 }
 
+// Inverse kinematics' Jacobian d(Phi, X)/dq: the closure rows, then the
+// task's (square: the rows number the coordinates at a checked robot).
+template <int kMaxQ, typename T>
+TreeMat<T, kMaxQ> CalcInverseKinematicsJacobian(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
+  TreeMat<T, kMaxQ> J(ct.rows.size() + ct.coordinates.size(), ct.num_q());
+  J << CalcClosureJacobian(ct, kin), CalcTaskJacobian(ct, kin);
+  return J;
+}
+
+// The working mode from det(Phi_p), Phi_p = dPhi/dq_p, and det(Psi_X),
+// Psi_X = dX/dtheta: their product is the determinant of inverse kinematics'
+// Jacobian with its columns ordered (q_p, theta) (the Schur complement:
+// det [Phi_p Phi_a; J_p J_a] = det(Phi_p) det(J_a - J_p Phi_p^-1 Phi_a)),
+// whose sign changes only through an inverse singularity.
+template <typename T>
+int WorkingModeSign(const T& det_Phi_p, const T& det_Psi_X) {
+  return det_Phi_p * det_Psi_X < T(0) ? -1 : 1;
+}
+
 // X'' at q'' = 0: the frame's bias acceleration, its angular part as angle
 // accelerations, rpy'' = E^-1 (omega' - E' rpy').
 template <int kMaxQ, typename T>
@@ -242,6 +266,15 @@ TreeMat<T, kMaxQ> CalcPsiTree(const ClosedTree<T>& ct, const TreeMat<T, kMaxQ>& 
   return Psi;
 }
 
+// The working mode of the configuration in kin (ClosedTree::working_mode).
+template <int kMaxQ, typename T>
+int WorkingModeOf(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
+  const TreeMat<T, kMaxQ> Phi_q = CalcClosureJacobian(ct, kin);
+  const TreeMat<T, kMaxQ> Psi_X = CalcTaskJacobian(ct, kin) * CalcPsiTree(ct, Phi_q);
+  return WorkingModeSign(SmallLu<T, kMaxQ>(Columns(Phi_q, ct.passive)).Determinant(),
+                         SmallLu<T, kMaxQ>(Psi_X).Determinant());
+}
+
 // The passive accelerations the loops force when theta'' = 0 at the
 // kinematics' velocity: q_p'' = -Phi_p^-1 (Phi_q' q'), q_a'' = 0.
 template <int kMaxQ, typename T>
@@ -256,7 +289,7 @@ TreeVec<T, kMaxQ> CalcClosureAcceleration(const ClosedTree<T>& ct, const TreeMat
 struct ClosedTreeNewtonOptions {
   int max_iterations = 30;
   double tolerance = 1e-12;           // on the largest step [rad, m]
-  double residual_tolerance = 1e-14;  // or on the largest residual [m, rad]
+  double residual_tolerance = 1e-15;  // or on the largest residual [m, rad]
 };
 
 namespace internal {
@@ -350,9 +383,7 @@ bool SolveTask(const ClosedTree<T>& ct, const Eigen::MatrixBase<DerivedX>& X, Tr
   return internal::Newton(
       ct.tree, opt, q, kin ? kin : &local, [&](const auto& k) { return CalcTaskResidual(ct, k, X); },
       [&](const auto& k, const TreeVec<T, kMaxQ>& r) {
-        TreeMat<T, kMaxQ> J(ct.num_q(), ct.num_q());
-        J << CalcClosureJacobian(ct, k), CalcTaskJacobian(ct, k);
-        return TreeVec<T, kMaxQ>(SmallLu<T, kMaxQ>(J).Solve(r));
+        return TreeVec<T, kMaxQ>(SmallLu<T, kMaxQ>(CalcInverseKinematicsJacobian(ct, k)).Solve(r));
       });
 }
 

@@ -103,9 +103,9 @@ Eigen::VectorXd AssembleClosedTree(ClosedTree<double>* ct, const Eigen::VectorXd
   if (Conditioning(Columns(TreeMat<double, kCheckQ>(Phi_q), ct->passive)) < 1e-9) {
     throw FieldError("actuated", "the actuated joints do not determine the passive ones at the home pose");
   }
-  Eigen::MatrixXd J(ct->num_q(), ct->num_q());
-  J << Phi_q, CalcTaskJacobian(*ct, kin);
+  const Eigen::MatrixXd J = CalcInverseKinematicsJacobian(*ct, kin);
   if (Conditioning(J) < 1e-9) throw FieldError("task", "the task coordinates do not determine the pose at home");
+  ct->working_mode = WorkingModeOf(*ct, kin);
   return q;
 }
 

@@ -60,6 +60,13 @@ class SmallLu {
     return x;
   }
 
+  // det A: the product of U's diagonal, with the sign of the row swaps.
+  T Determinant() const {
+    T det = T(1);
+    for (int k = 0; k < lu_.rows(); ++k) det *= perm_[k] != k ? T(-lu_(k, k)) : lu_(k, k);
+    return det;
+  }
+
   // A^-1.
   Matrix Inverse() const { return Solve(Matrix::Identity(lu_.rows(), lu_.rows())); }
 

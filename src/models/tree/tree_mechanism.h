@@ -80,6 +80,7 @@ class TreeMechanism {
     mutable TreeKinematics<T, kMaxQ> kin;
     mutable VecQ kin_dq;
     MatQ Phi_p_inv;              // (dPhi/dq_p)^-1
+    T det_Phi_p = T(0);          // det(dPhi/dq_p), for the working mode
     MatQ Phi_a;                  // dPhi/dtheta
     MatQ J_task;                 // dX/dq
     // The tree's mass matrix and gravity forces at q, made by the model
@@ -132,6 +133,7 @@ class TreeMechanism {
         p.kin.S_base[i] = c(kin.S_base[i]);
       }
       p.Phi_p_inv = c(Phi_p_inv);
+      p.det_Phi_p = U(ValueOf(det_Phi_p));
       p.Phi_a = c(Phi_a);
       p.J_task = c(J_task);
       p.H = c(H);
@@ -214,8 +216,7 @@ class TreeMechanism {
       }
     }
     if (!q->q_valid) {
-      q->q = StartQ();
-      SolveQ(X, /*fk=*/false, nullptr, &q->q);
+      if (!SolveFromHome(X, &q->q)) q->q = StartQ();
     } else if (q->rates_valid) {
       q->q += q->dq_dtheta * (theta - q->theta_at_q);
     }
@@ -232,12 +233,14 @@ class TreeMechanism {
   // the start). False, with *chain = 0, when Newton does not reach X.
   bool CalcPoseAtTask(const VecX& X, const VecA* theta_near, Pose* q, int* chain = nullptr,
                       bool with_psi = true) const {
+    bool solved;
     if (!q->q_valid) {
-      q->q = StartQ();
-    } else if (q->rates_valid) {
-      q->q += q->dq_dtheta * (q->dtheta_dX * TaskDifference(X, q->X_at_q));
+      solved = SolveFromHome(X, &q->q, &q->kin);
+    } else {
+      if (q->rates_valid) q->q += q->dq_dtheta * (q->dtheta_dX * TaskDifference(X, q->X_at_q));
+      solved = SolveQ(X, /*fk=*/false, nullptr, &q->q, &q->kin);
     }
-    if (!SolveQ(X, /*fk=*/false, nullptr, &q->q, &q->kin)) {
+    if (!solved) {
       q->q_valid = false;
       if (chain) *chain = 0;
       return false;
@@ -276,8 +279,8 @@ class TreeMechanism {
 
   // X - X(q(theta)) with q solved from the home configuration.
   VecA CalcClosureResidual(const VecA& theta, const VecX& X) const {
-    VecQ q = StartQ();
-    if (!SolveQ(X, /*fk=*/false, nullptr, &q) || !SolveQ(X, /*fk=*/true, &theta, &q)) {
+    VecQ q;
+    if (!SolveFromHome(X, &q) || !SolveQ(X, /*fk=*/true, &theta, &q)) {
       return VecA::Constant(T(std::numeric_limits<double>::quiet_NaN()));
     }
     TreeKinematics<T, kMaxQ> kin;
@@ -292,8 +295,11 @@ class TreeMechanism {
     return out;
   }
 
-  // Newton keeps to the branch it starts on.
-  bool InWorkingMode(const Pose&) const { return true; }
+  // Whether the pose is in the home working mode: inverse kinematics'
+  // Jacobian has the sign it has there (ClosedTree::working_mode).
+  bool InWorkingMode(const Pose& q) const {
+    return WorkingModeSign(q.det_Phi_p, T(q.J_x_inv.determinant())) == ct_->working_mode;
+  }
 
   std::vector<Body> CalcBodies(const Pose& q) const {
     std::vector<Body> bodies;
@@ -354,6 +360,24 @@ class TreeMechanism {
     return q;
   }
 
+  // Inverse kinematics at X from the home configuration: Newton straight
+  // there, or, when that fails (X far from home), along the segment from the
+  // home pose to X in 16 steps, each solve starting from the last, so that
+  // the configuration stays in the home working and assembly modes.
+  bool SolveFromHome(const VecX& X, VecQ* q, TreeKinematics<T, kMaxQ>* kin = nullptr) const {
+    *q = StartQ();
+    if (SolveQ(X, /*fk=*/false, nullptr, q, kin)) return true;
+    constexpr int kSteps = 16;
+    const VecX home = HomeTaskPose().template cast<T>();
+    const VecX d = TaskDifference(X, home);
+    *q = StartQ();
+    for (int k = 1; k <= kSteps; ++k) {
+      const VecX Xk = k == kSteps ? X : VecX(home + T(double(k) / kSteps) * d);
+      if (!SolveQ(Xk, /*fk=*/false, nullptr, q, kin)) return false;
+    }
+    return true;
+  }
+
   // Newton on values from *q (forward kinematics at theta with `fk`, else
   // inverse kinematics at X), then one step in T for the derivatives. In
   // double, *kin (if given) then holds the kinematics at the solution.
@@ -394,9 +418,7 @@ class TreeMechanism {
   void StepTask(const VecX& X, VecQ* q) const {
     TreeKinematics<T, kMaxQ> kin;
     CalcTreeKinematics(ct_->tree, *q, &kin);
-    MatQ J(ct_->num_q(), ct_->num_q());
-    J << CalcClosureJacobian(*ct_, kin), CalcTaskJacobian(*ct_, kin);
-    *q -= SmallLu<T, kMaxQ>(J).Solve(CalcTaskResidual(*ct_, kin, X));
+    *q -= SmallLu<T, kMaxQ>(CalcInverseKinematicsJacobian(*ct_, kin)).Solve(CalcTaskResidual(*ct_, kin, X));
   }
 
   // The kinematics at q (unless `solved` says the double Newton left them
@@ -410,7 +432,9 @@ class TreeMechanism {
     q->sin_rel.setOnes();
     const MatQ Phi_q = CalcClosureJacobian(*ct_, q->kin);
     q->Phi_a = Columns(Phi_q, ct_->actuated);
-    q->Phi_p_inv = SmallLu<T, kMaxQ>(Columns(Phi_q, ct_->passive)).Inverse();
+    const SmallLu<T, kMaxQ> lu(Columns(Phi_q, ct_->passive));
+    q->Phi_p_inv = lu.Inverse();
+    q->det_Phi_p = lu.Determinant();
     q->J_task = CalcTaskJacobian(*ct_, q->kin);
     q->dynamics_of = nullptr;
     // J_x, which the joint velocities need, comes with Psi: always made.
