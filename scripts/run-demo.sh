@@ -17,7 +17,9 @@
 #      know, every controller with reasoned gains (runs/delta/);
 #   5. identification on the Delta (runs/delta/identification/): a log of a
 #      Delta whose every parameter is moved, clean and noisy, identified with
-#      every parameter free, against the closed forms of what it determines.
+#      every parameter free, against the closed forms of what it determines;
+#   6. a robot read from a URDF file that no hand-written mechanism covers,
+#      the planar 3-PRR (runs/3prr/), every controller with reasoned gains.
 # Under a minute on two cores once built.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -35,3 +37,5 @@ echo
 "$build/fassmc" compare --config "$root/experiments/delta/delta.json" --out "$out/delta"
 echo
 "$root/experiments/delta/identification/run.sh" "$build" "$out/delta/identification"
+echo
+"$build/fassmc" compare --config "$root/experiments/3prr/3prr.json" --out "$out/3prr"

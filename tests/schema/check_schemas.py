@@ -31,6 +31,7 @@ SHIPPED = {
     "experiments/five_bar/five_bar_urdf.json": "scenario",
     "experiments/paper/3rrr_urdf.json": "scenario",
     "experiments/delta/delta_urdf.json": "scenario",
+    "experiments/3prr/3prr.json": "scenario",
     "experiments/delta/delta.json": "scenario",
     "experiments/delta/tuning/smc.json": "tuning",
     "experiments/delta/tuning/smc_bl.json": "tuning",
