@@ -71,6 +71,7 @@ double TuningProblem<Tag>::CentralGradient(const std::vector<double>& x, std::ve
 
 #define FASSMC_INSTANTIATE_PROBLEM(M) template class TuningProblem<MechanismTag<M>>;
 FASSMC_FOR_EACH_MECHANISM(FASSMC_INSTANTIATE_PROBLEM)
+FASSMC_FOR_EACH_TREE_MECHANISM(FASSMC_INSTANTIATE_PROBLEM)
 #undef FASSMC_INSTANTIATE_PROBLEM
 
 }  // namespace fassmc::tuning

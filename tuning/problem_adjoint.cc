@@ -63,6 +63,7 @@ double TuningProblem<Tag>::AdjointGradient(const std::vector<double>& x, std::ve
   template double TuningProblem<MechanismTag<M>>::AdjointGradient(const std::vector<double>&, std::vector<double>*, \
                                                                   std::string*, AdjointStats*) const;
 FASSMC_FOR_EACH_MECHANISM(FASSMC_INSTANTIATE_ADJOINT)
+FASSMC_FOR_EACH_TREE_MECHANISM(FASSMC_INSTANTIATE_ADJOINT)
 #undef FASSMC_INSTANTIATE_ADJOINT
 
 }  // namespace fassmc::tuning

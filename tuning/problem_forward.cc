@@ -53,6 +53,7 @@ double TuningProblem<Tag>::ForwardGradient(const std::vector<double>& x, std::ve
   template double TuningProblem<MechanismTag<M>>::ForwardGradient(const std::vector<double>&, std::vector<double>*, \
                                                                   std::string*) const;
 FASSMC_FOR_EACH_MECHANISM(FASSMC_INSTANTIATE_FORWARD)
+FASSMC_FOR_EACH_TREE_MECHANISM(FASSMC_INSTANTIATE_FORWARD)
 #undef FASSMC_INSTANTIATE_FORWARD
 
 }  // namespace fassmc::tuning

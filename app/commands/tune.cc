@@ -319,7 +319,7 @@ int RunGradcheck(const GradcheckArgs& args) {
   }
   CheckOutputFile({"--out", args.out}, {{"--config", args.config}, {"--robot", args.robot}});
   int status = 0;
-  DispatchMechanism(job.base.robot.type, [&](auto tag) { status = Gradcheck<decltype(tag)>(job, args); });
+  DispatchRobot(job.base.robot, [&](auto tag) { status = Gradcheck<decltype(tag)>(job, args); });
   return status;
 }
 

@@ -97,7 +97,7 @@ TuneRunResult RunTuningOf(const TuningJob& job, const TuneRunOptions& o) {
 
 TuneRunResult RunTuning(const TuningJob& job, const TuneRunOptions& options) {
   TuneRunResult r;
-  DispatchMechanism(job.base.robot.type, [&](auto tag) { r = RunTuningOf<decltype(tag)>(job, options); });
+  DispatchRobot(job.base.robot, [&](auto tag) { r = RunTuningOf<decltype(tag)>(job, options); });
   return r;
 }
 
@@ -179,7 +179,7 @@ std::vector<double> StartPoint(const TuningJob& job, unsigned seed, int start) {
 
 double TimeEvaluation(const TuningJob& job, int repeats) {
   double best = std::numeric_limits<double>::infinity();
-  DispatchMechanism(job.base.robot.type, [&](auto tag) {
+  DispatchRobot(job.base.robot, [&](auto tag) {
     const auto problem = MakeProblem<decltype(tag)>(job, 1);
     const std::vector<double> x = tuning::StartVector(problem.tunables());
     std::vector<double> grad;

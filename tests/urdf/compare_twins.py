@@ -6,9 +6,12 @@ Usage: compare_twins.py FASSMC_BINARY SOURCE_DIR
 Runs `fassmc compare` on each hand-written scenario and on its URDF twin
 (the same scenario with the robot read from a URDF, docs/urdf.md) for the
 first 2 s, and checks that every controller's log has the same joint
-angles to 1e-9 rad and torques to 1e-7 N m at every sample. A twin whose
-URDF differs (one link's inertia 10 % off) fails the check: the negative
-control runs too. Exit status 1 on any difference.
+angles to 1e-9 rad and torques to 1e-7 N m at every sample. Then `fassmc gradcheck` on
+the FASSMC tuning jobs of the 3-RRR and the Delta (0.5 s), each also with its
+robot replaced by the URDF twin: every tunable's gradient (adjoint and forward
+mode) equal to 1e-9 relative. A twin whose URDF differs (one link's inertia
+10 % off) fails the check: the negative control runs too. Exit status 1 on
+any difference.
 """
 import csv
 import json
@@ -21,6 +24,10 @@ TWINS = [("experiments/five_bar/five_bar.json", "experiments/five_bar/five_bar_u
          ("experiments/paper/paper.json", "experiments/paper/3rrr_urdf.json"),
          ("experiments/delta/delta.json", "experiments/delta/delta_urdf.json")]
 DURATION = "2"
+# The tuning jobs whose gradients the twins must reproduce, and their twin's scenario.
+GRADCHECKS = [("experiments/paper/tuning/fassmc.json", "experiments/paper/3rrr_urdf.json"),
+              ("experiments/delta/tuning/fassmc.json", "experiments/delta/delta_urdf.json")]
+GRADCHECK_DURATION = 0.5
 
 
 def compare(binary, config, out):
@@ -79,12 +86,58 @@ def off_by_ten_percent(src, twin, tmp):
     return path
 
 
+def job_for(src, job, twin, tmp, urdf):
+    """The tuning job with scenarios both robots have (a plant heavier by
+    mass_scale in place of a named parameter such as m_p, which a URDF robot
+    does not have), and with `urdf` its robot replaced by the twin's."""
+    with open(os.path.join(src, job)) as f:
+        j = json.load(f)
+    j["tuning"]["scenarios"] = [{"name": "nominal"}, {"name": "heavier", "plant": {"mass_scale": 1.5}}]
+    if urdf:
+        with open(os.path.join(src, twin)) as f:
+            robot = json.load(f)["robot"]
+        robot["urdf"] = os.path.abspath(os.path.join(os.path.dirname(os.path.join(src, twin)), robot["urdf"]))
+        j["robot"] = robot
+    path = os.path.join(tmp, os.path.basename(twin)[:-5] + ("_urdf" if urdf else "_hand") + "_job.json")
+    with open(path, "w") as f:
+        json.dump(j, f)
+    return path
+
+
+def gradcheck(binary, job, out):
+    subprocess.run([binary, "gradcheck", "--config", job, "--out", out, "--set",
+                    f"sim.duration={GRADCHECK_DURATION}"], check=True, stdout=subprocess.DEVNULL)
+    with open(out) as f:
+        return json.load(f)["tunables"]
+
+
+def gradients_agree(binary, src, job, twin, tmp):
+    """Whether the twin's gradient equals the hand-written robot's to 1e-9 relative."""
+    label = os.path.basename(twin)[:-5]
+    hand = gradcheck(binary, job_for(src, job, twin, tmp, False), os.path.join(tmp, label + "-hand-grad.json"))
+    urdf = gradcheck(binary, job_for(src, job, twin, tmp, True), os.path.join(tmp, label + "-urdf-grad.json"))
+    if [t["name"] for t in hand] != [t["name"] for t in urdf]:
+        print(f"{label}: the tunables differ")
+        return False
+    largest = {"ad": 0.0, "forward": 0.0}
+    for a, b in zip(hand, urdf):
+        for k in largest:
+            scale = max(abs(a[k]), 1e-300)
+            largest[k] = max(largest[k], abs(a[k] - b[k]) / scale)
+    agree = all(v < 1e-9 for v in largest.values())
+    print(f"{label} gradcheck ({len(hand)} tunables): largest relative difference of the gradient"
+          f" {largest['ad']:.3g} (adjoint), {largest['forward']:.3g} (forward) {'ok' if agree else 'DIFFERENT'}")
+    return agree
+
+
 def main(binary, src):
     ok = True
     with tempfile.TemporaryDirectory() as tmp:
         for hand, twin in TWINS:
             label = os.path.basename(hand)[:-5]
             ok = twin_agrees(binary, os.path.join(src, hand), os.path.join(src, twin), tmp, label) and ok
+        for job, twin in GRADCHECKS:
+            ok = gradients_agree(binary, src, job, twin, tmp) and ok
         # The negative control: a twin 10 % off must not agree.
         hand, twin = TWINS[0]
         off = off_by_ten_percent(src, twin, tmp)
