@@ -35,6 +35,10 @@ add_library(fassmc_commands
   commands/schema.cc
 )
 target_link_libraries(fassmc_commands PUBLIC fassmc_workflows)
+# Each layer's sources compile in units (UNITY_BUILD): the commands instantiate
+# the same workflows for every mechanism, and alone each parsed the same headers.
+set_target_properties(fassmc_jobs fassmc_workflows PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+set_target_properties(fassmc_commands PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 3)
 
 add_executable(fassmc cli/main.cc)
 target_link_libraries(fassmc PRIVATE fassmc_commands CLI11::CLI11)

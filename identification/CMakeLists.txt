@@ -22,6 +22,10 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT FASSMC_SANITIZE)
   set_source_files_properties(torque_model.cc output_error.cc PROPERTIES
     COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")
 endif()
+# The small sources as one unit (UNITY_BUILD), the two that instantiate the
+# mechanisms' Jets apart.
+set_target_properties(fassmc_identification PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+set_source_files_properties(torque_model.cc output_error.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_target_properties(fassmc_identification PROPERTIES EXPORT_NAME identification)
 add_library(fassmc::identification ALIAS fassmc_identification)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fassmc/identification

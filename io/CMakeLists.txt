@@ -25,5 +25,8 @@ add_library(fassmc_io
   urdf_loader.cc
 )
 target_include_directories(fassmc_io PUBLIC ${PROJECT_SOURCE_DIR})
+# Compiled in units of six sources (UNITY_BUILD): each alone spent most of
+# its time parsing the same headers (nlohmann/json, the model's).
+set_target_properties(fassmc_io PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
 target_link_libraries(fassmc_io PUBLIC fassmc_core fassmc_tuning fassmc_identification nlohmann_json::nlohmann_json
                       PRIVATE urdfdom::urdfdom_model)

@@ -58,6 +58,12 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT FASSMC_SANITIZE)
   set_source_files_properties(controllers/controller_instances.cc PROPERTIES
     COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")
 endif()
+# The small sources compile as one unit (UNITY_BUILD): alone, each spent
+# most of its time parsing the same headers; the template instantiations of
+# every mechanism stay apart, to compile in parallel.
+set_target_properties(fassmc_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+set_source_files_properties(controllers/controller_instances.cc models/mechanism_instances.cc sim/simulator.cc
+  sim/cvode_integrator.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_target_properties(fassmc_core PROPERTIES EXPORT_NAME core)
 add_library(fassmc::core ALIAS fassmc_core)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ ${FASSMC_GENERATED_DIR}/

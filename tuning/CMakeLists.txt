@@ -17,6 +17,9 @@ target_link_libraries(fassmc_tuning PUBLIC fassmc_core Ceres::ceres)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT FASSMC_SANITIZE)
   set_source_files_properties(problem.cc problem_forward.cc problem_adjoint.cc PROPERTIES COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")
 endif()
+# The small sources as one unit (UNITY_BUILD), the tuning problem's three apart.
+set_target_properties(fassmc_tuning PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+set_source_files_properties(problem.cc problem_forward.cc problem_adjoint.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_target_properties(fassmc_tuning PROPERTIES EXPORT_NAME tuning)
 add_library(fassmc::tuning ALIAS fassmc_tuning)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fassmc/tuning
