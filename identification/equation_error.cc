@@ -34,7 +34,7 @@ class EquationErrorProblem::SharedTorques : public ceres::EvaluationCallback {
     if (new_evaluation_point && valid_ && !Same()) valid_ = false;
     if (valid_ && (!evaluate_jacobians || has_jacobian_)) return;
     model_.Evaluate(p_, &r_, evaluate_jacobians ? &J_ : nullptr, g_, evaluate_jacobians && g_ ? &Jg_ : nullptr);
-    std::copy(p_, p_ + kNumParams, at_.begin());
+    at_.assign(p_, p_ + model_.num_params());
     if (g_) at_g_.assign(g_, g_ + model_.num_joints());
     valid_ = true;
     has_jacobian_ = evaluate_jacobians;
@@ -47,13 +47,13 @@ class EquationErrorProblem::SharedTorques : public ceres::EvaluationCallback {
 
  private:
   bool Same() const {
-    return std::equal(p_, p_ + kNumParams, at_.begin()) && (!g_ || std::equal(g_, g_ + model_.num_joints(), at_g_.begin()));
+    return std::equal(p_, p_ + model_.num_params(), at_.begin()) && (!g_ || std::equal(g_, g_ + model_.num_joints(), at_g_.begin()));
   }
 
   const FilteredModel& model_;
   const double* p_;
   const double* g_;
-  ParamVector at_{};  // the point of r_ and J_
+  ParamVector at_;  // the point of r_ and J_
   std::vector<double> at_g_;
   bool valid_ = false, has_jacobian_ = false;
   Eigen::VectorXd r_;
@@ -66,10 +66,10 @@ namespace {
 // SharedTorques prepared. Its blocks: p, and the drive gains when fitted.
 class RowCost : public ceres::CostFunction {
  public:
-  RowCost(const EquationErrorProblem::SharedTorques* shared, int row, int num_joints, bool gains)
-      : shared_(shared), row_(row), n_(num_joints), gains_(gains) {
+  RowCost(const EquationErrorProblem::SharedTorques* shared, int row, int num_joints, int num_params, bool gains)
+      : shared_(shared), row_(row), n_(num_joints), np_(num_params), gains_(gains) {
     set_num_residuals(num_joints);
-    mutable_parameter_block_sizes()->push_back(kNumParams);
+    mutable_parameter_block_sizes()->push_back(num_params);
     if (gains) mutable_parameter_block_sizes()->push_back(num_joints);
   }
 
@@ -82,7 +82,7 @@ class RowCost : public ceres::CostFunction {
       residuals[i] = r[row_ * n_ + i];
       if (!std::isfinite(residuals[i])) return false;
       if (need) {
-        for (int k = 0; k < kNumParams; ++k) jacobians[0][i * kNumParams + k] = shared_->jacobian()(row_ * n_ + i, k);
+        for (int k = 0; k < np_; ++k) jacobians[0][i * np_ + k] = shared_->jacobian()(row_ * n_ + i, k);
       }
       if (need_g) {
         for (int j = 0; j < n_; ++j) jacobians[1][i * n_ + j] = shared_->gain_jacobian()(row_ * n_ + i, j);
@@ -93,7 +93,7 @@ class RowCost : public ceres::CostFunction {
 
  private:
   const EquationErrorProblem::SharedTorques* shared_;
-  int row_, n_;
+  int row_, n_, np_;
   bool gains_;
 };
 
@@ -112,7 +112,7 @@ EquationErrorProblem::EquationErrorProblem(const FilteredModel& fm, const Identi
     for (int i = 0; i < fm.num_joints(); ++i) problem_->SetParameterLowerBound(g, i, 1e-6);
   }
   for (int k = 0; k < fm.num_rows(); ++k) {
-    auto* cost = new RowCost(shared_.get(), k, fm.num_joints(), g != nullptr);
+    auto* cost = new RowCost(shared_.get(), k, fm.num_joints(), fm.num_params(), g != nullptr);
     if (g) problem_->AddResidualBlock(cost, MakeLoss(opt.loss, opt.loss_scale), p, g);
     else problem_->AddResidualBlock(cost, MakeLoss(opt.loss, opt.loss_scale), p);
   }

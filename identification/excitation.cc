@@ -97,7 +97,7 @@ Evaluation Evaluate(const RobotParams<double>& robot, const TrajectoryOptions& t
     st.X.row(s) = X.transpose();
   }
   if (!ev.reachable) return ev;
-  ev.id = AnalyzeIdentifiability(CalcTorqueJacobian(robot, st), free, {}, 1e-6);
+  ev.id = AnalyzeIdentifiability(CalcTorqueJacobian(robot, st), free, {}, 1e-6, DynamicParamNames(robot));
   ev.condition = ev.id.condition;
   return ev;
 }
@@ -213,15 +213,17 @@ ExcitationResult DesignExcitation(const RobotParams<double>& robot, const Excita
                                   const std::atomic<bool>* interrupt) {
   const Stopwatch watch;
   ExcitationResult res;
-  DispatchMechanism(robot.type, [&](auto tag) {
+  DispatchRobot(robot, [&](auto tag) {
     using Tag = decltype(tag);
     using Mech = typename Tag::template Of<double>;
     constexpr int kNX = Mech::kNumTask;
-    opt.Validate(kNX);
+    ExcitationOptions checked = opt;
+    checked.set_parameter_names(DynamicParamNames(robot));
+    checked.Validate(kNX);
     const Vec<double, kNX> home_v = ActiveJointModel<Mech>(robot).HomePose();
     const std::vector<double> home(home_v.data(), home_v.data() + kNX);
     std::vector<std::string> free = opt.free;
-    if (free.empty()) free = DynamicParamNames();
+    if (free.empty()) free = DynamicParamNames(robot);
 
     // A feasible start, the search, and the design's measures.
     const std::vector<double> hi = UpperBounds(opt, kNX);

@@ -18,7 +18,7 @@
 
 namespace fassmc::identification {
 
-struct ExcitationOptions {
+struct ExcitationOptions : ParameterNamesOf {
   int harmonics = 5;                 // k = 1..harmonics
   double base_frequency_hz = 0.2;    // f0; the trajectory repeats every 1 / f0
   double duration = 12.0;            // of the recording it is designed for [s]
@@ -54,7 +54,7 @@ struct ExcitationOptions {
     a->Visit(FASSMC_FIELD(max_evaluations, "search budget").Within(1, 1e9, false, false, "at least 1"));
     a->Visit(FASSMC_FIELD(seconds_limit, "search time limit [s]").Positive("time [s]"));
     a->Visit(FASSMC_FIELD(seed, "seed of the random start"));
-    a->Visit(FASSMC_FIELD(free, "parameters the condition is for; empty: all").OneOf(DynamicParamNames(), "parameter"));
+    a->Visit(FASSMC_FIELD(free, "parameters the condition is for; empty: all").OneOf(parameter_names(), "parameter"));
   }
 };
 

@@ -14,8 +14,23 @@
 
 namespace fassmc::identification {
 
-const std::vector<std::string>& DefaultPriority() {
-  static const std::vector<std::string> order{"I1", "I2", "I_p", "m_p", "b_v", "f_c", "r2", "m2", "r1", "m1"};
+// A hand-written mechanism's parameters: inertias first, then the platform's
+// mass, friction, CoM distances, link masses. A URDF robot's: every body's
+// inertia about its frame's origin, friction, first moments, masses.
+std::vector<std::string> DefaultPriority(const std::vector<std::string>& names) {
+  if (names == DynamicParamNames()) return {"I1", "I2", "I_p", "m_p", "b_v", "f_c", "r2", "m2", "r1", "m1"};
+  std::vector<std::string> order;
+  auto with_suffixes = [&](std::initializer_list<const char*> suffixes) {
+    for (const char* suffix : suffixes) {
+      const std::string tail = std::string(".") + suffix;
+      for (const std::string& n : names) {
+        if (n.size() > tail.size() && n.compare(n.size() - tail.size(), tail.size(), tail) == 0) order.push_back(n);
+      }
+    }
+  };
+  with_suffixes({"izz", "iyy", "ixx", "ixy", "ixz", "iyz"});
+  for (const char* friction : {"b_v", "f_c"}) order.push_back(friction);
+  with_suffixes({"mx", "my", "mz", "m"});
   return order;
 }
 
@@ -26,11 +41,12 @@ bool Contains(const std::vector<std::string>& v, const std::string& s) {
 }
 
 // The columns of the free parameters, scaled to unit norm (a zero column stays zero).
-Eigen::MatrixXd ScaledColumns(const Eigen::MatrixXd& jacobian, const std::vector<std::string>& free) {
+Eigen::MatrixXd ScaledColumns(const Eigen::MatrixXd& jacobian, const std::vector<std::string>& free,
+                              const std::vector<std::string>& names) {
   const int m = static_cast<int>(free.size());
   Eigen::MatrixXd A(jacobian.rows(), m);
   for (int c = 0; c < m; ++c) {
-    const Eigen::VectorXd col = jacobian.col(internal::ParamIndex(free[c]));
+    const Eigen::VectorXd col = jacobian.col(internal::ParamIndex(names, free[c]));
     const double norm = col.norm();
     A.col(c) = norm > 0 ? Eigen::VectorXd(col / norm) : col;
   }
@@ -51,8 +67,8 @@ Eigen::VectorXd SingularValues(const Eigen::MatrixXd& A) {
 // distance from the span of those already chosen exceeds the tolerance.
 // Returns the chosen columns of A, in the order chosen.
 std::vector<int> SelectBase(const Eigen::MatrixXd& A, const std::vector<std::string>& priority, double tol,
-                            Identifiability* id) {
-  const std::vector<std::string>& order = priority.empty() ? DefaultPriority() : priority;
+                            const std::vector<std::string>& names, Identifiability* id) {
+  const std::vector<std::string> order = priority.empty() ? DefaultPriority(names) : priority;
   std::vector<std::string> ranked;
   for (const std::string& n : order) {
     if (Contains(id->free, n)) ranked.push_back(n);
@@ -87,12 +103,13 @@ std::vector<int> SelectBase(const Eigen::MatrixXd& A, const std::vector<std::str
 }  // namespace
 
 Identifiability AnalyzeIdentifiability(const Eigen::MatrixXd& jacobian, const std::vector<std::string>& free,
-                                       const std::vector<std::string>& priority, double rank_tolerance) {
+                                       const std::vector<std::string>& priority, double rank_tolerance,
+                                       const std::vector<std::string>& names) {
   Identifiability id;
-  for (const std::string& n : DynamicParamNames()) {
+  for (const std::string& n : names) {
     if (Contains(free, n)) id.free.push_back(n);
   }
-  const Eigen::MatrixXd A = ScaledColumns(jacobian, id.free);
+  const Eigen::MatrixXd A = ScaledColumns(jacobian, id.free, names);
   // Rank: the singular values above rank_tolerance times the largest.
   const Eigen::VectorXd sv = SingularValues(A);
   const double smax = sv.size() ? sv[0] : 0.0;
@@ -100,7 +117,7 @@ Identifiability AnalyzeIdentifiability(const Eigen::MatrixXd& jacobian, const st
     id.singular_values.push_back(smax > 0 ? sv[i] / smax : 0.0);
     if (smax > 0 && sv[i] > rank_tolerance * smax) ++id.rank;
   }
-  const std::vector<int> chosen = SelectBase(A, priority, rank_tolerance, &id);
+  const std::vector<int> chosen = SelectBase(A, priority, rank_tolerance, names, &id);
   // The condition of the chosen columns, sigma_max / sigma_min.
   if (!chosen.empty()) {
     Eigen::MatrixXd B(A.rows(), chosen.size());
@@ -113,9 +130,9 @@ Identifiability AnalyzeIdentifiability(const Eigen::MatrixXd& jacobian, const st
 
 namespace internal {
 
-std::vector<std::string> FreeParameters(const IdentifyOptions& opt) {
+std::vector<std::string> FreeParameters(const IdentifyOptions& opt, const std::vector<std::string>& names) {
   std::vector<std::string> free;
-  for (const std::string& name : DynamicParamNames()) {
+  for (const std::string& name : names) {
     if (opt.free.empty() || Contains(opt.free, name)) free.push_back(name);
   }
   if (free.empty()) throw FieldError("free", "expected at least one parameter to identify");
@@ -130,12 +147,12 @@ std::vector<std::string> FreeParameters(const IdentifyOptions& opt) {
 bool Reselect(const Eigen::MatrixXd& dtau, const IdentifyOptions& opt, const std::vector<std::string>& blocked,
               Selection* sel, SolveSetup* setup, std::vector<std::string>* warnings) {
   std::vector<std::string> order;
-  for (const std::string& n : opt.priority.empty() ? DefaultPriority() : opt.priority) {
+  for (const std::string& n : opt.priority.empty() ? DefaultPriority(setup->names) : opt.priority) {
     if (!Contains(blocked, n) && !Contains(sel->demoted, n)) order.push_back(n);
   }
   for (const std::string& n : sel->demoted) order.push_back(n);
   for (const std::string& n : blocked) order.push_back(n);
-  const Identifiability again = AnalyzeIdentifiability(dtau, sel->free, order, opt.rank_tolerance);
+  const Identifiability again = AnalyzeIdentifiability(dtau, sel->free, order, opt.rank_tolerance, setup->names);
   if (again.base == sel->analysis.base) return false;
   // Adopt the new base: vary it, keep only its priors.
   for (const std::string& n : blocked) sel->demoted.push_back(n);
@@ -146,7 +163,7 @@ bool Reselect(const Eigen::MatrixXd& dtau, const IdentifyOptions& opt, const std
                       " with the others at their priors; held at the prior, other parameters carry it");
   sel->analysis = again;
   setup->vary.clear();
-  for (const std::string& n : again.base) setup->vary.push_back(ParamIndex(n));
+  for (const std::string& n : again.base) setup->vary.push_back(ParamIndex(setup->names, n));
   std::vector<std::pair<int, double>> priors;
   for (const auto& pr : setup->priors) {
     if (std::find(setup->vary.begin(), setup->vary.end(), pr.first) != setup->vary.end()) priors.push_back(pr);
@@ -159,7 +176,7 @@ bool Reselect(const Eigen::MatrixXd& dtau, const IdentifyOptions& opt, const std
 // the initial guess tells which base parameters would leave their bounds.
 void ReselectByStep(const Eigen::MatrixXd& J0, const Eigen::VectorXd& r0, const IdentifyOptions& opt, Selection* sel,
                     SolveSetup* setup, std::vector<std::string>* warnings) {
-  const std::vector<std::string>& names = DynamicParamNames();
+  const std::vector<std::string>& names = setup->names;
   for (int round = 0; round < 3 && !sel->analysis.dependent.empty() && !setup->vary.empty(); ++round) {
     Eigen::MatrixXd JB(J0.rows(), setup->vary.size());
     for (size_t c = 0; c < setup->vary.size(); ++c) JB.col(c) = J0.col(setup->vary[c]);
@@ -177,7 +194,7 @@ void ReselectByStep(const Eigen::MatrixXd& J0, const Eigen::VectorXd& r0, const 
 std::vector<std::string> VariedAtBounds(const SolveSetup& setup, const ParamVector& p) {
   std::vector<std::string> at;
   for (int k : setup.vary) {
-    if (AtBound(setup, p, k)) at.push_back(DynamicParamNames()[k]);
+    if (AtBound(setup, p, k)) at.push_back(setup.names[k]);
   }
   return at;
 }

@@ -19,7 +19,6 @@
 
 namespace fassmc::identification {
 
-using internal::kNumParams;
 using internal::ParamVector;
 
 void IdentifyOptions::Validate() const {
@@ -101,7 +100,7 @@ void ReportSolution(const Fitter& fit, const internal::Selection& sel, const int
   Eigen::MatrixXd J;
   fit.fm.Evaluate(p.data(), &r, &J, g);
   const Eigen::MatrixXd dtau = -J;
-  res->after = AnalyzeIdentifiability(dtau, sel.free, fit.opt.priority, fit.opt.rank_tolerance);
+  res->after = AnalyzeIdentifiability(dtau, sel.free, fit.opt.priority, fit.opt.rank_tolerance, setup.names);
   Eigen::MatrixXd model, measured;
   fit.fm.Torques(p.data(), &model, &measured, g);
   res->fit = internal::CompareTorques(measured, model, fit.fm.data().prepared);
@@ -158,7 +157,7 @@ internal::ModelData PrepareData(const RobotParams<double>& robot, const Recordin
 // An equation-error fit with standard errors needs at least 10 residuals
 // per free parameter; throws FieldError (filter.decimation) otherwise.
 void CheckResidualCount(const internal::FilteredModel& fm, const IdentifyOptions& opt) {
-  const int free_count = static_cast<int>(internal::FreeParameters(opt).size());
+  const int free_count = static_cast<int>(internal::FreeParameters(opt, opt.parameter_names()).size());
   if (opt.method == Method::kEquationError && fm.num_residuals() < 10 * free_count) {
     throw FieldError("filter.decimation",
                      "the preprocessing leaves " + std::to_string(fm.num_rows()) + " fitted rows (" +
@@ -177,10 +176,10 @@ void CheckResidualCount(const internal::FilteredModel& fm, const IdentifyOptions
 internal::SolveSetup SelectParameters(const Fitter& fit, const std::atomic<bool>* interrupt, internal::Selection* sel,
                                       Eigen::MatrixXd* J0, std::vector<std::string>* warnings) {
   const IdentifyOptions& opt = fit.opt;
-  sel->free = internal::FreeParameters(opt);
+  sel->free = internal::FreeParameters(opt, opt.parameter_names());
   Eigen::VectorXd r0;
   fit.fm.Evaluate(internal::GetDynamicParams(fit.robot).data(), &r0, J0);
-  sel->analysis = AnalyzeIdentifiability(-*J0, sel->free, opt.priority, opt.rank_tolerance);
+  sel->analysis = AnalyzeIdentifiability(-*J0, sel->free, opt.priority, opt.rank_tolerance, opt.parameter_names());
   if (sel->analysis.base.empty()) {
     // Nothing reaches the torques: a robot that never moved (no velocity, no
     // acceleration) or a log of constant angles.
@@ -198,10 +197,13 @@ internal::SolveSetup SelectParameters(const Fitter& fit, const std::atomic<bool>
 // The driver: the checks, the prepared data and the model on it (with the
 // payload log's, for drive gains), the choice of what to fit, the fit, and
 // the report at its solution.
-IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt,
+IdentifyResult Identify(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& given,
                         const std::function<void(int, double)>& progress, const std::atomic<bool>* interrupt,
                         const Recording* payload) {
   const Stopwatch watch;
+  // The options name the robot's own parameters.
+  IdentifyOptions opt = given;
+  opt.set_parameter_names(DynamicParamNames(robot));
   ValidateInputs(rec, opt, payload);
   IdentifyResult res;
   res.method = opt.method;

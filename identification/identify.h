@@ -82,7 +82,19 @@ struct DriveGainOptions {
   }
 };
 
-struct IdentifyOptions {
+// The dynamic parameters an options file's fields may name: the robot's
+// (DynamicParamNames(robot)), the hand-written mechanisms' until set. Not a
+// field of the file: what reads the robot sets it.
+class ParameterNamesOf {
+ public:
+  const std::vector<std::string>& parameter_names() const { return names_.empty() ? DynamicParamNames() : names_; }
+  void set_parameter_names(std::vector<std::string> names) { names_ = std::move(names); }
+
+ private:
+  std::vector<std::string> names_;
+};
+
+struct IdentifyOptions : ParameterNamesOf {
   Method method = Method::kEquationError;
   // The parameters to fit (names of DynamicParamNames()); the others keep the
   // robot file's values. Empty: all of them.
@@ -118,7 +130,7 @@ struct IdentifyOptions {
 
   template <class Archive>
   void Serialize(Archive* a) {
-    const auto& names = DynamicParamNames();
+    const auto& names = parameter_names();
     a->Visit(FASSMC_FIELD(method, "equation_error (filtered torque residual) or output_error (multiple shooting)"));
     a->Visit(FASSMC_FIELD(free, "the parameters to fit; the others keep the robot file's values; empty: all")
                  .OneOf(names, "parameter"));
@@ -270,16 +282,20 @@ struct StateSamples {
 };
 
 // d tau / d p for every sample (rows sample-major: sample s, joint i at
-// s * n + i) and every parameter of DynamicParamNames() (columns), by Jets
+// s * n + i) and every parameter of DynamicParamNames(robot) (columns), by Jets
 // through the inverse dynamics; the poses X must close the loops.
 Eigen::MatrixXd CalcTorqueJacobian(const RobotParams<double>& robot, const StateSamples& states);
 
 // The identifiability analysis of a torque Jacobian (CalcTorqueJacobian)
 // for the parameters `free`, in `priority` order (empty: default).
+// The jacobian's columns are the parameters `names` (the hand-written
+// mechanisms' by default).
 Identifiability AnalyzeIdentifiability(const Eigen::MatrixXd& jacobian, const std::vector<std::string>& free,
-                                       const std::vector<std::string>& priority, double rank_tolerance);
+                                       const std::vector<std::string>& priority, double rank_tolerance,
+                                       const std::vector<std::string>& names = DynamicParamNames());
 
-// The default priority order.
-const std::vector<std::string>& DefaultPriority();
+// The default priority order of the parameters `names` (docs/identification.md,
+// docs/urdf.md#inertial-parameters).
+std::vector<std::string> DefaultPriority(const std::vector<std::string>& names = DynamicParamNames());
 
 }  // namespace fassmc::identification

@@ -18,29 +18,56 @@
 
 namespace fassmc::identification::internal {
 
-constexpr int kNumParams = 10;  // DynamicParamNames()
-using ParamVector = std::array<double, kNumParams>;
+// The dynamic parameters of a robot, in the order of DynamicParamNames(robot):
+// the ten of a hand-written mechanism, or the ten of each body with mass of
+// a URDF robot and its friction (docs/urdf.md#inertial-parameters).
+using ParamVector = std::vector<double>;
+constexpr int kNumMechanismParams = 10;  // DynamicParamNames(): a hand-written mechanism's
 
-// The index of a name of DynamicParamNames(); for setting up, not for the
-// evaluations. Throws std::invalid_argument for an unknown name.
+// The index of `name` in `names`; for setting up, not for the evaluations.
+// Throws std::invalid_argument for an unknown name. Without `names`, those of
+// the hand-written mechanisms.
+int ParamIndex(const std::vector<std::string>& names, const std::string& name);
 int ParamIndex(const std::string& name);
 
 // The fields of RobotParams<T> that DynamicParamNames() names, in its order,
 // resolved once: robot.*DynamicParamMembers<T>()[k] is parameter k.
 template <typename T>
-const std::array<T RobotParams<T>::*, kNumParams>& DynamicParamMembers() {
-  static const std::array<T RobotParams<T>::*, kNumParams> members{
+const std::array<T RobotParams<T>::*, kNumMechanismParams>& DynamicParamMembers() {
+  static const std::array<T RobotParams<T>::*, kNumMechanismParams> members{
       &RobotParams<T>::m1,  &RobotParams<T>::r1,  &RobotParams<T>::I1,  &RobotParams<T>::m2,  &RobotParams<T>::r2,
       &RobotParams<T>::I2,  &RobotParams<T>::m_p, &RobotParams<T>::I_p, &RobotParams<T>::b_v, &RobotParams<T>::f_c};
   return members;
 }
 
-// The dynamic parameters p (in DynamicParamNames order) written into a
-// robot of any scalar.
+// The dynamic parameters p (in DynamicParamNames(robot) order) written into
+// a robot of any scalar: a hand-written mechanism's fields, or a URDF
+// robot's bodies (a new tree in J; in double also `inertials`, so that the
+// robot file written has them) and friction.
 template <typename J>
 void SetDynamicParams(const J* p, RobotParams<J>* robot) {
-  const auto& members = DynamicParamMembers<J>();
-  for (int k = 0; k < kNumParams; ++k) robot->*members[k] = p[k];
+  if (!robot->tree_values) {
+    const auto& members = DynamicParamMembers<J>();
+    for (int k = 0; k < kNumMechanismParams; ++k) robot->*members[k] = p[k];
+    return;
+  }
+  auto tree = std::make_shared<ClosedTree<J>>(*robot->tree);
+  int k = 0;
+  for (int i : InertialBodies(*robot->tree_values)) {
+    SpatialInertia<J>& in = tree->tree.bodies[i].inertia;
+    in.m = p[k];
+    in.h = Vec3<J>(p[k + 1], p[k + 2], p[k + 3]);
+    in.I << p[k + 4], p[k + 5], p[k + 6], p[k + 5], p[k + 7], p[k + 8], p[k + 6], p[k + 8], p[k + 9];
+    if constexpr (std::is_same_v<J, double>) {
+      robot->inertials[tree->tree.bodies[i].name] = {p[k], {p[k + 1], p[k + 2], p[k + 3]},
+                                                     {p[k + 4], p[k + 5], p[k + 6], p[k + 7], p[k + 8], p[k + 9]}};
+    }
+    k += 10;
+  }
+  robot->b_v = p[k];
+  robot->f_c = p[k + 1];
+  robot->tree = tree;
+  if constexpr (std::is_same_v<J, double>) robot->tree_values = tree;
 }
 ParamVector GetDynamicParams(const RobotParams<double>& robot);
 
@@ -76,7 +103,7 @@ struct SolveReport {
   Termination termination = Termination::kFailure;
   std::string termination_message;
   int num_residuals = 0;
-  Eigen::MatrixXd covariance;   // kNumParams square, unscaled (J^T J)^-1; empty if not available
+  Eigen::MatrixXd covariance;   // one row and column per parameter, unscaled (J^T J)^-1; empty if not available
   std::string covariance_failure;
   std::vector<double> gains;    // the drive gains, when fitted
   Eigen::MatrixXd gain_covariance;  // theirs, unscaled (column-major); empty if not available
@@ -85,7 +112,8 @@ struct SolveReport {
 
 // Bounds and the set of parameters the solve varies.
 struct SolveSetup {
-  ParamVector initial{}, lower{}, upper{};
+  std::vector<std::string> names;  // the robot's parameters (DynamicParamNames(robot))
+  ParamVector initial, lower, upper;
   std::vector<int> vary;        // indices of the identified parameters
   std::vector<std::pair<int, double>> priors;  // (index, std) on varied parameters
   double prior_scale = 1.0;     // residual standard deviation the priors are expressed in
@@ -162,9 +190,9 @@ void FitOutputError(const RobotParams<double>& robot, const Recording& rec, cons
 
 // identifiability.cc
 
-// The parameters of opt.free (all if empty) in DynamicParamNames() order.
+// The parameters of opt.free (all of `names` if empty) in the order of `names`.
 // Throws std::invalid_argument if there are none.
-std::vector<std::string> FreeParameters(const IdentifyOptions& opt);
+std::vector<std::string> FreeParameters(const IdentifyOptions& opt, const std::vector<std::string>& names);
 
 // Which free parameters are identified, as the fit goes.
 struct Selection {
@@ -194,7 +222,7 @@ std::vector<std::string> VariedAtBounds(const SolveSetup& setup, const ParamVect
 // first order: J_d = sum_b c_b J_b (least squares on the unscaled columns),
 // with the terms whose |c_b| exceeds 1e-6 |J_d| / |J_b|.
 struct Combination {
-  int dependent = 0;                          // index in DynamicParamNames()
+  int dependent = 0;                          // index in the robot's parameters
   bool reaches = true;                        // false: J_d is zero
   std::vector<std::pair<int, double>> terms;  // (position in `base`, c_b), in base order
 };

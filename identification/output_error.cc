@@ -17,6 +17,8 @@
 #include "sim/simulator.h"
 
 namespace fassmc::identification::internal {
+
+using MechanismParams = std::array<double, kNumMechanismParams>;
 namespace {
 
 template <class Tag>
@@ -123,7 +125,7 @@ void InitialStates(const Recording& rec, const std::vector<std::pair<int, int>>&
 // of windows.
 template <class Tag>
 int AddSegment(const RobotParams<double>& robot, const ActiveJointModel<typename Tag::template Of<double>>& model,
-               const Recording& rec, int w, const IdentifyOptions& opt, bool angles_only, ParamVector* p,
+               const Recording& rec, int w, const IdentifyOptions& opt, bool angles_only, MechanismParams* p,
                std::vector<typename WindowResidual<Tag>::State>* x0, ceres::Problem* problem) {
   using Functor = WindowResidual<Tag>;
   constexpr int kS = 2 * Functor::kN;
@@ -135,7 +137,7 @@ int AddSegment(const RobotParams<double>& robot, const ActiveJointModel<typename
     const bool last = k + 1 == windows.size();
     auto* f = new Functor{&robot, &rec, b, e, X.row(b).transpose(), 1.0 / opt.theta_std, 1.0 / opt.dtheta_std,
                           last ? 0.0 : std::sqrt(opt.continuity_weight), angles_only};
-    auto* cost = new ceres::AutoDiffCostFunction<Functor, ceres::DYNAMIC, kNumParams, kS, kS>(
+    auto* cost = new ceres::AutoDiffCostFunction<Functor, ceres::DYNAMIC, kNumMechanismParams, kS, kS>(
         f, Functor::NumResiduals(b, e, angles_only));
     ceres::LossFunction* loss = MakeLoss(opt.loss, opt.loss_scale);
     problem->AddResidualBlock(cost, loss, p->data(), (*x0)[k].data(), (*x0)[k + 1].data());
@@ -148,7 +150,7 @@ int AddSegment(const RobotParams<double>& robot, const ActiveJointModel<typename
 // (AddSegment), the solve, and the covariance of p.
 template <class Tag>
 void Fit(const RobotParams<double>& robot, const Recording& log, const IdentifyOptions& opt, const SolveSetup& setup,
-         ParamVector* p, SolveReport* report, const std::function<void(int, double)>& progress) {
+         MechanismParams* p, SolveReport* report, const std::function<void(int, double)>& progress) {
   using Mech = typename Tag::template Of<double>;
   // Identify() has checked the joint count and the filter's length (MakeData).
   // The log's stretches between gaps, each on a constant step (a logger's
@@ -189,7 +191,17 @@ void Fit(const RobotParams<double>& robot, const Recording& log, const IdentifyO
 void FitOutputError(const RobotParams<double>& robot, const Recording& rec, const IdentifyOptions& opt,
                     const SolveSetup& setup, ParamVector* p, SolveReport* report,
                     const std::function<void(int, double)>& progress) {
-  DispatchMechanism(robot.type, [&](auto tag) { Fit<decltype(tag)>(robot, rec, opt, setup, p, report, progress); });
+  if (robot.tree_values) {
+    // Its Jets would carry every parameter of every body through the
+    // simulation (docs/urdf.md#inertial-parameters).
+    throw FieldError("method", "output_error takes a hand-written mechanism; identify a URDF robot by equation_error");
+  }
+  // The block in a fixed-size array of its own, the mechanisms' ten: Ceres
+  // orders the blocks of the sparse covariance by address.
+  MechanismParams block;
+  std::copy(p->begin(), p->end(), block.begin());
+  DispatchMechanism(robot.type, [&](auto tag) { Fit<decltype(tag)>(robot, rec, opt, setup, &block, report, progress); });
+  p->assign(block.begin(), block.end());
 }
 
 }  // namespace fassmc::identification::internal

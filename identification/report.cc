@@ -69,13 +69,13 @@ void ReportIdentified(const SolveSetup& setup, const ParamVector& p, const Solve
 
 std::vector<ParameterResult> ParameterResults(const Selection& sel, const SolveSetup& setup, const ParamVector& p,
                                               const SolveReport& report, std::vector<std::string>* warnings) {
-  const std::vector<std::string>& names = DynamicParamNames();
+  const std::vector<std::string>& names = setup.names;
   // Standard errors: the covariance scaled by the residual variance.
   const int dof = std::max(1, report.num_residuals - static_cast<int>(setup.vary.size()));
   const double sigma2 = 2.0 * report.final_cost / dof;
   if (!report.covariance_failure.empty()) warnings->push_back("standard errors: " + report.covariance_failure);
   std::vector<ParameterResult> params;
-  for (int k = 0; k < kNumParams; ++k) {
+  for (int k = 0; k < static_cast<int>(names.size()); ++k) {
     ParameterResult r;
     r.name = names[k];
     r.initial = setup.initial[k];
@@ -101,10 +101,10 @@ std::vector<ParameterResult> ParameterResults(const Selection& sel, const SolveS
 std::vector<BaseParameter> BaseParameters(const Eigen::MatrixXd& dtau, const Selection& sel, const SolveSetup& setup,
                                           const ParamVector& p, const std::vector<ParameterResult>& params,
                                           std::vector<std::string>* warnings) {
-  const std::vector<std::string>& names = DynamicParamNames();
+  const std::vector<std::string>& names = setup.names;
   const std::vector<int>& base = setup.vary;
   std::vector<int> dependent;
-  for (const auto& n : sel.analysis.dependent) dependent.push_back(ParamIndex(n));
+  for (const auto& n : sel.analysis.dependent) dependent.push_back(ParamIndex(names, n));
   // What each base parameter carries, and a warning per dependent parameter.
   std::vector<std::vector<std::pair<std::string, double>>> extra(base.size());
   for (const Combination& comb : CalcCombinations(dtau, base, dependent)) {
@@ -133,7 +133,7 @@ std::vector<BaseParameter> BaseParameters(const Eigen::MatrixXd& dtau, const Sel
     bp.value = p[k];
     for (const auto& [n, c] : extra[b]) {
       bp.terms.push_back({n, c});
-      bp.value += c * p[ParamIndex(n)];
+      bp.value += c * p[ParamIndex(names, n)];
     }
     bp.std_error = params[k].std_error;
     out.push_back(bp);

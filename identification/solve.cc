@@ -1,9 +1,12 @@
 // Ceres plumbing both methods share: the parameter block with its bounds and
 // priors, the solver's options, progress and interruption, the covariance.
 #include <ceres/ceres.h>
+#include <ceres/dynamic_autodiff_cost_function.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <tuple>
 #include <limits>
 #include <stdexcept>
 #include <thread>
@@ -23,22 +26,56 @@ struct PriorResidual {
     r[0] = (p[k] - J(mean)) * J(inv_std);
     return true;
   }
+  // The same on the blocks of a DynamicAutoDiffCostFunction.
+  template <typename J>
+  bool operator()(J const* const* blocks, J* r) const {
+    return (*this)(blocks[0], r);
+  }
 };
+
+// The prior's cost on a parameter block of n: fixed-size for a hand-written
+// mechanism's ten, sized at run time for a URDF robot's.
+ceres::CostFunction* PriorCost(int n, const PriorResidual& prior) {
+  if (n == kNumMechanismParams) {
+    return new ceres::AutoDiffCostFunction<PriorResidual, 1, kNumMechanismParams>(new PriorResidual(prior));
+  }
+  auto* cost = new ceres::DynamicAutoDiffCostFunction<PriorResidual>(new PriorResidual(prior));
+  cost->AddParameterBlock(n);
+  cost->SetNumResiduals(1);
+  return cost;
+}
+
+// The default bounds of parameter `name`: masses from 1e-6 kg, first moments
+// and products of inertia free, every other parameter from 0.
+std::pair<double, double> DefaultBounds(const std::string& name) {
+  const double inf = std::numeric_limits<double>::infinity();
+  auto ends_with = [&](const char* tail) {
+    const size_t n = std::strlen(tail);
+    return name.size() > n && name.compare(name.size() - n, n, tail) == 0;
+  };
+  if (name == "m1" || name == "m2" || name == "m_p" || ends_with(".m")) return {1e-6, inf};
+  for (const char* free : {".mx", ".my", ".mz", ".ixy", ".ixz", ".iyz"}) {
+    if (ends_with(free)) return {-inf, inf};
+  }
+  return {0.0, inf};
+}
 
 }  // namespace
 
 SolveSetup MakeSolveSetup(const RobotParams<double>& robot, const IdentifyOptions& opt,
                           const std::vector<std::string>& base, const std::atomic<bool>* interrupt) {
-  const std::vector<std::string>& names = DynamicParamNames();
   SolveSetup setup;
+  setup.names = DynamicParamNames(robot);
+  const std::vector<std::string>& names = setup.names;
   setup.interrupt = interrupt;
   setup.initial = GetDynamicParams(robot);
+  const int n = static_cast<int>(names.size());
+  setup.lower.resize(n);
+  setup.upper.resize(n);
   // Bounds: the defaults, or the options'; the robot file's value must lie within.
-  for (int k = 0; k < kNumParams; ++k) {
+  for (int k = 0; k < n; ++k) {
     const std::string& name = names[k];
-    const bool is_mass = name == "m1" || name == "m2" || name == "m_p";
-    setup.lower[k] = is_mass ? 1e-6 : 0.0;
-    setup.upper[k] = std::numeric_limits<double>::infinity();
+    std::tie(setup.lower[k], setup.upper[k]) = DefaultBounds(name);
     const auto b = opt.bounds.find(name);
     if (b != opt.bounds.end()) {
       setup.lower[k] = b->second.first;
@@ -48,11 +85,11 @@ SolveSetup MakeSolveSetup(const RobotParams<double>& robot, const IdentifyOption
       throw FieldError("bounds." + name, "the robot file's value " + std::to_string(setup.initial[k]) + " lies outside the bounds");
     }
   }
-  for (const std::string& name : base) setup.vary.push_back(ParamIndex(name));
+  for (const std::string& name : base) setup.vary.push_back(ParamIndex(names, name));
   // Priors on identified parameters only; their unit is the residual's
   // standard deviation, which a first fit without priors estimates.
   for (const auto& [name, s] : opt.prior_std) {
-    const int k = ParamIndex(name);
+    const int k = ParamIndex(names, name);
     if (std::find(setup.vary.begin(), setup.vary.end(), k) != setup.vary.end()) setup.priors.push_back({k, s});
   }
   return setup;
@@ -83,20 +120,19 @@ ceres::LossFunction* MakeLoss(Loss loss, double scale) {
 }
 
 void AddParameterBlock(const SolveSetup& setup, double* p, ceres::Problem* problem) {
-  problem->AddParameterBlock(p, kNumParams);
+  const int n = static_cast<int>(setup.initial.size());
+  problem->AddParameterBlock(p, n);
   std::vector<int> fixed;
-  for (int k = 0; k < kNumParams; ++k) {
+  for (int k = 0; k < n; ++k) {
     if (std::find(setup.vary.begin(), setup.vary.end(), k) == setup.vary.end()) fixed.push_back(k);
   }
-  if (!fixed.empty()) problem->SetManifold(p, new ceres::SubsetManifold(kNumParams, fixed));
+  if (!fixed.empty()) problem->SetManifold(p, new ceres::SubsetManifold(n, fixed));
   for (int k : setup.vary) {
     if (std::isfinite(setup.lower[k])) problem->SetParameterLowerBound(p, k, setup.lower[k]);
     if (std::isfinite(setup.upper[k])) problem->SetParameterUpperBound(p, k, setup.upper[k]);
   }
   for (const auto& [k, std] : setup.priors) {
-    problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PriorResidual, 1, kNumParams>(
-                                  new PriorResidual{k, setup.initial[k], setup.prior_scale / std}),
-                              nullptr, p);
+    problem->AddResidualBlock(PriorCost(n, {k, setup.initial[k], setup.prior_scale / std}), nullptr, p);
   }
 }
 
@@ -146,7 +182,8 @@ bool ComputeCovariance(double* p, ceres::Problem* problem, bool sparse, int thre
     report->covariance_failure = "ceres::Covariance could not invert the problem's Jacobian";
     return false;
   }
-  report->covariance.resize(kNumParams, kNumParams);
+  const int n = problem->ParameterBlockSize(p);
+  report->covariance.resize(n, n);
   cov.GetCovarianceBlock(p, p, report->covariance.data());
   if (gains) {
     report->gain_covariance.resize(num_gains, num_gains);

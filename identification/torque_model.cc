@@ -17,20 +17,30 @@
 
 namespace fassmc::identification::internal {
 
-int ParamIndex(const std::string& name) {
-  const std::vector<std::string>& names = DynamicParamNames();
-  for (int k = 0; k < kNumParams; ++k) {
-    if (names[k] == name) return k;
+int ParamIndex(const std::vector<std::string>& names, const std::string& name) {
+  for (size_t k = 0; k < names.size(); ++k) {
+    if (names[k] == name) return static_cast<int>(k);
   }
   std::string known;
   for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown parameter \"" + name + "\" (expected one of " + known + ")");
 }
 
+int ParamIndex(const std::string& name) { return ParamIndex(DynamicParamNames(), name); }
+
 ParamVector GetDynamicParams(const RobotParams<double>& robot) {
-  ParamVector p{};
-  const auto& members = DynamicParamMembers<double>();
-  for (int k = 0; k < kNumParams; ++k) p[k] = robot.*members[k];
+  ParamVector p;
+  if (!robot.tree_values) {
+    for (const auto member : DynamicParamMembers<double>()) p.push_back(robot.*member);
+    return p;
+  }
+  for (int i : InertialBodies(*robot.tree_values)) {
+    const SpatialInertia<double>& in = robot.tree_values->tree.bodies[i].inertia;
+    p.insert(p.end(), {in.m, in.h[0], in.h[1], in.h[2], in.I(0, 0), in.I(0, 1), in.I(0, 2), in.I(1, 1), in.I(1, 2),
+                       in.I(2, 2)});
+  }
+  p.push_back(robot.b_v);
+  p.push_back(robot.f_c);
   return p;
 }
 
@@ -85,26 +95,31 @@ struct ModelTorques {
 };
 
 // The model's torques of the samples [begin, end) into rows of `out`: per
-// joint i, column i * width the torque and, when width is 1 + kNumParams,
-// the next kNumParams columns its derivatives by the parameters (Jets).
-// Samples go through the model in chunks, so the Jets' workspace stays small.
+// joint i, column i * width the torque and, when width is 1 + the number of
+// parameters, the next columns its derivatives by them (Jets, ten
+// parameters a pass: one pass for a hand-written mechanism). Samples go
+// through the model in chunks, so the Jets' workspace stays small.
 template <class Tag>
 void EvalModelTorques(const RobotParams<double>& robot, const StateSamples& states, const PosesOf<Tag>* poses,
                       const double* p, int width, int begin, int end, Eigen::MatrixXd* out) {
-  constexpr int kN = Tag::template Of<double>::kNumActive, kChunk = 64;
+  constexpr int kN = Tag::template Of<double>::kNumActive, kChunk = 64, kPass = kNumMechanismParams;
   if (width > 1) {
-    using Jet = ceres::Jet<double, kNumParams>;
-    std::array<Jet, kNumParams> pj;
-    for (int k = 0; k < kNumParams; ++k) pj[k] = Jet(p[k], k);
+    using Jet = ceres::Jet<double, kPass>;
+    const int np = width - 1;
+    std::vector<Jet> pj(np);
     std::vector<Jet> t(kChunk * kN);
-    for (int b = begin; b < end; b += kChunk) {
-      const int e = std::min(end, b + kChunk);
-      ModelTorques<Tag>{&robot, &states, b, e, poses}(pj.data(), t.data());
-      for (int s = b; s < e; ++s) {
-        for (int i = 0; i < kN; ++i) {
-          const Jet& v = t[(s - b) * kN + i];
-          (*out)(s, i * width) = v.a;
-          out->row(s).segment(i * width + 1, kNumParams) = v.v.transpose();
+    for (int first = 0; first < np; first += kPass) {
+      const int count = std::min(kPass, np - first);
+      for (int k = 0; k < np; ++k) pj[k] = k >= first && k < first + count ? Jet(p[k], k - first) : Jet(p[k]);
+      for (int b = begin; b < end; b += kChunk) {
+        const int e = std::min(end, b + kChunk);
+        ModelTorques<Tag>{&robot, &states, b, e, poses}(pj.data(), t.data());
+        for (int s = b; s < e; ++s) {
+          for (int i = 0; i < kN; ++i) {
+            const Jet& v = t[(s - b) * kN + i];
+            (*out)(s, i * width) = v.a;
+            out->row(s).segment(i * width + 1 + first, count) = v.v.head(count).transpose();
+          }
         }
       }
     }
@@ -122,14 +137,15 @@ void EvalModelTorques(const RobotParams<double>& robot, const StateSamples& stat
 
 template <class Tag>
 Eigen::MatrixXd TorqueJacobian(const RobotParams<double>& robot, const StateSamples& states) {
-  constexpr int kN = Tag::template Of<double>::kNumActive, kW = 1 + kNumParams;
+  constexpr int kN = Tag::template Of<double>::kNumActive;
   const ParamVector p = GetDynamicParams(robot);
+  const int np = static_cast<int>(p.size()), kW = 1 + np;
   const int n = static_cast<int>(states.theta.rows());
   Eigen::MatrixXd t(n, kN * kW);
   EvalModelTorques<Tag>(robot, states, nullptr, p.data(), kW, 0, n, &t);
-  Eigen::MatrixXd J(n * kN, kNumParams);
+  Eigen::MatrixXd J(n * kN, np);
   for (int s = 0; s < n; ++s) {
-    for (int i = 0; i < kN; ++i) J.row(s * kN + i) = t.row(s).segment(i * kW + 1, kNumParams);
+    for (int i = 0; i < kN; ++i) J.row(s * kN + i) = t.row(s).segment(i * kW + 1, np);
   }
   return J;
 }
@@ -138,7 +154,7 @@ Eigen::MatrixXd TorqueJacobian(const RobotParams<double>& robot, const StateSamp
 
 ModelData MakeData(const RobotParams<double>& robot, const Recording& rec, const PreprocessOptions& opt) {
   ModelData d;
-  DispatchMechanism(robot.type, [&](auto tag) {
+  DispatchRobot(robot, [&](auto tag) {
     using Mech = typename decltype(tag)::template Of<double>;
     if (rec.num_joints() != Mech::kNumActive) {
       throw RecordingError("theta", 0, "the log has " + std::to_string(rec.num_joints()) + " joints, the robot (a " +
@@ -197,8 +213,9 @@ class MechanismOf : public FilteredModel::Mechanism {
 }  // namespace
 
 FilteredModel::FilteredModel(const RobotParams<double>& robot, const ModelData& data, int threads)
-    : robot_(robot), data_(data), threads_(std::max(1, threads)) {
-  DispatchMechanism(robot.type, [&](auto tag) {
+    : robot_(robot), data_(data), threads_(std::max(1, threads)),
+      num_params_(static_cast<int>(DynamicParamNames(robot).size())) {
+  DispatchRobot(robot, [&](auto tag) {
     using Tag = decltype(tag);
     num_joints_ = Tag::template Of<double>::kNumActive;
     mechanism_ = std::make_unique<MechanismOf<Tag>>(robot, data.states);
@@ -210,8 +227,12 @@ FilteredModel::~FilteredModel() = default;
 void FilteredModel::AddPayload(const ModelData& payload, double mass) {
   payload_ = &payload;
   payload_mass_ = mass;
+  if (robot_.tree_values) {
+    throw FieldError("drive_gains", "drive gains take a hand-written mechanism (its platform mass m_p); "
+                                    "a URDF robot has no such parameter yet");
+  }
   payload_index_ = ParamIndex("m_p");
-  DispatchMechanism(robot_.type, [&](auto tag) {
+  DispatchRobot(robot_, [&](auto tag) {
     payload_mechanism_ = std::make_unique<MechanismOf<decltype(tag)>>(robot_, payload.states);
   });
 }
@@ -233,9 +254,9 @@ Eigen::MatrixXd FilteredModel::FilteredTorques(const Mechanism& mech, const Mode
 void FilteredModel::Evaluate(const double* p, Eigen::VectorXd* r, Eigen::MatrixXd* J, const double* g,
                              Eigen::MatrixXd* Jg) const {
   const int kN = num_joints_;
-  const int width = J ? 1 + kNumParams : 1;
+  const int width = J ? 1 + num_params_ : 1;
   r->resize(num_residuals());
-  if (J) J->resize(num_residuals(), kNumParams);
+  if (J) J->resize(num_residuals(), num_params_);
   if (Jg) Jg->setZero(num_residuals(), kN);
   // One log's fitted rows from row `first` on.
   auto fill = [&](const Eigen::MatrixXd& model, const ModelData& data, int first) {
@@ -245,15 +266,14 @@ void FilteredModel::Evaluate(const double* p, Eigen::VectorXd* r, Eigen::MatrixX
       for (int i = 0; i < kN; ++i) {
         const double measured = data.prepared.tau_filtered(rows[k], i);
         (*r)[at + i] = (g ? g[i] : 1.0) * measured - model(rows[k], i * width);
-        if (J) J->row(at + i) = -model.row(rows[k]).segment(i * width + 1, kNumParams);
+        if (J) J->row(at + i) = -model.row(rows[k]).segment(i * width + 1, num_params_);
         if (Jg) (*Jg)(at + i, i) = measured;
       }
     }
   };
   fill(FilteredTorques(*mechanism_, data_, p, width), data_, 0);
   if (payload_) {
-    ParamVector q;
-    std::copy(p, p + kNumParams, q.begin());
+    ParamVector q(p, p + num_params_);
     q[payload_index_] += payload_mass_;
     fill(FilteredTorques(*payload_mechanism_, *payload_, q.data(), width), *payload_, main_rows());
   }
@@ -279,7 +299,7 @@ namespace fassmc::identification {
 
 Eigen::MatrixXd CalcTorqueJacobian(const RobotParams<double>& robot, const StateSamples& states) {
   Eigen::MatrixXd J;
-  DispatchMechanism(robot.type, [&](auto tag) { J = internal::TorqueJacobian<decltype(tag)>(robot, states); });
+  DispatchRobot(robot, [&](auto tag) { J = internal::TorqueJacobian<decltype(tag)>(robot, states); });
   return J;
 }
 

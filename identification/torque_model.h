@@ -28,7 +28,7 @@ struct ModelData {
 ModelData MakeData(const RobotParams<double>& robot, const Recording& rec, const PreprocessOptions& opt);
 
 // The equation error of the fitted rows k and joints i, at parameters p (in
-// DynamicParamNames() order),
+// DynamicParamNames(robot) order),
 //   r_(k n + i)(p) = g_i F(tau_meas)_(k, i) - F(tau_model(theta, theta', theta''; p))_(k, i),
 // and its Jacobian d r / d p. The model's torques are the simulator's inverse
 // dynamics at every sample (on `threads` threads, Jets for the derivatives),
@@ -50,6 +50,7 @@ class FilteredModel {
 
   const ModelData& data() const { return data_; }
   int num_joints() const { return num_joints_; }
+  int num_params() const { return num_params_; }  // DynamicParamNames(robot)
   // Fitted rows: the main log's, then the payload log's.
   int num_rows() const { return main_rows() + payload_rows(); }
   int main_rows() const { return static_cast<int>(data_.prepared.rows.size()); }
@@ -58,7 +59,7 @@ class FilteredModel {
   bool has_payload() const { return payload_ != nullptr; }
 
   // r (num_residuals) and, if J is not null, d r / d p (num_residuals x
-  // kNumParams), at drive gains g (num_joints; null: all 1), and, if Jg is
+  // num_params), at drive gains g (num_joints; null: all 1), and, if Jg is
   // not null, d r / d g (num_residuals x num_joints). The values of r differ
   // in the last bits between the cases with and without J (a Jet's value is
   // not always rounded as the double's).
@@ -77,6 +78,7 @@ class FilteredModel {
   const RobotParams<double>& robot_;
   const ModelData& data_;
   int threads_;
+  int num_params_;
   int num_joints_;
   std::unique_ptr<const Mechanism> mechanism_;
   const ModelData* payload_ = nullptr;

@@ -100,10 +100,11 @@ Recording ReadRecording(const std::string& path, int num_joints, const identific
   return rec;
 }
 
-IdentifyOptions ReadIdentifyConfig(const std::string& path) {
+IdentifyOptions ReadIdentifyConfig(const std::string& path, const std::vector<std::string>& names) {
   JsonReader top(ReadConfigFile(path).json, path, "");
   top.Accept("description");
   IdentifyOptions o;
+  if (!names.empty()) o.set_parameter_names(names);
   ReadFields(top, &o);
   top.Checked("", [&] { o.Validate(); });
   return o;
@@ -111,8 +112,8 @@ IdentifyOptions ReadIdentifyConfig(const std::string& path) {
 
 IdentifyOptions ResolvedIdentifyOptions(const IdentifyOptions& o) {
   IdentifyOptions used = o;
-  if (used.free.empty()) used.free = DynamicParamNames();
-  if (used.priority.empty()) used.priority = identification::DefaultPriority();
+  if (used.free.empty()) used.free = o.parameter_names();
+  if (used.priority.empty()) used.priority = identification::DefaultPriority(o.parameter_names());
   return used;
 }
 

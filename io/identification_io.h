@@ -35,8 +35,10 @@ identification::Recording ReadRecording(const std::string& path, int num_joints,
 ConfigError LogError(const std::string& path, const identification::RecordingError& e,
                      const identification::LogFormat* format = nullptr);
 
-// The identification config; a missing key takes the default.
-identification::IdentifyOptions ReadIdentifyConfig(const std::string& path);
+// The identification config; a missing key takes the default. Its parameter
+// fields name `names` (the robot's, DynamicParamNames(robot); empty: the
+// hand-written mechanisms').
+identification::IdentifyOptions ReadIdentifyConfig(const std::string& path, const std::vector<std::string>& names = {});
 // The settings as used: `free` and `priority` resolved.
 identification::IdentifyOptions ResolvedIdentifyOptions(const identification::IdentifyOptions& opt);
 

@@ -47,6 +47,28 @@ class UrdfLinker {
     throw ConfigError(file_, FieldError::JoinPath(at_, field), message);
   }
 
+  // The robot file's `inertials` in place of the URDF's, each on the moving
+  // link it names (docs/urdf.md#inertial-parameters).
+  void ApplyInertials(ClosedTree<double>* ct) const {
+    for (const auto& [name, in] : robot_.inertials) {
+      const std::string at = "inertials." + name;
+      int body = -1;
+      for (int i = 0; i < ct->num_q(); ++i) {
+        if (ct->tree.bodies[i].name == name) body = i;
+      }
+      if (body < 0) {
+        Fail(at, "no moving link \"" + name + "\" in " + robot_.urdf +
+                     " (a link a joint moves; the links fixed to it are part of it)");
+      }
+      if (in.h.size() != 3) Fail(at + ".h", "expected 3 numbers, got " + std::to_string(in.h.size()));
+      if (in.I.size() != 6) Fail(at + ".I", "expected 6 numbers, got " + std::to_string(in.I.size()));
+      SpatialInertia<double>& out = ct->tree.bodies[body].inertia;
+      out.m = in.m;
+      out.h = Vec3<double>(in.h[0], in.h[1], in.h[2]);
+      out.I << in.I[0], in.I[1], in.I[2], in.I[1], in.I[3], in.I[4], in.I[2], in.I[4], in.I[5];
+    }
+  }
+
   // A compiled shape of the generic mechanism for the counts.
   void CheckShape(const ClosedTree<double>& ct) const {
     const int dim = SpaceDimOf(ct.coordinates);
@@ -153,6 +175,7 @@ void LoadUrdfRobot(const std::string& file, const std::string& at, RobotParams<d
   const UrdfTree u = ReadUrdfTree(robot->urdf);
   UrdfLinker linker(file, at, *robot, u);
   ClosedTree<double> ct = linker.Link();
+  linker.ApplyInertials(&ct);
   const Eigen::VectorXd home = Eigen::VectorXd::Map(robot->home.data(), robot->home.size());
   Eigen::VectorXd q;
   try {

@@ -22,11 +22,7 @@ namespace {
 
 namespace id = identification;
 
-int NumJoints(const RobotParams<double>& robot) {
-  int n = 0;
-  DispatchMechanism(robot.type, [&](auto tag) { n = decltype(tag)::template Of<double>::kNumActive; });
-  return n;
-}
+int NumJoints(const RobotParams<double>& robot) { return robot.num_chains(); }
 
 // The directory an output file goes into, created if missing.
 void MakeParentDirectories(const std::string& file) {
@@ -44,9 +40,11 @@ struct IdentifySetup {
   std::string stem;
 };
 
-IdentifySetup ReadSetup(const IdentifyArgs& args, int joints) {
+IdentifySetup ReadSetup(const IdentifyArgs& args, const RobotParams<double>& robot) {
+  const int joints = NumJoints(robot);
   IdentifySetup s;
-  s.opt = args.config.empty() ? id::IdentifyOptions{} : ReadIdentifyConfig(args.config);
+  s.opt = args.config.empty() ? id::IdentifyOptions{} : ReadIdentifyConfig(args.config, DynamicParamNames(robot));
+  s.opt.set_parameter_names(DynamicParamNames(robot));
   if (args.threads >= 0) s.opt.threads = args.threads;  // --threads over the config's
   // The log section's per-joint scales and offsets, for this robot's joints.
   if (s.opt.log) CheckedAt(args.config, "log", [&] { s.opt.log->Validate(joints); });
@@ -246,7 +244,7 @@ int RunIdentify(const IdentifyArgs& args) {
   Reporter reporter("identify", args.quiet);
   const RobotParams<double> robot = ReadRobotOrScenario(args.robot);
   const int joints = NumJoints(robot);
-  const IdentifySetup s = ReadSetup(args, joints);
+  const IdentifySetup s = ReadSetup(args, robot);
   CheckOutputs(args, s);
   const IdentifyLogs logs = ReadLogs(args, s, joints);
   const id::Recording& rec = logs.fitted;
@@ -287,9 +285,9 @@ namespace {
 // The options the flags set, by the flag's name; the design's fixed settings by their own.
 void ValidateExcitation(const RobotParams<double>& robot, const id::ExcitationOptions& opt) {
   try {
-    int n = 0;
-    DispatchMechanism(robot.type, [&](auto tag) { n = decltype(tag)::template Of<double>::kNumTask; });
-    opt.Validate(n);
+    id::ExcitationOptions checked = opt;
+    checked.set_parameter_names(DynamicParamNames(robot));
+    checked.Validate(static_cast<int>(TaskNamesOf(robot).size()));
   } catch (const FieldError& e) {
     const std::map<std::string, std::string> kFlags{{FieldName(opt, opt.harmonics), "--harmonics"},
                                                     {FieldName(opt, opt.base_frequency_hz), "--base-frequency"},

@@ -30,6 +30,22 @@ const std::vector<std::string>& DynamicParamNames() {
   return names;
 }
 
+const std::vector<std::string>& LinkParamSuffixes() {
+  static const std::vector<std::string> names{"m", "mx", "my", "mz", "ixx", "ixy", "ixz", "iyy", "iyz", "izz"};
+  return names;
+}
+
+std::vector<std::string> DynamicParamNames(const RobotParams<double>& robot) {
+  if (!robot.tree_values) return DynamicParamNames();
+  std::vector<std::string> names;
+  for (int i : InertialBodies(*robot.tree_values)) {
+    for (const std::string& s : LinkParamSuffixes()) names.push_back(robot.tree_values->tree.bodies[i].name + "." + s);
+  }
+  names.push_back("b_v");
+  names.push_back("f_c");
+  return names;
+}
+
 }  // namespace fassmc
 
 namespace fassmc {

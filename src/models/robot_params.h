@@ -47,6 +47,23 @@ struct UrdfTaskOptions {
   }
 };
 
+// A moving link's inertial parameters in its own frame, replacing what the
+// URDF gives (docs/urdf.md#inertial-parameters), as identification writes
+// them: the mass, the first moment h = m c (c the centre of mass) and the
+// inertia about the frame's origin, of the link with the links fixed to it.
+struct UrdfInertialOptions {
+  double m = 0.0;
+  std::vector<double> h{0.0, 0.0, 0.0};
+  std::vector<double> I{0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(FASSMC_FIELD(m, "mass [kg]").Positive("mass [kg]").Required());
+    a->Visit(FASSMC_FIELD(h, "first moment m c in the link's frame [kg m]: 3 numbers").Required());
+    a->Visit(FASSMC_FIELD(I, "inertia about the link frame's origin [kg m^2]: ixx, ixy, ixz, iyy, iyz, izz").Required());
+  }
+};
+
 template <typename T>
 struct RobotParams {
   std::string type = "3rrr";  // mechanism name, see models/mechanisms/
@@ -77,6 +94,7 @@ struct RobotParams {
   UrdfTaskOptions task;
   std::vector<double> home;
   std::map<std::string, double> start;
+  std::map<std::string, UrdfInertialOptions> inertials;
   // A robot read from a URDF (docs/urdf.md): its closed tree, assembled and
   // checked, with the home pose; null for a hand-written mechanism. Shared
   // and immutable; `tree` holds the inertial parameters in T, `tree_values`
@@ -121,6 +139,8 @@ struct RobotParams {
     a->Visit(FASSMC_FIELD(home, "the home task pose, where the robot is checked [m, rad]").Required());
     a->Visit(FASSMC_FIELD(start, "joint values [rad, m] Newton starts from to close the loops at home "
                                  "(the assembly branch); default 0"));
+    a->Visit(FASSMC_FIELD(inertials, "per moving link, inertial parameters replacing the URDF's "
+                                     "(what identify finds)"));
   }
 
   template <class Archive>
@@ -211,6 +231,26 @@ RobotParams<double> UrdfRobotDefaults();
 
 // Names of the inertial and friction parameters, in the order of docs/model.md.
 const std::vector<std::string>& DynamicParamNames();
+
+// The bodies of a URDF robot's tree that carry dynamic parameters: those
+// with mass, in the tree's order.
+inline std::vector<int> InertialBodies(const ClosedTree<double>& ct) {
+  std::vector<int> out;
+  for (int i = 0; i < ct.num_q(); ++i) {
+    if (ct.tree.bodies[i].inertia.m > 0.0) out.push_back(i);
+  }
+  return out;
+}
+
+// The ten names of a body's inertial parameters after "<link>.", in order:
+// the mass, the first moment, the inertia about the link frame's origin.
+const std::vector<std::string>& LinkParamSuffixes();
+
+// The dynamic parameters of `robot`, in order: DynamicParamNames() for a
+// hand-written mechanism; for a URDF robot the ten of each body with mass
+// ("<link>.m", "<link>.mx", ..., "<link>.izz", docs/urdf.md#inertial-parameters),
+// then "b_v" and "f_c".
+std::vector<std::string> DynamicParamNames(const RobotParams<double>& robot);
 
 }  // namespace fassmc
 

@@ -17,7 +17,7 @@ using fassmc::testing::kTrue;
 using fassmc::testing::Record;
 using fassmc::testing::TestTrajectory;
 using fassmc::testing::TruePlant;
-using internal::kNumParams;
+using internal::kNumMechanismParams;
 using internal::ParamVector;
 using Mech = ThreeRrr<double>;
 
@@ -93,7 +93,7 @@ TEST(EquationErrorTest, TheFitRecoversTheTruePlantFromANoiseFreeLog) {
   EXPECT_NEAR(p[internal::ParamIndex("b_v")], kTrue.b_v, 1e-3 * kTrue.b_v);
   EXPECT_EQ(p[internal::ParamIndex("m1")], kTrue.m1);  // not varied
   EXPECT_LT(report.final_cost, 1e-5 * report.initial_cost);
-  EXPECT_EQ(report.covariance.rows(), kNumParams);
+  EXPECT_EQ(report.covariance.rows(), kNumMechanismParams);
 }
 
 }  // namespace

@@ -38,7 +38,7 @@ Eigen::MatrixXd RandomOrthonormal(int n, int m, unsigned seed) {
 // cot(phi / 2) and the smallest relative singular value tan(phi / 2).
 Eigen::MatrixXd NearlyParallelColumns(double phi) {
   const Eigen::MatrixXd q = RandomOrthonormal(60, 3, 7);
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(60, internal::kNumParams);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(60, internal::kNumMechanismParams);
   J.col(ParamIndex("I1")) = 3.0 * q.col(0);
   J.col(ParamIndex("I2")) = 0.02 * (std::cos(phi) * q.col(0) + std::sin(phi) * q.col(1));
   J.col(ParamIndex("m_p")) = 40.0 * q.col(2);
@@ -138,7 +138,7 @@ struct SharedColumn {
     dtau.col(ParamIndex("I2")) << 0, 1, 1, -1;
     opt.free = {"I1", "I2", "m1"};
     opt.prior_std = {{"I1", 1e-3}, {"I2", 1e-3}};
-    sel.free = internal::FreeParameters(opt);
+    sel.free = internal::FreeParameters(opt, DynamicParamNames());
     sel.analysis = AnalyzeIdentifiability(dtau, sel.free, {}, opt.rank_tolerance);
     setup = internal::MakeSolveSetup(ThreeRrr<double>::DefaultParams(), opt, sel.analysis.base, nullptr);
   }

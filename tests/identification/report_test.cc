@@ -10,7 +10,7 @@
 namespace fassmc::identification {
 namespace {
 
-using internal::kNumParams;
+using internal::kNumMechanismParams;
 using internal::ParamIndex;
 using internal::ParamVector;
 
@@ -26,14 +26,18 @@ bool Warned(const std::vector<std::string>& warnings, const std::string& start) 
 struct Solved {
   internal::Selection sel;
   internal::SolveSetup setup;
-  ParamVector p{};
+  ParamVector p = ParamVector(kNumMechanismParams);
   internal::SolveReport report;
 
   Solved() {
+    setup.names = DynamicParamNames();
+    setup.initial.resize(kNumMechanismParams);
+    setup.lower.resize(kNumMechanismParams);
+    setup.upper.resize(kNumMechanismParams);
     sel.free = {"m1", "r1", "I1", "I2", "f_c"};
     sel.analysis.dependent = {"m1", "r1"};
     sel.demoted = {"r1"};
-    for (int k = 0; k < kNumParams; ++k) {
+    for (int k = 0; k < kNumMechanismParams; ++k) {
       setup.initial[k] = p[k] = 0.1 * (k + 1);
       setup.upper[k] = std::numeric_limits<double>::infinity();
     }
@@ -43,7 +47,7 @@ struct Solved {
     p[ParamIndex("f_c")] = 0.0;
     report.num_residuals = 103;
     report.final_cost = 2.0;  // sigma^2 = 2 cost / (103 - 3) = 0.04
-    report.covariance = Eigen::MatrixXd::Identity(kNumParams, kNumParams);
+    report.covariance = Eigen::MatrixXd::Identity(kNumMechanismParams, kNumMechanismParams);
     report.covariance(ParamIndex("I1"), ParamIndex("I1")) = 0.01;
   }
 };
@@ -52,7 +56,7 @@ TEST(ReportTest, EveryParameterGetsItsStatusAndStandardError) {
   const Solved s;
   std::vector<std::string> warnings;
   const std::vector<ParameterResult> r = internal::ParameterResults(s.sel, s.setup, s.p, s.report, &warnings);
-  ASSERT_EQ(r.size(), static_cast<size_t>(kNumParams));
+  ASSERT_EQ(r.size(), static_cast<size_t>(kNumMechanismParams));
   const ParameterResult& i1 = r[ParamIndex("I1")];
   EXPECT_EQ(i1.status, ParamStatus::kIdentified);
   EXPECT_DOUBLE_EQ(i1.std_error, std::sqrt(0.04 * 0.01));
@@ -77,7 +81,7 @@ TEST(ReportTest, EveryParameterGetsItsStatusAndStandardError) {
 TEST(ReportTest, BaseParametersAddWhatTheDependentOnesCarry) {
   const Solved s;
   // m1 reaches the torques as 0.5 I1 - 2 I2, r1 not at all.
-  Eigen::MatrixXd dtau = Eigen::MatrixXd::Zero(4, kNumParams);
+  Eigen::MatrixXd dtau = Eigen::MatrixXd::Zero(4, kNumMechanismParams);
   dtau.col(ParamIndex("I1")) << 1, 0, 2, 1;
   dtau.col(ParamIndex("I2")) << 0, 1, 1, -1;
   dtau.col(ParamIndex("f_c")) << 1, 1, 0, 0;

@@ -14,7 +14,7 @@
 namespace fassmc::identification {
 namespace {
 
-using internal::kNumParams;
+using internal::kNumMechanismParams;
 using internal::ParamIndex;
 using internal::ParamVector;
 
@@ -44,14 +44,17 @@ struct Distance {
   ParamVector target;
   template <typename T>
   bool operator()(const T* p, T* r) const {
-    for (int k = 0; k < kNumParams; ++k) r[k] = p[k] - T(target[k]);
+    for (int k = 0; k < kNumMechanismParams; ++k) r[k] = p[k] - T(target[k]);
     return true;
   }
 };
 
 TEST(SolveTest, TheParameterBlockHoldsTheFixedCoordinatesAndKeepsTheBounds) {
   internal::SolveSetup setup;
-  for (int k = 0; k < kNumParams; ++k) {
+  setup.initial.resize(kNumMechanismParams);
+  setup.lower.resize(kNumMechanismParams);
+  setup.upper.resize(kNumMechanismParams);
+  for (int k = 0; k < kNumMechanismParams; ++k) {
     setup.initial[k] = 1.0 + k;
     setup.lower[k] = -std::numeric_limits<double>::infinity();
     setup.upper[k] = std::numeric_limits<double>::infinity();
@@ -61,12 +64,12 @@ TEST(SolveTest, TheParameterBlockHoldsTheFixedCoordinatesAndKeepsTheBounds) {
   setup.lower[2] = 5.0;                     // the target 2.5 lies below
   setup.priors = {{7, 0.5}};                // pulls p7 towards its initial 8
   setup.prior_scale = 1.0;
-  ParamVector target;
-  for (int k = 0; k < kNumParams; ++k) target[k] = 0.5 + k;
+  ParamVector target(kNumMechanismParams);
+  for (int k = 0; k < kNumMechanismParams; ++k) target[k] = 0.5 + k;
   ParamVector p = setup.initial;
   ceres::Problem problem;
   internal::AddParameterBlock(setup, p.data(), &problem);
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Distance, kNumParams, kNumParams>(new Distance{target}),
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Distance, kNumMechanismParams, kNumMechanismParams>(new Distance{target}),
                            nullptr, p.data());
   internal::SolveReport report;
   internal::Solve(IdentifyOptions{}, ceres::DENSE_QR, {}, nullptr, &problem, &report);
@@ -90,7 +93,7 @@ struct Linear {
   bool operator()(const T* p, T* r) const {
     for (Eigen::Index i = 0; i < A.rows(); ++i) {
       r[i] = T(-b[i]);
-      for (int k = 0; k < kNumParams; ++k) r[i] += T(A(i, k)) * p[k];
+      for (int k = 0; k < kNumMechanismParams; ++k) r[i] += T(A(i, k)) * p[k];
     }
     return true;
   }
@@ -98,14 +101,14 @@ struct Linear {
 
 TEST(SolveTest, TheCovarianceOfALinearProblemIsTheInverseNormalMatrix) {
   const int m = 30;
-  Linear f{Eigen::MatrixXd(m, kNumParams), Eigen::VectorXd(m)};
+  Linear f{Eigen::MatrixXd(m, kNumMechanismParams), Eigen::VectorXd(m)};
   for (int i = 0; i < m; ++i) {
     f.b[i] = std::cos(0.3 * i);
-    for (int k = 0; k < kNumParams; ++k) f.A(i, k) = std::sin(0.7 * i * (k + 1) + k);
+    for (int k = 0; k < kNumMechanismParams; ++k) f.A(i, k) = std::sin(0.7 * i * (k + 1) + k);
   }
-  ParamVector p{};
+  ParamVector p(kNumMechanismParams);
   ceres::Problem problem;
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Linear, m, kNumParams>(new Linear(f)), nullptr, p.data());
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Linear, m, kNumMechanismParams>(new Linear(f)), nullptr, p.data());
   internal::SolveReport report;
   ASSERT_TRUE(internal::ComputeCovariance(p.data(), &problem, /*sparse=*/false, 1, &report));
   const Eigen::MatrixXd want = (f.A.transpose() * f.A).inverse();

@@ -19,7 +19,7 @@ using fassmc::testing::kTrue;
 using fassmc::testing::Record;
 using fassmc::testing::TestTrajectory;
 using fassmc::testing::TruePlant;
-using internal::kNumParams;
+using internal::kNumMechanismParams;
 using internal::ParamVector;
 using Mech = ThreeRrr<double>;
 
@@ -27,20 +27,20 @@ template <typename T>
 void ExpectMembersFollowTheNames() {
   RobotParams<T> robot;
   const auto& members = internal::DynamicParamMembers<T>();
-  for (int k = 0; k < kNumParams; ++k) {
+  for (int k = 0; k < kNumMechanismParams; ++k) {
     EXPECT_EQ(&(robot.*members[k]), FindScalarField(&robot, DynamicParamNames()[k])) << DynamicParamNames()[k];
   }
 }
 
 TEST(TorqueModelTest, DynamicParamMembersFollowDynamicParamNames) {
-  ASSERT_EQ(DynamicParamNames().size(), static_cast<size_t>(kNumParams));
+  ASSERT_EQ(DynamicParamNames().size(), static_cast<size_t>(kNumMechanismParams));
   ExpectMembersFollowTheNames<double>();
-  ExpectMembersFollowTheNames<ceres::Jet<double, kNumParams>>();
+  ExpectMembersFollowTheNames<ceres::Jet<double, kNumMechanismParams>>();
 }
 
 TEST(TorqueModelTest, SetDynamicParamsWritesThemAndNothingElse) {
-  ParamVector p;
-  for (int k = 0; k < kNumParams; ++k) p[k] = 0.1 * (k + 1);
+  ParamVector p(kNumMechanismParams);
+  for (int k = 0; k < kNumMechanismParams; ++k) p[k] = 0.1 * (k + 1);
   RobotParams<double> robot = kNominal;
   internal::SetDynamicParams(p.data(), &robot);
   EXPECT_EQ(internal::GetDynamicParams(robot), p);
@@ -95,7 +95,7 @@ struct Prepared {
 // The largest column mismatch of J against central differences of r, relative to the column.
 double WorstColumnMismatch(const internal::FilteredModel& fm, const Eigen::MatrixXd& J, const ParamVector& p) {
   double worst = 0;
-  for (int c = 0; c < kNumParams; ++c) {
+  for (int c = 0; c < kNumMechanismParams; ++c) {
     ParamVector hi = p, lo = p;
     const double h = 1e-6 * std::max(1.0, std::abs(p[c]));
     hi[c] += h;

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <random>
 #include <string>
 
@@ -14,7 +15,7 @@
 #include "io/json_archive.h"
 #include "io/scenario.h"
 #include "models/mechanisms/five_bar.h"
-#include "models/tree/tree_mechanism.h"
+#include "models/tree/tree_shapes.h"
 
 namespace fassmc {
 namespace {
@@ -206,10 +207,10 @@ TEST(UrdfRobotFileTest, TheShippedFiveBarIsTheHandWrittenOne) {
   EXPECT_EQ(u.tree->rows.size(), 2u) << "the planar loop's z row is left out";
   const RobotParams<double> hand = FiveBarPlatform::DefaultParams();
   const ActiveJointModel<FiveBar<double>> h(hand);
-  const ActiveJointModel<TreeMechanism<double, TreeShape<2, 2, 16>>> g(u);
+  const ActiveJointModel<UrdfPlanar2<double>> g(u);
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> d(-0.05, 0.05), w(-2, 2);
-  TreeMechanism<double, TreeShape<2, 2, 16>>::Pose qg;
+  UrdfPlanar2<double>::Pose qg;
   for (int trial = 0; trial < 200; ++trial) {
     const Vec2<double> X = FiveBarPlatform::HomePose() + Vec2<double>(d(rng), d(rng));
     Vec2<double> theta;
@@ -249,6 +250,42 @@ TEST(UrdfRobotFileTest, WhatTheRobotFileGetsWrongIsOneLineNamingTheField) {
             "robot.json: gravity: expected 3 numbers (the URDF's base frame) for a urdf robot, got 2");
   EXPECT_EQ(RobotErrorOf(FiveBarRobot({{"home", {0.0}}})),
             "robot.json: home: expected 2 numbers (one per task coordinate), got 1");
+}
+
+// `inertials` replaces a body's inertia from the URDF by the robot file's
+// (what identify writes): the tree's body carries it, and the names of the
+// robot's dynamic parameters are those of its bodies with mass.
+TEST(UrdfRobotFileTest, InertialsReplaceTheUrdfsOnTheLinkTheyName) {
+  const RobotParams<double> plain = ReadRobot(JsonReader(FiveBarRobot(), "robot.json", ""));
+  const nlohmann::json given = {{"m", 2.5}, {"h", {0.1, -0.2, 0.0}}, {"I", {0.01, 0.001, 0.0, 0.02, 0.0, 0.03}}};
+  const RobotParams<double> u = ReadRobot(JsonReader(FiveBarRobot({{"inertials", {{"distal_1", given}}}}), "robot.json", ""));
+  int changed = -1;
+  for (int i = 0; i < u.tree_values->num_q(); ++i) {
+    const SpatialInertia<double>& a = plain.tree_values->tree.bodies[i].inertia;
+    const SpatialInertia<double>& b = u.tree_values->tree.bodies[i].inertia;
+    if (a.m == b.m && a.h == b.h && a.I == b.I) continue;
+    EXPECT_EQ(changed, -1) << "only one body changes";
+    changed = i;
+    EXPECT_EQ(b.m, 2.5);
+    EXPECT_EQ(b.h, Vec3<double>(0.1, -0.2, 0.0));
+    EXPECT_EQ(b.I(0, 1), 0.001);
+    EXPECT_EQ(b.I(1, 0), 0.001);
+    EXPECT_EQ(b.I(2, 2), 0.03);
+  }
+  ASSERT_GE(changed, 0);
+  EXPECT_EQ(u.tree_values->tree.bodies[changed].name, "distal_1");
+  const std::vector<std::string> names = DynamicParamNames(u);
+  EXPECT_EQ(names.size(), 10 * InertialBodies(*u.tree_values).size() + 2);
+  EXPECT_EQ(names.back(), "f_c");
+  EXPECT_NE(std::find(names.begin(), names.end(), "distal_1.ixy"), names.end());
+  // What the file gets wrong about them.
+  EXPECT_EQ(RobotErrorOf(FiveBarRobot({{"inertials", {{"elbow", given}}}})),
+            "robot.json: inertials.elbow: no moving link \"elbow\" in " + kFiveBarUrdf +
+                " (a link a joint moves; the links fixed to it are part of it)");
+  nlohmann::json short_h = given;
+  short_h["h"] = {0.1, 0.2};
+  EXPECT_EQ(RobotErrorOf(FiveBarRobot({{"inertials", {{"distal_1", short_h}}}})),
+            "robot.json: inertials.distal_1.h: expected 3 numbers, got 2");
 }
 
 }  // namespace

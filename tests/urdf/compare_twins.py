@@ -130,6 +130,44 @@ def gradients_agree(binary, src, job, twin, tmp):
     return agree
 
 
+def identification_agrees(binary, src, tmp):
+    """The 3-RRR's twin identified from the same clean log as the hand-written
+    robot: its held-out torques predicted as well (RMS within 5 % of the
+    hand-written model's, or 1e-4 N m), and its report names the base
+    combinations of its per-link parameters."""
+    job = os.path.join(src, "experiments/paper/identification")
+    excite = os.path.join(tmp, "excite.json")
+    subprocess.run([binary, "excite", "--robot", os.path.join(job, "record.json"), "--out", excite,
+                    "--max-evaluations", "200", "--quiet"], check=True)
+    logs = {}
+    for name, trajectory in (("excite", excite), ("heldout", os.path.join(job, "heldout_trajectory.json"))):
+        out = os.path.join(tmp, "id-" + name)
+        subprocess.run([binary, "simulate", "--config", os.path.join(job, "record.json"), "--trajectory", trajectory,
+                        "--out", out, "--no-figures", "--quiet"], check=True)
+        logs[name] = os.path.join(out, "recording.csv")
+    with open(os.path.join(src, "experiments/paper/3rrr_urdf.json")) as f:
+        robot = json.load(f)["robot"]
+    robot["urdf"] = os.path.abspath(os.path.join(src, "experiments/paper", robot["urdf"]))
+    urdf_robot = os.path.join(tmp, "urdf_robot.json")
+    with open(urdf_robot, "w") as f:
+        json.dump(robot, f)
+    results = {}
+    for label, robot_file in (("hand-written", os.path.join(job, "record.json")), ("URDF", urdf_robot)):
+        out = os.path.join(tmp, "id-" + label + ".json")
+        subprocess.run([binary, "identify", "--robot", robot_file, "--log", logs["excite"], "--validate",
+                        logs["heldout"], "--out", out, "--out-robot", os.path.join(tmp, "id-" + label + "-robot.json"),
+                        "--quiet"], check=True)
+        with open(out) as f:
+            results[label] = json.load(f)
+    rms = {k: max(r["validation"]["rms_error_nm"]) for k, r in results.items()}
+    base = {k: len(r["base_parameters"]) for k, r in results.items()}
+    agree = rms["URDF"] <= 1.05 * rms["hand-written"] + 1e-4
+    print(f"identification: held-out RMS error {rms['hand-written']:.3g} N m (hand-written, {base['hand-written']} base"
+          f" parameters), {rms['URDF']:.3g} N m (URDF, {base['URDF']} base parameters of"
+          f" {len(results['URDF']['parameters'])}) {'ok' if agree else 'WORSE'}")
+    return agree
+
+
 def main(binary, src):
     ok = True
     with tempfile.TemporaryDirectory() as tmp:
@@ -138,6 +176,7 @@ def main(binary, src):
             ok = twin_agrees(binary, os.path.join(src, hand), os.path.join(src, twin), tmp, label) and ok
         for job, twin in GRADCHECKS:
             ok = gradients_agree(binary, src, job, twin, tmp) and ok
+        ok = identification_agrees(binary, src, tmp) and ok
         # The negative control: a twin 10 % off must not agree.
         hand, twin = TWINS[0]
         off = off_by_ten_percent(src, twin, tmp)
