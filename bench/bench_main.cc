@@ -63,13 +63,13 @@ Scenario UrdfTwin(const std::string& file) {
   return ReadScenario(std::string(FASSMC_SOURCE_DIR) + "/experiments/" + file);
 }
 void BM_ForwardDynamicsUrdf3Rrr(benchmark::State& state) {
-  ForwardDynamics<UrdfPlanar3<double>>(state, UrdfTwin("paper/3rrr_urdf.json").robot);
+  ForwardDynamics<Urdf3<double>>(state, UrdfTwin("paper/3rrr_urdf.json").robot);
 }
 void BM_ForwardDynamicsUrdfFiveBar(benchmark::State& state) {
-  ForwardDynamics<UrdfPlanar2<double>>(state, UrdfTwin("five_bar/five_bar_urdf.json").robot);
+  ForwardDynamics<Urdf2<double>>(state, UrdfTwin("five_bar/five_bar_urdf.json").robot);
 }
 void BM_ForwardDynamicsUrdfDelta(benchmark::State& state) {
-  ForwardDynamics<UrdfSpatial3<double>>(state, UrdfTwin("delta/delta_urdf.json").robot);
+  ForwardDynamics<Urdf3<double>>(state, UrdfTwin("delta/delta_urdf.json").robot);
 }
 BENCHMARK(BM_ForwardDynamicsUrdf3Rrr);
 BENCHMARK(BM_ForwardDynamicsUrdfFiveBar);
@@ -148,7 +148,7 @@ void BM_PaperRunCvode(benchmark::State& state) {
   ScenarioRun<ThreeRrr<double>>(state, PaperScenario(), "computed_torque", IntegratorType::kCvode);
 }
 void BM_PaperRunRk4Urdf(benchmark::State& state) {
-  ScenarioRun<UrdfPlanar3<double>>(state, UrdfTwin("paper/3rrr_urdf.json"), "computed_torque", IntegratorType::kRk4);
+  ScenarioRun<Urdf3<double>>(state, UrdfTwin("paper/3rrr_urdf.json"), "computed_torque", IntegratorType::kRk4);
 }
 BENCHMARK(BM_PaperRunRk4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperRunRk4Urdf)->Unit(benchmark::kMillisecond);
@@ -171,7 +171,7 @@ void BM_DeltaCycleFassmcCvode(benchmark::State& state) {
 void BM_DeltaCycleFassmcRk4Urdf(benchmark::State& state) {
   Scenario sc = UrdfTwin("delta/delta_urdf.json");
   sc.sim.duration = 2.4;
-  ScenarioRun<UrdfSpatial3<double>>(state, sc, "fassmc", IntegratorType::kRk4);
+  ScenarioRun<Urdf3<double>>(state, sc, "fassmc", IntegratorType::kRk4);
 }
 BENCHMARK(BM_DeltaCycleFassmcRk4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DeltaCycleFassmcRk4Urdf)->Unit(benchmark::kMillisecond);

@@ -281,10 +281,12 @@ class RunFiles {
       std::snprintf(buf, sizeof buf, "%.7g ", 1e3 * (s.theta[i] - s.theta_d[i]));
       out += buf;
     }
-    if constexpr (Mech::kSpaceDim == 3) {  // the height: z, z_d, z - z_d [mm]
-      for (double x : {s.X[2], s.X_d[2], 1e3 * (s.X[2] - s.X_d[2])}) {
-        std::snprintf(buf, sizeof buf, "%.7g ", x);
-        out += buf;
+    if constexpr (kNX >= 3) {
+      if (PositionDimOf(opt_.task_names) == 3) {  // the height: z, z_d, z - z_d [mm]
+        for (double x : {s.X[2], s.X_d[2], 1e3 * (s.X[2] - s.X_d[2])}) {
+          std::snprintf(buf, sizeof buf, "%.7g ", x);
+          out += buf;
+        }
       }
     }
     out += "\n";

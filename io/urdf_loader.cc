@@ -75,7 +75,7 @@ class UrdfLinker {
     if (!HasTreeShape(ct.num_active(), ct.num_q(), dim)) {
       Fail("actuated", std::to_string(ct.num_active()) + " actuated joints with " + std::to_string(ct.num_q()) +
                            " joint coordinates and a " + (dim == 3 ? "spatial" : "planar") +
-                           " task: fassmc computes planar robots of 2 or 3 and spatial ones of 3 actuated joints, " +
+                           " task: fassmc computes robots of 2 or 3 actuated joints, planar or spatial, " +
                            "with at most " + std::to_string(kMaxUrdfTreeQ) + " joint coordinates");
     }
   }

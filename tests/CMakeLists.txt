@@ -76,7 +76,7 @@ if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
 endif()
 
 # The benchmark binary must keep running (a smoke run; no timing is
-# checked): the dynamics, and once each benchmark that reads a file of the
+# checked; built when FASSMC_BUILD_BENCHMARKS is on, as CI builds it): the dynamics, and once each benchmark that reads a file of the
 # tree (the paper and Delta scenarios, the tuning job, the identification
 # job), so that a moved file fails here rather than in a measurement.
 if(FASSMC_BUILD_BENCHMARKS)

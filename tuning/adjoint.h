@@ -322,7 +322,7 @@ template <class Tag>
 void Adjoint<Tag>::PrepareReplay(int samples) {
   controller_v_.emplace(model_v_, base_.sliding_mode);
   controller_v_->Reset();
-  acc_v_.emplace(cost_, 1.0 / sim_.control_rate_hz, sim_.duration);
+  acc_v_.emplace(cost_, 1.0 / sim_.control_rate_hz, sim_.duration, PositionDimOf(model_.TaskNames()));
   ws_v_.emplace(sc_.plant.noise.seed);
   ws_v_->h = 1.0 / sim_.control_rate_hz;
   ws_v_->log_controller = false;
@@ -356,7 +356,8 @@ ForwardRun<typename Adjoint<Tag>::MechD> Adjoint<Tag>::StartForward(const std::v
   ApplyTunables(tunables_, values, &controller);
   controller.Reset();
   ForwardRun<MechD> start{LoopState<MechD>(sc_.plant.noise.seed), controller,
-                          CostAccumulator<MechD>(cost_, 1.0 / sim_.control_rate_hz, sim_.duration)};
+                          CostAccumulator<MechD>(cost_, 1.0 / sim_.control_rate_hz, sim_.duration,
+                                                 PositionDimOf(model_.TaskNames()))};
   start.ws.log_controller = false;
   return start;
 }

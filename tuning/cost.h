@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "controllers/controller_factory.h"
+#include "metrics/metrics.h"
 #include "sim/simulator.h"
 #include "trajectories/trajectory.h"
 #include "tuning/tunables.h"
@@ -84,7 +85,9 @@ template <class Mech>
 class CostAccumulator {
  public:
   using T = typename Mech::Scalar;
-  CostAccumulator(const CostOptions& c, double h, double duration) : c_(c), h_(h), duration_(duration) {}
+  // `position_dim`: how many task coordinates are P's position (PositionDimOf).
+  CostAccumulator(const CostOptions& c, double h, double duration, int position_dim)
+      : c_(c), h_(h), duration_(duration), position_dim_(position_dim) {}
 
   void Add(const SimSample<Mech>& s) {
     using std::sqrt;
@@ -93,7 +96,7 @@ class CostAccumulator {
       e2 = T(1e6) * (s.theta - s.theta_d).squaredNorm();
     } else {
       // The position coordinates: x, y, and z for a spatial robot.
-      for (int j = 0; j < Mech::kSpaceDim; ++j) {
+      for (int j = 0; j < position_dim_; ++j) {
         const T ej = s.X[j] - s.X_d[j];
         e2 += ej * ej;
       }
@@ -136,6 +139,7 @@ class CostAccumulator {
  private:
   const CostOptions& c_;
   double h_, duration_;
+  int position_dim_;
   T error_ = T(0), energy_ = T(0), variation_ = T(0);
   Vec<T, Mech::kNumActive> prev_tau_ = Vec<T, Mech::kNumActive>::Zero();
   bool have_prev_ = false;
@@ -156,7 +160,7 @@ typename Mech::Scalar ScenarioCost(const RobotParams<double>& robot, const Contr
   SimOptions sim = sc.sim;
   sim.keep_samples = false;
   sim.controller_log = false;
-  CostAccumulator<Mech> acc(cost, 1.0 / sim.control_rate_hz, sim.duration);
+  CostAccumulator<Mech> acc(cost, 1.0 / sim.control_rate_hz, sim.duration, PositionDimOf(model.TaskNames()));
   const SimResult<Mech> run = Simulate(plant, sc.plant, model, &controller, sc.trajectory, sim,
                                        SampleObserver<Mech>([&](const SimSample<Mech>& s) { acc.Add(s); }));
   if (!run.ok()) {

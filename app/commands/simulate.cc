@@ -145,7 +145,7 @@ int Run(const Scenario& sc, const ControllerSetup& setup, const SimulateArgs& ar
 
   ReportRun(sc, m, wall, args.out, reporter);
   if (args.figures && m.num_samples > 0) {
-    DrawFigures(sc, m, Mech::kNumActive, Mech::kSpaceDim, out, args.out, reporter);
+    DrawFigures(sc, m, Mech::kNumActive, m.space_dim, out, args.out, reporter);
   }
   std::filesystem::remove_all(out + "/.plot");  // the figure data is not part of the set
   dir->Commit();

@@ -71,7 +71,7 @@ void ScenarioSections(const std::vector<std::pair<std::string, Scenario>>& scena
                       const std::vector<ControllerSetup>& controllers, const ValidateArgs& args,
                       const std::string& out, const Reporter& reporter, Validation* v) {
   // P's position error: planar for the planar robots, in space for the Delta.
-  const std::string pos = PositionWord(Mech::kSpaceDim);
+  const std::string pos = PositionWord(PositionDimOf(TaskNamesOf(scenarios.front().second.robot)));
   for (const auto& [name, sc] : scenarios) {
     reporter.Text("scenario %s", name.c_str());
     if (Interrupted()) break;
@@ -145,7 +145,7 @@ void MonteCarloSection(const std::pair<std::string, Scenario>& first, const std:
   v->md << "## Monte Carlo over the plant (" << mc.samples << " plants of scenario " << first.first
         << ": masses +-" << 100 * mc.mass_spread << " %, inertias +-" << 100 * mc.inertia_spread
         << " %, friction +-" << 100 * mc.friction_spread << " %, seed " << mc.seed << ")\n\n";
-  const SummaryTable table = MonteCarloTable(controllers, stats, PositionWord(Mech::kSpaceDim));
+  const SummaryTable table = MonteCarloTable(controllers, stats, PositionWord(PositionDimOf(TaskNamesOf(first.second.robot))));
   v->md << table.Markdown("controller") << table.Leaders();
   MonteCarloMetrics(controllers, stats, mc, args, reporter, v);
   v->md << "\n";
@@ -179,7 +179,7 @@ int Validate(const std::vector<std::pair<std::string, Scenario>>& scenarios, con
   } else {
     cluster->Run(JobGraph{}, JobHooks{}, 1, InterruptFlag());  // MPI ranks waiting for jobs: none come
   }
-  Findings(PositionWord(Mech::kSpaceDim), &v);
+  Findings(PositionWord(PositionDimOf(TaskNamesOf(scenarios.front().second.robot))), &v);
   v.metrics.robot = scenarios.front().second.robot.type;
   v.metrics.integrator = IntegratorName(IntegratorType::kCvode);
   v.metrics.build = ThisBuild();

@@ -196,7 +196,7 @@ void WriteComparisonFigures(const std::string& out, const std::vector<Controller
   for (const ControllerRun& r : runs) plotted.push_back({r.name, plot_dir + "/" + r.name + ".dat"});
   const FigureScale scale = ScaleFigures(plotted, runs.front().metrics.after_time);
   std::string error;
-  if (!RenderFigures(RunFigures(plotted, scale, Mech::kNumActive, Mech::kSpaceDim, out), &error)) {
+  if (!RenderFigures(RunFigures(plotted, scale, Mech::kNumActive, runs.front().metrics.space_dim, out), &error)) {
     reporter.Warning("%s", error.c_str());
   }
   std::filesystem::remove_all(plot_dir);

@@ -24,6 +24,15 @@
 
 namespace fassmc {
 
+// How many task coordinates are P's position: the leading x, y (and z) of
+// the task's names, 2 for a planar robot and 3 for a spatial one.
+inline int PositionDimOf(const std::vector<std::string>& task_names) {
+  static const char* const kAxes[] = {"x", "y", "z"};
+  int n = 0;
+  while (n < 3 && n < static_cast<int>(task_names.size()) && task_names[n] == kAxes[n]) ++n;
+  return n;
+}
+
 struct ErrorStats {
   double rms = 0.0;
   double max = 0.0;   // of the absolute value
@@ -73,16 +82,15 @@ class MetricsAccumulator {
     if constexpr (!internal::HasRuntimeTask<Mech>::value) {  // a hand-written mechanism knows its own
       if (m_.task_names.empty()) m_.task_names.assign(Mech::TaskNames(), Mech::TaskNames() + kNX);
     }
-    m_.space_dim = Mech::kSpaceDim;
+    m_.space_dim = PositionDimOf(m_.task_names);
   }
 
-  // |P - P_d| over the position coordinates (the first kSpaceDim of X).
-  static double PositionError(const SimSample<Mech>& s) {
-    if constexpr (Mech::kSpaceDim == 2) {
-      return std::hypot(s.X[0] - s.X_d[0], s.X[1] - s.X_d[1]);
-    } else {
-      return std::hypot(s.X[0] - s.X_d[0], s.X[1] - s.X_d[1], s.X[2] - s.X_d[2]);
+  // |P - P_d| over the position coordinates (the first space_dim of X).
+  double PositionError(const SimSample<Mech>& s) const {
+    if constexpr (kNX >= 3) {
+      if (m_.space_dim == 3) return std::hypot(s.X[0] - s.X_d[0], s.X[1] - s.X_d[1], s.X[2] - s.X_d[2]);
     }
+    return std::hypot(s.X[0] - s.X_d[0], s.X[1] - s.X_d[1]);
   }
 
   void Add(const SimSample<Mech>& s) {

@@ -33,12 +33,13 @@ struct MechanismTag {
 };
 
 // Whether a compiled shape of the generic mechanism takes a closed tree of
-// `num_active` actuated joints, `num_q` coordinates and a space of `space_dim`.
+// `num_active` actuated joints, `num_q` coordinates and a space of `space_dim`
+// (2 or 3: a shape's bodies are in space, so it takes both).
 inline bool HasTreeShape(int num_active, int num_q, int space_dim) {
   bool found = false;
 #define FASSMC_FITS(M)                                                                                    \
   found = found || (num_active == M<double>::kNumActive && num_q <= M<double>::kMaxQ &&                  \
-                    space_dim == M<double>::kSpaceDim);
+                    space_dim <= M<double>::kSpaceDim);
   FASSMC_FOR_EACH_TREE_MECHANISM(FASSMC_FITS)
 #undef FASSMC_FITS
   return found;
@@ -95,7 +96,7 @@ void DispatchRobot(const RobotParams<double>& robot, F&& f) {
   const int dim = SpaceDimOf(robot.tree_values->coordinates);
   bool found = false;
 #define FASSMC_DISPATCH_TREE(M)                                                                          \
-  if (!found && n == M<double>::kNumActive && nq <= M<double>::kMaxQ && dim == M<double>::kSpaceDim) { \
+  if (!found && n == M<double>::kNumActive && nq <= M<double>::kMaxQ && dim <= M<double>::kSpaceDim) { \
     found = true;                                                                        \
     f(MechanismTag<M>{});                                                                \
   }

@@ -207,10 +207,10 @@ TEST(UrdfRobotFileTest, TheShippedFiveBarIsTheHandWrittenOne) {
   EXPECT_EQ(u.tree->rows.size(), 2u) << "the planar loop's z row is left out";
   const RobotParams<double> hand = FiveBarPlatform::DefaultParams();
   const ActiveJointModel<FiveBar<double>> h(hand);
-  const ActiveJointModel<UrdfPlanar2<double>> g(u);
+  const ActiveJointModel<Urdf2<double>> g(u);
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> d(-0.05, 0.05), w(-2, 2);
-  UrdfPlanar2<double>::Pose qg;
+  Urdf2<double>::Pose qg;
   for (int trial = 0; trial < 200; ++trial) {
     const Vec2<double> X = FiveBarPlatform::HomePose() + Vec2<double>(d(rng), d(rng));
     Vec2<double> theta;

@@ -86,12 +86,12 @@ void ExpectAgree(const TwinDifference& d) {
 }
 
 TEST(UrdfTwinsTest, The3RrrAgreesWithTheHandWrittenOneOnAThousandStates) {
-  ExpectAgree(CompareTwins<ThreeRrr<double>, UrdfPlanar3<double>>(RobotOf("paper/paper.json"),
+  ExpectAgree(CompareTwins<ThreeRrr<double>, Urdf3<double>>(RobotOf("paper/paper.json"),
                                                                   RobotOf("paper/3rrr_urdf.json"), 0.03, 1000));
 }
 
 TEST(UrdfTwinsTest, TheFiveBarAgreesWithTheHandWrittenOneOnAThousandStates) {
-  ExpectAgree(CompareTwins<FiveBar<double>, UrdfPlanar2<double>>(RobotOf("five_bar/five_bar.json"),
+  ExpectAgree(CompareTwins<FiveBar<double>, Urdf2<double>>(RobotOf("five_bar/five_bar.json"),
                                                                  RobotOf("five_bar/five_bar_urdf.json"), 0.05, 1000));
 }
 
@@ -99,7 +99,7 @@ TEST(UrdfTwinsTest, TheDeltaAgreesWithTheHandWrittenOneOnAThousandStates) {
   const RobotParams<double> hand = RobotOf("delta/delta.json");
   ASSERT_TRUE(std::any_of(hand.gravity.begin(), hand.gravity.end(), [](double g) { return g != 0; }))
       << "the Delta's twin is compared with gravity";
-  ExpectAgree(CompareTwins<Delta<double>, UrdfSpatial3<double>>(hand, RobotOf("delta/delta_urdf.json"), 0.05, 1000));
+  ExpectAgree(CompareTwins<Delta<double>, Urdf3<double>>(hand, RobotOf("delta/delta_urdf.json"), 0.05, 1000));
 }
 
 // The 3-RRR's URDF with the platform's izz 10 % larger, in a temporary folder.
@@ -121,7 +121,7 @@ TEST(UrdfTwinsTest, AUrdfWithOneInertiaTenPercentOffFailsTheAgreement) {
   robot["urdf"] = dir + "/3rrr.urdf";
   const RobotParams<double> off = ReadRobot(JsonReader(robot, dir + "/robot.json", ""));
   const TwinDifference d =
-      CompareTwins<ThreeRrr<double>, UrdfPlanar3<double>>(RobotOf("paper/paper.json"), off, 0.03, 100);
+      CompareTwins<ThreeRrr<double>, Urdf3<double>>(RobotOf("paper/paper.json"), off, 0.03, 100);
   EXPECT_GT(d.M, 1e-3);
   EXPECT_GT(d.tau, 1e-3);
 }

@@ -62,9 +62,9 @@ struct UrdfRobotTag {
 inline constexpr char k3RrrUrdf[] = "paper/3rrr_urdf.json";
 inline constexpr char kFiveBarUrdf[] = "five_bar/five_bar_urdf.json";
 inline constexpr char kDeltaUrdf[] = "delta/delta_urdf.json";
-using Urdf3Rrr = UrdfRobotTag<UrdfPlanar3, k3RrrUrdf>;
-using UrdfFiveBar = UrdfRobotTag<UrdfPlanar2, kFiveBarUrdf>;
-using UrdfDelta = UrdfRobotTag<UrdfSpatial3, kDeltaUrdf>;
+using Urdf3Rrr = UrdfRobotTag<Urdf3, k3RrrUrdf>;
+using UrdfFiveBar = UrdfRobotTag<Urdf2, kFiveBarUrdf>;
+using UrdfDelta = UrdfRobotTag<Urdf3, kDeltaUrdf>;
 
 template <class Tag, typename = void>
 struct IsUrdfTag : std::false_type {};

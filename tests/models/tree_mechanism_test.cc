@@ -19,7 +19,7 @@
 namespace fassmc {
 namespace {
 
-using Shape = TreeShape<2, 2, kMaxUrdfTreeQ>;  // UrdfPlanar2, which the library instantiates
+using Shape = TreeShape<2, 3, kMaxUrdfTreeQ>;  // Urdf2, which the library instantiates
 using TreeFiveBar = TreeMechanism<double, Shape>;
 using Hand = ActiveJointModel<FiveBar<double>>;
 using Generic = ActiveJointModel<TreeFiveBar>;

@@ -28,6 +28,8 @@ DURATION = "2"
 GRADCHECKS = [("experiments/paper/tuning/fassmc.json", "experiments/paper/3rrr_urdf.json"),
               ("experiments/delta/tuning/fassmc.json", "experiments/delta/delta_urdf.json")]
 GRADCHECK_DURATION = 0.5
+# The identification logs' length [s] (the paper job's are 12 s and 8 s).
+ID_DURATION = "4"
 
 
 def compare(binary, config, out):
@@ -132,18 +134,18 @@ def gradients_agree(binary, src, job, twin, tmp):
 
 def identification_agrees(binary, src, tmp):
     """The 3-RRR's twin identified from the same clean log as the hand-written
-    robot: its held-out torques predicted as well (RMS within 5 % of the
+    robot (4 s of a designed excitation; 4 s held out): its held-out torques predicted as well (RMS within 5 % of the
     hand-written model's, or 1e-4 N m), and its report names the base
     combinations of its per-link parameters."""
     job = os.path.join(src, "experiments/paper/identification")
     excite = os.path.join(tmp, "excite.json")
     subprocess.run([binary, "excite", "--robot", os.path.join(job, "record.json"), "--out", excite,
-                    "--max-evaluations", "200", "--quiet"], check=True)
+                    "--max-evaluations", "200", "--duration", ID_DURATION, "--quiet"], check=True)
     logs = {}
     for name, trajectory in (("excite", excite), ("heldout", os.path.join(job, "heldout_trajectory.json"))):
         out = os.path.join(tmp, "id-" + name)
         subprocess.run([binary, "simulate", "--config", os.path.join(job, "record.json"), "--trajectory", trajectory,
-                        "--out", out, "--no-figures", "--quiet"], check=True)
+                        "--out", out, "--duration", ID_DURATION, "--no-figures", "--quiet"], check=True)
         logs[name] = os.path.join(out, "recording.csv")
     with open(os.path.join(src, "experiments/paper/3rrr_urdf.json")) as f:
         robot = json.load(f)["robot"]
@@ -151,11 +153,15 @@ def identification_agrees(binary, src, tmp):
     urdf_robot = os.path.join(tmp, "urdf_robot.json")
     with open(urdf_robot, "w") as f:
         json.dump(robot, f)
+    # Fitted rows enough for the URDF's 72 parameters (10 residuals each) from the short log.
+    config = os.path.join(tmp, "identify.json")
+    with open(config, "w") as f:
+        json.dump({"filter": {"decimation": 10}}, f)
     results = {}
     for label, robot_file in (("hand-written", os.path.join(job, "record.json")), ("URDF", urdf_robot)):
         out = os.path.join(tmp, "id-" + label + ".json")
         subprocess.run([binary, "identify", "--robot", robot_file, "--log", logs["excite"], "--validate",
-                        logs["heldout"], "--out", out, "--out-robot", os.path.join(tmp, "id-" + label + "-robot.json"),
+                        logs["heldout"], "--config", config, "--out", out, "--out-robot", os.path.join(tmp, "id-" + label + "-robot.json"),
                         "--quiet"], check=True)
         with open(out) as f:
             results[label] = json.load(f)

@@ -1,7 +1,8 @@
 // The shapes of the generic mechanism fassmc compiles (docs/urdf.md#the-generic-mechanism):
-// a URDF robot runs on the one whose number of actuated joints and space are
-// its own (planar: its task starts with x, y and has no z; spatial: x, y, z)
-// and whose capacity holds its tree's coordinates.
+// a URDF robot runs on the one whose number of actuated joints is its own and
+// whose capacity holds its tree's coordinates, planar or spatial alike (its
+// bodies' points are in space; its task says which coordinates are a
+// position, PositionDimOf).
 #pragma once
 
 #include <vector>
@@ -14,11 +15,9 @@ namespace fassmc {
 inline constexpr int kMaxUrdfTreeQ = 16;
 
 template <typename T>
-using UrdfPlanar2 = TreeMechanism<T, TreeShape<2, 2, kMaxUrdfTreeQ>>;
+using Urdf2 = TreeMechanism<T, TreeShape<2, 3, kMaxUrdfTreeQ>>;
 template <typename T>
-using UrdfPlanar3 = TreeMechanism<T, TreeShape<3, 2, kMaxUrdfTreeQ>>;
-template <typename T>
-using UrdfSpatial3 = TreeMechanism<T, TreeShape<3, 3, kMaxUrdfTreeQ>>;
+using Urdf3 = TreeMechanism<T, TreeShape<3, 3, kMaxUrdfTreeQ>>;
 
 // The dimension of a closed tree's space: 3 when its task has z, else 2.
 inline int SpaceDimOf(const std::vector<TaskCoordinate>& coordinates) {
@@ -31,4 +30,4 @@ inline int SpaceDimOf(const std::vector<TaskCoordinate>& coordinates) {
 }  // namespace fassmc
 
 // X(Name) for every shape.
-#define FASSMC_FOR_EACH_TREE_MECHANISM(X) X(UrdfPlanar2) X(UrdfPlanar3) X(UrdfSpatial3)
+#define FASSMC_FOR_EACH_TREE_MECHANISM(X) X(Urdf2) X(Urdf3)
