@@ -41,6 +41,11 @@ slow+="|StudyTest.EveryWayOfRunningGivesOneFront"
 # the installed libraries, instrumented here, is compiled without the
 # sanitizers and so cannot link them. The normal build runs it.
 slow+="|InstallTest.DownstreamExampleBuildsAndRuns"
+# And the URDF twins' script: instrumented, each of its two gradchecks takes
+# about 5 minutes (measured 2026-12-25; its comparisons and the 3-RRR's
+# gradcheck ran clean). The twins' models run under the sanitizers in
+# io_test (1,000 states each) and the typed model tests.
+slow+="|urdf_twins_test"
 cd "$build"
 start=$SECONDS
 ctest --output-on-failure -j "$jobs" --timeout 1200 -E "^($slow)\$"
