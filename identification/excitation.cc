@@ -97,7 +97,7 @@ Evaluation Evaluate(const RobotParams<double>& robot, const TrajectoryOptions& t
     st.X.row(s) = X.transpose();
   }
   if (!ev.reachable) return ev;
-  ev.id = AnalyzeIdentifiability(CalcTorqueJacobian(robot, st), free, {}, 1e-6, DynamicParamNames(robot));
+  ev.id = AnalyzeIdentifiability(CalcTorqueJacobian(robot, st), free, {}, 1e-6, opt.parameter_names());
   ev.condition = ev.id.condition;
   return ev;
 }
@@ -217,20 +217,20 @@ ExcitationResult DesignExcitation(const RobotParams<double>& robot, const Excita
     using Tag = decltype(tag);
     using Mech = typename Tag::template Of<double>;
     constexpr int kNX = Mech::kNumTask;
-    ExcitationOptions checked = opt;
-    checked.set_parameter_names(DynamicParamNames(robot));
-    checked.Validate(kNX);
+    // The options naming the robot's own parameters, once for every evaluation.
+    ExcitationOptions named = opt;
+    named.set_parameter_names(DynamicParamNames(robot));
+    named.Validate(kNX);
     const Vec<double, kNX> home_v = ActiveJointModel<Mech>(robot).HomePose();
     const std::vector<double> home(home_v.data(), home_v.data() + kNX);
-    std::vector<std::string> free = opt.free;
-    if (free.empty()) free = DynamicParamNames(robot);
+    const std::vector<std::string> free = opt.free.empty() ? named.parameter_names() : opt.free;
 
     // A feasible start, the search, and the design's measures.
-    const std::vector<double> hi = UpperBounds(opt, kNX);
-    const std::vector<double> z0 = FeasibleStart<Tag>(robot, home, hi, opt, free, &res.initial_condition);
-    const std::vector<double> z = SearchDesign<Tag>(robot, home, hi, z0, opt, free, progress, interrupt, &res);
-    res.trajectory = MakeTrajectory(z, home, opt);
-    const Evaluation ev = Evaluate<Tag>(robot, res.trajectory, opt, free);
+    const std::vector<double> hi = UpperBounds(named, kNX);
+    const std::vector<double> z0 = FeasibleStart<Tag>(robot, home, hi, named, free, &res.initial_condition);
+    const std::vector<double> z = SearchDesign<Tag>(robot, home, hi, z0, named, free, progress, interrupt, &res);
+    res.trajectory = MakeTrajectory(z, home, named);
+    const Evaluation ev = Evaluate<Tag>(robot, res.trajectory, named, free);
     if (!ev.reachable || ev.violation > 0) {
       throw std::runtime_error("excitation search ended outside the limits (violation " + std::to_string(ev.violation) + ")");
     }

@@ -20,17 +20,17 @@ namespace fassmc::identification {
 std::vector<std::string> DefaultPriority(const std::vector<std::string>& names) {
   if (names == DynamicParamNames()) return {"I1", "I2", "I_p", "m_p", "b_v", "f_c", "r2", "m2", "r1", "m1"};
   std::vector<std::string> order;
-  auto with_suffixes = [&](std::initializer_list<const char*> suffixes) {
-    for (const char* suffix : suffixes) {
-      const std::string tail = std::string(".") + suffix;
+  // By the kinds of LinkParamKind: izz, iyy, ixx, ixy, ixz, iyz; then mx, my, mz, m.
+  auto of_kinds = [&](std::initializer_list<int> kinds) {
+    for (int kind : kinds) {
       for (const std::string& n : names) {
-        if (n.size() > tail.size() && n.compare(n.size() - tail.size(), tail.size(), tail) == 0) order.push_back(n);
+        if (internal::LinkParamKind(n) == kind) order.push_back(n);
       }
     }
   };
-  with_suffixes({"izz", "iyy", "ixx", "ixy", "ixz", "iyz"});
+  of_kinds({9, 7, 4, 5, 6, 8});
   for (const char* friction : {"b_v", "f_c"}) order.push_back(friction);
-  with_suffixes({"mx", "my", "mz", "m"});
+  of_kinds({1, 2, 3, 0});
   return order;
 }
 

@@ -24,6 +24,22 @@ namespace fassmc::identification::internal {
 using ParamVector = std::vector<double>;
 constexpr int kNumMechanismParams = 10;  // DynamicParamNames(): a hand-written mechanism's
 
+// Which of a link's ten parameters a URDF robot's parameter `name`
+// ("<link>.<suffix>") is: its suffix's index in LinkParamSuffixes() (0 the
+// mass, 1-3 the first moment, 4-9 ixx, ixy, ixz, iyy, iyz, izz); -1 for
+// another name.
+inline int LinkParamKind(const std::string& name) {
+  const std::vector<std::string>& suffixes = LinkParamSuffixes();
+  for (int k = 0; k < static_cast<int>(suffixes.size()); ++k) {
+    const std::string& s = suffixes[k];
+    if (name.size() > s.size() + 1 && name.compare(name.size() - s.size(), s.size(), s) == 0 &&
+        name[name.size() - s.size() - 1] == '.') {
+      return k;
+    }
+  }
+  return -1;
+}
+
 // The index of `name` in `names`; for setting up, not for the evaluations.
 // Throws std::invalid_argument for an unknown name. Without `names`, those of
 // the hand-written mechanisms.

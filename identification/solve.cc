@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <tuple>
 #include <limits>
 #include <stdexcept>
@@ -49,13 +48,10 @@ ceres::CostFunction* PriorCost(int n, const PriorResidual& prior) {
 // and products of inertia free, every other parameter from 0.
 std::pair<double, double> DefaultBounds(const std::string& name) {
   const double inf = std::numeric_limits<double>::infinity();
-  auto ends_with = [&](const char* tail) {
-    const size_t n = std::strlen(tail);
-    return name.size() > n && name.compare(name.size() - n, n, tail) == 0;
-  };
-  if (name == "m1" || name == "m2" || name == "m_p" || ends_with(".m")) return {1e-6, inf};
-  for (const char* free : {".mx", ".my", ".mz", ".ixy", ".ixz", ".iyz"}) {
-    if (ends_with(free)) return {-inf, inf};
+  const int kind = LinkParamKind(name);
+  if (name == "m1" || name == "m2" || name == "m_p" || kind == 0) return {1e-6, inf};
+  for (int free : {1, 2, 3, 5, 6, 8}) {  // first moments, products of inertia
+    if (kind == free) return {-inf, inf};
   }
   return {0.0, inf};
 }

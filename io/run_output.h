@@ -282,7 +282,7 @@ class RunFiles {
       out += buf;
     }
     if constexpr (kNX >= 3) {
-      if (PositionDimOf(opt_.task_names) == 3) {  // the height: z, z_d, z - z_d [mm]
+      if (position_dim_ == 3) {  // the height: z, z_d, z - z_d [mm]
         for (double x : {s.X[2], s.X_d[2], 1e3 * (s.X[2] - s.X_d[2])}) {
           std::snprintf(buf, sizeof buf, "%.7g ", x);
           out += buf;
@@ -308,6 +308,7 @@ class RunFiles {
   double last_t_ = 0.0;
   bool robot_;  // the recording is a logger's file
   MetricsAccumulator<Mech> metrics_;
+  const int position_dim_ = PositionDimOf(opt_.task_names);  // P's coordinates among the task's
   std::unique_ptr<StreamedFile> log_, recording_, figure_data_;
   std::vector<double> row_;
   size_t num_ = 0;

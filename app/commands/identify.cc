@@ -43,8 +43,9 @@ struct IdentifySetup {
 IdentifySetup ReadSetup(const IdentifyArgs& args, const RobotParams<double>& robot) {
   const int joints = NumJoints(robot);
   IdentifySetup s;
-  s.opt = args.config.empty() ? id::IdentifyOptions{} : ReadIdentifyConfig(args.config, DynamicParamNames(robot));
-  s.opt.set_parameter_names(DynamicParamNames(robot));
+  const std::vector<std::string> names = DynamicParamNames(robot);
+  s.opt = args.config.empty() ? id::IdentifyOptions{} : ReadIdentifyConfig(args.config, names);
+  s.opt.set_parameter_names(names);
   if (args.threads >= 0) s.opt.threads = args.threads;  // --threads over the config's
   // The log section's per-joint scales and offsets, for this robot's joints.
   if (s.opt.log) CheckedAt(args.config, "log", [&] { s.opt.log->Validate(joints); });
