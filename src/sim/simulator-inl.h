@@ -85,27 +85,30 @@ bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist
     *v = plant.JointVelocity(*q, dX);
     return true;
   };
-  const VecX& X0 = q0.X;
+  // One pose serves the three inner stages in turn (each is done with before
+  // the next is solved), and the step's end is solved into *pose itself,
+  // seeded from what it held: a pose of the generic mechanism is large.
+  const VecX X0 = q0.X;
+  const VecA theta0 = q0.theta;
   const VecX dX0 = plant.TaskVelocity(q0, *dtheta);
-  Pose q1, q2, q3, q_new;
+  Pose stage;
   VecA v1, v2, v3, v_new;
   const VecX a1 = internal::PlantTaskAcceleration(plant, q0, *dtheta, net0);
   const VecX dX1 = dX0 + half * a1;
-  if (!pose_at(VecX(X0 + half * dX0), dX1, &q1, &v1)) return false;
-  const VecX a2 = internal::PlantTaskAcceleration(plant, q1, v1, net_half);
+  if (!pose_at(VecX(X0 + half * dX0), dX1, &stage, &v1)) return false;
+  const VecX a2 = internal::PlantTaskAcceleration(plant, stage, v1, net_half);
   const VecX dX2 = dX0 + half * a2;
-  if (!pose_at(VecX(X0 + half * dX1), dX2, &q2, &v2)) return false;
-  const VecX a3 = internal::PlantTaskAcceleration(plant, q2, v2, net_half);
+  if (!pose_at(VecX(X0 + half * dX1), dX2, &stage, &v2)) return false;
+  const VecX a3 = internal::PlantTaskAcceleration(plant, stage, v2, net_half);
   const VecX dX3 = dX0 + h * a3;
-  if (!pose_at(VecX(X0 + h * dX2), dX3, &q3, &v3)) return false;
-  const VecX a4 = internal::PlantTaskAcceleration(plant, q3, v3, net1);
+  if (!pose_at(VecX(X0 + h * dX2), dX3, &stage, &v3)) return false;
+  const VecX a4 = internal::PlantTaskAcceleration(plant, stage, v3, net1);
   const T sixth = h / T(6);
   const VecX X_new = X0 + sixth * (dX0 + T(2) * dX1 + T(2) * dX2 + dX3);
   const VecX dX_new = dX0 + sixth * (a1 + T(2) * a2 + T(2) * a3 + a4);
-  if (!pose_at(X_new, dX_new, &q_new, &v_new, &q0.theta)) return false;
-  *theta = q_new.theta;
+  if (!pose_at(X_new, dX_new, pose, &v_new, &theta0)) return false;
+  *theta = pose->theta;
   *dtheta = v_new;
-  *pose = q_new;
   return true;
 }
 

@@ -183,8 +183,9 @@ SimResult<Mech> Simulate(const ActiveJointModel<Mech>& plant, const PlantOptions
 // One fixed RK4 step of length h of the plant under the constant torque tau,
 // from (theta, dtheta) whose configuration is *pose; all three are updated.
 // The step integrates the task pose X and X' (inverse kinematics is closed
-// form, so no stage solves forward kinematics). False (state unchanged) when
-// a chain cannot reach a stage's pose.
+// form, so no stage solves forward kinematics). False when a chain cannot
+// reach a stage's pose: theta and dtheta are then unchanged, *pose may not
+// be (the run stops there).
 template <class Mech>
 bool Rk4Step(const ActiveJointModel<Mech>& plant, const DisturbanceOptions& dist,
              const typename Mech::Scalar& t, const typename Mech::Scalar& h,

@@ -100,43 +100,83 @@ void AddTaskPointMass(ClosedTree<T>* ct, const T& mass) {
   in = in + SpatialInertia<T>::FromMassCom(mass, ct->task.X.r, Mat3<T>::Zero());
 }
 
-// The task frame's angles (roll, pitch, yaw) of its rotation R = Rz Ry Rx.
+// One angle of the task frame's rotation R = Rz(yaw) Ry(pitch) Rx(roll),
+// pitch in [-pi/2, pi/2].
 template <typename T>
-Vec3<T> RollPitchYaw(const Mat3<T>& R) {
+T TaskAngle(const Mat3<T>& R, TaskCoordinate c) {
   using std::atan2;
   using std::sqrt;
-  return Vec3<T>(atan2(R(2, 1), R(2, 2)), atan2(-R(2, 0), sqrt(R(0, 0) * R(0, 0) + R(1, 0) * R(1, 0))),
-                 atan2(R(1, 0), R(0, 0)));
+  if (c == TaskCoordinate::kRoll) return atan2(R(2, 1), R(2, 2));
+  if (c == TaskCoordinate::kPitch) return atan2(-R(2, 0), sqrt(R(0, 0) * R(0, 0) + R(1, 0) * R(1, 0)));
+  return atan2(R(1, 0), R(0, 0));
 }
 
-// omega = E(rpy) rpy' for R = Rz(yaw) Ry(pitch) Rx(roll), omega in the base frame.
+// The map between the angular velocity omega (base frame) and the angle
+// rates, omega = E(rpy) rpy' with
+//   E = [cy cp, -sy, 0; sy cp, cy, 0; -sp, 0, 1],
+// its cosines and sines read from R itself (cp = |(R00, R10)| >= 0,
+// sp = -R20, (cy, sy) = (R00, R10) / cp): no trigonometric call.
 template <typename T>
-Mat3<T> AngularRateMatrix(const Vec3<T>& rpy) {
-  using std::cos;
-  using std::sin;
-  const T cp = cos(rpy[1]), sp = sin(rpy[1]), cy = cos(rpy[2]), sy = sin(rpy[2]);
-  Mat3<T> E;
-  E << cy * cp, -sy, T(0), sy * cp, cy, T(0), -sp, T(0), T(1);
-  return E;
+struct RpyRateMap {
+  T cp, sp, cy, sy;
+
+  explicit RpyRateMap(const Mat3<T>& R) {
+    using std::sqrt;
+    cp = sqrt(R(0, 0) * R(0, 0) + R(1, 0) * R(1, 0));
+    sp = -R(2, 0);
+    cy = R(0, 0) / cp;
+    sy = R(1, 0) / cp;
+  }
+  // rpy' = E^-1 omega: roll' = (cy wx + sy wy) / cp, pitch' = cy wy - sy wx,
+  // yaw' = wz + sp roll'.
+  Vec3<T> Rates(const Vec3<T>& w) const {
+    const T roll = (cy * w[0] + sy * w[1]) / cp;
+    return Vec3<T>(roll, cy * w[1] - sy * w[0], w[2] + sp * roll);
+  }
+  // E' rpy' at the rates rpy' (E' the time derivative of E).
+  Vec3<T> RateTerm(const Vec3<T>& rpy_dot) const {
+    const T dr = rpy_dot[0], dp = rpy_dot[1], dy = rpy_dot[2];
+    return Vec3<T>((-cy * sp * dp - sy * cp * dy) * dr - cy * dy * dp, (-sy * sp * dp + cy * cp * dy) * dr - sy * dy * dp,
+                   -cp * dp * dr);
+  }
+};
+
+// Whether the task has an angle among its coordinates.
+inline bool HasAngle(const std::vector<TaskCoordinate>& coordinates) {
+  for (TaskCoordinate c : coordinates) {
+    if (IsAngle(c)) return true;
+  }
+  return false;
 }
 
-// dE/dt at the rates rpy'.
+// d wrapped into (-pi, pi] (d itself when it is there): the difference of
+// two angles. The shift is a multiple of 2 pi chosen on the value, so a
+// derivative passes unchanged.
 template <typename T>
-Mat3<T> AngularRateMatrixDot(const Vec3<T>& rpy, const Vec3<T>& rpy_dot) {
-  using std::cos;
-  using std::sin;
-  const T cp = cos(rpy[1]), sp = sin(rpy[1]), cy = cos(rpy[2]), sy = sin(rpy[2]);
-  const T dp = rpy_dot[1], dy = rpy_dot[2];
-  Mat3<T> Ed;
-  Ed << -cy * sp * dp - sy * cp * dy, -cy * dy, T(0), -sy * sp * dp + cy * cp * dy, -sy * dy, T(0), -cp * dp, T(0), T(0);
-  return Ed;
+T WrapAngle(const T& d) {
+  constexpr double kPi = 3.141592653589793, kTwoPi = 6.283185307179586;
+  const double v = ValueOf(d);
+  if (v > -kPi && v <= kPi) return d;
+  double k = std::round(v / kTwoPi);
+  if (v - k * kTwoPi <= -kPi) k -= 1;
+  if (v - k * kTwoPi > kPi) k += 1;
+  return d - T(k * kTwoPi);
 }
 
 // The kept rows of per_closure(closure), a 3-vector for each closure.
+// The kept rows come closure by closure, so each closure's vector is made once.
 template <int kMaxQ, typename T, class F>
 TreeVec<T, kMaxQ> ClosureRows(const ClosedTree<T>& ct, F&& per_closure) {
   TreeVec<T, kMaxQ> r(ct.rows.size());
-  for (size_t k = 0; k < ct.rows.size(); ++k) r[k] = per_closure(ct.closures[ct.rows[k] / 3])[ct.rows[k] % 3];
+  int closure = -1;
+  Vec3<T> v;
+  for (size_t k = 0; k < ct.rows.size(); ++k) {
+    if (ct.rows[k] / 3 != closure) {
+      closure = ct.rows[k] / 3;
+      v = per_closure(ct.closures[closure]);
+    }
+    r[k] = v[ct.rows[k] % 3];
+  }
   return r;
 }
 
@@ -177,11 +217,10 @@ TreeVec<T, kMaxQ> CalcClosureBias(const ClosedTree<T>& ct, const TreeKinematics<
 template <int kMaxQ, typename T>
 TreeVec<T, kMaxQ> CalcTaskPose(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
   const Transform<T> X = CalcFramePose(kin, ct.task);
-  const Vec3<T> rpy = RollPitchYaw(X.Rotation());
   TreeVec<T, kMaxQ> x(ct.coordinates.size());
   for (size_t k = 0; k < ct.coordinates.size(); ++k) {
-    const int c = static_cast<int>(ct.coordinates[k]);
-    x[k] = c < 3 ? X.Origin()[c] : rpy[c - 3];
+    const TaskCoordinate c = ct.coordinates[k];
+    x[k] = IsAngle(c) ? TaskAngle(Mat3<T>(X.Rotation()), c) : X.Origin()[static_cast<int>(c)];
   }
   return x;
 }
@@ -191,8 +230,11 @@ TreeVec<T, kMaxQ> CalcTaskPose(const ClosedTree<T>& ct, const TreeKinematics<T, 
 template <int kMaxQ, typename T>
 TreeMat<T, kMaxQ> CalcTaskJacobian(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
   const FrameJacobian<T, kMaxQ> J = CalcFrameJacobian(ct.tree, kin, ct.task);
-  const Vec3<T> rpy = RollPitchYaw(CalcFramePose(kin, ct.task).Rotation());
-  const Eigen::Matrix<T, 3, Eigen::Dynamic, 0, 3, kMaxQ> J_rpy = AngularRateMatrix(rpy).inverse() * J.template topRows<3>();
+  Eigen::Matrix<T, 3, Eigen::Dynamic, 0, 3, kMaxQ> J_rpy(3, J.cols());
+  if (HasAngle(ct.coordinates)) {
+    const RpyRateMap<T> E(CalcFramePose(kin, ct.task).Rotation());
+    for (int j = 0; j < J.cols(); ++j) J_rpy.col(j) = E.Rates(Vec3<T>(J.col(j).template head<3>()));
+  }
   TreeMat<T, kMaxQ> out(ct.coordinates.size(), ct.num_q());
   for (size_t k = 0; k < ct.coordinates.size(); ++k) {
     const int c = static_cast<int>(ct.coordinates[k]);
@@ -229,12 +271,15 @@ int WorkingModeSign(const T& det_Phi_p, const T& det_Psi_X) {
 template <int kMaxQ, typename T>
 TreeVec<T, kMaxQ> CalcTaskBias(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin) {
   const Vec6<T> a = CalcFrameBiasAcceleration(ct.tree, kin, ct.task);
-  const Vec3<T> rpy = RollPitchYaw(CalcFramePose(kin, ct.task).Rotation());
-  const Vec6<T> v = ct.task.body < 0 ? Vec6<T>::Zero()
-                                     : Vec6<T>(kin.X_base[ct.task.body].InverseMotion(kin.v[ct.task.body]));
-  const Mat3<T> E_inv = AngularRateMatrix(rpy).inverse();
-  const Vec3<T> rpy_dot = E_inv * Vec3<T>(v.template head<3>());
-  const Vec3<T> rpy_ddot = E_inv * (Vec3<T>(a.template head<3>()) - AngularRateMatrixDot(rpy, rpy_dot) * rpy_dot);
+  Vec3<T> rpy_ddot = Vec3<T>::Zero();
+  if (HasAngle(ct.coordinates)) {
+    const RpyRateMap<T> E(CalcFramePose(kin, ct.task).Rotation());
+    const Vec3<T> omega = ct.task.body < 0 ? Vec3<T>(Vec3<T>::Zero())
+                                           : Vec3<T>(kin.X_base[ct.task.body].E.transpose() *
+                                                     kin.v[ct.task.body].template head<3>());
+    const Vec3<T> rpy_dot = E.Rates(omega);
+    rpy_ddot = E.Rates(Vec3<T>(a.template head<3>() - E.RateTerm(rpy_dot)));
+  }
   TreeVec<T, kMaxQ> out(ct.coordinates.size());
   for (size_t k = 0; k < ct.coordinates.size(); ++k) {
     const int c = static_cast<int>(ct.coordinates[k]);
@@ -358,16 +403,13 @@ bool SolveClosure(const ClosedTree<T>& ct, const Eigen::MatrixBase<DerivedTheta>
 template <int kMaxQ, typename T, typename DerivedX>
 TreeVec<T, kMaxQ> CalcTaskResidual(const ClosedTree<T>& ct, const TreeKinematics<T, kMaxQ>& kin,
                                    const Eigen::MatrixBase<DerivedX>& X) {
-  using std::atan2;
-  using std::cos;
-  using std::sin;
   const TreeVec<T, kMaxQ> phi = CalcClosureResidual(ct, kin);
   const TreeVec<T, kMaxQ> x = CalcTaskPose(ct, kin);
   TreeVec<T, kMaxQ> r(phi.size() + x.size());
   r << phi, x;
   for (int k = 0; k < x.size(); ++k) {
     const T d = x[k] - T(X[k]);
-    r[phi.size() + k] = IsAngle(ct.coordinates[k]) ? atan2(sin(d), cos(d)) : d;
+    r[phi.size() + k] = IsAngle(ct.coordinates[k]) ? WrapAngle(d) : d;
   }
   return r;
 }

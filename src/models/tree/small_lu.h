@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cmath>
+#include <utility>
 
 namespace fassmc {
 
@@ -20,21 +21,29 @@ class SmallLu {
   using Matrix = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax>;
 
   // Factors P A = L U; a zero pivot leaves the solves with infinities or
-  // NaN, as Eigen's factorization does.
+  // NaN, as Eigen's factorization does. Column-oriented on the column-major
+  // storage, so the inner loops run down contiguous columns.
+  SmallLu() = default;
   explicit SmallLu(const Matrix& a) : lu_(a) {
     using std::abs;
     const int n = static_cast<int>(lu_.rows());
+    T* m = lu_.data();
     for (int k = 0; k < n; ++k) {
+      T* col_k = m + k * n;
       int pivot = k;
       for (int i = k + 1; i < n; ++i) {
-        if (abs(lu_(i, k)) > abs(lu_(pivot, k))) pivot = i;
+        if (abs(col_k[i]) > abs(col_k[pivot])) pivot = i;
       }
       perm_[k] = pivot;
-      if (pivot != k) lu_.row(k).swap(lu_.row(pivot));
-      for (int i = k + 1; i < n; ++i) {
-        lu_(i, k) /= lu_(k, k);
-        const T l = lu_(i, k);
-        for (int j = k + 1; j < n; ++j) lu_(i, j) -= l * lu_(k, j);
+      if (pivot != k) {
+        for (int j = 0; j < n; ++j) std::swap(m[k + j * n], m[pivot + j * n]);
+      }
+      const T d = col_k[k];
+      for (int i = k + 1; i < n; ++i) col_k[i] /= d;
+      for (int j = k + 1; j < n; ++j) {
+        T* col_j = m + j * n;
+        const T u = col_j[k];
+        for (int i = k + 1; i < n; ++i) col_j[i] -= col_k[i] * u;
       }
     }
   }
@@ -45,19 +54,32 @@ class SmallLu {
       const Eigen::MatrixBase<Derived>& b) const {
     const int n = static_cast<int>(lu_.rows());
     Eigen::Matrix<T, Eigen::Dynamic, Derived::ColsAtCompileTime, 0, kMax, Derived::MaxColsAtCompileTime> x = b;
+    const T* m = lu_.data();
     for (int c = 0; c < x.cols(); ++c) {
+      T* y = x.data() + c * n;
       for (int k = 0; k < n; ++k) {
-        if (perm_[k] != k) std::swap(x(k, c), x(perm_[k], c));
+        if (perm_[k] != k) std::swap(y[k], y[perm_[k]]);
       }
-      for (int i = 1; i < n; ++i) {  // L y = P b, L unit lower triangular
-        for (int j = 0; j < i; ++j) x(i, c) -= lu_(i, j) * x(j, c);
+      for (int j = 0; j < n; ++j) {  // L y = P b, L unit lower triangular, by columns
+        const T yj = y[j];
+        for (int i = j + 1; i < n; ++i) y[i] -= m[i + j * n] * yj;
       }
-      for (int i = n - 1; i >= 0; --i) {  // U x = y
-        for (int j = i + 1; j < n; ++j) x(i, c) -= lu_(i, j) * x(j, c);
-        x(i, c) /= lu_(i, i);
+      for (int j = n - 1; j >= 0; --j) {  // U x = y, by columns
+        y[j] /= m[j + j * n];
+        const T yj = y[j];
+        for (int i = 0; i < j; ++i) y[i] -= m[i + j * n] * yj;
       }
     }
     return x;
+  }
+
+  // The factorization in scalar U (the pivots kept: they were chosen on the values).
+  template <typename U, class F>
+  SmallLu<U, kMax> Convert(F c) const {
+    SmallLu<U, kMax> out;
+    out.lu_ = c(lu_);
+    out.perm_ = perm_;
+    return out;
   }
 
   // det A: the product of U's diagonal, with the sign of the row swaps.
@@ -71,6 +93,8 @@ class SmallLu {
   Matrix Inverse() const { return Solve(Matrix::Identity(lu_.rows(), lu_.rows())); }
 
  private:
+  template <typename U, int kM>
+  friend class SmallLu;
   Matrix lu_;
   std::array<int, kMax> perm_{};
 };

@@ -13,6 +13,15 @@
 
 #include "common/eigen_types.h"
 
+// The operations below are a few dozen flops each, called per body in
+// every pass of the tree's algorithms: they are always inlined, whatever
+// the unit's inlining budget.
+#if defined(__GNUC__)
+#define FASSMC_SPATIAL_INLINE __attribute__((always_inline)) inline
+#else
+#define FASSMC_SPATIAL_INLINE inline
+#endif
+
 namespace fassmc {
 
 template <typename T>
@@ -61,43 +70,46 @@ struct Transform {
   const Vec3<T>& Origin() const { return r; }
 
   // A point given in A, in B's coordinates.
-  Vec3<T> ApplyPoint(const Vec3<T>& p) const { return E * (p - r); }
+  FASSMC_SPATIAL_INLINE Vec3<T> ApplyPoint(const Vec3<T>& p) const { return E * (p - r); }
   // A point given in B, in A's coordinates.
-  Vec3<T> InversePoint(const Vec3<T>& p) const { return E.transpose() * p + r; }
+  FASSMC_SPATIAL_INLINE Vec3<T> InversePoint(const Vec3<T>& p) const { return E.transpose() * p + r; }
 
   // X m: a motion vector of A in B's coordinates.
-  Vec6<T> ApplyMotion(const Vec6<T>& m) const {
-    const Vec3<T> w = m.template head<3>(), v = m.template tail<3>();
+  FASSMC_SPATIAL_INLINE Vec6<T> ApplyMotion(const Vec6<T>& m) const {
+    const Vec3<T> w = m.template head<3>();
     Vec6<T> out;
-    out << E * w, E * (v - r.cross(w));
+    out.template head<3>().noalias() = E * w;
+    out.template tail<3>().noalias() = E * Vec3<T>(m.template tail<3>() - r.cross(w));
     return out;
   }
   // X^-1 m: a motion vector of B in A's coordinates.
-  Vec6<T> InverseMotion(const Vec6<T>& m) const {
-    const Vec3<T> w = E.transpose() * m.template head<3>();
-    const Vec3<T> v = E.transpose() * m.template tail<3>();
+  FASSMC_SPATIAL_INLINE Vec6<T> InverseMotion(const Vec6<T>& m) const {
     Vec6<T> out;
-    out << w, v + r.cross(w);
+    out.template head<3>().noalias() = E.transpose() * m.template head<3>();
+    out.template tail<3>().noalias() = E.transpose() * m.template tail<3>();
+    out.template tail<3>() += r.cross(Vec3<T>(out.template head<3>()));
     return out;
   }
   // X* f: a force of A in B's coordinates.
-  Vec6<T> ApplyForce(const Vec6<T>& f) const {
-    const Vec3<T> n = f.template head<3>(), force = f.template tail<3>();
+  FASSMC_SPATIAL_INLINE Vec6<T> ApplyForce(const Vec6<T>& f) const {
+    const Vec3<T> force = f.template tail<3>();
     Vec6<T> out;
-    out << E * (n - r.cross(force)), E * force;
+    out.template head<3>().noalias() = E * Vec3<T>(f.template head<3>() - r.cross(force));
+    out.template tail<3>().noalias() = E * force;
     return out;
   }
   // X^T f = (X*)^-1 f: a force of B in A's coordinates.
-  Vec6<T> InverseForce(const Vec6<T>& f) const {
-    const Vec3<T> force = E.transpose() * f.template tail<3>();
+  FASSMC_SPATIAL_INLINE Vec6<T> InverseForce(const Vec6<T>& f) const {
     Vec6<T> out;
-    out << E.transpose() * f.template head<3>() + r.cross(force), force;
+    out.template tail<3>().noalias() = E.transpose() * f.template tail<3>();
+    out.template head<3>().noalias() = E.transpose() * f.template head<3>();
+    out.template head<3>() += r.cross(Vec3<T>(out.template tail<3>()));
     return out;
   }
   // The transform from B to A.
   Transform Inverse() const { return {E.transpose(), -(E * r)}; }
   // (this: B to C) * (a_to_b: A to B) = A to C.
-  Transform operator*(const Transform& a_to_b) const {
+  FASSMC_SPATIAL_INLINE Transform operator*(const Transform& a_to_b) const {
     return {E * a_to_b.E, a_to_b.r + a_to_b.E.transpose() * r};
   }
 
@@ -109,21 +121,23 @@ struct Transform {
 
 // v x m (motion cross product, Featherstone's crm(v) m).
 template <typename T>
-Vec6<T> CrossMotion(const Vec6<T>& v, const Vec6<T>& m) {
+FASSMC_SPATIAL_INLINE Vec6<T> CrossMotion(const Vec6<T>& v, const Vec6<T>& m) {
   const Vec3<T> w = v.template head<3>(), vo = v.template tail<3>();
   const Vec3<T> mw = m.template head<3>(), mv = m.template tail<3>();
   Vec6<T> out;
-  out << w.cross(mw), w.cross(mv) + vo.cross(mw);
+  out.template head<3>() = w.cross(mw);
+  out.template tail<3>() = w.cross(mv) + vo.cross(mw);
   return out;
 }
 
 // v x* f (force cross product, Featherstone's crf(v) f).
 template <typename T>
-Vec6<T> CrossForce(const Vec6<T>& v, const Vec6<T>& f) {
+FASSMC_SPATIAL_INLINE Vec6<T> CrossForce(const Vec6<T>& v, const Vec6<T>& f) {
   const Vec3<T> w = v.template head<3>(), vo = v.template tail<3>();
   const Vec3<T> n = f.template head<3>(), force = f.template tail<3>();
   Vec6<T> out;
-  out << w.cross(n) + vo.cross(force), w.cross(force);
+  out.template head<3>() = w.cross(n) + vo.cross(force);
+  out.template tail<3>() = w.cross(force);
   return out;
 }
 
@@ -142,10 +156,11 @@ struct SpatialInertia {
     return {mass, mass * c, I_c - mass * cx * cx};
   }
   // The momentum I v of a motion v.
-  Vec6<T> Apply(const Vec6<T>& v) const {
+  FASSMC_SPATIAL_INLINE Vec6<T> Apply(const Vec6<T>& v) const {
     const Vec3<T> w = v.template head<3>(), vo = v.template tail<3>();
     Vec6<T> out;
-    out << I * w + h.cross(vo), m * vo - h.cross(w);
+    out.template head<3>() = I * w + h.cross(vo);
+    out.template tail<3>() = m * vo - h.cross(w);
     return out;
   }
   Mat6<T> Matrix() const {
@@ -160,9 +175,9 @@ struct SpatialInertia {
     const Mat3<T> hh = m > T(0) ? Mat3<T>(Skew(h) * Skew(h) / m) : Mat3<T>(Mat3<T>::Zero());
     return {s_m * m, s_m * h, s_I * (I + hh) - s_m * hh};
   }
-  SpatialInertia operator+(const SpatialInertia& o) const { return {m + o.m, h + o.h, I + o.I}; }
+  FASSMC_SPATIAL_INLINE SpatialInertia operator+(const SpatialInertia& o) const { return {m + o.m, h + o.h, I + o.I}; }
   // The same inertia expressed in frame A, this one being given in B and `X` from A to B: X^T I X.
-  SpatialInertia InParent(const Transform<T>& X) const {
+  FASSMC_SPATIAL_INLINE SpatialInertia InParent(const Transform<T>& X) const {
     // In A: the centre of mass moves to E^T c + r, the axes turn by E^T.
     const Mat3<T> Et = X.E.transpose();
     const Vec3<T> h_rot = Et * h;

@@ -52,21 +52,36 @@ struct TreeKinematics {
 
 namespace internal {
 
-// X_J(q): the joint frame -> the body's frame, the joint moved by q
-// (revolute: turned by q about the axis; prismatic: shifted by q along it).
+// X_up = X_J(q) X_tree: the parent's frame -> the body's, the joint moved
+// by q (X_J revolute: turned by q about the axis, E_J = R^T with Rodrigues'
+// R^T e = cos(q) e - sin(q) (a x e) + (1 - cos(q)) (a . e) a for each column
+// e of E_tree; prismatic: shifted by q along it, r = r_tree + E_tree^T q a).
 template <typename T>
-Transform<T> JointTransform(const TreeBody<T>& body, const T& q) {
+FASSMC_SPATIAL_INLINE Transform<T> JointTransformUp(const TreeBody<T>& body, const T& q) {
+  using std::cos;
+  using std::sin;
+  Transform<T> up;
+  const Transform<T>& tree = body.X_tree;
   if (body.type == TreeJointType::kRevolute) {
-    return Transform<T>::FromPose(RotationAbout(body.axis, q), Vec3<T>::Zero());
+    const T c = cos(q), s = sin(q), one_c = T(1) - c;
+    const Vec3<T>& a = body.axis;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3<T> e = tree.E.col(k);
+      up.E.col(k) = c * e - s * a.cross(e) + (one_c * a.dot(e)) * a;
+    }
+    up.r = tree.r;
+  } else {
+    up.E = tree.E;
+    up.r = tree.r + tree.E.transpose() * Vec3<T>(q * body.axis);
   }
-  return Transform<T>::FromPose(Mat3<T>::Identity(), Vec3<T>(q * body.axis));
+  return up;
 }
 
 // S: the joint's motion subspace, (axis, 0) for a revolute joint and
 // (0, axis) for a prismatic one. The joint's own motion leaves the axis's
 // coordinates unchanged, so this holds in the body's frame at every q.
 template <typename T>
-Vec6<T> MotionSubspace(const TreeBody<T>& body) {
+FASSMC_SPATIAL_INLINE Vec6<T> MotionSubspace(const TreeBody<T>& body) {
   Vec6<T> s = Vec6<T>::Zero();
   if (body.type == TreeJointType::kRevolute) {
     s.template head<3>() = body.axis;
@@ -113,7 +128,7 @@ TreeVec<T, kMaxQ> Rnea(const KinematicTree<T>& tree, const TreeKinematics<T, kMa
 // The velocity of the point at `origin` (base coordinates) under the
 // spatial motion s = (w, s_v) in base coordinates: s_v + w x origin.
 template <typename T>
-Vec3<T> OriginVelocity(const Vec6<T>& s, const Vec3<T>& origin) {
+FASSMC_SPATIAL_INLINE Vec3<T> OriginVelocity(const Vec6<T>& s, const Vec3<T>& origin) {
   return s.template tail<3>() + s.template head<3>().cross(origin);
 }
 
@@ -134,10 +149,20 @@ void CalcTreeKinematics(const KinematicTree<T>& tree, const Eigen::MatrixBase<De
   for (int i = 0; i < n; ++i) {
     const TreeBody<T>& body = tree.bodies[i];
     assert(body.parent < i);
-    ws->X_up[i] = internal::JointTransform(body, T(q[i])) * body.X_tree;
+    ws->X_up[i] = internal::JointTransformUp(body, T(q[i]));
     ws->X_base[i] = body.parent < 0 ? ws->X_up[i] : ws->X_up[i] * ws->X_base[body.parent];
     ws->S[i] = internal::MotionSubspace(body);
-    ws->S_base[i] = ws->X_base[i].InverseMotion(ws->S[i]);
+    // X_base^-1 S: the axis turned into base coordinates (and, revolute, its
+    // moment about the base's origin).
+    const Transform<T>& xb = ws->X_base[i];
+    const Vec3<T> axis_base = xb.E.transpose() * body.axis;
+    if (body.type == TreeJointType::kRevolute) {
+      ws->S_base[i].template head<3>() = axis_base;
+      ws->S_base[i].template tail<3>() = xb.r.cross(axis_base);
+    } else {
+      ws->S_base[i].template head<3>().setZero();
+      ws->S_base[i].template tail<3>() = axis_base;
+    }
   }
 }
 

@@ -68,6 +68,7 @@ class TreeMechanism {
   using MatOA = Eigen::Matrix<T, Eigen::Dynamic, kNumActive, 0, kMaxOpen, kNumActive>;
   using VecQ = TreeVec<T, kMaxQ>;
   using MatQ = TreeMat<T, kMaxQ>;
+  using MatXQ = Eigen::Matrix<T, kNumTask, Eigen::Dynamic, 0, kNumTask, kMaxQ>;
   using Body = TreeBodyPoint<T, kSpaceDim>;
 
   // Everything at one configuration that the dynamics reuses.
@@ -79,10 +80,9 @@ class TreeMechanism {
     // Positions at q; the velocity pass, when made, at kin_dq (VelocityKinematics).
     mutable TreeKinematics<T, kMaxQ> kin;
     mutable VecQ kin_dq;
-    MatQ Phi_p_inv;              // (dPhi/dq_p)^-1
+    SmallLu<T, kMaxQ> Phi_p_lu;  // the factors of dPhi/dq_p
     T det_Phi_p = T(0);          // det(dPhi/dq_p), for the working mode
-    MatQ Phi_a;                  // dPhi/dtheta
-    MatQ J_task;                 // dX/dq
+    MatXQ J_task;                // dX/dq
     // The tree's mass matrix and gravity forces at q, made by the model
     // `dynamics_of` points to: a pose may pass to a model of other masses (a
     // payload picked), which makes its own.
@@ -132,9 +132,8 @@ class TreeMechanism {
         p.kin.S[i] = c(kin.S[i]);
         p.kin.S_base[i] = c(kin.S_base[i]);
       }
-      p.Phi_p_inv = c(Phi_p_inv);
+      p.Phi_p_lu = Phi_p_lu.template Convert<U>(c);
       p.det_Phi_p = U(ValueOf(det_Phi_p));
-      p.Phi_a = c(Phi_a);
       p.J_task = c(J_task);
       p.H = c(H);
       p.G = c(G);
@@ -218,7 +217,7 @@ class TreeMechanism {
     if (!q->q_valid) {
       if (!SolveFromHome(X, &q->q)) q->q = StartQ();
     } else if (q->rates_valid) {
-      q->q += q->dq_dtheta * (theta - q->theta_at_q);
+      q->q += q->dq_dtheta.lazyProduct(VecA(theta - q->theta_at_q));
     }
     const bool closed = SolveQ(X, /*fk=*/true, &theta, &q->q, &q->kin);
     q->q_valid = closed;
@@ -237,7 +236,7 @@ class TreeMechanism {
     if (!q->q_valid) {
       solved = SolveFromHome(X, &q->q, &q->kin);
     } else {
-      if (q->rates_valid) q->q += q->dq_dtheta * (q->dtheta_dX * TaskDifference(X, q->X_at_q));
+      if (q->rates_valid) q->q += q->dq_dtheta.lazyProduct(VecA(q->dtheta_dX * TaskDifference(X, q->X_at_q)));
       solved = SolveQ(X, /*fk=*/false, nullptr, &q->q, &q->kin);
     }
     if (!solved) {
@@ -256,13 +255,19 @@ class TreeMechanism {
   // Completes a pose computed without Psi (nothing if it has it).
   void CalcPsi(Pose* q) const {
     if (q->psi_valid) return;
+    FillPsi(Columns(CalcClosureJacobian(*ct_, q->kin), ct_->actuated), q);
+  }
+
+  // Psi from the actuated columns Phi_a of the closure's Jacobian and the
+  // pose's factors of its passive ones.
+  void FillPsi(const MatQ& Phi_a, Pose* q) const {
     const int n = ct_->num_q(), na = kNumActive, np = num_passive();
     // dq_p/dtheta = -Phi_p^-1 Phi_a; the tree's Psi_q, then X's rows.
-    const MatQ dp = -q->Phi_p_inv * q->Phi_a;
+    const MatQ dp = -q->Phi_p_lu.Solve(Phi_a);
     MatQ Psi_q = MatQ::Zero(n, na);
     for (int j = 0; j < na; ++j) Psi_q(ct_->actuated[j], j) = T(1);
     for (int k = 0; k < np; ++k) Psi_q.row(ct_->passive[k]) = dp.row(k);
-    const MatXX Psi_X = q->J_task * Psi_q;
+    const MatXX Psi_X = q->J_task.lazyProduct(Psi_q);
     q->Psi.resize(num_open(), na);
     q->Psi.template topRows<kNumActive>().setIdentity();
     q->Psi.middleRows(na, np) = dp;
@@ -324,7 +329,7 @@ class TreeMechanism {
   // M_O x = [H x_q; 0].
   VecO MultiplyMassOpen(const Pose& q, const VecO& x) const {
     MakeDynamics(q);
-    return ToOpen(VecQ(q.H * FromOpen(x)));
+    return ToOpen(VecQ(q.H.lazyProduct(FromOpen(x))));
   }
 
   // C_O(u) x, the tree's Christoffel form, symmetric in (u, x):
@@ -343,12 +348,9 @@ class TreeMechanism {
  private:
   // X - X0, its angles wrapped into (-pi, pi].
   VecX TaskDifference(const VecX& X, const VecX& X0) const {
-    using std::atan2;
-    using std::cos;
-    using std::sin;
     VecX d = X - X0;
     for (int k = 0; k < kNumTask; ++k) {
-      if (IsAngle(ct_->coordinates[k])) d[k] = atan2(sin(d[k]), cos(d[k]));
+      if (IsAngle(ct_->coordinates[k])) d[k] = WrapAngle(d[k]);
     }
     return d;
   }
@@ -431,17 +433,13 @@ class TreeMechanism {
     q->J_theta.setOnes();
     q->sin_rel.setOnes();
     const MatQ Phi_q = CalcClosureJacobian(*ct_, q->kin);
-    q->Phi_a = Columns(Phi_q, ct_->actuated);
-    const SmallLu<T, kMaxQ> lu(Columns(Phi_q, ct_->passive));
-    q->Phi_p_inv = lu.Inverse();
-    q->det_Phi_p = lu.Determinant();
+    q->Phi_p_lu = SmallLu<T, kMaxQ>(Columns(Phi_q, ct_->passive));
+    q->det_Phi_p = q->Phi_p_lu.Determinant();
     q->J_task = CalcTaskJacobian(*ct_, q->kin);
     q->dynamics_of = nullptr;
     // J_x, which the joint velocities need, comes with Psi: always made.
     (void)with_psi;
-    q->psi_valid = false;
-    q->rates_valid = false;
-    CalcPsi(q);
+    FillPsi(Columns(Phi_q, ct_->actuated), q);
   }
 
   // H and G at the pose's q for this model's masses, unless the pose has them.
@@ -479,14 +477,14 @@ class TreeMechanism {
 
   // h(v): the open-chain acceleration the loops force at theta' = v, theta'' = 0.
   VecO LoopAcceleration(const Pose& q, const VecA& v) const {
-    const VecO dq_O = q.Psi * v;
+    const VecO dq_O = q.Psi.lazyProduct(v);
     const TreeKinematics<T, kMaxQ>& kin = VelocityKinematics(q, FromOpen(dq_O));
-    const VecQ dp = -q.Phi_p_inv * CalcClosureBias(*ct_, kin);
+    const VecQ dp = -q.Phi_p_lu.Solve(CalcClosureBias(*ct_, kin));
     VecQ qdd = VecQ::Zero(ct_->num_q());
     for (int k = 0; k < num_passive(); ++k) qdd[ct_->passive[k]] = dp[k];
     VecO out = VecO::Zero(num_open());
     out.segment(kNumActive, num_passive()) = dp;
-    out.template tail<kNumTask>() = q.J_task * qdd + CalcTaskBias(*ct_, kin);
+    out.template tail<kNumTask>() = q.J_task.lazyProduct(qdd) + CalcTaskBias(*ct_, kin);
     return out;
   }
 
