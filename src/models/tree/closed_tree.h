@@ -274,9 +274,8 @@ TreeVec<T, kMaxQ> CalcTaskBias(const ClosedTree<T>& ct, const TreeKinematics<T, 
   Vec3<T> rpy_ddot = Vec3<T>::Zero();
   if (HasAngle(ct.coordinates)) {
     const RpyRateMap<T> E(CalcFramePose(kin, ct.task).Rotation());
-    const Vec3<T> omega = ct.task.body < 0 ? Vec3<T>(Vec3<T>::Zero())
-                                           : Vec3<T>(kin.X_base[ct.task.body].E.transpose() *
-                                                     kin.v[ct.task.body].template head<3>());
+    const Vec3<T> omega =
+        ct.task.body < 0 ? Vec3<T>(Vec3<T>::Zero()) : Vec3<T>(kin.v[ct.task.body].template head<3>());
     const Vec3<T> rpy_dot = E.Rates(omega);
     rpy_ddot = E.Rates(Vec3<T>(a.template head<3>() - E.RateTerm(rpy_dot)));
   }

@@ -4,6 +4,10 @@
 // mass matrix (CRBA, table 6.2), frame poses, Jacobians and bias
 // accelerations, and the energies. Together they give the joint-space model
 //   H(q) q'' + C(q, q') q' + G(q) = tau.
+// The dynamics run in base coordinates (docs/urdf.md#the-tree): every
+// velocity, acceleration, force and inertia is expressed in the base frame,
+// so the passes add and never transform, and each body's inertia is turned
+// into base coordinates once per configuration.
 //
 // Templated on the scalar T (double, Jets, the reverse-mode scalar) and on a
 // capacity kMaxQ: every vector and array has a fixed maximum size and the
@@ -14,6 +18,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
@@ -39,13 +44,17 @@ using FrameJacobian = Eigen::Matrix<T, 6, Eigen::Dynamic, 0, 6, kMaxQ>;
 // i < num_q. Filled by CalcTreeKinematics.
 template <typename T, int kMaxQ>
 struct TreeKinematics {
-  std::array<Transform<T>, kMaxQ> X_up;    // parent's frame (the base's for a root) -> body's frame
   std::array<Transform<T>, kMaxQ> X_base;  // base frame -> body's frame
-  std::array<Vec6<T>, kMaxQ> S;            // the joint's motion subspace, in body coordinates
-  std::array<Vec6<T>, kMaxQ> S_base;       // the same in base coordinates, X_base[i]^-1 S_i
-  std::array<Vec6<T>, kMaxQ> v;            // the body's spatial velocity, in body coordinates
-  std::array<Vec6<T>, kMaxQ> c;            // velocity-product acceleration v_i x (S_i q'_i)
-  std::array<Vec6<T>, kMaxQ> c_base;       // the sum of X_base[j]^-1 c_j over body i and its ancestors
+  std::array<Vec6<T>, kMaxQ> S_base;       // the joint's motion subspace, in base coordinates
+  // The velocity pass (has_velocity), in base coordinates:
+  std::array<Vec6<T>, kMaxQ> v;       // the body's spatial velocity
+  std::array<Vec6<T>, kMaxQ> c;       // its velocity-product acceleration v_i x (S_i q'_i)
+  std::array<Vec6<T>, kMaxQ> c_base;  // the sum of c over body i and its ancestors: its acceleration at q'' = 0
+  // The bodies' inertias in base coordinates, of the tree `inertias_of`
+  // (CalcTreeInertias); the dynamics make their own when it is another.
+  using Inertias = std::array<SpatialInertia<T>, kMaxQ>;
+  Inertias I_base;
+  const void* inertias_of = nullptr;
   int num_q = 0;
   bool has_velocity = false;  // v and c are set (the call with q')
 };
@@ -77,50 +86,47 @@ FASSMC_SPATIAL_INLINE Transform<T> JointTransformUp(const TreeBody<T>& body, con
   return up;
 }
 
-// S: the joint's motion subspace, (axis, 0) for a revolute joint and
-// (0, axis) for a prismatic one. The joint's own motion leaves the axis's
-// coordinates unchanged, so this holds in the body's frame at every q.
-template <typename T>
-FASSMC_SPATIAL_INLINE Vec6<T> MotionSubspace(const TreeBody<T>& body) {
-  Vec6<T> s = Vec6<T>::Zero();
-  if (body.type == TreeJointType::kRevolute) {
-    s.template head<3>() = body.axis;
-  } else {
-    s.template tail<3>() = body.axis;
-  }
-  return s;
+// The bodies' inertias in base coordinates: the workspace's, when they are
+// this tree's, else made into *local.
+template <int kMaxQ, typename T>
+const typename TreeKinematics<T, kMaxQ>::Inertias& InertiasInBase(const KinematicTree<T>& tree,
+                                                                  const TreeKinematics<T, kMaxQ>& ws,
+                                                                  typename TreeKinematics<T, kMaxQ>::Inertias* local) {
+  if (ws.inertias_of == &tree) return ws.I_base;
+  for (int i = 0; i < ws.num_q; ++i) (*local)[i] = tree.bodies[i].inertia.InParent(ws.X_base[i]);
+  return *local;
 }
 
-// The recursive Newton-Euler algorithm (RBDA table 5.1) with the base
-// accelerating by a_0 = -(0, gravity): tau = H q'' + (C q' if with_velocity)
-// + G. A null qdd stands for q'' = 0.
+// The recursive Newton-Euler algorithm (RBDA table 5.1) in base
+// coordinates with the base accelerating by a_0 = -(0, gravity):
+// tau = H q'' + (C q' if with_velocity) + G. A null qdd stands for q'' = 0.
+// Outward, a_i = a_parent + S_i q''_i + c_i and f_i = I_i a_i + v_i x* I_i v_i;
+// inward, tau_i = S_i . f_i and the parent takes f_i as it is.
 template <int kMaxQ, typename T>
 TreeVec<T, kMaxQ> Rnea(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws,
                        const TreeVec<T, kMaxQ>* qdd, const Vec3<T>& gravity, bool with_velocity) {
   const int n = tree.num_q();
   assert(n <= kMaxQ && n == ws.num_q && (!with_velocity || ws.has_velocity));
   assert(qdd == nullptr || qdd->size() == n);
+  typename TreeKinematics<T, kMaxQ>::Inertias local;
+  const auto& inertia = InertiasInBase(tree, ws, &local);
   Vec6<T> a_base = Vec6<T>::Zero();
   a_base.template tail<3>() = -gravity;
-  // Outward pass: each body's acceleration and the net force it needs,
-  // f_i = I_i a_i + v_i x* I_i v_i.
   std::array<Vec6<T>, kMaxQ> f;
   std::array<Vec6<T>, kMaxQ> a;
   for (int i = 0; i < n; ++i) {
-    const TreeBody<T>& body = tree.bodies[i];
-    a[i] = ws.X_up[i].ApplyMotion(body.parent < 0 ? a_base : a[body.parent]);
-    if (qdd != nullptr) a[i] += ws.S[i] * (*qdd)[i];
+    const int p = tree.bodies[i].parent;
+    a[i] = p < 0 ? a_base : a[p];
+    if (qdd != nullptr) a[i] += ws.S_base[i] * (*qdd)[i];
     if (with_velocity) a[i] += ws.c[i];
-    f[i] = body.inertia.Apply(a[i]);
-    if (with_velocity) f[i] += CrossForce(ws.v[i], body.inertia.Apply(ws.v[i]));
+    f[i] = inertia[i].Apply(a[i]);
+    if (with_velocity) f[i] += CrossForce(ws.v[i], inertia[i].Apply(ws.v[i]));
   }
-  // Inward pass: the joint force is the axis's share of the force the
-  // subtree needs; what the body passes on acts on its parent.
   TreeVec<T, kMaxQ> tau(n);
   for (int i = n - 1; i >= 0; --i) {
-    tau[i] = ws.S[i].dot(f[i]);
+    tau[i] = ws.S_base[i].dot(f[i]);
     const int p = tree.bodies[i].parent;
-    if (p >= 0) f[p] += ws.X_up[i].InverseForce(f[i]);
+    if (p >= 0) f[p] += f[i];
   }
   return tau;
 }
@@ -134,9 +140,9 @@ FASSMC_SPATIAL_INLINE Vec3<T> OriginVelocity(const Vec6<T>& s, const Vec3<T>& or
 
 }  // namespace internal
 
-// The position pass: X_up[i] = X_J(q_i) X_tree[i] (parent -> body),
-// X_base[i] = X_up[i] X_base[parent] (base -> body), S[i] and S_base[i]. Leaves
-// has_velocity false. q has tree.num_q() entries of scalar T.
+// The position pass: X_base[i] = X_J(q_i) X_tree[i] X_base[parent] (base ->
+// body) and S_base[i], the joint's axis in base coordinates. Leaves
+// has_velocity false and no inertias. q has tree.num_q() entries of scalar T.
 template <int kMaxQ, typename T, typename DerivedQ>
 void CalcTreeKinematics(const KinematicTree<T>& tree, const Eigen::MatrixBase<DerivedQ>& q,
                         TreeKinematics<T, kMaxQ>* ws) {
@@ -145,15 +151,17 @@ void CalcTreeKinematics(const KinematicTree<T>& tree, const Eigen::MatrixBase<De
   assert(n <= kMaxQ && q.size() == n);
   ws->num_q = n;
   ws->has_velocity = false;
+  ws->inertias_of = nullptr;
   // Parents come before their children, so X_base of the parent is ready.
   for (int i = 0; i < n; ++i) {
     const TreeBody<T>& body = tree.bodies[i];
     assert(body.parent < i);
-    ws->X_up[i] = internal::JointTransformUp(body, T(q[i]));
-    ws->X_base[i] = body.parent < 0 ? ws->X_up[i] : ws->X_up[i] * ws->X_base[body.parent];
-    ws->S[i] = internal::MotionSubspace(body);
-    // X_base^-1 S: the axis turned into base coordinates (and, revolute, its
-    // moment about the base's origin).
+    const Transform<T> up = internal::JointTransformUp(body, T(q[i]));
+    ws->X_base[i] = body.parent < 0 ? up : up * ws->X_base[body.parent];
+    // X_base^-1 S with S = (axis, 0) (revolute) or (0, axis) (prismatic) in
+    // the body's frame, where the joint's own motion leaves the axis fixed:
+    // the axis turned into base coordinates (and, revolute, its moment about
+    // the base's origin).
     const Transform<T>& xb = ws->X_base[i];
     const Vec3<T> axis_base = xb.E.transpose() * body.axis;
     if (body.type == TreeJointType::kRevolute) {
@@ -166,25 +174,32 @@ void CalcTreeKinematics(const KinematicTree<T>& tree, const Eigen::MatrixBase<De
   }
 }
 
-// The velocity pass on a workspace whose position pass is done:
-// v_i = X_up[i] v_parent + S_i q'_i (v = 0 for the base) and
-// c_i = v_i x (S_i q'_i) (crm; the joints' S is constant in body coordinates),
-// and c_base, the body's spatial acceleration at q'' = 0 in base coordinates.
+// The bodies' inertias in base coordinates at the workspace's position
+// pass, kept for the dynamics of `tree` (the mass matrix, RNEA, the kinetic
+// energy) until the next position pass.
+template <int kMaxQ, typename T>
+void CalcTreeInertias(const KinematicTree<T>& tree, TreeKinematics<T, kMaxQ>* ws) {
+  assert(tree.num_q() == ws->num_q);
+  for (int i = 0; i < ws->num_q; ++i) ws->I_base[i] = tree.bodies[i].inertia.InParent(ws->X_base[i]);
+  ws->inertias_of = &tree;
+}
+
+// The velocity pass on a workspace whose position pass is done, in base
+// coordinates: v_i = v_parent + S_i q'_i (v = 0 for the base),
+// c_i = v_i x (S_i q'_i) (crm: the rate of S_i, which moves with body i, is
+// v_i x S_i) and c_base, the body's spatial acceleration at q'' = 0.
 template <int kMaxQ, typename T, typename DerivedQd>
 void CalcTreeVelocities(const KinematicTree<T>& tree, const Eigen::MatrixBase<DerivedQd>& qd,
                         TreeKinematics<T, kMaxQ>* ws) {
   static_assert(std::is_same<typename DerivedQd::Scalar, T>::value, "q' must have the tree's scalar");
   const int n = tree.num_q();
   assert(qd.size() == n && ws->num_q == n);
-  // Outward: each body's velocity is its parent's plus its joint's.
   for (int i = 0; i < n; ++i) {
     const int p = tree.bodies[i].parent;
-    const Vec6<T> v_joint = ws->S[i] * T(qd[i]);
-    ws->v[i] = v_joint;
-    if (p >= 0) ws->v[i] += ws->X_up[i].ApplyMotion(ws->v[p]);
+    const Vec6<T> v_joint = ws->S_base[i] * T(qd[i]);
+    ws->v[i] = p >= 0 ? Vec6<T>(ws->v[p] + v_joint) : v_joint;
     ws->c[i] = CrossMotion(ws->v[i], v_joint);
-    ws->c_base[i] = ws->X_base[i].InverseMotion(ws->c[i]);
-    if (p >= 0) ws->c_base[i] += ws->c_base[p];
+    ws->c_base[i] = p >= 0 ? Vec6<T>(ws->c_base[p] + ws->c[i]) : ws->c[i];
   }
   ws->has_velocity = true;
 }
@@ -231,31 +246,31 @@ TreeVec<T, kMaxQ> CalcCoriolisForces(const KinematicTree<T>& tree, const TreeKin
                         true);
 }
 
-// The joint-space mass matrix H(q) by CRBA (RBDA table 6.2): with I^c_i the
-// composite inertia of body i's subtree in i's frame,
-//   H_ii = S_i^T I^c_i S_i,  H_ij = H_ji = S_j^T (X^T from i up to j) I^c_i S_i
+// The joint-space mass matrix H(q) by CRBA (RBDA table 6.2) in base
+// coordinates: with I^c_i the composite inertia of body i's subtree (the sum
+// of its bodies' inertias, all in base coordinates),
+//   H_ii = S_i^T I^c_i S_i,  H_ij = H_ji = S_j^T I^c_i S_i
 // for every ancestor j of i, and 0 between bodies of different branches.
 // Symmetric by construction. Needs only the position pass.
 template <int kMaxQ, typename T>
 TreeMat<T, kMaxQ> CalcMassMatrix(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws) {
   const int n = tree.num_q();
   assert(n <= kMaxQ && n == ws.num_q);
-  std::array<SpatialInertia<T>, kMaxQ> composite;
-  for (int i = 0; i < n; ++i) composite[i] = tree.bodies[i].inertia;
+  typename TreeKinematics<T, kMaxQ>::Inertias composite;
+  const auto& inertia = internal::InertiasInBase(tree, ws, &composite);
+  if (&inertia != &composite) std::copy(inertia.begin(), inertia.begin() + n, composite.begin());
   TreeMat<T, kMaxQ> H = TreeMat<T, kMaxQ>::Zero(n, n);
   // From the leaves in: a body's composite inertia is complete once all its
   // (higher-numbered) children have added theirs.
   for (int i = n - 1; i >= 0; --i) {
     const int p = tree.bodies[i].parent;
-    if (p >= 0) composite[p] = composite[p] + composite[i].InParent(ws.X_up[i]);
-    // The force that moves the subtree at unit rate of joint i, carried
-    // down to each ancestor j: its share along S_j.
-    Vec6<T> force = composite[i].Apply(ws.S[i]);
-    H(i, i) = ws.S[i].dot(force);
-    for (int j = i; tree.bodies[j].parent >= 0;) {
-      force = ws.X_up[j].InverseForce(force);
-      j = tree.bodies[j].parent;
-      H(i, j) = ws.S[j].dot(force);
+    if (p >= 0) composite[p] = composite[p] + composite[i];
+    // The force that moves the subtree at unit rate of joint i: its share
+    // along each ancestor's axis.
+    const Vec6<T> force = composite[i].Apply(ws.S_base[i]);
+    H(i, i) = ws.S_base[i].dot(force);
+    for (int j = p; j >= 0; j = tree.bodies[j].parent) {
+      H(i, j) = ws.S_base[j].dot(force);
       H(j, i) = H(i, j);
     }
   }
@@ -325,16 +340,15 @@ Vec6<T> CalcFrameBiasAcceleration(const KinematicTree<T>& tree, const TreeKinema
                                   const TreeFrame<T>& frame) {
   assert(tree.num_q() == ws.num_q && ws.has_velocity);
   if (frame.body < 0) return Vec6<T>::Zero();
-  // The body's spatial acceleration: the velocity products of its joints,
-  // each taken to base coordinates.
+  // The body's spatial acceleration and velocity, in base coordinates.
   const Vec6<T>& a = ws.c_base[frame.body];
-  // From spatial to classical: the velocity and acceleration of the origin.
-  const Vec6<T> v = ws.X_base[frame.body].InverseMotion(ws.v[frame.body]);
+  const Vec6<T>& v = ws.v[frame.body];
   const Vec3<T> origin = CalcFrameOrigin(ws, frame);
   const Vec3<T> omega = v.template head<3>(), alpha = a.template head<3>();
   const Vec3<T> v_origin = v.template tail<3>() + omega.cross(origin);
   Vec6<T> out;
-  out << alpha, a.template tail<3>() + alpha.cross(origin) + omega.cross(v_origin);
+  out.template head<3>() = alpha;
+  out.template tail<3>() = a.template tail<3>() + alpha.cross(origin) + omega.cross(v_origin);
   return out;
 }
 
@@ -343,8 +357,10 @@ Vec6<T> CalcFrameBiasAcceleration(const KinematicTree<T>& tree, const TreeKinema
 template <int kMaxQ, typename T>
 T CalcKineticEnergy(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws) {
   assert(tree.num_q() == ws.num_q && ws.has_velocity);
+  typename TreeKinematics<T, kMaxQ>::Inertias local;
+  const auto& inertia = internal::InertiasInBase(tree, ws, &local);
   T energy = T(0);
-  for (int i = 0; i < ws.num_q; ++i) energy += ws.v[i].dot(tree.bodies[i].inertia.Apply(ws.v[i]));
+  for (int i = 0; i < ws.num_q; ++i) energy += ws.v[i].dot(inertia[i].Apply(ws.v[i]));
   return T(0.5) * energy;
 }
 

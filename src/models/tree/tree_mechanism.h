@@ -125,11 +125,10 @@ class TreeMechanism {
       p.q_valid = q_valid;
       p.kin.num_q = kin.num_q;
       p.kin.has_velocity = false;
+      p.kin.inertias_of = nullptr;
       p.kin_dq.resize(0);
       for (int i = 0; i < kin.num_q; ++i) {
-        p.kin.X_up[i] = {c(kin.X_up[i].E), c(kin.X_up[i].r)};
         p.kin.X_base[i] = {c(kin.X_base[i].E), c(kin.X_base[i].r)};
-        p.kin.S[i] = c(kin.S[i]);
         p.kin.S_base[i] = c(kin.S_base[i]);
       }
       p.Phi_p_lu = Phi_p_lu.template Convert<U>(c);
@@ -445,6 +444,7 @@ class TreeMechanism {
   // H and G at the pose's q for this model's masses, unless the pose has them.
   void MakeDynamics(const Pose& q) const {
     if (q.dynamics_of == ct_.get()) return;
+    CalcTreeInertias(ct_->tree, &q.kin);
     q.H = CalcMassMatrix(ct_->tree, q.kin);
     if (IsZero(ct_->tree.gravity)) {
       q.G.setZero(ct_->num_q());
@@ -489,6 +489,7 @@ class TreeMechanism {
   }
 
   VecQ Coriolis(const Pose& q, const VecQ& dq) const {
+    MakeDynamics(q);  // the inertias in base coordinates, for this model's masses
     return CalcCoriolisForces(ct_->tree, VelocityKinematics(q, dq));
   }
 
