@@ -179,11 +179,17 @@ struct SpatialInertia {
   // The same inertia expressed in frame A, this one being given in B and `X` from A to B: X^T I X.
   FASSMC_SPATIAL_INLINE SpatialInertia InParent(const Transform<T>& X) const {
     // In A: the centre of mass moves to E^T c + r, the axes turn by E^T.
+    // With g = E^T h, I_A = E^T I E - [r]x [g]x - [g + m r]x [r]x, and
+    // [a]x [b]x = b a^T - (a . b) 1 gives
+    // I_A = E^T I E - g r^T - r g^T - m r r^T + (2 r . g + m r . r) 1.
     const Mat3<T> Et = X.E.transpose();
-    const Vec3<T> h_rot = Et * h;
-    const Mat3<T> I_rot = Et * I * X.E;
-    const Mat3<T> rx = Skew(X.r), hx = Skew(h_rot);
-    return {m, h_rot + m * X.r, I_rot - rx * hx - Skew(Vec3<T>(h_rot + m * X.r)) * rx};
+    const Vec3<T>& r = X.r;
+    const Vec3<T> g = Et * h;
+    const Vec3<T> mr = m * r;
+    Mat3<T> I_a = Et * (I * X.E);
+    I_a -= g * r.transpose() + r * Vec3<T>(g + mr).transpose();
+    I_a.diagonal().array() += T(2) * r.dot(g) + r.dot(mr);
+    return {m, g + mr, I_a};
   }
 };
 

@@ -18,7 +18,6 @@
 
 #include <Eigen/Geometry>
 
-#include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
@@ -86,15 +85,14 @@ FASSMC_SPATIAL_INLINE Transform<T> JointTransformUp(const TreeBody<T>& body, con
   return up;
 }
 
-// The bodies' inertias in base coordinates: the workspace's, when they are
-// this tree's, else made into *local.
-template <int kMaxQ, typename T>
-const typename TreeKinematics<T, kMaxQ>::Inertias& InertiasInBase(const KinematicTree<T>& tree,
-                                                                  const TreeKinematics<T, kMaxQ>& ws,
-                                                                  typename TreeKinematics<T, kMaxQ>::Inertias* local) {
-  if (ws.inertias_of == &tree) return ws.I_base;
-  for (int i = 0; i < ws.num_q; ++i) (*local)[i] = tree.bodies[i].inertia.InParent(ws.X_base[i]);
-  return *local;
+// f(the bodies' inertias in base coordinates): the workspace's, when they
+// are this tree's, else made here.
+template <int kMaxQ, typename T, class F>
+auto WithInertiasInBase(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws, F&& f) {
+  if (ws.inertias_of == &tree) return f(ws.I_base);
+  typename TreeKinematics<T, kMaxQ>::Inertias local;
+  for (int i = 0; i < ws.num_q; ++i) local[i] = tree.bodies[i].inertia.InParent(ws.X_base[i]);
+  return f(local);
 }
 
 // The recursive Newton-Euler algorithm (RBDA table 5.1) in base
@@ -108,27 +106,27 @@ TreeVec<T, kMaxQ> Rnea(const KinematicTree<T>& tree, const TreeKinematics<T, kMa
   const int n = tree.num_q();
   assert(n <= kMaxQ && n == ws.num_q && (!with_velocity || ws.has_velocity));
   assert(qdd == nullptr || qdd->size() == n);
-  typename TreeKinematics<T, kMaxQ>::Inertias local;
-  const auto& inertia = InertiasInBase(tree, ws, &local);
-  Vec6<T> a_base = Vec6<T>::Zero();
-  a_base.template tail<3>() = -gravity;
-  std::array<Vec6<T>, kMaxQ> f;
-  std::array<Vec6<T>, kMaxQ> a;
-  for (int i = 0; i < n; ++i) {
-    const int p = tree.bodies[i].parent;
-    a[i] = p < 0 ? a_base : a[p];
-    if (qdd != nullptr) a[i] += ws.S_base[i] * (*qdd)[i];
-    if (with_velocity) a[i] += ws.c[i];
-    f[i] = inertia[i].Apply(a[i]);
-    if (with_velocity) f[i] += CrossForce(ws.v[i], inertia[i].Apply(ws.v[i]));
-  }
-  TreeVec<T, kMaxQ> tau(n);
-  for (int i = n - 1; i >= 0; --i) {
-    tau[i] = ws.S_base[i].dot(f[i]);
-    const int p = tree.bodies[i].parent;
-    if (p >= 0) f[p] += f[i];
-  }
-  return tau;
+  return WithInertiasInBase(tree, ws, [&](const auto& inertia) {
+    Vec6<T> a_base = Vec6<T>::Zero();
+    a_base.template tail<3>() = -gravity;
+    std::array<Vec6<T>, kMaxQ> f;
+    std::array<Vec6<T>, kMaxQ> a;
+    for (int i = 0; i < n; ++i) {
+      const int p = tree.bodies[i].parent;
+      a[i] = p < 0 ? a_base : a[p];
+      if (qdd != nullptr) a[i] += ws.S_base[i] * (*qdd)[i];
+      if (with_velocity) a[i] += ws.c[i];
+      f[i] = inertia[i].Apply(a[i]);
+      if (with_velocity) f[i] += CrossForce(ws.v[i], inertia[i].Apply(ws.v[i]));
+    }
+    TreeVec<T, kMaxQ> tau(n);
+    for (int i = n - 1; i >= 0; --i) {
+      tau[i] = ws.S_base[i].dot(f[i]);
+      const int p = tree.bodies[i].parent;
+      if (p >= 0) f[p] += f[i];
+    }
+    return tau;
+  });
 }
 
 // The velocity of the point at `origin` (base coordinates) under the
@@ -256,25 +254,25 @@ template <int kMaxQ, typename T>
 TreeMat<T, kMaxQ> CalcMassMatrix(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws) {
   const int n = tree.num_q();
   assert(n <= kMaxQ && n == ws.num_q);
-  typename TreeKinematics<T, kMaxQ>::Inertias composite;
-  const auto& inertia = internal::InertiasInBase(tree, ws, &composite);
-  if (&inertia != &composite) std::copy(inertia.begin(), inertia.begin() + n, composite.begin());
-  TreeMat<T, kMaxQ> H = TreeMat<T, kMaxQ>::Zero(n, n);
-  // From the leaves in: a body's composite inertia is complete once all its
-  // (higher-numbered) children have added theirs.
-  for (int i = n - 1; i >= 0; --i) {
-    const int p = tree.bodies[i].parent;
-    if (p >= 0) composite[p] = composite[p] + composite[i];
-    // The force that moves the subtree at unit rate of joint i: its share
-    // along each ancestor's axis.
-    const Vec6<T> force = composite[i].Apply(ws.S_base[i]);
-    H(i, i) = ws.S_base[i].dot(force);
-    for (int j = p; j >= 0; j = tree.bodies[j].parent) {
-      H(i, j) = ws.S_base[j].dot(force);
-      H(j, i) = H(i, j);
+  return internal::WithInertiasInBase(tree, ws, [&](const auto& inertia) {
+    typename TreeKinematics<T, kMaxQ>::Inertias composite = inertia;
+    TreeMat<T, kMaxQ> H = TreeMat<T, kMaxQ>::Zero(n, n);
+    // From the leaves in: a body's composite inertia is complete once all its
+    // (higher-numbered) children have added theirs.
+    for (int i = n - 1; i >= 0; --i) {
+      const int p = tree.bodies[i].parent;
+      if (p >= 0) composite[p] = composite[p] + composite[i];
+      // The force that moves the subtree at unit rate of joint i: its share
+      // along each ancestor's axis.
+      const Vec6<T> force = composite[i].Apply(ws.S_base[i]);
+      H(i, i) = ws.S_base[i].dot(force);
+      for (int j = p; j >= 0; j = tree.bodies[j].parent) {
+        H(i, j) = ws.S_base[j].dot(force);
+        H(j, i) = H(i, j);
+      }
     }
-  }
-  return H;
+    return H;
+  });
 }
 
 // The pose of `frame` at the workspace's configuration, as the transform
@@ -357,11 +355,11 @@ Vec6<T> CalcFrameBiasAcceleration(const KinematicTree<T>& tree, const TreeKinema
 template <int kMaxQ, typename T>
 T CalcKineticEnergy(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws) {
   assert(tree.num_q() == ws.num_q && ws.has_velocity);
-  typename TreeKinematics<T, kMaxQ>::Inertias local;
-  const auto& inertia = internal::InertiasInBase(tree, ws, &local);
-  T energy = T(0);
-  for (int i = 0; i < ws.num_q; ++i) energy += ws.v[i].dot(inertia[i].Apply(ws.v[i]));
-  return T(0.5) * energy;
+  return internal::WithInertiasInBase(tree, ws, [&](const auto& inertia) {
+    T energy = T(0);
+    for (int i = 0; i < ws.num_q; ++i) energy += ws.v[i].dot(inertia[i].Apply(ws.v[i]));
+    return T(T(0.5) * energy);
+  });
 }
 
 // The potential energy of gravity V = -sum_i m_i g . c_i, c_i body i's centre
