@@ -6,6 +6,7 @@
 #include <Eigen/SVD>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -40,15 +41,18 @@ bool Contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
 }
 
-// The columns of the free parameters, scaled to unit norm (a zero column stays zero).
+// The columns of the free parameters, scaled to unit norm (a zero column,
+// or one of rounding only, internal::RoundingColumns, is zero).
 Eigen::MatrixXd ScaledColumns(const Eigen::MatrixXd& jacobian, const std::vector<std::string>& free,
                               const std::vector<std::string>& names) {
+  const std::vector<bool> rounding = internal::RoundingColumns(jacobian, names);
   const int m = static_cast<int>(free.size());
   Eigen::MatrixXd A(jacobian.rows(), m);
   for (int c = 0; c < m; ++c) {
-    const Eigen::VectorXd col = jacobian.col(internal::ParamIndex(names, free[c]));
+    const int k = internal::ParamIndex(names, free[c]);
+    const Eigen::VectorXd col = jacobian.col(k);
     const double norm = col.norm();
-    A.col(c) = norm > 0 ? Eigen::VectorXd(col / norm) : col;
+    A.col(c) = norm > 0 && !rounding[k] ? Eigen::VectorXd(col / norm) : Eigen::VectorXd(Eigen::VectorXd::Zero(col.size()));
   }
   return A;
 }
@@ -130,6 +134,28 @@ Identifiability AnalyzeIdentifiability(const Eigen::MatrixXd& jacobian, const st
 
 namespace internal {
 
+std::vector<bool> RoundingColumns(const Eigen::MatrixXd& jacobian, const std::vector<std::string>& names) {
+  constexpr double kRoundingShare = 1e-10;
+  // The unit of a link's parameter: 0 the mass, 1 a first moment, 2 an inertia; -1 none.
+  const auto unit = [](const std::string& name) {
+    const int kind = LinkParamKind(name);
+    return kind < 0 ? -1 : kind == 0 ? 0 : kind <= 3 ? 1 : 2;
+  };
+  std::array<double, 3> largest{};
+  std::vector<double> norms(names.size());
+  for (size_t k = 0; k < names.size(); ++k) {
+    norms[k] = jacobian.col(k).norm();
+    const int u = unit(names[k]);
+    if (u >= 0) largest[u] = std::max(largest[u], norms[k]);
+  }
+  std::vector<bool> rounding(names.size(), false);
+  for (size_t k = 0; k < names.size(); ++k) {
+    const int u = unit(names[k]);
+    rounding[k] = u >= 0 && norms[k] > 0 && norms[k] <= kRoundingShare * largest[u];
+  }
+  return rounding;
+}
+
 std::vector<std::string> FreeParameters(const IdentifyOptions& opt, const std::vector<std::string>& names) {
   std::vector<std::string> free;
   for (const std::string& name : names) {
@@ -200,7 +226,7 @@ std::vector<std::string> VariedAtBounds(const SolveSetup& setup, const ParamVect
 }
 
 std::vector<Combination> CalcCombinations(const Eigen::MatrixXd& dtau, const std::vector<int>& base,
-                                          const std::vector<int>& dependent) {
+                                          const std::vector<int>& dependent, const std::vector<bool>& rounding) {
   Eigen::MatrixXd JB(dtau.rows(), base.size());
   for (size_t c = 0; c < base.size(); ++c) JB.col(c) = dtau.col(base[c]);
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(JB);
@@ -208,7 +234,7 @@ std::vector<Combination> CalcCombinations(const Eigen::MatrixXd& dtau, const std
   for (int d : dependent) {
     Combination comb;
     comb.dependent = d;
-    if (dtau.col(d).norm() == 0.0) {
+    if (rounding[d] || dtau.col(d).norm() == 0.0) {
       comb.reaches = false;
       out.push_back(comb);
       continue;

@@ -243,7 +243,15 @@ struct Combination {
   std::vector<std::pair<int, double>> terms;  // (position in `base`, c_b), in base order
 };
 std::vector<Combination> CalcCombinations(const Eigen::MatrixXd& dtau, const std::vector<int>& base,
-                                          const std::vector<int>& dependent);
+                                          const std::vector<int>& dependent, const std::vector<bool>& rounding);
+
+// Which columns of a torque Jacobian (columns `names`) are rounding rather
+// than data: a link's parameter (LinkParamKind) whose column is below 1e-10
+// times the largest column of the same unit (the masses, the first moments
+// or the inertias of all links) reaches the torques only through terms the
+// robot's structure cancels, the cancellation left to rounding; it counts as
+// a zero column (docs/urdf.md#inertial-parameters). Other parameters never.
+std::vector<bool> RoundingColumns(const Eigen::MatrixXd& jacobian, const std::vector<std::string>& names);
 
 // report.cc
 

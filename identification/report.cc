@@ -107,7 +107,7 @@ std::vector<BaseParameter> BaseParameters(const Eigen::MatrixXd& dtau, const Sel
   for (const auto& n : sel.analysis.dependent) dependent.push_back(ParamIndex(names, n));
   // What each base parameter carries, and a warning per dependent parameter.
   std::vector<std::vector<std::pair<std::string, double>>> extra(base.size());
-  for (const Combination& comb : CalcCombinations(dtau, base, dependent)) {
+  for (const Combination& comb : CalcCombinations(dtau, base, dependent, RoundingColumns(dtau, names))) {
     const int d = comb.dependent;
     if (!comb.reaches) {
       warnings->push_back(names[d] + " does not reach the torques at all on this log; held at its prior " +

@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -110,7 +111,8 @@ TEST(IdentifiabilityTest, CombinationsRecoverHowADependentColumnReachesTheTorque
   dtau.col(5) << 0, 1, 0, 3, 0;   // I2
   dtau.col(0) = 0.5 * dtau.col(2) - 2.0 * dtau.col(5);  // m1 through both
   dtau.col(1) = 4.0 * dtau.col(5);                      // r1 through I2 alone
-  const std::vector<internal::Combination> c = internal::CalcCombinations(dtau, {2, 5}, {0, 1, 3});
+  const std::vector<internal::Combination> c =
+      internal::CalcCombinations(dtau, {2, 5}, {0, 1, 3}, std::vector<bool>(dtau.cols(), false));
   ASSERT_EQ(c.size(), 3u);
   EXPECT_EQ(c[0].dependent, 0);
   ASSERT_EQ(c[0].terms.size(), 2u);
@@ -123,6 +125,33 @@ TEST(IdentifiabilityTest, CombinationsRecoverHowADependentColumnReachesTheTorque
   EXPECT_NEAR(c[1].terms[0].second, 4.0, 1e-12);
   EXPECT_TRUE(c[1].reaches);
   EXPECT_FALSE(c[2].reaches);  // m2: a zero column
+}
+
+// A link's parameter whose torque column is rounding (the first moment of
+// a link turning about a fixed axis, say, whose terms cancel to 1e-17 of
+// the others): a zero column for the analysis, not a base parameter scaled
+// up to unit norm; the same column for a parameter of no link's kind, or of
+// a unit whose largest column it is, is data.
+TEST(IdentifiabilityTest, ALinkParameterOfRoundingOnlyCountsAsNotReachingTheTorques) {
+  const std::vector<std::string> names = {"a.m", "a.mx", "b.mx", "b.izz", "b_v"};
+  Eigen::MatrixXd dtau(6, 5);
+  dtau.col(0) << 1, 2, 0, 1, 0, 1;
+  dtau.col(1) << 3e-17, -1e-17, 2e-17, 0, 1e-17, -2e-17;  // a.mx: rounding beside b.mx
+  dtau.col(2) << 0, 1, 1, 0, 2, 0;
+  dtau.col(3) << 1, 0, 0, 2, 0, 1;
+  dtau.col(4) = dtau.col(1);  // friction: no link's unit, kept as data
+  const std::vector<bool> rounding = internal::RoundingColumns(dtau, names);
+  EXPECT_EQ(rounding, (std::vector<bool>{false, true, false, false, false}));
+  const Identifiability id = AnalyzeIdentifiability(dtau, {"a.m", "a.mx", "b.mx", "b.izz"}, {}, 1e-6, names);
+  EXPECT_EQ(id.rank, 3);
+  EXPECT_EQ(std::count(id.base.begin(), id.base.end(), "a.mx"), 0);
+  const std::vector<internal::Combination> c = internal::CalcCombinations(dtau, {0, 2, 3}, {1}, rounding);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_FALSE(c[0].reaches);
+  // Without b.mx, a.mx is the largest first moment: its column is data.
+  Eigen::MatrixXd alone = dtau;
+  alone.col(2).setZero();
+  EXPECT_FALSE(internal::RoundingColumns(alone, names)[1]);
 }
 
 // I1 and m1 share a column (m1 = 3 I1), I2 has its own: the base is I1, I2.
