@@ -34,12 +34,10 @@ add_library(fassmc_core
   controllers/sliding_mode.cc
   controllers/controller_instances.cc
   models/mechanism_instances.cc
-  models/tree_instances.cc
   models/tree/closed_tree_check.cc
   trajectories/trajectory.cc
   sim/plant.cc
   sim/simulator.cc
-  sim/simulator_tree.cc
   sim/cvode_integrator.cc
   optim/nlopt_minimize.cc
   common/parallel.cc
@@ -55,20 +53,17 @@ target_link_libraries(fassmc_core
           NLopt::nlopt Threads::Threads)
 # The controllers run inside the tuning problems' cost, whose units are
 # compiled with deep inlining (tuning/CMakeLists.txt); their one copy gets
-# the same, and so do the generic mechanism's model and simulator, whose
-# tree algorithms are made of many small spatial operations (not in the
-# sanitizer build).
+# the same (not in the sanitizer build).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT FASSMC_SANITIZE)
-  set_source_files_properties(controllers/controller_instances.cc models/tree_instances.cc sim/simulator_tree.cc
-    PROPERTIES COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")
+  set_source_files_properties(controllers/controller_instances.cc PROPERTIES
+    COMPILE_OPTIONS "-finline-limit=2000;--param=inline-unit-growth=400")
 endif()
 # The small sources compile as one unit (UNITY_BUILD): alone, each spent
 # most of its time parsing the same headers; the template instantiations of
 # every mechanism stay apart, to compile in parallel.
 set_target_properties(fassmc_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
-set_source_files_properties(controllers/controller_instances.cc models/mechanism_instances.cc
-  models/tree_instances.cc sim/simulator.cc sim/simulator_tree.cc sim/cvode_integrator.cc
-  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(controllers/controller_instances.cc models/mechanism_instances.cc sim/simulator.cc
+  sim/cvode_integrator.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_target_properties(fassmc_core PROPERTIES EXPORT_NAME core)
 add_library(fassmc::core ALIAS fassmc_core)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ ${FASSMC_GENERATED_DIR}/

@@ -1,8 +1,8 @@
 // The double instantiations of the model of every registered mechanism, so
-// that the rest of the project compiles the Eigen-heavy code once (the
-// generic mechanism's shapes: models/tree_instances.cc).
+// that the rest of the project compiles the Eigen-heavy code once.
 #include "models/active_joint_model.h"
 #include "models/mechanism_list.h"
+#include "models/tree/tree_shapes.h"
 
 namespace fassmc {
 
@@ -20,6 +20,7 @@ const char* FkStatusMessage(FkStatus s) {
 
 #define FASSMC_INSTANTIATE_MODEL(M) template class ActiveJointModel<M<double>>;
 FASSMC_FOR_EACH_MECHANISM(FASSMC_INSTANTIATE_MODEL)
+FASSMC_FOR_EACH_TREE_MECHANISM(FASSMC_INSTANTIATE_MODEL)
 #undef FASSMC_INSTANTIATE_MODEL
 
 }  // namespace fassmc

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "models/mechanism_list.h"
+#include "models/tree/tree_shapes.h"
 
 namespace fassmc {
 
@@ -43,6 +44,7 @@ int SimOptions::num_samples() const {
                                          Controller<M<double>>*, const TrajectoryOptions&, \
                                          const SimOptions&, const SampleObserver<M<double>>&);
 FASSMC_FOR_EACH_MECHANISM(FASSMC_INSTANTIATE_SIM)
+FASSMC_FOR_EACH_TREE_MECHANISM(FASSMC_INSTANTIATE_SIM)
 #undef FASSMC_INSTANTIATE_SIM
 
 }  // namespace fassmc

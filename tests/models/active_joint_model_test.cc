@@ -4,7 +4,8 @@
 // dT/dt = tau . theta'; kinetic energy equal to the bodies' own; IK and FK
 // inverse to each other; Jets give the double values. A deliberately broken
 // model fails the same checks, so they can fail. The shipped robots read
-// from their URDF files (docs/urdf.md) run through the same checks.
+// from their URDF files (docs/urdf.md), the twins and the 3-PRR, run through
+// the same checks.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -62,7 +63,9 @@ struct UrdfRobotTag {
 inline constexpr char k3RrrUrdf[] = "paper/3rrr_urdf.json";
 inline constexpr char kFiveBarUrdf[] = "five_bar/five_bar_urdf.json";
 inline constexpr char kDeltaUrdf[] = "delta/delta_urdf.json";
+inline constexpr char k3PrrUrdf[] = "3prr/3prr.json";  // no hand-written twin: prismatic actuators
 using Urdf3Rrr = UrdfRobotTag<Urdf3, k3RrrUrdf>;
+using Urdf3Prr = UrdfRobotTag<Urdf3, k3PrrUrdf>;
 using UrdfFiveBar = UrdfRobotTag<Urdf2, kFiveBarUrdf>;
 using UrdfDelta = UrdfRobotTag<Urdf3, kDeltaUrdf>;
 
@@ -114,7 +117,7 @@ class ModelTest : public ::testing::Test {
 };
 
 using Mechanisms = ::testing::Types<MechanismTag<ThreeRrr>, MechanismTag<FiveBar>, MechanismTag<BrokenThreeRrr>,
-                                    MechanismTag<Delta>, MechanismTag<BrokenDelta>, Urdf3Rrr, UrdfFiveBar, UrdfDelta>;
+                                    MechanismTag<Delta>, MechanismTag<BrokenDelta>, Urdf3Rrr, UrdfFiveBar, UrdfDelta, Urdf3Prr>;
 class MechanismNamer {
  public:
   template <typename Tag>
@@ -124,6 +127,7 @@ class MechanismNamer {
     if (std::is_same_v<Tag, Urdf3Rrr>) return "Urdf3Rrr";
     if (std::is_same_v<Tag, UrdfFiveBar>) return "UrdfFiveBar";
     if (std::is_same_v<Tag, UrdfDelta>) return "UrdfDelta";
+    if (std::is_same_v<Tag, Urdf3Prr>) return "Urdf3Prr";
     if (Tag::kName == std::string("delta")) return "Delta";
     return Tag::kName == std::string("3rrr") ? "ThreeRrr" : "FiveBar";
   }
