@@ -89,9 +89,6 @@ class SmallLu {
     return det;
   }
 
-  // A^-1.
-  Matrix Inverse() const { return Solve(Matrix::Identity(lu_.rows(), lu_.rows())); }
-
  private:
   template <typename U, int kM>
   friend class SmallLu;

@@ -85,13 +85,20 @@ FASSMC_SPATIAL_INLINE Transform<T> JointTransformUp(const TreeBody<T>& body, con
   return up;
 }
 
+// The bodies' inertias at the workspace's position pass, in base coordinates.
+template <int kMaxQ, typename T>
+void InertiasInBase(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws,
+                    typename TreeKinematics<T, kMaxQ>::Inertias* out) {
+  for (int i = 0; i < ws.num_q; ++i) (*out)[i] = tree.bodies[i].inertia.InParent(ws.X_base[i]);
+}
+
 // f(the bodies' inertias in base coordinates): the workspace's, when they
 // are this tree's, else made here.
 template <int kMaxQ, typename T, class F>
 auto WithInertiasInBase(const KinematicTree<T>& tree, const TreeKinematics<T, kMaxQ>& ws, F&& f) {
   if (ws.inertias_of == &tree) return f(ws.I_base);
   typename TreeKinematics<T, kMaxQ>::Inertias local;
-  for (int i = 0; i < ws.num_q; ++i) local[i] = tree.bodies[i].inertia.InParent(ws.X_base[i]);
+  InertiasInBase(tree, ws, &local);
   return f(local);
 }
 
@@ -178,7 +185,7 @@ void CalcTreeKinematics(const KinematicTree<T>& tree, const Eigen::MatrixBase<De
 template <int kMaxQ, typename T>
 void CalcTreeInertias(const KinematicTree<T>& tree, TreeKinematics<T, kMaxQ>* ws) {
   assert(tree.num_q() == ws->num_q);
-  for (int i = 0; i < ws->num_q; ++i) ws->I_base[i] = tree.bodies[i].inertia.InParent(ws->X_base[i]);
+  internal::InertiasInBase(tree, *ws, &ws->I_base);
   ws->inertias_of = &tree;
 }
 

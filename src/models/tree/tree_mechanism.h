@@ -257,30 +257,6 @@ class TreeMechanism {
     FillPsi(Columns(CalcClosureJacobian(*ct_, q->kin), ct_->actuated), q);
   }
 
-  // Psi from the actuated columns Phi_a of the closure's Jacobian and the
-  // pose's factors of its passive ones.
-  void FillPsi(const MatQ& Phi_a, Pose* q) const {
-    const int n = ct_->num_q(), na = kNumActive, np = num_passive();
-    // dq_p/dtheta = -Phi_p^-1 Phi_a; the tree's Psi_q, then X's rows.
-    const MatQ dp = -q->Phi_p_lu.Solve(Phi_a);
-    MatQ Psi_q = MatQ::Zero(n, na);
-    for (int j = 0; j < na; ++j) Psi_q(ct_->actuated[j], j) = T(1);
-    for (int k = 0; k < np; ++k) Psi_q.row(ct_->passive[k]) = dp.row(k);
-    const MatXX Psi_X = q->J_task.lazyProduct(Psi_q);
-    q->Psi.resize(num_open(), na);
-    q->Psi.template topRows<kNumActive>().setIdentity();
-    q->Psi.middleRows(na, np) = dp;
-    q->Psi.template bottomRows<kNumTask>() = Psi_X;
-    q->J_x_inv = Psi_X;
-    q->J_x = Psi_X.inverse();
-    q->psi_valid = true;
-    q->dq_dtheta = Psi_q.leftCols(na);
-    for (int j = 0; j < na; ++j) q->theta_at_q[j] = q->q[ct_->actuated[j]];
-    q->X_at_q = q->X - q->residual;
-    q->dtheta_dX = q->J_x;
-    q->rates_valid = true;
-  }
-
   // X - X(q(theta)) with q solved from the home configuration.
   VecA CalcClosureResidual(const VecA& theta, const VecX& X) const {
     VecQ q;
@@ -345,6 +321,30 @@ class TreeMechanism {
   }
 
  private:
+  // Psi from the actuated columns Phi_a of the closure's Jacobian and the
+  // pose's factors of its passive ones.
+  void FillPsi(const MatQ& Phi_a, Pose* q) const {
+    const int n = ct_->num_q(), na = kNumActive, np = num_passive();
+    // dq_p/dtheta = -Phi_p^-1 Phi_a; the tree's Psi_q, then X's rows.
+    const MatQ dp = -q->Phi_p_lu.Solve(Phi_a);
+    MatQ Psi_q = MatQ::Zero(n, na);
+    for (int j = 0; j < na; ++j) Psi_q(ct_->actuated[j], j) = T(1);
+    for (int k = 0; k < np; ++k) Psi_q.row(ct_->passive[k]) = dp.row(k);
+    const MatXX Psi_X = q->J_task.lazyProduct(Psi_q);
+    q->Psi.resize(num_open(), na);
+    q->Psi.template topRows<kNumActive>().setIdentity();
+    q->Psi.middleRows(na, np) = dp;
+    q->Psi.template bottomRows<kNumTask>() = Psi_X;
+    q->J_x_inv = Psi_X;
+    q->J_x = Psi_X.inverse();
+    q->psi_valid = true;
+    q->dq_dtheta = Psi_q.leftCols(na);
+    for (int j = 0; j < na; ++j) q->theta_at_q[j] = q->q[ct_->actuated[j]];
+    q->X_at_q = q->X - q->residual;
+    q->dtheta_dX = q->J_x;
+    q->rates_valid = true;
+  }
+
   // X - X0, its angles wrapped into (-pi, pi].
   VecX TaskDifference(const VecX& X, const VecX& X0) const {
     VecX d = X - X0;
